@@ -1,0 +1,39 @@
+#!/bin/sh
+# Bounded libFuzzer runs under ASan+UBSan (clang 14). Each target runs for the seconds its
+# armenv_add_fuzzer() call names; ARMENV_FUZZ_SCALE multiplies them (e.g. 60 for a long run by
+# hand). Skips, saying why, when clang is absent or no fuzz target exists yet.
+set -eu
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+FUZZ_BUILD="${ARMENV_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
+SCALE="${ARMENV_FUZZ_SCALE:-1}"
+if ! command -v clang++ >/dev/null 2>&1; then
+  echo "fuzz: skipped: clang++ not installed (apt-get install clang)"
+  exit 0
+fi
+if [ ! -d "$ROOT/tests/fuzz" ]; then
+  echo "fuzz: skipped: no fuzz targets in tests/fuzz"
+  exit 0
+fi
+GEN=""
+command -v ninja >/dev/null 2>&1 && GEN="-G Ninja"
+if [ ! -f "$FUZZ_BUILD/CMakeCache.txt" ]; then
+  # shellcheck disable=SC2086
+  CC=clang CXX=clang++ cmake -S "$ROOT" -B "$FUZZ_BUILD" $GEN -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DARMENV_BUILD_FUZZERS=ON -DARMENV_SANITIZE=ON -DARMENV_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+cmake --build "$FUZZ_BUILD" --target armenv_fuzzers -j "$(nproc)"
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export ARMENV_QUIET_MUJOCO=1
+while read -r name seconds seeds; do
+  [ -n "$name" ] || continue
+  total=$((seconds * SCALE))
+  work="$FUZZ_BUILD/fuzz-corpus/$name"
+  mkdir -p "$work"
+  echo "fuzz: $name for ${total}s"
+  # shellcheck disable=SC2086
+  "$FUZZ_BUILD/fuzz/$name" -max_total_time="$total" -print_final_stats=1 -rss_limit_mb=4096 \
+    "$work" $seeds 2>"$work.log" || { tail -50 "$work.log"; echo "fuzz: $name FAILED"; exit 1; }
+  grep -E "stat::number_of_executed_units" "$work.log" || true
+done < "$FUZZ_BUILD/fuzzers.txt"
+echo "fuzz: all targets ran clean"

@@ -1,0 +1,56 @@
+# GoogleTest suite, mirroring the source folders.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# armenv_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2 [LABELS l])
+# one gtest binary; its cases are discovered so ctest reports each one.
+function(armenv_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main armenv_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    ARMENV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ARMENV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 120
+    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "ARMENV_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+foreach(area mjcf env tools scripts fuzz)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+
+# armenv_add_fuzzer(NAME SOURCES a.cc LIBS l1 [SEEDS dir] [SECONDS n])
+# a libFuzzer target (only with -DARMENV_BUILD_FUZZERS=ON and clang, usually with
+# -DARMENV_SANITIZE=ON). scripts/tests.d/60-fuzz.sh builds `armenv_fuzzers` and runs each one
+# for its bounded time; the list it runs is written to ${PROJECT_BINARY_DIR}/fuzzers.txt.
+if(ARMENV_BUILD_FUZZERS)
+  add_custom_target(armenv_fuzzers)
+  file(WRITE ${PROJECT_BINARY_DIR}/fuzzers.txt "")
+endif()
+function(armenv_add_fuzzer name)
+  if(NOT ARMENV_BUILD_FUZZERS)
+    return()
+  endif()
+  cmake_parse_arguments(F "" "SEEDS;SECONDS" "SOURCES;LIBS" ${ARGN})
+  if(NOT F_SECONDS)
+    set(F_SECONDS 30)
+  endif()
+  add_executable(${name} ${F_SOURCES})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE ${F_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE ARMENV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+  add_dependencies(armenv_fuzzers ${name})
+  file(APPEND ${PROJECT_BINARY_DIR}/fuzzers.txt "${name} ${F_SECONDS} ${F_SEEDS}\n")
+endfunction()

@@ -1,0 +1,1 @@
+armenv_add_test(mujoco_handles_test SOURCES mujoco_handles_test.cc LIBS armenv_core)

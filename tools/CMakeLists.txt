@@ -1,0 +1,14 @@
+# thin main()s: flag parsing and printing only; the work is in the libraries.
+add_library(armenv_cli STATIC common/flags.cc common/command.cc)
+target_include_directories(armenv_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_cli PUBLIC armenv_textio PRIVATE armenv_warnings)
+
+# armenv: one command, subcommands registered by the files below (ARMENV_COMMAND)
+add_executable(armenv
+  armenv/main.cc
+)
+target_link_libraries(armenv PRIVATE armenv_cli armenv_warnings)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
+  add_subdirectory(urdf2mjcf)
+endif()

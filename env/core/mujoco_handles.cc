@@ -38,8 +38,8 @@ ModelPtr LoadModelFile(const std::string& path) {
   char error[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (!m) {
-    throw MujocoError(path + ": MuJoCo could not load the model: " +
-                      (error[0] ? error : "unknown error"));
+    throw MujocoError(path +
+                      ": MuJoCo could not load the model: " + (error[0] ? error : "unknown error"));
   }
   return ModelPtr(m);
 }
@@ -61,8 +61,8 @@ ModelPtr LoadModelString(const std::string& xml, const std::string& virtual_name
   mjModel* m = mj_loadXML(virtual_name.c_str(), vfs.get(), error, sizeof(error));
   mj_deleteVFS(vfs.get());
   if (!m) {
-    throw MujocoError(virtual_name + ": MuJoCo could not load the model: " +
-                      (error[0] ? error : "unknown error"));
+    throw MujocoError(virtual_name +
+                      ": MuJoCo could not load the model: " + (error[0] ? error : "unknown error"));
   }
   return ModelPtr(m);
 }

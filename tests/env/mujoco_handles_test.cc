@@ -20,8 +20,8 @@ TEST(MujocoHandles, LoadsFromStringAndSteps) {
 
 TEST(MujocoHandles, BadXmlThrowsWithMujocoText) {
   try {
-    (void)LoadModelString("<mujoco><worldbody><body><joint type=\"nope\"/></body></worldbody></mujoco>",
-                          "bad.xml");
+    (void)LoadModelString(
+        "<mujoco><worldbody><body><joint type=\"nope\"/></body></worldbody></mujoco>", "bad.xml");
     FAIL() << "expected MujocoError";
   } catch (const MujocoError& e) {
     std::string what = e.what();

@@ -84,8 +84,7 @@ void FlagParser::AddRepeated(const std::string& name, std::vector<std::string>* 
                       }});
 }
 
-void FlagParser::AddPositional(const std::string& name, std::string* out,
-                               const std::string& help) {
+void FlagParser::AddPositional(const std::string& name, std::string* out, const std::string& help) {
   positionals_.push_back({name, help, out, true});
 }
 

@@ -28,8 +28,7 @@ class FlagParser {
   void AddDoubleList(const std::string& name, std::vector<double>* out, const std::string& help);
   void AddBool(const std::string& name, bool* out, const std::string& help);
   // repeated flag: every occurrence is appended
-  void AddRepeated(const std::string& name, std::vector<std::string>* out,
-                   const std::string& help);
+  void AddRepeated(const std::string& name, std::vector<std::string>* out, const std::string& help);
   // a required positional argument, in order of registration
   void AddPositional(const std::string& name, std::string* out, const std::string& help);
   // an optional positional (only after all required ones)

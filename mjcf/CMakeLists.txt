@@ -4,7 +4,7 @@ add_library(armenv_textio STATIC text_io.cc)
 target_include_directories(armenv_textio PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_textio PRIVATE armenv_warnings)
 
-foreach(area model convert)
+foreach(area controllers model convert)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

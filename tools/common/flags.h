@@ -34,10 +34,9 @@ class FlagParser {
   // an optional positional (only after all required ones)
   void AddOptionalPositional(const std::string& name, std::string* out, const std::string& help);
 
-  // (argv[first..argc)) => flags filled. Returns kExitOk on success; otherwise prints the
-  // error (or the help text for -h) and returns kExitUsage (kExitOk for -h), which the caller
-  // returns from main: `if (int rc = p.Parse(...); rc >= 0) return rc;` style is
-  // `int rc; if (!p.Parse(argc, argv, 1, &rc)) return rc;`.
+  // (argv[first..argc)) => flags filled. Returns true when the tool should go on; otherwise it
+  // has printed the error (or the help text for -h/--help) and `*exit_code` is what main returns
+  // (kExitUsage, or kExitOk after help):   int rc; if (!p.Parse(argc, argv, first, &rc)) return rc;
   [[nodiscard]] bool Parse(int argc, char** argv, int first, int* exit_code);
 
   // whether a flag was given explicitly on the command line

@@ -1,0 +1,16 @@
+# the environment: PID (control_toolbox rules), arm model (shared, constant), env (per-env data),
+# tasks, and the batch on a worker pool.
+add_library(armenv_sim STATIC
+  arm_model.cc
+  env.cc
+  env_config.cc
+  pid.cc
+)
+target_include_directories(armenv_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_sim
+  PUBLIC armenv_core armenv_controllers armenv_textio Threads::Threads
+  PRIVATE yaml-cpp armenv_warnings)
+# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp 0.7's inline node code
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(armenv_sim PRIVATE -Wno-dangling-pointer)
+endif()

@@ -1,0 +1,322 @@
+#include "env/sim/env.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace armenv::sim {
+
+namespace {
+
+// the warning counters that mean the physics diverged (BADCTRL: MuJoCo refused a ctrl beyond
+// mjMAXVAL and zeroed all ctrl, so the commanded effort could not be applied either)
+constexpr int kDivergenceWarnings[kNumDivergenceWarnings] = {mjWARN_BADQPOS, mjWARN_BADQVEL,
+                                                             mjWARN_BADQACC, mjWARN_BADCTRL};
+
+// (rng) => uniform double in [0, 1), the same on every platform
+double Uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
+
+double Uniform(std::mt19937_64* rng, double lo, double hi) {
+  return lo + (hi - lo) * Uniform01(rng);
+}
+
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// (joint, current position, target) => PID error under effort_controllers' rules
+double JointError(const ActuatedJoint& j, double position, double target) {
+  if (j.slide) return target - position;
+  if (!j.limited) return ShortestAngularDistance(position, target);
+  double error = 0;
+  (void)ShortestAngularDistanceWithLargeLimits(position, target, j.range[0], j.range[1], &error);
+  return error;
+}
+
+[[noreturn]] void Invalid(const std::string& message) {
+  throw EnvError(EnvErrorCode::kInvalidArgument, message);
+}
+
+}  // namespace
+
+uint64_t DeriveEnvSeed(uint64_t seed, uint64_t index) {
+  return SplitMix64(SplitMix64(seed) ^ SplitMix64(index + 0x632be59bd9b4e019ull));
+}
+
+Env::Env(std::shared_ptr<const ArmModel> model) : model_(std::move(model)) {
+  if (!model_) throw std::invalid_argument("Env: null model");
+  data_ = MakeData(model_->mj());
+  const int nu = model_->nu();
+  pid_.assign(nu, PidState());
+  effort_.assign(nu, 0.0);
+  pid_error_.assign(nu, 0.0);
+  command_.assign(nu, 0.0);
+  target_.assign(model_->target_size(), 0.0);
+  q0_.assign(nu, 0.0);
+  // site positions of qpos0, so Observe before Reset is meaningful
+  mj_kinematics(model_->mj(), data_.get());
+}
+
+void Env::Reset(uint64_t seed, const ResetOptions& options) {
+  const mjModel* m = model_->mj();
+  // validate everything first: a failed reset changes nothing
+  auto check = [](const std::vector<double>& v, int expected, const char* what) {
+    if (v.empty()) return;
+    if (static_cast<int>(v.size()) != expected) {
+      Invalid(std::string("reset: ") + what + ": expected " + std::to_string(expected) +
+              " values, got " + std::to_string(v.size()));
+    }
+    for (double x : v) {
+      if (!std::isfinite(x)) Invalid(std::string("reset: ") + what + ": values must be finite");
+    }
+  };
+  check(options.qpos, m->nq, "qpos");
+  check(options.qvel, m->nv, "qvel");
+  if (model_->config().task.kind == TaskKind::kReach) check(options.target, 3, "target");
+  rng_.seed(seed);
+  BeginEpisode(&options);
+}
+
+void Env::BeginEpisode(const ResetOptions* options) {
+  const mjModel* m = model_->mj();
+  mjData* d = data_.get();
+  const EnvConfig& config = model_->config();
+  const int nu = model_->nu();
+
+  // reach: a target reachable by construction, the site at a random joint configuration
+  if (config.task.kind == TaskKind::kReach) {
+    if (options && !options->target.empty()) {
+      std::copy(options->target.begin(), options->target.end(), target_.begin());
+    } else {
+      mj_resetData(m, d);
+      for (int j = 0; j < m->njnt; ++j) {
+        const int adr = m->jnt_qposadr[j];
+        if (m->jnt_limited[j]) {
+          d->qpos[adr] = Uniform(&rng_, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+        } else if (m->jnt_type[j] == mjJNT_HINGE) {
+          d->qpos[adr] = Uniform(&rng_, -M_PI, M_PI);
+        }
+      }
+      mj_kinematics(m, d);
+      std::copy(d->site_xpos + 3 * model_->site_id(), d->site_xpos + 3 * model_->site_id() + 3,
+                target_.begin());
+    }
+  }
+
+  // the full state: every field of mjData, then the initial state
+  mj_resetData(m, d);
+  if (options && !options->qpos.empty()) {
+    std::copy(options->qpos.begin(), options->qpos.end(), d->qpos);
+  } else if (config.reset_noise > 0) {
+    for (int j = 0; j < m->njnt; ++j) {
+      const int adr = m->jnt_qposadr[j];
+      double q = m->qpos0[adr] + Uniform(&rng_, -config.reset_noise, config.reset_noise);
+      if (m->jnt_limited[j]) q = std::clamp(q, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+      d->qpos[adr] = q;
+    }
+  }
+  if (options && !options->qvel.empty()) {
+    std::copy(options->qvel.begin(), options->qvel.end(), d->qvel);
+  }
+  mj_kinematics(m, d);
+
+  // controller and episode state
+  std::fill(pid_.begin(), pid_.end(), PidState());
+  std::fill(effort_.begin(), effort_.end(), 0.0);
+  std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
+  for (int k = 0; k < nu; ++k) q0_[k] = d->qpos[model_->joints()[k].qpos_adr];
+  if (config.task.kind == TaskKind::kTrack) model_->TrackReference(0.0, q0_.data(), target_.data());
+  last_mode_ = ActionMode::kPosition;  // PID states are fresh: no restart on the first step
+  started_ = true;
+  episode_over_ = false;
+  episode_step_ = 0;
+  ++episodes_;
+}
+
+void Env::ValidateAction(ActionMode mode, const double* action, int action_length) const {
+  if (!started_) {
+    throw EnvError(EnvErrorCode::kFailedPrecondition, "step before the first reset");
+  }
+  if (mode != ActionMode::kTorque && mode != ActionMode::kPosition) {
+    Invalid("unknown action mode " + std::to_string(static_cast<int>(mode)));
+  }
+  if (mode == ActionMode::kPosition && !model_->has_gains()) {
+    throw EnvError(EnvErrorCode::kFailedPrecondition,
+                   "position mode needs PID gains: give a controllers YAML or an MJCF with "
+                   "armenv_pid_* numerics");
+  }
+  const int nu = model_->nu();
+  if (action_length != nu) {
+    Invalid("action: expected " + std::to_string(nu) + " values, got " +
+            std::to_string(action_length));
+  }
+  if (nu > 0 && !action) Invalid("action: null");
+  const auto& joints = model_->joints();
+  for (int k = 0; k < nu; ++k) {
+    if (!std::isfinite(action[k])) {
+      Invalid("action[" + std::to_string(k) + "] (" + joints[k].name + ") is not finite");
+    }
+    if (mode == ActionMode::kTorque && model_->config().torque_policy == TorquePolicy::kReject &&
+        (action[k] < joints[k].effort_low || action[k] > joints[k].effort_high)) {
+      Invalid("action[" + std::to_string(k) + "] (" + joints[k].name +
+              ") = " + std::to_string(action[k]) + " outside the effort limits [" +
+              std::to_string(joints[k].effort_low) + ", " + std::to_string(joints[k].effort_high) +
+              "] (torque_policy reject)");
+    }
+  }
+}
+
+bool Env::WarningCountersRose() const {
+  for (int w = 0; w < kNumDivergenceWarnings; ++w) {
+    if (data_->warning[kDivergenceWarnings[w]].number != warnings_before_[w]) return true;
+  }
+  return false;
+}
+
+void Env::Step(ActionMode mode, const double* action, int action_length, StepResult* result) {
+  ValidateAction(mode, action, action_length);
+  const mjModel* m = model_->mj();
+  mjData* d = data_.get();
+  const EnvConfig& config = model_->config();
+  const auto& joints = model_->joints();
+  const int nu = model_->nu();
+
+  // autoreset: the step after a LAST step starts the next episode
+  if (episode_over_) {
+    BeginEpisode(nullptr);
+    *result = StepResult();
+    return;
+  }
+
+  // the commands: clipped torques, or targets clamped to the joint ranges
+  for (int k = 0; k < nu; ++k) {
+    const ActuatedJoint& j = joints[k];
+    command_[k] = mode == ActionMode::kTorque
+                      ? std::clamp(action[k], j.effort_low, j.effort_high)
+                      : (j.limited ? std::clamp(action[k], j.range[0], j.range[1]) : action[k]);
+  }
+  // switching to position mode restarts the controllers (JointPositionController::starting)
+  if (mode == ActionMode::kPosition && last_mode_ != ActionMode::kPosition) {
+    std::fill(pid_.begin(), pid_.end(), PidState());
+  }
+  if (mode == ActionMode::kTorque) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
+  last_mode_ = mode;
+
+  // substeps: mj_step1 -> controller writes ctrl -> mj_step2
+  for (int w = 0; w < kNumDivergenceWarnings; ++w)
+    warnings_before_[w] = d->warning[kDivergenceWarnings[w]].number;
+  const double dt = m->opt.timestep;
+  bool diverged = false;
+  for (int s = 0; s < model_->substeps() && !diverged; ++s) {
+    mj_step1(m, d);
+    for (int k = 0; k < nu; ++k) {
+      const ActuatedJoint& j = joints[k];
+      double u = command_[k];
+      if (mode == ActionMode::kPosition) {
+        const double error = JointError(j, d->qpos[j.qpos_adr], command_[k]);
+        u = PidUpdate(j.gains, error, dt, &pid_[k]);
+        pid_error_[k] = std::isfinite(error) ? error : 0.0;
+        u = std::isfinite(u) ? std::clamp(u, j.effort_low, j.effort_high) : 0.0;
+      }
+      d->ctrl[j.actuator_id] = u;
+      effort_[k] = u;
+    }
+    mj_step2(m, d);
+    diverged = WarningCountersRose();
+  }
+  // a state MuJoCo did not catch but that is not finite is divergence too
+  for (int i = 0; i < m->nq && !diverged; ++i) diverged = !std::isfinite(d->qpos[i]);
+  for (int i = 0; i < m->nv && !diverged; ++i) diverged = !std::isfinite(d->qvel[i]);
+  if (diverged) {
+    // MuJoCo resets the data on bad numbers; make sure of a finite state whatever happened
+    bool finite = true;
+    for (int i = 0; i < m->nq; ++i) finite &= std::isfinite(d->qpos[i]);
+    for (int i = 0; i < m->nv; ++i) finite &= std::isfinite(d->qvel[i]);
+    if (!finite) mj_resetData(m, d);
+  }
+  // refresh positions so the observation is current
+  mj_kinematics(m, d);
+  ++episode_step_;
+
+  // task: target for the new time, reward, episode end
+  if (config.task.kind == TaskKind::kTrack) {
+    model_->TrackReference(d->time, q0_.data(), target_.data());
+  }
+  StepResult r;
+  r.step_type = StepType::kMid;
+  if (diverged) {
+    r.diverged = true;
+    r.truncated = true;
+    r.reward = config.divergence_reward;
+  } else {
+    r.reward = TaskReward(&r.success);
+    r.terminated = r.success && config.task.terminate_on_success;
+    r.truncated = !r.terminated && episode_step_ >= config.max_episode_steps;
+  }
+  if (r.terminated || r.truncated) r.step_type = StepType::kLast;
+  r.discount = r.terminated ? 0.0 : 1.0;
+  episode_over_ = r.step_type == StepType::kLast;
+  *result = r;
+}
+
+StepResult Env::Step(ActionMode mode, const std::vector<double>& action) {
+  StepResult r;
+  Step(mode, action.data(), static_cast<int>(action.size()), &r);
+  return r;
+}
+
+double Env::TaskReward(bool* success) const {
+  const TaskConfig& task = model_->config().task;
+  *success = false;
+  if (task.kind == TaskKind::kNone) return 0;
+  const mjData* d = data_.get();
+  const auto& joints = model_->joints();
+  // control cost on the applied effort, relative to the limit when there is one
+  double cost = 0;
+  for (size_t k = 0; k < joints.size(); ++k) {
+    const double limit = std::max(std::abs(joints[k].effort_low), std::abs(joints[k].effort_high));
+    const double u = std::isfinite(limit) && limit > 0 ? effort_[k] / limit : effort_[k];
+    cost += u * u;
+  }
+  double distance = 0;
+  if (task.kind == TaskKind::kReach) {
+    const double* p = d->site_xpos + 3 * model_->site_id();
+    for (int i = 0; i < 3; ++i) distance += (p[i] - target_[i]) * (p[i] - target_[i]);
+    distance = std::sqrt(distance);
+    *success = distance < task.success_threshold;
+  } else {
+    for (size_t k = 0; k < joints.size(); ++k) {
+      const double e = d->qpos[joints[k].qpos_adr] - target_[k];
+      distance += e * e;
+    }
+    distance = std::sqrt(distance);
+  }
+  return -distance - task.control_cost_weight * cost;
+}
+
+void Env::Observe(double* out) const {
+  const mjModel* m = model_->mj();
+  const mjData* d = data_.get();
+  const int nu = model_->nu();
+  // the layout of ObservationSpec: qpos, qvel, effort, pid_error, ee_pos, target, time, step
+  double* o = out;
+  o = std::copy(d->qpos, d->qpos + m->nq, o);
+  o = std::copy(d->qvel, d->qvel + m->nv, o);
+  o = std::copy(effort_.data(), effort_.data() + nu, o);
+  o = std::copy(pid_error_.data(), pid_error_.data() + nu, o);
+  const double* site = d->site_xpos + 3 * model_->site_id();
+  o = std::copy(site, site + 3, o);
+  o = std::copy(target_.begin(), target_.end(), o);
+  *o++ = d->time;
+  *o++ = episode_step_;
+}
+
+std::vector<double> Env::Observe() const {
+  std::vector<double> out(observation_size());
+  Observe(out.data());
+  return out;
+}
+
+}  // namespace armenv::sim

@@ -1,0 +1,151 @@
+// One environment: per-env data (mjData, PID states, RNG, episode counters) over a shared,
+// constant ArmModel. reset / step / observe follow DESIGN.md "Time", "PID", "Episodes",
+// "Determinism":
+//
+//   - Step: control_period / timestep substeps, each `mj_step1` -> controller writes ctrl ->
+//     `mj_step2` (never mjcb_control); in position mode the PID of every actuated joint runs on
+//     every substep with dt = timestep; the effort is clamped to the actuator's limits; after the
+//     last substep `mj_kinematics` refreshes the site positions so the observation is current.
+//   - Episodes: every StepResult carries terminated, truncated, step_type and discount
+//     (dm_env). max_episode_steps truncates. After a LAST step the next Step is an autoreset: it
+//     ignores the action (it is still validated), starts a new episode with the env's RNG where
+//     it left off, and returns step_type kFirst, reward 0, discount 1.
+//   - Divergence: when MuJoCo's warning counters mjWARN_BADQPOS/BADQVEL/BADQACC (or BADCTRL, a ctrl
+//     beyond mjMAXVAL = 1e10 that MuJoCo zeroes) rise during a step
+//     (or qpos/qvel stop being finite), the step reports diverged = true, truncated = true, the
+//     configured divergence_reward, and the episode ends. No NaN ever reaches ctrl or leaves Env.
+//   - Reset restores the full state: mj_resetData (qpos, qvel, act, ctrl, qacc_warmstart, time,
+//     warning counters, all of mjData's buffer), PID states, RNG and counters, so a reset after
+//     anything is bit-identical to a reset of a fresh Env with the same seed and options.
+//   - Step before the first Reset throws EnvError(kFailedPrecondition); Observe before it writes
+//     the model's default state (qpos0) with time 0 and a zero target.
+//   - Errors: bad input throws EnvError and leaves the env exactly as it was.
+// No memory is allocated in Step or Observe.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "env/core/mujoco_handles.h"
+#include "env/sim/arm_model.h"
+
+namespace armenv::sim {
+
+// error categories, matching the LCM protocol's status codes
+enum class EnvErrorCode : int8_t {
+  kInvalidArgument = 1,     // NaN/inf, wrong length, out-of-range torque under kReject, ...
+  kNotFound = 2,            // unknown env id
+  kFailedPrecondition = 3,  // step before reset, position mode without gains
+};
+
+class EnvError : public std::runtime_error {
+ public:
+  EnvError(EnvErrorCode code, const std::string& message)
+      : std::runtime_error(message), code_(code) {}
+  EnvErrorCode code() const { return code_; }
+
+ private:
+  EnvErrorCode code_;
+};
+
+// number of MuJoCo warning counters watched for divergence (see Env)
+inline constexpr int kNumDivergenceWarnings = 4;
+
+// dm_env's StepType
+enum class StepType : int8_t { kFirst = 0, kMid = 1, kLast = 2 };
+
+struct StepResult {
+  double reward = 0;
+  double discount = 1;  // 0 when terminated, else 1 (truncation and divergence keep 1)
+  StepType step_type = StepType::kFirst;
+  bool terminated = false;  // the task ended the episode (reach success)
+  bool truncated = false;   // max_episode_steps reached, or divergence
+  bool diverged = false;    // MuJoCo flagged bad qpos/qvel/qacc during this step
+  bool success = false;     // reach: within success_threshold after this step
+};
+
+struct ResetOptions {
+  // initial qpos (nq); empty = qpos0 plus the configured reset noise
+  std::vector<double> qpos;
+  // initial qvel (nv); empty = zero
+  std::vector<double> qvel;
+  // task target: reach 3 (a point, m), track ignored; empty = drawn from the env's RNG
+  std::vector<double> target;
+};
+
+// (batch seed, env index) => the seed of env `index` of a batch seeded `seed` (splitmix64 mix;
+// distinct indices give unrelated streams)
+uint64_t DeriveEnvSeed(uint64_t seed, uint64_t index);
+
+class Env {
+ public:
+  explicit Env(std::shared_ptr<const ArmModel> model);
+
+  Env(const Env&) = delete;
+  Env& operator=(const Env&) = delete;
+  Env(Env&&) = default;
+  Env& operator=(Env&&) = default;
+
+  const ArmModel& model() const { return *model_; }
+  const mjData* data() const { return data_.get(); }
+  int observation_size() const { return model_->observation_spec().size; }
+  int action_size() const { return model_->nu(); }
+
+  // (seed, options) => new episode; the RNG is seeded with `seed`; the reach target and the
+  // reset noise are drawn from it. Throws EnvError(kInvalidArgument) for options of the wrong
+  // size or non-finite values (state unchanged then).
+  void Reset(uint64_t seed, const ResetOptions& options = {});
+
+  // (mode, action (action_size), result) => one env step. Throws EnvError, state unchanged:
+  // kInvalidArgument for a wrong length, NaN/inf, or (kReject) a torque outside the limits;
+  // kFailedPrecondition before the first Reset or for position mode on a model without gains.
+  void Step(ActionMode mode, const double* action, int action_length, StepResult* result);
+  StepResult Step(ActionMode mode, const std::vector<double>& action);
+
+  // (action, mode) => nothing; throws as Step would, without touching anything
+  void ValidateAction(ActionMode mode, const double* action, int action_length) const;
+
+  // (out (observation_size)) => the current observation
+  void Observe(double* out) const;
+  std::vector<double> Observe() const;
+
+  // state accessors
+  bool started() const { return started_; }
+  bool episode_over() const { return episode_over_; }
+  int episode_step() const { return episode_step_; }
+  int64_t episodes() const { return episodes_; }  // episodes started (resets + autoresets)
+  const std::vector<PidState>& pid_states() const { return pid_; }
+  const double* target() const { return target_.data(); }  // (target_size)
+  // applied effort per actuator at the last substep (nu)
+  const double* effort() const { return effort_.data(); }
+
+ private:
+  // (options or null) => new episode from the current RNG state
+  void BeginEpisode(const ResetOptions* options);
+  // => task target and reward for the current state
+  void UpdateTaskTarget();
+  double TaskReward(bool* success) const;
+  bool WarningCountersRose() const;
+
+  std::shared_ptr<const ArmModel> model_;
+  DataPtr data_;
+  std::mt19937_64 rng_;
+  std::vector<PidState> pid_;      // (nu)
+  std::vector<double> effort_;     // (nu) applied ctrl at the last substep
+  std::vector<double> pid_error_;  // (nu) PID error at the last substep
+  std::vector<double> command_;    // (nu) scratch: clipped torques or clamped targets
+  std::vector<double> target_;     // (target_size) current task target
+  std::vector<double> q0_;         // (nu) actuated-joint positions at the episode start
+  int warnings_before_[kNumDivergenceWarnings] = {0, 0, 0, 0};
+  ActionMode last_mode_ = ActionMode::kTorque;
+  bool started_ = false;
+  bool episode_over_ = false;
+  int episode_step_ = 0;
+  int64_t episodes_ = 0;
+};
+
+}  // namespace armenv::sim

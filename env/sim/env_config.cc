@@ -1,0 +1,187 @@
+#include "env/sim/env_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "mjcf/text_io.h"
+
+namespace armenv::sim {
+
+namespace {
+
+[[noreturn]] void Fail(const std::string& source, const YAML::Node& node,
+                       const std::string& message) {
+  throw std::invalid_argument(source + ":" + std::to_string(node.Mark().line + 1) + ": " + message);
+}
+
+double Number(const std::string& source, const YAML::Node& node, const std::string& key) {
+  double v = 0;
+  if (!node.IsScalar() || !ParseDouble(node.Scalar(), &v) || !std::isfinite(v)) {
+    Fail(source, node, key + " must be a finite number");
+  }
+  return v;
+}
+
+int Integer(const std::string& source, const YAML::Node& node, const std::string& key) {
+  const double v = Number(source, node, key);
+  if (v != std::floor(v) || std::abs(v) > 1e9) Fail(source, node, key + " must be an integer");
+  return static_cast<int>(v);
+}
+
+bool Bool(const std::string& source, const YAML::Node& node, const std::string& key) {
+  if (node.IsScalar()) {
+    const std::string& s = node.Scalar();
+    if (s == "true" || s == "True" || s == "1") return true;
+    if (s == "false" || s == "False" || s == "0") return false;
+  }
+  Fail(source, node, key + " must be true or false");
+}
+
+std::string Text(const std::string& source, const YAML::Node& node, const std::string& key) {
+  if (!node.IsScalar()) Fail(source, node, key + " must be a string");
+  return node.Scalar();
+}
+
+void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* task) {
+  if (!node.IsMap()) Fail(source, node, "task must be a map");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node& v = it->second;
+    if (key == "kind") {
+      const std::string kind = Text(source, v, "task.kind");
+      if (kind == "none") {
+        task->kind = TaskKind::kNone;
+      } else if (kind == "reach") {
+        task->kind = TaskKind::kReach;
+      } else if (kind == "track") {
+        task->kind = TaskKind::kTrack;
+      } else {
+        Fail(source, v, "task.kind must be none, reach or track, got '" + kind + "'");
+      }
+    } else if (key == "control_cost_weight") {
+      task->control_cost_weight = Number(source, v, "task." + key);
+    } else if (key == "success_threshold") {
+      task->success_threshold = Number(source, v, "task." + key);
+    } else if (key == "terminate_on_success") {
+      task->terminate_on_success = Bool(source, v, "task." + key);
+    } else if (key == "trajectory_file") {
+      task->trajectory_file = Text(source, v, "task." + key);
+    } else if (key == "steps") {
+      if (!v.IsSequence()) Fail(source, v, "task.steps must be a list of {time, q}");
+      task->steps.clear();
+      for (const auto& s : v) {
+        if (!s.IsMap() || !s["time"] || !s["q"] || !s["q"].IsSequence()) {
+          Fail(source, s, "task.steps entries are {time: T, q: [q1, ...]}");
+        }
+        TrackStep step;
+        step.time = Number(source, s["time"], "task.steps.time");
+        for (const auto& q : s["q"]) step.q.push_back(Number(source, q, "task.steps.q"));
+        task->steps.push_back(step);
+      }
+    } else {
+      Fail(source, it->first, "unknown key 'task." + key + "'");
+    }
+  }
+}
+
+}  // namespace
+
+const char* TaskKindName(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kReach:
+      return "reach";
+    case TaskKind::kTrack:
+      return "track";
+    default:
+      return "none";
+  }
+}
+
+const char* TorquePolicyName(TorquePolicy policy) {
+  return policy == TorquePolicy::kReject ? "reject" : "clip";
+}
+
+EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source) {
+  EnvConfig c;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(source + ":" + std::to_string(e.mark.line + 1) +
+                                ": YAML syntax error: " + e.msg);
+  }
+  if (!root || root.IsNull()) return c;
+  if (!root.IsMap()) Fail(source, root, "expected a map of settings");
+  for (auto it = root.begin(); it != root.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node& v = it->second;
+    if (key == "timestep") {
+      c.timestep = Number(source, v, key);
+    } else if (key == "control_period") {
+      c.control_period = Number(source, v, key);
+    } else if (key == "max_episode_steps") {
+      c.max_episode_steps = Integer(source, v, key);
+    } else if (key == "torque_policy") {
+      const std::string p = Text(source, v, key);
+      if (p == "clip") {
+        c.torque_policy = TorquePolicy::kClip;
+      } else if (p == "reject") {
+        c.torque_policy = TorquePolicy::kReject;
+      } else {
+        Fail(source, v, "torque_policy must be clip or reject, got '" + p + "'");
+      }
+    } else if (key == "site") {
+      c.site = Text(source, v, key);
+    } else if (key == "reset_noise") {
+      c.reset_noise = Number(source, v, key);
+    } else if (key == "divergence_reward") {
+      c.divergence_reward = Number(source, v, key);
+    } else if (key == "task") {
+      ReadTask(source, v, &c.task);
+    } else {
+      Fail(source, it->first, "unknown key '" + key + "'");
+    }
+  }
+  return c;
+}
+
+EnvConfig LoadEnvConfigFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot open env config");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseEnvConfigYaml(text.str(), path);
+}
+
+std::string WriteEnvConfigYaml(const EnvConfig& c) {
+  std::string out;
+  out += "timestep: " + FormatDouble(c.timestep) + "\n";
+  out += "control_period: " + FormatDouble(c.control_period) + "\n";
+  out += "max_episode_steps: " + std::to_string(c.max_episode_steps) + "\n";
+  out += std::string("torque_policy: ") + TorquePolicyName(c.torque_policy) + "\n";
+  out += "site: \"" + c.site + "\"\n";
+  out += "reset_noise: " + FormatDouble(c.reset_noise) + "\n";
+  out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
+  out += "task:\n";
+  out += std::string("  kind: ") + TaskKindName(c.task.kind) + "\n";
+  out += "  control_cost_weight: " + FormatDouble(c.task.control_cost_weight) + "\n";
+  out += "  success_threshold: " + FormatDouble(c.task.success_threshold) + "\n";
+  out += std::string("  terminate_on_success: ") +
+         (c.task.terminate_on_success ? "true" : "false") + "\n";
+  if (!c.task.trajectory_file.empty()) {
+    out += "  trajectory_file: \"" + c.task.trajectory_file + "\"\n";
+  }
+  if (!c.task.steps.empty()) {
+    out += "  steps:\n";
+    for (const auto& s : c.task.steps) {
+      out += "    - {time: " + FormatDouble(s.time) + ", q: [" + FormatDoubles(s.q, ", ") + "]}\n";
+    }
+  }
+  return out;
+}
+
+}  // namespace armenv::sim

@@ -1,0 +1,81 @@
+// Env configuration: timing, episode length, action policy and the task, with defaults.
+//
+// An EnvConfig is part of the (immutable) ArmModel: every env built on one ArmModel shares it.
+// It can be written to and read from YAML (`armenv rollout --config FILE`, and the `config`
+// attribute of rollout HDF5 files):
+//
+//   timestep: 0.001            # physics timestep, s
+//   control_period: 0.02       # one env step, s (must be a whole number of timesteps)
+//   max_episode_steps: 500     # truncation
+//   torque_policy: clip        # clip | reject (torque actions outside the effort limits)
+//   site: tool                 # end-effector site
+//   reset_noise: 0             # uniform qpos noise at reset, +- rad (or m)
+//   divergence_reward: 0       # reward of a step that diverged
+//   task:
+//     kind: reach              # none | reach | track
+//     control_cost_weight: 0.001
+//     success_threshold: 0.05  # reach, m
+//     terminate_on_success: true
+//     steps:                   # track: piecewise-constant joint reference
+//       - {time: 0.5, q: [0, 0, 0, 0.5, 0]}
+//     trajectory_file: ref.csv # track: "t,q1,...,qn" rows, linearly interpolated
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace armenv::sim {
+
+enum class TaskKind { kNone, kReach, kTrack };
+
+// what happens to a torque action outside the actuator's effort limits
+enum class TorquePolicy {
+  kClip,    // clipped to [low, high] (the applied effort is what the observation reports)
+  kReject,  // the whole request is rejected with an error, state unchanged
+};
+
+// one segment of a piecewise-constant joint reference: from `time` (s since reset) on, the
+// reference is `q` (one value per actuated joint, rad or m), until the next step's time
+struct TrackStep {
+  double time = 0;
+  std::vector<double> q;
+};
+
+struct TaskConfig {
+  TaskKind kind = TaskKind::kNone;
+  // reward = -distance - control_cost_weight * sum_k (effort_k / effort_limit_k)^2
+  double control_cost_weight = 1e-3;
+  // reach: success when the site is closer than this to the target, m
+  double success_threshold = 0.05;
+  // reach: success ends the episode (terminated, discount 0)
+  bool terminate_on_success = true;
+  // track: a step sequence (sorted by time) or a trajectory file; exactly one of the two
+  std::vector<TrackStep> steps;
+  std::string trajectory_file;
+};
+
+struct EnvConfig {
+  double timestep = 0.001;       // physics timestep, s (replaces the MJCF's option timestep)
+  double control_period = 0.02;  // env step, s; the paper's 50 Hz
+  int max_episode_steps = 500;   // steps before truncation
+  TorquePolicy torque_policy = TorquePolicy::kClip;
+  std::string site = "tool";     // end-effector site name
+  double reset_noise = 0;        // uniform noise added to qpos0 at reset, +- (rad or m)
+  double divergence_reward = 0;  // reward reported for a step that diverged
+  TaskConfig task;
+};
+
+// (kind) => "none" | "reach" | "track"
+const char* TaskKindName(TaskKind kind);
+const char* TorquePolicyName(TorquePolicy policy);
+
+// (YAML text, source name) => config; keys absent from the text keep their defaults.
+// Throws std::invalid_argument naming source, line and key for unknown keys or bad values.
+[[nodiscard]] EnvConfig ParseEnvConfigYaml(const std::string& text,
+                                           const std::string& source = "config");
+[[nodiscard]] EnvConfig LoadEnvConfigFile(const std::string& path);
+
+// (config) => YAML text that ParseEnvConfigYaml reads back to the same values
+[[nodiscard]] std::string WriteEnvConfigYaml(const EnvConfig& config);
+
+}  // namespace armenv::sim

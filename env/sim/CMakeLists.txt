@@ -2,6 +2,7 @@
 # tasks, and the batch on a worker pool.
 add_library(armenv_sim STATIC
   arm_model.cc
+  batch.cc
   env.cc
   env_config.cc
   pid.cc

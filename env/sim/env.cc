@@ -59,9 +59,8 @@ Env::Env(std::shared_ptr<const ArmModel> model) : model_(std::move(model)) {
   mj_kinematics(model_->mj(), data_.get());
 }
 
-void Env::Reset(uint64_t seed, const ResetOptions& options) {
+void Env::ValidateResetOptions(const ResetOptions& options) const {
   const mjModel* m = model_->mj();
-  // validate everything first: a failed reset changes nothing
   auto check = [](const std::vector<double>& v, int expected, const char* what) {
     if (v.empty()) return;
     if (static_cast<int>(v.size()) != expected) {
@@ -75,6 +74,11 @@ void Env::Reset(uint64_t seed, const ResetOptions& options) {
   check(options.qpos, m->nq, "qpos");
   check(options.qvel, m->nv, "qvel");
   if (model_->config().task.kind == TaskKind::kReach) check(options.target, 3, "target");
+}
+
+void Env::Reset(uint64_t seed, const ResetOptions& options) {
+  // validate everything first: a failed reset changes nothing
+  ValidateResetOptions(options);
   rng_.seed(seed);
   BeginEpisode(&options);
 }

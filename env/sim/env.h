@@ -106,6 +106,9 @@ class Env {
   void Step(ActionMode mode, const double* action, int action_length, StepResult* result);
   StepResult Step(ActionMode mode, const std::vector<double>& action);
 
+  // (options) => nothing; throws as Reset would, without touching anything
+  void ValidateResetOptions(const ResetOptions& options) const;
+
   // (action, mode) => nothing; throws as Step would, without touching anything
   void ValidateAction(ActionMode mode, const double* action, int action_length) const;
 

@@ -3,3 +3,4 @@ armenv_add_test(controllers_test SOURCES controllers_test.cc LIBS armenv_control
 armenv_add_test(render_test SOURCES render_test.cc LIBS armenv_render armenv_core Threads::Threads)
 armenv_add_test(sim_pid_test SOURCES sim_pid_test.cc LIBS armenv_sim)
 armenv_add_test(sim_env_test SOURCES sim_env_test.cc LIBS armenv_sim)
+armenv_add_test(sim_batch_test SOURCES sim_batch_test.cc LIBS armenv_sim)

@@ -7,8 +7,9 @@ target_link_libraries(armenv_cli PUBLIC armenv_textio PRIVATE armenv_warnings)
 add_executable(armenv
   armenv/main.cc
   armenv/render_cmd.cc
+  armenv/rollout_cmd.cc
 )
-target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_warnings)
+target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout armenv_warnings)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)

@@ -15,3 +15,9 @@ target_link_libraries(armenv_sim
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(armenv_sim PRIVATE -Wno-dangling-pointer)
 endif()
+
+# headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5
+add_library(armenv_rollout STATIC rollout.cc)
+target_include_directories(armenv_rollout PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_rollout SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(armenv_rollout PUBLIC armenv_sim PRIVATE ${HDF5_C_LIBRARIES} armenv_warnings)

@@ -1,0 +1,113 @@
+// armenv rollout: headless batch rollouts of the env into an HDF5 file.
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+
+#include "env/sim/rollout.h"
+#include "mjcf/text_io.h"
+#include "tools/common/command.h"
+#include "tools/common/flags.h"
+
+namespace {
+
+using armenv::cli::kExitOk;
+namespace sim = armenv::sim;
+
+int RunRollout(int argc, char** argv, int first) {
+  std::string model_path, controllers_path, config_path, policy = "random", task, out;
+  int envs = 1, episodes = 1, threads = 1, max_steps = 0;
+  long long seed = 0;
+  armenv::cli::FlagParser flags(
+      "armenv rollout",
+      "armenv rollout --model MJCF [--controllers YAML] [--config ENV.yaml] --envs N "
+      "--episodes E --threads T --policy random|zero|pid-steps --seed S --out FILE.h5");
+  flags.AddString("model", &model_path, "MJCF file (required)");
+  flags.AddString(
+      "controllers", &controllers_path,
+      "ros_control YAML with the PID gains (default: the MJCF's armenv_pid_* numerics)");
+  flags.AddString("config", &config_path, "env config YAML (timing, episode length, task)");
+  flags.AddString("task", &task, "override the config's task: none | reach | track");
+  flags.AddInt("max-episode-steps", &max_steps, "override the config's max_episode_steps");
+  flags.AddInt("envs", &envs, "parallel envs, default 1");
+  flags.AddInt("episodes", &episodes, "episodes in total, default 1");
+  flags.AddInt("threads", &threads, "worker threads, default 1");
+  flags.AddString("policy", &policy,
+                  "random (torques uniform in the limits), zero (zero torques), pid-steps "
+                  "(position targets following the track reference; default: the paper-like "
+                  "step sequence); default random");
+  flags.AddInt64("seed", &seed, "seed of episode 0 .. E-1 resets and the policy, default 0");
+  flags.AddString("out", &out, "output HDF5 file (required)");
+  int rc = kExitOk;
+  if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (model_path.empty()) return flags.UsageError("--model is required");
+  if (out.empty()) return flags.UsageError("--out is required");
+  if (envs < 1 || episodes < 1 || threads < 1) {
+    return flags.UsageError("--envs, --episodes and --threads must be >= 1");
+  }
+  sim::RolloutOptions options;
+  if (policy == "random") {
+    options.policy = sim::RolloutPolicy::kRandom;
+  } else if (policy == "zero") {
+    options.policy = sim::RolloutPolicy::kZero;
+  } else if (policy == "pid-steps") {
+    options.policy = sim::RolloutPolicy::kPidSteps;
+  } else {
+    return flags.UsageError("--policy must be random, zero or pid-steps, got '" + policy + "'");
+  }
+
+  // the env config, with command-line overrides
+  sim::EnvConfig config;
+  if (!config_path.empty()) config = sim::LoadEnvConfigFile(config_path);
+  if (!task.empty()) {
+    if (task == "none") {
+      config.task.kind = sim::TaskKind::kNone;
+    } else if (task == "reach") {
+      config.task.kind = sim::TaskKind::kReach;
+    } else if (task == "track") {
+      config.task.kind = sim::TaskKind::kTrack;
+    } else {
+      return flags.UsageError("--task must be none, reach or track, got '" + task + "'");
+    }
+  }
+  if (max_steps > 0) config.max_episode_steps = max_steps;
+  // pid-steps follows the track reference: the default step sequence unless the config has one
+  if (options.policy == sim::RolloutPolicy::kPidSteps &&
+      (config.task.kind != sim::TaskKind::kTrack ||
+       (config.task.steps.empty() && config.task.trajectory_file.empty()))) {
+    sim::EnvConfig probe = config;
+    probe.task = sim::TaskConfig();
+    auto arm = sim::ArmModel::Load(model_path, controllers_path, probe);
+    config.task.kind = sim::TaskKind::kTrack;
+    config.task.steps = sim::DefaultStepSequence(*arm);
+    config.task.trajectory_file.clear();
+  }
+  auto arm = sim::ArmModel::Load(model_path, controllers_path, config);
+  for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+
+  options.envs = envs;
+  options.episodes = episodes;
+  options.threads = threads;
+  options.seed = static_cast<uint64_t>(seed);
+  options.out = out;
+  options.model_path = model_path;
+  options.controllers_path = controllers_path;
+  const bool tty = isatty(2);
+  if (tty) {
+    options.progress = [](int done, int total) {
+      std::fprintf(stderr, "\rarmenv rollout: episode %d/%d", done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  }
+  const sim::RolloutSummary s = sim::RunRollout(arm, options);
+  const double secs = s.seconds > 0 ? s.seconds : 1e-9;
+  std::printf("episodes %d, env steps %lld, env steps/s %s, physics steps/s %s, wrote %s\n",
+              s.episodes, static_cast<long long>(s.env_steps),
+              armenv::FormatDouble(std::round(s.env_steps / secs)).c_str(),
+              armenv::FormatDouble(std::round(s.physics_steps / secs)).c_str(), out.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+ARMENV_COMMAND("rollout", "headless batch rollouts of the env into an HDF5 file", RunRollout);

@@ -8,8 +8,9 @@ add_executable(armenv
   armenv/main.cc
   armenv/render_cmd.cc
   armenv/rollout_cmd.cc
+  armenv/bench_cmd.cc
 )
-target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout armenv_warnings)
+target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout nlohmann_json::nlohmann_json armenv_warnings)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)

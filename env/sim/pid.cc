@@ -12,6 +12,13 @@ constexpr double kTwoPi = 2.0 * M_PI;
 
 // (angle) => angle in [0, 2 pi) (angles::normalize_angle_positive)
 double NormalizeAnglePositive(double angle) {
+  // fast path with the same result bit for bit: fmod(a, 2pi) == a for |a| < 2pi, and for
+  // x = a + 2pi in [2pi, 4pi) fmod(x, 2pi) == x - 2pi, which is exact (Sterbenz)
+  if (std::abs(angle) < kTwoPi) {
+    const double x = angle + kTwoPi;
+    if (x < kTwoPi) return x;
+    if (x < 2 * kTwoPi) return x - kTwoPi;
+  }
   return std::fmod(std::fmod(angle, kTwoPi) + kTwoPi, kTwoPi);
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 namespace armenv::sim {
@@ -112,6 +113,32 @@ TEST(SimPid, AngleHelpers) {
   // from outside the limits: a direction is still given, but the call reports failure
   EXPECT_FALSE(ShortestAngularDistanceWithLargeLimits(2.0, 0.5, -1, 1, &d));
   EXPECT_NEAR(d, -1.5, kTight);
+}
+
+}  // namespace
+}  // namespace armenv::sim
+
+namespace armenv::sim {
+namespace {
+
+TEST(SimPid, NormalizeAngleFastPathIsBitIdenticalToFmod) {
+  // the reference: angles::normalize_angle written with two fmods
+  auto reference = [](double a) {
+    const double two_pi = 2.0 * M_PI;
+    double p = std::fmod(std::fmod(a, two_pi) + two_pi, two_pi);
+    if (p > M_PI) p -= two_pi;
+    return p;
+  };
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-7, 7);
+  for (int k = 0; k < 200000; ++k) {
+    const double a = u(rng);
+    EXPECT_EQ(NormalizeAngle(a), reference(a)) << a;
+  }
+  for (double a : {0.0, -0.0, M_PI, -M_PI, 2 * M_PI, -2 * M_PI, std::nextafter(2 * M_PI, 0.0),
+                   std::nextafter(-2 * M_PI, 0.0), 1e-300, -1e-300, 100.0, -100.0}) {
+    EXPECT_EQ(NormalizeAngle(a), reference(a)) << a;
+  }
 }
 
 }  // namespace

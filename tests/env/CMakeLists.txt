@@ -6,3 +6,6 @@ armenv_add_test(sim_env_test SOURCES sim_env_test.cc LIBS armenv_sim)
 armenv_add_test(sim_batch_test SOURCES sim_batch_test.cc LIBS armenv_sim)
 armenv_add_test(sim_rollout_test SOURCES sim_rollout_test.cc LIBS armenv_rollout ${HDF5_C_LIBRARIES})
 target_include_directories(sim_rollout_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+armenv_add_test(tune_test
+  SOURCES tune_rules_test.cc tune_metrics_test.cc tune_zn_test.cc tune_refine_test.cc
+  LIBS armenv_tune)

@@ -1,0 +1,66 @@
+// The empirical procedure as an automatic refinement, on linear joint-like plants: the result
+// meets its stated targets when re-measured independently.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "env/tune/linear_plant.h"
+#include "env/tune/reaction_curve.h"
+#include "env/tune/refine.h"
+
+namespace armenv::tune {
+namespace {
+
+void ExpectMeets(const StepMetrics& m, const RefineTargets& t) {
+  ASSERT_TRUE(m.valid) << m.problem;
+  EXPECT_TRUE(m.rose);
+  EXPECT_LE(m.rise_time, t.rise_time);
+  EXPECT_LE(m.overshoot, t.overshoot);
+  EXPECT_TRUE(m.settled);
+  EXPECT_LE(m.settling_time, t.settling_time);
+  EXPECT_LE(std::abs(m.relative_static_error), t.static_error);
+}
+
+TEST(TuneRefine, DampedJointFromWeakGains) {
+  // J = 2, b = 0.5: a joint without gravity; start far too soft
+  LinearPlant plant({1}, {2, 0.5, 0}, 2e-3, 1);
+  RefineTargets targets;
+  RefineOptions options;
+  options.amplitude = 0.5;
+  options.duration = 4;
+  options.i_clamp = 100;
+  const RefineResult r = RefineGains(plant, {1, 0, 0, 0, true}, targets, options);
+  EXPECT_TRUE(r.met);
+  ASSERT_FALSE(r.rounds.empty());
+  EXPECT_EQ(r.rounds.back().action, "done");
+  // independently re-measured
+  ExpectMeets(ClosedLoopMetrics(plant.ClosedLoopStep(r.gains, 0.5, 4)), targets);
+  EXPECT_GT(r.gains.p, 1);
+  EXPECT_GT(r.gains.d, 0);
+}
+
+TEST(TuneRefine, SpringNeedsIntegralForStaticError) {
+  // a joint with a spring (gravity-like stiffness): P/PD leaves a static error k / (k + Kp)
+  LinearPlant plant({1}, {1, 2, 20}, 2e-3, 1);
+  RefineTargets targets;
+  targets.static_error = 0.005;
+  RefineOptions options;
+  options.amplitude = 0.2;
+  options.i_clamp = 50;
+  const RefineResult r = RefineGains(plant, {5, 0, 0, 0, true}, targets, options);
+  EXPECT_TRUE(r.met);
+  EXPECT_GT(r.gains.i, 0);
+  EXPECT_EQ(r.gains.i_clamp, 50);
+  ExpectMeets(ClosedLoopMetrics(plant.ClosedLoopStep(r.gains, 0.2, options.duration)), targets);
+}
+
+TEST(TuneRefine, RejectsBadOptions) {
+  LinearPlant plant({1}, {1, 1, 0}, 1e-2, 1);
+  RefineOptions o;
+  o.factor = 1;
+  EXPECT_THROW((void)RefineGains(plant, {1, 0, 0, 0, true}, {}, o), TuneError);
+  EXPECT_THROW((void)RefineGains(plant, {0, 0, 0, 0, true}, {}, {}), TuneError);
+}
+
+}  // namespace
+}  // namespace armenv::tune

@@ -9,3 +9,6 @@ target_include_directories(sim_rollout_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 armenv_add_test(tune_test
   SOURCES tune_rules_test.cc tune_metrics_test.cc tune_zn_test.cc tune_refine_test.cc
   LIBS armenv_tune)
+armenv_add_test(sim_task_test SOURCES sim_task_test.cc LIBS armenv_sim)
+armenv_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(sim_cli_test armenv)

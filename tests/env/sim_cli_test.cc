@@ -1,0 +1,90 @@
+// armenv rollout / armenv bench as a user runs them: exit codes, messages, the JSON keys.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kArmenv = std::string(ARMENV_BINARY_DIR) + "/bin/armenv";
+const std::string kArm = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5.xml";
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+// (arguments) => exit code, stdout, stderr of `armenv ARGS`
+CliRun Armenv(const std::string& args) {
+  const std::string base = ::testing::TempDir() + "/cli_" + std::to_string(getpid());
+  const std::string cmd =
+      "ARMENV_QUIET_MUJOCO=1 " + kArmenv + " " + args + " > " + base + ".out 2> " + base + ".err";
+  CliRun r;
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto slurp = [](const std::string& path) {
+    std::ifstream f(path);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  std::remove((base + ".out").c_str());
+  std::remove((base + ".err").c_str());
+  return r;
+}
+
+TEST(SimCli, RolloutUsageAndInputErrors) {
+  EXPECT_EQ(Armenv("rollout --out x.h5").code, 2);
+  EXPECT_EQ(Armenv("rollout --model " + kArm + " --out x.h5 --policy bogus").code, 2);
+  EXPECT_EQ(Armenv("rollout --model " + kArm + " --out x.h5 --envs 0").code, 2);
+  CliRun r = Armenv("rollout --model /nonexistent/arm.xml --out x.h5");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/arm.xml"), std::string::npos) << r.err;
+  // a controllers file naming a joint the model lacks
+  const std::string yaml = ::testing::TempDir() + "/bad_ctl_" + std::to_string(getpid()) + ".yaml";
+  {
+    std::ofstream f(yaml);
+    f << "c:\n  type: effort_controllers/JointPositionController\n  joint: elbow\n  pid: {p: 1}\n";
+  }
+  r = Armenv("rollout --model " + kArm + " --controllers " + yaml + " --out x.h5");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown joint 'elbow'"), std::string::npos) << r.err;
+  std::remove(yaml.c_str());
+}
+
+TEST(SimCli, RolloutWritesAFileAndASummary) {
+  const std::string out = ::testing::TempDir() + "/cli_rollout_" + std::to_string(getpid()) + ".h5";
+  const CliRun r = Armenv("rollout --model " + kArm +
+                          " --envs 2 --episodes 3 --threads 2 --policy zero --seed 4 "
+                          "--max-episode-steps 5 --out " +
+                          out);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("episodes 3, env steps 15"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("physics steps/s"), std::string::npos) << r.out;
+  std::ifstream f(out, std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "HDF");
+  std::remove(out.c_str());
+}
+
+TEST(SimCli, BenchPrintsTheJsonKeys) {
+  const CliRun r = Armenv("bench --model " + kArm + " --seconds 0.01 --repeats 1 --envs 2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"env_physics_steps_per_s", "raw_physics_steps_per_s",
+                          "batch_env_steps_per_s_1thread", "batch_env_steps_per_s_2threads"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+    EXPECT_GT(j[key].get<double>(), 0.0) << key;
+  }
+  EXPECT_EQ(Armenv("bench --json").code, 2);
+}
+
+}  // namespace

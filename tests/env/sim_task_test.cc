@@ -1,0 +1,202 @@
+// Tasks (reach, track from steps or a file), the env config YAML, and no allocation in step.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+
+#include "env/sim/batch.h"
+#include "env/sim/env_config.h"
+#include "tests/env/sim_test_util.h"
+
+// count every operator new in this test binary (MuJoCo allocates with malloc, only in
+// mj_makeData; its step uses its own preallocated stack). GCC 12 flags malloc-backed operator
+// new replacements as mismatched; they are not.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace armenv::sim {
+namespace {
+
+// reward and distance computed here and by the env agree to this, (m or rad)
+constexpr double kRewardTolerance = 1e-12;
+
+TEST(SimTask, ReachRewardIsMinusDistanceMinusControlCost) {
+  EnvConfig c;
+  c.task.kind = TaskKind::kReach;
+  c.task.control_cost_weight = 0.01;
+  c.task.success_threshold = 0.0;  // never succeeds here
+  auto arm = testing::TestArm(c);
+  Env env(arm);
+  env.Reset(8);
+  const ObservationSpec& spec = arm->observation_spec();
+  const int ee = spec.Find("ee_pos")->offset, target = spec.Find("target")->offset;
+  const int effort = spec.Find("effort")->offset;
+  // the target is reachable: inside the reach radius and different per seed
+  const auto obs0 = env.Observe();
+  double norm = 0;
+  for (int i = 0; i < 3; ++i) norm += obs0[target + i] * obs0[target + i];
+  EXPECT_LE(std::sqrt(norm), arm->reach_radius());
+  Env other(arm);
+  other.Reset(9);
+  EXPECT_NE(other.Observe()[target], obs0[target]);
+  for (int k = 0; k < 5; ++k) {
+    const StepResult r = env.Step(ActionMode::kTorque, {3, -4, 2, 1, 0.5});
+    const auto obs = env.Observe();
+    double d2 = 0, cost = 0;
+    for (int i = 0; i < 3; ++i) d2 += std::pow(obs[ee + i] - obs[target + i], 2);
+    for (int j = 0; j < 5; ++j) {
+      const auto& aj = arm->joints()[j];
+      cost += std::pow(obs[effort + j] / std::max(-aj.effort_low, aj.effort_high), 2);
+    }
+    EXPECT_NEAR(r.reward, -std::sqrt(d2) - 0.01 * cost, kRewardTolerance);
+    EXPECT_FALSE(r.success);
+  }
+}
+
+TEST(SimTask, ReachSuccessTerminatesWithDiscountZero) {
+  EnvConfig c;
+  c.task.kind = TaskKind::kReach;
+  auto arm = testing::TestArm(c);
+  Env env(arm);
+  // a target at the tool's rest position: holding still succeeds at once
+  Env probe(arm);
+  probe.Reset(1);
+  const auto obs = probe.Observe();
+  const int ee = arm->observation_spec().Find("ee_pos")->offset;
+  ResetOptions o;
+  o.target.assign(obs.begin() + ee, obs.begin() + ee + 3);
+  env.Reset(1, o);
+  const StepResult r = env.Step(ActionMode::kPosition, {0, 0, 0, 0, 0});
+  EXPECT_TRUE(r.success);
+  EXPECT_TRUE(r.terminated);
+  EXPECT_FALSE(r.truncated);
+  EXPECT_EQ(r.discount, 0.0);
+  EXPECT_EQ(r.step_type, StepType::kLast);
+}
+
+TEST(SimTask, TrackFollowsStepsAndTrajectoryFiles) {
+  // steps: piecewise constant, the reset position before the first step
+  EnvConfig c;
+  c.task.kind = TaskKind::kTrack;
+  c.task.steps = {{0.1, {0.2, 0, 0, 0, 0}}, {0.2, {0.2, 0.3, 0, 0, 0}}};
+  auto arm = testing::TestArm(c);
+  std::vector<double> q0(5, 0.0), q(5);
+  arm->TrackReference(0.05, q0.data(), q.data());
+  EXPECT_EQ(q, q0);
+  arm->TrackReference(0.15, q0.data(), q.data());
+  EXPECT_EQ(q, (std::vector<double>{0.2, 0, 0, 0, 0}));
+  arm->TrackReference(5.0, q0.data(), q.data());
+  EXPECT_EQ(q, (std::vector<double>{0.2, 0.3, 0, 0, 0}));
+  // the observation's target is the reference at the current time; reward -|q - q_ref| - cost
+  Env env(arm);
+  env.Reset(1);
+  const int target = arm->observation_spec().Find("target")->offset;
+  StepResult r;
+  for (int k = 0; k < 6; ++k) r = env.Step(ActionMode::kTorque, {0, 0, 0, 0, 0});
+  EXPECT_EQ(env.Observe()[target], 0.2);  // t = 0.12 s
+  // a trajectory file: linear interpolation, clamped to the joint range
+  const std::string path = ::testing::TempDir() + "/traj_" + std::to_string(getpid()) + ".csv";
+  {
+    std::ofstream f(path);
+    f << "t,q1,q2,q3,q4,q5\n0,0,0,0,0,0\n1,1,10,0,0,-1\n";
+  }
+  EnvConfig t;
+  t.task.kind = TaskKind::kTrack;
+  t.task.trajectory_file = path;
+  auto file_arm = testing::TestArm(t);
+  file_arm->TrackReference(0.5, q0.data(), q.data());
+  EXPECT_DOUBLE_EQ(q[0], 0.5);
+  EXPECT_DOUBLE_EQ(q[1], 1.0);  // 5 clamped to joint2's range [-2, 2] -> row value 2, half 1
+  EXPECT_DOUBLE_EQ(q[4], -0.5);
+  // bad files name the line
+  {
+    std::ofstream f(path);
+    f << "0,0,0,0,0,0\n1,1,x,0,0,0\n";
+  }
+  try {
+    (void)testing::TestArm(t);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: "), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+  // track with neither steps nor a file is an error
+  EnvConfig none;
+  none.task.kind = TaskKind::kTrack;
+  EXPECT_THROW((void)testing::TestArm(none), std::invalid_argument);
+}
+
+TEST(SimTask, EnvConfigYamlRoundTripsAndNamesBadKeys) {
+  EnvConfig c;
+  c.timestep = 0.0005;
+  c.control_period = 0.01;
+  c.max_episode_steps = 77;
+  c.torque_policy = TorquePolicy::kReject;
+  c.reset_noise = 0.125;
+  c.divergence_reward = -10;
+  c.task.kind = TaskKind::kTrack;
+  c.task.control_cost_weight = 0.3;
+  c.task.steps = {{0.5, {1, 2, 3, 4, 5}}, {1.5, {0.1, 0.2, 0.3, 0.4, 0.5}}};
+  const EnvConfig r = ParseEnvConfigYaml(WriteEnvConfigYaml(c));
+  EXPECT_EQ(r.timestep, c.timestep);
+  EXPECT_EQ(r.control_period, c.control_period);
+  EXPECT_EQ(r.max_episode_steps, 77);
+  EXPECT_EQ(r.torque_policy, TorquePolicy::kReject);
+  EXPECT_EQ(r.reset_noise, 0.125);
+  EXPECT_EQ(r.divergence_reward, -10.0);
+  EXPECT_EQ(r.task.kind, TaskKind::kTrack);
+  EXPECT_EQ(r.task.control_cost_weight, 0.3);
+  ASSERT_EQ(r.task.steps.size(), 2u);
+  EXPECT_EQ(r.task.steps[1].q, c.task.steps[1].q);
+  try {
+    (void)ParseEnvConfigYaml("timestep: 0.001\ntask:\n  kind: reach\n  sucess_threshold: 1\n",
+                             "e.yaml");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("e.yaml:4: unknown key 'task.sucess_threshold'"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW((void)ParseEnvConfigYaml("torque_policy: maybe\n"), std::invalid_argument);
+  EXPECT_THROW((void)ParseEnvConfigYaml("max_episode_steps: 1.5\n"), std::invalid_argument);
+}
+
+TEST(SimTask, StepAndBatchStepDoNotAllocate) {
+  EnvConfig c;
+  c.task.kind = TaskKind::kReach;
+  c.max_episode_steps = 10;  // autoresets inside the counted loop
+  auto arm = testing::TestArm(c);
+  Env env(arm);
+  env.Reset(1);
+  std::vector<double> action = {0.1, 0.2, 0.3, 0.4, 0.5}, obs(env.observation_size());
+  StepResult r;
+  Batch batch(arm, 4, 2);
+  batch.ResetAll(3);
+  std::vector<double> actions(4 * 5, 0.2), batch_obs(4 * env.observation_size());
+  std::vector<StepResult> results(4);
+  // warm up (thread start-up, lazy initialisation)
+  env.Step(ActionMode::kPosition, action.data(), 5, &r);
+  batch.StepAll(ActionMode::kPosition, actions.data(), results.data(), batch_obs.data());
+  const long before = g_allocations.load();
+  for (int k = 0; k < 30; ++k) {
+    env.Step(k % 2 ? ActionMode::kTorque : ActionMode::kPosition, action.data(), 5, &r);
+    env.Observe(obs.data());
+    batch.StepAll(ActionMode::kPosition, actions.data(), results.data(), batch_obs.data());
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+}  // namespace
+}  // namespace armenv::sim

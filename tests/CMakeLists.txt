@@ -22,12 +22,6 @@ function(armenv_add_test name)
     PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "ARMENV_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-foreach(area mjcf env tools scripts fuzz bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
-  endif()
-endforeach()
-
 # armenv_add_fuzzer(NAME SOURCES a.cc LIBS l1 [SEEDS dir] [SECONDS n])
 # a libFuzzer target (only with -DARMENV_BUILD_FUZZERS=ON and clang, usually with
 # -DARMENV_SANITIZE=ON). scripts/tests.d/60-fuzz.sh builds `armenv_fuzzers` and runs each one
@@ -70,3 +64,10 @@ function(armenv_add_benchmark name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ARMENV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
+
+# the subfolders come last: they use every helper defined above
+foreach(area mjcf env tools scripts fuzz bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

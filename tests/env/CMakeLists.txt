@@ -12,3 +12,4 @@ armenv_add_test(tune_test
 armenv_add_test(sim_task_test SOURCES sim_task_test.cc LIBS armenv_sim)
 armenv_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test armenv)
+armenv_add_test(render_video_test SOURCES render_video_test.cc LIBS armenv_render armenv_core)

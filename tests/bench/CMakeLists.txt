@@ -1,0 +1,2 @@
+# benchmarks (run by hand, never by ctest): figures quoted in the README as ratios
+armenv_add_benchmark(render_bench SOURCES render_bench.cc LIBS armenv_render armenv_core)

@@ -40,7 +40,7 @@ struct RenderOptions {
   double floor_z = 0;        // m
   bool lights = true;        // add a key light from above (the model's headlight and lights stay)
   bool shadows = true;       // the key light casts shadows
-  int shadow_size = 2048;    // shadow map side, pixels
+  int shadow_size = 1024;    // shadow map side, pixels
   bool link_frames = false;  // draw each body's frame (x red, y green, z blue)
   int samples = 4;           // multisampling (anti-aliasing) samples, 0 = off
 };

@@ -15,6 +15,7 @@ add_library(armenv_render STATIC
   framing.cc
   renderer.cc
   video.cc
+  recorder.cc
 )
 target_include_directories(armenv_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(armenv_render SYSTEM PRIVATE ${ARMENV_EGL_INCLUDE_DIR})

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "env/core/mujoco_handles.h"
+#include "env/render/recorder.h"
 #include "env/render/renderer.h"
 
 namespace armenv::render {
@@ -148,6 +149,54 @@ TEST(RenderVideo, EncoderFailuresAreErrorResults) {
   EXPECT_FALSE(writer->Write(Frame(16, 24, 0)).ok());
   EXPECT_TRUE(writer->Write(Frame(32, 24, 0)).ok());
   EXPECT_TRUE(writer->Close().ok());
+}
+
+// a passive episode (the arm falls under gravity) recorded frame by frame
+TEST(RenderVideo, RecorderRecordsAnEpisode) {
+  ModelPtr m = LoadModelFile(kArmPath);
+  DataPtr d = MakeData(m.get());
+  RecorderOptions options;
+  options.render.width = 48;
+  options.render.height = 36;
+  options.video.fps = 50;
+  const std::string path = ::testing::TempDir() + "/render_recorder_test.mp4";
+  VideoRecorder recorder(m.get(), path, options);
+  d->qpos[1] = 0.3;
+  for (int step = 0; step < kFrames; ++step) {
+    for (int k = 0; k < 20; ++k) mj_step(m.get(), d.get());
+    recorder.Frame(d.get());
+  }
+  Status s = recorder.Finish();
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(recorder.frames(), kFrames);
+  EXPECT_NE(Probe(path).find("nb_read_frames=" + std::to_string(kFrames)), std::string::npos);
+}
+
+// a recorder that cannot record keeps the episode going and reports the first error at the end
+TEST(RenderVideo, RecorderFailureNeverStopsTheEpisode) {
+  ModelPtr m = LoadModelFile(kArmPath);
+  DataPtr d = MakeData(m.get());
+  for (const char* what : {"camera", "encoder", "path"}) {
+    RecorderOptions options;
+    options.render.width = 32;
+    options.render.height = 24;
+    std::string path = ::testing::TempDir() + "/render_recorder_fail.mp4";
+    if (std::string(what) == "camera") options.render.camera = "nope";
+    if (std::string(what) == "encoder") options.video.ffmpeg = "false";
+    if (std::string(what) == "path") path = "/nonexistent-dir/v.mp4";
+    VideoRecorder recorder(m.get(), path, options);
+    int steps = 0;
+    for (int step = 0; step < 30; ++step) {
+      mj_step(m.get(), d.get());
+      recorder.Frame(d.get());
+      ++steps;
+    }
+    EXPECT_EQ(steps, 30);
+    Status s = recorder.Finish();
+    EXPECT_FALSE(s.ok()) << what;
+    EXPECT_FALSE(s.message().empty()) << what;
+    EXPECT_TRUE(recorder.failed()) << what;
+  }
 }
 
 }  // namespace

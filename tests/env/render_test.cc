@@ -4,6 +4,7 @@
 #include "env/render/renderer.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <random>
@@ -17,6 +18,12 @@
 
 namespace armenv::render {
 namespace {
+
+// (file name) => a path in the test temp folder unique to this process (several checkouts may
+// run the suite at once)
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/armenv_" + std::to_string(getpid()) + "_" + name;
+}
 
 // the arm the tests render
 const std::string kArmPath = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/render_arm5.xml";
@@ -152,7 +159,7 @@ TEST_F(RenderTest, PngOfTheArmRoundTrips) {
   ASSERT_NE(renderer, nullptr);
   Image image, back;
   ASSERT_TRUE(renderer->Render(data_.get(), &image).ok());
-  const std::string path = ::testing::TempDir() + "/render_test_arm.png";
+  const std::string path = TempPath("render_test_arm.png");
   Status written = WritePng(image, path);
   ASSERT_TRUE(written.ok()) << written.message();
   Status read = ReadPng(path, &back);
@@ -287,7 +294,7 @@ TEST_F(RenderTest, FailuresAreErrorResults) {
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("/nonexistent-dir/x.png"), std::string::npos) << s.message();
   Image empty;
-  EXPECT_FALSE(WritePng(empty, ::testing::TempDir() + "/empty.png").ok());
+  EXPECT_FALSE(WritePng(empty, TempPath("empty.png")).ok());
   EXPECT_FALSE(ReadPng(kArmPath, &image).ok());  // not a PNG
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -16,6 +17,12 @@
 
 namespace armenv::render {
 namespace {
+
+// (file name) => a path in the test temp folder unique to this process (several checkouts may
+// run the suite at once)
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/armenv_" + std::to_string(getpid()) + "_" + name;
+}
 
 const std::string kArmPath = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/render_arm5.xml";
 constexpr int kFrames = 12;
@@ -63,7 +70,7 @@ TEST(RenderVideo, RenderedRolloutFramesAllReachTheFile) {
   Status s = Renderer::Create(m.get(), options, &renderer);
   ASSERT_TRUE(s.ok()) << s.message();
 
-  const std::string path = ::testing::TempDir() + "/render_video_test.mp4";
+  const std::string path = TempPath("render_video_test.mp4");
   VideoOptions video;
   video.fps = 25;
   std::unique_ptr<VideoWriter> writer;
@@ -88,7 +95,7 @@ TEST(RenderVideo, RenderedRolloutFramesAllReachTheFile) {
 
 TEST(RenderVideo, GifAndWebmToo) {
   for (const char* ext : {"gif", "webm"}) {
-    const std::string path = ::testing::TempDir() + "/render_video_test." + ext;
+    const std::string path = TempPath("render_video_test.") + ext;
     std::unique_ptr<VideoWriter> writer;
     VideoOptions video;
     video.fps = 10;
@@ -107,7 +114,7 @@ TEST(RenderVideo, EncoderFailuresAreErrorResults) {
 
   // no ffmpeg: says what to install
   video.ffmpeg = "/nonexistent/ffmpeg";
-  Status s = VideoWriter::Open(::testing::TempDir() + "/x.mp4", 32, 24, video, &writer);
+  Status s = VideoWriter::Open(TempPath("x.mp4"), 32, 24, video, &writer);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("install the Debian package ffmpeg"), std::string::npos)
       << s.message();
@@ -115,10 +122,10 @@ TEST(RenderVideo, EncoderFailuresAreErrorResults) {
 
   // bad arguments
   video = VideoOptions();
-  EXPECT_FALSE(VideoWriter::Open(::testing::TempDir() + "/x.avi", 32, 24, video, &writer).ok());
-  EXPECT_FALSE(VideoWriter::Open(::testing::TempDir() + "/x.mp4", 0, 24, video, &writer).ok());
+  EXPECT_FALSE(VideoWriter::Open(TempPath("x.avi"), 32, 24, video, &writer).ok());
+  EXPECT_FALSE(VideoWriter::Open(TempPath("x.mp4"), 0, 24, video, &writer).ok());
   video.fps = -1;
-  EXPECT_FALSE(VideoWriter::Open(::testing::TempDir() + "/x.mp4", 32, 24, video, &writer).ok());
+  EXPECT_FALSE(VideoWriter::Open(TempPath("x.mp4"), 32, 24, video, &writer).ok());
 
   // an unwritable file: ffmpeg's own message comes back, the process goes on
   video = VideoOptions();
@@ -133,7 +140,7 @@ TEST(RenderVideo, EncoderFailuresAreErrorResults) {
 
   // an encoder that dies at once: writes fail with EPIPE, no SIGPIPE kills us
   video.ffmpeg = "false";
-  s = VideoWriter::Open(::testing::TempDir() + "/y.mp4", 320, 240, video, &writer);
+  s = VideoWriter::Open(TempPath("y.mp4"), 320, 240, video, &writer);
   ASSERT_TRUE(s.ok()) << s.message();
   write = Status::Ok();
   for (int i = 0; i < 50 && write.ok(); ++i) write = writer->Write(Frame(320, 240, i));
@@ -144,7 +151,7 @@ TEST(RenderVideo, EncoderFailuresAreErrorResults) {
 
   // a frame of the wrong size
   video = VideoOptions();
-  s = VideoWriter::Open(::testing::TempDir() + "/z.mp4", 32, 24, video, &writer);
+  s = VideoWriter::Open(TempPath("z.mp4"), 32, 24, video, &writer);
   ASSERT_TRUE(s.ok());
   EXPECT_FALSE(writer->Write(Frame(16, 24, 0)).ok());
   EXPECT_TRUE(writer->Write(Frame(32, 24, 0)).ok());
@@ -159,7 +166,7 @@ TEST(RenderVideo, RecorderRecordsAnEpisode) {
   options.render.width = 48;
   options.render.height = 36;
   options.video.fps = 50;
-  const std::string path = ::testing::TempDir() + "/render_recorder_test.mp4";
+  const std::string path = TempPath("render_recorder_test.mp4");
   VideoRecorder recorder(m.get(), path, options);
   d->qpos[1] = 0.3;
   for (int step = 0; step < kFrames; ++step) {
@@ -180,7 +187,7 @@ TEST(RenderVideo, RecorderFailureNeverStopsTheEpisode) {
     RecorderOptions options;
     options.render.width = 32;
     options.render.height = 24;
-    std::string path = ::testing::TempDir() + "/render_recorder_fail.mp4";
+    std::string path = TempPath("render_recorder_fail.mp4");
     if (std::string(what) == "camera") options.render.camera = "nope";
     if (std::string(what) == "encoder") options.video.ffmpeg = "false";
     if (std::string(what) == "path") path = "/nonexistent-dir/v.mp4";

@@ -2,6 +2,7 @@
 // and the "what to install" message when EGL is missing (simulated with ARMENV_EGL_LIBRARY).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,12 @@
 
 namespace {
 
+// (file name) => a path in the test temp folder unique to this process (several checkouts may
+// run the suite at once)
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/armenv_" + std::to_string(getpid()) + "_" + name;
+}
+
 const std::string kArmenv = std::string(ARMENV_BINARY_DIR) + "/bin/armenv";
 const std::string kArm = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/render_arm5.xml";
 
@@ -23,7 +30,7 @@ struct Result {
 
 // (shell command) => exit code and combined output
 Result RunShell(const std::string& command) {
-  const std::string log = ::testing::TempDir() + "/render_cmd_test_" +
+  const std::string log = TempPath("render_cmd_test_") +
                           ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".log";
   const int status = std::system((command + " >" + log + " 2>&1").c_str());
   Result r;
@@ -36,7 +43,7 @@ Result RunShell(const std::string& command) {
 }
 
 TEST(RenderCommand, WritesAPngOfTheRequestedSize) {
-  const std::string out = ::testing::TempDir() + "/render_cmd_arm.png";
+  const std::string out = TempPath("render_cmd_arm.png");
   Result r = RunShell(kArmenv + " render --model " + kArm +
                       " --q 0.3,0.5,0.4,-0.3,0 --width 200 --height 150 --frames -o " + out);
   ASSERT_EQ(r.code, 0) << r.output;
@@ -48,7 +55,7 @@ TEST(RenderCommand, WritesAPngOfTheRequestedSize) {
 }
 
 TEST(RenderCommand, BadInputIsOneClearErrorWithExitCode) {
-  const std::string out = ::testing::TempDir() + "/render_cmd_bad.png";
+  const std::string out = TempPath("render_cmd_bad.png");
   Result wrong_q = RunShell(kArmenv + " render --model " + kArm + " --q 1,2 -o " + out);
   EXPECT_EQ(wrong_q.code, 1) << wrong_q.output;
   EXPECT_NE(wrong_q.output.find("nq = 5, got 2"), std::string::npos) << wrong_q.output;
@@ -70,7 +77,7 @@ TEST(RenderCommand, BadInputIsOneClearErrorWithExitCode) {
 }
 
 TEST(RenderCommand, MissingEglSaysWhatToInstall) {
-  const std::string out = ::testing::TempDir() + "/render_cmd_noegl.png";
+  const std::string out = TempPath("render_cmd_noegl.png");
   Result r = RunShell("ARMENV_EGL_LIBRARY=/nonexistent/libEGL.so.1 " + kArmenv +
                       " render --model " + kArm + " -o " + out);
   EXPECT_EQ(r.code, 1) << r.output;

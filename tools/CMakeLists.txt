@@ -6,11 +6,14 @@ target_link_libraries(armenv_cli PUBLIC armenv_textio PRIVATE armenv_warnings)
 # armenv: one command, subcommands registered by the files below (ARMENV_COMMAND)
 add_executable(armenv
   armenv/main.cc
+  armenv/model_cmd.cc
   armenv/render_cmd.cc
   armenv/rollout_cmd.cc
   armenv/bench_cmd.cc
 )
 target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout nlohmann_json::nlohmann_json armenv_warnings)
+# model subcommands (model_cmd.cc)
+target_link_libraries(armenv PRIVATE armenv_model)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)

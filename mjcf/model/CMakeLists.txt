@@ -1,0 +1,10 @@
+# armenv_model: robot spec (YAML) -> mass properties -> URDF text
+add_library(armenv_model STATIC
+  inertia.cc
+  spec.cc
+  urdf_writer.cc
+)
+target_include_directories(armenv_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_model
+  PUBLIC Eigen3::Eigen armenv_textio armenv_kinematics
+  PRIVATE yaml-cpp tinyxml2::tinyxml2 armenv_warnings)

@@ -1,0 +1,232 @@
+// The spec parser: the paper arm loads with the structure of Tables 1, 5 and 6, and every kind of
+// bad spec gets one error naming the field and its line.
+#include "mjcf/model/spec.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace armenv::model {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+const std::string kPaperSpec = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.yaml";
+
+TEST(SpecTest, PaperArmStructure) {
+  const RobotSpec spec = LoadSpecFile(kPaperSpec);
+  EXPECT_EQ(spec.name, "paper_arm5");
+  ASSERT_EQ(spec.joints.size(), 5u);
+  ASSERT_EQ(spec.links.size(), 6u);
+  // Table 6 joint names, links base_link, link_01..link_05
+  const char* joints[] = {"base_link_link_01", "link_01_link_02", "link_02_link_03",
+                          "link_03_link_04", "link_04_link_05"};
+  const char* links[] = {"base_link", "link_01", "link_02", "link_03", "link_04", "link_05"};
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(spec.joints[i].name, joints[i]);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(spec.links[i].name, links[i]);
+  // Table 1's structure: α2 = α3 = 0, a4 = d4 = 0 with the π/2 offset, joint 5 along d5
+  EXPECT_EQ(spec.joints[1].dh.alpha, 0);
+  EXPECT_EQ(spec.joints[2].dh.alpha, 0);
+  EXPECT_EQ(spec.joints[1].dh.d, 0);
+  EXPECT_EQ(spec.joints[2].dh.d, 0);
+  EXPECT_EQ(spec.joints[3].dh.a, 0);
+  EXPECT_EQ(spec.joints[3].dh.d, 0);
+  EXPECT_DOUBLE_EQ(spec.joints[3].dh.theta_offset, kPi / 2);
+  EXPECT_EQ(spec.joints[4].dh.a, 0);
+  EXPECT_EQ(spec.joints[4].dh.alpha, 0);
+  EXPECT_GT(spec.joints[4].dh.d, 0);
+  // Table 5 shapes with density 1024
+  EXPECT_NEAR(LinkMassProperties(spec.links[0]).mass, 1024, 1e-9);
+  for (int i = 2; i <= 4; ++i) EXPECT_NEAR(LinkMassProperties(spec.links[i]).mass, 57.906, 5e-4);
+  EXPECT_NEAR(LinkMassProperties(spec.links[5]).mass, 18.096, 5e-4);
+  ASSERT_TRUE(spec.tool);
+  EXPECT_EQ(spec.tool->name, "tool");
+  EXPECT_EQ(spec.tool->link_index, 5);
+}
+
+// a small valid spec; each bad case edits one line of it
+const char* kGood = R"(name: two_link
+joints:
+  - name: j1
+    type: revolute
+    dh: {a: 0.5, alpha: pi/2, d: 0.1, theta_offset: 0}
+    limits: {lower: -1, upper: 1, velocity: 2, effort: 10}
+  - name: j2
+    type: prismatic
+    dh: {a: 0, alpha: 0, d: 0.2, theta_offset: -pi/4}
+    limits: {lower: 0, upper: 0.5, velocity: 1, effort: 100}
+    dynamics: {damping: 0.1, friction: 0}
+links:
+  - name: base
+    shapes:
+      - box: {size: [1, 1, 1]}
+        density: 10
+  - name: l1
+    color: [1, 0, 0, 1]
+    shapes:
+      - cylinder: {radius: 0.1, height: 0.5, axis: x}
+        origin: {xyz: [-0.25, 0, 0]}
+        mass: 2
+  - name: l2
+    shapes:
+      - sphere: {radius: 0.05}
+        density: 1000
+      - inertial: {mass: 1, com: [0, 0, 0.1], inertia: {ixx: 0.01, iyy: 0.01, izz: 0.01}}
+tool: {link: l2, xyz: [0, 0, 0.2]}
+)";
+
+// (text, line number 1-based, new line) => text with that line replaced
+std::string ReplaceLine(const std::string& text, int line, const std::string& replacement) {
+  std::string out;
+  int n = 1;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    out += (n == line ? replacement : text.substr(start, end - start));
+    if (end < text.size()) out += "\n";
+    start = end + 1;
+    ++n;
+  }
+  return out;
+}
+
+TEST(SpecTest, SmallSpecParses) {
+  const RobotSpec spec = ParseSpec(kGood, "good.yaml");
+  ASSERT_EQ(spec.joints.size(), 2u);
+  EXPECT_DOUBLE_EQ(spec.joints[0].dh.alpha, kPi / 2);
+  EXPECT_DOUBLE_EQ(spec.joints[1].dh.theta_offset, -kPi / 4);
+  EXPECT_EQ(spec.joints[1].type, JointType::kPrismatic);
+  EXPECT_EQ(spec.joints[1].damping, 0.1);
+  EXPECT_EQ(spec.links[1].shapes[0].mass.value_or(0), 2);
+  EXPECT_NEAR(LinkMassProperties(spec.links[1]).mass, 2, 1e-12);
+  EXPECT_NEAR(LinkMassProperties(spec.links[1]).com.x(), -0.25, 1e-12);
+  EXPECT_EQ(spec.links[2].shapes.size(), 2u);
+  EXPECT_EQ(spec.tool->link_index, 2);
+  EXPECT_EQ(spec.joints[1].line, 7);
+}
+
+struct BadCase {
+  const char* what;
+  int line;             // line of kGood to replace (0: use `text` as the whole spec)
+  const char* text;     // the replacement line or the whole spec
+  int error_line;       // expected line in the error
+  const char* field;    // expected field in the error
+  const char* message;  // expected words in the message
+};
+
+class BadSpecTest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadSpecTest, NamesFieldAndLine) {
+  const BadCase& c = GetParam();
+  const std::string text = c.line > 0 ? ReplaceLine(kGood, c.line, c.text) : c.text;
+  try {
+    ParseSpec(text, "bad.yaml");
+    FAIL() << c.what << ": no error for\n" << text;
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.file(), "bad.yaml");
+    EXPECT_EQ(e.line(), c.error_line) << e.what();
+    EXPECT_EQ(e.field(), c.field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bad.yaml:" + std::to_string(c.error_line) + ":", 0), 0u)
+        << e.what();
+  }
+}
+
+const BadCase kBadCases[] = {
+    // missing fields and unknown keys
+    {"missing name", 3, "  - dynamics: {damping: 0}", 3, "joints[0].name",
+     "missing required field"},
+    {"missing dh entry", 5, "    dh: {a: 0.5, alpha: pi/2, d: 0.1}", 5, "joints[0].dh.theta_offset",
+     "missing"},
+    {"missing limits", 6, "", 3, "joints[0].limits", "missing"},
+    {"unknown joint key", 6, "    limitz: {lower: -1, upper: 1, velocity: 2, effort: 10}", 6,
+     "joints[0].limitz", "unknown key"},
+    {"unknown top key", 1, "nmae: two_link", 1, "nmae", "unknown key"},
+    {"missing density", 22, "", 20, "links[1].shapes[0]", "missing 'density' or 'mass'"},
+    {"density and mass", 16, "        density: 10\n        mass: 3", 15, "links[0].shapes[0]",
+     "not both"},
+    {"unknown dh key", 5, "    dh: {a: 0.5, alpha: pi/2, d: 0.1, theta_offset: 0, beta: 1}", 5,
+     "joints[0].dh.beta", "unknown key"},
+    // negative or zero dimensions
+    {"negative radius", 20, "      - cylinder: {radius: -0.1, height: 0.5, axis: x}", 20,
+     "links[1].shapes[0].cylinder.radius", "must be > 0"},
+    {"zero box edge", 15, "      - box: {size: [1, 0, 1]}", 15, "links[0].shapes[0].box.size[1]",
+     "must be > 0"},
+    {"zero density", 16, "        density: 0", 16, "links[0].shapes[0].density", "must be > 0"},
+    {"negative effort", 6, "    limits: {lower: -1, upper: 1, velocity: 2, effort: -10}", 6,
+     "joints[0].limits.effort", "must be > 0"},
+    {"negative damping", 11, "    dynamics: {damping: -0.1, friction: 0}", 11,
+     "joints[1].dynamics.damping", ">= 0"},
+    {"lower above upper", 6, "    limits: {lower: 1, upper: -1, velocity: 2, effort: 10}", 6,
+     "joints[0].limits.lower", "must be <"},
+    // unknown shapes and types
+    {"unknown shape", 25, "      - cone: {radius: 0.05}", 25, "links[2].shapes[0].cone",
+     "unknown shape"},
+    {"no shape", 25, "      - origin: {xyz: [0, 0, 0]}", 25, "links[2].shapes[0]",
+     "missing the shape"},
+    {"two shapes in one", 25, "      - sphere: {radius: 0.05}\n        box: {size: [1, 1, 1]}", 26,
+     "links[2].shapes[0].box", "exactly one"},
+    {"unknown joint type", 4, "    type: spherical", 4, "joints[0].type", "unknown joint type"},
+    {"unknown axis", 20, "      - cylinder: {radius: 0.1, height: 0.5, axis: w}", 20,
+     "links[1].shapes[0].cylinder.axis", "expected x, y or z"},
+    // non-finite numbers and junk
+    {"inf", 5, "    dh: {a: .inf, alpha: pi/2, d: 0.1, theta_offset: 0}", 5, "joints[0].dh.a",
+     "finite"},
+    {"nan", 5, "    dh: {a: 0.5, alpha: .nan, d: 0.1, theta_offset: 0}", 5, "joints[0].dh.alpha",
+     "finite"},
+    {"not a number", 5, "    dh: {a: 0.5, alpha: pi/2, d: ten, theta_offset: 0}", 5,
+     "joints[0].dh.d", "expected a number"},
+    {"bad pi form", 5, "    dh: {a: 0.5, alpha: pi/0, d: 0.1, theta_offset: 0}", 5,
+     "joints[0].dh.alpha", "expected a number"},
+    {"short list", 21, "        origin: {xyz: [-0.25, 0]}", 21, "links[1].shapes[0].origin.xyz",
+     "expected 3 numbers"},
+    // inconsistent counts and references
+    {"bad inertia", 27, "      - inertial: {mass: 1, inertia: {ixx: 0.01, iyy: 0.01, izz: 0.05}}",
+     27, "links[2].shapes[1].inertial.inertia", "triangle"},
+    {"tool on missing link", 28, "tool: {link: l9}", 28, "tool.link", "no link named"},
+    {"duplicate name", 7, "  - name: j1", 7, "joints[1].name", "duplicate name"},
+    {"colour out of range", 18, "    color: [1, 0, 2, 1]", 18, "links[1].color[2]", "[0, 1]"},
+    {"yaml syntax", 5, "    dh: {a: 0.5, alpha: [pi/2, d: 0.1, theta_offset: 0}", 5, "",
+     "YAML syntax"},
+};
+
+INSTANTIATE_TEST_SUITE_P(All, BadSpecTest, ::testing::ValuesIn(kBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& info) {
+                           std::string name = info.param.what;
+                           for (char& ch : name)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return name;
+                         });
+
+TEST(SpecTest, InconsistentJointAndLinkCounts) {
+  // drop the last link (lines 23-26): 2 joints need 3 links
+  std::string text = kGood;
+  const size_t from = text.find("  - name: l2");
+  const size_t to = text.find("tool:");
+  text = text.substr(0, from) + text.substr(to);
+  text = ReplaceLine(text, 23, "tool: {link: l1}");
+  try {
+    ParseSpec(text, "bad.yaml");
+    FAIL() << "no error";
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.field(), "links");
+    EXPECT_EQ(e.line(), 13) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2 joints has 3 links"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SpecTest, EmptyAndMissingFiles) {
+  EXPECT_THROW(ParseSpec("", "empty.yaml"), SpecError);
+  EXPECT_THROW(ParseSpec("- 1\n- 2\n", "list.yaml"), SpecError);
+  try {
+    LoadSpecFile("/nonexistent/spec.yaml");
+    FAIL();
+  } catch (const SpecError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/spec.yaml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace armenv::model

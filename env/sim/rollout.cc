@@ -192,7 +192,10 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
     e.observations.resize(obs_size);
     batch.Reset(&env, 1, &e.seed, nullptr, e.observations.data());
   };
-  for (int i = 0; i < envs; ++i) start(i);
+  for (int i = 0; i < envs; ++i) {
+    start(i);
+    if (o.observer) o.observer(slots[i].index, batch.env(i));
+  }
 
   RolloutSummary summary;
   std::vector<int> ids;
@@ -239,6 +242,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
       e.terminated.push_back(res.terminated);
       e.truncated.push_back(res.truncated);
       e.diverged.push_back(res.diverged);
+      if (o.observer) o.observer(e.index, batch.env(ids[r]));
       if (res.step_type != StepType::kLast) continue;
       write_episode(e, ids[r]);
       ++finished;
@@ -247,6 +251,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
         const auto t1 = std::chrono::steady_clock::now();
         start(ids[r]);
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        if (o.observer) o.observer(e.index, batch.env(ids[r]));
       } else {
         e.index = -1;
       }

@@ -47,6 +47,9 @@ struct RolloutOptions {
   std::string controllers_path;
   // called after each finished episode with (finished, total), from the calling thread
   std::function<void(int, int)> progress;
+  // called with (episode index, its env) after each reset and after each step, before an
+  // autoreset, from the calling thread, outside the timed stepping (videos use it)
+  std::function<void(int, const Env&)> observer;
 };
 
 struct RolloutSummary {

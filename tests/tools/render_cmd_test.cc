@@ -22,6 +22,11 @@ std::string TempPath(const std::string& name) {
 
 const std::string kArmenv = std::string(ARMENV_BINARY_DIR) + "/bin/armenv";
 const std::string kArm = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/render_arm5.xml";
+// an actuated arm with gains, for rollouts
+const std::string kEnvArm = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5.xml";
+const std::string kEnvGains =
+    std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5_controllers.yaml";
+constexpr int kRolloutSteps = 40;
 
 struct Result {
   int code = -1;
@@ -86,6 +91,63 @@ TEST(RenderCommand, MissingEglSaysWhatToInstall) {
   EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << r.output;
   // one line, no crash
   EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
+}
+
+// (video file) => the number of frames ffprobe decodes, -1 when it cannot read the file
+int CountFrames(const std::string& path) {
+  Result r = RunShell(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames -of csv=p=0 '" +
+      path + "'");
+  if (r.code != 0) return -1;
+  return std::atoi(r.output.c_str());
+}
+
+bool Exists(const std::string& path) {
+  std::ifstream in(path);
+  return in.good();
+}
+
+TEST(RolloutVideo, RecordsOneFramePerStepOrAtTheChosenRate) {
+  const std::string h5 = TempPath("rollout_video.h5");
+  const std::string rollout = kArmenv + " rollout --model " + kEnvArm + " --controllers " +
+                              kEnvGains + " --policy pid-steps --max-episode-steps " +
+                              std::to_string(kRolloutSteps) + " --out " + h5;
+  // the control rate (50 Hz): the reset frame plus one per step
+  const std::string mp4 = TempPath("rollout_video.mp4");
+  Result r = RunShell(rollout + " --video " + mp4 + " --video-width 96 --video-height 72");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(CountFrames(mp4), kRolloutSteps + 1) << r.output;
+  // 25 fps: every other step
+  const std::string slow = TempPath("rollout_video_25.mp4");
+  r = RunShell(rollout + " --video " + slow + " --video-fps 25 --video-width 96 --video-height 72");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(CountFrames(slow), kRolloutSteps / 2 + 1) << r.output;
+  // faster than the control rate cannot be rendered from env steps
+  r = RunShell(rollout + " --video " + slow + " --video-fps 100");
+  EXPECT_EQ(r.code, 2) << r.output;
+}
+
+TEST(RolloutVideo, AVideoFailureNeverTakesTheRolloutDown) {
+  const std::string h5 = TempPath("rollout_video_fail.h5");
+  std::remove(h5.c_str());
+  Result r = RunShell(kArmenv + " rollout --model " + kEnvArm + " --controllers " + kEnvGains +
+                      " --policy pid-steps --max-episode-steps 20 --out " + h5 +
+                      " --video /nonexistent-dir/v.mp4 --video-width 64 --video-height 48");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("video not written"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("episodes 1"), std::string::npos) << r.output;
+  EXPECT_TRUE(Exists(h5)) << "the rollout's data is written anyway";
+
+  // no EGL at all: same story
+  std::remove(h5.c_str());
+  r = RunShell("ARMENV_EGL_LIBRARY=/nonexistent/libEGL.so.1 " + kArmenv + " rollout --model " +
+               kEnvArm + " --controllers " + kEnvGains +
+               " --policy pid-steps --max-episode-steps 20 --out " + h5 + " --video " +
+               TempPath("rollout_noegl.mp4"));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("libegl-mesa0"), std::string::npos) << r.output;
+  EXPECT_TRUE(Exists(h5));
 }
 
 }  // namespace

@@ -16,18 +16,9 @@
 namespace armenv::render {
 
 struct RecorderOptions {
-  RenderOptions render = FastVideoRenderOptions();  // size, camera ("reach": fixed view), ...
-  VideoOptions video;                               // fps, quality, encoder program
-
-  // what videos use unless told otherwise: the fixed "reach" view, no anti-aliasing and no
-  // shadows (about 5x and 4x cheaper on llvmpipe, see the README's render figures)
-  static RenderOptions FastVideoRenderOptions() {
-    RenderOptions o;
-    o.camera = kCameraReach;
-    o.samples = 0;
-    o.shadows = false;
-    return o;
-  }
+  // size, camera ("reach": fixed view), ...: like observations, at 640x480
+  RenderOptions render = ObservationRenderOptions(640, 480);
+  VideoOptions video;  // fps, quality, encoder program
 };
 
 class VideoRecorder {

@@ -304,19 +304,34 @@ Status Renderer::Draw(const mjData* d, bool segmentation) {
   return Status::Ok();
 }
 
+RenderOptions ObservationRenderOptions(int width, int height) {
+  RenderOptions o;
+  o.width = width;
+  o.height = height;
+  o.camera = kCameraReach;
+  o.samples = 0;
+  o.shadows = false;
+  return o;
+}
+
 Status Renderer::Render(const mjData* d, Image* image) {
+  image->width = options_.width;
+  image->height = options_.height;
+  image->rgb.resize(static_cast<size_t>(options_.width) * options_.height * 3);
+  return RenderRgb(d, image->rgb.data());
+}
+
+Status Renderer::RenderRgb(const mjData* d, uint8_t* rgb) {
+  if (!rgb) return Status::Error("no output buffer");
   if (Status s = Draw(d, false); !s.ok()) return s;
   // OpenGL reads bottom-up; images are top-down. Where nothing was drawn (depth at the far
   // plane) a sky gradient replaces MuJoCo's black background.
   const int w = options_.width, h = options_.height;
   const size_t row = static_cast<size_t>(w) * 3;
-  image->width = w;
-  image->height = h;
-  image->rgb.resize(row * h);
   for (int y = 0; y < h; ++y) {
     const uint8_t* src = pixels_.data() + row * (h - 1 - y);
     const float* depth = depth_.data() + static_cast<size_t>(w) * (h - 1 - y);
-    uint8_t* dst = image->rgb.data() + row * y;
+    uint8_t* dst = rgb + row * y;
     std::memcpy(dst, src, row);
     const float t = h > 1 ? static_cast<float>(y) / (h - 1) : 0.f;
     uint8_t sky[3];

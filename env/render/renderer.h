@@ -47,6 +47,10 @@ struct RenderOptions {
 
 inline constexpr int kMaxImageSize = 8192;  // pixels, either side
 
+// (width, height) => the settings for camera observations: the fixed "reach" view, no
+// anti-aliasing, no shadows (the cheapest frames; the README's render figures)
+RenderOptions ObservationRenderOptions(int width = 84, int height = 84);
+
 class Renderer {
  public:
   // (model, options) => a renderer ready to draw that model. Errors: no EGL (the message says
@@ -60,6 +64,9 @@ class Renderer {
   // (data of this model, positions current: mj_kinematics or any later stage run) => RGB image
   // of options().width x options().height. The data is only read.
   [[nodiscard]] Status Render(const mjData* d, Image* image);
+  // (data) => the same image written to `rgb` (height x width x 3 bytes, row 0 at the top),
+  // without allocating
+  [[nodiscard]] Status RenderRgb(const mjData* d, uint8_t* rgb);
 
   // (data) => per-pixel model geom id (height x width, row 0 at the top; -1 for background,
   // floor and decorations). Needs options.samples == 0 (anti-aliasing blends ids).

@@ -9,7 +9,7 @@ add_library(armenv_sim STATIC
 )
 target_include_directories(armenv_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_sim
-  PUBLIC armenv_core armenv_controllers armenv_textio Threads::Threads
+  PUBLIC armenv_core armenv_controllers armenv_textio armenv_render Threads::Threads
   PRIVATE yaml-cpp armenv_warnings)
 # GCC 12 reports a false -Wdangling-pointer inside yaml-cpp 0.7's inline node code
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

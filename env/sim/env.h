@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "env/core/mujoco_handles.h"
+#include "env/render/renderer.h"
 #include "env/sim/arm_model.h"
 
 namespace armenv::sim {
@@ -116,6 +117,18 @@ class Env {
   void Observe(double* out) const;
   std::vector<double> Observe() const;
 
+  // camera observations (optional, for pixel-based agents; env/render). EnableCamera gives this
+  // env its own offscreen renderer (render::ObservationRenderOptions(w, h) is a good start);
+  // an error result (never an exception) when rendering is unavailable or the options are bad,
+  // and the env is unchanged. ObserveImage writes the image of the current state to `rgb`
+  // (image_size() bytes: height x width x 3, row 0 at the top), or returns an error (no camera,
+  // rendering failed); it never changes the env's state and allocates nothing.
+  [[nodiscard]] render::Status EnableCamera(const render::RenderOptions& options);
+  void DisableCamera() { camera_.reset(); }
+  bool has_camera() const { return camera_ != nullptr; }
+  size_t image_size() const;  // bytes, 0 without a camera
+  [[nodiscard]] render::Status ObserveImage(uint8_t* rgb) const;
+
   // state accessors
   bool started() const { return started_; }
   bool episode_over() const { return episode_over_; }
@@ -136,6 +149,7 @@ class Env {
 
   std::shared_ptr<const ArmModel> model_;
   DataPtr data_;
+  std::unique_ptr<render::Renderer> camera_;  // null unless EnableCamera succeeded
   std::mt19937_64 rng_;
   std::vector<PidState> pid_;      // (nu)
   std::vector<double> effort_;     // (nu) applied ctrl at the last substep

@@ -13,7 +13,7 @@ add_executable(armenv
 )
 target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout nlohmann_json::nlohmann_json armenv_warnings)
 # model subcommands (model_cmd.cc)
-target_link_libraries(armenv PRIVATE armenv_model)
+target_link_libraries(armenv PRIVATE armenv_model armenv_kinematics nlohmann_json::nlohmann_json)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)

@@ -2,6 +2,7 @@
 add_library(armenv_model STATIC
   inertia.cc
   spec.cc
+  table.cc
   urdf_writer.cc
 )
 target_include_directories(armenv_model PUBLIC ${PROJECT_SOURCE_DIR})

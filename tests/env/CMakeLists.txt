@@ -14,3 +14,4 @@ armenv_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS nlohmann_json::nlohman
 add_dependencies(sim_cli_test armenv)
 armenv_add_test(render_video_test SOURCES render_video_test.cc LIBS armenv_render armenv_core)
 armenv_add_test(render_camera_obs_test SOURCES render_camera_obs_test.cc LIBS armenv_sim armenv_render)
+armenv_add_test(kinematics_test SOURCES kinematics_test.cc LIBS armenv_kinematics)

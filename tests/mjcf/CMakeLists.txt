@@ -1,6 +1,7 @@
 armenv_add_test(text_io_test SOURCES text_io_test.cc LIBS armenv_textio)
 if(TARGET armenv_model)
   armenv_add_test(spec_test SOURCES spec_test.cc LIBS armenv_model)
+  armenv_add_test(table_test SOURCES table_test.cc LIBS armenv_model)
   armenv_add_test(inertia_test SOURCES inertia_test.cc LIBS armenv_model)
   armenv_add_test(urdf_writer_test SOURCES urdf_writer_test.cc LIBS armenv_model armenv_urdfdom)
 endif()

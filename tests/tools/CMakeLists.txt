@@ -1,3 +1,5 @@
 armenv_add_test(flags_test SOURCES flags_test.cc LIBS armenv_cli)
 armenv_add_test(render_cmd_test SOURCES render_cmd_test.cc LIBS armenv_render)
 add_dependencies(render_cmd_test armenv)
+armenv_add_test(model_cmd_test SOURCES model_cmd_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(model_cmd_test armenv)

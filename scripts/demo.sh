@@ -10,3 +10,14 @@ BIN="$BUILD/bin"
 OUT="${ARMENV_DEMO_OUT:-$BUILD/demo}"
 mkdir -p "$OUT"
 "$BIN/armenv" --help
+
+# the model pipeline on the paper arm: spec -> DH table, transforms, Table 5 check -> URDF
+SPEC="$ROOT/mjcf/models/paper_arm5.yaml"
+echo "== armenv model table $SPEC"
+"$BIN/armenv" model table "$SPEC"
+"$BIN/armenv" model table "$SPEC" --json > "$OUT/paper_arm5_table.json"
+"$BIN/armenv" model urdf "$SPEC" -o "$OUT/paper_arm5.urdf"
+echo "demo: wrote $OUT/paper_arm5.urdf and $OUT/paper_arm5_table.json"
+if command -v check_urdf >/dev/null 2>&1; then
+  check_urdf "$OUT/paper_arm5.urdf" | tail -n +2
+fi

@@ -110,8 +110,8 @@ CylinderFit FitUniformCylinder(double mass, double density, const Eigen::Vector3
     }
     const double t = fit.printed_transverse;
     fit.possible = (t >= lo_c - tol && t <= hi_c + tol) || (t >= lo_e - tol && t <= hi_e + tol);
-    const double error = std::min(std::abs(fit.transverse_centre - t),
-                                  std::abs(fit.transverse_end - t));
+    const double error =
+        std::min(std::abs(fit.transverse_centre - t), std::abs(fit.transverse_end - t));
     if (error < best_error) {
       best_error = error;
       best = fit;
@@ -155,15 +155,14 @@ std::vector<ReferenceCheck> CheckReferences(const RobotSpec& spec) {
     if (row.mass && row.principal && !c.inertia_matches && rho) {
       const CylinderFit fit = FitUniformCylinder(*row.mass, *rho, *row.principal, row.decimals);
       if (!fit.possible) {
-        c.findings.push_back(
-            "no uniform cylinder of density " + FormatDouble(*rho) + " and mass " +
-            Fixed(*row.mass, dp) + " has the printed moments (" + Moments(c.printed, dp) +
-            "): an axial moment of " + Fixed(fit.axial, dp) + " needs radius " +
-            Fixed(fit.radius, 4) + " m, the volume m/rho then leaves height " +
-            Fixed(fit.height, 4) + " m, whose transverse moment is " +
-            Fixed(fit.transverse_centre, dp) + " about its centre and " +
-            Fixed(fit.transverse_end, dp) + " about an end, not " +
-            Fixed(fit.printed_transverse, dp));
+        c.findings.push_back("no uniform cylinder of density " + FormatDouble(*rho) + " and mass " +
+                             Fixed(*row.mass, dp) + " has the printed moments (" +
+                             Moments(c.printed, dp) + "): an axial moment of " +
+                             Fixed(fit.axial, dp) + " needs radius " + Fixed(fit.radius, 4) +
+                             " m, the volume m/rho then leaves height " + Fixed(fit.height, 4) +
+                             " m, whose transverse moment is " + Fixed(fit.transverse_centre, dp) +
+                             " about its centre and " + Fixed(fit.transverse_end, dp) +
+                             " about an end, not " + Fixed(fit.printed_transverse, dp));
       }
     }
     if (row.mass && !c.mass_matches && !c.inertia_matches) {

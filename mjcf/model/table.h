@@ -24,10 +24,10 @@ std::vector<LinkInertiaRow> LinkInertiaTable(const RobotSpec& spec);
 
 // what a uniform cylinder with a row's mass and density would have to be
 struct CylinderFit {
-  bool possible = false;     // a cylinder of that density reproduces the row's moments
-  double radius = 0;         // from the axial moment ½ m r², m
-  double height = 0;         // from the volume m / ρ, m
-  double axial = 0;          // the row's axial moment, kg·m²
+  bool possible = false;         // a cylinder of that density reproduces the row's moments
+  double radius = 0;             // from the axial moment ½ m r², m
+  double height = 0;             // from the volume m / ρ, m
+  double axial = 0;              // the row's axial moment, kg·m²
   double transverse_centre = 0;  // m (3r² + h²) / 12, kg·m²
   double transverse_end = 0;     // the same about an end face, kg·m²
   double printed_transverse = 0;
@@ -42,10 +42,10 @@ CylinderFit FitUniformCylinder(double mass, double density, const Eigen::Vector3
 struct ReferenceCheck {
   std::string link;
   ReferenceRow row;
-  double mass = 0;             // ours, kg
-  Eigen::Vector3d moments;     // ours, principal moments in the row's convention, ascending
-  Eigen::Vector3d printed;     // the row's diagonal, ascending
-  bool mass_matches = false;   // within half a unit of the last printed decimal
+  double mass = 0;            // ours, kg
+  Eigen::Vector3d moments;    // ours, principal moments in the row's convention, ascending
+  Eigen::Vector3d printed;    // the row's diagonal, ascending
+  bool mass_matches = false;  // within half a unit of the last printed decimal
   bool inertia_matches = false;
   std::vector<std::string> findings;  // the row's inconsistencies, in words (empty when none)
 };

@@ -35,15 +35,15 @@ TEST(KinematicsTest, DhTransformMatchesEq1) {
   expected << std::cos(theta), -std::sin(theta) * std::cos(alpha),
       std::sin(theta) * std::sin(alpha), a * std::cos(theta),  //
       std::sin(theta), std::cos(theta) * std::cos(alpha), -std::cos(theta) * std::sin(alpha),
-      a * std::sin(theta),                                          //
-      0, std::sin(alpha), std::cos(alpha), d,                       //
+      a * std::sin(theta),                     //
+      0, std::sin(alpha), std::cos(alpha), d,  //
       0, 0, 0, 1;
-  EXPECT_LE((DhTransform(a, alpha, d, theta).matrix() - expected).cwiseAbs().maxCoeff(),
-            kPoseTol);
+  EXPECT_LE((DhTransform(a, alpha, d, theta).matrix() - expected).cwiseAbs().maxCoeff(), kPoseTol);
   // and it is the product Rz(θ) Tz(d) Tx(a) Rx(α)
-  const Eigen::Isometry3d product = Eigen::Isometry3d(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ())) *
-                                    Eigen::Translation3d(0, 0, d) * Eigen::Translation3d(a, 0, 0) *
-                                    Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX());
+  const Eigen::Isometry3d product =
+      Eigen::Isometry3d(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ())) *
+      Eigen::Translation3d(0, 0, d) * Eigen::Translation3d(a, 0, 0) *
+      Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX());
   EXPECT_LE((DhTransform(a, alpha, d, theta).matrix() - product.matrix()).cwiseAbs().maxCoeff(),
             kPoseTol);
 }
@@ -74,8 +74,7 @@ TEST(KinematicsTest, PaperArmHandComputedPoses) {
   // shoulder up 90°: everything straight up from the shoulder
   q.setZero();
   q(1) = kPi / 2;
-  EXPECT_LE((EndFrame(arm, q).translation() - Eigen::Vector3d(0, 0, 1.2 + 2.65)).norm(),
-            kPoseTol);
+  EXPECT_LE((EndFrame(arm, q).translation() - Eigen::Vector3d(0, 0, 1.2 + 2.65)).norm(), kPoseTol);
   // elbow (joint 3) down 90°: link 2 along x, then down 0.8 + 1.05
   q.setZero();
   q(2) = -kPi / 2;
@@ -123,7 +122,8 @@ Eigen::MatrixXd FiniteDifferenceJacobian(const DhChain& chain, const Eigen::Vect
     // angular velocity from the skew part of Ṙ Rᵀ
     const Eigen::Matrix3d rdot = (fp.linear() - fm.linear()) / (2 * kFdStep);
     const Eigen::Matrix3d w = rdot * LinkFrames(chain, q)[link].linear().transpose();
-    jac.block<3, 1>(3, i) = Eigen::Vector3d(w(2, 1) - w(1, 2), w(0, 2) - w(2, 0), w(1, 0) - w(0, 1)) / 2;
+    jac.block<3, 1>(3, i) =
+        Eigen::Vector3d(w(2, 1) - w(1, 2), w(0, 2) - w(2, 0), w(1, 0) - w(0, 1)) / 2;
   }
   return jac;
 }
@@ -149,7 +149,9 @@ TEST(KinematicsTest, JacobianMatchesFiniteDifferencesForAnyChain) {
       const Eigen::MatrixXd jac = GeometricJacobian(chain, q, link, p);
       const Eigen::MatrixXd fd = FiniteDifferenceJacobian(chain, q, link, p);
       EXPECT_LE((jac - fd).cwiseAbs().maxCoeff(), kFdTol)
-          << "trial " << trial << " link " << link << "\n" << jac << "\nvs\n" << fd;
+          << "trial " << trial << " link " << link << "\n"
+          << jac << "\nvs\n"
+          << fd;
     }
   }
 }

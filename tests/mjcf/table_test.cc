@@ -38,8 +38,8 @@ TEST(TableTest, ReproducesTable5ForLinks0And2To5) {
   // inertias to the printed three decimals (half a unit of the last place)
   for (const char* link : {"base_link", "link_02", "link_03", "link_04", "link_05"}) {
     const ReferenceCheck& c = Find(checks, link);
-    EXPECT_TRUE(c.inertia_matches) << link << ": " << c.moments.transpose() << " vs "
-                                   << c.printed.transpose();
+    EXPECT_TRUE(c.inertia_matches)
+        << link << ": " << c.moments.transpose() << " vs " << c.printed.transpose();
     EXPECT_LE((c.moments - c.printed).cwiseAbs().maxCoeff(), 5e-4) << link;
   }
   // masses of links 0 and 2-4 too
@@ -73,7 +73,8 @@ TEST(TableTest, ReportsLink1MatchesNoCylinder) {
   const std::string f = AllFindings(c);
   EXPECT_NE(f.find("no uniform cylinder of density 1024 and mass 9.655"), std::string::npos) << f;
   // the independent reading: Izz = ½ m r² = 9.655 needs r = √2, the volume then gives h
-  const CylinderFit fit = FitUniformCylinder(9.655, 1024, Eigen::Vector3d(13.235, 13.235, 9.655), 3);
+  const CylinderFit fit =
+      FitUniformCylinder(9.655, 1024, Eigen::Vector3d(13.235, 13.235, 9.655), 3);
   EXPECT_FALSE(fit.possible);
   EXPECT_NEAR(fit.radius, std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(fit.height, 9.655 / 1024 / (3.14159265358979323846 * 2), 1e-12);
@@ -81,7 +82,8 @@ TEST(TableTest, ReportsLink1MatchesNoCylinder) {
 
 TEST(TableTest, CylinderFitAcceptsARealCylinderRow) {
   // Table 5's links 2-4 row is a real cylinder of density 1024 about its end
-  const CylinderFit fit = FitUniformCylinder(57.906, 1024, Eigen::Vector3d(12.679, 12.679, 0.651), 3);
+  const CylinderFit fit =
+      FitUniformCylinder(57.906, 1024, Eigen::Vector3d(12.679, 12.679, 0.651), 3);
   EXPECT_TRUE(fit.possible);
   EXPECT_NEAR(fit.radius, 0.15, 1e-3);
   EXPECT_NEAR(fit.height, 0.8, 1e-3);

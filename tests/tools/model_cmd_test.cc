@@ -1,8 +1,8 @@
 // `armenv model table` and `armenv model urdf` end to end: output, exit codes and error lines.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -58,9 +58,9 @@ TEST(ModelCmdTest, TablePrintsTable5AndInconsistencies) {
 }
 
 TEST(ModelCmdTest, TableJsonAtGivenQ) {
-  const Result r =
-      RunArmenv("model table '" + kSpec + "' --json --gravity-samples 0 --q 1.5707963267948966,0,0,0,0",
-          /*merge_stderr=*/false);
+  const Result r = RunArmenv(
+      "model table '" + kSpec + "' --json --gravity-samples 0 --q 1.5707963267948966,0,0,0,0",
+      /*merge_stderr=*/false);
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["robot"], "paper_arm5");

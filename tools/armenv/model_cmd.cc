@@ -177,16 +177,16 @@ int RunTable(int argc, char** argv, int first) {
     }
     out["reference_checks"] = nlohmann::json::array();
     for (const auto& c : checks) {
-      nlohmann::json jc = {{"link", c.link},
-                           {"source", c.row.source},
-                           {"about", c.row.about == armenv::model::ReferenceRow::About::kCom
-                                         ? "com"
-                                         : "link_origin"},
-                           {"mass", c.mass},
-                           {"moments", VectorJson(c.moments)},
-                           {"mass_matches", c.mass_matches},
-                           {"inertia_matches", c.inertia_matches},
-                           {"findings", c.findings}};
+      nlohmann::json jc = {
+          {"link", c.link},
+          {"source", c.row.source},
+          {"about",
+           c.row.about == armenv::model::ReferenceRow::About::kCom ? "com" : "link_origin"},
+          {"mass", c.mass},
+          {"moments", VectorJson(c.moments)},
+          {"mass_matches", c.mass_matches},
+          {"inertia_matches", c.inertia_matches},
+          {"findings", c.findings}};
       if (c.row.mass) jc["printed_mass"] = *c.row.mass;
       if (c.row.principal) jc["printed_moments"] = VectorJson(c.printed);
       out["reference_checks"].push_back(jc);
@@ -204,8 +204,9 @@ int RunTable(int argc, char** argv, int first) {
   // DH table
   std::printf("robot %s (%s): %d joints, %d links\n\n", spec.name.c_str(), spec_path.c_str(), n,
               n + 1);
-  std::printf("DH table (standard: H(i-1,i) = Rz(theta) Tz(d) Tx(a) Rx(alpha), "
-              "theta = theta_offset + q; m, rad)\n");
+  std::printf(
+      "DH table (standard: H(i-1,i) = Rz(theta) Tz(d) Tx(a) Rx(alpha), "
+      "theta = theta_offset + q; m, rad)\n");
   std::printf("  %-2s %-20s %-11s%10s%10s%10s%14s\n", "i", "joint", "type", "a", "alpha", "d",
               "theta_offset");
   for (int i = 0; i < n; ++i) {
@@ -245,24 +246,25 @@ int RunTable(int argc, char** argv, int first) {
   for (const auto& r : rows) {
     std::printf("  %-10s%s  %s\n", r.name.c_str(), Pad(Fixed(r.props.mass, 3), 11).c_str(),
                 Row3(r.props.com, 4, 10).c_str());
-    std::printf("  %-10s%11s  about com:        %s\n", "", "", Tensor(r.props.inertia, 3, 9).c_str());
-    std::printf("  %-10s%11s  about link frame: %s\n", "", "", Tensor(r.inertia_origin, 3, 9).c_str());
+    std::printf("  %-10s%11s  about com:        %s\n", "", "",
+                Tensor(r.props.inertia, 3, 9).c_str());
+    std::printf("  %-10s%11s  about link frame: %s\n", "", "",
+                Tensor(r.inertia_origin, 3, 9).c_str());
   }
 
   // reference rows
   if (!checks.empty()) {
-    std::printf("\nAgainst the reference rows (principal moments, ascending; agreement = "
-                "within half a unit of the last printed decimal)\n");
-    std::printf("  %-10s %-9s %-12s%10s%10s  %-27s %-27s %s\n", "link", "source", "about",
-                "mass", "printed", "moments", "printed", "match");
+    std::printf(
+        "\nAgainst the reference rows (principal moments, ascending; agreement = "
+        "within half a unit of the last printed decimal)\n");
+    std::printf("  %-10s %-9s %-12s%10s%10s  %-27s %-27s %s\n", "link", "source", "about", "mass",
+                "printed", "moments", "printed", "match");
     for (const auto& c : checks) {
       const int dp = c.row.decimals;
       std::string match = std::string(c.mass_matches ? "mass" : "MASS DIFFERS") + ", " +
                           (c.inertia_matches ? "inertia" : "INERTIA DIFFERS");
-      std::printf("  %-10s %-9s %-12s%s%s  %-27s %-27s %s\n", c.link.c_str(),
-                  c.row.source.c_str(),
-                  c.row.about == armenv::model::ReferenceRow::About::kCom ? "com"
-                                                                          : "link frame",
+      std::printf("  %-10s %-9s %-12s%s%s  %-27s %-27s %s\n", c.link.c_str(), c.row.source.c_str(),
+                  c.row.about == armenv::model::ReferenceRow::About::kCom ? "com" : "link frame",
                   Pad(Fixed(c.mass, dp), 10).c_str(),
                   Pad(c.row.mass ? Fixed(*c.row.mass, dp) : "-", 10).c_str(),
                   Row3(c.moments, dp, 9).c_str(), Row3(c.printed, dp, 9).c_str(), match.c_str());

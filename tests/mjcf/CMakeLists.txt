@@ -5,3 +5,17 @@ if(TARGET armenv_model)
   armenv_add_test(inertia_test SOURCES inertia_test.cc LIBS armenv_model)
   armenv_add_test(urdf_writer_test SOURCES urdf_writer_test.cc LIBS armenv_model armenv_urdfdom)
 endif()
+
+# URDF -> MJCF converter (mjcf/convert): test data in tests/testdata, MuJoCo's own URDF import
+# as the reference, the corpus in ../shared/urdf_corpus when present
+add_library(armenv_convert_testing STATIC convert_test_util.cc)
+target_include_directories(armenv_convert_testing PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(armenv_convert_testing PUBLIC
+  ARMENV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARMENV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(armenv_convert_testing PUBLIC armenv_core GTest::gtest Eigen3::Eigen
+  PRIVATE armenv_warnings)
+armenv_add_test(convert_test SOURCES convert_test.cc
+  LIBS armenv_convert armenv_convert_testing armenv_textio)
+armenv_add_test(urdf2mjcf_cli_test SOURCES urdf2mjcf_cli_test.cc
+  LIBS armenv_convert armenv_convert_testing)
+add_dependencies(urdf2mjcf_cli_test urdf2mjcf)

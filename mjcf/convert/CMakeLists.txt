@@ -1,0 +1,14 @@
+# URDF -> MJCF converter in three stages: urdfdom parse (urdf_reader), plain-struct IR
+# (mjcf_ir, urdf_to_mjcf), MJCF writer on tinyxml2 (mjcf_writer); convert chains them.
+add_library(armenv_convert STATIC
+  convert.cc
+  error.cc
+  mesh_files.cc
+  mjcf_writer.cc
+  urdf_reader.cc
+  urdf_to_mjcf.cc
+)
+target_include_directories(armenv_convert PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_convert
+  PUBLIC armenv_urdfdom
+  PRIVATE armenv_textio armenv_core tinyxml2::tinyxml2 Eigen3::Eigen armenv_warnings)

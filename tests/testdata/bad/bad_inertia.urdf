@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<!-- bad: inertia violating the triangle inequality on a moving link -->
+<robot name="x">
+  <link name="a"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="b"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint>
+</robot>

@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<!-- bad: Collada mesh -->
+<robot name="x">
+  <link name="a">
+    <visual><geometry><mesh filename="meshes/body.dae"/></geometry></visual>
+  </link>
+</robot>

@@ -1,0 +1,6 @@
+<?xml version="1.0"?>
+<!-- bad: not well-formed XML -->
+<robot name="x">
+  <link name="a"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="fixed">
+</robot>

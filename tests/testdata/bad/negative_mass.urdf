@@ -1,0 +1,5 @@
+<?xml version="1.0"?>
+<!-- bad: negative mass -->
+<robot name="x">
+  <link name="a"><inertial><mass value="-2"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+</robot>

@@ -1,0 +1,186 @@
+// urdf2mjcf IN.urdf [-o OUT.xml] [options]: converts a URDF into a simulation-ready MJCF.
+// Never prompts. Errors are one line on stderr naming the file, the element and the line where
+// known; exit 1 on invalid input, 2 on a usage error.
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "env/core/mujoco_handles.h"
+#include "mjcf/convert/convert.h"
+#include "mjcf/convert/mesh_files.h"
+#include "tools/common/flags.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using armenv::cli::kExitInvalidInput;
+using armenv::cli::kExitOk;
+using armenv::convert::ConvertError;
+using armenv::convert::ConvertOptions;
+
+constexpr const char* kProgram = "urdf2mjcf";
+
+// (error text) => printed as the one error line; returns the exit code for invalid input
+int InvalidInput(const std::string& text) {
+  std::fprintf(stderr, "%s: error: %s\n", kProgram, text.c_str());
+  return kExitInvalidInput;
+}
+
+// (path, text) => the file written through a temporary next to it, then renamed into place
+void WriteFileAtomically(const fs::path& path, const std::string& text, const fs::path& temp) {
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw ConvertError(path.string(), 0, "", "cannot open the output file for writing");
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!out) throw ConvertError(path.string(), 0, "", "cannot write the output file");
+  }
+  std::error_code ec;
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw ConvertError(path.string(), 0, "", "cannot rename the output file into place");
+  }
+}
+
+int Run(int argc, char** argv) {
+  armenv::cli::FlagParser flags(kProgram, "urdf2mjcf IN.urdf [-o OUT.xml] [options]");
+  std::string input, output, actuators = "motor", controllers, integrator = "Euler";
+  std::vector<std::string> package_paths;
+  std::vector<double> gravity{0, 0, -9.81};
+  ConvertOptions options;
+  bool no_sensors = false, no_check = false, quiet = false, no_ros_package_path = false;
+  flags.AddPositional("IN.urdf", &input, "the URDF to convert");
+  flags.AddString("out", &output, "output MJCF file (-o); default: standard output");
+  flags.AddBool("fuse-fixed", &options.fuse_fixed,
+                "fuse links attached by fixed joints into their parent body (default: keep each "
+                "as its own body)");
+  flags.AddBool("inertia-from-geometry", &options.inertia_from_geometry,
+                "give links without <inertial> one computed from their collision boxes, "
+                "cylinders and spheres (default: a moving link without <inertial> is an error)");
+  flags.AddDouble("density", &options.geometry_density,
+                  "density for --inertia-from-geometry, kg/m^3 (default 1000)");
+  flags.AddBool("discard-visuals", &options.discard_visuals,
+                "drop <visual> geometry (default: keep it, in group 2, colliding with nothing)");
+  flags.AddString("actuators", &actuators,
+                  "motor (torque, control range +-effort; default), position (MuJoCo's position "
+                  "servo, --kp) or none");
+  flags.AddDouble("kp", &options.position_kp, "position servo gain for --actuators position (100)");
+  flags.AddBool("no-sensors", &no_sensors,
+                "write no sensors (default: jointpos and jointvel per joint, actuatorfrc per "
+                "actuator)");
+  flags.AddString("controllers", &controllers,
+                  "ros_control YAML whose PID gains are recorded as custom numerics");
+  flags.AddRepeated("package-path", &package_paths,
+                    "folder holding ROS packages for package:// meshes (repeatable; ':' lists "
+                    "allowed); ROS_PACKAGE_PATH is searched after these");
+  flags.AddBool("no-ros-package-path", &no_ros_package_path, "ignore ROS_PACKAGE_PATH");
+  flags.AddDouble("timestep", &options.sim.timestep, "physics timestep, s (default 0.001)");
+  flags.AddString("integrator", &integrator, "Euler (default), RK4 or implicit");
+  flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
+  flags.AddBool("floating-base", &options.floating_base, "put a free joint on the root link");
+  flags.AddString("prefix", &options.name_prefix, "prefix for every MJCF name");
+  flags.AddBool("exclude-adjacent-contacts", &options.exclude_adjacent_contacts,
+                "exclude contacts between the bodies of each joint's parent and child links");
+  flags.AddString("model-name", &options.model_name, "MJCF model name (default: the robot's)");
+  flags.AddBool("no-check", &no_check,
+                "skip compiling the result in MuJoCo (default: compile it and report failures)");
+  flags.AddBool("quiet", &quiet, "print no warnings");
+  int exit_code = kExitOk;
+  if (!flags.Parse(argc, argv, 1, &exit_code)) return exit_code;
+
+  // option values
+  if (actuators == "motor") {
+    options.actuators = armenv::convert::ActuatorPolicy::kMotor;
+  } else if (actuators == "position") {
+    options.actuators = armenv::convert::ActuatorPolicy::kPosition;
+  } else if (actuators == "none") {
+    options.actuators = armenv::convert::ActuatorPolicy::kNone;
+  } else {
+    return flags.UsageError("--actuators: expected motor, position or none, got '" + actuators +
+                            "'");
+  }
+  if (gravity.size() != 3) {
+    return flags.UsageError("--gravity: expected 3 numbers, got " + std::to_string(gravity.size()));
+  }
+  options.sim.gravity = {gravity[0], gravity[1], gravity[2]};
+  options.sim.integrator = integrator;
+  if (integrator != "Euler" && integrator != "RK4" && integrator != "implicit") {
+    return flags.UsageError("--integrator: expected Euler, RK4 or implicit, got '" + integrator +
+                            "'");
+  }
+  if (!(options.sim.timestep > 0)) return flags.UsageError("--timestep: must be positive");
+  if (!(options.geometry_density > 0)) return flags.UsageError("--density: must be positive");
+  if (!(options.position_kp > 0)) return flags.UsageError("--kp: must be positive");
+  if (flags.Given("density") && !options.inertia_from_geometry) {
+    return flags.UsageError("--density needs --inertia-from-geometry");
+  }
+  if (flags.Given("kp") && options.actuators != armenv::convert::ActuatorPolicy::kPosition) {
+    return flags.UsageError("--kp needs --actuators position");
+  }
+  if (!controllers.empty()) {
+    return InvalidInput(controllers + ": --controllers is not available in this build yet");
+  }
+  for (const std::string& list : package_paths) {
+    for (const std::string& p : armenv::convert::SplitPathList(list)) {
+      options.package_paths.push_back(p);
+    }
+  }
+  options.use_ros_package_path = !no_ros_package_path;
+  options.banner = std::string("generated by urdf2mjcf ") + ARMENV_VERSION + " from " +
+                   fs::path(input).filename().string() + ", do not edit";
+
+  // mesh paths are written relative to the output file
+  fs::path out_path, temp_path;
+  if (!output.empty()) {
+    out_path = output;
+    std::error_code ec;
+    fs::path dir = fs::absolute(out_path, ec).parent_path();
+    options.mesh_base_directory = dir.string();
+    temp_path = dir / ("." + out_path.filename().string() + ".urdf2mjcf.tmp");
+  }
+
+  armenv::convert::ConvertResult result = armenv::convert::ConvertUrdfFile(input, options);
+  if (!quiet) {
+    for (const std::string& w : result.warnings) {
+      std::fprintf(stderr, "%s: warning: %s\n", kProgram, w.c_str());
+    }
+  }
+
+  if (output.empty()) {
+    if (!no_check) armenv::convert::CheckCompiles(result.mjcf, input);
+    std::fwrite(result.mjcf.data(), 1, result.mjcf.size(), stdout);
+    return std::fflush(stdout) == 0 ? kExitOk : InvalidInput("cannot write to standard output");
+  }
+  // the temporary file sits next to the output so relative mesh paths resolve when compiling
+  {
+    std::ofstream tmp(temp_path, std::ios::binary | std::ios::trunc);
+    if (!tmp) throw ConvertError(output, 0, "", "cannot open the output folder for writing");
+    tmp.write(result.mjcf.data(), static_cast<std::streamsize>(result.mjcf.size()));
+  }
+  if (!no_check) {
+    try {
+      armenv::ModelPtr m = armenv::LoadModelFile(temp_path.string());
+      armenv::DataPtr d = armenv::MakeData(m.get());
+    } catch (const armenv::MujocoError& e) {
+      std::error_code ec;
+      fs::remove(temp_path, ec);
+      throw ConvertError(input, 0, "",
+                         std::string("MuJoCo rejects the converted model: ") + e.what());
+    }
+  }
+  WriteFileAtomically(out_path, result.mjcf, temp_path);
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // every failure is one line and a non-zero exit, never a crash
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    return InvalidInput(e.what());
+  }
+}

@@ -128,6 +128,10 @@ struct SimOptions {
   double timestep = 0.001;  // s
   std::string integrator = "Euler";
   Vec3 gravity{0, 0, -9.81};  // m/s²
+  // MuJoCo 2.2 preallocates contacts and constraint rows; 0 = sized from the model:
+  // nconmax = max(100, 10 per collision geom), njmax = max(500, 4 per contact + 2 per joint)
+  int nconmax = 0;
+  int njmax = 0;
 };
 
 // a whole MJCF model; bodies[0] is the world body

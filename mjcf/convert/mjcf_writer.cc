@@ -131,6 +131,10 @@ std::string WriteMjcf(const MjcfModel& model) {
   option->SetAttribute("integrator", model.options.integrator.c_str());
   SetNumbers(option, "gravity", model.options.gravity);
 
+  XMLElement* size = Add(root, "size");
+  size->SetAttribute("njmax", model.options.njmax);
+  size->SetAttribute("nconmax", model.options.nconmax);
+
   // visuals in group 2 colliding with nothing; collision geoms in group 3
   XMLElement* defaults = Add(root, "default");
   XMLElement* visual = Add(defaults, "default");

@@ -25,6 +25,12 @@ using Eigen::Vector3d;
 
 // an axis shorter than this is no direction
 constexpr double kMinAxisNorm = 1e-12;
+// preallocated contact and constraint buffers (MuJoCo 2.2 <size>): MuJoCo's own defaults as
+// the floor, else this much per collision geom / per contact
+constexpr int kMinContacts = 100;
+constexpr int kContactsPerGeom = 10;
+constexpr int kMinConstraintRows = 500;
+constexpr int kRowsPerContact = 4;
 // eigenvalues of an inertia tensor this far below zero (relative to its trace) are rounding
 constexpr double kInertiaRoundingTolerance = 1e-12;
 
@@ -153,6 +159,7 @@ class Builder {
   void AddNumerics();
   void AddExcludes();
   void CheckUniqueNames() const;
+  void SizeBuffers();
 
   const ParsedUrdf& urdf_;
   const urdf::ModelInterface& model_;
@@ -480,7 +487,13 @@ void Builder::AddJoints(const urdf::Joint& j, int body) {
       joints.push_back(joint);
       break;
     case urdf::Joint::CONTINUOUS:
+      // URDF: a continuous joint has no position limits, whatever its <limit> says
       joint.kind = JointKind::kHinge;
+      if (j.limits && (j.limits->lower != 0 || j.limits->upper != 0)) {
+        Warn("continuous joint '" + j.name +
+             "': <limit> lower/upper ignored (URDF continuous "
+             "joints have no position limits)");
+      }
       joints.push_back(joint);
       break;
     case urdf::Joint::FLOATING:
@@ -789,30 +802,36 @@ void Builder::AddNumerics() {
     }
   }
   if (!options_.controllers) return;
-  // PID gains: p i d i_clamp_min i_clamp_max antiwindup
-  const ControllerGains& c = *options_.controllers;
-  for (const auto& [joint_name, pid] : c.pid) {
-    auto it = model_.joints_.find(joint_name);
+  // PID gains: p i d i_clamp_min i_clamp_max antiwindup, in the controllers file's order
+  const ControllersConfig& c = *options_.controllers;
+  for (const JointPositionControllerConfig& pc : c.position_controllers) {
+    const std::string element = "controller " + Quoted(pc.name);
+    auto fail = [&](const std::string& message) {
+      throw ConvertError(c.source, pc.line, element, message);
+    };
+    auto it = model_.joints_.find(pc.joint);
     if (it == model_.joints_.end()) {
-      Fail(0, "controllers", "joint " + Quoted(joint_name) + " is not in the URDF");
+      fail("joint " + Quoted(pc.joint) + " is not in " + urdf_.source);
     }
     const int type = it->second->type;
     if (type == urdf::Joint::FIXED || type == urdf::Joint::FLOATING ||
         type == urdf::Joint::PLANAR || it->second->mimic) {
-      Fail(0, "controllers",
-           "joint " + Quoted(joint_name) +
-               " is fixed, floating, planar or a mimic joint and has no actuator");
+      fail("joint " + Quoted(pc.joint) +
+           " is fixed, floating, planar or a mimic joint and has no actuator");
     }
-    const double gains[] = {pid.p, pid.i, pid.d, pid.i_clamp_min, pid.i_clamp_max};
-    for (double g : gains) {
-      if (!Finite(g))
-        Fail(0, "controllers", "gains of joint " + Quoted(joint_name) + " are not finite");
+    const PidGains& pid = pc.pid;
+    for (double g : {pid.p, pid.i, pid.d, pid.i_clamp_min, pid.i_clamp_max}) {
+      if (!Finite(g)) fail("gains are not finite");
     }
     out_.numerics.push_back(
-        {"armenv_pid_" + Name(joint_name),
+        {"armenv_pid_" + Name(pc.joint),
          {pid.p, pid.i, pid.d, pid.i_clamp_min, pid.i_clamp_max, pid.antiwindup ? 1.0 : 0.0}});
   }
-  if (c.publish_rate > 0) out_.numerics.push_back({"armenv_publish_rate", {c.publish_rate}});
+  for (const std::string& w : c.warnings) Warn("controllers: " + w);
+  if (!c.joint_state_controllers.empty()) {
+    out_.numerics.push_back(
+        {"armenv_publish_rate", {c.joint_state_controllers.front().publish_rate}});
+  }
 }
 
 void Builder::AddExcludes() {
@@ -827,6 +846,22 @@ void Builder::AddExcludes() {
     if (!done.insert({parent->second, child->second}).second) continue;
     const std::string body1 = parent->second == 0 ? "world" : out_.bodies[parent->second].name;
     out_.excludes.push_back({body1, out_.bodies[child->second].name});
+  }
+}
+
+void Builder::SizeBuffers() {
+  // contacts: a few per colliding geom; constraint rows: pyramid edges per contact, plus
+  // joint limits and equalities
+  int collision_geoms = 0, joints = 0;
+  for (const Body& b : out_.bodies) {
+    for (const Geom& g : b.geoms) collision_geoms += g.visual ? 0 : 1;
+    joints += static_cast<int>(b.joints.size());
+  }
+  SimOptions& sim = out_.options;
+  if (sim.nconmax <= 0) sim.nconmax = std::max(kMinContacts, kContactsPerGeom * collision_geoms);
+  if (sim.njmax <= 0) {
+    sim.njmax = std::max(kMinConstraintRows, kRowsPerContact * sim.nconmax + 2 * joints +
+                                                 6 * static_cast<int>(out_.equalities.size()));
   }
 }
 
@@ -910,6 +945,7 @@ MjcfModel Builder::Build() {
   AddNumerics();
   if (options_.exclude_adjacent_contacts) AddExcludes();
   CheckUniqueNames();
+  SizeBuffers();
   return out_;
 }
 

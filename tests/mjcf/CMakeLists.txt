@@ -19,3 +19,5 @@ armenv_add_test(convert_test SOURCES convert_test.cc
 armenv_add_test(urdf2mjcf_cli_test SOURCES urdf2mjcf_cli_test.cc
   LIBS armenv_convert armenv_convert_testing)
 add_dependencies(urdf2mjcf_cli_test urdf2mjcf)
+armenv_add_test(convert_corpus_test SOURCES convert_corpus_test.cc
+  LIBS armenv_convert armenv_convert_testing)

@@ -43,6 +43,15 @@ std::string ConvertError_(const std::string& name, const ConvertOptions& options
   return "";
 }
 
+// (per-body comparison?, inertia tolerance, mass-matrix tolerance) => comparison options
+CompareOptions Tolerances(bool per_body, double inertia_tol, double mass_matrix_tol) {
+  CompareOptions c;
+  c.per_body = per_body;
+  c.inertia_tol = inertia_tol;
+  c.mass_matrix_tol = mass_matrix_tol;
+  return c;
+}
+
 ConvertOptions Fused() {
   ConvertOptions o;
   o.fuse_fixed = true;
@@ -88,10 +97,10 @@ TEST(Convert, PhysicsMatchesMujocosOwnImport) {
     ModelPtr reference = LoadModelFile(TestData(c.file));
     ModelPtr fused = LoadAndRun(Convert(c.file, Fused()));
     ExpectSamePhysics(reference.get(), fused.get(),
-                      CompareOptions{true, 5, c.inertia_tol, c.mass_matrix_tol});
+                      Tolerances(true, c.inertia_tol, c.mass_matrix_tol));
     ModelPtr unfused = LoadAndRun(Convert(c.file));
     ExpectSamePhysics(reference.get(), unfused.get(),
-                      CompareOptions{false, 5, c.inertia_tol, c.mass_matrix_tol});
+                      Tolerances(false, c.inertia_tol, c.mass_matrix_tol));
   }
 }
 
@@ -132,7 +141,7 @@ TEST(Convert, InertiaFromGeometryMatchesMujocosGeomInertia) {
   ModelPtr ours = LoadAndRun(Convert("missing_inertial.urdf", o));
   ModelPtr reference = LoadModelFile(TestData("missing_inertial.urdf"));
   ExpectSamePhysics(reference.get(), ours.get(),
-                    CompareOptions{true, 5, testing::kMujocoEigRelTol, testing::kMujocoEigRelTol});
+                    Tolerances(true, testing::kMujocoEigRelTol, testing::kMujocoEigRelTol));
   // and the mass, a sum of closed forms, to 1e-9
   const int arm = mj_name2id(ours.get(), mjOBJ_BODY, "arm");
   const double expected =
@@ -438,10 +447,15 @@ TEST(Convert, UrdfWrappedInUrdfElementIsRead) {
 
 TEST(Convert, ControllerGainsBecomeCustomNumerics) {
   ConvertOptions o;
-  ControllerGains gains;
-  gains.pid["left_shoulder"] = PidGains{2000, 100, 500, -5, 5, true};
-  gains.publish_rate = 50;
-  o.controllers = gains;
+  o.controllers = ParseControllersYaml(
+      "joint_state_controller:\n"
+      "  type: joint_state_controller/JointStateController\n"
+      "  publish_rate: 50\n"
+      "shoulder_controller:\n"
+      "  type: effort_controllers/JointPositionController\n"
+      "  joint: left_shoulder\n"
+      "  pid: {p: 2000.0, i: 100, d: 500.0, i_clamp: 5, antiwindup: true}\n",
+      "gains.yaml");
   ModelPtr m = LoadModelString(Convert("branching_tree.urdf", o));
   const int pid = mj_name2id(m.get(), mjOBJ_NUMERIC, "armenv_pid_left_shoulder");
   ASSERT_GE(pid, 0);
@@ -451,10 +465,20 @@ TEST(Convert, ControllerGainsBecomeCustomNumerics) {
   const int rate = mj_name2id(m.get(), mjOBJ_NUMERIC, "armenv_publish_rate");
   ASSERT_GE(rate, 0);
   EXPECT_EQ(m->numeric_data[m->numeric_adr[rate]], 50);
-  // a joint the URDF does not have, or one without an actuator, is an error
-  gains.pid["no_such_joint"] = PidGains{};
-  o.controllers = gains;
-  EXPECT_NE(ConvertError_("branching_tree.urdf", o).find("'no_such_joint' is not in the URDF"),
+  // a joint the URDF does not have, or one without an actuator, is an error naming the line
+  o.controllers = ParseControllersYaml(
+      "c:\n  type: effort_controllers/JointPositionController\n  joint: no_such_joint\n"
+      "  pid: {p: 1}\n",
+      "gains.yaml");
+  const std::string error = ConvertError_("branching_tree.urdf", o);
+  EXPECT_NE(error.find("gains.yaml:1: controller 'c': joint 'no_such_joint' is not in"),
+            std::string::npos)
+      << error;
+  o.controllers = ParseControllersYaml(
+      "c:\n  type: effort_controllers/JointPositionController\n  joint: finger_right_joint\n"
+      "  pid: {p: 1}\n",
+      "gains.yaml");
+  EXPECT_NE(ConvertError_("mimic_gripper.urdf", o).find("mimic joint and has no actuator"),
             std::string::npos);
 }
 
@@ -547,8 +571,9 @@ bool UseCommaLocale() {
 
 TEST(Convert, OutputIsByteIdenticalUnderACommaDecimalLocale) {
   ConvertOptions o;
-  o.controllers =
-      ControllerGains{{{"left_shoulder", PidGains{0.5, 0.25, 1e-7, -0.1, 0.1, false}}}, 50};
+  o.controllers = ParseControllersYaml(
+      "c:\n  type: effort_controllers/JointPositionController\n  joint: left_shoulder\n"
+      "  pid: {p: 0.5, i: 0.25, d: 1.0e-7, i_clamp: 0.1}\n");
   ConvertOptions f = Fused();
   f.inertia_from_geometry = true;
   const std::string c_tree = Convert("branching_tree.urdf", o);

@@ -109,8 +109,13 @@ void ExpectSamePhysics(const mjModel* ref, const mjModel* ours, const CompareOpt
     ASSERT_GE(k, 0) << "joint " << name << " of MuJoCo's import is not in ours";
     ours_of_ref[j] = k;
     EXPECT_EQ(ours->jnt_type[k], ref->jnt_type[j]) << name;
-    EXPECT_EQ(ours->jnt_limited[k], ref->jnt_limited[j]) << name;
-    if (ref->jnt_limited[j]) {
+    const auto& skip = opt.continuous_with_limits;
+    if (std::find(skip.begin(), skip.end(), name) != skip.end()) {
+      EXPECT_FALSE(ours->jnt_limited[k]) << name;
+    } else {
+      EXPECT_EQ(ours->jnt_limited[k], ref->jnt_limited[j]) << name;
+    }
+    if (ref->jnt_limited[j] && ours->jnt_limited[k]) {
       EXPECT_EQ(ours->jnt_range[2 * k], ref->jnt_range[2 * j]) << name;
       EXPECT_EQ(ours->jnt_range[2 * k + 1], ref->jnt_range[2 * j + 1]) << name;
     }

@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <string>
+#include <vector>
 
 #include "env/core/mujoco_handles.h"
 
@@ -45,6 +46,9 @@ struct CompareOptions {
   int poses = 5;         // random poses for mj_fullM
   double inertia_tol = kPhysicsRelTol;      // relative, per-body inertia tensors
   double mass_matrix_tol = kPhysicsRelTol;  // relative to the largest entry, mj_fullM
+  // joints whose range is not compared: MuJoCo's importer applies <limit> lower/upper to
+  // continuous joints, which URDF says have no position limits
+  std::vector<std::string> continuous_with_limits;
 };
 
 // (reference model from MuJoCo's URDF import, our model) => gtest failures for every

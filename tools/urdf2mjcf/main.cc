@@ -8,6 +8,7 @@
 #include <string>
 
 #include "env/core/mujoco_handles.h"
+#include "mjcf/controllers/ros_controllers.h"
 #include "mjcf/convert/convert.h"
 #include "mjcf/convert/mesh_files.h"
 #include "tools/common/flags.h"
@@ -79,6 +80,11 @@ int Run(int argc, char** argv) {
   flags.AddDouble("timestep", &options.sim.timestep, "physics timestep, s (default 0.001)");
   flags.AddString("integrator", &integrator, "Euler (default), RK4 or implicit");
   flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
+  flags.AddInt("nconmax", &options.sim.nconmax,
+               "contacts MuJoCo preallocates (default: max(100, 10 per collision geom))");
+  flags.AddInt("njmax", &options.sim.njmax,
+               "constraint rows MuJoCo preallocates (default: max(500, 4 per contact + 2 per "
+               "joint + 6 per mimic))");
   flags.AddBool("floating-base", &options.floating_base, "put a free joint on the root link");
   flags.AddString("prefix", &options.name_prefix, "prefix for every MJCF name");
   flags.AddBool("exclude-adjacent-contacts", &options.exclude_adjacent_contacts,
@@ -111,6 +117,12 @@ int Run(int argc, char** argv) {
                             "'");
   }
   if (!(options.sim.timestep > 0)) return flags.UsageError("--timestep: must be positive");
+  if (flags.Given("nconmax") && options.sim.nconmax <= 0) {
+    return flags.UsageError("--nconmax: must be positive");
+  }
+  if (flags.Given("njmax") && options.sim.njmax <= 0) {
+    return flags.UsageError("--njmax: must be positive");
+  }
   if (!(options.geometry_density > 0)) return flags.UsageError("--density: must be positive");
   if (!(options.position_kp > 0)) return flags.UsageError("--kp: must be positive");
   if (flags.Given("density") && !options.inertia_from_geometry) {
@@ -119,9 +131,7 @@ int Run(int argc, char** argv) {
   if (flags.Given("kp") && options.actuators != armenv::convert::ActuatorPolicy::kPosition) {
     return flags.UsageError("--kp needs --actuators position");
   }
-  if (!controllers.empty()) {
-    return InvalidInput(controllers + ": --controllers is not available in this build yet");
-  }
+  if (!controllers.empty()) options.controllers = armenv::LoadControllersFile(controllers);
   for (const std::string& list : package_paths) {
     for (const std::string& p : armenv::convert::SplitPathList(list)) {
       options.package_paths.push_back(p);

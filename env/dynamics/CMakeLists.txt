@@ -1,0 +1,10 @@
+# rigid-body dynamics of kinematic trees: Eigen only, no MuJoCo (cross-checked against it in tests)
+find_package(console_bridge REQUIRED)
+add_library(armenv_dynamics STATIC
+  model.cc
+  dynamics.cc
+)
+target_include_directories(armenv_dynamics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_dynamics
+  PUBLIC Eigen3::Eigen
+  PRIVATE armenv_urdfdom console_bridge::console_bridge tinyxml2::tinyxml2 armenv_warnings)

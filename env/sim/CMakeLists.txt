@@ -11,10 +11,6 @@ target_include_directories(armenv_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_sim
   PUBLIC armenv_core armenv_controllers armenv_textio armenv_render Threads::Threads
   PRIVATE yaml-cpp armenv_warnings)
-# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp 0.7's inline node code
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(armenv_sim PRIVATE -Wno-dangling-pointer)
-endif()
 
 # headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5
 add_library(armenv_rollout STATIC rollout.cc)

@@ -50,7 +50,7 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
   if (!node.IsMap()) Fail(source, node, "task must be a map");
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.Scalar();
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     if (key == "kind") {
       const std::string kind = Text(source, v, "task.kind");
       if (kind == "none") {
@@ -88,6 +88,25 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
   }
 }
 
+// (text) => a YAML double-quoted scalar
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[(c >> 4) & 15];
+      out += kHex[c & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
 }  // namespace
 
 const char* TaskKindName(TaskKind kind) {
@@ -118,7 +137,7 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
   if (!root.IsMap()) Fail(source, root, "expected a map of settings");
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     if (key == "timestep") {
       c.timestep = Number(source, v, key);
     } else if (key == "control_period") {
@@ -163,7 +182,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "control_period: " + FormatDouble(c.control_period) + "\n";
   out += "max_episode_steps: " + std::to_string(c.max_episode_steps) + "\n";
   out += std::string("torque_policy: ") + TorquePolicyName(c.torque_policy) + "\n";
-  out += "site: \"" + c.site + "\"\n";
+  out += "site: " + Quoted(c.site) + "\n";
   out += "reset_noise: " + FormatDouble(c.reset_noise) + "\n";
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
   out += "task:\n";
@@ -173,7 +192,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += std::string("  terminate_on_success: ") +
          (c.task.terminate_on_success ? "true" : "false") + "\n";
   if (!c.task.trajectory_file.empty()) {
-    out += "  trajectory_file: \"" + c.task.trajectory_file + "\"\n";
+    out += "  trajectory_file: " + Quoted(c.task.trajectory_file) + "\n";
   }
   if (!c.task.steps.empty()) {
     out += "  steps:\n";

@@ -3,7 +3,3 @@
 add_library(armenv_controllers STATIC ros_controllers.cc)
 target_include_directories(armenv_controllers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_controllers PUBLIC armenv_textio PRIVATE yaml-cpp armenv_warnings)
-# GCC 12 reports a false -Wdangling-pointer inside yaml-cpp 0.7's inline node code
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(armenv_controllers PRIVATE -Wno-dangling-pointer)
-endif()

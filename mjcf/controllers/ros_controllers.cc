@@ -57,7 +57,7 @@ PidGains ReadPid(const std::string& source, const std::string& controller, const
   double clamp = 0, clamp_min = 0, clamp_max = 0;
   for (auto it = pid.begin(); it != pid.end(); ++it) {
     const std::string key = it->first.Scalar();
-    const YAML::Node& value = it->second;
+    const YAML::Node value = it->second;
     const std::string what = controller + ": pid." + key;
     if (key == "p") {
       g.p = ReadNumber(source, value, what);
@@ -142,8 +142,8 @@ void ReadMap(const std::string& source, const YAML::Node& map, int depth,
              ControllersConfig* config) {
   std::set<std::string> seen;
   for (auto it = map.begin(); it != map.end(); ++it) {
-    const YAML::Node& key = it->first;
-    const YAML::Node& body = it->second;
+    const YAML::Node key = it->first;
+    const YAML::Node body = it->second;
     const std::string name = key.IsScalar() ? key.Scalar() : std::string();
     if (name.empty()) Fail(source, key, "controller names must be plain strings");
     if (!seen.insert(name).second) Fail(source, key, "duplicate key '" + name + "'");

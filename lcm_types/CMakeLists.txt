@@ -1,32 +1,46 @@
 # LCM message types: one .lcm file per type. lcm-gen runs at build time for C++ (headers in
 # build/lcm_types/cpp) and Python (modules in build/python); generated code is never committed.
 set(ARMENV_LCM_TYPES
-  # list the .lcm files here, one type per file
+  announce_t.lcm
+  batch_reply_t.lcm
+  joint_state_t.lcm
+  observe_request_t.lcm
+  reset_request_t.lcm
+  spec_reply_t.lcm
+  spec_request_t.lcm
+  status_reply_t.lcm
+  status_request_t.lcm
+  step_request_t.lcm
 )
 set(LCM_CPP_DIR ${CMAKE_CURRENT_BINARY_DIR}/cpp)
 set(LCM_PY_DIR ${PROJECT_BINARY_DIR}/python)
 set(ARMENV_LCM_PYTHON_DIR ${LCM_PY_DIR} PARENT_SCOPE)
 
+# one lcm-gen call per language over every file: lcm-gen -p rewrites the package's __init__.py,
+# so parallel per-file calls would race on it
 set(lcm_outputs)
+set(lcm_inputs)
 foreach(type_file ${ARMENV_LCM_TYPES})
   get_filename_component(type_name ${type_file} NAME_WE)
   # every type lives in package armenv_msgs
-  set(cpp_out ${LCM_CPP_DIR}/armenv_msgs/${type_name}.hpp)
-  set(py_out ${LCM_PY_DIR}/armenv_msgs/${type_name}.py)
-  add_custom_command(
-    OUTPUT ${cpp_out} ${py_out}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${LCM_CPP_DIR} ${LCM_PY_DIR}
-    COMMAND ${LCM_GEN} --cpp --cpp-hpath ${LCM_CPP_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${type_file}
-    COMMAND ${LCM_GEN} --python --ppath ${LCM_PY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${type_file}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${type_file}
-    COMMENT "lcm-gen ${type_file}"
-    VERBATIM)
-  list(APPEND lcm_outputs ${cpp_out} ${py_out})
+  list(APPEND lcm_outputs ${LCM_CPP_DIR}/armenv_msgs/${type_name}.hpp
+                          ${LCM_PY_DIR}/armenv_msgs/${type_name}.py)
+  list(APPEND lcm_inputs ${CMAKE_CURRENT_SOURCE_DIR}/${type_file})
 endforeach()
+add_custom_command(
+  OUTPUT ${lcm_outputs}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${LCM_PY_DIR}/armenv_msgs
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${LCM_CPP_DIR} ${LCM_PY_DIR}
+  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${LCM_CPP_DIR} ${lcm_inputs}
+  COMMAND ${LCM_GEN} --python --ppath ${LCM_PY_DIR} ${lcm_inputs}
+  DEPENDS ${lcm_inputs}
+  COMMENT "lcm-gen armenv_msgs (${CMAKE_CURRENT_SOURCE_DIR})"
+  VERBATIM)
 add_custom_target(armenv_lcm_gen DEPENDS ${lcm_outputs})
 
-# header-only target carrying the generated C++ types and liblcm
+# header-only target carrying the generated C++ types and liblcm (SYSTEM: generated code is
+# not held to our warning flags)
 add_library(armenv_lcm_types INTERFACE)
 add_dependencies(armenv_lcm_types armenv_lcm_gen)
-target_include_directories(armenv_lcm_types INTERFACE ${LCM_CPP_DIR})
+target_include_directories(armenv_lcm_types SYSTEM INTERFACE ${LCM_CPP_DIR})
 target_link_libraries(armenv_lcm_types INTERFACE PkgConfig::LCM)

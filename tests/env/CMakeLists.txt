@@ -1,5 +1,7 @@
 armenv_add_test(mujoco_handles_test SOURCES mujoco_handles_test.cc LIBS armenv_core)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dynamics_tests.cmake)  # issue 4's dynamics_* tests
+# the LCM protocol tests (issue 6) live in their own list
+include(${CMAKE_CURRENT_SOURCE_DIR}/net_tests.cmake)
 armenv_add_test(controllers_test SOURCES controllers_test.cc LIBS armenv_controllers)
 armenv_add_test(render_test SOURCES render_test.cc LIBS armenv_render armenv_core Threads::Threads)
 armenv_add_test(sim_pid_test SOURCES sim_pid_test.cc LIBS armenv_sim)

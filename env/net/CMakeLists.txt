@@ -1,0 +1,10 @@
+# LCM protocol: raw-bytes validation, transports, the server over a Backend, the C++ client.
+add_library(armenv_net STATIC
+  client.cc
+  protocol.cc
+  server.cc
+  transport.cc
+  wire.cc
+)
+target_include_directories(armenv_net PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_net PUBLIC armenv_lcm_types Threads::Threads PRIVATE armenv_warnings)

@@ -1,0 +1,92 @@
+// What the LCM server serves: a small interface over a batch of envs addressed by id, so that
+// the protocol layer (validation, exactly-once, replies) does not depend on the env core.
+// SimBackend (sim_backend.h) implements it on env/sim's batch API.
+#pragma once
+
+#include <armenv_msgs/batch_reply_t.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace armenv::net {
+
+// one action mode and its per-joint bounds
+struct ActionMode {
+  int8_t id = 0;             // step_request_t::MODE_*
+  std::string name;          // "position" or "torque"
+  std::vector<double> low;   // lower bound (action_dim)
+  std::vector<double> high;  // upper bound (action_dim)
+};
+
+// a named slice of the observation vector
+struct ObsField {
+  std::string name;
+  int offset = 0;
+  int size = 0;
+};
+
+// everything spec_reply_t carries about the env (the server adds its name, hash and limits)
+struct EnvSpec {
+  std::string model_name;
+  std::string task;
+  int num_envs = 0;
+  double physics_timestep = 0;           // s
+  double control_timestep = 0;           // s
+  int max_episode_steps = 0;             // 0 = never truncated
+  std::vector<std::string> joint_names;  // (num_joints)
+  std::vector<int8_t> position_limited;  // (num_joints)
+  std::vector<double> position_lower;    // rad or m (num_joints)
+  std::vector<double> position_upper;    // rad or m (num_joints)
+  std::vector<double> velocity_limit;    // rad/s or m/s, 0 = none (num_joints)
+  std::vector<double> effort_limit;      // N·m or N (num_joints)
+  std::vector<ActionMode> modes;
+  int action_dim = 0;
+  int obs_dim = 0;
+  std::vector<ObsField> obs_fields;
+  std::vector<double> obs_low;             // (obs_dim)
+  std::vector<double> obs_high;            // (obs_dim)
+  std::vector<std::string> reset_options;  // option names Reset accepts
+};
+
+// a request-level failure with the status code the reply carries
+class BackendError : public std::runtime_error {
+ public:
+  BackendError(int8_t status, const std::string& message)
+      : std::runtime_error(message), status_(status) {}
+  int8_t status() const { return status_; }
+
+ private:
+  int8_t status_;
+};
+
+using ResetOptions = std::vector<std::pair<std::string, double>>;
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual const EnvSpec& spec() const = 0;
+
+  // Before each call the server has checked: env ids in range and distinct, one seed per env
+  // (or none), option names in spec().reset_options with finite values, a known mode, actions
+  // finite and of length action_dim, step only on envs that were reset. `out` arrives with
+  // num_envs/obs_dim/env_ids set and every per-env array sized; the backend fills row i for
+  // env_ids[i]. On failure it throws BackendError (or anything) and changes no env.
+
+  // (env ids, seeds or null, options) => envs reset, first observations in out
+  virtual void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
+                     const ResetOptions& options, armenv_msgs::batch_reply_t* out) = 0;
+  // (env ids, mode, actions (n x action_dim)) => one control period stepped, results in out
+  virtual void Step(const std::vector<int32_t>& env_ids, int8_t mode,
+                    const std::vector<std::vector<double>>& actions,
+                    armenv_msgs::batch_reply_t* out) = 0;
+  // (env ids) => current observations in out (reward 0, step_type as of the last step)
+  virtual void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) = 0;
+  // (env id) => sim time (s), joint positions, velocities and efforts (num_joints each)
+  virtual void JointState(int env_id, double* time, double* position, double* velocity,
+                          double* effort) = 0;
+};
+
+}  // namespace armenv::net

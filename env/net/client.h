@@ -1,0 +1,124 @@
+// The C++ client of armenv's LCM protocol: blocking spec, reset, step, observe and status
+// requests, each with a per-attempt timeout and retries that resend the very same bytes (same
+// request_id), so a lost request or reply never loses or doubles a step (the server answers a
+// repeat from its reply cache). Batch helpers split any number of envs into requests that fit
+// the server's max_envs_per_request.
+#pragma once
+
+#include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/spec_reply_t.hpp>
+#include <armenv_msgs/status_reply_t.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "env/net/backend.h"
+#include "env/net/protocol.h"
+#include "env/net/transport.h"
+
+namespace armenv::net {
+
+struct ClientOptions {
+  std::string server_name;  // the server's unique name (its channels carry it)
+  int timeout_ms = 100;     // wait for a reply this long before resending
+  int max_attempts = 50;    // sends per request (first one included) before TimeoutError
+  int64_t client_id = 0;    // 0 = random
+};
+
+// the server answered with a status other than OK
+class RequestError : public std::runtime_error {
+ public:
+  RequestError(int8_t status, const std::string& message)
+      : std::runtime_error(StatusName(status) + ": " + message), status_(status) {}
+  int8_t status() const { return status_; }
+
+ private:
+  int8_t status_;
+};
+
+// no reply after every attempt
+class TimeoutError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ClientStats {
+  int64_t requests = 0;  // requests completed (a reply arrived)
+  int64_t sends = 0;     // publishes, retries included
+  int64_t retries = 0;   // resends after a timeout
+  int64_t ignored = 0;   // replies for other clients or older requests, or malformed
+};
+
+class Client {
+ public:
+  // Subscribes to the server's reply channels. Throws std::invalid_argument on a bad name.
+  Client(Transport* transport, ClientOptions options);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  // () => the server's spec (fetched on the first call, then cached). Throws RequestError,
+  // TimeoutError; std::runtime_error when the server speaks another protocol version.
+  const armenv_msgs::spec_reply_t& Spec();
+
+  // One request each, at most spec().max_envs_per_request envs. Throw RequestError on an error
+  // status and TimeoutError when no reply came.
+  // (env ids, one seed per env or none, options) => first observations
+  armenv_msgs::batch_reply_t Reset(const std::vector<int32_t>& env_ids,
+                                   const std::vector<int64_t>& seeds = {},
+                                   const ResetOptions& options = {});
+  // (env ids, mode, actions (n x action_dim)) => step results
+  armenv_msgs::batch_reply_t Step(const std::vector<int32_t>& env_ids, int8_t mode,
+                                  const std::vector<std::vector<double>>& actions);
+  // (env ids) => current observations, nothing stepped
+  armenv_msgs::batch_reply_t Observe(const std::vector<int32_t>& env_ids);
+  // () => the server's counters (not deduplicated; retried like the others)
+  armenv_msgs::status_reply_t Status();
+
+  // Batch helpers: any number of envs, split into requests of max_envs_per_request in order;
+  // the results are concatenated in the order of env_ids.
+  armenv_msgs::batch_reply_t ResetBatch(const std::vector<int32_t>& env_ids,
+                                        const std::vector<int64_t>& seeds = {},
+                                        const ResetOptions& options = {});
+  armenv_msgs::batch_reply_t StepBatch(const std::vector<int32_t>& env_ids, int8_t mode,
+                                       const std::vector<std::vector<double>>& actions);
+  armenv_msgs::batch_reply_t ObserveBatch(const std::vector<int32_t>& env_ids);
+
+  int64_t client_id() const { return options_.client_id; }
+  const ClientStats& stats() const { return stats_; }
+  // wall time of the last completed request, first send to reply, seconds
+  double last_round_trip_s() const { return last_round_trip_s_; }
+  const Channels& channels() const { return channels_; }
+
+ private:
+  enum class Expect { kNone, kSpec, kBatch, kStatus };
+  // (channel, encoded request with request_id) => waits for the matching reply, resending
+  void Call(const std::string& channel, const std::vector<uint8_t>& request, int64_t request_id,
+            Expect expect);
+  void OnReply(Expect kind, const uint8_t* data, int size);
+  armenv_msgs::batch_reply_t TakeBatch();
+
+  Transport* transport_;
+  ClientOptions options_;
+  Channels channels_;
+  std::vector<int> tokens_;
+  int64_t next_request_id_ = 1;
+  // the request being waited for
+  Expect expect_ = Expect::kNone;
+  int64_t pending_id_ = 0;
+  bool got_ = false;
+  armenv_msgs::spec_reply_t spec_reply_;
+  armenv_msgs::batch_reply_t batch_reply_;
+  armenv_msgs::status_reply_t status_reply_;
+  std::optional<armenv_msgs::spec_reply_t> spec_;
+  ClientStats stats_;
+  double last_round_trip_s_ = 0;
+};
+
+// (batch replies in order) => one reply with their results concatenated
+armenv_msgs::batch_reply_t ConcatReplies(const std::vector<armenv_msgs::batch_reply_t>& parts);
+
+}  // namespace armenv::net

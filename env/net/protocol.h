@@ -1,0 +1,67 @@
+// Channel names and status codes of armenv's LCM protocol (README, section "protocol").
+#pragma once
+
+#include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/step_request_t.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace armenv::net {
+
+// the shared heartbeat channel every server announces itself on (announce_t)
+inline constexpr const char* kAnnounceChannel = "ARMENV_ANNOUNCE";
+
+// status codes (batch_reply_t::STATUS_*, numbered as gRPC's canonical codes)
+inline constexpr int8_t kStatusOk = armenv_msgs::batch_reply_t::STATUS_OK;
+inline constexpr int8_t kStatusInvalidArgument =
+    armenv_msgs::batch_reply_t::STATUS_INVALID_ARGUMENT;
+inline constexpr int8_t kStatusNotFound = armenv_msgs::batch_reply_t::STATUS_NOT_FOUND;
+inline constexpr int8_t kStatusResourceExhausted =
+    armenv_msgs::batch_reply_t::STATUS_RESOURCE_EXHAUSTED;
+inline constexpr int8_t kStatusFailedPrecondition =
+    armenv_msgs::batch_reply_t::STATUS_FAILED_PRECONDITION;
+inline constexpr int8_t kStatusInternal = armenv_msgs::batch_reply_t::STATUS_INTERNAL;
+
+// lcm-gen's constants are `static const` members without out-of-class definitions, so they
+// cannot be bound to a reference (vector::assign, EXPECT_EQ): use these copies instead
+inline constexpr int8_t kKindReset = armenv_msgs::batch_reply_t::KIND_RESET;
+inline constexpr int8_t kKindStep = armenv_msgs::batch_reply_t::KIND_STEP;
+inline constexpr int8_t kKindObserve = armenv_msgs::batch_reply_t::KIND_OBSERVE;
+inline constexpr int8_t kStepFirst = armenv_msgs::batch_reply_t::STEP_FIRST;
+inline constexpr int8_t kStepMid = armenv_msgs::batch_reply_t::STEP_MID;
+inline constexpr int8_t kStepLast = armenv_msgs::batch_reply_t::STEP_LAST;
+// action modes (step_request_t::MODE_*)
+inline constexpr int8_t kModePosition = 1;
+inline constexpr int8_t kModeTorque = 2;
+static_assert(kModePosition == armenv_msgs::step_request_t::MODE_POSITION &&
+              kModeTorque == armenv_msgs::step_request_t::MODE_TORQUE);
+
+// (status code) => "OK", "INVALID_ARGUMENT", ... ("UNKNOWN(n)" otherwise)
+std::string StatusName(int8_t status);
+
+// the channels of one server, all under "ARMENV/<server name>/"
+struct Channels {
+  explicit Channels(const std::string& server_name);
+  std::string prefix;          // "ARMENV/<name>/"
+  std::string spec_request;    // spec_request_t
+  std::string spec_reply;      // spec_reply_t
+  std::string reset;           // reset_request_t
+  std::string step;            // step_request_t
+  std::string observe;         // observe_request_t
+  std::string reply;           // batch_reply_t
+  std::string status_request;  // status_request_t
+  std::string status_reply;    // status_reply_t
+  std::string joint_state;     // joint_state_t
+};
+
+// (name) => true when it is 1..32 characters of [A-Za-z0-9_-] (safe in channel names)
+bool ValidServerName(const std::string& name);
+// () => a fresh random name "armenv_XXXXXXXX" (8 hex digits)
+std::string RandomServerName();
+// () => a random non-zero 64-bit client id
+int64_t RandomClientId();
+// () => microseconds since the Unix epoch
+int64_t NowMicros();
+
+}  // namespace armenv::net

@@ -1,0 +1,614 @@
+#include "env/net/server.h"
+
+#include <armenv_msgs/announce_t.hpp>
+#include <armenv_msgs/joint_state_t.hpp>
+#include <armenv_msgs/spec_request_t.hpp>
+#include <armenv_msgs/status_reply_t.hpp>
+#include <armenv_msgs/status_request_t.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "env/net/wire.h"
+
+namespace armenv::net {
+namespace {
+
+// error messages are cut to this many characters so a reply's header stays small
+constexpr size_t kMaxMessageText = 400;
+// bytes reserved for a reply's fixed fields and message
+constexpr int kReplyOverheadBytes = 1024;
+
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string Clip(std::string text) {
+  if (text.size() > kMaxMessageText) text.resize(kMaxMessageText);
+  return text;
+}
+
+std::string ModeList(const EnvSpec& spec) {
+  std::string out;
+  for (const ActionMode& m : spec.modes) {
+    if (!out.empty()) out += ", ";
+    out += m.name + "=" + std::to_string(m.id);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string FormatCounters(const ServerCounters& c) {
+  std::ostringstream out;
+  out << "requests=" << c.requests << " replies=" << c.replies << " errors=" << c.errors
+      << " dropped=" << c.dropped << " duplicates=" << c.duplicates << " stale=" << c.stale
+      << " env_steps=" << c.env_steps << " env_resets=" << c.env_resets
+      << " joint_states=" << c.joint_states << " announces=" << c.announces;
+  return out.str();
+}
+
+Server::Server(Backend* backend, Transport* transport, ServerOptions options)
+    : backend_(backend),
+      transport_(transport),
+      options_(std::move(options)),
+      channels_(options_.name.empty() ? (options_.name = RandomServerName()) : options_.name) {
+  if (!ValidServerName(options_.name)) {
+    throw std::invalid_argument("server name '" + options_.name +
+                                "' must be 1-32 characters of [A-Za-z0-9_-]");
+  }
+  if (options_.max_clients < 1) throw std::invalid_argument("max_clients must be >= 1");
+  const EnvSpec& spec = backend_->spec();
+  if (spec.num_envs < 1) throw std::invalid_argument("the backend hosts no envs");
+  if (spec.modes.empty()) throw std::invalid_argument("the backend has no action mode");
+  // how many envs one request may carry so that request and reply stay under 64 KB
+  const int per_reply = 8 * spec.obs_dim + 28;
+  const int per_step = 4 + 8 * spec.action_dim;
+  max_envs_per_request_ =
+      std::min({spec.num_envs, (kMaxMessageBytes - kReplyOverheadBytes) / per_reply,
+                (kMaxMessageBytes - kReplyOverheadBytes) / per_step});
+  if (max_envs_per_request_ < 1) {
+    throw std::invalid_argument("one env's observation does not fit in a 64 KB message");
+  }
+  was_reset_.assign(spec.num_envs, 0);
+  id_marks_.assign(spec.num_envs, 0);
+  BuildSpecReply();
+
+  // raw-bytes subscriptions: decoding happens here, after validation
+  auto handler = [this](const std::string& channel, const uint8_t* data, int size) {
+    HandleMessage(channel, data, size);
+  };
+  for (const std::string* ch : {&channels_.spec_request, &channels_.reset, &channels_.step,
+                                &channels_.observe, &channels_.status_request}) {
+    tokens_.push_back(transport_->Subscribe(*ch, handler));
+  }
+}
+
+Server::~Server() {
+  for (int token : tokens_) transport_->Unsubscribe(token);
+}
+
+void Server::BuildSpecReply() {
+  const EnvSpec& spec = backend_->spec();
+  armenv_msgs::spec_reply_t& r = spec_reply_;
+  r.status = kStatusOk;
+  r.protocol_version = kProtocolVersion;
+  r.server_name = "";
+  r.spec_hash = 0;
+  r.model_name = spec.model_name;
+  r.task = spec.task;
+  r.num_envs = spec.num_envs;
+  r.max_envs_per_request = max_envs_per_request_;
+  r.physics_timestep = spec.physics_timestep;
+  r.control_timestep = spec.control_timestep;
+  r.max_episode_steps = spec.max_episode_steps;
+  r.num_joints = static_cast<int32_t>(spec.joint_names.size());
+  r.joint_names = spec.joint_names;
+  r.position_limited = spec.position_limited;
+  r.position_lower = spec.position_lower;
+  r.position_upper = spec.position_upper;
+  r.velocity_limit = spec.velocity_limit;
+  r.effort_limit = spec.effort_limit;
+  r.num_modes = static_cast<int32_t>(spec.modes.size());
+  r.mode_ids.clear();
+  r.mode_names.clear();
+  r.action_low.clear();
+  r.action_high.clear();
+  for (const ActionMode& m : spec.modes) {
+    r.mode_ids.push_back(m.id);
+    r.mode_names.push_back(m.name);
+    r.action_low.push_back(m.low);
+    r.action_high.push_back(m.high);
+  }
+  r.action_dim = spec.action_dim;
+  r.obs_dim = spec.obs_dim;
+  r.num_obs_fields = static_cast<int32_t>(spec.obs_fields.size());
+  r.obs_field_names.clear();
+  r.obs_field_offsets.clear();
+  r.obs_field_sizes.clear();
+  for (const ObsField& f : spec.obs_fields) {
+    r.obs_field_names.push_back(f.name);
+    r.obs_field_offsets.push_back(f.offset);
+    r.obs_field_sizes.push_back(f.size);
+  }
+  r.obs_low = spec.obs_low;
+  r.obs_high = spec.obs_high;
+  r.num_reset_options = static_cast<int32_t>(spec.reset_options.size());
+  r.reset_option_names = spec.reset_options;
+
+  // the arrays must agree with their lengths, or encode() would read out of bounds
+  auto check = [](size_t got, int want, const char* what) {
+    if (got != static_cast<size_t>(want)) {
+      throw std::invalid_argument(std::string("backend spec: ") + what + " has " +
+                                  std::to_string(got) + " entries, expected " +
+                                  std::to_string(want));
+    }
+  };
+  check(r.position_limited.size(), r.num_joints, "position_limited");
+  check(r.position_lower.size(), r.num_joints, "position_lower");
+  check(r.position_upper.size(), r.num_joints, "position_upper");
+  check(r.velocity_limit.size(), r.num_joints, "velocity_limit");
+  check(r.effort_limit.size(), r.num_joints, "effort_limit");
+  for (const ActionMode& m : spec.modes) {
+    check(m.low.size(), r.action_dim, "an action mode's low bound");
+    check(m.high.size(), r.action_dim, "an action mode's high bound");
+  }
+  check(r.obs_low.size(), r.obs_dim, "obs_low");
+  check(r.obs_high.size(), r.obs_dim, "obs_high");
+
+  // the hash covers the content (not the name), so equal hashes serve the same env
+  r.utime = r.client_id = r.request_id = 0;
+  r.message = "";
+  const std::vector<uint8_t> bytes = Encode(r);
+  spec_hash_ = static_cast<int64_t>(Fnv1a64(bytes.data(), static_cast<int64_t>(bytes.size())));
+  r.spec_hash = spec_hash_;
+  r.server_name = options_.name;
+}
+
+void Server::HandleMessage(const std::string& channel, const uint8_t* data, int size) noexcept {
+  const double t0 = SteadySeconds();
+  try {
+    Dispatch(channel, data, size);
+  } catch (...) {
+    // only a failure to build or publish a reply gets here (e.g. out of memory): drop it
+    ++counters_.dropped;
+  }
+  busy_s_ += SteadySeconds() - t0;
+}
+
+void Server::Dispatch(const std::string& channel, const uint8_t* data, int size) {
+  if (channel == channels_.step) return HandleCached(Kind::kStep, data, size);
+  if (channel == channels_.reset) return HandleCached(Kind::kReset, data, size);
+  if (channel == channels_.observe) return HandleCached(Kind::kObserve, data, size);
+  if (channel == channels_.spec_request) return HandleCached(Kind::kSpec, data, size);
+  if (channel == channels_.status_request) return HandleStatus(data, size);
+  ++counters_.dropped;
+}
+
+void Server::Publish(const std::string& channel, const std::vector<uint8_t>& bytes) {
+  transport_->Publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+  ++counters_.replies;
+}
+
+Server::ClientEntry* Server::FindOrAddClient(int64_t client_id) {
+  auto it = clients_.find(client_id);
+  if (it != clients_.end()) return &it->second;
+  // evict the least recently used client when the cache is full
+  if (static_cast<int>(clients_.size()) >= options_.max_clients) {
+    auto oldest = clients_.begin();
+    for (auto c = clients_.begin(); c != clients_.end(); ++c) {
+      if (c->second.last_used < oldest->second.last_used) oldest = c;
+    }
+    clients_.erase(oldest);
+  }
+  ClientEntry* entry = &clients_[client_id];
+  entry->last_request_id = INT64_MIN;
+  return entry;
+}
+
+void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
+  // validate the raw bytes, then decode into the reused message of this kind
+  WireError error = WireError::kNone;
+  int64_t client_id = 0;
+  int64_t request_id = 0;
+  armenv_msgs::spec_request_t spec_request{};
+  // decode into cleared messages: lcm-gen's decode() leaves an array untouched when its
+  // length is 0, so a reused message would keep the previous request's entries
+  switch (kind) {
+    case Kind::kSpec:
+      error = SafeDecode(SpecRequestSchema(), data, size, &spec_request);
+      client_id = spec_request.client_id;
+      spec_protocol_version_ = spec_request.protocol_version;
+      request_id = spec_request.request_id;
+      break;
+    case Kind::kReset:
+      reset_ = {};
+      error = SafeDecode(ResetRequestSchema(), data, size, &reset_);
+      client_id = reset_.client_id;
+      request_id = reset_.request_id;
+      break;
+    case Kind::kStep:
+      step_ = {};
+      error = SafeDecode(StepRequestSchema(), data, size, &step_);
+      client_id = step_.client_id;
+      request_id = step_.request_id;
+      break;
+    case Kind::kObserve:
+      observe_ = {};
+      error = SafeDecode(ObserveRequestSchema(), data, size, &observe_);
+      client_id = observe_.client_id;
+      request_id = observe_.request_id;
+      break;
+  }
+  if (error != WireError::kNone) {
+    ++counters_.dropped;
+    return;
+  }
+  ++counters_.requests;
+  const std::string& reply_channel = kind == Kind::kSpec ? channels_.spec_reply : channels_.reply;
+
+  // exactly-once: a repeat gets the stored reply, an older id an error
+  // (the digest skips the utime field, bytes 8..16, which a client may refresh on retry)
+  const uint64_t digest = Fnv1a64(data + 16, size - 16, Fnv1a64(data, 8));
+  ClientEntry* entry = FindOrAddClient(client_id);
+  entry->last_used = ++use_clock_;
+  if (request_id == entry->last_request_id) {
+    if (digest == entry->digest) {
+      ++counters_.duplicates;
+      Publish(*entry->channel, entry->reply);
+      return;
+    }
+    ++counters_.errors;
+    Publish(reply_channel,
+            ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition,
+                       "request_id " + std::to_string(request_id) +
+                           " was already used by a different request of this client"));
+    return;
+  }
+  if (request_id < entry->last_request_id) {
+    ++counters_.stale;
+    ++counters_.errors;
+    Publish(reply_channel, ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition,
+                                      "stale request_id " + std::to_string(request_id) +
+                                          ": this client's last request was " +
+                                          std::to_string(entry->last_request_id)));
+    return;
+  }
+
+  // act once, then remember the reply for repeats
+  bool ok = false;
+  std::vector<uint8_t> reply;
+  try {
+    reply = Process(kind, client_id, request_id, &ok);
+  } catch (const std::exception& e) {
+    reply = ErrorReply(kind, client_id, request_id, kStatusInternal,
+                       std::string("internal error: ") + e.what());
+  } catch (...) {
+    reply = ErrorReply(kind, client_id, request_id, kStatusInternal, "internal error");
+  }
+  if (!ok) ++counters_.errors;
+  entry->last_request_id = request_id;
+  entry->digest = digest;
+  entry->channel = &reply_channel;
+  entry->reply = std::move(reply);
+  Publish(reply_channel, entry->reply);
+}
+
+std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t request_id,
+                                        int8_t status, const std::string& message) {
+  if (kind == Kind::kSpec) {
+    armenv_msgs::spec_reply_t r;
+    r.utime = NowMicros();
+    r.client_id = client_id;
+    r.request_id = request_id;
+    r.status = status;
+    r.message = Clip(message);
+    r.protocol_version = kProtocolVersion;
+    r.server_name = options_.name;
+    r.spec_hash = spec_hash_;
+    r.num_envs = r.max_envs_per_request = r.max_episode_steps = 0;
+    r.physics_timestep = r.control_timestep = 0;
+    r.num_joints = r.num_modes = r.action_dim = r.obs_dim = r.num_obs_fields = r.num_reset_options =
+        0;
+    return Encode(r);
+  }
+  armenv_msgs::batch_reply_t r;
+  r.utime = NowMicros();
+  r.client_id = client_id;
+  r.request_id = request_id;
+  r.kind = kind == Kind::kReset ? kKindReset : kind == Kind::kStep ? kKindStep : kKindObserve;
+  r.status = status;
+  r.message = Clip(message);
+  r.num_envs = 0;
+  r.obs_dim = backend_->spec().obs_dim;
+  return Encode(r);
+}
+
+std::string Server::CheckEnvIds(const std::vector<int32_t>& ids, int8_t* status) {
+  const int num_envs = backend_->spec().num_envs;
+  if (ids.empty()) {
+    *status = kStatusInvalidArgument;
+    return "the request names no env";
+  }
+  if (static_cast<int>(ids.size()) > max_envs_per_request_) {
+    *status = kStatusResourceExhausted;
+    return std::to_string(ids.size()) + " envs in one request; at most " +
+           std::to_string(max_envs_per_request_) + " fit in a reply (split the batch)";
+  }
+  std::string error;
+  for (int32_t id : ids) {
+    if (id < 0 || id >= num_envs) {
+      *status = kStatusNotFound;
+      error = "unknown env id " + std::to_string(id) + " (this server hosts envs 0.." +
+              std::to_string(num_envs - 1) + ")";
+      break;
+    }
+    if (id_marks_[id]) {
+      *status = kStatusInvalidArgument;
+      error = "env id " + std::to_string(id) + " appears twice";
+      break;
+    }
+    id_marks_[id] = 1;
+  }
+  for (int32_t id : ids) {
+    if (id >= 0 && id < num_envs) id_marks_[id] = 0;
+  }
+  return error;
+}
+
+std::vector<uint8_t> Server::Process(Kind kind, int64_t client_id, int64_t request_id, bool* ok) {
+  if (kind == Kind::kSpec) {
+    if (spec_protocol_version_ != kProtocolVersion) {
+      *ok = false;
+      return ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition,
+                        "client speaks protocol version " + std::to_string(spec_protocol_version_) +
+                            ", this server " + std::to_string(kProtocolVersion));
+    }
+    spec_reply_.utime = NowMicros();
+    spec_reply_.client_id = client_id;
+    spec_reply_.request_id = request_id;
+    *ok = true;
+    return Encode(spec_reply_);
+  }
+  batch_.client_id = client_id;
+  batch_.request_id = request_id;
+  return ProcessBatch(kind, ok);
+}
+
+std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
+  const EnvSpec& spec = backend_->spec();
+  const int64_t client_id = batch_.client_id;
+  const int64_t request_id = batch_.request_id;
+  auto fail = [&](int8_t status, const std::string& message) {
+    *ok = false;
+    return ErrorReply(kind, client_id, request_id, status, message);
+  };
+  const std::vector<int32_t>& ids = kind == Kind::kReset  ? reset_.env_ids
+                                    : kind == Kind::kStep ? step_.env_ids
+                                                          : observe_.env_ids;
+  int8_t status = kStatusOk;
+  if (std::string e = CheckEnvIds(ids, &status); !e.empty()) return fail(status, e);
+
+  // request-specific checks: everything is checked before anything changes
+  if (kind == Kind::kReset) {
+    if (reset_.num_seeds != 0 && reset_.num_seeds != reset_.num_envs) {
+      return fail(kStatusInvalidArgument, std::to_string(reset_.num_seeds) + " seeds for " +
+                                              std::to_string(reset_.num_envs) +
+                                              " envs (give none or one per env)");
+    }
+    reset_options_.clear();
+    for (int i = 0; i < reset_.num_options; ++i) {
+      const std::string& name = reset_.option_names[i];
+      const double value = reset_.option_values[i];
+      if (std::find(spec.reset_options.begin(), spec.reset_options.end(), name) ==
+          spec.reset_options.end()) {
+        std::string known;
+        for (const std::string& k : spec.reset_options) known += (known.empty() ? "" : ", ") + k;
+        return fail(kStatusInvalidArgument, "unknown reset option '" + name + "' (known: " +
+                                                (known.empty() ? "none" : known) + ")");
+      }
+      if (!std::isfinite(value)) {
+        return fail(kStatusInvalidArgument, "reset option '" + name + "' is not finite");
+      }
+      for (const auto& [seen, v] : reset_options_) {
+        if (seen == name) return fail(kStatusInvalidArgument, "reset option '" + name + "' twice");
+      }
+      reset_options_.emplace_back(name, value);
+    }
+  } else if (kind == Kind::kStep) {
+    bool known_mode = false;
+    for (const ActionMode& m : spec.modes) known_mode |= m.id == step_.mode;
+    if (!known_mode) {
+      return fail(kStatusInvalidArgument, "unknown action mode " + std::to_string(step_.mode) +
+                                              " (known: " + ModeList(spec) + ")");
+    }
+    if (step_.action_dim != spec.action_dim) {
+      return fail(kStatusInvalidArgument, "action length " + std::to_string(step_.action_dim) +
+                                              ", expected " + std::to_string(spec.action_dim));
+    }
+    for (int i = 0; i < step_.num_envs; ++i) {
+      for (int j = 0; j < step_.action_dim; ++j) {
+        if (!std::isfinite(step_.actions[i][j])) {
+          return fail(
+              kStatusInvalidArgument,
+              "env " + std::to_string(ids[i]) + ": action[" + std::to_string(j) + "]" +
+                  (j < static_cast<int>(spec.joint_names.size()) ? " (" + spec.joint_names[j] + ")"
+                                                                 : std::string()) +
+                  " is not finite");
+        }
+      }
+    }
+    for (int32_t id : ids) {
+      if (!was_reset_[id]) {
+        return fail(kStatusFailedPrecondition,
+                    "env " + std::to_string(id) + " is stepped before its first reset");
+      }
+    }
+  }
+
+  // size the reply; the backend fills one row per env
+  const int n = static_cast<int>(ids.size());
+  batch_.utime = NowMicros();
+  batch_.kind = kind == Kind::kReset ? kKindReset : kind == Kind::kStep ? kKindStep : kKindObserve;
+  batch_.status = kStatusOk;
+  batch_.message.clear();
+  batch_.num_envs = n;
+  batch_.obs_dim = spec.obs_dim;
+  batch_.env_ids = ids;
+  batch_.observation.resize(n);
+  for (auto& row : batch_.observation) row.assign(spec.obs_dim, 0.0);
+  batch_.reward.assign(n, 0.0);
+  batch_.terminated.assign(n, 0);
+  batch_.truncated.assign(n, 0);
+  batch_.diverged.assign(n, 0);
+  batch_.step_type.assign(n, kStepMid);
+  batch_.discount.assign(n, 1.0);
+  batch_.episode_step.assign(n, 0);
+  try {
+    if (kind == Kind::kReset) {
+      backend_->Reset(ids, reset_.num_seeds ? &reset_.seeds : nullptr, reset_options_, &batch_);
+      for (int32_t id : ids) was_reset_[id] = 1;
+      counters_.env_resets += n;
+    } else if (kind == Kind::kStep) {
+      backend_->Step(ids, step_.mode, step_.actions, &batch_);
+      counters_.env_steps += n;
+    } else {
+      backend_->Observe(ids, &batch_);
+    }
+  } catch (const BackendError& e) {
+    return fail(e.status(), e.what());
+  } catch (const std::invalid_argument& e) {
+    return fail(kStatusInvalidArgument, e.what());
+  }
+  // no NaN ever leaves the server (the env guarantees it; this guards the guarantee)
+  for (int i = 0; i < n; ++i) {
+    bool finite = std::isfinite(batch_.reward[i]) && std::isfinite(batch_.discount[i]);
+    for (double v : batch_.observation[i]) finite &= std::isfinite(v);
+    if (!finite) {
+      return fail(kStatusInternal,
+                  "env " + std::to_string(ids[i]) + " produced a non-finite observation");
+    }
+  }
+  *ok = true;
+  return Encode(batch_);
+}
+
+void Server::HandleStatus(const uint8_t* data, int size) {
+  armenv_msgs::status_request_t request;
+  if (SafeDecode(StatusRequestSchema(), data, size, &request) != WireError::kNone) {
+    ++counters_.dropped;
+    return;
+  }
+  ++counters_.requests;
+  armenv_msgs::status_reply_t r;
+  r.utime = NowMicros();
+  r.client_id = request.client_id;
+  r.request_id = request.request_id;
+  r.status = kStatusOk;
+  r.server_name = options_.name;
+  r.uptime_s = start_s_ < 0 ? 0.0 : SteadySeconds() - start_s_;
+  r.num_envs = backend_->spec().num_envs;
+  r.num_clients = static_cast<int32_t>(clients_.size());
+  // the reply counts itself
+  ++counters_.replies;
+  r.requests = counters_.requests;
+  r.replies = counters_.replies;
+  r.errors = counters_.errors;
+  r.dropped = counters_.dropped;
+  r.duplicates = counters_.duplicates;
+  r.stale = counters_.stale;
+  r.env_steps = counters_.env_steps;
+  r.env_resets = counters_.env_resets;
+  const std::vector<uint8_t> bytes = Encode(r);
+  transport_->Publish(channels_.status_reply, bytes.data(), static_cast<int>(bytes.size()));
+}
+
+void Server::Tick(double now_s) {
+  if (start_s_ < 0) {
+    start_s_ = now_s;
+    last_announce_s_ = now_s;
+    next_joint_state_s_ = now_s;
+    next_announce_s_ = now_s;
+  }
+  if (options_.publish_rate > 0 && now_s >= next_joint_state_s_) {
+    PublishJointStates();
+    const double period = 1.0 / options_.publish_rate;
+    next_joint_state_s_ += period;
+    // after a stall, restart the schedule instead of bursting to catch up
+    if (next_joint_state_s_ < now_s) next_joint_state_s_ = now_s + period;
+  }
+  if (options_.announce_period > 0 && now_s >= next_announce_s_) {
+    PublishAnnounce(now_s);
+    next_announce_s_ = now_s + options_.announce_period;
+  }
+}
+
+void Server::PublishJointStates() {
+  const EnvSpec& spec = backend_->spec();
+  const int nj = static_cast<int>(spec.joint_names.size());
+  int names_bytes = 0;
+  for (const std::string& n : spec.joint_names) names_bytes += 5 + static_cast<int>(n.size());
+  const int per_env = 12 + 24 * nj;
+  const int fit = (kMaxMessageBytes - kReplyOverheadBytes - names_bytes) / per_env;
+  const int n = std::max(0, std::min(spec.num_envs, fit));
+  armenv_msgs::joint_state_t js;
+  js.utime = NowMicros();
+  js.server_name = options_.name;
+  js.num_envs = n;
+  js.num_joints = nj;
+  js.joint_names = spec.joint_names;
+  js.env_ids.resize(n);
+  js.sim_time.resize(n);
+  js.position.assign(n, std::vector<double>(nj));
+  js.velocity.assign(n, std::vector<double>(nj));
+  js.effort.assign(n, std::vector<double>(nj));
+  for (int i = 0; i < n; ++i) {
+    js.env_ids[i] = i;
+    backend_->JointState(i, &js.sim_time[i], js.position[i].data(), js.velocity[i].data(),
+                         js.effort[i].data());
+  }
+  const std::vector<uint8_t> bytes = Encode(js);
+  transport_->Publish(channels_.joint_state, bytes.data(), static_cast<int>(bytes.size()));
+  ++counters_.joint_states;
+}
+
+void Server::PublishAnnounce(double now_s) {
+  armenv_msgs::announce_t a;
+  a.utime = NowMicros();
+  a.server_name = options_.name;
+  a.channel_prefix = channels_.prefix;
+  a.protocol_version = kProtocolVersion;
+  a.spec_hash = spec_hash_;
+  a.num_envs = backend_->spec().num_envs;
+  a.num_clients = static_cast<int32_t>(clients_.size());
+  const double span = now_s - last_announce_s_;
+  a.load = span > 0 ? std::min(1.0, busy_s_ / span) : 0.0;
+  a.requests = counters_.requests;
+  a.uptime_s = now_s - start_s_;
+  busy_s_ = 0;
+  last_announce_s_ = now_s;
+  const std::vector<uint8_t> bytes = Encode(a);
+  transport_->Publish(kAnnounceChannel, bytes.data(), static_cast<int>(bytes.size()));
+  ++counters_.announces;
+}
+
+void Server::Run(const std::atomic<bool>& stop) {
+  Tick(SteadySeconds());
+  while (!stop.load()) {
+    // wake for the next due tick, and at least every 50 ms to notice `stop`
+    double now = SteadySeconds();
+    double next = now + 0.05;
+    if (options_.publish_rate > 0) next = std::min(next, next_joint_state_s_);
+    if (options_.announce_period > 0) next = std::min(next, next_announce_s_);
+    const int wait_ms = std::max(0, static_cast<int>(std::ceil((next - now) * 1000.0)));
+    if (transport_->Handle(wait_ms) < 0) {
+      throw std::runtime_error("LCM failed while waiting for messages");
+    }
+    Tick(SteadySeconds());
+  }
+}
+
+}  // namespace armenv::net

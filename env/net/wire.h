@@ -1,0 +1,107 @@
+// Raw-bytes validation of armenv's LCM messages, before any generated decode() runs.
+//
+// LCM 1.3.1's generated decode() trusts the lengths it reads: an array length of 2^28 overflows
+// its 32-bit bounds check and segfaults, a negative one throws std::length_error, a string
+// length of 0 reads before the buffer. Every message armenv receives is first walked here with
+// 64-bit arithmetic against a schema that mirrors its .lcm file (a test checks the two agree on
+// random messages encoded by lcm-gen's own code); only bytes that pass are handed to decode().
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace armenv::net {
+
+// LCM's UDP multicast fragments messages above 64 KB and fragments get lost; everything armenv
+// sends or accepts stays under this (the channel name and LCM's header fit in the rest).
+inline constexpr int kMaxMessageBytes = 60000;
+
+// the protocol version carried in spec_reply_t and announce_t
+inline constexpr int32_t kProtocolVersion = 1;
+
+enum class FieldKind { kInt8, kInt16, kInt32, kInt64, kFloat, kDouble, kString };
+
+// one field of a message: a scalar, or an array whose lengths are earlier int32 fields
+struct FieldDesc {
+  const char* name;
+  FieldKind kind;
+  int dim0 = -1;  // index of the field holding the first dimension, -1 for a scalar
+  int dim1 = -1;  // index of the field holding the second dimension, -1 for 1-D
+};
+
+struct MessageSchema {
+  const char* type_name;
+  int64_t fingerprint;  // the 8 bytes every encoding starts with (lcm-gen's getHash())
+  std::vector<FieldDesc> fields;
+};
+
+// the schema of each armenv_msgs type (fingerprints taken from the generated code)
+const MessageSchema& SpecRequestSchema();
+const MessageSchema& SpecReplySchema();
+const MessageSchema& ResetRequestSchema();
+const MessageSchema& StepRequestSchema();
+const MessageSchema& ObserveRequestSchema();
+const MessageSchema& BatchReplySchema();
+const MessageSchema& StatusRequestSchema();
+const MessageSchema& StatusReplySchema();
+const MessageSchema& JointStateSchema();
+const MessageSchema& AnnounceSchema();
+// every schema above
+std::vector<const MessageSchema*> AllSchemas();
+
+// why a message was refused
+enum class WireError {
+  kNone = 0,
+  kTooShort,       // fewer bytes than a fingerprint
+  kTooLarge,       // more than kMaxMessageBytes
+  kFingerprint,    // first 8 bytes are not the type's fingerprint
+  kTruncated,      // a field runs past the end
+  kBadLength,      // an array length is negative or longer than any message
+  kBadString,      // a string length < 1, past the end, or not NUL-terminated
+  kTrailingBytes,  // bytes left after the last field
+};
+const char* WireErrorName(WireError error);
+
+// (schema, bytes) => kNone when every length is sane and the fields consume exactly `size`
+// bytes, so that the generated decode() is safe to run; otherwise the first problem found.
+// Never reads outside [data, data + size).
+[[nodiscard]] WireError ValidateMessage(const MessageSchema& schema, const uint8_t* data,
+                                        int64_t size);
+
+// (bytes) => the big-endian int64 at `offset`; the caller checks the size first
+int64_t ReadInt64BigEndian(const uint8_t* data, int64_t offset);
+
+// (bytes) => 64-bit FNV-1a digest
+uint64_t Fnv1a64(const uint8_t* data, int64_t size, uint64_t seed = 14695981039346656037ull);
+
+// generated-type helpers: (message) => its encoding. Throws std::length_error when the
+// encoding would exceed kMaxMessageBytes (the caller splits the batch instead).
+template <typename Msg>
+std::vector<uint8_t> Encode(const Msg& msg) {
+  const int size = msg.getEncodedSize();
+  if (size > kMaxMessageBytes) {
+    throw std::length_error(std::string(Msg::getTypeName()) + " of " + std::to_string(size) +
+                            " bytes exceeds the " + std::to_string(kMaxMessageBytes) +
+                            "-byte message limit");
+  }
+  std::vector<uint8_t> bytes(size);
+  if (msg.encode(bytes.data(), 0, size) != size) {
+    throw std::length_error(std::string("cannot encode ") + Msg::getTypeName());
+  }
+  return bytes;
+}
+
+// (schema, bytes) => decoded message, after ValidateMessage. Returns the wire error (kNone on
+// success); the message is untouched unless it succeeds.
+template <typename Msg>
+[[nodiscard]] WireError SafeDecode(const MessageSchema& schema, const uint8_t* data, int64_t size,
+                                   Msg* msg) {
+  WireError error = ValidateMessage(schema, data, size);
+  if (error != WireError::kNone) return error;
+  if (msg->decode(data, 0, static_cast<int>(size)) != size) return WireError::kTruncated;
+  return WireError::kNone;
+}
+
+}  // namespace armenv::net

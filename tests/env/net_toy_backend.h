@@ -1,0 +1,129 @@
+// A tiny deterministic Backend for the protocol tests: each env is a chain of first-order
+// joints (position mode: q += kGain (target - q); torque mode: q += kTorqueScale u), so every
+// step's effect is exact and a lost or doubled step shows in the state and in the per-env step
+// counters. The real env (SimBackend) is tested against the same properties in net_sim_test.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "env/net/backend.h"
+#include "env/net/protocol.h"
+
+namespace armenv::net::testing {
+
+class ToyBackend : public Backend {
+ public:
+  static constexpr double kGain = 0.5;
+  static constexpr double kTorqueScale = 0.01;
+
+  ToyBackend(int num_envs, int num_joints, int max_episode_steps = 0, int extra_obs = 0)
+      : q_(num_envs, std::vector<double>(num_joints, 0.0)),
+        steps_(num_envs, 0),
+        resets_(num_envs, 0),
+        episode_step_(num_envs, 0) {
+    spec_.model_name = "toy";
+    spec_.task = "none";
+    spec_.num_envs = num_envs;
+    spec_.physics_timestep = 0.001;
+    spec_.control_timestep = 0.02;
+    spec_.max_episode_steps = max_episode_steps;
+    for (int j = 0; j < num_joints; ++j) {
+      spec_.joint_names.push_back("j" + std::to_string(j + 1));
+      spec_.position_limited.push_back(1);
+      spec_.position_lower.push_back(-3);
+      spec_.position_upper.push_back(3);
+      spec_.velocity_limit.push_back(0);
+      spec_.effort_limit.push_back(100);
+    }
+    spec_.modes = {{kModePosition, "position", std::vector<double>(num_joints, -3),
+                    std::vector<double>(num_joints, 3)},
+                   {kModeTorque, "torque", std::vector<double>(num_joints, -100),
+                    std::vector<double>(num_joints, 100)}};
+    spec_.action_dim = num_joints;
+    // observation: qpos, then the episode step, then `extra_obs` zeros (to make big replies)
+    spec_.obs_dim = num_joints + 1 + extra_obs;
+    spec_.obs_fields = {{"qpos", 0, num_joints}, {"episode_step", num_joints, 1}};
+    if (extra_obs) spec_.obs_fields.push_back({"padding", num_joints + 1, extra_obs});
+    spec_.obs_low.assign(spec_.obs_dim, -INFINITY);
+    spec_.obs_high.assign(spec_.obs_dim, INFINITY);
+    spec_.reset_options = {"q0"};
+  }
+
+  const EnvSpec& spec() const override { return spec_; }
+
+  void Reset(const std::vector<int32_t>& ids, const std::vector<int64_t>* seeds,
+             const ResetOptions& options, armenv_msgs::batch_reply_t* out) override {
+    double q0 = 0;
+    for (const auto& [name, value] : options) {
+      if (name == "q0") q0 = value;
+    }
+    for (size_t i = 0; i < ids.size(); ++i) {
+      // a seed shifts the start so that tests can see seeds arrive
+      const double shift = seeds ? static_cast<double>((*seeds)[i] % 7) * 0.1 : 0.0;
+      for (double& q : q_[ids[i]]) q = q0 + shift;
+      episode_step_[ids[i]] = 0;
+      ++resets_[ids[i]];
+      Fill(ids[i], i, out);
+      out->step_type[i] = kStepFirst;
+    }
+  }
+
+  void Step(const std::vector<int32_t>& ids, int8_t mode,
+            const std::vector<std::vector<double>>& actions,
+            armenv_msgs::batch_reply_t* out) override {
+    for (size_t i = 0; i < ids.size(); ++i) {
+      auto& q = q_[ids[i]];
+      for (size_t j = 0; j < q.size(); ++j) {
+        q[j] +=
+            mode == kModePosition ? kGain * (actions[i][j] - q[j]) : kTorqueScale * actions[i][j];
+      }
+      ++steps_[ids[i]];
+      ++episode_step_[ids[i]];
+      Fill(ids[i], i, out);
+      double cost = 0;
+      for (double v : q) cost += v * v;
+      out->reward[i] = -cost;
+      const bool truncated =
+          spec_.max_episode_steps > 0 && episode_step_[ids[i]] >= spec_.max_episode_steps;
+      out->truncated[i] = truncated;
+      out->step_type[i] = truncated ? kStepLast : kStepMid;
+    }
+  }
+
+  void Observe(const std::vector<int32_t>& ids, armenv_msgs::batch_reply_t* out) override {
+    for (size_t i = 0; i < ids.size(); ++i) Fill(ids[i], i, out);
+  }
+
+  void JointState(int env, double* time, double* position, double* velocity,
+                  double* effort) override {
+    *time = episode_step_[env] * spec_.control_timestep;
+    for (size_t j = 0; j < q_[env].size(); ++j) {
+      position[j] = q_[env][j];
+      velocity[j] = 0;
+      effort[j] = 0;
+    }
+  }
+
+  const std::vector<double>& q(int env) const { return q_[env]; }
+  int64_t steps(int env) const { return steps_[env]; }
+  int64_t resets(int env) const { return resets_[env]; }
+
+ private:
+  void Fill(int env, size_t row, armenv_msgs::batch_reply_t* out) const {
+    const auto& q = q_[env];
+    for (size_t j = 0; j < q.size(); ++j) out->observation[row][j] = q[j];
+    out->observation[row][q.size()] = episode_step_[env];
+    out->episode_step[row] = episode_step_[env];
+  }
+
+  EnvSpec spec_;
+  std::vector<std::vector<double>> q_;
+  std::vector<int64_t> steps_;
+  std::vector<int64_t> resets_;
+  std::vector<int> episode_step_;
+};
+
+}  // namespace armenv::net::testing

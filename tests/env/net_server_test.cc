@@ -29,6 +29,9 @@ constexpr int8_t kTorque = kModeTorque;
 
 // the toy's arithmetic is exact up to rounding of a few operations
 constexpr double kStateTolerance = 1e-12;
+// a timeout no scheduling hiccup reaches: in these tests nothing is lost, and a spurious retry
+// would leave a duplicate request queued for the next test step
+constexpr int kPatientMs = 5000;
 // messages in the flood test
 constexpr int kFloodMessages = 5000;
 // steps in the lossy-transport test
@@ -62,7 +65,7 @@ struct Rig {
   explicit Rig(int envs = 3, int joints = 4, int max_steps = 0, int extra_obs = 0)
       : backend(envs, joints, max_steps, extra_obs),
         server(&backend, &lcm, ServerOptions{"test_server"}),
-        client(&lcm, ClientOptions{"test_server", 20, 5}) {}
+        client(&lcm, ClientOptions{"test_server", kPatientMs, 3}) {}
   LcmTransport lcm{"memq://"};
   ToyBackend backend;
   Server server;
@@ -443,8 +446,8 @@ TEST(NetServer, TwoServersOnOneBusStayApart) {
   ToyBackend a(1, 2), b(1, 2);
   Server sa(&a, &lcm, ServerOptions{"alpha"});
   Server sb(&b, &lcm, ServerOptions{"beta"});
-  Client ca(&lcm, ClientOptions{"alpha", 20, 3});
-  Client cb(&lcm, ClientOptions{"beta", 20, 3});
+  Client ca(&lcm, ClientOptions{"alpha", kPatientMs, 3});
+  Client cb(&lcm, ClientOptions{"beta", kPatientMs, 3});
   ca.Reset({0});
   cb.Reset({0});
   ca.Step({0}, kPosition, {{1, 1}});
@@ -466,7 +469,7 @@ TEST(NetServer, ReplyCacheIsBounded) {
   options.max_clients = 4;
   Server server(&backend, &lcm, options);
   for (int k = 0; k < 10; ++k) {
-    Client c(&lcm, ClientOptions{"small", 20, 3});
+    Client c(&lcm, ClientOptions{"small", kPatientMs, 3});
     c.Observe({0});
   }
   EXPECT_EQ(server.num_clients(), 4);

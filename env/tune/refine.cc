@@ -155,7 +155,8 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
         next.d = next.d > 0 ? next.d * options.factor : next.p * rise / 10;
         break;
       case kKi:
-        next.i = next.i > 0 ? next.i * options.factor : next.p / (10 * rise);
+        // an integral far slower than Kp / (10 · rise time) is raised to that at once
+        next.i = std::max(next.i * options.factor, next.p / (10 * rise));
         break;
       case kNone:
         break;

@@ -8,7 +8,7 @@
 // checks puts overshoot (stability) first, then rise time, then static error, then settling:
 //   overshoot > target                 => Kd *= factor
 //   rise time > target (or no rise)    => Kp *= factor
-//   |static error| > target            => Ki *= factor (from Kp / (10 · rise time) when 0)
+//   |static error| > target            => Ki *= factor (at least Kp / (10 · rise time))
 //   not settled in time, still ringing => Kd *= factor; creeping from one side => Ki *= factor
 // A change that makes the loop diverge, or does not improve the characteristic it was made for,
 // is undone and that gain is not raised again; the search stops when all targets are met, when

@@ -1,0 +1,172 @@
+// armenv tune: per-joint PID tuning of an MJCF arm (Ziegler-Nichols step or ultimate-gain
+// method, or the paper's empirical procedure as a refinement), written as ros_control YAML.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "env/tune/arm_plant.h"
+#include "env/tune/tuner.h"
+#include "mjcf/controllers/ros_controllers.h"
+#include "mjcf/text_io.h"
+#include "tools/common/command.h"
+#include "tools/common/flags.h"
+
+namespace {
+
+using armenv::cli::kExitInvalidInput;
+using armenv::cli::kExitOk;
+namespace tune = armenv::tune;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read the file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int RunTune(int argc, char** argv, int first) {
+  std::string model_path, controllers_path, joint = "all", method, type = "PID", out, report;
+  std::vector<double> operating_point;
+  double amplitude = 0.5, duration = 4, inner_damping = NAN, timestep = 0.001;
+  tune::RefineTargets targets;
+  armenv::cli::FlagParser flags(
+      "armenv tune",
+      "armenv tune --model MJCF [--controllers YAML] --joint NAME|all "
+      "--method zn-step|zn-ultimate|refine [--type P|PI|PID] --out controllers.yaml");
+  flags.AddString("model", &model_path, "MJCF file (required)");
+  flags.AddString("controllers", &controllers_path,
+                  "ros_control YAML with the starting gains (default: the MJCF's armenv_pid_*)");
+  flags.AddString("joint", &joint, "joint to tune, or all (default all)");
+  flags.AddString("method", &method,
+                  "zn-step (open-loop reaction curve, Table 3), zn-ultimate (P-only Ku/Tu, "
+                  "Table 4) or refine (the paper's empirical procedure from the starting gains)");
+  flags.AddString("type", &type, "P, PI or PID (ZN methods; default PID)");
+  flags.AddString("out", &out, "output ros_control YAML (required)");
+  flags.AddString("report", &report, "also write the Markdown report to this file");
+  flags.AddDoubleList("operating-point", &operating_point,
+                      "joint positions (nq) of the operating point (default: qpos0)");
+  flags.AddDouble("amplitude", &amplitude,
+                  "closed-loop reference step for metrics and refine, rad (default 0.5)");
+  flags.AddDouble("duration", &duration, "closed-loop record length, s (default 4)");
+  flags.AddDouble("inner-damping", &inner_damping,
+                  "velocity damping kept in the loop by the ZN methods, N·m·s/rad (default: "
+                  "the joint's starting d gain)");
+  flags.AddDouble("timestep", &timestep, "physics timestep, s (default 0.001)");
+  flags.AddDouble("rise-time", &targets.rise_time, "refine target: rise time, s (default 0.5)");
+  flags.AddDouble("overshoot", &targets.overshoot,
+                  "refine target: overshoot, fraction (default 0.05)");
+  flags.AddDouble("settling-time", &targets.settling_time,
+                  "refine target: 5 % settling time, s (default 1.5)");
+  flags.AddDouble("static-error", &targets.static_error,
+                  "refine target: static error, fraction of the step (default 0.01)");
+  int rc = kExitOk;
+  if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (model_path.empty()) return flags.UsageError("--model is required");
+  if (out.empty()) return flags.UsageError("--out is required");
+  if (method.empty()) return flags.UsageError("--method is required");
+  tune::TuneOptions options;
+  try {
+    options.method = tune::ParseTuneMethod(method);
+    options.type = tune::ParseControllerType(type);
+  } catch (const std::invalid_argument& e) {
+    return flags.UsageError(e.what());
+  }
+  if (!(amplitude != 0) || !std::isfinite(amplitude) || !(duration > 0) || !(timestep > 0) ||
+      !(targets.rise_time > 0) || !(targets.overshoot > 0) || !(targets.settling_time > 0) ||
+      !(targets.static_error > 0)) {
+    return flags.UsageError("--amplitude must be non-zero; durations, timestep and targets > 0");
+  }
+  if (flags.Given("inner-damping") && !(inner_damping >= 0)) {
+    return flags.UsageError("--inner-damping must be >= 0");
+  }
+  options.amplitude = amplitude;
+  options.duration = duration;
+  options.targets = targets;
+
+  // the model, its starting controllers and the joints to tune
+  const std::string xml = ReadFile(model_path);
+  const armenv::ControllersConfig start = tune::StartingControllers(model_path, controllers_path);
+  for (const auto& w : start.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  armenv::sim::EnvConfig config;
+  config.timestep = timestep;
+  std::vector<std::string> joints;
+  for (const auto& c : start.position_controllers) {
+    if (joint == "all" || c.joint == joint) joints.push_back(c.joint);
+  }
+  if (joints.empty()) {
+    std::fprintf(stderr, "armenv tune: joint '%s' has no position controller in %s\n",
+                 joint.c_str(),
+                 controllers_path.empty() ? model_path.c_str() : controllers_path.c_str());
+    return kExitInvalidInput;
+  }
+
+  // tune each joint against the starting gains of the others
+  armenv::ControllersConfig result = start;
+  result.warnings.clear();
+  std::vector<tune::JointTuning> tunings;
+  int failed = 0;
+  for (const std::string& name : joints) {
+    const armenv::JointPositionControllerConfig* c = start.FindJoint(name);
+    const tune::LoopGains start_gains = tune::ToLoopGains(c->pid);
+    tune::TuneOptions o = options;
+    o.inner_damping = std::isnan(inner_damping) ? start_gains.d : inner_damping;
+    tune::ArmPlantOptions po;
+    po.operating_point = operating_point;
+    po.inner_damping = o.inner_damping;
+    tune::ArmPlant plant(xml, model_path, start, config, name, po);
+    o.ultimate.kp_start = std::max(1e-6, start_gains.p / 100);
+    o.ultimate.kp_max = std::max(1.0, start_gains.p) * 1e5;
+    o.ultimate.duration = 4;
+    o.ultimate.max_duration = 16;
+    try {
+      tune::JointTuning t = tune::TuneJoint(plant, start_gains, o);
+      t.joint = name;
+      for (auto& c : result.position_controllers) {
+        if (c.joint == name) c.pid = tune::ToPidGains(t.tuned);
+      }
+      tunings.push_back(t);
+      std::fprintf(stderr, "armenv tune: %s: p %s i %s d %s i_clamp %s\n", name.c_str(),
+                   armenv::FormatDouble(t.tuned.p).c_str(), armenv::FormatDouble(t.tuned.i).c_str(),
+                   armenv::FormatDouble(t.tuned.d).c_str(),
+                   armenv::FormatDouble(t.tuned.i_clamp).c_str());
+    } catch (const tune::TuneError& e) {
+      ++failed;
+      std::fprintf(stderr, "armenv tune: joint %s: %s\n", name.c_str(), e.what());
+    }
+  }
+
+  // the YAML (every controller with an explicit i_clamp) and the report
+  std::string header = "generated by armenv tune --method " + method + " --type " + type +
+                       " from " + (controllers_path.empty() ? model_path : controllers_path);
+  if (failed)
+    header += "\n" + std::to_string(failed) +
+              " joint(s) could not be tuned and keep "
+              "their starting gains";
+  std::ofstream yaml(out, std::ios::binary);
+  yaml << armenv::WriteControllersYaml(result, header);
+  if (!yaml) {
+    std::fprintf(stderr, "armenv tune: %s: cannot write the file\n", out.c_str());
+    return kExitInvalidInput;
+  }
+  const std::string md =
+      tune::TuningReportMarkdown(tunings, controllers_path.empty() ? "start" : "given");
+  std::fputs(md.c_str(), stdout);
+  if (!report.empty()) {
+    std::ofstream r(report, std::ios::binary);
+    r << md;
+    if (!r) {
+      std::fprintf(stderr, "armenv tune: %s: cannot write the file\n", report.c_str());
+      return kExitInvalidInput;
+    }
+  }
+  return failed ? kExitInvalidInput : kExitOk;
+}
+
+}  // namespace
+
+ARMENV_COMMAND("tune", "PID tuning per joint (Ziegler-Nichols or refinement) to ros_control YAML",
+               RunTune);

@@ -9,9 +9,6 @@ armenv_add_test(sim_env_test SOURCES sim_env_test.cc LIBS armenv_sim)
 armenv_add_test(sim_batch_test SOURCES sim_batch_test.cc LIBS armenv_sim)
 armenv_add_test(sim_rollout_test SOURCES sim_rollout_test.cc LIBS armenv_rollout ${HDF5_C_LIBRARIES})
 target_include_directories(sim_rollout_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-armenv_add_test(tune_test
-  SOURCES tune_rules_test.cc tune_metrics_test.cc tune_zn_test.cc tune_refine_test.cc
-  LIBS armenv_tune)
 armenv_add_test(sim_task_test SOURCES sim_task_test.cc LIBS armenv_sim)
 armenv_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test armenv)
@@ -19,3 +16,9 @@ armenv_add_test(render_video_test SOURCES render_video_test.cc LIBS armenv_rende
 armenv_add_test(render_camera_obs_test SOURCES render_camera_obs_test.cc LIBS armenv_sim armenv_render)
 armenv_add_test(kinematics_test SOURCES kinematics_test.cc LIBS armenv_kinematics)
 armenv_add_test(sim_paper_test SOURCES sim_paper_test.cc LIBS armenv_sim)
+armenv_add_test(tune_test
+  SOURCES tune_rules_test.cc tune_metrics_test.cc tune_zn_test.cc tune_refine_test.cc
+    tune_arm_test.cc
+  LIBS armenv_tune armenv_rollout)
+armenv_add_test(tune_cli_test SOURCES tune_cli_test.cc LIBS armenv_controllers)
+add_dependencies(tune_cli_test armenv)

@@ -135,7 +135,7 @@ int RunTune(int argc, char** argv, int first) {
                    armenv::FormatDouble(t.tuned.i_clamp).c_str());
     } catch (const tune::TuneError& e) {
       ++failed;
-      std::fprintf(stderr, "armenv tune: joint %s: %s\n", name.c_str(), e.what());
+      std::fprintf(stderr, "armenv tune: %s\n", e.what());
     }
   }
 

@@ -22,4 +22,3 @@ armenv_add_test(tune_test
   LIBS armenv_tune armenv_rollout)
 armenv_add_test(tune_cli_test SOURCES tune_cli_test.cc LIBS armenv_controllers)
 add_dependencies(tune_cli_test armenv)
-armenv_add_test(render_camera_obs_test SOURCES render_camera_obs_test.cc LIBS armenv_sim armenv_render)

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+
+#include <unistd.h>
 #include <vector>
 
 namespace armenv::convert::testing {
@@ -46,10 +48,15 @@ bool EnsureCommaLocale(std::string* locpath) {
   if (usable()) return true;
   const fs::path dir = fs::path(ARMENV_BINARY_DIR) / "locale";
   if (!fs::exists(dir / kName)) {
+    // generated aside and renamed into place: test processes run in parallel
     fs::create_directories(dir);
-    const std::string cmd =
-        "localedef -i de_DE -f UTF-8 '" + (dir / kName).string() + "' >/dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0 && !fs::exists(dir / kName)) return false;
+    const fs::path temp = dir / (std::string(kName) + ".tmp" + std::to_string(getpid()));
+    const std::string cmd = "localedef -i de_DE -f UTF-8 '" + temp.string() + "' >/dev/null 2>&1";
+    const int rc = std::system(cmd.c_str());
+    std::error_code ec;
+    if (rc == 0 || fs::exists(temp / "LC_NUMERIC")) fs::rename(temp, dir / kName, ec);
+    fs::remove_all(temp, ec);
+    if (!fs::exists(dir / kName)) return false;
   }
   setenv("LOCPATH", dir.c_str(), 1);
   *locpath = dir.string();

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 #include <string>
@@ -27,6 +28,8 @@ std::string TempPath(const std::string& name) {
 
 // the arm the tests render
 const std::string kArmPath = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/render_arm5.xml";
+// the paper's arm (generated model in mjcf/models)
+const std::string kPaperArmPath = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.urdf";
 
 // an image is "not uniform" when its luminance spread exceeds this (0-255 scale)
 constexpr double kMinLuminanceStddev = 10;
@@ -149,6 +152,38 @@ TEST_F(RenderTest, ImageIsNotEmptyNotUniformAndChangesWithThePose) {
   Image c;
   ASSERT_TRUE(fixed->Render(data_.get(), &c).ok());
   EXPECT_EQ(b.rgb, c.rgb);
+}
+
+// the acceptance test: the paper arm, rendered to PNG files at two poses, gives images
+// that are not empty, not uniform, and differ
+TEST(PaperArm, PngIsNotEmptyNotUniformAndDiffersBetweenPoses) {
+  ModelPtr m = LoadModelFile(kPaperArmPath);
+  DataPtr d = MakeData(m.get());
+  ASSERT_EQ(m->nq, 5);
+  RenderOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.camera = kCameraReach;  // one fixed view for both poses
+  std::unique_ptr<Renderer> renderer;
+  Status s = Renderer::Create(m.get(), options, &renderer);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const double poses[2][5] = {{0, 0, 0, 0, 0}, {0.8, 0.5, 0.6, 0.3, 0}};
+  Image images[2];
+  for (int p = 0; p < 2; ++p) {
+    for (int i = 0; i < 5; ++i) d->qpos[i] = poses[p][i];
+    mj_forward(m.get(), d.get());
+    Image rendered;
+    ASSERT_TRUE(renderer->Render(d.get(), &rendered).ok());
+    const std::string path = TempPath("paper_arm_pose" + std::to_string(p) + ".png");
+    ASSERT_TRUE(WritePng(rendered, path).ok());
+    ASSERT_TRUE(ReadPng(path, &images[p]).ok());
+    std::remove(path.c_str());
+    ASSERT_EQ(images[p].width, 320);
+    ASSERT_EQ(images[p].height, 240);
+    EXPECT_GT(LuminanceStddev(images[p]), kMinLuminanceStddev) << "pose " << p;
+    EXPECT_GT(DistinctColors(images[p]), kMinDistinctColors) << "pose " << p;
+  }
+  EXPECT_GT(ChangedFraction(images[0], images[1]), kMinChangedFraction);
 }
 
 TEST_F(RenderTest, PngOfTheArmRoundTrips) {

@@ -474,7 +474,14 @@ RobotSpec ParseRoot(const Reader& r, const YAML::Node& root) {
 
   // every link's combined mass properties must be physical
   for (size_t i = 0; i < spec.links.size(); ++i) {
-    const MassProperties mp = LinkMassProperties(spec.links[i]);
+    MassProperties mp;
+    try {
+      mp = LinkMassProperties(spec.links[i]);
+    } catch (const std::invalid_argument& e) {
+      // extreme sizes overflow or underflow the mass (a 1e200 m radius, a 1e-200 m edge)
+      r.Fail(links[i], "links[" + std::to_string(i) + "]",
+             "link '" + spec.links[i].name + "': " + e.what());
+    }
     if (std::string err = CheckMassProperties(mp); !err.empty()) {
       r.Fail(links[i], "links[" + std::to_string(i) + "]",
              "link '" + spec.links[i].name + "': " + err);

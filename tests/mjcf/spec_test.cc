@@ -187,6 +187,8 @@ const BadCase kBadCases[] = {
      27, "links[2].shapes[1].inertial.inertia", "triangle"},
     {"tool on missing link", 28, "tool: {link: l9}", 28, "tool.link", "no link named"},
     {"duplicate name", 7, "  - name: j1", 7, "joints[1].name", "duplicate name"},
+    {"mass overflow", 20, "      - cylinder: {radius: 1e200, height: 0.5, axis: x}", 17, "links[1]",
+     "link 'l1'"},
     {"colour out of range", 18, "    color: [1, 0, 2, 1]", 18, "links[1].color[2]", "[0, 1]"},
     {"yaml syntax", 5, "    dh: {a: 0.5, alpha: [pi/2, d: 0.1, theta_offset: 0}", 5, "",
      "YAML syntax"},

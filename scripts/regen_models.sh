@@ -1,18 +1,22 @@
 #!/bin/sh
 # Regenerates the generated files in mjcf/models from their hand-written sources:
 #   paper_arm5.yaml --(armenv model urdf)--> paper_arm5.urdf
-# Builds armenv first. tests/mjcf/model_freshness_test proves the committed files are
-# what this script writes. ARMENV_BUILD_DIR overrides the build folder.
+#   paper_arm5.urdf + paper_arm5_controllers.yaml --(urdf2mjcf)--> paper_arm5.xml
+# Builds armenv and urdf2mjcf first. tests/mjcf/urdf_writer_test and paper_arm5_mjcf_test prove
+# the committed files are what this script writes. ARMENV_BUILD_DIR overrides the build folder.
 set -eu
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${ARMENV_BUILD_DIR:-$ROOT/build}"
 BIN="$BUILD/bin"
 # build (or bring up to date) the tool first, so the output never comes from a stale binary
 if [ -f "$BUILD/CMakeCache.txt" ]; then
-  cmake --build "$BUILD" --target armenv
+  cmake --build "$BUILD" --target armenv urdf2mjcf
 else
   "$ROOT/scripts/build.sh"
 fi
 cd "$ROOT/mjcf/models"
 "$BIN/armenv" model urdf paper_arm5.yaml -o paper_arm5.urdf
 echo "regen_models: wrote mjcf/models/paper_arm5.urdf"
+"$BIN/urdf2mjcf" paper_arm5.urdf --controllers paper_arm5_controllers.yaml --quiet \
+  -o paper_arm5.xml
+echo "regen_models: wrote mjcf/models/paper_arm5.xml"

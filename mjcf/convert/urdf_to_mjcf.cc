@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +13,7 @@
 
 #include "mjcf/convert/error.h"
 #include "mjcf/convert/mesh_files.h"
+#include "mjcf/model/inertia.h"
 #include "mjcf/text_io.h"
 
 namespace armenv::convert {
@@ -104,6 +106,16 @@ MassPart Combine(const std::vector<MassPart>& parts) {
 }
 
 std::string Quoted(const std::string& name) { return "'" + name + "'"; }
+
+// (float) => the double its shortest decimal text denotes (0.35f => 0.35, not 0.3499999940...)
+double FloatValue(float value) {
+  if (!std::isfinite(value)) return value;
+  char buf[32];
+  auto result = std::to_chars(buf, buf + sizeof(buf), value);
+  double out = value;
+  if (!ParseDouble(std::string_view(buf, result.ptr - buf), &out)) return value;
+  return out;
+}
 
 }  // namespace
 
@@ -330,29 +342,26 @@ void Builder::ApplyInertialPolicy() {
       std::vector<MassPart> parts;
       for (const auto& c : link->collision_array) {
         if (!c->geometry) continue;
-        MassPart p;
+        // uniform solids about their centre (mjcf/model): box, cylinder along z, sphere
         const urdf::Geometry& g = *c->geometry;
-        // uniform solids about their centre: box, cylinder along z, sphere
+        model::MassProperties solid;
         if (g.type == urdf::Geometry::BOX) {
           const auto& d = static_cast<const urdf::Box&>(g).dim;
-          p.mass = rho * d.x * d.y * d.z;
-          p.inertia.diagonal() << p.mass / 12 * (d.y * d.y + d.z * d.z),
-              p.mass / 12 * (d.x * d.x + d.z * d.z), p.mass / 12 * (d.x * d.x + d.y * d.y);
+          solid = model::UniformBox(Vector3d(d.x, d.y, d.z), rho);
         } else if (g.type == urdf::Geometry::CYLINDER) {
           const auto& cyl = static_cast<const urdf::Cylinder&>(g);
-          const double r = cyl.radius, h = cyl.length;
-          p.mass = rho * M_PI * r * r * h;
-          const double side = p.mass / 12 * (3 * r * r + h * h);
-          p.inertia.diagonal() << side, side, p.mass / 2 * r * r;
+          solid = model::UniformCylinder(cyl.radius, cyl.length, model::Axis::kZ, rho);
         } else if (g.type == urdf::Geometry::SPHERE) {
-          const double r = static_cast<const urdf::Sphere&>(g).radius;
-          p.mass = rho * 4.0 / 3.0 * M_PI * r * r * r;
-          p.inertia.diagonal().setConstant(0.4 * p.mass * r * r);
+          solid = model::UniformSphere(static_cast<const urdf::Sphere&>(g).radius, rho);
         } else {
           FailLink(name,
                    "--inertia-from-geometry cannot compute an inertia from mesh geometry; "
                    "give the link an <inertial>");
         }
+        MassPart p;
+        p.mass = solid.mass;
+        p.com = solid.com;
+        p.inertia = solid.inertia;
         parts.push_back(Transform(p, ToIsometry(c->origin)));
       }
       if (!parts.empty()) computed_inertials_[name] = Combine(parts);
@@ -658,8 +667,9 @@ std::string Builder::MeshAssetFor(const urdf::Link& link, const urdf::Mesh& mesh
 
 std::string Builder::MaterialAssetFor(const urdf::Material& material,
                                       const std::string& fallback_name) {
+  // urdfdom keeps colours as float: take each float's shortest text, not its double expansion
   const urdf::Color& c = material.color;
-  std::array<double, 4> rgba{c.r, c.g, c.b, c.a};
+  std::array<double, 4> rgba{FloatValue(c.r), FloatValue(c.g), FloatValue(c.b), FloatValue(c.a)};
   for (double v : rgba) {
     if (!Finite(v)) FailLink(fallback_name, "material colour is not finite");
   }

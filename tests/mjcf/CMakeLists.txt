@@ -21,3 +21,6 @@ armenv_add_test(urdf2mjcf_cli_test SOURCES urdf2mjcf_cli_test.cc
 add_dependencies(urdf2mjcf_cli_test urdf2mjcf)
 armenv_add_test(convert_corpus_test SOURCES convert_corpus_test.cc
   LIBS armenv_convert armenv_convert_testing)
+armenv_add_test(paper_arm5_mjcf_test SOURCES paper_arm5_mjcf_test.cc
+  LIBS armenv_convert armenv_convert_testing armenv_controllers)
+add_dependencies(paper_arm5_mjcf_test urdf2mjcf)

@@ -12,12 +12,17 @@ add_executable(armenv
   armenv/bench_cmd.cc
   armenv/tune_cmd.cc
   armenv/curves_cmd.cc
+  armenv/serve_cmd.cc
+  armenv/agent_cmd.cc
 )
 target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout nlohmann_json::nlohmann_json armenv_warnings)
 # model subcommands (model_cmd.cc)
 target_link_libraries(armenv PRIVATE armenv_model armenv_kinematics nlohmann_json::nlohmann_json)
 target_link_libraries(armenv PRIVATE armenv_model)
 target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout armenv_tune nlohmann_json::nlohmann_json armenv_warnings)
+
+# serve and agent (LCM protocol)
+target_link_libraries(armenv PRIVATE armenv_net_sim)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)

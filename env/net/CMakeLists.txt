@@ -8,3 +8,8 @@ add_library(armenv_net STATIC
 )
 target_include_directories(armenv_net PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_net PUBLIC armenv_lcm_types Threads::Threads PRIVATE armenv_warnings)
+
+# the server's backend on env/sim's Batch (kept apart so the protocol layer needs no MuJoCo)
+add_library(armenv_net_sim STATIC sim_backend.cc)
+target_include_directories(armenv_net_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_net_sim PUBLIC armenv_net armenv_sim PRIVATE armenv_warnings)

@@ -597,6 +597,7 @@ void Server::PublishAnnounce(double now_s) {
 
 void Server::Run(const std::atomic<bool>& stop) {
   Tick(SteadySeconds());
+  int failures = 0;
   while (!stop.load()) {
     // wake for the next due tick, and at least every 50 ms to notice `stop`
     double now = SteadySeconds();
@@ -604,8 +605,14 @@ void Server::Run(const std::atomic<bool>& stop) {
     if (options_.publish_rate > 0) next = std::min(next, next_joint_state_s_);
     if (options_.announce_period > 0) next = std::min(next, next_announce_s_);
     const int wait_ms = std::max(0, static_cast<int>(std::ceil((next - now) * 1000.0)));
+    // a signal interrupts LCM's select() (-1, EINTR): that is how SIGINT arrives, not a failure;
+    // only a persistent error stops the loop
     if (transport_->Handle(wait_ms) < 0) {
-      throw std::runtime_error("LCM failed while waiting for messages");
+      if (stop.load()) break;
+      if (++failures > 100)
+        throw std::runtime_error("LCM keeps failing while waiting for messages");
+    } else {
+      failures = 0;
     }
     Tick(SteadySeconds());
   }

@@ -1,0 +1,192 @@
+#include "env/net/sim_backend.h"
+
+#include <cmath>
+#include <string>
+
+#include "env/net/protocol.h"
+
+namespace armenv::net {
+namespace {
+
+int8_t StatusOf(sim::EnvErrorCode code) {
+  switch (code) {
+    case sim::EnvErrorCode::kInvalidArgument:
+      return kStatusInvalidArgument;
+    case sim::EnvErrorCode::kNotFound:
+      return kStatusNotFound;
+    case sim::EnvErrorCode::kFailedPrecondition:
+      return kStatusFailedPrecondition;
+  }
+  return kStatusInternal;
+}
+
+// (model, numeric name) => its first value, or `fallback` when the model has no such numeric
+double CustomNumeric(const mjModel* m, const std::string& name, double fallback) {
+  const int id = mj_name2id(m, mjOBJ_NUMERIC, name.c_str());
+  if (id < 0 || m->numeric_size[id] < 1) return fallback;
+  return m->numeric_data[m->numeric_adr[id]];
+}
+
+}  // namespace
+
+double ModelPublishRate(const mjModel* m) { return CustomNumeric(m, "armenv_publish_rate", 0.0); }
+
+SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs, int num_threads,
+                       uint64_t base_seed)
+    : model_(std::move(model)),
+      batch_(model_, num_envs, num_threads),
+      base_seed_(base_seed),
+      resets_(num_envs, 0) {
+  const mjModel* m = model_->mj();
+  const sim::EnvConfig& config = model_->config();
+  spec_.model_name = m->names;  // the model name is the first entry of mjModel.names
+  spec_.task = sim::TaskKindName(config.task.kind);
+  spec_.num_envs = num_envs;
+  spec_.physics_timestep = config.timestep;
+  spec_.control_timestep = config.control_period;
+  spec_.max_episode_steps = config.max_episode_steps;
+  for (const sim::ActuatedJoint& j : model_->joints()) {
+    spec_.joint_names.push_back(j.name);
+    spec_.position_limited.push_back(j.limited ? 1 : 0);
+    spec_.position_lower.push_back(j.limited ? j.range[0] : -INFINITY);
+    spec_.position_upper.push_back(j.limited ? j.range[1] : INFINITY);
+    spec_.velocity_limit.push_back(CustomNumeric(m, "armenv_velocity_limit_" + j.name, 0.0));
+    spec_.effort_limit.push_back(std::max(std::fabs(j.effort_low), std::fabs(j.effort_high)));
+  }
+  // torque always; position when every joint has gains
+  auto add_mode = [&](sim::ActionMode mode, int8_t id) {
+    const sim::ActionSpec& a = model_->action_spec(mode);
+    spec_.modes.push_back({id, sim::ActionModeName(mode), a.low, a.high});
+  };
+  add_mode(sim::ActionMode::kTorque, kModeTorque);
+  if (model_->has_gains()) add_mode(sim::ActionMode::kPosition, kModePosition);
+  spec_.action_dim = model_->nu();
+  const sim::ObservationSpec& obs = model_->observation_spec();
+  spec_.obs_dim = obs.size;
+  for (const sim::ObservationField& f : obs.fields) {
+    spec_.obs_fields.push_back({f.name, f.offset, f.size});
+    spec_.obs_low.insert(spec_.obs_low.end(), f.low.begin(), f.low.end());
+    spec_.obs_high.insert(spec_.obs_high.end(), f.high.begin(), f.high.end());
+  }
+  if (model_->target_size() == 3) spec_.reset_options = {"target_x", "target_y", "target_z"};
+  for (const sim::ActuatedJoint& j : model_->joints()) spec_.reset_options.push_back("q_" + j.name);
+}
+
+void SimBackend::CopyObservations(int n, armenv_msgs::batch_reply_t* out) const {
+  const int d = spec_.obs_dim;
+  for (int i = 0; i < n; ++i) {
+    std::copy(obs_.begin() + static_cast<size_t>(i) * d,
+              obs_.begin() + static_cast<size_t>(i + 1) * d, out->observation[i].begin());
+  }
+}
+
+void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
+                       const ResetOptions& options, armenv_msgs::batch_reply_t* out) {
+  const int n = static_cast<int>(env_ids.size());
+  const mjModel* m = model_->mj();
+  // options: one ResetOptions shared by every env of the request
+  sim::ResetOptions shared;
+  int target_given = 0;
+  std::vector<double> target(3, 0.0);
+  for (const auto& [name, value] : options) {
+    if (name == "target_x" || name == "target_y" || name == "target_z") {
+      target[name.back() - 'x'] = value;
+      ++target_given;
+      continue;
+    }
+    // q_JOINT: the initial position of one actuated joint
+    for (const sim::ActuatedJoint& j : model_->joints()) {
+      if (name == "q_" + j.name) {
+        if (shared.qpos.empty()) shared.qpos.assign(m->qpos0, m->qpos0 + m->nq);
+        shared.qpos[j.qpos_adr] = value;
+      }
+    }
+  }
+  if (target_given != 0 && target_given != 3) {
+    throw BackendError(kStatusInvalidArgument,
+                       "give all of target_x, target_y, target_z or none of them");
+  }
+  if (target_given == 3) shared.target = target;
+  reset_options_.assign(n, shared);
+
+  // seeds: given, or the env's next unseeded one
+  seeds_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    seeds_[i] = seeds ? static_cast<uint64_t>((*seeds)[i])
+                      : sim::DeriveEnvSeed(sim::DeriveEnvSeed(base_seed_, resets_[env_ids[i]]),
+                                           static_cast<uint64_t>(env_ids[i]));
+  }
+  obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
+  try {
+    batch_.Reset(env_ids.data(), n, seeds_.data(), reset_options_.data(), obs_.data());
+  } catch (const sim::EnvError& e) {
+    throw BackendError(StatusOf(e.code()), e.what());
+  }
+  if (!seeds) {
+    for (int32_t id : env_ids) ++resets_[id];
+  }
+  CopyObservations(n, out);
+  for (int i = 0; i < n; ++i) out->step_type[i] = kStepFirst;
+}
+
+void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
+                      const std::vector<std::vector<double>>& actions,
+                      armenv_msgs::batch_reply_t* out) {
+  const int n = static_cast<int>(env_ids.size());
+  const int a = spec_.action_dim;
+  actions_.resize(static_cast<size_t>(n) * a);
+  for (int i = 0; i < n; ++i) std::copy(actions[i].begin(), actions[i].end(), &actions_[i * a]);
+  results_.resize(n);
+  obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
+  const sim::ActionMode sim_mode =
+      mode == kModePosition ? sim::ActionMode::kPosition : sim::ActionMode::kTorque;
+  try {
+    batch_.Step(env_ids.data(), n, sim_mode, actions_.data(), n * a, results_.data(), obs_.data());
+  } catch (const sim::EnvError& e) {
+    throw BackendError(StatusOf(e.code()), e.what());
+  }
+  CopyObservations(n, out);
+  for (int i = 0; i < n; ++i) {
+    const sim::StepResult& r = results_[i];
+    out->reward[i] = r.reward;
+    out->terminated[i] = r.terminated;
+    out->truncated[i] = r.truncated;
+    out->diverged[i] = r.diverged;
+    out->step_type[i] = static_cast<int8_t>(r.step_type);
+    out->discount[i] = r.discount;
+    out->episode_step[i] = batch_.env(env_ids[i]).episode_step();
+  }
+}
+
+void SimBackend::Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) {
+  const int n = static_cast<int>(env_ids.size());
+  obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
+  try {
+    batch_.Observe(env_ids.data(), n, obs_.data());
+  } catch (const sim::EnvError& e) {
+    throw BackendError(StatusOf(e.code()), e.what());
+  }
+  CopyObservations(n, out);
+  for (int i = 0; i < n; ++i) {
+    const sim::Env& env = batch_.env(env_ids[i]);
+    out->episode_step[i] = env.episode_step();
+    out->step_type[i] = env.episode_over()        ? kStepLast
+                        : env.episode_step() == 0 ? kStepFirst
+                                                  : kStepMid;
+  }
+}
+
+void SimBackend::JointState(int env_id, double* time, double* position, double* velocity,
+                            double* effort) {
+  const sim::Env& env = batch_.env(env_id);
+  const mjData* d = env.data();
+  *time = d->time;
+  const auto& joints = model_->joints();
+  for (size_t k = 0; k < joints.size(); ++k) {
+    position[k] = d->qpos[joints[k].qpos_adr];
+    velocity[k] = d->qvel[joints[k].dof_adr];
+    effort[k] = env.effort()[k];
+  }
+}
+
+}  // namespace armenv::net

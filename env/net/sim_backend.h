@@ -1,0 +1,62 @@
+// The LCM server's Backend on env/sim's Batch: N envs of one ArmModel on a worker pool.
+//
+// Mapping (README, section "protocol"):
+//   - modes: torque (kModeTorque) always, position (kModePosition) when the model has gains;
+//     the action bounds are the ArmModel's ActionSpec of each mode;
+//   - observation: the ArmModel's ObservationSpec, fields and bounds as they are;
+//   - reset options: target_x/target_y/target_z (reach; all three or none) and q_JOINT (the
+//     initial position of an actuated joint; the others start at qpos0);
+//   - a reset without seeds gives env i its k-th seed DeriveEnvSeed(DeriveEnvSeed(base, k), i),
+//     so unseeded resets still differ from episode to episode and are reproducible;
+//   - EnvError codes become the matching status codes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "env/net/backend.h"
+#include "env/sim/arm_model.h"
+#include "env/sim/batch.h"
+
+namespace armenv::net {
+
+class SimBackend : public Backend {
+ public:
+  // (model, envs >= 1, worker threads >= 1, base seed for unseeded resets)
+  SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs, int num_threads = 1,
+             uint64_t base_seed = 0);
+
+  const EnvSpec& spec() const override { return spec_; }
+  void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
+             const ResetOptions& options, armenv_msgs::batch_reply_t* out) override;
+  void Step(const std::vector<int32_t>& env_ids, int8_t mode,
+            const std::vector<std::vector<double>>& actions,
+            armenv_msgs::batch_reply_t* out) override;
+  void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) override;
+  void JointState(int env_id, double* time, double* position, double* velocity,
+                  double* effort) override;
+
+  const sim::Batch& batch() const { return batch_; }
+  sim::Batch& batch() { return batch_; }
+
+ private:
+  void CopyObservations(int n, armenv_msgs::batch_reply_t* out) const;
+
+  std::shared_ptr<const sim::ArmModel> model_;
+  sim::Batch batch_;
+  EnvSpec spec_;
+  uint64_t base_seed_;
+  std::vector<uint64_t> resets_;  // (num_envs) unseeded resets so far, per env
+  // scratch, grown on demand
+  std::vector<double> actions_;                   // (n x action_dim)
+  std::vector<double> obs_;                       // (n x obs_dim)
+  std::vector<sim::StepResult> results_;          // (n)
+  std::vector<uint64_t> seeds_;                   // (n)
+  std::vector<sim::ResetOptions> reset_options_;  // (n)
+};
+
+// (model) => the MJCF's joint_state publish rate (custom numeric armenv_publish_rate), Hz, or 0
+double ModelPublishRate(const mjModel* m);
+
+}  // namespace armenv::net

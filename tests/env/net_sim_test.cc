@@ -1,0 +1,161 @@
+// The server on the real env (SimBackend over env/sim's Batch) over memq://: the protocol
+// returns exactly what the Batch computes in process, lossy transports change nothing, and the
+// env's own errors come back as status codes. Runs the paper arm when its MJCF exists,
+// otherwise the env tests' 5-joint arm.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "env/net/client.h"
+#include "env/net/server.h"
+#include "env/net/sim_backend.h"
+
+namespace armenv::net {
+namespace {
+
+// steps of the lossy comparison
+constexpr int kLossySteps = 60;
+constexpr int kPatientMs = 5000;
+
+std::string ModelPath() {
+  const std::string paper = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
+  if (std::filesystem::exists(paper)) return paper;
+  return std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5.xml";
+}
+
+std::shared_ptr<const sim::ArmModel> Arm(int max_steps = 500) {
+  sim::EnvConfig config;
+  config.task.kind = sim::TaskKind::kReach;
+  config.max_episode_steps = max_steps;
+  return sim::ArmModel::Load(ModelPath(), "", config);
+}
+
+TEST(NetSim, SpecMirrorsTheArmModel) {
+  auto arm = Arm();
+  SimBackend backend(arm, 3);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"sim"});
+  Client client(&lcm, ClientOptions{"sim", kPatientMs, 3});
+  const auto& spec = client.Spec();
+  EXPECT_EQ(spec.num_joints, arm->nu());
+  EXPECT_EQ(spec.obs_dim, arm->observation_spec().size);
+  EXPECT_EQ(spec.num_obs_fields, static_cast<int>(arm->observation_spec().fields.size()));
+  EXPECT_EQ(spec.control_timestep, arm->config().control_period);
+  EXPECT_EQ(spec.task, "reach");
+  for (int j = 0; j < spec.num_joints; ++j) EXPECT_EQ(spec.joint_names[j], arm->joints()[j].name);
+  ASSERT_EQ(spec.num_modes, arm->has_gains() ? 2 : 1);
+  EXPECT_EQ(spec.action_high[0], arm->action_spec(sim::ActionMode::kTorque).high);
+}
+
+// protocol results equal the in-process Batch's, bit for bit, through lost and doubled messages
+TEST(NetSim, LossyProtocolMatchesInProcessBatch) {
+  auto arm = Arm(25);  // short episodes: the run crosses autoresets
+  SimBackend backend(arm, 2);
+  sim::Batch reference(arm, 2);
+  LcmTransport lcm{"memq://"};
+  FaultyTransport server_side(&lcm, 0.25, 0.25, 11, "ARMENV/");
+  FaultyTransport client_side(&lcm, 0.25, 0.25, 12, "ARMENV/");
+  Server server(&backend, &server_side, ServerOptions{"simlossy"});
+  Client client(&client_side, ClientOptions{"simlossy", 5, 200});
+  const int obs_dim = arm->observation_spec().size;
+  const int nu = arm->nu();
+
+  std::vector<int32_t> ids = {1, 0};
+  armenv_msgs::batch_reply_t r = client.Reset(ids, {7, 8});
+  std::vector<uint64_t> seeds = {7, 8};
+  std::vector<double> ref_obs(2 * obs_dim);
+  reference.Reset(ids.data(), 2, seeds.data(), nullptr, ref_obs.data());
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(r.observation[i],
+              std::vector<double>(&ref_obs[i * obs_dim], &ref_obs[(i + 1) * obs_dim]));
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<sim::StepResult> results(2);
+  int autoresets = 0;
+  for (int k = 0; k < kLossySteps; ++k) {
+    std::vector<std::vector<double>> a(2, std::vector<double>(nu));
+    std::vector<double> flat;
+    for (auto& row : a) {
+      for (double& v : row) {
+        v = 2 * u(rng);
+        flat.push_back(v);
+      }
+    }
+    r = client.Step(ids, kModeTorque, a);
+    reference.Step(ids.data(), 2, sim::ActionMode::kTorque, flat.data(),
+                   static_cast<int>(flat.size()), results.data(), ref_obs.data());
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_EQ(r.observation[i],
+                std::vector<double>(&ref_obs[i * obs_dim], &ref_obs[(i + 1) * obs_dim]))
+          << "step " << k;
+      ASSERT_EQ(r.reward[i], results[i].reward);
+      ASSERT_EQ(r.step_type[i], static_cast<int8_t>(results[i].step_type));
+      ASSERT_EQ(r.truncated[i], results[i].truncated);
+      autoresets += r.step_type[i] == kStepFirst;
+    }
+  }
+  EXPECT_GT(autoresets, 0);
+  EXPECT_EQ(server.counters().env_steps, 2 * kLossySteps);
+  EXPECT_GT(client.stats().retries, 5);
+  EXPECT_GT(server.counters().duplicates, 5);
+}
+
+TEST(NetSim, EnvErrorsBecomeStatusCodes) {
+  auto arm = Arm();
+  SimBackend backend(arm, 2);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"simerr"});
+  Client client(&lcm, ClientOptions{"simerr", kPatientMs, 3});
+  const int nu = arm->nu();
+  // step before reset
+  try {
+    client.Step({0}, kModeTorque, {std::vector<double>(nu, 0.0)});
+    ADD_FAILURE();
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.status(), kStatusFailedPrecondition);
+  }
+  client.Reset({0, 1}, {1, 2});
+  const auto before = client.Observe({0, 1});
+  // a half-given target option is refused by the backend, nothing changes
+  EXPECT_THROW(client.Reset({0}, {}, {{"target_x", 0.1}}), RequestError);
+  EXPECT_EQ(client.Observe({0, 1}).observation, before.observation);
+  // a full target is applied
+  if (arm->target_size() == 3) {
+    auto r = client.Reset({1}, {5}, {{"target_x", 0.1}, {"target_y", 0.0}, {"target_z", 0.3}});
+    const auto* f = arm->observation_spec().Find("target");
+    ASSERT_NE(f, nullptr);
+    EXPECT_EQ(r.observation[0][f->offset], 0.1);
+    EXPECT_EQ(r.observation[0][f->offset + 2], 0.3);
+  }
+  // a valid step still works
+  EXPECT_EQ(
+      client.Step({0, 1}, kModeTorque, {std::vector<double>(nu, 0.0), std::vector<double>(nu, 0.0)})
+          .status,
+      kStatusOk);
+}
+
+TEST(NetSim, UnseededResetsDifferAndRepeat) {
+  auto arm = Arm();
+  auto run = [&]() {
+    SimBackend backend(arm, 1, 1, 99);
+    LcmTransport lcm{"memq://"};
+    Server server(&backend, &lcm, ServerOptions{"seeds"});
+    Client client(&lcm, ClientOptions{"seeds", kPatientMs, 3});
+    auto a = client.Reset({0}).observation[0];
+    auto b = client.Reset({0}).observation[0];
+    return std::make_pair(a, b);
+  };
+  auto [a1, b1] = run();
+  auto [a2, b2] = run();
+  EXPECT_EQ(a1, a2);
+  EXPECT_EQ(b1, b2);
+  // a new target per episode
+  if (arm->target_size() == 3) {
+    EXPECT_NE(a1, b1);
+  }
+}
+
+}  // namespace
+}  // namespace armenv::net

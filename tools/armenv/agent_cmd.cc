@@ -1,0 +1,174 @@
+// armenv agent: drive an armenv server over LCM with a simple policy through the C++ client
+// and print a summary (steps, episodes, mean return, round-trip percentiles).
+#include <armenv_msgs/announce_t.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "env/net/client.h"
+#include "env/net/wire.h"
+#include "tools/common/command.h"
+#include "tools/common/flags.h"
+
+namespace {
+
+using armenv::cli::kExitInvalidInput;
+using armenv::cli::kExitOk;
+namespace net = armenv::net;
+
+// (transport, wait) => the name of the first server heard on the heartbeat channel, or ""
+std::string DiscoverServer(net::Transport* lcm, int wait_ms) {
+  std::string found;
+  const int token =
+      lcm->Subscribe(net::kAnnounceChannel, [&](const std::string&, const uint8_t* d, int n) {
+        armenv_msgs::announce_t a;
+        if (found.empty() &&
+            net::SafeDecode(net::AnnounceSchema(), d, n, &a) == net::WireError::kNone &&
+            net::ValidServerName(a.server_name)) {
+          found = a.server_name;
+        }
+      });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
+  while (found.empty() && std::chrono::steady_clock::now() < deadline) lcm->Handle(50);
+  lcm->Unsubscribe(token);
+  return found;
+}
+
+// (sorted values, q in [0,1]) => the q-quantile (nearest rank)
+double Quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
+  return sorted[k];
+}
+
+int RunAgent(int argc, char** argv, int first) {
+  std::string policy = "random", url, name;
+  int envs = 1, steps = 100, timeout_ms = 200, attempts = 25;
+  long long seed = 0;
+  armenv::cli::FlagParser flags("armenv agent",
+                                "armenv agent --policy random|zero|pid-steps --envs N --steps K "
+                                "[--lcm-url URL] [--name NAME]");
+  flags.AddString("policy", &policy,
+                  "random (torques uniform in the bounds), zero (zero torques), pid-steps "
+                  "(position targets switching every 50 steps); default random");
+  flags.AddInt("envs", &envs, "envs to drive, ids 0..N-1 (at most the server's), default 1");
+  flags.AddInt("steps", &steps, "step requests to send (each steps every env), default 100");
+  flags.AddInt64("seed", &seed, "seed of the resets and the policy, default 0");
+  flags.AddString("lcm-url", &url, "LCM URL, default $LCM_DEFAULT_URL");
+  flags.AddString("name", &name, "server name; default the first one heard on ARMENV_ANNOUNCE");
+  flags.AddInt("timeout-ms", &timeout_ms, "per-attempt reply timeout, default 200");
+  flags.AddInt("attempts", &attempts, "sends per request before giving up, default 25");
+  int rc = kExitOk;
+  if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (policy != "random" && policy != "zero" && policy != "pid-steps") {
+    return flags.UsageError("--policy must be random, zero or pid-steps, got '" + policy + "'");
+  }
+  if (envs < 1 || steps < 1) return flags.UsageError("--envs and --steps must be >= 1");
+
+  net::LcmTransport lcm(url);
+  if (name.empty()) {
+    name = DiscoverServer(&lcm, 3000);
+    if (name.empty()) {
+      std::fprintf(stderr, "armenv agent: no server announced itself on %s within 3 s\n",
+                   net::kAnnounceChannel);
+      return kExitInvalidInput;
+    }
+  }
+  net::Client client(&lcm, net::ClientOptions{name, timeout_ms, attempts});
+  const auto& spec = client.Spec();
+  if (envs > spec.num_envs) {
+    std::fprintf(stderr, "armenv agent: --envs %d but server '%s' hosts %d\n", envs, name.c_str(),
+                 spec.num_envs);
+    return kExitInvalidInput;
+  }
+  // the policy's mode and bounds
+  const int8_t mode = policy == "pid-steps" ? net::kModePosition : net::kModeTorque;
+  int mode_index = -1;
+  for (int m = 0; m < spec.num_modes; ++m) {
+    if (spec.mode_ids[m] == mode) mode_index = m;
+  }
+  if (mode_index < 0) {
+    std::fprintf(stderr, "armenv agent: server '%s' has no %s mode\n", name.c_str(),
+                 mode == net::kModePosition ? "position" : "torque");
+    return kExitInvalidInput;
+  }
+  const int a = spec.action_dim;
+  std::vector<double> low(a), high(a);
+  for (int j = 0; j < a; ++j) {
+    // unbounded actions fall back to the effort limit, or 1
+    low[j] = std::isfinite(spec.action_low[mode_index][j]) ? spec.action_low[mode_index][j] : -1;
+    high[j] = std::isfinite(spec.action_high[mode_index][j]) ? spec.action_high[mode_index][j] : 1;
+  }
+
+  std::vector<int32_t> ids(envs);
+  std::vector<int64_t> seeds(envs);
+  for (int i = 0; i < envs; ++i) {
+    ids[i] = i;
+    seeds[i] = seed * 1000003 + i;
+  }
+  std::mt19937_64 rng(static_cast<uint64_t>(seed));
+  std::vector<double> round_trips;
+  round_trips.reserve(steps);
+  client.ResetBatch(ids, seeds);
+  std::vector<double> episode_return(envs, 0.0);
+  std::vector<double> finished_returns;
+  std::vector<std::vector<double>> actions(envs, std::vector<double>(a, 0.0));
+  for (int k = 0; k < steps; ++k) {
+    for (int i = 0; i < envs; ++i) {
+      for (int j = 0; j < a; ++j) {
+        if (policy == "random") {
+          actions[i][j] = std::uniform_real_distribution<double>(low[j], high[j])(rng);
+        } else if (policy == "pid-steps") {
+          // a step sequence: mid-range, then a quarter of the range up and down every 50 steps
+          const double mid = 0.5 * (low[j] + high[j]);
+          const double amp = 0.25 * (high[j] - low[j]);
+          const int phase = (k / 50) % 4;
+          actions[i][j] = mid + (phase == 1 ? amp : phase == 3 ? -amp : 0.0);
+        }
+      }
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const armenv_msgs::batch_reply_t r = client.StepBatch(ids, mode, actions);
+    round_trips.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    for (int i = 0; i < envs; ++i) {
+      if (r.step_type[i] == net::kStepFirst) continue;  // autoreset step: reward 0, new episode
+      episode_return[i] += r.reward[i];
+      if (r.step_type[i] == net::kStepLast) {
+        finished_returns.push_back(episode_return[i]);
+        std::printf("episode %zu (env %d): return %.4f over %d steps\n", finished_returns.size(), i,
+                    episode_return[i], r.episode_step[i]);
+        episode_return[i] = 0;
+      }
+    }
+  }
+  std::sort(round_trips.begin(), round_trips.end());
+  double mean_return = 0;
+  for (double v : finished_returns) mean_return += v;
+  if (!finished_returns.empty()) mean_return /= finished_returns.size();
+  const auto status = client.Status();
+  std::printf(
+      "armenv agent: server %s, policy %s, %d env(s): steps %lld, episodes %zu, mean return "
+      "%s, round trip p50 %.1f us p99 %.1f us, retries %lld\n",
+      name.c_str(), policy.c_str(), envs, static_cast<long long>(steps) * envs,
+      finished_returns.size(),
+      finished_returns.empty() ? "n/a" : std::to_string(mean_return).c_str(),
+      Quantile(round_trips, 0.5), Quantile(round_trips, 0.99),
+      static_cast<long long>(client.stats().retries));
+  std::printf(
+      "armenv agent: server counters: requests %lld errors %lld dropped %lld duplicates "
+      "%lld env_steps %lld\n",
+      static_cast<long long>(status.requests), static_cast<long long>(status.errors),
+      static_cast<long long>(status.dropped), static_cast<long long>(status.duplicates),
+      static_cast<long long>(status.env_steps));
+  return kExitOk;
+}
+
+}  // namespace
+
+ARMENV_COMMAND("agent", "drive an armenv server over LCM with a simple policy", RunAgent);

@@ -1,0 +1,118 @@
+// armenv serve: host N envs of one arm model behind the LCM protocol until SIGINT/SIGTERM.
+#include <signal.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "env/net/server.h"
+#include "env/net/sim_backend.h"
+#include "mjcf/controllers/ros_controllers.h"
+#include "tools/common/command.h"
+#include "tools/common/flags.h"
+
+namespace {
+
+using armenv::cli::kExitOk;
+namespace net = armenv::net;
+namespace sim = armenv::sim;
+
+// set by the signal handler, polled by the server loop (lock-free, so async-signal-safe)
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) { g_stop.store(true); }
+
+int RunServe(int argc, char** argv, int first) {
+  std::string model_path, controllers_path, config_path, task, url, name;
+  int envs = 1, threads = 1, max_steps = 0, max_clients = 1024;
+  double publish_rate = -1;
+  long long seed = 0;
+  armenv::cli::FlagParser flags(
+      "armenv serve",
+      "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
+      "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
+      "[--publish-rate HZ]");
+  flags.AddString("model", &model_path, "MJCF file (required)");
+  flags.AddString(
+      "controllers", &controllers_path,
+      "ros_control YAML with the PID gains (default: the MJCF's armenv_pid_* numerics)");
+  flags.AddString("config", &config_path, "env config YAML (timing, episode length, task)");
+  flags.AddString("task", &task, "override the config's task: none | reach | track");
+  flags.AddInt("max-episode-steps", &max_steps, "override the config's max_episode_steps");
+  flags.AddInt("envs", &envs, "envs hosted, default 1");
+  flags.AddInt("threads", &threads, "worker threads of the batch, default 1");
+  flags.AddInt64("seed", &seed, "base seed of resets that carry no seed, default 0");
+  flags.AddString("lcm-url", &url, "LCM URL, default $LCM_DEFAULT_URL (LCM's own default)");
+  flags.AddString("name", &name, "unique server name, [A-Za-z0-9_-]{1,32}; default random");
+  flags.AddDouble("publish-rate", &publish_rate,
+                  "joint-state messages per second, 0 = off; default the controllers YAML's "
+                  "joint_state_controller publish_rate, else the MJCF's armenv_publish_rate");
+  flags.AddInt("max-clients", &max_clients, "clients in the reply cache, default 1024");
+  int rc = kExitOk;
+  if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (model_path.empty()) return flags.UsageError("--model is required");
+  if (envs < 1 || threads < 1) return flags.UsageError("--envs and --threads must be >= 1");
+  if (!name.empty() && !net::ValidServerName(name)) {
+    return flags.UsageError("--name must be 1-32 characters of [A-Za-z0-9_-], got '" + name + "'");
+  }
+
+  // the env config, with command-line overrides
+  sim::EnvConfig config;
+  if (!config_path.empty()) config = sim::LoadEnvConfigFile(config_path);
+  if (!task.empty()) {
+    if (task == "none") {
+      config.task.kind = sim::TaskKind::kNone;
+    } else if (task == "reach") {
+      config.task.kind = sim::TaskKind::kReach;
+    } else if (task == "track") {
+      config.task.kind = sim::TaskKind::kTrack;
+    } else {
+      return flags.UsageError("--task must be none, reach or track, got '" + task + "'");
+    }
+  }
+  if (max_steps > 0) config.max_episode_steps = max_steps;
+  auto arm = sim::ArmModel::Load(model_path, controllers_path, config);
+  for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (publish_rate < 0) {
+    publish_rate = net::ModelPublishRate(arm->mj());
+    if (!controllers_path.empty()) {
+      const auto controllers = armenv::LoadControllersFile(controllers_path);
+      if (!controllers.joint_state_controllers.empty()) {
+        publish_rate = controllers.joint_state_controllers[0].publish_rate;
+      }
+    }
+  }
+
+  net::SimBackend backend(arm, envs, threads, static_cast<uint64_t>(seed));
+  net::LcmTransport lcm(url);
+  net::ServerOptions options;
+  options.name = name;
+  options.publish_rate = publish_rate;
+  options.max_clients = max_clients;
+  net::Server server(&backend, &lcm, options);
+
+  // clean shutdown on SIGINT and SIGTERM: the loop notices within 50 ms
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+
+  std::printf("armenv serve: %s serving %d env(s) of %s (task %s, spec hash %016llx) on %s\n",
+              server.name().c_str(), envs, backend.spec().model_name.c_str(),
+              backend.spec().task.c_str(), static_cast<unsigned long long>(server.spec_hash()),
+              url.empty() ? "LCM_DEFAULT_URL" : url.c_str());
+  std::printf(
+      "armenv serve: channels %s{SPEC_REQUEST,RESET,STEP,OBSERVE,STATUS_REQUEST}, "
+      "joint states at %g Hz, heartbeat on %s\n",
+      server.channels().prefix.c_str(), publish_rate, net::kAnnounceChannel);
+  std::fflush(stdout);
+  server.Run(g_stop);
+  std::printf("armenv serve: stopped; %s\n", net::FormatCounters(server.counters()).c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+ARMENV_COMMAND("serve", "serve reset/step/observe of N envs over LCM", RunServe);

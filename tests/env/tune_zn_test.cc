@@ -18,8 +18,9 @@ namespace {
 
 // the tangent is taken from sampled central differences: a few samples of error
 constexpr double kCurveRelTol = 5e-3;
-// the ultimate search: bisection to 1e-3 and a fitted growth rate
-constexpr double kUltimateRelTol = 5e-3;
+// the ultimate search: bisection to 1e-3, then the zero of the fitted growth rate interpolated
+// between the bracket's ends (measured: 1e-11 off on this plant)
+constexpr double kUltimateRelTol = 1e-6;
 
 Response Analytic(double (*f)(double), double dt, double duration) {
   Response r;

@@ -1,0 +1,17 @@
+"""Python client of armenv's LCM protocol (README, section "protocol").
+
+Uses only Debian's python3 packages: LCM through ctypes over liblcm.so.1 (lcm_create,
+lcm_publish, lcm_subscribe, lcm_handle_timeout), the message classes lcm-gen -p writes into
+build/python at build time, and numpy.
+
+    from armenv_client import ArmEnv
+    env = ArmEnv("demo", url="udpm://239.255.76.67:7667?ttl=0")
+    obs, info = env.reset(seed=1)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+"""
+from .lcm_ctypes import Lcm
+from .client import Client, RequestError, TimeoutError_, Spec, Box
+from .env import ArmEnv, VectorArmEnv, discover_servers
+
+__all__ = ["Lcm", "Client", "RequestError", "TimeoutError_", "Spec", "Box", "ArmEnv",
+           "VectorArmEnv", "discover_servers"]

@@ -1,0 +1,117 @@
+"""pytest for the Python client against a real `armenv serve` (started by the test, over the
+LCM URL in LCM_DEFAULT_URL; scripts/tests.d/40-net.sh runs this inside a private network
+namespace with udpm ttl=0)."""
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from armenv_client import ArmEnv, Client, Lcm, RequestError, VectorArmEnv  # noqa: E402
+from armenv_client.client import MODE_TORQUE  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
+SERVER = "pytest%d" % os.getpid()
+NUM_ENVS = 4
+
+
+def model_path():
+    paper = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
+    return paper if os.path.exists(paper) else os.path.join(ROOT, "tests", "testdata",
+                                                           "env_arm5.xml")
+
+
+@pytest.fixture(scope="module")
+def server():
+    if "udpm" not in os.environ.get("LCM_DEFAULT_URL", ""):
+        pytest.skip("needs LCM_DEFAULT_URL=udpm://...?ttl=0 inside a private network namespace "
+                    "(scripts/tests.d/40-net.sh sets it up)")
+    proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
+                             model_path(), "--envs", str(NUM_ENVS), "--task", "reach",
+                             "--max-episode-steps", "20", "--name", SERVER],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lcm = Lcm()
+    client = Client(lcm, SERVER, timeout_ms=200, attempts=50)
+    client.spec()  # waits (bounded by the attempts) until the server answers
+    yield lcm
+    client.close()
+    proc.terminate()
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "stopped; requests=" in out
+
+
+def test_spec_and_spaces(server):
+    env = ArmEnv(SERVER, lcm=server, mode="torque")
+    assert env.spec.protocol_version == 1
+    assert env.spec.num_envs == NUM_ENVS
+    assert env.action_space.shape == (env.spec.action_dim,)
+    assert env.observation_space.shape == (env.spec.obs_dim,)
+    assert "qpos" in env.spec.obs_fields and "target" in env.spec.obs_fields
+    env.close()
+
+
+def test_gymnasium_api_and_bounds(server):
+    env = ArmEnv(SERVER, env_id=1, lcm=server, mode="torque")
+    obs, info = env.reset(seed=3)
+    assert obs.shape == env.observation_space.shape
+    ends = 0
+    for _ in range(45):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+        assert env.observation_space.contains(obs)
+        ends += terminated or truncated
+    assert ends >= 2  # max_episode_steps 20: truncated twice, reset in between
+    env.close()
+
+
+def test_same_seed_same_trajectory(server):
+    env = ArmEnv(SERVER, env_id=2, lcm=server, mode="torque")
+    runs = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=11)
+        traj = [obs]
+        for k in range(5):
+            traj.append(env.step(np.full(env.spec.action_dim, 0.1 * k))[0])
+        runs.append(np.array(traj))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    env.close()
+
+
+def test_vector_env_and_autoreset(server):
+    venv = VectorArmEnv(SERVER, lcm=server, mode="torque")
+    obs, info = venv.reset(seed=1)
+    assert obs.shape == (NUM_ENVS, venv.spec.obs_dim)
+    autoresets = 0
+    for _ in range(25):
+        obs, reward, terminated, truncated, info = venv.step(venv.action_space.sample())
+        assert reward.shape == (NUM_ENVS,)
+        autoresets += int(info["autoreset"].sum())
+    assert autoresets == NUM_ENVS  # step 21 of each env is its autoreset
+    np.testing.assert_array_equal(venv.observe(), obs)
+    venv.close()
+
+
+def test_errors_come_back_and_server_survives(server):
+    client = Client(server, SERVER)
+    client.reset([0])
+    with pytest.raises(RequestError) as e:
+        client.step([0], np.full((1, 99), 0.0), MODE_TORQUE)
+    assert "INVALID_ARGUMENT" in str(e.value)
+    with pytest.raises(RequestError) as e:
+        client.observe([NUM_ENVS + 5])
+    assert "NOT_FOUND" in str(e.value)
+    with pytest.raises(RequestError):
+        client.step([0], np.array([[np.nan] * client.spec().action_dim]), MODE_TORQUE)
+    # garbage on the step channel is dropped and counted
+    before = client.status().dropped
+    for n in range(20):
+        server.publish("ARMENV/%s/STEP" % SERVER, bytes(range(n)))
+    time.sleep(0.2)
+    assert client.status().dropped - before == 20
+    assert client.step([0], np.zeros((1, client.spec().action_dim)), MODE_TORQUE) is not None
+    client.close()

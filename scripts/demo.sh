@@ -21,3 +21,28 @@ echo "demo: wrote $OUT/paper_arm5.urdf and $OUT/paper_arm5_table.json"
 if command -v check_urdf >/dev/null 2>&1; then
   check_urdf "$OUT/paper_arm5.urdf" | tail -n +2
 fi
+
+# the LCM server on the paper arm and an agent that learns over LCM. Server and agent are two
+# processes, so memq:// (in-process only) cannot carry them: they talk udpm with ttl=0, inside a
+# private network namespace when we can make one (root), so nothing leaves the machine.
+MJCF="$ROOT/mjcf/models/paper_arm5.xml"
+[ -f "$MJCF" ] || MJCF="$ROOT/tests/testdata/env_arm5.xml"
+cat > "$OUT/lcm_demo.sh" <<'INNER'
+set -eu
+export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+"$BIN/armenv" serve --model "$MJCF" --envs 16 --task reach --max-episode-steps 100 --name demo &
+SERVER=$!
+"$BIN/armenv" agent --policy pid-steps --envs 4 --steps 250 --name demo
+/usr/bin/python3 "$ROOT/scripts/agents/learn_reach.py" --server demo --iterations 8
+kill -TERM $SERVER
+wait $SERVER
+INNER
+echo "== LCM: armenv serve on $(basename "$MJCF"), armenv agent and learn_reach.py over udpm ttl=0"
+export BIN MJCF ROOT
+if [ "$(id -u)" -eq 0 ] && command -v unshare >/dev/null 2>&1 && unshare -n true 2>/dev/null; then
+  unshare -n sh -c 'ip link set lo up && ip link set lo multicast on &&
+    ip route add 224.0.0.0/4 dev lo && sh "$1"' demo "$OUT/lcm_demo.sh"
+else
+  echo "demo: no private network namespace (not root): udpm with ttl=0 on this host instead"
+  sh "$OUT/lcm_demo.sh"
+fi

@@ -1,0 +1,98 @@
+// LCM protocol benchmarks, in one run so the ratios are comparable (README, "protocol"):
+//   RawPingPong/N      raw LCM round trip of a step-request-sized message and its reply
+//   InProcessStep/N    Batch::Step of N envs in process (the physics)
+//   ProtocolStep/N     Client::Step of N envs through the server (SimBackend) over LCM
+// One env: overhead = ProtocolStep/1 - RawPingPong/1 - InProcessStep/1 (target <= 15 us).
+// 64 envs: throughput ratio = InProcessStep/64 time / ProtocolStep/64 time (target >= 0.8).
+// The URL is $ARMENV_BENCH_URL (default memq://; udpm inside a network namespace).
+#include <benchmark/benchmark.h>
+#include <lcm/lcm.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "env/net/client.h"
+#include "env/net/server.h"
+#include "env/net/sim_backend.h"
+#include "env/net/wire.h"
+
+namespace {
+
+using namespace armenv;
+
+std::string Url() {
+  const char* u = std::getenv("ARMENV_BENCH_URL");
+  return u ? u : "memq://";
+}
+
+std::shared_ptr<const sim::ArmModel> Arm() {
+  static auto arm = [] {
+    std::string path = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
+    if (std::getenv("ARMENV_BENCH_MODEL")) path = std::getenv("ARMENV_BENCH_MODEL");
+    sim::EnvConfig config;
+    config.max_episode_steps = 1 << 30;
+    return sim::ArmModel::Load(path, "", config);
+  }();
+  return arm;
+}
+
+// one ping of `request` bytes answered by a pong of `reply` bytes, on one transport
+void RawPingPong(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto arm = Arm();
+  const int request = 8 + 24 + 9 + n * (4 + 8 * arm->nu());
+  const int reply = 8 + 24 + 2 + 5 + 8 + n * (8 * arm->observation_spec().size + 28);
+  net::LcmTransport lcm(Url());
+  std::vector<uint8_t> ping(request, 1), pong(reply, 2);
+  bool got = false;
+  lcm.Subscribe("BENCH_PING", [&](const std::string&, const uint8_t*, int) {
+    lcm.Publish("BENCH_PONG", pong.data(), reply);
+  });
+  lcm.Subscribe("BENCH_PONG", [&](const std::string&, const uint8_t*, int) { got = true; });
+  for (auto _ : state) {
+    got = false;
+    lcm.Publish("BENCH_PING", ping.data(), request);
+    while (!got) lcm.Handle(100);
+  }
+}
+
+void InProcessStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  sim::Batch batch(Arm(), n);
+  batch.ResetAll(1);
+  std::vector<int> ids(n);
+  for (int i = 0; i < n; ++i) ids[i] = i;
+  std::vector<double> actions(n * Arm()->nu(), 0.0);
+  std::vector<sim::StepResult> results(n);
+  std::vector<double> obs(n * Arm()->observation_spec().size);
+  for (auto _ : state) {
+    batch.Step(ids.data(), n, sim::ActionMode::kTorque, actions.data(),
+               static_cast<int>(actions.size()), results.data(), obs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+void ProtocolStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  net::SimBackend backend(Arm(), n);
+  net::LcmTransport lcm(Url());
+  net::Server server(&backend, &lcm, net::ServerOptions{"bench"});
+  net::Client client(&lcm, net::ClientOptions{"bench", 1000, 5});
+  std::vector<int32_t> ids(n);
+  for (int i = 0; i < n; ++i) ids[i] = i;
+  client.Reset(ids);
+  std::vector<std::vector<double>> actions(n, std::vector<double>(Arm()->nu(), 0.0));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(client.Step(ids, net::kModeTorque, actions));
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+BENCHMARK(RawPingPong)->Arg(1)->Arg(64)->UseRealTime();
+BENCHMARK(InProcessStep)->Arg(1)->Arg(64)->UseRealTime();
+BENCHMARK(ProtocolStep)->Arg(1)->Arg(64)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

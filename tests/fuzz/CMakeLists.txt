@@ -18,3 +18,8 @@ armenv_add_fuzzer(spec_fuzzer
   LIBS armenv_model
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds/spec
   SECONDS 20)
+armenv_add_fuzzer(urdf_convert_fuzzer
+  SOURCES urdf_convert_fuzzer.cc
+  LIBS armenv_convert armenv_core
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds/urdf
+  SECONDS 45)

@@ -29,7 +29,7 @@ std::string TempPath(const std::string& name) {
 // the arm the tests render
 const std::string kArmPath = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/render_arm5.xml";
 // the paper's arm (generated model in mjcf/models)
-const std::string kPaperArmPath = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.urdf";
+const std::string kPaperArmPath = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
 
 // an image is "not uniform" when its luminance spread exceeds this (0-255 scale)
 constexpr double kMinLuminanceStddev = 10;

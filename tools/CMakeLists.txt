@@ -6,6 +6,7 @@ target_link_libraries(armenv_cli PUBLIC armenv_textio PRIVATE armenv_warnings)
 # armenv: one command, subcommands registered by the files below (ARMENV_COMMAND)
 add_executable(armenv
   armenv/main.cc
+  armenv/dynamics_cmd.cc
   armenv/model_cmd.cc
   armenv/render_cmd.cc
   armenv/rollout_cmd.cc
@@ -15,11 +16,11 @@ add_executable(armenv
   armenv/serve_cmd.cc
   armenv/agent_cmd.cc
 )
-target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout nlohmann_json::nlohmann_json armenv_warnings)
+target_link_libraries(armenv PRIVATE armenv_cli armenv_dynamics_load nlohmann_json::nlohmann_json armenv_render armenv_rollout nlohmann_json::nlohmann_json armenv_warnings)
 # model subcommands (model_cmd.cc)
 target_link_libraries(armenv PRIVATE armenv_model armenv_kinematics nlohmann_json::nlohmann_json)
 target_link_libraries(armenv PRIVATE armenv_model)
-target_link_libraries(armenv PRIVATE armenv_cli armenv_render armenv_rollout armenv_tune nlohmann_json::nlohmann_json armenv_warnings)
+target_link_libraries(armenv PRIVATE armenv_cli armenv_dynamics_load nlohmann_json::nlohmann_json armenv_render armenv_rollout armenv_tune nlohmann_json::nlohmann_json armenv_warnings)
 
 # serve and agent (LCM protocol)
 target_link_libraries(armenv PRIVATE armenv_net_sim)

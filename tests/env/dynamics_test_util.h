@@ -13,9 +13,13 @@
 namespace armenv::dynamics::testing {
 
 // the hand-written URDFs of tests/testdata/dynamics: serial arm, branching tree, prismatic joints
-inline std::vector<std::string> TestUrdfNames() { return {"arm5", "tree", "prismatic"}; }
+inline std::vector<std::string> TestUrdfNames() {
+  return {"arm5", "tree", "prismatic", "paper_arm5"};
+}
 
+// (name) => path; "paper_arm5" is the paper arm's generated URDF in mjcf/models
 inline std::string TestUrdfPath(const std::string& name) {
+  if (name == "paper_arm5") return std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.urdf";
   return std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/dynamics/" + name + ".urdf";
 }
 

@@ -53,13 +53,7 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
     const YAML::Node v = it->second;
     if (key == "kind") {
       const std::string kind = Text(source, v, "task.kind");
-      if (kind == "none") {
-        task->kind = TaskKind::kNone;
-      } else if (kind == "reach") {
-        task->kind = TaskKind::kReach;
-      } else if (kind == "track") {
-        task->kind = TaskKind::kTrack;
-      } else {
+      if (!ParseTaskKind(kind, &task->kind)) {
         Fail(source, v, "task.kind must be none, reach or track, got '" + kind + "'");
       }
     } else if (key == "control_cost_weight") {
@@ -108,6 +102,16 @@ std::string Quoted(const std::string& text) {
 }
 
 }  // namespace
+
+bool ParseTaskKind(const std::string& name, TaskKind* kind) {
+  for (TaskKind k : {TaskKind::kNone, TaskKind::kReach, TaskKind::kTrack}) {
+    if (name == TaskKindName(k)) {
+      *kind = k;
+      return true;
+    }
+  }
+  return false;
+}
 
 const char* TaskKindName(TaskKind kind) {
   switch (kind) {

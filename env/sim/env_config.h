@@ -67,6 +67,8 @@ struct EnvConfig {
 
 // (kind) => "none" | "reach" | "track"
 const char* TaskKindName(TaskKind kind);
+// ("none" | "reach" | "track") => kind; false (kind untouched) for any other name
+[[nodiscard]] bool ParseTaskKind(const std::string& name, TaskKind* kind);
 const char* TorquePolicyName(TorquePolicy policy);
 
 // (YAML text, source name) => config; keys absent from the text keep their defaults.

@@ -36,8 +36,9 @@ const std::string kArm = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/dynam
 const std::string kSpec = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.yaml";
 
 TEST(DynamicsCli, JsonHasExactlyTheKeysAndConsistentNumbers) {
-  const CliRun r = Armenv("model dynamics " + kArm +
-                       " --q 0.1,0.2,0.3,0.4,0.5 --qd 1,-1,0.5,0,2 --qdd 0.3,0.1,-0.2,1,0 --json");
+  const CliRun r =
+      Armenv("model dynamics " + kArm +
+             " --q 0.1,0.2,0.3,0.4,0.5 --qd 1,-1,0.5,0,2 --qdd 0.3,0.1,-0.2,1,0 --json");
   ASSERT_EQ(r.code, 0);
   const auto j = nlohmann::json::parse(r.out);
   std::set<std::string> keys;
@@ -66,9 +67,9 @@ TEST(DynamicsCli, JsonHasExactlyTheKeysAndConsistentNumbers) {
     tau +=
         (i ? "," : "") + nlohmann::json(j["tau_rnea"][i].get<double>() + damping[i] * qd[i]).dump();
   }
-  const CliRun r2 = Armenv("model dynamics " + kArm +
-                        " --q 0.1,0.2,0.3,0.4,0.5 --qd 1,-1,0.5,0,2 --qdd 0.3,0.1,-0.2,1,0 --tau " +
-                        tau + " --json");
+  const CliRun r2 = Armenv(
+      "model dynamics " + kArm +
+      " --q 0.1,0.2,0.3,0.4,0.5 --qd 1,-1,0.5,0,2 --qdd 0.3,0.1,-0.2,1,0 --tau " + tau + " --json");
   ASSERT_EQ(r2.code, 0);
   const auto j2 = nlohmann::json::parse(r2.out);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(j2["qdd"][i].get<double>(), qdd[i], 1e-8);

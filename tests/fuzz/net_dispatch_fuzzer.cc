@@ -50,10 +50,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const MessageSchema* schema;
   };
   const Target targets[] = {
-      {&ch.step, &StepRequestSchema()},        {&ch.reset, &ResetRequestSchema()},
-      {&ch.observe, &ObserveRequestSchema()},  {&ch.spec_request, &SpecRequestSchema()},
-      {&ch.status_request, &StatusRequestSchema()}, {&ch.reply, &BatchReplySchema()},
-      {&ch.spec_reply, &SpecReplySchema()},    {&ch.status_reply, &StatusReplySchema()},
+      {&ch.step, &StepRequestSchema()},
+      {&ch.reset, &ResetRequestSchema()},
+      {&ch.observe, &ObserveRequestSchema()},
+      {&ch.spec_request, &SpecRequestSchema()},
+      {&ch.status_request, &StatusRequestSchema()},
+      {&ch.reply, &BatchReplySchema()},
+      {&ch.spec_reply, &SpecReplySchema()},
+      {&ch.status_reply, &StatusReplySchema()},
   };
   const Target& t = targets[data[0] % 8];
   std::vector<uint8_t> bytes;

@@ -60,16 +60,8 @@ int RunServe(int argc, char** argv, int first) {
   // the env config, with command-line overrides
   sim::EnvConfig config;
   if (!config_path.empty()) config = sim::LoadEnvConfigFile(config_path);
-  if (!task.empty()) {
-    if (task == "none") {
-      config.task.kind = sim::TaskKind::kNone;
-    } else if (task == "reach") {
-      config.task.kind = sim::TaskKind::kReach;
-    } else if (task == "track") {
-      config.task.kind = sim::TaskKind::kTrack;
-    } else {
-      return flags.UsageError("--task must be none, reach or track, got '" + task + "'");
-    }
+  if (!task.empty() && !sim::ParseTaskKind(task, &config.task.kind)) {
+    return flags.UsageError("--task must be none, reach or track, got '" + task + "'");
   }
   if (max_steps > 0) config.max_episode_steps = max_steps;
   auto arm = sim::ArmModel::Load(model_path, controllers_path, config);

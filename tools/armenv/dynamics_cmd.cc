@@ -10,12 +10,15 @@
 #include "env/dynamics/load.h"
 #include "mjcf/text_io.h"
 #include "tools/common/command.h"
+#include "tools/common/eigen_json.h"
 #include "tools/common/flags.h"
 
 namespace {
 
 using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
+using armenv::cli::MatrixJson;
+using armenv::cli::VectorJson;
 
 // (flag name, text, expected count) => values; false with one error line on stderr otherwise
 bool ParseVector(const std::string& flag, const std::string& text, int expected,
@@ -42,22 +45,6 @@ bool ParseVector(const std::string& flag, const std::string& text, int expected,
   }
   *out = Eigen::Map<const Eigen::VectorXd>(values.data(), expected);
   return true;
-}
-
-nlohmann::json Rows(const Eigen::MatrixXd& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < m.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-nlohmann::json Values(const Eigen::VectorXd& v) {
-  nlohmann::json out = nlohmann::json::array();
-  for (int i = 0; i < v.size(); ++i) out.push_back(v[i]);
-  return out;
 }
 
 void PrintText(const nlohmann::json& j) {
@@ -132,13 +119,13 @@ int RunDynamics(int argc, char** argv, int first) {
 
   nlohmann::json out;
   out["joint_names"] = model.JointNames();
-  out["M"] = Rows(mass);
-  out["C"] = Rows(coriolis);
-  out["g"] = Values(gravity);
-  out["c"] = Values(c);
-  out["tau_rnea"] = Values(tau_rnea);
-  out["tau_lagrange"] = Values(tau_lagrange);
-  out["qdd"] = Values(data.qdd);
+  out["M"] = MatrixJson(mass);
+  out["C"] = MatrixJson(coriolis);
+  out["g"] = VectorJson(gravity);
+  out["c"] = VectorJson(c);
+  out["tau_rnea"] = VectorJson(tau_rnea);
+  out["tau_lagrange"] = VectorJson(tau_lagrange);
+  out["qdd"] = VectorJson(data.qdd);
   out["kinetic_energy"] = kinetic;
   out["potential_energy"] = potential;
   if (json) {

@@ -13,12 +13,15 @@
 #include "mjcf/model/urdf_writer.h"
 #include "mjcf/text_io.h"
 #include "tools/common/command.h"
+#include "tools/common/eigen_json.h"
 #include "tools/common/flags.h"
 
 namespace {
 
 using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
+using armenv::cli::MatrixJson;
+using armenv::cli::VectorJson;
 
 // (path) => the file name after the last '/', so the banner does not depend on the cwd
 std::string BaseName(const std::string& path) {
@@ -89,22 +92,6 @@ std::string Tensor(const Eigen::Matrix3d& m, int digits, size_t width) {
   return Pad(Fixed(m(0, 0), digits), width) + Pad(Fixed(m(1, 1), digits), width) +
          Pad(Fixed(m(2, 2), digits), width) + Pad(Fixed(m(0, 1), digits), width) +
          Pad(Fixed(m(0, 2), digits), width) + Pad(Fixed(m(1, 2), digits), width);
-}
-
-nlohmann::json MatrixJson(const Eigen::MatrixXd& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < m.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-nlohmann::json VectorJson(const Eigen::VectorXd& v) {
-  nlohmann::json out = nlohmann::json::array();
-  for (int i = 0; i < v.size(); ++i) out.push_back(v(i));
-  return out;
 }
 
 int RunTable(int argc, char** argv, int first) {

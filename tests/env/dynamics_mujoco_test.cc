@@ -1,6 +1,8 @@
-// Cross-check of the dynamics library against MuJoCo on the same URDFs: MuJoCo's own URDF
-// import (mj_loadXML) reads them independently of our urdfdom reader. MuJoCo-only effects are
-// off: no armature (the URDF import has none), all constraints disabled (contacts, limits).
+// Cross-check of the dynamics library against MuJoCo on the same URDFs, each loaded two ways:
+// the MJCF our converter (mjcf/convert) writes from the URDF, as the product runs it, and
+// MuJoCo's own URDF import (mj_loadXML), which reads the URDF independently of our urdfdom
+// reader and converter. MuJoCo-only effects are off: no armature (neither path adds any), all
+// constraints disabled (contacts, limits, friction loss).
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -11,6 +13,7 @@
 
 #include "env/core/mujoco_handles.h"
 #include "env/dynamics/dynamics.h"
+#include "mjcf/convert/convert.h"
 #include "tests/env/dynamics_test_util.h"
 
 namespace armenv::dynamics {
@@ -23,18 +26,56 @@ using testing::TestUrdfPath;
 
 constexpr int kStates = 20;
 constexpr double kMujocoAgree = 1e-8;  // relative, as the issue asks
-// max |q_ours - q_mujoco| over 1 s under the same torques, rad or m. Measured: 1e-13 on tree and
-// prismatic, up to 1e-6 on arm5, whose full-tensor inertias MuJoCo diagonalises (mju_eig3) to
-// only ~1e-7 relative accuracy: the two models differ by that much before any step is taken.
-constexpr double kTrajectory = 1e-5;
+// max |q_ours - q_mujoco| over 1 s under the same torques, rad or m. On the converter's MJCF
+// (principal inertias written by us): measured below 2e-13 on every model. On MuJoCo's own
+// import: 1e-13 on tree and prismatic, up to 1e-6 on arm5, whose full-tensor inertias MuJoCo
+// diagonalises (mju_eig3) to only ~1e-7 relative accuracy, so the two models differ by that
+// much before any step is taken.
+constexpr double kTrajectoryConverted = 1e-10;
+constexpr double kTrajectoryImport = 1e-5;
+
+// which MJCF MuJoCo runs for a test URDF
+enum class MujocoSource { kConverter, kMujocoImport };
+
+struct MujocoCase {
+  std::string urdf;  // a name of TestUrdfNames()
+  MujocoSource source;
+};
+
+std::vector<MujocoCase> MujocoCases() {
+  std::vector<MujocoCase> out;
+  for (const auto& name : TestUrdfNames()) {
+    out.push_back({name, MujocoSource::kConverter});
+    out.push_back({name, MujocoSource::kMujocoImport});
+  }
+  return out;
+}
+
+std::string CaseName(const MujocoCase& c) {
+  return c.urdf + (c.source == MujocoSource::kConverter ? "_converted" : "_mujoco_import");
+}
+
+// (test URDF, source) => MuJoCo's model of it. The converter fuses fixed joints, as MuJoCo's
+// import does, so that each moving body is one rigid body on both sides (xfrc_applied acts at
+// the fused body's centre of mass), and adds no actuators or sensors.
+ModelPtr LoadMujocoModel(const MujocoCase& c) {
+  const std::string path = TestUrdfPath(c.urdf);
+  if (c.source == MujocoSource::kMujocoImport) return LoadModelFile(path);
+  convert::ConvertOptions options;
+  options.fuse_fixed = true;
+  options.actuators = convert::ActuatorPolicy::kNone;
+  options.sensors = false;
+  options.use_ros_package_path = false;
+  return LoadModelString(convert::ConvertUrdfFile(path, options).mjcf, c.urdf + ".xml");
+}
 
 // our model and MuJoCo's, with the map from our joint order to MuJoCo's dofs
-class DynamicsMujoco : public ::testing::TestWithParam<std::string> {
+class DynamicsMujoco : public ::testing::TestWithParam<MujocoCase> {
  protected:
   void SetUp() override {
     InitMujoco();
-    model_ = ModelFromUrdfFile(TestUrdfPath(GetParam()));
-    m_ = LoadModelFile(TestUrdfPath(GetParam()));
+    model_ = ModelFromUrdfFile(TestUrdfPath(GetParam().urdf));
+    m_ = LoadMujocoModel(GetParam());
     m_->opt.disableflags |= mjDSBL_CONSTRAINT | mjDSBL_CONTACT | mjDSBL_LIMIT;
     d_ = MakeData(m_.get());
     ASSERT_EQ(m_->nv, model_.nv());
@@ -64,6 +105,10 @@ class DynamicsMujoco : public ::testing::TestWithParam<std::string> {
       for (int c = 0; c < model_.nv(); ++c) out(r, c) = full[dof_[r] * m_->nv + dof_[c]];
     }
     return out;
+  }
+
+  double TrajectoryTolerance() const {
+    return GetParam().source == MujocoSource::kConverter ? kTrajectoryConverted : kTrajectoryImport;
   }
 
   Model model_;
@@ -207,8 +252,9 @@ TEST_P(DynamicsMujoco, Rk4TrajectoryFollowsMujocoForOneSecond) {
   for (int n = 0; n < 2; ++n) {
     const auto s = ModerateTorques(model_, RandomState(model_, rng_), rng_);
     const double gap = TrajectoryGap(model_, m_.get(), d_.get(), dof_, true, s);
-    std::printf("%s rk4: max joint gap to MuJoCo over 1 s: %.3g\n", GetParam().c_str(), gap);
-    EXPECT_LT(gap, kTrajectory);
+    std::printf("%s rk4: max joint gap to MuJoCo over 1 s: %.3g\n", CaseName(GetParam()).c_str(),
+                gap);
+    EXPECT_LT(gap, TrajectoryTolerance());
   }
 }
 
@@ -222,13 +268,14 @@ TEST_P(DynamicsMujoco, EulerTrajectoryFollowsMujocoForOneSecond) {
   for (int n = 0; n < 2; ++n) {
     const auto s = ModerateTorques(model, RandomState(model, rng_), rng_);
     const double gap = TrajectoryGap(model, m_.get(), d_.get(), dof_, false, s);
-    std::printf("%s euler: max joint gap to MuJoCo over 1 s: %.3g\n", GetParam().c_str(), gap);
-    EXPECT_LT(gap, kTrajectory);
+    std::printf("%s euler: max joint gap to MuJoCo over 1 s: %.3g\n", CaseName(GetParam()).c_str(),
+                gap);
+    EXPECT_LT(gap, TrajectoryTolerance());
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Urdfs, DynamicsMujoco, ::testing::ValuesIn(TestUrdfNames()),
-                         [](const auto& info) { return info.param; });
+INSTANTIATE_TEST_SUITE_P(Urdfs, DynamicsMujoco, ::testing::ValuesIn(MujocoCases()),
+                         [](const auto& info) { return CaseName(info.param); });
 
 }  // namespace
 }  // namespace armenv::dynamics

@@ -1,6 +1,7 @@
 # dynamics_* tests (env/dynamics): properties, and cross-checks against MuJoCo and Orocos KDL
 armenv_add_test(dynamics_properties_test SOURCES dynamics_properties_test.cc LIBS armenv_dynamics)
-armenv_add_test(dynamics_mujoco_test SOURCES dynamics_mujoco_test.cc LIBS armenv_dynamics armenv_core)
+armenv_add_test(dynamics_mujoco_test SOURCES dynamics_mujoco_test.cc
+  LIBS armenv_dynamics armenv_core armenv_convert)
 armenv_add_test(dynamics_model_test SOURCES dynamics_model_test.cc
   LIBS armenv_dynamics armenv_dynamics_load)
 find_package(orocos_kdl REQUIRED)  # test-only dependency: the KDL cross-check

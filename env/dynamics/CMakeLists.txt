@@ -12,3 +12,6 @@ target_link_libraries(armenv_dynamics
 # spec (.yaml) or URDF file => model, for the CLI and tests (adds the spec reader's dependencies)
 add_library(armenv_dynamics_load STATIC load.cc)
 target_link_libraries(armenv_dynamics_load PUBLIC armenv_dynamics PRIVATE armenv_model armenv_warnings)
+# -O3 over the build type's -O2: GCC 12 then inlines Eigen's fixed-size products in the
+# recursions, which measured 1.4-2x faster (RNEA 1.20 -> 0.70 us on the paper arm)
+target_compile_options(armenv_dynamics PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)

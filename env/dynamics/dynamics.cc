@@ -22,6 +22,41 @@ void CheckSize(const char* name, const VectorRef& v, int n) {
   }
 }
 
+// (rotation) => true when it is exactly the identity (a URDF joint origin without rpy)
+bool IsIdentity(const Eigen::Matrix3d& r) {
+  return r(0, 0) == 1 && r(1, 1) == 1 && r(2, 2) == 1 && r(0, 1) == 0 && r(0, 2) == 0 &&
+         r(1, 0) == 0 && r(1, 2) == 0 && r(2, 0) == 0 && r(2, 1) == 0;
+}
+
+// (unit axis, angle, rotation R) => R = R * Rot(axis, angle). An axis along +-x, +-y or +-z (as
+// nearly every URDF joint has) mixes two columns of R; any other axis goes through Rodrigues.
+void RotateAboutAxis(const Eigen::Vector3d& axis, double angle, Eigen::Matrix3d& r) {
+  int k = -1;
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    if ((axis[a] == 1 || axis[a] == -1) && axis[b] == 0 && axis[c] == 0) k = a;
+  }
+  if (k < 0) {
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    const Eigen::Matrix3d before = r;
+    r.noalias() = before * turn;
+    return;
+  }
+  const double theta = axis[k] * angle;
+  const double c = std::cos(theta), s = std::sin(theta);
+  // about axis k, the columns a, b (a = k+1, b = k+2 mod 3) turn in their plane
+  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  const Eigen::Vector3d ca = r.col(a), cb = r.col(b);
+  r.col(a) = c * ca + s * cb;
+  r.col(b) = c * cb - s * ca;
+}
+
+// (model, q) => poses, motion axes and world inertias: what every dynamics function needs
+void Kinematics(const Model& model, Data& data, const VectorRef& q) {
+  ForwardKinematics(model, data, q);
+  ComputeBodyInertias(model, data);
+}
+
 // (axis S, body point c) => velocity of the point per unit joint rate (a column of Jv)
 Eigen::Vector3d PointVelocity(const Vector6d& s, const Eigen::Vector3d& c) {
   return s.tail<3>() + s.head<3>().cross(c);
@@ -133,40 +168,54 @@ void ForwardKinematics(const Model& model, Data& data, const VectorRef& q) {
   CheckSize("q", q, data.nv);
   for (int i = 0; i < data.nv; ++i) {
     const Body& b = model.bodies[i];
-    // joint frame pose in the parent body frame, then the joint's own motion
-    Eigen::Matrix3d r = b.tree_rotation;
-    Eigen::Vector3d p = b.tree_translation;
-    if (b.type == JointType::kPrismatic) {
-      p += b.tree_rotation * (b.axis * q[i]);
-    } else {
-      r = r * Eigen::AngleAxisd(q[i], b.axis).toRotationMatrix();
-    }
+    Eigen::Matrix3d& r = data.rotation[i];
+    Eigen::Vector3d& p = data.position[i];
+    // joint frame in the world: parent pose composed with the fixed tree transform
     if (b.parent >= 0) {
-      data.rotation[i].noalias() = data.rotation[b.parent] * r;
-      data.position[i].noalias() = data.rotation[b.parent] * p;
-      data.position[i] += data.position[b.parent];
+      const Eigen::Matrix3d& rp = data.rotation[b.parent];
+      if (IsIdentity(b.tree_rotation)) {
+        r = rp;
+      } else {
+        r.noalias() = rp * b.tree_rotation;
+      }
+      p.noalias() = rp * b.tree_translation;
+      p += data.position[b.parent];
     } else {
-      data.rotation[i] = r;
-      data.position[i] = p;
+      r = b.tree_rotation;
+      p = b.tree_translation;
+    }
+    // then the joint's own motion along or about its axis (in the joint frame)
+    if (b.type == JointType::kPrismatic) {
+      p.noalias() += r * (b.axis * q[i]);
+    } else {
+      RotateAboutAxis(b.axis, q[i], r);
     }
     // motion axis: [z; o x z] for revolute, [0; z] for prismatic
-    const Eigen::Vector3d z = data.rotation[i] * b.axis;
+    const Eigen::Vector3d z = r * b.axis;
     if (b.type == JointType::kPrismatic) {
       data.axis[i] << 0, 0, 0, z;
     } else {
-      data.axis[i] << z, data.position[i].cross(z);
+      data.axis[i] << z, p.cross(z);
     }
-    // inertia in the world
-    data.com[i].noalias() = data.rotation[i] * b.com;
+  }
+}
+
+void ComputeBodyInertias(const Model& model, Data& data) {
+  for (int i = 0; i < data.nv; ++i) {
+    const Body& b = model.bodies[i];
+    const Eigen::Matrix3d& r = data.rotation[i];
+    data.com[i].noalias() = r * b.com;
     data.com[i] += data.position[i];
-    data.inertia_com[i].noalias() = data.rotation[i] * b.inertia * data.rotation[i].transpose();
+    const Eigen::Matrix3d ri = r * b.inertia;
+    data.inertia_com[i].noalias() = ri * r.transpose();
     const Eigen::Vector3d& c = data.com[i];
     SpatialInertia& s = data.inertia[i];
     s.mass = b.mass;
     s.moment = b.mass * c;
+    // parallel axis: I_o = I_c + m (|c|^2 1 - c c^T)
     s.rotational = data.inertia_com[i];
     s.rotational.diagonal().array() += b.mass * c.squaredNorm();
-    s.rotational.noalias() -= b.mass * c * c.transpose();
+    s.rotational.noalias() -= s.moment * c.transpose();
   }
 }
 
@@ -196,12 +245,12 @@ void ComputeFrameJacobian(const Model& model, Data& data, int frame) {
 }
 
 void ComputeMassMatrix(const Model& model, Data& data, const VectorRef& q) {
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   CompositePass(model, data);
 }
 
 void ComputeMassMatrixFromJacobians(const Model& model, Data& data, const VectorRef& q) {
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   data.M.setZero();
   // for each link: the columns of its com Jacobian, then the two quadratic forms of Eq. 23
   for (int b = 0; b < data.nv; ++b) {
@@ -227,7 +276,7 @@ void ComputeCoriolisMatrix(const Model& model, Data& data, const VectorRef& q,
                            const VectorRef& qd) {
   const int nv = data.nv;
   CheckSize("qd", qd, nv);
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   CompositePass(model, data);
   // dD/dq_i for every pair k <= j (k ancestor-or-self of j), D_kj = S_k . Ic_j S_j:
   //   i <= k:           0 (moving both axes and the subtree together changes nothing)
@@ -266,7 +315,7 @@ void ComputeCoriolisMatrix(const Model& model, Data& data, const VectorRef& q,
 }
 
 void ComputeGravity(const Model& model, Data& data, const VectorRef& q) {
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   // g_k = dP/dq_k = -sum over links b moved by k of m_b gravity . Jv_k(b)
   data.g.setZero();
   for (int b = 0; b < data.nv; ++b) {
@@ -279,7 +328,7 @@ void ComputeGravity(const Model& model, Data& data, const VectorRef& q) {
 
 double KineticEnergy(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd) {
   CheckSize("qd", qd, data.nv);
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   VelocityPass(model, data, qd);
   double energy = 0;
   for (int i = 0; i < data.nv; ++i) {
@@ -291,7 +340,7 @@ double KineticEnergy(const Model& model, Data& data, const VectorRef& q, const V
 }
 
 double PotentialEnergy(const Model& model, Data& data, const VectorRef& q) {
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   double energy = 0;
   for (int i = 0; i < data.nv; ++i) {
     energy -= model.bodies[i].mass * model.gravity.dot(data.com[i]);
@@ -308,7 +357,7 @@ void Rnea(const Model& model, Data& data, const VectorRef& q, const VectorRef& q
                                 ", got " + std::to_string(external->rows()) + " x " +
                                 std::to_string(external->cols()));
   }
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   RneaPass(model, data, qd, &qdd, true, external, data.tau);
 }
 
@@ -327,7 +376,7 @@ bool ForwardDynamics(const Model& model, Data& data, const VectorRef& q, const V
                      const VectorRef& tau) {
   CheckSize("qd", qd, data.nv);
   CheckSize("tau", tau, data.nv);
-  ForwardKinematics(model, data, q);
+  Kinematics(model, data, q);
   CompositePass(model, data);
   RneaPass(model, data, qd, nullptr, true, nullptr, data.bias);
   // qdd = D^-1 (tau - bias - damping qd)

@@ -31,9 +31,10 @@ struct Data {
 
   int nv = 0;
   // kinematics (nv), world frame: written by ForwardKinematics and by every function below
-  std::vector<Eigen::Matrix3d> rotation;     // body axes
-  std::vector<Eigen::Vector3d> position;     // body (joint frame) origin, m
-  std::vector<Vector6d> axis;                // joint motion subspace S_i
+  std::vector<Eigen::Matrix3d> rotation;  // body axes
+  std::vector<Eigen::Vector3d> position;  // body (joint frame) origin, m
+  std::vector<Vector6d> axis;             // joint motion subspace S_i
+  // world inertias (nv): written by ComputeBodyInertias and by every dynamics function below
   std::vector<Eigen::Vector3d> com;          // centre of mass, m
   std::vector<Eigen::Matrix3d> inertia_com;  // central inertia, world axes, kg m^2
   std::vector<SpatialInertia> inertia;       // spatial inertia about the world origin
@@ -62,8 +63,11 @@ struct Data {
   std::vector<Eigen::Vector3d> linear_columns;  // per-body Jacobian scratch (nv)
 };
 
-// (model, q) => data.{rotation, position, axis, com, inertia_com, inertia}
+// (model, q) => data.{rotation, position, axis}: poses and motion axes only
 void ForwardKinematics(const Model& model, Data& data, const VectorRef& q);
+
+// (model, data after ForwardKinematics) => data.{com, inertia_com, inertia} in the world
+void ComputeBodyInertias(const Model& model, Data& data);
 
 // (model, data after ForwardKinematics, frame) => frame pose in the world
 void FramePose(const Model& model, const Data& data, int frame, Eigen::Matrix3d* rotation,

@@ -76,6 +76,52 @@ TEST(DynamicsModel, FramePoseFollowsUrdfTransforms) {
   EXPECT_TRUE(d.jacobian.col(1).tail<3>().isZero());
 }
 
+// every signed coordinate axis (the fast path of ForwardKinematics) and a general one, each
+// behind a joint origin with rpy: the link frames match poses composed independently here from
+// Eigen's AngleAxis, T_i = T_{i-1} * origin_i * Rot(axis_i, q_i)
+TEST(DynamicsModel, ForwardKinematicsMatchesComposedTransformsForEveryAxis) {
+  const std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(),    -Eigen::Vector3d::UnitX(),
+                                             Eigen::Vector3d::UnitY(),    -Eigen::Vector3d::UnitY(),
+                                             Eigen::Vector3d::UnitZ(),    -Eigen::Vector3d::UnitZ(),
+                                             Eigen::Vector3d(0.6, 0, 0.8)};
+  std::string urdf = R"(<robot name="axes"><link name="l0"/>)";
+  std::vector<Eigen::Isometry3d> origins;
+  for (size_t i = 0; i < axes.size(); ++i) {
+    const double roll = 0.1 * i, pitch = -0.2, yaw = 0.3;
+    const Eigen::Vector3d xyz(0.1, 0.05 * i, 0.2);
+    Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
+    o.translate(xyz);
+    o.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+             Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+             Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+    origins.push_back(o);
+    const std::string n = std::to_string(i + 1);
+    urdf += "<joint name=\"j" + n + "\" type=\"continuous\"><parent link=\"l" + std::to_string(i) +
+            "\"/><child link=\"l" + n + "\"/><origin xyz=\"0.1 " + std::to_string(0.05 * i) +
+            " 0.2\" rpy=\"" + std::to_string(roll) + " -0.2 0.3\"/>" + "<axis xyz=\"" +
+            std::to_string(axes[i].x()) + " " + std::to_string(axes[i].y()) + " " +
+            std::to_string(axes[i].z()) + "\"/></joint><link name=\"l" + n +
+            "\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" "
+            "ixz=\"0\" iyz=\"0\"/></inertial></link>";
+  }
+  urdf += "</robot>";
+  const Model m = ModelFromUrdfString(urdf);
+  Data d(m);
+  Eigen::VectorXd q(axes.size());
+  for (int i = 0; i < q.size(); ++i) q[i] = 0.4 + 0.3 * i;
+  ForwardKinematics(m, d, q);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (size_t i = 0; i < axes.size(); ++i) {
+    t = t * origins[i] * Eigen::AngleAxisd(q[i], axes[i]);
+    Eigen::Matrix3d r;
+    Eigen::Vector3d p;
+    FramePose(m, d, m.FrameIndex("l" + std::to_string(i + 1)), &r, &p);
+    EXPECT_TRUE(r.isApprox(t.linear(), kExact)) << "joint " << i + 1;
+    EXPECT_TRUE(p.isApprox(t.translation(), kExact)) << "joint " << i + 1;
+    EXPECT_TRUE(d.axis[i].head<3>().isApprox(t.linear() * axes[i], kExact)) << "joint " << i + 1;
+  }
+}
+
 // (URDF text) => the error message of ModelFromUrdfString ("" when it loads)
 std::string LoadError(const std::string& urdf) {
   try {

@@ -25,6 +25,7 @@ TEST(DynamicsNoAlloc, NoCallAllocates) {
     const int frame = static_cast<int>(model.frames.size()) - 1;
     Forbid(true);
     ForwardKinematics(model, data, s.q);
+    ComputeBodyInertias(model, data);
     ComputeFrameJacobian(model, data, frame);
     ComputeMassMatrix(model, data, s.q);
     ComputeMassMatrixFromJacobians(model, data, s.q);

@@ -2,12 +2,18 @@
 //   RawPingPong/N      raw LCM round trip of a step-request-sized message and its reply
 //   InProcessStep/N    Batch::Step of N envs in process (the physics)
 //   ProtocolStep/N     Client::Step of N envs through the server (SimBackend) over LCM
-// One env: overhead = ProtocolStep/1 - RawPingPong/1 - InProcessStep/1 (target <= 15 us).
+//   PairedOverhead     one env, the three above interleaved in every iteration (same machine
+//                      state for all three); counters give the medians and the median of the
+//                      per-iteration overhead
+// One env: overhead = ProtocolStep/1 - RawPingPong/1 - InProcessStep/1 (target <= 15 us);
+// PairedOverhead's `overhead_us` is the figure to quote on a shared, noisy machine.
 // 64 envs: throughput ratio = InProcessStep/64 time / ProtocolStep/64 time (target >= 0.8).
 // The URL is $ARMENV_BENCH_URL (default memq://; udpm inside a network namespace).
 #include <benchmark/benchmark.h>
 #include <lcm/lcm.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -89,9 +95,66 @@ void ProtocolStep(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 
+// (samples) => their median
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+void PairedOverhead(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  auto arm = Arm();
+  const int request = 8 + 24 + 9 + (4 + 8 * arm->nu());
+  const int reply = 8 + 24 + 2 + 5 + 8 + (8 * arm->observation_spec().size + 28);
+  net::LcmTransport lcm(Url());
+  // the raw ping-pong on the same LCM instance as the server and client
+  std::vector<uint8_t> ping(request, 1), pong(reply, 2);
+  bool got = false;
+  lcm.Subscribe("BENCH_PING", [&](const std::string&, const uint8_t*, int) {
+    lcm.Publish("BENCH_PONG", pong.data(), reply);
+  });
+  lcm.Subscribe("BENCH_PONG", [&](const std::string&, const uint8_t*, int) { got = true; });
+  // the in-process env
+  sim::Batch batch(arm, 1);
+  batch.ResetAll(1);
+  const int id = 0;
+  std::vector<double> action(arm->nu(), 0.0);
+  sim::StepResult result;
+  std::vector<double> obs(arm->observation_spec().size);
+  // the protocol
+  net::SimBackend backend(arm, 1);
+  net::Server server(&backend, &lcm, net::ServerOptions{"bench"});
+  net::Client client(&lcm, net::ClientOptions{"bench", 1000, 5});
+  const std::vector<int32_t> ids{0};
+  client.Reset(ids);
+  const std::vector<std::vector<double>> actions(1, action);
+  std::vector<double> pingpong, physics, protocol, overhead;
+  auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    got = false;
+    lcm.Publish("BENCH_PING", ping.data(), request);
+    while (!got) lcm.Handle(100);
+    const auto t1 = Clock::now();
+    batch.Step(&id, 1, sim::ActionMode::kTorque, action.data(), arm->nu(), &result, obs.data());
+    const auto t2 = Clock::now();
+    benchmark::DoNotOptimize(client.Step(ids, net::kModeTorque, actions));
+    const auto t3 = Clock::now();
+    pingpong.push_back(us(t1 - t0));
+    physics.push_back(us(t2 - t1));
+    protocol.push_back(us(t3 - t2));
+    overhead.push_back(protocol.back() - pingpong.back() - physics.back());
+  }
+  state.counters["pingpong_us"] = Median(pingpong);
+  state.counters["physics_us"] = Median(physics);
+  state.counters["protocol_us"] = Median(protocol);
+  state.counters["overhead_us"] = Median(overhead);
+}
+
 BENCHMARK(RawPingPong)->Arg(1)->Arg(64)->UseRealTime();
 BENCHMARK(InProcessStep)->Arg(1)->Arg(64)->UseRealTime();
 BENCHMARK(ProtocolStep)->Arg(1)->Arg(64)->UseRealTime();
+BENCHMARK(PairedOverhead)->UseRealTime();
 
 }  // namespace
 

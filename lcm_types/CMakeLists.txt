@@ -3,6 +3,8 @@
 set(ARMENV_LCM_TYPES
   announce_t.lcm
   batch_reply_t.lcm
+  image_reply_t.lcm
+  image_request_t.lcm
   joint_state_t.lcm
   observe_request_t.lcm
   reset_request_t.lcm

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/image_reply_t.hpp>
 
 #include <cstdint>
 #include <stdexcept>
@@ -49,6 +50,10 @@ struct EnvSpec {
   std::vector<double> obs_low;             // (obs_dim)
   std::vector<double> obs_high;            // (obs_dim)
   std::vector<std::string> reset_options;  // option names Reset accepts
+  // camera images: 0 x 0 without a camera; RGB, 3 bytes per pixel
+  int image_width = 0;
+  int image_height = 0;
+  std::string camera;  // the camera's name, "" without one
 };
 
 // a request-level failure with the status code the reply carries
@@ -84,6 +89,16 @@ class Backend {
                     armenv_msgs::batch_reply_t* out) = 0;
   // (env ids) => current observations in out (reward 0, step_type as of the last step)
   virtual void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) = 0;
+  // (env id in range) => out's env_id, episode_step, sim_time, width, height, channels,
+  // num_bytes and pixels set to the env's current image. Any time, before a reset too; changes
+  // no env. The default (a backend without a camera) throws FAILED_PRECONDITION; a rendering
+  // failure throws BackendError(INTERNAL) and the server stays up.
+  virtual void Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
+    (void)env_id;
+    (void)out;
+    throw BackendError(armenv_msgs::batch_reply_t::STATUS_FAILED_PRECONDITION,
+                       "this server has no camera (start it with --camera-size WxH)");
+  }
   // (env id) => sim time (s), joint positions, velocities and efforts (num_joints each)
   virtual void JointState(int env_id, double* time, double* position, double* velocity,
                           double* effort) = 0;

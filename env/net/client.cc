@@ -1,5 +1,6 @@
 #include "env/net/client.h"
 
+#include <armenv_msgs/image_request_t.hpp>
 #include <armenv_msgs/observe_request_t.hpp>
 #include <armenv_msgs/reset_request_t.hpp>
 #include <armenv_msgs/spec_request_t.hpp>
@@ -37,6 +38,9 @@ Client::Client(Transport* transport, ClientOptions options)
   tokens_.push_back(transport_->Subscribe(
       channels_.status_reply,
       [this](const std::string&, const uint8_t* d, int n) { OnReply(Expect::kStatus, d, n); }));
+  tokens_.push_back(transport_->Subscribe(
+      channels_.image_reply,
+      [this](const std::string&, const uint8_t* d, int n) { OnReply(Expect::kImage, d, n); }));
 }
 
 Client::~Client() {
@@ -65,6 +69,10 @@ void Client::OnReply(Expect kind, const uint8_t* data, int size) {
     case Expect::kStatus:
       status_reply_ = {};
       error = SafeDecode(StatusReplySchema(), data, size, &status_reply_);
+      break;
+    case Expect::kImage:
+      image_reply_ = {};
+      error = SafeDecode(ImageReplySchema(), data, size, &image_reply_);
       break;
     case Expect::kNone:
       break;
@@ -190,6 +198,19 @@ armenv_msgs::batch_reply_t Client::Observe(const std::vector<int32_t>& env_ids) 
   r.env_ids = env_ids;
   Call(channels_.observe, Encode(r), r.request_id, Expect::kBatch);
   return TakeBatch();
+}
+
+armenv_msgs::image_reply_t Client::Image(int32_t env_id) {
+  armenv_msgs::image_request_t r;
+  r.utime = NowMicros();
+  r.client_id = options_.client_id;
+  r.request_id = next_request_id_++;
+  r.env_id = env_id;
+  Call(channels_.image_request, Encode(r), r.request_id, Expect::kImage);
+  if (image_reply_.status != kStatusOk) {
+    throw RequestError(image_reply_.status, image_reply_.message);
+  }
+  return std::move(image_reply_);
 }
 
 armenv_msgs::status_reply_t Client::Status() {

@@ -1,4 +1,4 @@
-// The C++ client of armenv's LCM protocol: blocking spec, reset, step, observe and status
+// The C++ client of armenv's LCM protocol: blocking spec, reset, step, observe, image and status
 // requests, each with a per-attempt timeout and retries that resend the very same bytes (same
 // request_id), so a lost request or reply never loses or doubles a step (the server answers a
 // repeat from its reply cache). Batch helpers split any number of envs into requests that fit
@@ -6,6 +6,7 @@
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/image_reply_t.hpp>
 #include <armenv_msgs/spec_reply_t.hpp>
 #include <armenv_msgs/status_reply_t.hpp>
 
@@ -75,6 +76,9 @@ class Client {
                                   const std::vector<std::vector<double>>& actions);
   // (env ids) => current observations, nothing stepped
   armenv_msgs::batch_reply_t Observe(const std::vector<int32_t>& env_ids);
+  // (env id) => its camera image now (spec().image_width x image_height RGB), nothing stepped;
+  // RequestError FAILED_PRECONDITION when the server has no camera
+  armenv_msgs::image_reply_t Image(int32_t env_id);
   // () => the server's counters (not deduplicated; retried like the others)
   armenv_msgs::status_reply_t Status();
 
@@ -94,7 +98,7 @@ class Client {
   const Channels& channels() const { return channels_; }
 
  private:
-  enum class Expect { kNone, kSpec, kBatch, kStatus };
+  enum class Expect { kNone, kSpec, kBatch, kStatus, kImage };
   // (channel, encoded request with request_id) => waits for the matching reply, resending
   void Call(const std::string& channel, const std::vector<uint8_t>& request, int64_t request_id,
             Expect expect);
@@ -113,6 +117,7 @@ class Client {
   armenv_msgs::spec_reply_t spec_reply_;
   armenv_msgs::batch_reply_t batch_reply_;
   armenv_msgs::status_reply_t status_reply_;
+  armenv_msgs::image_reply_t image_reply_;
   std::optional<armenv_msgs::spec_reply_t> spec_;
   ClientStats stats_;
   double last_round_trip_s_ = 0;

@@ -34,6 +34,8 @@ Channels::Channels(const std::string& server_name)
       reply(prefix + "REPLY"),
       status_request(prefix + "STATUS_REQUEST"),
       status_reply(prefix + "STATUS_REPLY"),
+      image_request(prefix + "IMAGE"),
+      image_reply(prefix + "IMAGE_REPLY"),
       joint_state(prefix + "JOINT_STATE") {}
 
 bool ValidServerName(const std::string& name) {

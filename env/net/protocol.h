@@ -52,6 +52,8 @@ struct Channels {
   std::string reply;           // batch_reply_t
   std::string status_request;  // status_request_t
   std::string status_reply;    // status_reply_t
+  std::string image_request;   // image_request_t
+  std::string image_reply;     // image_reply_t
   std::string joint_state;     // joint_state_t
 };
 

@@ -1,6 +1,7 @@
 #include "env/net/server.h"
 
 #include <armenv_msgs/announce_t.hpp>
+#include <armenv_msgs/image_request_t.hpp>
 #include <armenv_msgs/joint_state_t.hpp>
 #include <armenv_msgs/spec_request_t.hpp>
 #include <armenv_msgs/status_reply_t.hpp>
@@ -46,7 +47,7 @@ std::string FormatCounters(const ServerCounters& c) {
   std::ostringstream out;
   out << "requests=" << c.requests << " replies=" << c.replies << " errors=" << c.errors
       << " dropped=" << c.dropped << " duplicates=" << c.duplicates << " stale=" << c.stale
-      << " env_steps=" << c.env_steps << " env_resets=" << c.env_resets
+      << " env_steps=" << c.env_steps << " env_resets=" << c.env_resets << " images=" << c.images
       << " joint_states=" << c.joint_states << " announces=" << c.announces;
   return out.str();
 }
@@ -73,6 +74,13 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
   if (max_envs_per_request_ < 1) {
     throw std::invalid_argument("one env's observation does not fit in a 64 KB message");
   }
+  if (spec.image_width < 0 || spec.image_height < 0 ||
+      static_cast<int64_t>(spec.image_width) * spec.image_height * 3 > kMaxImageBytes) {
+    throw std::invalid_argument("a " + std::to_string(spec.image_width) + "x" +
+                                std::to_string(spec.image_height) +
+                                " RGB image does not fit in one 64 KB message (at most " +
+                                std::to_string(kMaxImageBytes / 3) + " pixels, e.g. 140x140)");
+  }
   was_reset_.assign(spec.num_envs, 0);
   id_marks_.assign(spec.num_envs, 0);
   BuildSpecReply();
@@ -81,8 +89,9 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
   auto handler = [this](const std::string& channel, const uint8_t* data, int size) {
     HandleMessage(channel, data, size);
   };
-  for (const std::string* ch : {&channels_.spec_request, &channels_.reset, &channels_.step,
-                                &channels_.observe, &channels_.status_request}) {
+  for (const std::string* ch :
+       {&channels_.spec_request, &channels_.reset, &channels_.step, &channels_.observe,
+        &channels_.status_request, &channels_.image_request}) {
     tokens_.push_back(transport_->Subscribe(*ch, handler));
   }
 }
@@ -138,6 +147,9 @@ void Server::BuildSpecReply() {
   r.obs_high = spec.obs_high;
   r.num_reset_options = static_cast<int32_t>(spec.reset_options.size());
   r.reset_option_names = spec.reset_options;
+  r.image_width = spec.image_width;
+  r.image_height = spec.image_height;
+  r.camera = spec.camera;
 
   // the arrays must agree with their lengths, or encode() would read out of bounds
   auto check = [](size_t got, int want, const char* what) {
@@ -185,6 +197,7 @@ void Server::Dispatch(const std::string& channel, const uint8_t* data, int size)
   if (channel == channels_.observe) return HandleCached(Kind::kObserve, data, size);
   if (channel == channels_.spec_request) return HandleCached(Kind::kSpec, data, size);
   if (channel == channels_.status_request) return HandleStatus(data, size);
+  if (channel == channels_.image_request) return HandleCached(Kind::kImage, data, size);
   ++counters_.dropped;
 }
 
@@ -242,13 +255,20 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
       client_id = observe_.client_id;
       request_id = observe_.request_id;
       break;
+    case Kind::kImage:
+      error = SafeDecode(ImageRequestSchema(), data, size, &image_request_);
+      client_id = image_request_.client_id;
+      request_id = image_request_.request_id;
+      break;
   }
   if (error != WireError::kNone) {
     ++counters_.dropped;
     return;
   }
   ++counters_.requests;
-  const std::string& reply_channel = kind == Kind::kSpec ? channels_.spec_reply : channels_.reply;
+  const std::string& reply_channel = kind == Kind::kSpec    ? channels_.spec_reply
+                                     : kind == Kind::kImage ? channels_.image_reply
+                                                            : channels_.reply;
 
   // exactly-once: a repeat gets the stored reply, an older id an error
   // (the digest skips the utime field, bytes 8..16, which a client may refresh on retry)
@@ -313,6 +333,20 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
     r.physics_timestep = r.control_timestep = 0;
     r.num_joints = r.num_modes = r.action_dim = r.obs_dim = r.num_obs_fields = r.num_reset_options =
         0;
+    r.image_width = r.image_height = 0;
+    return Encode(r);
+  }
+  if (kind == Kind::kImage) {
+    armenv_msgs::image_reply_t r;
+    r.utime = NowMicros();
+    r.client_id = client_id;
+    r.request_id = request_id;
+    r.status = status;
+    r.message = Clip(message);
+    r.env_id = image_request_.env_id;
+    r.episode_step = 0;
+    r.sim_time = 0;
+    r.width = r.height = r.channels = r.num_bytes = 0;
     return Encode(r);
   }
   armenv_msgs::batch_reply_t r;
@@ -373,6 +407,7 @@ std::vector<uint8_t> Server::Process(Kind kind, int64_t client_id, int64_t reque
     *ok = true;
     return Encode(spec_reply_);
   }
+  if (kind == Kind::kImage) return ProcessImage(client_id, request_id, ok);
   batch_.client_id = client_id;
   batch_.request_id = request_id;
   return ProcessBatch(kind, ok);
@@ -494,6 +529,45 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   }
   *ok = true;
   return Encode(batch_);
+}
+
+std::vector<uint8_t> Server::ProcessImage(int64_t client_id, int64_t request_id, bool* ok) {
+  auto fail = [&](int8_t status, const std::string& message) {
+    *ok = false;
+    return ErrorReply(Kind::kImage, client_id, request_id, status, message);
+  };
+  const EnvSpec& spec = backend_->spec();
+  const int32_t id = image_request_.env_id;
+  if (id < 0 || id >= spec.num_envs) {
+    return fail(kStatusNotFound, "unknown env id " + std::to_string(id) +
+                                     " (this server hosts envs 0.." +
+                                     std::to_string(spec.num_envs - 1) + ")");
+  }
+  image_reply_.utime = NowMicros();
+  image_reply_.client_id = client_id;
+  image_reply_.request_id = request_id;
+  image_reply_.status = kStatusOk;
+  image_reply_.message.clear();
+  try {
+    backend_->Image(id, &image_reply_);
+  } catch (const BackendError& e) {
+    return fail(e.status(), e.what());
+  }
+  // the backend's image must be what the spec announced, or the client would misread it
+  const int64_t expected = static_cast<int64_t>(spec.image_width) * spec.image_height * 3;
+  if (image_reply_.width != spec.image_width || image_reply_.height != spec.image_height ||
+      image_reply_.channels != 3 || image_reply_.num_bytes != expected ||
+      static_cast<int64_t>(image_reply_.pixels.size()) != expected) {
+    return fail(kStatusInternal, "env " + std::to_string(id) + ": the backend's image is " +
+                                     std::to_string(image_reply_.width) + "x" +
+                                     std::to_string(image_reply_.height) + ", not the spec's " +
+                                     std::to_string(spec.image_width) + "x" +
+                                     std::to_string(spec.image_height));
+  }
+  image_reply_.env_id = id;
+  *ok = true;
+  ++counters_.images;
+  return Encode(image_reply_);
 }
 
 void Server::HandleStatus(const uint8_t* data, int size) {

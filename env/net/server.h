@@ -9,6 +9,8 @@
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/image_reply_t.hpp>
+#include <armenv_msgs/image_request_t.hpp>
 #include <armenv_msgs/observe_request_t.hpp>
 #include <armenv_msgs/reset_request_t.hpp>
 #include <armenv_msgs/spec_reply_t.hpp>
@@ -23,8 +25,12 @@
 #include "env/net/backend.h"
 #include "env/net/protocol.h"
 #include "env/net/transport.h"
+#include "env/net/wire.h"
 
 namespace armenv::net {
+
+// the largest camera image (bytes, RGB) one image_reply_t carries under the message limit
+inline constexpr int kMaxImageBytes = kMaxMessageBytes - 1024;
 
 struct ServerOptions {
   std::string name;              // unique server name (ValidServerName); "" = random
@@ -42,6 +48,7 @@ struct ServerCounters {
   int64_t stale = 0;         // requests older than the client's last one
   int64_t env_steps = 0;     // env steps taken
   int64_t env_resets = 0;    // env resets done
+  int64_t images = 0;        // camera images sent (re-sent ones not counted)
   int64_t joint_states = 0;  // joint-state messages published
   int64_t announces = 0;     // heartbeats published
 };
@@ -83,7 +90,7 @@ class Server {
     std::vector<uint8_t> reply;            // the encoded reply
     uint64_t last_used = 0;
   };
-  enum class Kind { kSpec, kReset, kStep, kObserve };
+  enum class Kind { kSpec, kReset, kStep, kObserve, kImage };
 
   void Dispatch(const std::string& channel, const uint8_t* data, int size);
   // (kind, raw request) => reply bytes and channel, through the exactly-once cache
@@ -91,6 +98,7 @@ class Server {
   // (kind, decoded request) => encoded reply; status set in the reply
   std::vector<uint8_t> Process(Kind kind, int64_t client_id, int64_t request_id, bool* ok);
   std::vector<uint8_t> ProcessBatch(Kind kind, bool* ok);
+  std::vector<uint8_t> ProcessImage(int64_t client_id, int64_t request_id, bool* ok);
   std::vector<uint8_t> ErrorReply(Kind kind, int64_t client_id, int64_t request_id, int8_t status,
                                   const std::string& message);
   void HandleStatus(const uint8_t* data, int size);
@@ -120,6 +128,8 @@ class Server {
   armenv_msgs::step_request_t step_;
   armenv_msgs::observe_request_t observe_;
   armenv_msgs::batch_reply_t batch_;
+  armenv_msgs::image_request_t image_request_;
+  armenv_msgs::image_reply_t image_reply_;
   ResetOptions reset_options_;
   int32_t spec_protocol_version_ = 0;  // of the spec request being processed
   // stream and heartbeat clocks, s

@@ -176,6 +176,38 @@ void SimBackend::Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch
   }
 }
 
+render::Status SimBackend::EnableCamera(const render::RenderOptions& options) {
+  std::unique_ptr<render::Renderer> camera;
+  render::Status s = render::Renderer::Create(model_->mj(), options, &camera);
+  if (!s.ok()) return s;
+  camera_ = std::move(camera);
+  spec_.image_width = options.width;
+  spec_.image_height = options.height;
+  spec_.camera = options.camera;
+  return render::Status::Ok();
+}
+
+void SimBackend::Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
+  if (!camera_) Backend::Image(env_id, out);  // throws FAILED_PRECONDITION
+  const sim::Env& env = batch_.env(env_id);
+  const int w = camera_->options().width, h = camera_->options().height;
+  out->env_id = env_id;
+  out->episode_step = env.episode_step();
+  out->sim_time = env.data()->time;
+  out->width = w;
+  out->height = h;
+  out->channels = 3;
+  out->num_bytes = w * h * 3;
+  out->pixels.resize(static_cast<size_t>(out->num_bytes));
+  // the env keeps its kinematics current after every reset and step (Env::Step runs
+  // mj_kinematics), which is what the renderer needs
+  const render::Status s = camera_->RenderRgb(env.data(), out->pixels.data());
+  if (!s.ok()) {
+    throw BackendError(kStatusInternal,
+                       "env " + std::to_string(env_id) + ": rendering failed: " + s.message());
+  }
+}
+
 void SimBackend::JointState(int env_id, double* time, double* position, double* velocity,
                             double* effort) {
   const sim::Env& env = batch_.env(env_id);

@@ -8,7 +8,9 @@
 //     initial position of an actuated joint; the others start at qpos0);
 //   - a reset without seeds gives env i its k-th seed DeriveEnvSeed(DeriveEnvSeed(base, k), i),
 //     so unseeded resets still differ from episode to episode and are reproducible;
-//   - EnvError codes become the matching status codes.
+//   - EnvError codes become the matching status codes;
+//   - camera images (EnableCamera): one offscreen renderer shared by all envs, drawing env i's
+//     current state on request; its failures are INTERNAL error replies, never a crash.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "env/net/backend.h"
+#include "env/render/renderer.h"
 #include "env/sim/arm_model.h"
 #include "env/sim/batch.h"
 
@@ -36,6 +39,12 @@ class SimBackend : public Backend {
   void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) override;
   void JointState(int env_id, double* time, double* position, double* velocity,
                   double* effort) override;
+  void Image(int32_t env_id, armenv_msgs::image_reply_t* out) override;
+
+  // (render options) => camera images served at options' size and camera; spec() then says
+  // so. Call before the Server is made (it reads the spec once). An error Status (no EGL, a
+  // bad size or camera) leaves the backend without a camera.
+  [[nodiscard]] render::Status EnableCamera(const render::RenderOptions& options);
 
   const sim::Batch& batch() const { return batch_; }
   sim::Batch& batch() { return batch_; }
@@ -54,6 +63,7 @@ class SimBackend : public Backend {
   std::vector<sim::StepResult> results_;          // (n)
   std::vector<uint64_t> seeds_;                   // (n)
   std::vector<sim::ResetOptions> reset_options_;  // (n)
+  std::unique_ptr<render::Renderer> camera_;      // null without a camera
 };
 
 // (model) => the MJCF's joint_state publish rate (custom numeric armenv_publish_rate), Hz, or 0

@@ -2,6 +2,8 @@
 
 #include <armenv_msgs/announce_t.hpp>
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/image_reply_t.hpp>
+#include <armenv_msgs/image_request_t.hpp>
 #include <armenv_msgs/joint_state_t.hpp>
 #include <armenv_msgs/observe_request_t.hpp>
 #include <armenv_msgs/reset_request_t.hpp>
@@ -199,7 +201,10 @@ const MessageSchema& SpecReplySchema() {
                                               {"obs_low", kF64, "obs_dim"},
                                               {"obs_high", kF64, "obs_dim"},
                                               {"num_reset_options", kI32},
-                                              {"reset_option_names", kStr, "num_reset_options"}});
+                                              {"reset_option_names", kStr, "num_reset_options"},
+                                              {"image_width", kI32},
+                                              {"image_height", kI32},
+                                              {"camera", kStr}});
   return s;
 }
 
@@ -263,6 +268,31 @@ const MessageSchema& BatchReplySchema() {
                                               {"step_type", kI8, "num_envs"},
                                               {"discount", kF64, "num_envs"},
                                               {"episode_step", kI32, "num_envs"}});
+  return s;
+}
+
+const MessageSchema& ImageRequestSchema() {
+  static const MessageSchema s =
+      BuildSchema("image_request_t", armenv_msgs::image_request_t::getHash(),
+                  {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}, {"env_id", kI32}});
+  return s;
+}
+
+const MessageSchema& ImageReplySchema() {
+  static const MessageSchema s = BuildSchema("image_reply_t", armenv_msgs::image_reply_t::getHash(),
+                                             {{"utime", kI64},
+                                              {"client_id", kI64},
+                                              {"request_id", kI64},
+                                              {"status", kI8},
+                                              {"message", kStr},
+                                              {"env_id", kI32},
+                                              {"episode_step", kI32},
+                                              {"sim_time", kF64},
+                                              {"width", kI32},
+                                              {"height", kI32},
+                                              {"channels", kI32},
+                                              {"num_bytes", kI32},
+                                              {"pixels", kI8, "num_bytes"}});
   return s;
 }
 
@@ -330,7 +360,7 @@ std::vector<const MessageSchema*> AllSchemas() {
   return {&SpecRequestSchema(),   &SpecReplySchema(),      &ResetRequestSchema(),
           &StepRequestSchema(),   &ObserveRequestSchema(), &BatchReplySchema(),
           &StatusRequestSchema(), &StatusReplySchema(),    &JointStateSchema(),
-          &AnnounceSchema()};
+          &AnnounceSchema(),      &ImageRequestSchema(),   &ImageReplySchema()};
 }
 
 }  // namespace armenv::net

@@ -19,7 +19,8 @@ namespace armenv::net {
 inline constexpr int kMaxMessageBytes = 60000;
 
 // the protocol version carried in spec_reply_t and announce_t
-inline constexpr int32_t kProtocolVersion = 1;
+// (2: camera images, image_request_t / image_reply_t and the spec's image fields)
+inline constexpr int32_t kProtocolVersion = 2;
 
 enum class FieldKind { kInt8, kInt16, kInt32, kInt64, kFloat, kDouble, kString };
 
@@ -44,6 +45,8 @@ const MessageSchema& ResetRequestSchema();
 const MessageSchema& StepRequestSchema();
 const MessageSchema& ObserveRequestSchema();
 const MessageSchema& BatchReplySchema();
+const MessageSchema& ImageRequestSchema();
+const MessageSchema& ImageReplySchema();  // pixels (LCM byte) are walked as int8
 const MessageSchema& StatusRequestSchema();
 const MessageSchema& StatusReplySchema();
 const MessageSchema& JointStateSchema();

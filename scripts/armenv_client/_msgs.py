@@ -21,6 +21,6 @@ def _add_path():
 
 _add_path()
 import armenv_msgs  # noqa: E402
-from armenv_msgs import (announce_t, batch_reply_t, observe_request_t, reset_request_t,  # noqa
-                         spec_reply_t, spec_request_t, status_reply_t, status_request_t,
-                         step_request_t)
+from armenv_msgs import (announce_t, batch_reply_t, image_reply_t, image_request_t,  # noqa
+                         observe_request_t, reset_request_t, spec_reply_t, spec_request_t,
+                         status_reply_t, status_request_t, step_request_t)

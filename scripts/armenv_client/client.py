@@ -8,7 +8,7 @@ import numpy as np
 
 from . import _msgs as m
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 MODE_POSITION = m.step_request_t.MODE_POSITION
 MODE_TORQUE = m.step_request_t.MODE_TORQUE
 STATUS_NAMES = {
@@ -87,6 +87,10 @@ class Spec:
         self.obs_fields = {r.obs_field_names[k]: (r.obs_field_offsets[k], r.obs_field_sizes[k])
                            for k in range(r.num_obs_fields)}
         self.reset_options = list(r.reset_option_names)
+        # camera images: (height, width, 3) uint8, or None when the server has no camera
+        self.camera = r.camera
+        self.image_shape = ((r.image_height, r.image_width, 3)
+                            if r.image_width > 0 and r.image_height > 0 else None)
 
     def field(self, obs, name):
         """(observation(s) (..., obs_dim), field name) => that field's slice."""
@@ -139,6 +143,7 @@ class Client:
             lcm.subscribe(self.prefix + "SPEC_REPLY", lambda c, d: self._on(c, d, "spec")),
             lcm.subscribe(self.prefix + "REPLY", lambda c, d: self._on(c, d, "batch")),
             lcm.subscribe(self.prefix + "STATUS_REPLY", lambda c, d: self._on(c, d, "status")),
+            lcm.subscribe(self.prefix + "IMAGE_REPLY", lambda c, d: self._on(c, d, "image")),
         ]
 
     def close(self):
@@ -156,7 +161,8 @@ class Client:
         if cid != self.client_id or rid != self._want[1]:
             self.ignored += 1
             return
-        cls = {"spec": m.spec_reply_t, "batch": m.batch_reply_t, "status": m.status_reply_t}[kind]
+        cls = {"spec": m.spec_reply_t, "batch": m.batch_reply_t, "status": m.status_reply_t,
+               "image": m.image_reply_t}[kind]
         try:
             self._got = cls.decode(data)
         except Exception:
@@ -243,6 +249,17 @@ class Client:
         r.env_ids = [int(i) for i in env_ids]
         r.num_envs = len(r.env_ids)
         return self._batch("OBSERVE", r)
+
+    def image(self, env_id):
+        """(env id) => its camera image now, (height, width, 3) uint8 RGB, row 0 at the top;
+        nothing is stepped. RequestError FAILED_PRECONDITION when the server has no camera."""
+        r = self._header(m.image_request_t())
+        r.env_id = int(env_id)
+        reply = self._call("IMAGE", r, "image")
+        if reply.status != 0:
+            raise RequestError(reply.status, reply.message)
+        pixels = np.frombuffer(bytes(reply.pixels), dtype=np.uint8)
+        return pixels.reshape(reply.height, reply.width, reply.channels)
 
     def status(self):
         """() => the server's status_reply_t (counters)."""

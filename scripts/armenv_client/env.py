@@ -86,16 +86,31 @@ class VectorArmEnv:
     def observe(self):
         return self.client.observe_batch(self.env_ids).observation
 
+    def images(self):
+        """() => every env's camera image now, (N, height, width, 3) uint8 (one request per env:
+        one image fills most of a message)."""
+        return np.stack([self.client.image(i) for i in self.env_ids])
+
     def close(self):
         self.client.close()
 
 
 class ArmEnv:
     """One env of a server, Gymnasium-style: reset(seed=None, options=None) -> (obs, info),
-    step(action) -> (obs, reward, terminated, truncated, info)."""
+    step(action) -> (obs, reward, terminated, truncated, info); render() -> the env's camera
+    image (Gymnasium's render_mode "rgb_array", served when the server has a camera)."""
 
-    def __init__(self, server=None, env_id=0, mode="position", url=None, lcm=None, **kw):
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(self, server=None, env_id=0, mode="position", url=None, lcm=None,
+                 render_mode=None, **kw):
         self._vec = VectorArmEnv(server, mode=mode, url=url, lcm=lcm, env_ids=[env_id], **kw)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
+        if render_mode is not None and self._vec.spec.image_shape is None:
+            raise ValueError("server %r has no camera (start it with --camera-size WxH)"
+                             % self._vec.client.server)
+        self.render_mode = render_mode
         self.spec = self._vec.spec
         self.action_space = self._vec.single_action_space
         self.observation_space = self._vec.single_observation_space
@@ -118,6 +133,12 @@ class ArmEnv:
         info = {"diverged": bool(b.diverged[0]), "discount": float(b.discount[0]),
                 "episode_step": int(b.episode_step[0]), "step_type": int(b.step_type[0])}
         return b.observation[0], float(b.reward[0]), terminated, truncated, info
+
+    def render(self):
+        """() => (height, width, 3) uint8 image of the env now, or None without render_mode."""
+        if self.render_mode is None:
+            return None
+        return self._vec.client.image(self._vec.env_ids[0])
 
     def close(self):
         self._vec.close()

@@ -27,13 +27,19 @@ exec unshare -n sh -eu -c '
   lcm-logger --quiet "$WORK/session.lcmlog" > /dev/null 2>&1 &
   LOGGER=$!
   "$A" serve --model "$MODEL" --envs 4 --task reach --max-episode-steps 30 --name nettest \
-    > "$WORK/serve.out" 2> "$WORK/serve.err" &
+    --camera-size 84x84 > "$WORK/serve.out" 2> "$WORK/serve.err" &
   SERVER=$!
   # the agent finds the server through its heartbeat and drives it over udpm
   timeout 120 "$A" agent --policy random --envs 4 --steps 100 > "$WORK/agent.out"
   cat "$WORK/agent.out" | tail -2
   grep -q "steps 400, episodes " "$WORK/agent.out" || { echo "net: agent summary wrong"; exit 1; }
-  timeout 120 "$A" agent --policy pid-steps --envs 2 --steps 60 --name nettest | tail -1
+  timeout 120 "$A" agent --policy pid-steps --envs 2 --steps 60 --name nettest \
+    --images --save-image "$WORK/agent.png" > "$WORK/agent2.out"
+  tail -3 "$WORK/agent2.out"
+  grep -q "images 120 of 84x84" "$WORK/agent2.out" || { echo "net: agent images wrong"; exit 1; }
+  /usr/bin/python3 -c "import sys, zlib, struct; b = open(sys.argv[1], \"rb\").read(); \
+assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24]) == (84, 84), b[:24]" \
+    "$WORK/agent.png" || { echo "net: agent image is not an 84x84 PNG"; exit 1; }
   kill -TERM $SERVER; wait $SERVER || { echo "net: serve exited non-zero"; cat "$WORK/serve.err"; exit 1; }
   grep "stopped; requests=" "$WORK/serve.out" || { echo "net: no counters on exit"; exit 1; }
   kill -INT $LOGGER; wait $LOGGER || true

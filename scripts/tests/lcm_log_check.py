@@ -13,7 +13,8 @@ from armenv_client import _msgs as m  # noqa: E402
 TYPES = {"SPEC_REQUEST": m.spec_request_t, "SPEC_REPLY": m.spec_reply_t,
          "RESET": m.reset_request_t, "STEP": m.step_request_t, "OBSERVE": m.observe_request_t,
          "REPLY": m.batch_reply_t, "STATUS_REQUEST": m.status_request_t,
-         "STATUS_REPLY": m.status_reply_t, "JOINT_STATE": m.armenv_msgs.joint_state_t}
+         "STATUS_REPLY": m.status_reply_t, "JOINT_STATE": m.armenv_msgs.joint_state_t,
+         "IMAGE": m.image_request_t, "IMAGE_REPLY": m.image_reply_t}
 
 
 def main(path):
@@ -37,7 +38,7 @@ def main(path):
     if not counts:
         sys.exit("lcm_log_check: no armenv message in %s" % path)
     print("lcm_log_check: decoded " + ", ".join("%s %d" % kv for kv in sorted(counts.items())))
-    for needed in ("STEP", "REPLY", "ANNOUNCE"):
+    for needed in ("STEP", "REPLY", "ANNOUNCE", "IMAGE_REPLY"):
         if needed not in counts:
             sys.exit("lcm_log_check: no %s message logged" % needed)
 

@@ -17,6 +17,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
 SERVER = "pytest%d" % os.getpid()
 NUM_ENVS = 4
+IMAGE_W, IMAGE_H = 48, 32
 
 
 def model_path():
@@ -32,7 +33,8 @@ def server():
                     "(scripts/tests.d/40-net.sh sets it up)")
     proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
                              model_path(), "--envs", str(NUM_ENVS), "--task", "reach",
-                             "--max-episode-steps", "20", "--name", SERVER],
+                             "--max-episode-steps", "20", "--name", SERVER,
+                             "--camera-size", "%dx%d" % (IMAGE_W, IMAGE_H)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lcm = Lcm()
     client = Client(lcm, SERVER, timeout_ms=200, attempts=50)
@@ -47,7 +49,9 @@ def server():
 
 def test_spec_and_spaces(server):
     env = ArmEnv(SERVER, lcm=server, mode="torque")
-    assert env.spec.protocol_version == 1
+    assert env.spec.protocol_version == 2
+    assert env.spec.image_shape == (IMAGE_H, IMAGE_W, 3)
+    assert env.spec.camera == "reach"
     assert env.spec.num_envs == NUM_ENVS
     assert env.action_space.shape == (env.spec.action_dim,)
     assert env.observation_space.shape == (env.spec.obs_dim,)
@@ -115,3 +119,27 @@ def test_errors_come_back_and_server_survives(server):
     assert client.status().dropped - before == 20
     assert client.step([0], np.zeros((1, client.spec().action_dim)), MODE_TORQUE) is not None
     client.close()
+
+
+def test_camera_images_follow_the_env(server):
+    env = ArmEnv(SERVER, env_id=2, lcm=server, mode="position", render_mode="rgb_array")
+    env.reset(seed=5)
+    first = env.render()
+    assert first.shape == (IMAGE_H, IMAGE_W, 3) and first.dtype == np.uint8
+    assert first.std() > 0  # not a uniform image
+    assert np.array_equal(env.render(), first)  # rendering steps nothing
+    target = np.zeros(env.spec.action_dim)
+    target[1] = 1.0
+    for _ in range(10):
+        env.step(target)
+    moved = env.render()
+    assert np.count_nonzero(np.any(moved != first, axis=2)) > 0.002 * IMAGE_W * IMAGE_H
+    vec = VectorArmEnv(SERVER, lcm=server, env_ids=[2, 3])
+    assert vec.images().shape == (2, IMAGE_H, IMAGE_W, 3)
+    with pytest.raises(RequestError):
+        vec.client.image(NUM_ENVS)  # unknown env: an error reply
+    assert np.array_equal(vec.images()[0], moved)  # and the server goes on
+    vec.close()
+    env.close()
+    with pytest.raises(ValueError):
+        ArmEnv(SERVER, lcm=server, render_mode="human")

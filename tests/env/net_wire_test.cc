@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <armenv_msgs/announce_t.hpp>
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/image_reply_t.hpp>
+#include <armenv_msgs/image_request_t.hpp>
 #include <armenv_msgs/joint_state_t.hpp>
 #include <armenv_msgs/observe_request_t.hpp>
 #include <armenv_msgs/reset_request_t.hpp>
@@ -90,7 +92,8 @@ TEST(NetWire, FingerprintsAreDistinctAndMatchGeneratedCode) {
     seen.push_back(s->fingerprint);
   }
   EXPECT_EQ(StepRequestSchema().fingerprint, armenv_msgs::step_request_t::getHash());
-  EXPECT_EQ(AllSchemas().size(), 10u);
+  EXPECT_EQ(ImageReplySchema().fingerprint, armenv_msgs::image_reply_t::getHash());
+  EXPECT_EQ(AllSchemas().size(), 12u);
 }
 
 TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
@@ -208,6 +211,9 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.obs_high = g.Ds(m.obs_dim);
       m.num_reset_options = g.Len();
       m.reset_option_names = g.Ss(m.num_reset_options);
+      m.image_width = g.Len();
+      m.image_height = g.Len();
+      m.camera = g.S();
       CheckAccepted(SpecReplySchema(), m);
     }
     {
@@ -258,6 +264,32 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.requests = g.I();
       m.uptime_s = g.D();
       CheckAccepted(AnnounceSchema(), m);
+    }
+    {
+      armenv_msgs::image_request_t m;
+      m.utime = g.I();
+      m.client_id = g.I();
+      m.request_id = g.I();
+      m.env_id = g.Len();
+      CheckAccepted(ImageRequestSchema(), m);
+    }
+    {
+      armenv_msgs::image_reply_t m;
+      m.utime = g.I();
+      m.client_id = g.I();
+      m.request_id = g.I();
+      m.status = 0;
+      m.message = g.S();
+      m.env_id = g.Len();
+      m.episode_step = g.Len();
+      m.sim_time = g.D();
+      m.width = g.Len();
+      m.height = g.Len();
+      m.channels = 3;
+      m.num_bytes = g.Len();
+      const std::vector<int8_t> bytes = g.Is<int8_t>(m.num_bytes);
+      m.pixels.assign(bytes.begin(), bytes.end());
+      CheckAccepted(ImageReplySchema(), m);
     }
   }
 }

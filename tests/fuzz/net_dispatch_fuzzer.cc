@@ -1,7 +1,7 @@
 // libFuzzer over the LCM server's whole receive path (raw-bytes validation, decode, dispatch,
 // exactly-once cache, replies) and the client's reply path, on the toy backend.
 //
-// Input: byte 0 picks the channel (the server's five request channels, the client's three
+// Input: byte 0 picks the channel (the server's six request channels, the client's four
 // reply channels); when bit 0 of byte 1 is set the rest is prefixed with the right type's
 // fingerprint, so the fuzzer reaches past the fingerprint check at once.
 #include <cstdint>
@@ -58,8 +58,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       {&ch.reply, &BatchReplySchema()},
       {&ch.spec_reply, &SpecReplySchema()},
       {&ch.status_reply, &StatusReplySchema()},
+      {&ch.image_request, &ImageRequestSchema()},
+      {&ch.image_reply, &ImageReplySchema()},
   };
-  const Target& t = targets[data[0] % 8];
+  const Target& t = targets[data[0] % (sizeof(targets) / sizeof(targets[0]))];
   std::vector<uint8_t> bytes;
   if (data[1] & 1) {
     const uint64_t f = static_cast<uint64_t>(t.schema->fingerprint);

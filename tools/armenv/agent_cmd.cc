@@ -12,6 +12,7 @@
 
 #include "env/net/client.h"
 #include "env/net/wire.h"
+#include "env/render/image.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 
@@ -47,12 +48,13 @@ double Quantile(const std::vector<double>& sorted, double q) {
 }
 
 int RunAgent(int argc, char** argv, int first) {
-  std::string policy = "random", url, name;
+  std::string policy = "random", url, name, save_image;
+  bool images = false;
   int envs = 1, steps = 100, timeout_ms = 200, attempts = 25;
   long long seed = 0;
   armenv::cli::FlagParser flags("armenv agent",
                                 "armenv agent --policy random|zero|pid-steps --envs N --steps K "
-                                "[--lcm-url URL] [--name NAME]");
+                                "[--lcm-url URL] [--name NAME] [--images] [--save-image PNG]");
   flags.AddString("policy", &policy,
                   "random (torques uniform in the bounds), zero (zero torques), pid-steps "
                   "(position targets switching every 50 steps); default random");
@@ -63,6 +65,10 @@ int RunAgent(int argc, char** argv, int first) {
   flags.AddString("name", &name, "server name; default the first one heard on ARMENV_ANNOUNCE");
   flags.AddInt("timeout-ms", &timeout_ms, "per-attempt reply timeout, default 200");
   flags.AddInt("attempts", &attempts, "sends per request before giving up, default 25");
+  flags.AddBool("images", &images,
+                "after every step also fetch each env's camera image (server: --camera-size)");
+  flags.AddString("save-image", &save_image,
+                  "write env 0's camera image after the last step to this PNG file");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (policy != "random" && policy != "zero" && policy != "pid-steps") {
@@ -92,6 +98,12 @@ int RunAgent(int argc, char** argv, int first) {
   for (int m = 0; m < spec.num_modes; ++m) {
     if (spec.mode_ids[m] == mode) mode_index = m;
   }
+  if ((images || !save_image.empty()) && spec.image_width == 0) {
+    std::fprintf(stderr,
+                 "armenv agent: server '%s' has no camera (start it with --camera-size WxH)\n",
+                 name.c_str());
+    return kExitInvalidInput;
+  }
   if (mode_index < 0) {
     std::fprintf(stderr, "armenv agent: server '%s' has no %s mode\n", name.c_str(),
                  mode == net::kModePosition ? "position" : "torque");
@@ -112,7 +124,7 @@ int RunAgent(int argc, char** argv, int first) {
     seeds[i] = seed * 1000003 + i;
   }
   std::mt19937_64 rng(static_cast<uint64_t>(seed));
-  std::vector<double> round_trips;
+  std::vector<double> round_trips, image_trips;
   round_trips.reserve(steps);
   client.ResetBatch(ids, seeds);
   std::vector<double> episode_return(envs, 0.0);
@@ -136,6 +148,16 @@ int RunAgent(int argc, char** argv, int first) {
     const armenv_msgs::batch_reply_t r = client.StepBatch(ids, mode, actions);
     round_trips.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    for (int i = 0; images && i < envs; ++i) {
+      const auto t1 = std::chrono::steady_clock::now();
+      const armenv_msgs::image_reply_t image = client.Image(ids[i]);
+      image_trips.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count());
+      if (image.num_bytes != spec.image_width * spec.image_height * 3) {
+        std::fprintf(stderr, "armenv agent: env %d: image of %d bytes\n", ids[i], image.num_bytes);
+        return kExitInvalidInput;
+      }
+    }
     for (int i = 0; i < envs; ++i) {
       if (r.step_type[i] == net::kStepFirst) continue;  // autoreset step: reward 0, new episode
       episode_return[i] += r.reward[i];
@@ -148,6 +170,24 @@ int RunAgent(int argc, char** argv, int first) {
     }
   }
   std::sort(round_trips.begin(), round_trips.end());
+  std::sort(image_trips.begin(), image_trips.end());
+  if (images) {
+    std::printf("armenv agent: images %zu of %dx%d, round trip p50 %.1f us p99 %.1f us\n",
+                image_trips.size(), spec.image_width, spec.image_height, Quantile(image_trips, 0.5),
+                Quantile(image_trips, 0.99));
+  }
+  if (!save_image.empty()) {
+    const armenv_msgs::image_reply_t reply = client.Image(ids[0]);
+    armenv::render::Image image;
+    image.width = reply.width;
+    image.height = reply.height;
+    image.rgb.assign(reply.pixels.begin(), reply.pixels.end());
+    if (armenv::render::Status s = armenv::render::WritePng(image, save_image); !s.ok()) {
+      std::fprintf(stderr, "armenv agent: %s\n", s.message().c_str());
+      return kExitInvalidInput;
+    }
+    std::printf("armenv agent: wrote env %d's image to %s\n", ids[0], save_image.c_str());
+  }
   double mean_return = 0;
   for (double v : finished_returns) mean_return += v;
   if (!finished_returns.empty()) mean_return /= finished_returns.size();

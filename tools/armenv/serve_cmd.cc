@@ -19,12 +19,28 @@ using armenv::cli::kExitOk;
 namespace net = armenv::net;
 namespace sim = armenv::sim;
 
+// ("WxH") => true and the two sizes when both are integers >= 1
+bool ParseImageSize(const std::string& text, int* width, int* height) {
+  const size_t x = text.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 >= text.size()) return false;
+  const std::string w = text.substr(0, x), h = text.substr(x + 1);
+  for (const std::string* part : {&w, &h}) {
+    if (part->size() > 5 || part->find_first_not_of("0123456789") != std::string::npos) {
+      return false;
+    }
+  }
+  *width = std::stoi(w);
+  *height = std::stoi(h);
+  return *width >= 1 && *height >= 1;
+}
+
 // set by the signal handler, polled by the server loop (lock-free, so async-signal-safe)
 std::atomic<bool> g_stop{false};
 extern "C" void OnStopSignal(int) { g_stop.store(true); }
 
 int RunServe(int argc, char** argv, int first) {
-  std::string model_path, controllers_path, config_path, task, url, name;
+  std::string model_path, controllers_path, config_path, task, url, name, camera_size;
+  std::string camera = armenv::render::kCameraReach;
   int envs = 1, threads = 1, max_steps = 0, max_clients = 1024;
   double publish_rate = -1;
   long long seed = 0;
@@ -32,7 +48,7 @@ int RunServe(int argc, char** argv, int first) {
       "armenv serve",
       "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
       "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
-      "[--publish-rate HZ]");
+      "[--publish-rate HZ] [--camera-size WxH [--camera NAME]]");
   flags.AddString("model", &model_path, "MJCF file (required)");
   flags.AddString(
       "controllers", &controllers_path,
@@ -49,12 +65,23 @@ int RunServe(int argc, char** argv, int first) {
                   "joint-state messages per second, 0 = off; default the controllers YAML's "
                   "joint_state_controller publish_rate, else the MJCF's armenv_publish_rate");
   flags.AddInt("max-clients", &max_clients, "clients in the reply cache, default 1024");
+  flags.AddString("camera-size", &camera_size,
+                  "serve camera images of WxH pixels (RGB, e.g. 84x84; at most 19658 pixels so "
+                  "one image fits a 64 KB message); default no camera");
+  flags.AddString("camera", &camera,
+                  "camera of the images: reach (fixed view of the workspace, default), pose "
+                  "(frames the arm as it moves) or a camera of the MJCF");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (model_path.empty()) return flags.UsageError("--model is required");
   if (envs < 1 || threads < 1) return flags.UsageError("--envs and --threads must be >= 1");
   if (!name.empty() && !net::ValidServerName(name)) {
     return flags.UsageError("--name must be 1-32 characters of [A-Za-z0-9_-], got '" + name + "'");
+  }
+  int image_width = 0, image_height = 0;
+  if (!camera_size.empty() && !ParseImageSize(camera_size, &image_width, &image_height)) {
+    return flags.UsageError("--camera-size must be WxH with positive integers, e.g. 84x84, got '" +
+                            camera_size + "'");
   }
 
   // the env config, with command-line overrides
@@ -77,6 +104,22 @@ int RunServe(int argc, char** argv, int first) {
   }
 
   net::SimBackend backend(arm, envs, threads, static_cast<uint64_t>(seed));
+  if (image_width > 0) {
+    if (static_cast<long long>(image_width) * image_height * 3 > net::kMaxImageBytes) {
+      std::fprintf(stderr,
+                   "armenv serve: --camera-size %dx%d: one RGB image must fit a 64 KB message "
+                   "(at most %d pixels, e.g. 140x140)\n",
+                   image_width, image_height, net::kMaxImageBytes / 3);
+      return armenv::cli::kExitInvalidInput;
+    }
+    armenv::render::RenderOptions render =
+        armenv::render::ObservationRenderOptions(image_width, image_height);
+    render.camera = camera;
+    if (armenv::render::Status s = backend.EnableCamera(render); !s.ok()) {
+      std::fprintf(stderr, "armenv serve: camera: %s\n", s.message().c_str());
+      return armenv::cli::kExitInvalidInput;
+    }
+  }
   net::LcmTransport lcm(url);
   net::ServerOptions options;
   options.name = name;
@@ -96,9 +139,13 @@ int RunServe(int argc, char** argv, int first) {
               backend.spec().task.c_str(), static_cast<unsigned long long>(server.spec_hash()),
               url.empty() ? "LCM_DEFAULT_URL" : url.c_str());
   std::printf(
-      "armenv serve: channels %s{SPEC_REQUEST,RESET,STEP,OBSERVE,STATUS_REQUEST}, "
+      "armenv serve: channels %s{SPEC_REQUEST,RESET,STEP,OBSERVE,STATUS_REQUEST,IMAGE}, "
       "joint states at %g Hz, heartbeat on %s\n",
       server.channels().prefix.c_str(), publish_rate, net::kAnnounceChannel);
+  if (image_width > 0) {
+    std::printf("armenv serve: camera '%s', %dx%d RGB images on request\n", camera.c_str(),
+                image_width, image_height);
+  }
   std::fflush(stdout);
   server.Run(g_stop);
   std::printf("armenv serve: stopped; %s\n", net::FormatCounters(server.counters()).c_str());

@@ -7,6 +7,8 @@ add_library(armenv_convert STATIC
   mjcf_writer.cc
   urdf_reader.cc
   urdf_to_mjcf.cc
+  urdf_to_mjcf_actuators.cc
+  urdf_to_mjcf_bodies.cc
 )
 target_include_directories(armenv_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_convert

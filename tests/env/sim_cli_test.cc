@@ -1,4 +1,4 @@
-// armenv rollout / armenv bench as a user runs them: exit codes, messages, the JSON keys.
+// armenv rollout / bench / serve as a user runs them: exit codes, messages, the JSON keys.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -57,6 +57,29 @@ TEST(SimCli, RolloutUsageAndInputErrors) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("unknown joint 'elbow'"), std::string::npos) << r.err;
   std::remove(yaml.c_str());
+}
+
+// serve's start-up errors (the server never starts serving, so no LCM traffic leaves memq)
+TEST(SimCli, ServeRefusesBadArgumentsBeforeServing) {
+  const std::string base = "serve --lcm-url memq:// --model " + kArm;
+  EXPECT_EQ(Armenv("serve --lcm-url memq://").code, 2);
+  EXPECT_EQ(Armenv(base + " --task bogus").code, 2);
+  EXPECT_EQ(Armenv(base + " --envs 0").code, 2);
+  EXPECT_EQ(Armenv(base + " --name 'bad name'").code, 2);
+  for (const char* size : {"84", "x84", "84x", "0x84", "84x-3", "a4x84"}) {
+    CliRun r = Armenv(base + " --camera-size " + size);
+    EXPECT_EQ(r.code, 2) << size;
+    EXPECT_NE(r.err.find("--camera-size must be WxH"), std::string::npos) << r.err;
+  }
+  CliRun r = Armenv(base + " --camera-size 200x200");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("at most 19658 pixels"), std::string::npos) << r.err;
+  r = Armenv(base + " --camera-size 84x84 --camera no_such_camera");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no_such_camera"), std::string::npos) << r.err;
+  r = Armenv("serve --lcm-url memq:// --model /nonexistent/arm.xml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/arm.xml"), std::string::npos) << r.err;
 }
 
 TEST(SimCli, RolloutWritesAFileAndASummary) {

@@ -10,6 +10,7 @@
 #include "env/sim/rollout.h"
 #include "mjcf/text_io.h"
 #include "tools/common/command.h"
+#include "tools/common/env_flags.h"
 #include "tools/common/flags.h"
 
 namespace {
@@ -18,20 +19,15 @@ using armenv::cli::kExitOk;
 namespace sim = armenv::sim;
 
 int RunRollout(int argc, char** argv, int first) {
-  std::string model_path, controllers_path, config_path, policy = "random", task, out;
-  int envs = 1, episodes = 1, threads = 1, max_steps = 0;
+  armenv::cli::EnvFlags env;
+  std::string policy = "random", out;
+  int envs = 1, episodes = 1, threads = 1;
   long long seed = 0;
   armenv::cli::FlagParser flags(
       "armenv rollout",
       "armenv rollout --model MJCF [--controllers YAML] [--config ENV.yaml] --envs N "
       "--episodes E --threads T --policy random|zero|pid-steps --seed S --out FILE.h5");
-  flags.AddString("model", &model_path, "MJCF file (required)");
-  flags.AddString(
-      "controllers", &controllers_path,
-      "ros_control YAML with the PID gains (default: the MJCF's armenv_pid_* numerics)");
-  flags.AddString("config", &config_path, "env config YAML (timing, episode length, task)");
-  flags.AddString("task", &task, "override the config's task: none | reach | track");
-  flags.AddInt("max-episode-steps", &max_steps, "override the config's max_episode_steps");
+  armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "parallel envs, default 1");
   flags.AddInt("episodes", &episodes, "episodes in total, default 1");
   flags.AddInt("threads", &threads, "worker threads, default 1");
@@ -59,7 +55,7 @@ int RunRollout(int argc, char** argv, int first) {
                   "arm) or a camera of the model");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
-  if (model_path.empty()) return flags.UsageError("--model is required");
+  if (env.model.empty()) return flags.UsageError("--model is required");
   if (out.empty()) return flags.UsageError("--out is required");
   if (envs < 1 || episodes < 1 || threads < 1) {
     return flags.UsageError("--envs, --episodes and --threads must be >= 1");
@@ -77,23 +73,21 @@ int RunRollout(int argc, char** argv, int first) {
 
   // the env config, with command-line overrides
   sim::EnvConfig config;
-  if (!config_path.empty()) config = sim::LoadEnvConfigFile(config_path);
-  if (!task.empty() && !sim::ParseTaskKind(task, &config.task.kind)) {
-    return flags.UsageError("--task must be none, reach or track, got '" + task + "'");
+  if (std::string e = armenv::cli::ResolveEnvConfig(env, &config); !e.empty()) {
+    return flags.UsageError(e);
   }
-  if (max_steps > 0) config.max_episode_steps = max_steps;
   // pid-steps follows the track reference: the default step sequence unless the config has one
   if (options.policy == sim::RolloutPolicy::kPidSteps &&
       (config.task.kind != sim::TaskKind::kTrack ||
        (config.task.steps.empty() && config.task.trajectory_file.empty()))) {
     sim::EnvConfig probe = config;
     probe.task = sim::TaskConfig();
-    auto arm = sim::ArmModel::Load(model_path, controllers_path, probe);
+    auto arm = sim::ArmModel::Load(env.model, env.controllers, probe);
     config.task.kind = sim::TaskKind::kTrack;
     config.task.steps = sim::DefaultStepSequence(*arm);
     config.task.trajectory_file.clear();
   }
-  auto arm = sim::ArmModel::Load(model_path, controllers_path, config);
+  auto arm = sim::ArmModel::Load(env.model, env.controllers, config);
   for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
   options.envs = envs;
@@ -101,8 +95,8 @@ int RunRollout(int argc, char** argv, int first) {
   options.threads = threads;
   options.seed = static_cast<uint64_t>(seed);
   options.out = out;
-  options.model_path = model_path;
-  options.controllers_path = controllers_path;
+  options.model_path = env.model;
+  options.controllers_path = env.controllers;
   const bool tty = isatty(2);
   if (tty) {
     options.progress = [](int done, int total) {

@@ -11,6 +11,7 @@
 #include "env/net/sim_backend.h"
 #include "mjcf/controllers/ros_controllers.h"
 #include "tools/common/command.h"
+#include "tools/common/env_flags.h"
 #include "tools/common/flags.h"
 
 namespace {
@@ -39,9 +40,10 @@ std::atomic<bool> g_stop{false};
 extern "C" void OnStopSignal(int) { g_stop.store(true); }
 
 int RunServe(int argc, char** argv, int first) {
-  std::string model_path, controllers_path, config_path, task, url, name, camera_size;
+  armenv::cli::EnvFlags env;
+  std::string url, name, camera_size;
   std::string camera = armenv::render::kCameraReach;
-  int envs = 1, threads = 1, max_steps = 0, max_clients = 1024;
+  int envs = 1, threads = 1, max_clients = 1024;
   double publish_rate = -1;
   long long seed = 0;
   armenv::cli::FlagParser flags(
@@ -49,13 +51,7 @@ int RunServe(int argc, char** argv, int first) {
       "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
       "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
       "[--publish-rate HZ] [--camera-size WxH [--camera NAME]]");
-  flags.AddString("model", &model_path, "MJCF file (required)");
-  flags.AddString(
-      "controllers", &controllers_path,
-      "ros_control YAML with the PID gains (default: the MJCF's armenv_pid_* numerics)");
-  flags.AddString("config", &config_path, "env config YAML (timing, episode length, task)");
-  flags.AddString("task", &task, "override the config's task: none | reach | track");
-  flags.AddInt("max-episode-steps", &max_steps, "override the config's max_episode_steps");
+  armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "envs hosted, default 1");
   flags.AddInt("threads", &threads, "worker threads of the batch, default 1");
   flags.AddInt64("seed", &seed, "base seed of resets that carry no seed, default 0");
@@ -73,7 +69,7 @@ int RunServe(int argc, char** argv, int first) {
                   "(frames the arm as it moves) or a camera of the MJCF");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
-  if (model_path.empty()) return flags.UsageError("--model is required");
+  if (env.model.empty()) return flags.UsageError("--model is required");
   if (envs < 1 || threads < 1) return flags.UsageError("--envs and --threads must be >= 1");
   if (!name.empty() && !net::ValidServerName(name)) {
     return flags.UsageError("--name must be 1-32 characters of [A-Za-z0-9_-], got '" + name + "'");
@@ -86,17 +82,15 @@ int RunServe(int argc, char** argv, int first) {
 
   // the env config, with command-line overrides
   sim::EnvConfig config;
-  if (!config_path.empty()) config = sim::LoadEnvConfigFile(config_path);
-  if (!task.empty() && !sim::ParseTaskKind(task, &config.task.kind)) {
-    return flags.UsageError("--task must be none, reach or track, got '" + task + "'");
+  if (std::string e = armenv::cli::ResolveEnvConfig(env, &config); !e.empty()) {
+    return flags.UsageError(e);
   }
-  if (max_steps > 0) config.max_episode_steps = max_steps;
-  auto arm = sim::ArmModel::Load(model_path, controllers_path, config);
+  auto arm = sim::ArmModel::Load(env.model, env.controllers, config);
   for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (publish_rate < 0) {
     publish_rate = net::ModelPublishRate(arm->mj());
-    if (!controllers_path.empty()) {
-      const auto controllers = armenv::LoadControllersFile(controllers_path);
+    if (!env.controllers.empty()) {
+      const auto controllers = armenv::LoadControllersFile(env.controllers);
       if (!controllers.joint_state_controllers.empty()) {
         publish_rate = controllers.joint_state_controllers[0].publish_rate;
       }

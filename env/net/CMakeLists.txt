@@ -3,6 +3,7 @@ add_library(armenv_net STATIC
   client.cc
   protocol.cc
   server.cc
+  server_spec.cc
   transport.cc
   wire.cc
 )

@@ -1,0 +1,92 @@
+// The server's spec reply (spec_reply_t) built once from the backend's EnvSpec, with the hash
+// that identifies the env it serves (announce_t, spec_reply_t).
+#include "env/net/server.h"
+
+#include <stdexcept>
+#include <string>
+
+#include "env/net/wire.h"
+
+namespace armenv::net {
+
+void Server::BuildSpecReply() {
+  const EnvSpec& spec = backend_->spec();
+  armenv_msgs::spec_reply_t& r = spec_reply_;
+  r.status = kStatusOk;
+  r.protocol_version = kProtocolVersion;
+  r.server_name = "";
+  r.spec_hash = 0;
+  r.model_name = spec.model_name;
+  r.task = spec.task;
+  r.num_envs = spec.num_envs;
+  r.max_envs_per_request = max_envs_per_request_;
+  r.physics_timestep = spec.physics_timestep;
+  r.control_timestep = spec.control_timestep;
+  r.max_episode_steps = spec.max_episode_steps;
+  r.num_joints = static_cast<int32_t>(spec.joint_names.size());
+  r.joint_names = spec.joint_names;
+  r.position_limited = spec.position_limited;
+  r.position_lower = spec.position_lower;
+  r.position_upper = spec.position_upper;
+  r.velocity_limit = spec.velocity_limit;
+  r.effort_limit = spec.effort_limit;
+  r.num_modes = static_cast<int32_t>(spec.modes.size());
+  r.mode_ids.clear();
+  r.mode_names.clear();
+  r.action_low.clear();
+  r.action_high.clear();
+  for (const ActionMode& m : spec.modes) {
+    r.mode_ids.push_back(m.id);
+    r.mode_names.push_back(m.name);
+    r.action_low.push_back(m.low);
+    r.action_high.push_back(m.high);
+  }
+  r.action_dim = spec.action_dim;
+  r.obs_dim = spec.obs_dim;
+  r.num_obs_fields = static_cast<int32_t>(spec.obs_fields.size());
+  r.obs_field_names.clear();
+  r.obs_field_offsets.clear();
+  r.obs_field_sizes.clear();
+  for (const ObsField& f : spec.obs_fields) {
+    r.obs_field_names.push_back(f.name);
+    r.obs_field_offsets.push_back(f.offset);
+    r.obs_field_sizes.push_back(f.size);
+  }
+  r.obs_low = spec.obs_low;
+  r.obs_high = spec.obs_high;
+  r.num_reset_options = static_cast<int32_t>(spec.reset_options.size());
+  r.reset_option_names = spec.reset_options;
+  r.image_width = spec.image_width;
+  r.image_height = spec.image_height;
+  r.camera = spec.camera;
+
+  // the arrays must agree with their lengths, or encode() would read out of bounds
+  auto check = [](size_t got, int want, const char* what) {
+    if (got != static_cast<size_t>(want)) {
+      throw std::invalid_argument(std::string("backend spec: ") + what + " has " +
+                                  std::to_string(got) + " entries, expected " +
+                                  std::to_string(want));
+    }
+  };
+  check(r.position_limited.size(), r.num_joints, "position_limited");
+  check(r.position_lower.size(), r.num_joints, "position_lower");
+  check(r.position_upper.size(), r.num_joints, "position_upper");
+  check(r.velocity_limit.size(), r.num_joints, "velocity_limit");
+  check(r.effort_limit.size(), r.num_joints, "effort_limit");
+  for (const ActionMode& m : spec.modes) {
+    check(m.low.size(), r.action_dim, "an action mode's low bound");
+    check(m.high.size(), r.action_dim, "an action mode's high bound");
+  }
+  check(r.obs_low.size(), r.obs_dim, "obs_low");
+  check(r.obs_high.size(), r.obs_dim, "obs_high");
+
+  // the hash covers the content (not the name), so equal hashes serve the same env
+  r.utime = r.client_id = r.request_id = 0;
+  r.message = "";
+  const std::vector<uint8_t> bytes = Encode(r);
+  spec_hash_ = static_cast<int64_t>(Fnv1a64(bytes.data(), static_cast<int64_t>(bytes.size())));
+  r.spec_hash = spec_hash_;
+  r.server_name = options_.name;
+}
+
+}  // namespace armenv::net

@@ -11,6 +11,10 @@ OUT="${ARMENV_DEMO_OUT:-$BUILD/demo}"
 mkdir -p "$OUT"
 "$BIN/armenv" --help
 
+# a picture of the paper arm (headless EGL; a missing EGL is reported, the demo goes on)
+"$BIN/armenv" render --model "$ROOT/mjcf/models/paper_arm5.xml" --q 0,0.5,0.6,0.3,0 \
+  -o "$OUT/paper_arm5.png" || echo "demo: rendering unavailable, see the message above"
+
 # the model pipeline on the paper arm: spec -> DH table, transforms, Table 5 check -> URDF
 SPEC="$ROOT/mjcf/models/paper_arm5.yaml"
 echo "== armenv model table $SPEC"
@@ -30,9 +34,11 @@ MJCF="$ROOT/mjcf/models/paper_arm5.xml"
 cat > "$OUT/lcm_demo.sh" <<'INNER'
 set -eu
 export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
-"$BIN/armenv" serve --model "$MJCF" --envs 16 --task reach --max-episode-steps 100 --name demo &
+"$BIN/armenv" serve --model "$MJCF" --envs 16 --task reach --max-episode-steps 100 --name demo \
+  --camera-size 84x84 --camera pose &
 SERVER=$!
-"$BIN/armenv" agent --policy pid-steps --envs 4 --steps 250 --name demo
+"$BIN/armenv" agent --policy pid-steps --envs 4 --steps 250 --name demo \
+  --save-image "$OUT/agent_env0.png"
 /usr/bin/python3 "$ROOT/scripts/agents/learn_reach.py" --server demo --iterations 8
 kill -TERM $SERVER
 wait $SERVER

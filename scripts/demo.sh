@@ -37,6 +37,8 @@ export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
 "$BIN/armenv" serve --model "$MJCF" --envs 16 --task reach --max-episode-steps 100 --name demo \
   --camera-size 84x84 --camera pose &
 SERVER=$!
+# the server never outlives the demo, whatever fails below
+trap 'kill -TERM $SERVER 2>/dev/null || true' EXIT
 "$BIN/armenv" agent --policy pid-steps --envs 4 --steps 250 --name demo \
   --save-image "$OUT/agent_env0.png"
 /usr/bin/python3 "$ROOT/scripts/agents/learn_reach.py" --server demo --iterations 8
@@ -44,7 +46,7 @@ kill -TERM $SERVER
 wait $SERVER
 INNER
 echo "== LCM: armenv serve on $(basename "$MJCF"), armenv agent and learn_reach.py over udpm ttl=0"
-export BIN MJCF ROOT
+export BIN MJCF ROOT OUT
 if [ "$(id -u)" -eq 0 ] && command -v unshare >/dev/null 2>&1 && unshare -n true 2>/dev/null; then
   unshare -n sh -c 'ip link set lo up && ip link set lo multicast on &&
     ip route add 224.0.0.0/4 dev lo && sh "$1"' demo "$OUT/lcm_demo.sh"

@@ -36,9 +36,14 @@ def server():
                              "--max-episode-steps", "20", "--name", SERVER,
                              "--camera-size", "%dx%d" % (IMAGE_W, IMAGE_H)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    lcm = Lcm()
-    client = Client(lcm, SERVER, timeout_ms=200, attempts=50)
-    client.spec()  # waits (bounded by the attempts) until the server answers
+    try:
+        lcm = Lcm()
+        client = Client(lcm, SERVER, timeout_ms=200, attempts=50)
+        client.spec()  # waits (bounded by the attempts) until the server answers
+    except BaseException:
+        proc.kill()  # the server never outlives a failed start
+        proc.communicate(timeout=10)
+        raise
     yield lcm
     client.close()
     proc.terminate()

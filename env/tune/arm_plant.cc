@@ -26,6 +26,21 @@ sim::EnvConfig ExperimentConfig(const sim::EnvConfig& in) {
   return c;
 }
 
+// (joint, position, target) => the PID error under effort_controllers' rules, as env/sim's
+// position mode computes it
+double JointError(const sim::ActuatedJoint& j, double position, double target) {
+  if (j.slide) return target - position;
+  if (!j.limited) return sim::ShortestAngularDistance(position, target);
+  double error = 0;
+  (void)sim::ShortestAngularDistanceWithLargeLimits(position, target, j.range[0], j.range[1],
+                                                    &error);
+  return error;
+}
+
+// (physics timestep, lag time constant) => the exact discrete first-order lag's factor for an
+// input held over one step
+double LagFactor(double dt, double tau) { return -std::expm1(-dt / tau); }
+
 }  // namespace
 
 LoopGains ToLoopGains(const PidGains& g) {
@@ -58,6 +73,10 @@ ArmPlant::ArmPlant(std::string mjcf_xml, std::string mjcf_name, ControllersConfi
       config_(ExperimentConfig(config)),
       joint_(joint),
       options_(std::move(options)) {
+  if (!(options_.actuator_lag >= 0) || !std::isfinite(options_.actuator_lag)) {
+    throw std::invalid_argument("actuator lag: expected a finite time constant >= 0 s, got " +
+                                FormatDouble(options_.actuator_lag));
+  }
   base_ = sim::ArmModel::FromStrings(mjcf_xml_, WriteControllersYaml(controllers_), config_,
                                      mjcf_name_, "controllers");
   const auto& joints = base_->joints();
@@ -141,12 +160,36 @@ Response ArmPlant::ClosedLoopStep(const LoopGains& gains, double amplitude, doub
   const mjData* d = env.data();
   const double dt = config_.timestep;
 
+  // one physics step: position mode, or with a lag the same PIDs by hand in torque mode
+  const bool lagged = options_.actuator_lag > 0;
+  const double alpha = lagged ? LagFactor(dt, options_.actuator_lag) : 1;
+  std::vector<sim::PidState> pid(nu);
+  std::vector<double> u(nu);
+  double lagged_effort = 0;  // the filter's state: the tested joint's torque
+  bool first = true;
+  sim::StepResult step;
+  auto advance = [&]() {
+    if (!lagged) {
+      env.Step(sim::ActionMode::kPosition, target.data(), nu, &step);
+      return;
+    }
+    for (int a = 0; a < nu; ++a) {
+      const sim::ActuatedJoint& ja = joints[a];
+      const double error = JointError(ja, d->qpos[ja.qpos_adr], target[a]);
+      const double v = sim::PidUpdate(ja.gains, error, dt, &pid[a]);
+      u[a] = std::isfinite(v) ? std::clamp(v, ja.effort_low, ja.effort_high) : 0.0;
+    }
+    lagged_effort = first ? u[index_] : lagged_effort + alpha * (u[index_] - lagged_effort);
+    first = false;
+    u[index_] = lagged_effort;
+    env.Step(sim::ActionMode::kTorque, u.data(), nu, &step);
+  };
+
   // settle on the operating point
   Response r;
-  sim::StepResult step;
   const int settle = static_cast<int>(std::llround(options_.settle_time / dt));
   for (int k = 0; k < settle; ++k) {
-    env.Step(sim::ActionMode::kPosition, target.data(), nu, &step);
+    advance();
     if (step.diverged) {
       r.diverged = true;
       r.note = "diverged while settling on the operating point";
@@ -166,7 +209,7 @@ Response ArmPlant::ClosedLoopStep(const LoopGains& gains, double amplitude, doub
     r.output.push_back(d->qpos[j.qpos_adr]);
     r.control.push_back(env.effort()[index_]);
     if (k == samples) break;
-    env.Step(sim::ActionMode::kPosition, target.data(), nu, &step);
+    advance();
     if (step.diverged) {
       r.diverged = true;
       r.note = "the simulation diverged";
@@ -194,6 +237,9 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
   std::vector<double> u(nu);
   const sim::ActuatedJoint& j = joints[index_];
   const double q_op = qpos_op_[j.qpos_adr];
+  // 1: no lag
+  const double alpha = options_.actuator_lag > 0 ? LagFactor(dt, options_.actuator_lag) : 1;
+  double lagged_effort = hold_[index_];  // the filter starts at rest, at the hold torque
 
   Response r;
   sim::StepResult step;
@@ -218,7 +264,15 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
       const double qa = d->qpos[ja.qpos_adr];
       const double target = qpos_op_[ja.qpos_adr];
       if (a == index_) {
-        u[a] = hold_[a] + du - options_.inner_damping * d->qvel[ja.dof_adr];
+        const double wanted = hold_[a] + du - options_.inner_damping * d->qvel[ja.dof_adr];
+        if (alpha < 1) {
+          // through the actuator's lag (after the clamp the env would apply)
+          lagged_effort +=
+              alpha * (std::clamp(wanted, ja.effort_low, ja.effort_high) - lagged_effort);
+          u[a] = lagged_effort;
+        } else {
+          u[a] = wanted;
+        }
       } else {
         const double error =
             !ja.slide && !ja.limited ? sim::ShortestAngularDistance(qa, target) : target - qa;

@@ -22,6 +22,17 @@
 // velocity loop closed around it (as motor drives do) it becomes an integrating process with lag
 // J / (b + D), which the reaction-rate form of Table 3 handles; the tuned derivative gain is
 // then inner_damping + Kp·Td.
+// Actuator lag: with `actuator_lag` τ > 0 the tested joint's torque is the controller's output
+// (PID, hold, step, inner damping, after the effort clamp) through a first-order lag
+// 1 / (τ s + 1), as a servo drive adds, discretised exactly for an input held over each physics
+// step: y_k = y_(k-1) + (1 - e^(-dt/τ)) (u_k - y_(k-1)), applied at step k (so τ -> 0 is the loop
+// without lag). The filter starts at the torque of the starting state (the hold torque in the open
+// loop, the controller's first output in the closed loop). Only the tested joint lags: the held
+// joints keep their starting gains, which need not be stable behind a lag. The closed loop then
+// runs the env in torque mode with the same control_toolbox PIDs and error rules as position
+// mode (tested: the records agree as τ -> 0). Why a rigid joint needs it: P-only control of
+// J s² + b s has no finite ultimate gain; with the lag the loop J τ s³ + (J + b τ) s² + b s + K
+// is marginal at Ku = b (J + b τ) / (J τ), with ωu = √(b / (J τ)).
 #pragma once
 
 #include <memory>
@@ -39,6 +50,7 @@ struct ArmPlantOptions {
   double settle_time = 1.0;             // s of holding before a closed-loop step
   double inner_damping = 0;             // N·m·s/rad on the tested joint in the open-loop test
   double max_excursion = 1.0;           // rad (m): an open-loop record stops beyond this
+  double actuator_lag = 0;              // s, time constant τ of the tested joint's actuator
 };
 
 class ArmPlant : public LoopPlant {

@@ -12,6 +12,8 @@ namespace {
 
 // how often the open-loop test may be repeated (longer record or smaller step)
 constexpr int kOpenLoopTries = 8;
+// zn-ultimate: the P-only step is at most this share of the effort left over the hold torque
+constexpr double kUltimateEffortShare = 0.25;
 
 // (plant, kp) => the integral clamp written with the gains
 double IntegralClamp(const LoopPlant& plant, double kp, double amplitude) {
@@ -68,6 +70,7 @@ JointTuning TuneJoint(LoopPlant& plant, const LoopGains& start, const TuneOption
   t.type = options.type;
   t.start = start;
   t.inner_damping = options.inner_damping;
+  t.actuator_lag = options.actuator_lag;
 
   switch (options.method) {
     case TuneMethod::kZnStep: {
@@ -116,7 +119,8 @@ JointTuning TuneJoint(LoopPlant& plant, const LoopGains& start, const TuneOption
     case TuneMethod::kZnUltimate: {
       UltimateOptions u = options.ultimate;
       u.amplitude = options.ultimate_amplitude;
-      // P-only (plus the inner damping, when one is kept)
+      // P-only (plus the inner damping, when one is kept), with a step small enough that the
+      // effort clamp stays out of the loop
       struct WithDamping : LoopPlant {
         LoopPlant* inner;
         double damping;
@@ -129,26 +133,32 @@ JointTuning TuneJoint(LoopPlant& plant, const LoopGains& start, const TuneOption
         Response ClosedLoopStep(const LoopGains& g, double a, double d) override {
           LoopGains with = g;
           with.d += damping;
+          const double room = EffortLimit() - std::abs(HoldEffort());
+          if (std::isfinite(room) && room > 0 && g.p * std::abs(a) > kUltimateEffortShare * room) {
+            a = std::copysign(kUltimateEffortShare * room / g.p, a);
+          }
           return inner->ClosedLoopStep(with, a, d);
         }
       } damped;
       damped.inner = &plant;
       damped.damping = options.inner_damping;
+      const std::string hint =
+          options.actuator_lag > 0
+              ? " (with an actuator lag of " + FormatDouble(options.actuator_lag) + " s)"
+              : " (a rigid joint without actuator lag has no ultimate gain: give --actuator-lag, "
+                "or use zn-step or refine)";
       try {
         t.ultimate = FindUltimateGain(damped, u);
       } catch (const TuneError& e) {
-        throw TuneError(std::string(e.what()) +
-                        " (a rigid joint without actuator lag has no ultimate gain: use zn-step "
-                        "or refine)");
+        throw TuneError(std::string(e.what()) + hint);
       }
       if (t.ultimate.period_in_samples < options.min_period_samples) {
-        throw TuneError(
-            plant.Name() +
-            ": the P-only loop first oscillates at Kp = " + FormatDouble(t.ultimate.ku) +
-            " with a period of " + FormatDouble(t.ultimate.period_in_samples) +
-            " physics steps: that is the integrator's stability limit, not a property of the "
-            "joint (a rigid joint without actuator lag has no ultimate gain); use zn-step or "
-            "refine");
+        throw TuneError(plant.Name() + ": the P-only loop first oscillates at Kp = " +
+                        FormatDouble(t.ultimate.ku) + " with a period of " +
+                        FormatDouble(t.ultimate.period_in_samples) +
+                        " physics steps: that is the integrator's stability limit, not a property "
+                        "of the joint" +
+                        hint);
       }
       t.standard = ZieglerNicholsUltimate(options.type, t.ultimate.ku, t.ultimate.tu);
       t.tuned = FromStandard(t.standard, options.inner_damping);
@@ -228,7 +238,8 @@ std::string TuningReportMarkdown(const std::vector<JointTuning>& tunings,
       case TuneMethod::kZnUltimate:
         out += "Ku = " + Short(t.ultimate.ku) + ", Tu = " + Short(t.ultimate.tu) + " s (" +
                Short(t.ultimate.period_in_samples) + " samples), " +
-               std::to_string(t.ultimate.trials.size()) + " experiments";
+               std::to_string(t.ultimate.trials.size()) + " experiments, actuator lag " +
+               Short(t.actuator_lag) + " s, inner damping " + Short(t.inner_damping);
         break;
       case TuneMethod::kRefine:
         out += std::to_string(t.refine.rounds.size()) + " rounds, targets " +

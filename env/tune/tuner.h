@@ -27,10 +27,14 @@ struct TuneOptions {
   double amplitude = 0.5;    // closed-loop reference step for the metrics and refine, rad
   double duration = 4;       // s of each closed-loop record
   double inner_damping = 0;  // N·m·s/rad kept in the loop by the ZN methods (see arm_plant.h)
+  double actuator_lag = 0;   // s, the plant's actuator lag τ (arm_plant.h), for the report
   double open_loop_fraction = 0.02;  // zn-step: input step as a fraction of the effort limit
   double open_loop_duration = 0.5;   // s, first open-loop record (doubled while needed)
   double open_loop_max_duration = 32;
-  double ultimate_amplitude = 0.05;  // zn-ultimate: reference step of the P-only runs
+  double ultimate_amplitude = 0.05;  // zn-ultimate: reference step of the P-only runs, at most;
+                                     // smaller at high gains so that Kp · step stays within a
+                                     // quarter of the effort left over the hold torque (the
+                                     // loop stays linear: a clamped loop has a limit cycle)
   double min_period_samples = 20;    // zn-ultimate: a shorter Tu is the integrator's limit
   UltimateOptions ultimate;          // kp_start/kp_max/durations of the search
   RefineTargets targets;
@@ -42,6 +46,7 @@ struct JointTuning {
   TuneMethod method = TuneMethod::kZnStep;
   ControllerType type = ControllerType::kPID;
   double inner_damping = 0;
+  double actuator_lag = 0;  // s
   ReactionCurve curve;      // zn-step
   UltimateResult ultimate;  // zn-ultimate
   RefineResult refine;      // refine

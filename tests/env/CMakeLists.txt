@@ -18,7 +18,7 @@ armenv_add_test(kinematics_test SOURCES kinematics_test.cc LIBS armenv_kinematic
 armenv_add_test(sim_paper_test SOURCES sim_paper_test.cc LIBS armenv_rollout)
 armenv_add_test(tune_test
   SOURCES tune_rules_test.cc tune_metrics_test.cc tune_zn_test.cc tune_refine_test.cc
-    tune_arm_test.cc
+    tune_arm_test.cc tune_lag_test.cc
   LIBS armenv_tune armenv_rollout)
 armenv_add_test(tune_cli_test SOURCES tune_cli_test.cc LIBS armenv_controllers)
 add_dependencies(tune_cli_test armenv)

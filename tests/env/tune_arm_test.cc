@@ -1,6 +1,7 @@
 // Tuning on MuJoCo arms through env/sim: the hold torque keeps the operating point (MuJoCo's
 // gravity, independently), the Ziegler-Nichols step method and the refinement on every joint give
-// stable, settling loops, the ultimate-gain method refuses a rigid joint with a reason, and the
+// stable, settling loops, the ultimate-gain method refuses a rigid joint with a reason and finds
+// Ku, Tu behind an actuator lag (with stable Table 4 gains), and the
 // response curves record every joint with the jolts of the others.
 #include <gtest/gtest.h>
 
@@ -24,6 +25,9 @@ constexpr double kHoldDrift = 1e-9;  // rad over 0.5 s
 constexpr double kJolt = 1e-4;  // rad
 // refinement targets used on the paper arm (README "tune")
 constexpr double kTargetOvershoot = 0.05;
+// zn-ultimate: the CLI's default actuator lag, and records long enough for joint 1 to settle
+constexpr double kActuatorLag = 0.02;  // s
+constexpr double kRecord = 8;          // s
 
 std::string Read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -136,7 +140,7 @@ TEST(TuneArm, PaperArmRefinedGainsAreStableAndDoNotOscillate) {
   }
 }
 
-TEST(TuneArm, PaperArmHasNoUltimateGain) {
+TEST(TuneArm, PaperArmHasNoUltimateGainWithoutActuatorLag) {
   if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " is not generated yet";
   // a rigid joint without actuator lag: P-only never loses stability before the integrator does
   const ControllersConfig start = StartingControllers(kPaperArm, kPaperGains);
@@ -144,12 +148,51 @@ TEST(TuneArm, PaperArmHasNoUltimateGain) {
   TuneOptions o;
   o.method = TuneMethod::kZnUltimate;
   o.inner_damping = c.pid.d;
+  o.actuator_lag = 0;
   o.ultimate.kp_start = c.pid.p / 100;
   o.ultimate.kp_max = c.pid.p * 1e5;
   o.ultimate.duration = 2;
   o.ultimate.max_duration = 4;
   ArmPlant plant(Read(kPaperArm), kPaperArm, start, {}, c.joint, {});
   EXPECT_THROW((void)TuneJoint(plant, ToLoopGains(c.pid), o), TuneError);
+}
+
+TEST(TuneArm, PaperArmUltimateGainWithActuatorLagGivesStableTable4Gains) {
+  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " is not generated yet";
+  const ControllersConfig start = StartingControllers(kPaperArm, kPaperGains);
+  const std::string xml = Read(kPaperArm);
+  for (const auto& c : start.position_controllers) {
+    // as `armenv tune --method zn-ultimate` runs it (tools/armenv/tune_cmd.cc)
+    TuneOptions o;
+    o.method = TuneMethod::kZnUltimate;
+    o.duration = kRecord;
+    o.inner_damping = c.pid.d;
+    o.actuator_lag = kActuatorLag;
+    o.ultimate.kp_start = c.pid.p;
+    o.ultimate.kp_max = c.pid.p * 1e5;
+    o.ultimate.duration = 4;
+    o.ultimate.max_duration = 16;
+    ArmPlantOptions po;
+    po.inner_damping = c.pid.d;
+    po.actuator_lag = kActuatorLag;
+    ArmPlant plant(xml, kPaperArm, start, {}, c.joint, po);
+    const JointTuning t = TuneJoint(plant, ToLoopGains(c.pid), o);
+    EXPECT_TRUE(std::isfinite(t.ultimate.ku) && t.ultimate.ku > 0) << c.joint;
+    EXPECT_TRUE(std::isfinite(t.ultimate.tu) && t.ultimate.tu > 0) << c.joint;
+    EXPECT_GE(t.ultimate.period_in_samples, o.min_period_samples) << c.joint;
+    // Table 4's PID: Kp = 0.6 Ku, Ti = Tu / 2, Td = Tu / 8, d = D + Kp Td
+    EXPECT_DOUBLE_EQ(t.tuned.p, 0.6 * t.ultimate.ku) << c.joint;
+    EXPECT_DOUBLE_EQ(t.tuned.i, 0.6 * t.ultimate.ku / (0.5 * t.ultimate.tu)) << c.joint;
+    EXPECT_DOUBLE_EQ(t.tuned.d, c.pid.d + 0.6 * t.ultimate.ku * t.ultimate.tu / 8) << c.joint;
+    // stable and not oscillating behind the lag it was tuned for ...
+    EXPECT_TRUE(t.tuned_stable) << c.joint;
+    EXPECT_FALSE(t.tuned_growth_per_period > 0) << c.joint;
+    // ... and in armenv's env as the YAML runs there, without a lag
+    ArmPlant unlagged(xml, kPaperArm, start, {}, c.joint, {});
+    const LoopCheck check = CheckLoop(unlagged, t.tuned, o.amplitude, kRecord);
+    EXPECT_TRUE(check.stable) << c.joint;
+    EXPECT_FALSE(check.growth_per_period > 0) << c.joint;
+  }
 }
 
 }  // namespace

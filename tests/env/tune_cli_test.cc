@@ -48,6 +48,9 @@ TEST_F(TuneCli, UsageAndInputErrors) {
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --out x.yaml"), 2);  // no --method
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method zn-foo --out x.yaml"), 2);
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method refine --type PD --out x"), 2);
+  EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method zn-ultimate --actuator-lag -1 " +
+                "--out " + dir_ + "/x.yaml"),
+            2);
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method refine --joint nope --out " +
                 dir_ + "/x.yaml"),
             1);
@@ -78,10 +81,25 @@ TEST_F(TuneCli, RefineWritesYamlWithExplicitClamps) {
 
 TEST_F(TuneCli, UltimateOnARigidJointFailsWithAReason) {
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --joint joint4 --method zn-ultimate " +
-                "--out " + dir_ + "/u.yaml"),
+                "--actuator-lag 0 --out " + dir_ + "/u.yaml"),
             1);
   EXPECT_NE(err_.find("joint4"), std::string::npos) << err_;
   EXPECT_NE(err_.find("ultimate gain"), std::string::npos) << err_;
+  EXPECT_NE(err_.find("--actuator-lag"), std::string::npos) << err_;
+}
+
+TEST_F(TuneCli, UltimateWithTheDefaultActuatorLag) {
+  const std::string out = dir_ + "/u.yaml";
+  ASSERT_EQ(Run(kArmenv + " tune --model " + kModel + " --joint joint4 --method zn-ultimate " +
+                "--out " + out + " --report " + dir_ + "/report.md"),
+            0)
+      << err_;
+  const std::string report = Read(dir_ + "/report.md");
+  EXPECT_NE(report.find("Ku = "), std::string::npos) << report;
+  EXPECT_NE(report.find("actuator lag 0.02 s"), std::string::npos) << report;
+  EXPECT_NE(Read(out).find("for an actuator lag of 0.02 s"), std::string::npos);
+  const ControllersConfig c = ParseControllersYaml(Read(out), out);
+  EXPECT_GT(c.FindJoint("joint4")->pid.i, 0);
 }
 
 TEST_F(TuneCli, CurvesAndCharts) {

@@ -82,6 +82,10 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
   RefineResult result;
   LoopGains gains = start;
   if (options.i_clamp > 0) gains.i_clamp = options.i_clamp;
+  // the gains the type has no use for are zero and never raised
+  const bool fixed[4] = {false, !HasIntegral(options.type), !HasDerivative(options.type), false};
+  if (fixed[kKi]) gains.i = 0;
+  if (fixed[kKd]) gains.d = 0;
 
   // one experiment
   struct Run {
@@ -103,7 +107,7 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
   result.gains = gains;
   result.metrics = cur.metrics;
   double best_cost = cur.cost;
-  bool blocked[4] = {false, false, false, false};
+  bool blocked[4] = {fixed[0], fixed[1], fixed[2], fixed[3]};
 
   for (int round = 0; round < options.max_rounds; ++round) {
     const StepMetrics& m = cur.metrics;
@@ -190,7 +194,7 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
       continue;
     }
     for (int g = 0; g < 4; ++g) {
-      if (g != action) blocked[g] = false;
+      if (g != action) blocked[g] = fixed[g];
     }
     gains = next;
     cur = std::move(trial);

@@ -14,6 +14,8 @@
 // is undone and that gain is not raised again; the search stops when all targets are met, when
 // no gain may be raised any more, or after max_rounds. The best gains seen are returned.
 // The integral clamp is kept at `i_clamp` (the joint's effort limit by default, see the CLI).
+// The controller type limits the gains that move: P refines Kp only (Ki = Kd = 0 from the start,
+// overshoot is cut by lowering Kp), PI keeps Kd = 0, PD keeps Ki = 0, PID uses all three.
 #pragma once
 
 #include <string>
@@ -21,6 +23,7 @@
 
 #include "env/tune/loop_plant.h"
 #include "env/tune/step_metrics.h"
+#include "env/tune/zn_rules.h"
 
 namespace armenv::tune {
 
@@ -37,6 +40,7 @@ struct RefineOptions {
   double factor = 1.5;     // gain change per round
   int max_rounds = 60;
   double i_clamp = 0;  // integral clamp written into the gains (effort units)
+  ControllerType type = ControllerType::kPID;  // which gains may be non-zero
 };
 
 struct RefineRound {

@@ -71,6 +71,11 @@ JointTuning TuneJoint(LoopPlant& plant, const LoopGains& start, const TuneOption
   t.start = start;
   t.inner_damping = options.inner_damping;
   t.actuator_lag = options.actuator_lag;
+  if (options.method != TuneMethod::kRefine && options.type == ControllerType::kPD) {
+    throw std::invalid_argument(plant.Name() + ": " + TuneMethodName(options.method) +
+                                ": Ziegler-Nichols' Tables 3 and 4 have no PD rule (P, PI or PID; "
+                                "refine supports PD)");
+  }
 
   switch (options.method) {
     case TuneMethod::kZnStep: {
@@ -170,6 +175,7 @@ JointTuning TuneJoint(LoopPlant& plant, const LoopGains& start, const TuneOption
       r.duration = options.duration;
       r.max_rounds = options.refine_rounds;
       r.i_clamp = IntegralClamp(plant, start.p, options.amplitude);
+      r.type = options.type;
       t.refine = RefineGains(plant, start, options.targets, r);
       t.tuned = t.refine.gains;
       break;

@@ -16,6 +16,10 @@ void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("Ziegler-Nichols: " + what);
 }
 
+void RequireTableType(ControllerType type) {
+  Require(type != ControllerType::kPD, "Tables 3 and 4 have no PD rule (P, PI or PID)");
+}
+
 }  // namespace
 
 ControllerType ParseControllerType(const std::string& text) {
@@ -23,8 +27,9 @@ ControllerType ParseControllerType(const std::string& text) {
   for (char c : text) upper += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (upper == "P") return ControllerType::kP;
   if (upper == "PI") return ControllerType::kPI;
+  if (upper == "PD") return ControllerType::kPD;
   if (upper == "PID") return ControllerType::kPID;
-  throw std::invalid_argument("controller type must be P, PI or PID, got '" + text + "'");
+  throw std::invalid_argument("controller type must be P, PI, PD or PID, got '" + text + "'");
 }
 
 const char* ControllerTypeName(ControllerType type) {
@@ -33,6 +38,8 @@ const char* ControllerTypeName(ControllerType type) {
       return "P";
     case ControllerType::kPI:
       return "PI";
+    case ControllerType::kPD:
+      return "PD";
     case ControllerType::kPID:
       return "PID";
   }
@@ -44,6 +51,7 @@ StandardPid ZieglerNicholsSlope(ControllerType type, double slope, double delay)
           "slope R must be finite and non-zero, got " + FormatDouble(slope));
   Require(std::isfinite(delay) && delay > 0,
           "delay L must be finite and > 0, got " + FormatDouble(delay));
+  RequireTableType(type);
   // T / (K L) = 1 / (R L)
   const double base = 1.0 / (slope * delay);
   switch (type) {
@@ -53,6 +61,8 @@ StandardPid ZieglerNicholsSlope(ControllerType type, double slope, double delay)
       return {0.9 * base, delay / 0.3, 0};
     case ControllerType::kPID:
       return {1.2 * base, 2 * delay, 0.5 * delay};
+    case ControllerType::kPD:
+      break;
   }
   return {};
 }
@@ -67,6 +77,7 @@ StandardPid ZieglerNicholsStep(ControllerType type, double gain, double time_con
 }
 
 StandardPid ZieglerNicholsUltimate(ControllerType type, double ku, double tu) {
+  RequireTableType(type);
   Require(std::isfinite(ku) && ku > 0, "Ku must be finite and > 0, got " + FormatDouble(ku));
   Require(std::isfinite(tu) && tu > 0, "Tu must be finite and > 0, got " + FormatDouble(tu));
   switch (type) {
@@ -76,6 +87,8 @@ StandardPid ZieglerNicholsUltimate(ControllerType type, double ku, double tu) {
       return {0.45 * ku, tu / 1.2, 0};
     case ControllerType::kPID:
       return {0.6 * ku, 0.5 * tu, 0.125 * tu};
+    case ControllerType::kPD:
+      break;
   }
   return {};
 }

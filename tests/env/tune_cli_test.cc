@@ -47,7 +47,16 @@ class TuneCli : public ::testing::Test {
 TEST_F(TuneCli, UsageAndInputErrors) {
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --out x.yaml"), 2);  // no --method
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method zn-foo --out x.yaml"), 2);
-  EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method refine --type PD --out x"), 2);
+  EXPECT_EQ(
+      Run(kArmenv + " tune --model " + kModel + " --method refine --type PDX --out " + dir_ + "/x"),
+      2);
+  // Tables 3 and 4 have no PD row: a usage error before any experiment
+  for (const char* method : {"zn-step", "zn-ultimate"}) {
+    EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method " + method +
+                  " --type PD --out " + dir_ + "/x.yaml"),
+              2);
+    EXPECT_NE(err_.find("PD"), std::string::npos) << err_;
+  }
   EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method zn-ultimate --actuator-lag -1 " +
                 "--out " + dir_ + "/x.yaml"),
             2);
@@ -100,6 +109,26 @@ TEST_F(TuneCli, UltimateWithTheDefaultActuatorLag) {
   EXPECT_NE(Read(out).find("for an actuator lag of 0.02 s"), std::string::npos);
   const ControllersConfig c = ParseControllersYaml(Read(out), out);
   EXPECT_GT(c.FindJoint("joint4")->pid.i, 0);
+}
+
+TEST_F(TuneCli, RefineHonoursTheType) {
+  const std::string out = dir_ + "/pd.yaml";
+  ASSERT_EQ(Run(kArmenv + " tune --model " + kModel + " --joint joint3 --method refine " +
+                "--type PD --out " + out),
+            0)
+      << err_;
+  const ControllersConfig pd = ParseControllersYaml(Read(out), out);
+  EXPECT_EQ(pd.FindJoint("joint3")->pid.i, 0);
+  EXPECT_GT(pd.FindJoint("joint3")->pid.d, 0);
+  EXPECT_EQ(pd.FindJoint("joint1")->pid.i, 100);  // not tuned: unchanged
+  ASSERT_EQ(Run(kArmenv + " tune --model " + kModel + " --joint joint3 --method refine " +
+                "--type P --out " + out),
+            0)
+      << err_;
+  const ControllersConfig p = ParseControllersYaml(Read(out), out);
+  EXPECT_EQ(p.FindJoint("joint3")->pid.i, 0);
+  EXPECT_EQ(p.FindJoint("joint3")->pid.d, 0);
+  EXPECT_GT(p.FindJoint("joint3")->pid.p, 0);
 }
 
 TEST_F(TuneCli, CurvesAndCharts) {

@@ -7,6 +7,7 @@
 #include "env/tune/linear_plant.h"
 #include "env/tune/reaction_curve.h"
 #include "env/tune/refine.h"
+#include "env/tune/zn_rules.h"
 
 namespace armenv::tune {
 namespace {
@@ -52,6 +53,69 @@ TEST(TuneRefine, SpringNeedsIntegralForStaticError) {
   EXPECT_GT(r.gains.i, 0);
   EXPECT_EQ(r.gains.i_clamp, 50);
   ExpectMeets(ClosedLoopMetrics(plant.ClosedLoopStep(r.gains, 0.2, options.duration)), targets);
+}
+
+TEST(TuneRefine, TypeLimitsTheGainsThatMove) {
+  // the spring joint from PID-like starting gains: each type keeps its excluded gains at zero in
+  // every round, and moves the ones it has
+  LinearPlant plant({1}, {1, 2, 20}, 2e-3, 1);
+  RefineTargets targets;
+  targets.static_error = 0.005;
+  const LoopGains start{5, 2, 0.5, 0, true};
+  for (ControllerType type :
+       {ControllerType::kP, ControllerType::kPI, ControllerType::kPD, ControllerType::kPID}) {
+    RefineOptions options;
+    options.amplitude = 0.2;
+    options.i_clamp = 50;
+    options.type = type;
+    const RefineResult r = RefineGains(plant, start, targets, options);
+    const char* name = ControllerTypeName(type);
+    ASSERT_FALSE(r.rounds.empty()) << name;
+    for (const RefineRound& round : r.rounds) {
+      if (!HasIntegral(type)) {
+        EXPECT_EQ(round.gains.i, 0) << name;
+      }
+      if (!HasDerivative(type)) {
+        EXPECT_EQ(round.gains.d, 0) << name;
+      }
+    }
+    if (!HasIntegral(type)) {
+      EXPECT_EQ(r.gains.i, 0) << name;
+    }
+    if (!HasDerivative(type)) {
+      EXPECT_EQ(r.gains.d, 0) << name;
+    }
+    // what a type may move, it tries: P its Kp (the only gain it has; lowering it against the
+    // overshoot), PD its Kd against the overshoot, PI its Ki against the spring's static error
+    // k / (k + Kp)
+    bool p_moved = false, i_moved = false, d_moved = false;
+    for (const RefineRound& round : r.rounds) {
+      p_moved = p_moved || round.gains.p != start.p;
+      i_moved = i_moved || round.gains.i > start.i;
+      d_moved = d_moved || round.gains.d > start.d;
+    }
+    switch (type) {
+      case ControllerType::kP:
+        EXPECT_TRUE(p_moved);
+        break;
+      case ControllerType::kPD:
+        EXPECT_TRUE(d_moved);
+        EXPECT_GT(r.gains.d, start.d);
+        break;
+      case ControllerType::kPI:
+        EXPECT_TRUE(i_moved);
+        EXPECT_GT(r.gains.i, start.i);
+        break;
+      case ControllerType::kPID:
+        EXPECT_TRUE(r.met);
+        break;
+    }
+    // without an integral the static error stays
+    if (!HasIntegral(type)) {
+      EXPECT_FALSE(r.met) << name;
+      EXPECT_GT(std::abs(r.metrics.relative_static_error), targets.static_error) << name;
+    }
+  }
 }
 
 TEST(TuneRefine, RejectsBadOptions) {

@@ -97,7 +97,12 @@ TEST(TuneRules, RejectsBadInputs) {
   EXPECT_EQ(ParseControllerType("pid"), ControllerType::kPID);
   EXPECT_EQ(ParseControllerType("PI"), ControllerType::kPI);
   EXPECT_EQ(ParseControllerType("P"), ControllerType::kP);
-  EXPECT_THROW((void)ParseControllerType("PD"), std::invalid_argument);
+  EXPECT_EQ(ParseControllerType("pd"), ControllerType::kPD);
+  EXPECT_THROW((void)ParseControllerType("PDI"), std::invalid_argument);
+  // Tables 3 and 4 have no PD row
+  EXPECT_THROW((void)ZieglerNicholsStep(ControllerType::kPD, 1.25, 4, 0.9), std::invalid_argument);
+  EXPECT_THROW((void)ZieglerNicholsSlope(ControllerType::kPD, 1, 1), std::invalid_argument);
+  EXPECT_THROW((void)ZieglerNicholsUltimate(ControllerType::kPD, 8, 2), std::invalid_argument);
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ int RunTune(int argc, char** argv, int first) {
   armenv::cli::FlagParser flags(
       "armenv tune",
       "armenv tune --model MJCF [--controllers YAML] --joint NAME|all "
-      "--method zn-step|zn-ultimate|refine [--type P|PI|PID] [--actuator-lag TAU] "
+      "--method zn-step|zn-ultimate|refine [--type P|PI|PD|PID] [--actuator-lag TAU] "
       "--out controllers.yaml");
   flags.AddString("model", &model_path, "MJCF file (required)");
   flags.AddString("controllers", &controllers_path,
@@ -49,7 +49,9 @@ int RunTune(int argc, char** argv, int first) {
   flags.AddString("method", &method,
                   "zn-step (open-loop reaction curve, Table 3), zn-ultimate (P-only Ku/Tu, "
                   "Table 4) or refine (the paper's empirical procedure from the starting gains)");
-  flags.AddString("type", &type, "P, PI or PID (ZN methods; default PID)");
+  flags.AddString("type", &type,
+                  "which gains are used: P, PI or PID (ZN methods; Tables 3 and 4), or also PD "
+                  "(refine; P moves Kp only, PI has no Kd, PD no Ki); default PID");
   flags.AddString("out", &out, "output ros_control YAML (required)");
   flags.AddString("report", &report, "also write the Markdown report to this file");
   flags.AddDoubleList("operating-point", &operating_point,
@@ -82,6 +84,11 @@ int RunTune(int argc, char** argv, int first) {
     options.type = tune::ParseControllerType(type);
   } catch (const std::invalid_argument& e) {
     return flags.UsageError(e.what());
+  }
+  if (options.type == tune::ControllerType::kPD && options.method != tune::TuneMethod::kRefine) {
+    return flags.UsageError(
+        "--type PD: Ziegler-Nichols' Tables 3 and 4 have no PD rule; use P, "
+        "PI or PID, or --method refine");
   }
   if (!(amplitude != 0) || !std::isfinite(amplitude) || !(duration > 0) || !(timestep > 0) ||
       !(targets.rise_time > 0) || !(targets.overshoot > 0) || !(targets.settling_time > 0) ||

@@ -158,12 +158,15 @@ JointTuning TuneJoint(LoopPlant& plant, const LoopGains& start, const TuneOption
         throw TuneError(std::string(e.what()) + hint);
       }
       if (t.ultimate.period_in_samples < options.min_period_samples) {
+        const std::string why =
+            options.actuator_lag > 0
+                ? ": fewer than " + FormatDouble(options.min_period_samples) +
+                      " samples per period are too few to trust (raise --actuator-lag, now " +
+                      FormatDouble(options.actuator_lag) + " s, or lower the timestep)"
+                : ": that is the integrator's stability limit, not a property of the joint" + hint;
         throw TuneError(plant.Name() + ": the P-only loop first oscillates at Kp = " +
                         FormatDouble(t.ultimate.ku) + " with a period of " +
-                        FormatDouble(t.ultimate.period_in_samples) +
-                        " physics steps: that is the integrator's stability limit, not a property "
-                        "of the joint" +
-                        hint);
+                        FormatDouble(t.ultimate.period_in_samples) + " physics steps" + why);
       }
       t.standard = ZieglerNicholsUltimate(options.type, t.ultimate.ku, t.ultimate.tu);
       t.tuned = FromStandard(t.standard, options.inner_damping);

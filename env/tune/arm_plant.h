@@ -31,8 +31,10 @@
 // joints keep their starting gains, which need not be stable behind a lag. The closed loop then
 // runs the env in torque mode with the same control_toolbox PIDs and error rules as position
 // mode (tested: the records agree as τ -> 0). Why a rigid joint needs it: P-only control of
-// J s² + b s has no finite ultimate gain; with the lag the loop J τ s³ + (J + b τ) s² + b s + K
-// is marginal at Ku = b (J + b τ) / (J τ), with ωu = √(b / (J τ)).
+// J s² + b s has no finite ultimate gain. With the lag, and b = b_j + D (b_j the joint's own
+// damping, D the inner damping, which is part of the controller's output and so lags too), the
+// loop J τ s³ + (J + b_j τ) s² + b s + K is marginal at Ku = b (J + b_j τ) / (J τ), with
+// ωu = √(b / (J τ)) (README "tune"; tests/env/tune_lag_test.cc).
 #pragma once
 
 #include <memory>

@@ -41,7 +41,7 @@ constexpr double kUltimatePeriodRelTol = 0.02;
 constexpr double kShrinkRatio = 0.5;
 // against the exact sampled loop (the same recurrence, its spectral radius = 1 by bisection) the
 // finder's only error is its own: bisection to 1e-3 then interpolation of the growth rate
-// (measured 2e-8 relative)
+// (measured 6e-8 and 1e-9 relative)
 constexpr double kSampledRelTol = 1e-4;
 // the open-loop asymptote from sampled central differences, one physics step early (semi-implicit
 // Euler moves the joint in the step the torque is applied); measured 0.95-0.97 ms at dt = 1 ms

@@ -4,7 +4,8 @@
 armenv_add_fuzzer(net_dispatch_fuzzer
   SOURCES net_dispatch_fuzzer.cc
     ${PROJECT_SOURCE_DIR}/env/net/client.cc ${PROJECT_SOURCE_DIR}/env/net/protocol.cc
-    ${PROJECT_SOURCE_DIR}/env/net/server.cc ${PROJECT_SOURCE_DIR}/env/net/transport.cc
+    ${PROJECT_SOURCE_DIR}/env/net/server.cc ${PROJECT_SOURCE_DIR}/env/net/server_spec.cc
+    ${PROJECT_SOURCE_DIR}/env/net/transport.cc
     ${PROJECT_SOURCE_DIR}/env/net/wire.cc
   LIBS armenv_lcm_types Threads::Threads
   SECONDS 45)

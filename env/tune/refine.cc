@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "env/tune/reaction_curve.h"
 
@@ -16,6 +17,14 @@ constexpr double kUnsettledCost = 10;
 constexpr double kMinImprovement = 0.01;
 
 enum Gain { kKp = 0, kKi = 1, kKd = 2, kLowerKp = 3, kNone = 4 };
+
+// (gains, gains) => equal up to rounding (p * f / f need not give p back bit for bit)
+bool SameGains(const LoopGains& a, const LoopGains& b) {
+  auto same = [](double x, double y) {
+    return std::abs(x - y) <= 1e-9 * std::max({std::abs(x), std::abs(y), 1e-300});
+  };
+  return same(a.p, b.p) && same(a.i, b.i) && same(a.d, b.d);
+}
 
 const char* ActionName(Gain g) {
   switch (g) {
@@ -108,6 +117,9 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
   result.metrics = cur.metrics;
   double best_cost = cur.cost;
   bool blocked[4] = {fixed[0], fixed[1], fixed[2], fixed[3]};
+  // gains kept earlier and then left: never returned to, or raise Kp / lower Kp (and the like)
+  // would undo each other until max_rounds
+  std::vector<LoopGains> left;
 
   for (int round = 0; round < options.max_rounds; ++round) {
     const StepMetrics& m = cur.metrics;
@@ -165,6 +177,13 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
       case kNone:
         break;
     }
+    bool revisits = SameGains(next, start);
+    for (const LoopGains& g : left) revisits = revisits || SameGains(next, g);
+    if (revisits) {
+      result.rounds.back().action += " (refused: back to gains already tried)";
+      blocked[action] = true;
+      continue;
+    }
     Run trial = run(next);
 
     // keep the change only when it helps the characteristic it was made for (or the total)
@@ -196,6 +215,7 @@ RefineResult RefineGains(LoopPlant& plant, const LoopGains& start, const RefineT
     for (int g = 0; g < 4; ++g) {
       if (g != action) blocked[g] = fixed[g];
     }
+    left.push_back(gains);
     gains = next;
     cur = std::move(trial);
     if (cur.cost < best_cost) {

@@ -55,6 +55,14 @@ TEST(TuneRefine, SpringNeedsIntegralForStaticError) {
   ExpectMeets(ClosedLoopMetrics(plant.ClosedLoopStep(r.gains, 0.2, options.duration)), targets);
 }
 
+// (gains, gains) => equal up to rounding (x * f / f need not give x back exactly)
+bool SameGains(const LoopGains& a, const LoopGains& b) {
+  auto same = [](double x, double y) {
+    return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), 1.0);
+  };
+  return same(a.p, b.p) && same(a.i, b.i) && same(a.d, b.d);
+}
+
 TEST(TuneRefine, TypeLimitsTheGainsThatMove) {
   // the spring joint from PID-like starting gains: each type keeps its excluded gains at zero in
   // every round, and moves the ones it has
@@ -110,6 +118,20 @@ TEST(TuneRefine, TypeLimitsTheGainsThatMove) {
         EXPECT_TRUE(r.met);
         break;
     }
+    // it never returns to gains it has left (raise Kp, lower Kp, raise Kp, ... would cycle to
+    // the round limit): it stops before the limit
+    std::vector<LoopGains> left;
+    for (size_t k = 1; k < r.rounds.size(); ++k) {
+      const LoopGains& before = r.rounds[k - 1].gains;
+      const LoopGains& now = r.rounds[k].gains;
+      if (SameGains(before, now)) continue;
+      left.push_back(before);
+      for (const LoopGains& g : left) {
+        EXPECT_FALSE(SameGains(g, now)) << name << ": round " << k << " returns to p " << now.p
+                                        << " i " << now.i << " d " << now.d;
+      }
+    }
+    EXPECT_LT(static_cast<int>(r.rounds.size()), options.max_rounds) << name;
     // without an integral the static error stays
     if (!HasIntegral(type)) {
       EXPECT_FALSE(r.met) << name;

@@ -20,8 +20,6 @@ namespace {
 
 // error messages are cut to this many characters so a reply's header stays small
 constexpr size_t kMaxMessageText = 400;
-// bytes reserved for a reply's fixed fields and message
-constexpr int kReplyOverheadBytes = 1024;
 
 double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();

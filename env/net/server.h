@@ -29,8 +29,10 @@
 
 namespace armenv::net {
 
+// bytes of a reply kept for its fixed fields and message; the rest carries per-env data
+inline constexpr int kReplyOverheadBytes = 1024;
 // the largest camera image (bytes, RGB) one image_reply_t carries under the message limit
-inline constexpr int kMaxImageBytes = kMaxMessageBytes - 1024;
+inline constexpr int kMaxImageBytes = kMaxMessageBytes - kReplyOverheadBytes;
 
 struct ServerOptions {
   std::string name;              // unique server name (ValidServerName); "" = random

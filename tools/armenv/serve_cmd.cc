@@ -98,14 +98,8 @@ int RunServe(int argc, char** argv, int first) {
   }
 
   net::SimBackend backend(arm, envs, threads, static_cast<uint64_t>(seed));
+  // a camera too large for one message is refused by the Server below (exit 1, with the limit)
   if (image_width > 0) {
-    if (static_cast<long long>(image_width) * image_height * 3 > net::kMaxImageBytes) {
-      std::fprintf(stderr,
-                   "armenv serve: --camera-size %dx%d: one RGB image must fit a 64 KB message "
-                   "(at most %d pixels, e.g. 140x140)\n",
-                   image_width, image_height, net::kMaxImageBytes / 3);
-      return armenv::cli::kExitInvalidInput;
-    }
     armenv::render::RenderOptions render =
         armenv::render::ObservationRenderOptions(image_width, image_height);
     render.camera = camera;

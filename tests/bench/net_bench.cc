@@ -43,24 +43,36 @@ std::shared_ptr<const sim::ArmModel> Arm() {
   return arm;
 }
 
-// one ping of `request` bytes answered by a pong of `reply` bytes, on one transport
-void RawPingPong(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  auto arm = Arm();
-  const int request = 8 + 24 + 9 + n * (4 + 8 * arm->nu());
-  const int reply = 8 + 24 + 2 + 5 + 8 + n * (8 * arm->observation_spec().size + 28);
-  net::LcmTransport lcm(Url());
-  std::vector<uint8_t> ping(request, 1), pong(reply, 2);
-  bool got = false;
-  lcm.Subscribe("BENCH_PING", [&](const std::string&, const uint8_t*, int) {
-    lcm.Publish("BENCH_PONG", pong.data(), reply);
-  });
-  lcm.Subscribe("BENCH_PONG", [&](const std::string&, const uint8_t*, int) { got = true; });
-  for (auto _ : state) {
-    got = false;
-    lcm.Publish("BENCH_PING", ping.data(), request);
-    while (!got) lcm.Handle(100);
+// a raw LCM ping of an n-env step request's size answered by a pong of its reply's size, on
+// one transport (which the protocol may share)
+class PingPong {
+ public:
+  PingPong(net::Transport* lcm, const sim::ArmModel& arm, int n)
+      : lcm_(lcm),
+        ping_(8 + 24 + 9 + n * (4 + 8 * arm.nu()), 1),
+        pong_(8 + 24 + 2 + 5 + 8 + n * (8 * arm.observation_spec().size + 28), 2) {
+    lcm_->Subscribe("BENCH_PING", [this](const std::string&, const uint8_t*, int) {
+      lcm_->Publish("BENCH_PONG", pong_.data(), static_cast<int>(pong_.size()));
+    });
+    lcm_->Subscribe("BENCH_PONG", [this](const std::string&, const uint8_t*, int) { got_ = true; });
   }
+  // one round trip
+  void Run() {
+    got_ = false;
+    lcm_->Publish("BENCH_PING", ping_.data(), static_cast<int>(ping_.size()));
+    while (!got_) lcm_->Handle(100);
+  }
+
+ private:
+  net::Transport* lcm_;
+  std::vector<uint8_t> ping_, pong_;
+  bool got_ = false;
+};
+
+void RawPingPong(benchmark::State& state) {
+  net::LcmTransport lcm(Url());
+  PingPong ping_pong(&lcm, *Arm(), static_cast<int>(state.range(0)));
+  for (auto _ : state) ping_pong.Run();
 }
 
 void InProcessStep(benchmark::State& state) {
@@ -104,16 +116,9 @@ double Median(std::vector<double> v) {
 void PairedOverhead(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   auto arm = Arm();
-  const int request = 8 + 24 + 9 + (4 + 8 * arm->nu());
-  const int reply = 8 + 24 + 2 + 5 + 8 + (8 * arm->observation_spec().size + 28);
   net::LcmTransport lcm(Url());
   // the raw ping-pong on the same LCM instance as the server and client
-  std::vector<uint8_t> ping(request, 1), pong(reply, 2);
-  bool got = false;
-  lcm.Subscribe("BENCH_PING", [&](const std::string&, const uint8_t*, int) {
-    lcm.Publish("BENCH_PONG", pong.data(), reply);
-  });
-  lcm.Subscribe("BENCH_PONG", [&](const std::string&, const uint8_t*, int) { got = true; });
+  PingPong ping_pong(&lcm, *arm, 1);
   // the in-process env
   sim::Batch batch(arm, 1);
   batch.ResetAll(1);
@@ -132,9 +137,7 @@ void PairedOverhead(benchmark::State& state) {
   auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    got = false;
-    lcm.Publish("BENCH_PING", ping.data(), request);
-    while (!got) lcm.Handle(100);
+    ping_pong.Run();
     const auto t1 = Clock::now();
     batch.Step(&id, 1, sim::ActionMode::kTorque, action.data(), arm->nu(), &result, obs.data());
     const auto t2 = Clock::now();

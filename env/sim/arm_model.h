@@ -52,6 +52,17 @@ struct ActuatedJoint {
   PidGains gains;  // valid when has_gains
 };
 
+// (joint, current position, target) => the position PID's error under effort_controllers'
+// rules: target - position for slides, the shortest angle for unlimited hinges, the shortest
+// angle that stays inside the range for limited ones (inline: Env::Step calls it per substep)
+inline double JointError(const ActuatedJoint& j, double position, double target) {
+  if (j.slide) return target - position;
+  if (!j.limited) return ShortestAngularDistance(position, target);
+  double error = 0;
+  (void)ShortestAngularDistanceWithLargeLimits(position, target, j.range[0], j.range[1], &error);
+  return error;
+}
+
 // bounds of one named observation field inside the flat observation vector
 struct ObservationField {
   std::string name;          // "qpos", "qvel", "effort", "pid_error", "ee_pos", "target", ...

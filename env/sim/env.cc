@@ -26,15 +26,6 @@ uint64_t SplitMix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// (joint, current position, target) => PID error under effort_controllers' rules
-double JointError(const ActuatedJoint& j, double position, double target) {
-  if (j.slide) return target - position;
-  if (!j.limited) return ShortestAngularDistance(position, target);
-  double error = 0;
-  (void)ShortestAngularDistanceWithLargeLimits(position, target, j.range[0], j.range[1], &error);
-  return error;
-}
-
 [[noreturn]] void Invalid(const std::string& message) {
   throw EnvError(EnvErrorCode::kInvalidArgument, message);
 }

@@ -26,17 +26,6 @@ sim::EnvConfig ExperimentConfig(const sim::EnvConfig& in) {
   return c;
 }
 
-// (joint, position, target) => the PID error under effort_controllers' rules, as env/sim's
-// position mode computes it
-double JointError(const sim::ActuatedJoint& j, double position, double target) {
-  if (j.slide) return target - position;
-  if (!j.limited) return sim::ShortestAngularDistance(position, target);
-  double error = 0;
-  (void)sim::ShortestAngularDistanceWithLargeLimits(position, target, j.range[0], j.range[1],
-                                                    &error);
-  return error;
-}
-
 // (physics timestep, lag time constant) => the exact discrete first-order lag's factor for an
 // input held over one step
 double LagFactor(double dt, double tau) { return -std::expm1(-dt / tau); }
@@ -175,7 +164,7 @@ Response ArmPlant::ClosedLoopStep(const LoopGains& gains, double amplitude, doub
     }
     for (int a = 0; a < nu; ++a) {
       const sim::ActuatedJoint& ja = joints[a];
-      const double error = JointError(ja, d->qpos[ja.qpos_adr], target[a]);
+      const double error = sim::JointError(ja, d->qpos[ja.qpos_adr], target[a]);
       const double v = sim::PidUpdate(ja.gains, error, dt, &pid[a]);
       u[a] = std::isfinite(v) ? std::clamp(v, ja.effort_low, ja.effort_high) : 0.0;
     }

@@ -261,7 +261,7 @@ void Renderer::AddDecorations(const Box& box) {
   }
 }
 
-Status Renderer::Draw(const mjData* d, bool segmentation) {
+Status Renderer::Draw(const mjData* d, bool segmentation, const Marker* markers, int n) {
   if (!d) return Status::Error("no data to render");
   try {
     std::shared_lock<std::shared_mutex> lock(GlMutex());
@@ -286,6 +286,14 @@ Status Renderer::Draw(const mjData* d, bool segmentation) {
     mjv_updateScene(m, const_cast<mjData*>(d), &vis_options_, nullptr, &camera_, mjCAT_ALL,
                     &scene_);
     AddDecorations(box);
+    for (int i = 0; i < n && scene_.ngeom < scene_.maxgeom; ++i) {
+      const mjtNum size[3] = {markers[i].radius, markers[i].radius, markers[i].radius};
+      mjvGeom* g = scene_.geoms + scene_.ngeom;
+      mjv_initGeom(g, mjGEOM_SPHERE, size, markers[i].pos, nullptr, markers[i].rgba);
+      g->category = mjCAT_DECOR;
+      g->emission = 0.3f;
+      g->segid = scene_.ngeom++;
+    }
     scene_.flags[mjRND_SHADOW] = options_.shadows && !segmentation;
     scene_.flags[mjRND_SEGMENT] = segmentation;
     scene_.flags[mjRND_IDCOLOR] = segmentation;
@@ -321,9 +329,11 @@ Status Renderer::Render(const mjData* d, Image* image) {
   return RenderRgb(d, image->rgb.data());
 }
 
-Status Renderer::RenderRgb(const mjData* d, uint8_t* rgb) {
+Status Renderer::RenderRgb(const mjData* d, uint8_t* rgb) { return RenderRgb(d, nullptr, 0, rgb); }
+
+Status Renderer::RenderRgb(const mjData* d, const Marker* markers, int n, uint8_t* rgb) {
   if (!rgb) return Status::Error("no output buffer");
-  if (Status s = Draw(d, false); !s.ok()) return s;
+  if (Status s = Draw(d, false, markers, n); !s.ok()) return s;
   // OpenGL reads bottom-up; images are top-down. Where nothing was drawn (depth at the far
   // plane) a sky gradient replaces MuJoCo's black background.
   const int w = options_.width, h = options_.height;

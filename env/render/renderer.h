@@ -47,6 +47,14 @@ struct RenderOptions {
 
 inline constexpr int kMaxImageSize = 8192;  // pixels, either side
 
+// a sphere drawn into the scene on top of the model (a task's goal, say); not part of the model,
+// so it casts no shadow and has no geom id in segmentations
+struct Marker {
+  double pos[3] = {0, 0, 0};  // world frame, m
+  double radius = 0.02;       // m
+  float rgba[4] = {1, 0.1f, 0.1f, 1};
+};
+
 // (width, height) => the settings for camera observations: the fixed "reach" view, no
 // anti-aliasing, no shadows (the cheapest frames; the README's render figures)
 RenderOptions ObservationRenderOptions(int width = 84, int height = 84);
@@ -67,6 +75,8 @@ class Renderer {
   // (data) => the same image written to `rgb` (height x width x 3 bytes, row 0 at the top),
   // without allocating
   [[nodiscard]] Status RenderRgb(const mjData* d, uint8_t* rgb);
+  // (data, markers (n)) => the same with the markers drawn as spheres, without allocating
+  [[nodiscard]] Status RenderRgb(const mjData* d, const Marker* markers, int n, uint8_t* rgb);
 
   // (data) => per-pixel model geom id (height x width, row 0 at the top; -1 for background,
   // floor and decorations). Needs options.samples == 0 (anti-aliasing blends ids).
@@ -81,7 +91,7 @@ class Renderer {
   Renderer() = default;
   Status Init(const mjModel* m, const RenderOptions& options);
   // (data, segmentation) => scene updated, drawn and read back bottom-up into pixels_
-  Status Draw(const mjData* d, bool segmentation);
+  Status Draw(const mjData* d, bool segmentation, const Marker* markers = nullptr, int n = 0);
   // (framed box) => floor, grid and key light added to the scene
   void AddDecorations(const Box& box);
 

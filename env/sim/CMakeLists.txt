@@ -13,7 +13,8 @@ target_link_libraries(armenv_sim
   PRIVATE yaml-cpp armenv_warnings)
 
 # headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5
-add_library(armenv_rollout STATIC rollout.cc)
+add_library(armenv_rollout STATIC rollout.cc dataset.cc policy_process.cc)
+target_compile_definitions(armenv_rollout PRIVATE ARMENV_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 target_include_directories(armenv_rollout PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(armenv_rollout SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(armenv_rollout PUBLIC armenv_sim PRIVATE ${HDF5_C_LIBRARIES} armenv_warnings)
+target_link_libraries(armenv_rollout PUBLIC armenv_sim PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json armenv_warnings)

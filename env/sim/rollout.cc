@@ -1,7 +1,6 @@
 #include "env/sim/rollout.h"
 
-#include <hdf5.h>
-
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,72 +8,19 @@
 #include <stdexcept>
 #include <vector>
 
+#include "env/render/renderer.h"
+
 namespace armenv::sim {
 
 namespace {
 
-// one HDF5 handle, closed with the right function
-class H5Handle {
- public:
-  H5Handle(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
-    if (id < 0) throw std::runtime_error("HDF5: cannot " + what);
-  }
-  ~H5Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  H5Handle(const H5Handle&) = delete;
-  H5Handle& operator=(const H5Handle&) = delete;
-  hid_t get() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void Check(herr_t rc, const std::string& what) {
-  if (rc < 0) throw std::runtime_error("HDF5: cannot " + what);
-}
-
-void StringAttribute(hid_t obj, const char* name, const std::string& value) {
-  H5Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type");
-  Check(H5Tset_size(type.get(), H5T_VARIABLE), "size a string type");
-  Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "set UTF-8");
-  H5Handle space(H5Screate(H5S_SCALAR), H5Sclose, "make a scalar space");
-  H5Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                std::string("create attribute ") + name);
-  const char* text = value.c_str();
-  Check(H5Awrite(attr.get(), type.get(), &text), std::string("write attribute ") + name);
-}
-
-template <typename T>
-void ScalarAttribute(hid_t obj, const char* name, hid_t type, T value) {
-  H5Handle space(H5Screate(H5S_SCALAR), H5Sclose, "make a scalar space");
-  H5Handle attr(H5Acreate2(obj, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                std::string("create attribute ") + name);
-  Check(H5Awrite(attr.get(), type, &value), std::string("write attribute ") + name);
-}
-
-// (group, name, memory type, file type, data, rows, cols (0 = 1-D)) => dataset written
-void Dataset(hid_t group, const char* name, hid_t mem_type, hid_t file_type, const void* data,
-             hsize_t rows, hsize_t cols) {
-  const hsize_t dims[2] = {rows, cols};
-  H5Handle space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose, "make a data space");
-  H5Handle set(
-      H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-      H5Dclose, std::string("create dataset ") + name);
-  if (rows > 0) {
-    Check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-          std::string("write dataset ") + name);
-  }
-}
+// the reach target in camera images: a red sphere of this radius, m
+constexpr double kTargetMarkerRadius = 0.03;
 
 // one episode's data, gathered while it runs
 struct EpisodeBuffer {
-  int index = -1;  // episode index, -1 = this env is idle
-  uint64_t seed = 0;
+  EpisodeData data;  // data.index == -1: this env is idle
   std::mt19937_64 rng;
-  std::vector<double> observations, actions, rewards;
-  std::vector<uint8_t> terminated, truncated, diverged;
 };
 
 double Uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
@@ -87,6 +33,8 @@ const char* RolloutPolicyName(RolloutPolicy policy) {
       return "zero";
     case RolloutPolicy::kPidSteps:
       return "pid-steps";
+    case RolloutPolicy::kExternal:
+      return "external";
     default:
       return "random";
   }
@@ -115,125 +63,198 @@ std::vector<TrackStep> DefaultStepSequence(const ArmModel& arm) {
 }
 
 RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  const auto t_start = Clock::now();
   if (o.envs < 1 || o.episodes < 1 || o.threads < 1) {
     throw std::invalid_argument("rollout: envs, episodes and threads must be >= 1");
   }
-  const ActionMode mode =
-      o.policy == RolloutPolicy::kPidSteps ? ActionMode::kPosition : ActionMode::kTorque;
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
+    throw std::invalid_argument("rollout: shard must be I/N with 0 <= I < N, got " +
+                                std::to_string(o.shard_index) + "/" +
+                                std::to_string(o.shard_count));
+  }
+  if (o.policy == RolloutPolicy::kExternal && !o.external) {
+    throw std::invalid_argument("rollout: an external policy needs RolloutOptions::external");
+  }
+  const ActionMode mode = o.policy == RolloutPolicy::kExternal   ? o.external->mode()
+                          : o.policy == RolloutPolicy::kPidSteps ? ActionMode::kPosition
+                                                                 : ActionMode::kTorque;
   if (o.policy == RolloutPolicy::kPidSteps) {
     if (arm->config().task.kind != TaskKind::kTrack) {
       throw std::invalid_argument("rollout: policy pid-steps needs the track task");
     }
-    if (!arm->has_gains()) {
+  }
+  if (mode == ActionMode::kPosition && !arm->has_gains()) {
+    throw std::invalid_argument("rollout: position actions (" +
+                                std::string(RolloutPolicyName(o.policy)) +
+                                ") need PID gains (--controllers or MJCF numerics)");
+  }
+  // this shard's episodes: j = shard_index, shard_index + shard_count, ...
+  std::vector<int> mine;
+  for (int j = o.shard_index; j < o.episodes; j += o.shard_count) mine.push_back(j);
+  const int total = static_cast<int>(mine.size());
+  const bool camera = o.camera_width > 0 || o.camera_height > 0;
+  if (camera) {
+    if (o.camera_width < 1 || o.camera_height < 1 || o.camera_width > kMaxDatasetImageSide ||
+        o.camera_height > kMaxDatasetImageSide) {
+      throw std::invalid_argument("rollout: camera images must be 1.." +
+                                  std::to_string(kMaxDatasetImageSide) + " pixels a side, got " +
+                                  std::to_string(o.camera_width) + "x" +
+                                  std::to_string(o.camera_height));
+    }
+    const double buffered = 3.0 * o.camera_width * o.camera_height *
+                            (arm->config().max_episode_steps + 1.0) *
+                            std::min(o.envs, std::max(total, 1));
+    if (buffered > kMaxImageBufferBytes) {
       throw std::invalid_argument(
-          "rollout: policy pid-steps needs PID gains (--controllers or MJCF numerics)");
+          "rollout: the camera images of " + std::to_string(std::min(o.envs, total)) +
+          " episodes of up to " + std::to_string(arm->config().max_episode_steps) +
+          " steps would need " + std::to_string(static_cast<int64_t>(buffered / (1 << 20))) +
+          " MiB in memory, more than the limit of " +
+          std::to_string(static_cast<int64_t>(kMaxImageBufferBytes / (1 << 20))) +
+          " MiB: use fewer --envs, smaller images or shorter episodes");
     }
   }
-  const int envs = std::min(o.envs, o.episodes);
+  if (o.gzip_level < -1 || o.gzip_level > 9) {
+    throw std::invalid_argument("rollout: gzip level must be -1 (none) or 0..9, got " +
+                                std::to_string(o.gzip_level));
+  }
+  RolloutSummary summary;
+  const int envs = std::max(1, std::min(o.envs, total));
   Batch batch(arm, envs, o.threads);
   const int nu = batch.action_size();
   const int obs_size = batch.observation_size();
+  const int nq = arm->nq(), nv = arm->mj()->nv;
   const ObservationField* target_field = arm->observation_spec().Find("target");
   const ActionSpec& spec = arm->action_spec(mode);
+  const bool reach = arm->config().task.kind == TaskKind::kReach && arm->target_size() == 3;
 
-  // the output file and its root attributes
-  std::unique_ptr<H5Handle> file;
+  // the camera: the env's observation renderer ("reach" view), the reach target drawn on it
+  std::unique_ptr<render::Renderer> renderer;
+  if (camera) {
+    const render::Status s = render::Renderer::Create(
+        arm->mj(), render::ObservationRenderOptions(o.camera_width, o.camera_height), &renderer);
+    if (!s.ok()) throw std::runtime_error("rollout: camera: " + s.message());
+  }
+  const size_t image_bytes = static_cast<size_t>(o.camera_width) * o.camera_height * 3;
+  render::Marker marker;
+  marker.radius = kTargetMarkerRadius;
+
+  // the dataset
+  std::unique_ptr<DatasetWriter> writer;
   if (!o.out.empty()) {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    file = std::make_unique<H5Handle>(
-        H5Fcreate(o.out.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-        "create " + o.out);
-    std::string fields;
-    for (const auto& f : arm->observation_spec().fields) {
-      fields += (fields.empty() ? "" : ",") + f.name + ":" + std::to_string(f.offset) + ":" +
-                std::to_string(f.size);
-    }
-    const hid_t root = file->get();
-    StringAttribute(root, "model_hash", arm->model_hash());
-    StringAttribute(root, "config", WriteEnvConfigYaml(arm->config()));
-    ScalarAttribute<uint64_t>(root, "seed", H5T_NATIVE_UINT64, o.seed);
-    StringAttribute(root, "policy", RolloutPolicyName(o.policy));
-    StringAttribute(root, "action_mode", ActionModeName(mode));
-    StringAttribute(root, "model", o.model_path);
-    StringAttribute(root, "controllers", o.controllers_path);
-    StringAttribute(root, "observation_fields", fields);
-    ScalarAttribute<int64_t>(root, "episodes", H5T_NATIVE_INT64, o.episodes);
+    DatasetInfo info;
+    info.format = o.format;
+    info.out = o.out;
+    info.seed = o.seed;
+    info.policy =
+        o.policy == RolloutPolicy::kExternal ? o.external->name() : RolloutPolicyName(o.policy);
+    info.action_mode = mode;
+    info.model_path = o.model_path;
+    info.controllers_path = o.controllers_path;
+    info.episodes = o.episodes;
+    info.shard_index = o.shard_index;
+    info.shard_count = o.shard_count;
+    info.image_width = camera ? o.camera_width : 0;
+    info.image_height = camera ? o.camera_height : 0;
+    info.gzip_level = o.gzip_level;
+    info.dataset_id = o.dataset_id;
+    const auto t0 = Clock::now();
+    writer = std::make_unique<DatasetWriter>(arm, info);
+    summary.write_seconds += since(t0);
   }
-  const std::string config_yaml = WriteEnvConfigYaml(arm->config());
-  auto write_episode = [&](const EpisodeBuffer& e, int env) {
-    if (!file) return;
-    char name[32];
-    std::snprintf(name, sizeof(name), "episode_%06d", e.index);
-    H5Handle g(H5Gcreate2(file->get(), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-               std::string("create group ") + name + " in " + o.out);
-    const hsize_t steps = e.rewards.size();
-    Dataset(g.get(), "observations", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, e.observations.data(),
-            steps + 1, obs_size);
-    Dataset(g.get(), "actions", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, e.actions.data(), steps, nu);
-    Dataset(g.get(), "rewards", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, e.rewards.data(), steps, 0);
-    Dataset(g.get(), "terminated", H5T_NATIVE_UINT8, H5T_STD_U8LE, e.terminated.data(), steps, 0);
-    Dataset(g.get(), "truncated", H5T_NATIVE_UINT8, H5T_STD_U8LE, e.truncated.data(), steps, 0);
-    Dataset(g.get(), "diverged", H5T_NATIVE_UINT8, H5T_STD_U8LE, e.diverged.data(), steps, 0);
-    ScalarAttribute<uint64_t>(g.get(), "seed", H5T_NATIVE_UINT64, e.seed);
-    ScalarAttribute<int64_t>(g.get(), "env", H5T_NATIVE_INT64, env);
-    StringAttribute(g.get(), "model_hash", arm->model_hash());
-    StringAttribute(g.get(), "config", config_yaml);
-  };
 
-  // start episode `index` on env `env`
+  // (slot) => the env's current observation-time extras recorded: state, image
   std::vector<EpisodeBuffer> slots(envs);
-  int next_episode = 0, finished = 0;
-  auto start = [&](int env) {
-    EpisodeBuffer& e = slots[env];
-    e = EpisodeBuffer();
-    e.index = next_episode++;
-    e.seed = DeriveEnvSeed(o.seed, e.index);
-    e.rng.seed(DeriveEnvSeed(o.seed ^ kPolicySeedSalt, e.index));
-    e.observations.resize(obs_size);
-    batch.Reset(&env, 1, &e.seed, nullptr, e.observations.data());
+  auto record_extras = [&](int env) {
+    EpisodeData& e = slots[env].data;
+    const Env& en = batch.env(env);
+    const mjData* d = en.data();
+    e.states.push_back(d->time);
+    e.states.insert(e.states.end(), d->qpos, d->qpos + nq);
+    e.states.insert(e.states.end(), d->qvel, d->qvel + nv);
+    if (!renderer) return;
+    const auto t0 = Clock::now();
+    const size_t at = e.images.size();
+    e.images.resize(at + image_bytes);
+    if (reach) std::copy(en.target(), en.target() + 3, marker.pos);
+    const render::Status s = renderer->RenderRgb(d, &marker, reach ? 1 : 0, e.images.data() + at);
+    if (!s.ok()) throw std::runtime_error("rollout: camera: " + s.message());
+    summary.render_seconds += since(t0);
   };
-  for (int i = 0; i < envs; ++i) {
-    start(i);
-    if (o.observer) o.observer(slots[i].index, batch.env(i));
-  }
 
-  RolloutSummary summary;
-  std::vector<int> ids;
-  std::vector<double> actions, obs;
+  // start this shard's next episode on env `env`
+  int next = 0, finished = 0;
+  auto start = [&](int env) {
+    EpisodeBuffer& b = slots[env];
+    b.data = EpisodeData();
+    b.data.index = mine[next++];
+    b.data.env = env;
+    b.data.seed = DeriveEnvSeed(o.seed, b.data.index);
+    b.rng.seed(DeriveEnvSeed(o.seed ^ kPolicySeedSalt, b.data.index));
+    b.data.observations.resize(obs_size);
+    if (camera) b.data.images.reserve(image_bytes * (arm->config().max_episode_steps + 1));
+    const auto t0 = Clock::now();
+    batch.Reset(&env, 1, &b.data.seed, nullptr, b.data.observations.data());
+    summary.seconds += since(t0);
+    record_extras(env);
+    if (o.observer) o.observer(b.data.index, batch.env(env));
+  };
+  for (int i = 0; i < envs && next < total; ++i) start(i);
+  for (int i = next; i < envs; ++i) slots[i].data.index = -1;
+
+  std::vector<int> ids, episodes, steps;
+  std::vector<double> actions, obs, last;
   std::vector<StepResult> results;
-  double seconds = 0;
-  while (finished < o.episodes) {
+  const double max_steps = std::max(1, arm->config().max_episode_steps);
+  while (finished < total) {
     // the active envs and their actions
     ids.clear();
-    actions.clear();
+    episodes.clear();
+    steps.clear();
+    last.clear();
     for (int i = 0; i < envs; ++i) {
-      EpisodeBuffer& e = slots[i];
+      const EpisodeData& e = slots[i].data;
       if (e.index < 0) continue;
       ids.push_back(i);
-      const double* last = e.observations.data() + e.observations.size() - obs_size;
-      for (int k = 0; k < nu; ++k) {
-        double a = 0;
-        if (o.policy == RolloutPolicy::kRandom) {
-          const double lo = std::isfinite(spec.low[k]) ? spec.low[k] : -1.0;
-          const double hi = std::isfinite(spec.high[k]) ? spec.high[k] : 1.0;
-          a = lo + (hi - lo) * Uniform01(&e.rng);
-        } else if (o.policy == RolloutPolicy::kPidSteps) {
-          a = last[target_field->offset + k];
-        }
-        actions.push_back(a);
-      }
+      episodes.push_back(e.index);
+      steps.push_back(e.steps());
+      last.insert(last.end(), e.observations.end() - obs_size, e.observations.end());
     }
     const int n = static_cast<int>(ids.size());
+    actions.assign(static_cast<size_t>(n) * nu, 0.0);
+    if (o.policy == RolloutPolicy::kExternal) {
+      o.external->Act(n, episodes.data(), steps.data(), last.data(), actions.data());
+    } else {
+      for (int r = 0; r < n; ++r) {
+        EpisodeBuffer& b = slots[ids[r]];
+        for (int k = 0; k < nu; ++k) {
+          double a = 0;
+          if (o.policy == RolloutPolicy::kRandom) {
+            const double lo = std::isfinite(spec.low[k]) ? spec.low[k] : -1.0;
+            const double hi = std::isfinite(spec.high[k]) ? spec.high[k] : 1.0;
+            a = lo + (hi - lo) * Uniform01(&b.rng);
+          } else if (o.policy == RolloutPolicy::kPidSteps) {
+            a = last[static_cast<size_t>(r) * obs_size + target_field->offset + k];
+          }
+          actions[static_cast<size_t>(r) * nu + k] = a;
+        }
+      }
+    }
     results.resize(n);
     obs.resize(static_cast<size_t>(n) * obs_size);
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     batch.Step(ids.data(), n, mode, actions.data(), n * nu, results.data(), obs.data());
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary.seconds += since(t0);
     summary.env_steps += n;
 
     // record, and hand finished envs the next episode
+    double running = 0;
     for (int r = 0; r < n; ++r) {
-      EpisodeBuffer& e = slots[ids[r]];
+      EpisodeData& e = slots[ids[r]].data;
       const StepResult& res = results[r];
       e.actions.insert(e.actions.end(), actions.begin() + r * nu, actions.begin() + (r + 1) * nu);
       e.observations.insert(e.observations.end(), obs.begin() + r * obs_size,
@@ -242,25 +263,43 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
       e.terminated.push_back(res.terminated);
       e.truncated.push_back(res.truncated);
       e.diverged.push_back(res.diverged);
+      e.success.push_back(res.success);
+      record_extras(ids[r]);
       if (o.observer) o.observer(e.index, batch.env(ids[r]));
-      if (res.step_type != StepType::kLast) continue;
-      write_episode(e, ids[r]);
+      if (res.step_type != StepType::kLast) {
+        running += std::min(1.0, e.steps() / max_steps);
+        continue;
+      }
+      if (writer) {
+        const auto t1 = Clock::now();
+        writer->Write(e);
+        summary.write_seconds += since(t1);
+      }
       ++finished;
-      if (o.progress) o.progress(finished, o.episodes);
-      if (next_episode < o.episodes) {
-        const auto t1 = std::chrono::steady_clock::now();
+      if (next < total) {
         start(ids[r]);
-        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-        if (o.observer) o.observer(e.index, batch.env(ids[r]));
       } else {
-        e.index = -1;
+        e = EpisodeData();
       }
     }
+    if (o.progress) {
+      RolloutProgress p;
+      p.episodes_done = finished;
+      p.episodes_total = total;
+      p.env_steps = summary.env_steps;
+      p.fraction = total > 0 ? std::min(1.0, (finished + running) / total) : 1.0;
+      p.seconds = since(t_start);
+      o.progress(p);
+    }
   }
-  if (file) Check(H5Fflush(file->get(), H5F_SCOPE_GLOBAL), "flush " + o.out);
+  if (writer) {
+    const auto t0 = Clock::now();
+    writer->Finish();
+    summary.write_seconds += since(t0);
+  }
   summary.episodes = finished;
   summary.physics_steps = summary.env_steps * arm->substeps();
-  summary.seconds = seconds;
+  summary.total_seconds = since(t_start);
   return summary;
 }
 

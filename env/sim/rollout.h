@@ -5,26 +5,20 @@
 // DeriveEnvSeed(seed ^ kPolicySeedSalt, j): the data of episode j is the same for any --envs
 // and --threads. Every episode runs until its LAST step (terminated, truncated or diverged).
 //
-// HDF5 layout (readable with h5py):
-//   /                      attributes: model_hash, config (EnvConfig YAML), seed (uint64),
-//                          policy, action_mode, model, controllers, observation_fields
-//                          ("name:offset:size,..."), episodes (int64)
-//   /episode_000000/       one group per episode (6-digit index), attributes: seed (the episode's
-//                          reset seed, uint64), env (int64), model_hash, config
-//     observations         float64 (T+1 x obs_size): the reset observation, then one per step
-//     actions              float64 (T x nu): the actions sent (in action_mode)
-//     rewards              float64 (T)
-//     terminated           uint8 (T)
-//     truncated            uint8 (T)
-//     diverged             uint8 (T)
+// The dataset (env/sim/dataset.h) is written one episode at a time as episodes end, in the
+// layout of RolloutOptions::format. Sharding: shard I of N runs the episodes j with j % N == I
+// of the E episodes (same seeds, same indices), so the union of the N shards is the unsharded
+// run, episode for episode.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "env/sim/batch.h"
+#include "env/sim/dataset.h"
 
 namespace armenv::sim {
 
@@ -32,6 +26,28 @@ enum class RolloutPolicy {
   kRandom,    // torques uniform in the effort limits (+-1 where unlimited)
   kZero,      // zero torques
   kPidSteps,  // position targets = the track task's reference (the paper's step responses)
+  kExternal,  // RolloutOptions::external: a recorded action file or a policy process
+};
+
+// a policy outside the built-ins (env/sim/policy_process.h has the two the CLI offers)
+class ExternalPolicy {
+ public:
+  virtual ~ExternalPolicy() = default;
+  virtual ActionMode mode() const = 0;
+  virtual std::string name() const = 0;
+  // (n, episode indices (n), episode steps (n, 0 = the reset observation), observations
+  // (n x obs_size)) => actions (n x nu). Throws std::runtime_error when it cannot act.
+  virtual void Act(int n, const int* episodes, const int* steps, const double* observations,
+                   double* actions) = 0;
+};
+
+// what RolloutOptions::progress reports, after every batch step
+struct RolloutProgress {
+  int episodes_done = 0;
+  int episodes_total = 0;  // of this shard
+  int64_t env_steps = 0;
+  double fraction = 0;  // of the work, from episodes done and the steps of those running
+  double seconds = 0;   // wall time since the start
 };
 
 inline constexpr uint64_t kPolicySeedSalt = 0x5eed0f9011c7ull;
@@ -42,11 +58,19 @@ struct RolloutOptions {
   int threads = 1;
   RolloutPolicy policy = RolloutPolicy::kRandom;
   uint64_t seed = 0;
-  std::string out;         // HDF5 path ("" = write nothing)
+  std::shared_ptr<ExternalPolicy> external;  // for kExternal
+  std::string out;                           // dataset path ("" = write nothing)
+  DatasetFormat format = DatasetFormat::kArmenv;
+  std::string dataset_id;  // minari ("" = armenv/<task>/<policy>-v0)
   std::string model_path;  // recorded as attributes
   std::string controllers_path;
-  // called after each finished episode with (finished, total), from the calling thread
-  std::function<void(int, int)> progress;
+  int shard_index = 0, shard_count = 1;  // run episodes j with j % shard_count == shard_index
+  // per-step camera images (the observation renderer's "reach" view, the reach target drawn as
+  // a red sphere): width x height, 0 = none; gzip level of their chunks, -1 = uncompressed
+  int camera_width = 0, camera_height = 0;
+  int gzip_level = 4;
+  // called after each batch step, from the calling thread
+  std::function<void(const RolloutProgress&)> progress;
   // called with (episode index, its env) after each reset and after each step, before an
   // autoreset, from the calling thread, outside the timed stepping (videos use it)
   std::function<void(int, const Env&)> observer;
@@ -56,7 +80,10 @@ struct RolloutSummary {
   int episodes = 0;
   int64_t env_steps = 0;
   int64_t physics_steps = 0;
-  double seconds = 0;  // wall time of the stepping (HDF5 writing excluded)
+  double seconds = 0;         // wall time of the stepping (HDF5 writing and rendering excluded)
+  double render_seconds = 0;  // wall time of the camera images
+  double write_seconds = 0;   // wall time of the HDF5 writing
+  double total_seconds = 0;   // wall time of the whole rollout
 };
 
 // (arm) => the default step sequence for pid-steps: each actuated joint in turn (joint 4 first,
@@ -64,8 +91,9 @@ struct RolloutSummary {
 // clamped to its range) at 0.5 s, 2 s, 3.5 s, ...; steps already taken are held.
 std::vector<TrackStep> DefaultStepSequence(const ArmModel& arm);
 
-// (arm, options) => summary; writes the HDF5 file when options.out is set. Throws
-// std::invalid_argument for bad options, std::runtime_error when HDF5 fails (naming the file).
+// (arm, options) => summary; writes the dataset when options.out is set. Throws
+// std::invalid_argument for bad options, std::runtime_error when HDF5, rendering or an external
+// policy fails (naming what failed).
 RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOptions& options);
 
 const char* RolloutPolicyName(RolloutPolicy policy);

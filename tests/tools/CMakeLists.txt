@@ -3,3 +3,15 @@ armenv_add_test(render_cmd_test SOURCES render_cmd_test.cc LIBS armenv_render)
 add_dependencies(render_cmd_test armenv)
 armenv_add_test(model_cmd_test SOURCES model_cmd_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(model_cmd_test armenv)
+
+# rollout datasets read back with h5py as robomimic's and Minari's users read them
+# (scripts/tests/test_rollout_datasets.py; skips when h5py or pytest is missing)
+add_test(NAME rollout_datasets_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_rollout_datasets.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(rollout_datasets_py PROPERTIES
+  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}" SKIP_RETURN_CODE 5)
+
+armenv_add_test(rollout_cmd_test SOURCES rollout_cmd_test.cc LIBS ${HDF5_C_LIBRARIES})
+target_include_directories(rollout_cmd_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+add_dependencies(rollout_cmd_test armenv)

@@ -1,0 +1,99 @@
+// Rollout datasets in HDF5: one episode at a time, in one of three layouts, and the merge of
+// shards (`armenv rollout --format`, `--shard`, `armenv rollout merge`). The layouts are
+// documented in README.md "Rollout datasets"; in short:
+//
+//   armenv     /episode_NNNNNN/{observations (T+1 x obs), actions, rewards, terminated,
+//              truncated, diverged[, images (T+1 x H x W x 3)]}, the run in root attributes
+//   robomimic  /data/demo_N/{obs/<field>, next_obs/<field>, actions, rewards, dones, states},
+//              /data attributes total and env_args (JSON), /mask/{train,valid}
+//   minari     a dataset directory: data/main_data.hdf5 with /episode_N/{observations,
+//              actions, rewards, terminations, truncations, infos/...} and data/metadata.json
+//              (dataset_id, totals, spaces, env_spec), the same metadata as root attributes
+//
+// Every layout also carries armenv's root attributes (format, model_hash, config, seed, policy,
+// action_mode, observation_fields, episodes, shard_index, shard_count) so shards can be checked
+// and merged. Errors are std::runtime_error naming the file (HDF5) or std::invalid_argument.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "env/sim/arm_model.h"
+
+namespace armenv::sim {
+
+enum class DatasetFormat { kArmenv, kRobomimic, kMinari };
+
+const char* DatasetFormatName(DatasetFormat format);
+// ("armenv" | "robomimic" | "minari", out) => false for anything else
+bool ParseDatasetFormat(const std::string& name, DatasetFormat* format);
+
+// one finished episode of T steps
+struct EpisodeData {
+  int index = -1;                    // the episode's index in the whole (unsharded) run
+  uint64_t seed = 0;                 // its reset seed
+  int env = 0;                       // the env of the batch that ran it
+  std::vector<double> observations;  // ((T+1) x obs_size) the reset observation, then one a step
+  std::vector<double> states;        // ((T+1) x (1+nq+nv)) MuJoCo state: time, qpos, qvel
+  std::vector<double> actions;       // (T x nu) in the run's action mode
+  std::vector<double> rewards;       // (T)
+  std::vector<uint8_t> terminated, truncated, diverged, success;  // (T)
+  std::vector<uint8_t> images;  // ((T+1) x height x width x 3) RGB, empty without a camera
+  int steps() const { return static_cast<int>(rewards.size()); }
+};
+
+// what a dataset file says about its run
+struct DatasetInfo {
+  DatasetFormat format = DatasetFormat::kArmenv;
+  std::string out;  // file (armenv, robomimic) or dataset directory (minari)
+  uint64_t seed = 0;
+  std::string policy;  // the policy's name as given
+  ActionMode action_mode = ActionMode::kTorque;
+  std::string model_path, controllers_path;
+  int episodes = 0;  // episodes of the whole run (all shards)
+  int shard_index = 0, shard_count = 1;
+  int image_width = 0, image_height = 0;  // 0 = no images
+  int gzip_level = 4;                     // images: deflate level 0..9, -1 = uncompressed
+  std::string dataset_id;                 // minari: "" = armenv/<task>/<policy>-v0
+};
+
+// image size limits of --camera (either side, pixels) and of the images an episode buffers
+inline constexpr int kMaxDatasetImageSide = 1024;
+inline constexpr double kMaxImageBufferBytes = 2.0 * (1 << 30);  // all envs' episodes in memory
+
+// (format, out) => the HDF5 file a dataset lives in (minari: out/data/main_data.hdf5)
+std::string DatasetHdf5Path(DatasetFormat format, const std::string& out);
+
+class DatasetWriter {
+ public:
+  // (arm, info) => the file created (minari: the directory and data/ too), root metadata written
+  DatasetWriter(std::shared_ptr<const ArmModel> arm, const DatasetInfo& info);
+  ~DatasetWriter();
+  DatasetWriter(const DatasetWriter&) = delete;
+  DatasetWriter& operator=(const DatasetWriter&) = delete;
+
+  // (episode) => its group written
+  void Write(const EpisodeData& episode);
+  // => totals, masks and metadata.json written, the file flushed and closed
+  void Finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// (output path, shard paths) => one dataset holding every shard's episodes (copied), the root
+// metadata of the first shard with shard 0/1 and fresh totals. Throws std::invalid_argument when
+// the shards are of different runs (format, model, config, seed, policy, shard count), a shard is
+// given twice, or the union is not every episode 0..E-1 exactly once.
+// Returns the number of episodes merged.
+int MergeDatasets(const std::string& out, const std::vector<std::string>& shards);
+
+// (dataset path (any format; minari: its directory), episode index) => its actions (T x nu) and
+// the dataset's action mode; throws std::invalid_argument when the episode is missing
+std::vector<double> ReadEpisodeActions(const std::string& path, int episode, int nu,
+                                       ActionMode* mode);
+
+}  // namespace armenv::sim

@@ -1,0 +1,242 @@
+"""`armenv rollout` datasets read back with h5py the way their users' tools read them.
+
+The readers here are written from the formats' published descriptions, not from our writer:
+robomimic's HDF5 layout (data/demo_N with obs/next_obs/actions/rewards/dones/states, the
+data attributes total and env_args, mask/<filter key> lists of demo names) and Minari's
+dataset standards (a dataset directory with data/main_data.hdf5 holding episode_N groups and
+data/metadata.json with the dataset id, totals and serialised spaces). Also: the default
+layout, replay through the CLI, shards merged by `armenv rollout merge`, and the progress line.
+
+Run: /usr/bin/python3 -m pytest scripts/tests/test_rollout_datasets.py (ARMENV_BUILD_DIR names
+the build, default ./build); ctest runs it as rollout_datasets_py.
+"""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+h5py = pytest.importorskip("h5py")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
+ARMENV = os.path.join(BUILD, "bin", "armenv")
+MODEL = os.path.join(ROOT, "tests", "testdata", "env_arm5.xml")
+GAINS = os.path.join(ROOT, "tests", "testdata", "env_arm5_controllers.yaml")
+EPISODES, STEPS = 5, 15
+
+if not os.access(ARMENV, os.X_OK):
+    pytest.skip("armenv not built at %s (set ARMENV_BUILD_DIR)" % ARMENV, allow_module_level=True)
+
+
+def rollout(out, *extra, check=True):
+    cmd = [ARMENV, "rollout", "--model", MODEL, "--controllers", GAINS, "--task", "reach",
+           "--max-episode-steps", str(STEPS), "--episodes", str(EPISODES), "--envs", "2",
+           "--seed", "11", "--out", str(out)] + list(extra)
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if check:
+        assert r.returncode == 0, r.stderr
+    return r
+
+
+# ---------------------------------------------------------------------------------------------
+# robomimic, from its documented layout
+
+def robomimic_demos(f):
+    """The demo names in robomimic's order: sorted by their integer suffix."""
+    return sorted(f["data"].keys(), key=lambda k: int(k.split("_")[1]))
+
+
+def test_robomimic_layout(tmp_path):
+    out = tmp_path / "rm.hdf5"
+    rollout(out, "--format", "robomimic")
+    with h5py.File(out, "r") as f:
+        env_args = json.loads(f["data"].attrs["env_args"])
+        assert set(env_args) >= {"env_name", "type", "env_kwargs"}
+        assert isinstance(env_args["env_kwargs"], dict)
+        demos = robomimic_demos(f)
+        assert demos == ["demo_%d" % i for i in range(EPISODES)]
+        total = 0
+        for name in demos:
+            d = f["data"][name]
+            n = int(d.attrs["num_samples"])
+            total += n
+            assert 1 <= n <= STEPS
+            assert d["actions"].shape == (n, 5)
+            assert d["rewards"].shape == (n,) and d["dones"].shape == (n,)
+            assert d["states"].shape[0] == n
+            # the episode ends at its last sample, and only there
+            assert d["dones"][-1] == 1 and not d["dones"][:-1].any()
+            for key in d["obs"]:
+                assert d["obs"][key].shape[0] == n and d["next_obs"][key].shape[0] == n
+                # next_obs is obs one step on
+                np.testing.assert_array_equal(d["next_obs"][key][:-1], d["obs"][key][1:])
+            assert {"qpos", "qvel", "ee_pos", "target"} <= set(d["obs"])
+            # states hold (time, qpos, qvel): qpos equals the obs key
+            np.testing.assert_array_equal(d["states"][:, 1:1 + d["obs"]["qpos"].shape[1]],
+                                          d["obs"]["qpos"][:])
+        assert int(f["data"].attrs["total"]) == total
+        # filter keys: lists of demo names, together every demo once
+        masks = {k: [e.decode("utf-8") for e in np.array(f["mask"][k][:])] for k in f["mask"]}
+        assert set(masks) == {"train", "valid"}
+        assert sorted(masks["train"] + masks["valid"], key=lambda k: int(k[5:])) == demos
+
+
+# ---------------------------------------------------------------------------------------------
+# Minari, from its dataset standards (a small reader of our own)
+
+def minari_space(d):
+    """A serialised Gymnasium space (Box or Dict) => a dict with numpy bounds."""
+    if d["type"] == "Dict":
+        return {"type": "Dict", "subspaces": {k: minari_space(v) for k, v in d["subspaces"].items()}}
+    assert d["type"] == "Box"
+    shape = tuple(d["shape"])
+    return {"type": "Box", "dtype": np.dtype(d["dtype"]), "shape": shape,
+            "low": np.asarray(d["low"], dtype=np.float64).reshape(shape),
+            "high": np.asarray(d["high"], dtype=np.float64).reshape(shape)}
+
+
+def space_contains(space, x):
+    if space["type"] == "Dict":
+        return all(space_contains(s, x[k]) for k, s in space["subspaces"].items())
+    x = np.asarray(x)
+    return (x.shape[1:] == space["shape"] and x.dtype == space["dtype"] and
+            bool(np.all(x >= space["low"])) and bool(np.all(x <= space["high"])))
+
+
+class MinariReader:
+    """Loads a Minari dataset directory the way its standards describe it."""
+
+    def __init__(self, path):
+        self.path = path
+        with open(os.path.join(path, "data", "metadata.json")) as f:
+            self.metadata = json.load(f)
+        self.observation_space = minari_space(json.loads(self.metadata["observation_space"]))
+        self.action_space = minari_space(json.loads(self.metadata["action_space"]))
+        self.file = h5py.File(os.path.join(path, "data", "main_data.hdf5"), "r")
+
+    def episode_indices(self):
+        return sorted(int(k.split("_")[1]) for k in self.file if k.startswith("episode_"))
+
+    def episode(self, i):
+        g = self.file["episode_%d" % i]
+
+        def load(node):
+            if isinstance(node, h5py.Group):
+                return {k: load(node[k]) for k in node}
+            return node[()]
+        return {"id": int(g.attrs["id"]), "total_steps": int(g.attrs["total_steps"]),
+                "seed": int(g.attrs["seed"]), "observations": load(g["observations"]),
+                "actions": g["actions"][()], "rewards": g["rewards"][()],
+                "terminations": g["terminations"][()], "truncations": g["truncations"][()],
+                "infos": load(g["infos"])}
+
+
+def check_minari(path, images=None):
+    ds = MinariReader(str(path))
+    md = ds.metadata
+    assert md["data_format"] == "hdf5" and md["dataset_id"]
+    assert md["total_episodes"] == EPISODES
+    assert ds.episode_indices() == list(range(EPISODES))
+    steps = 0
+    for i in ds.episode_indices():
+        e = ds.episode(i)
+        t = e["total_steps"]
+        steps += t
+        assert e["id"] == i
+        obs = e["observations"]
+        first = obs if not isinstance(obs, dict) else obs["state"]
+        assert len(first) == t + 1  # the reset observation and one a step
+        assert space_contains(ds.observation_space, obs)
+        assert space_contains(ds.action_space, e["actions"]) and len(e["actions"]) == t
+        assert e["terminations"].dtype == np.bool_ and e["truncations"].dtype == np.bool_
+        assert e["terminations"][-1] or e["truncations"][-1]
+        assert not (e["terminations"][:-1] | e["truncations"][:-1]).any()
+        assert all(len(v) == t + 1 for v in e["infos"].values())
+        if images:
+            assert obs["image"].shape == (t + 1, images[1], images[0], 3)
+    assert md["total_steps"] == steps
+    json.loads(md["env_spec"])  # a Gymnasium EnvSpec as JSON
+    return ds
+
+
+def test_minari_layout(tmp_path):
+    rollout(tmp_path / "ds", "--format", "minari", "--dataset-id", "armenv/reach/random-v0")
+    ds = check_minari(tmp_path / "ds")
+    assert ds.metadata["dataset_id"] == "armenv/reach/random-v0"
+    assert ds.observation_space["type"] == "Box"
+
+
+# ---------------------------------------------------------------------------------------------
+# the default layout, replay, shards, images, progress
+
+def test_default_layout_and_replay(tmp_path):
+    a, b = tmp_path / "a.h5", tmp_path / "b.h5"
+    rollout(a)
+    rollout(b, "--policy", "actions:%s" % a, "--envs", "1")
+    with h5py.File(a, "r") as fa, h5py.File(b, "r") as fb:
+        assert fa.attrs["format"] == "armenv"
+        for i in range(EPISODES):
+            g = "episode_%06d" % i
+            # bit for bit: replaying the actions reproduces every observation
+            assert np.array_equal(fa[g]["observations"][()], fb[g]["observations"][()])
+            assert np.array_equal(fa[g]["actions"][()], fb[g]["actions"][()])
+
+
+def test_shards_merged_equal_one_process(tmp_path):
+    whole = tmp_path / "whole"
+    rollout(whole, "--format", "minari")
+    shards = []
+    for i in range(3):
+        shards.append(tmp_path / ("s%d" % i))
+        rollout(shards[-1], "--format", "minari", "--shard", "%d/3" % i, "--quiet")
+    merged = tmp_path / "merged"
+    r = subprocess.run([ARMENV, "rollout", "merge", str(merged)] + [str(s) for s in shards],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    a, b = check_minari(whole), check_minari(merged)
+    for i in range(EPISODES):
+        ea, eb = a.episode(i), b.episode(i)
+        for k in ("observations", "actions", "rewards", "terminations", "truncations"):
+            assert np.array_equal(ea[k], eb[k]), (i, k)
+    # an incomplete set of shards is refused with one line naming the gap
+    r = subprocess.run([ARMENV, "rollout", "merge", str(tmp_path / "bad")] +
+                       [str(s) for s in shards[:2]], capture_output=True, text=True)
+    assert r.returncode == 1 and "in no shard" in r.stderr
+
+
+def test_camera_images_in_minari(tmp_path):
+    r = rollout(tmp_path / "cam", "--format", "minari", "--camera", "32x24", check=False)
+    if r.returncode != 0 and "EGL" in r.stderr:
+        pytest.skip("no EGL rendering here: " + r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    ds = check_minari(tmp_path / "cam", images=(32, 24))
+    assert ds.observation_space["type"] == "Dict"
+    img = ds.file["episode_0/observations/image"]
+    assert img.dtype == np.uint8 and img.chunks == (1, 24, 32, 3) and img.compression == "gzip"
+
+
+def test_progress_and_quiet(tmp_path):
+    r = rollout(tmp_path / "p.h5", "--progress-every", "0")
+    lines = [l for l in r.stderr.splitlines() if l.startswith("armenv rollout:")]
+    assert len(lines) >= 2
+    assert "steps/s" in lines[0] and "ETA" in lines[0] and "episodes" in lines[0]
+    assert "%d/%d episodes" % (EPISODES, EPISODES) in lines[-1]
+    r = rollout(tmp_path / "q.h5", "--quiet")
+    assert not [l for l in r.stderr.splitlines() if l.startswith("armenv rollout:")], r.stderr
+
+
+def test_bad_flags_are_one_line_errors(tmp_path):
+    for extra in (["--format", "rlds"], ["--shard", "3/3"], ["--camera", "84"],
+                  ["--camera", "2000x10"], ["--compression", "lzf"], ["--policy", "actions:"]):
+        r = rollout(tmp_path / "x.h5", *extra, check=False)
+        assert r.returncode == 2, (extra, r.stderr)
+        assert r.stderr.startswith("armenv rollout:"), r.stderr
+    r = rollout(tmp_path / "x.h5", "--policy", "actions:/nonexistent.h5", check=False)
+    assert r.returncode == 1 and "nonexistent" in r.stderr
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))

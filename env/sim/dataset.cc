@@ -465,8 +465,8 @@ void DatasetWriter::Write(const EpisodeData& e) {
       Dataset(g.get(), "actions", H5T_NATIVE_DOUBLE, f64, e.actions.data(),
               {t, static_cast<hsize_t>(nu)});
       Dataset(g.get(), "rewards", H5T_NATIVE_DOUBLE, f64, e.rewards.data(), {t});
-      Dataset(g.get(), "terminations", H5T_NATIVE_UINT8, b, e.terminated.data(), {t});
-      Dataset(g.get(), "truncations", H5T_NATIVE_UINT8, b, e.truncated.data(), {t});
+      Dataset(g.get(), "terminations", b, b, e.terminated.data(), {t});
+      Dataset(g.get(), "truncations", b, b, e.truncated.data(), {t});
       // infos: one per observation (the reset's first), as Minari stacks them
       H5Handle infos(H5Gcreate2(g.get(), "infos", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                      "create group infos");
@@ -474,7 +474,7 @@ void DatasetWriter::Write(const EpisodeData& e) {
            {std::pair{"success", &e.success}, std::pair{"diverged", &e.diverged}}) {
         std::vector<uint8_t> v(t + 1, 0);
         std::copy(flags->begin(), flags->end(), v.begin() + 1);
-        Dataset(infos.get(), name, H5T_NATIVE_UINT8, b, v.data(), {t + 1});
+        Dataset(infos.get(), name, b, b, v.data(), {t + 1});
       }
       ScalarAttribute<int64_t>(g.get(), "id", H5T_NATIVE_INT64, e.index);
       ScalarAttribute<int64_t>(g.get(), "total_steps", H5T_NATIVE_INT64, static_cast<int64_t>(t));
@@ -659,7 +659,6 @@ int MergeDatasets(const std::string& out, const std::vector<std::string>& shards
       H5Handle a(
           H5Aopen_by_idx(first, ".", H5_INDEX_NAME, H5_ITER_INC, i, H5P_DEFAULT, H5P_DEFAULT),
           H5Aclose, "open a root attribute");
-      if (H5Aget_info(a.get(), nullptr) < 0) continue;
       char name[256];
       H5Aget_name(a.get(), sizeof(name), name);
       H5Handle type(H5Aget_type(a.get()), H5Tclose, "read a type");

@@ -14,8 +14,9 @@ namespace armenv::sim {
 
 namespace {
 
-// the reach target in camera images: a red sphere of this radius, m
-constexpr double kTargetMarkerRadius = 0.03;
+// the reach target in camera images: a red sphere of the task's success radius, at least this
+// many pixels in radius at the distance of the framed view
+constexpr double kTargetMarkerPixels = 2.5;
 
 // one episode's data, gathered while it runs
 struct EpisodeBuffer {
@@ -141,7 +142,11 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   }
   const size_t image_bytes = static_cast<size_t>(o.camera_width) * o.camera_height * 3;
   render::Marker marker;
-  marker.radius = kTargetMarkerRadius;
+  if (renderer) {
+    const double fovy = arm->mj()->vis.global.fovy * 3.14159265358979323846 / 180;
+    const double pixel = 2 * renderer->view().distance * std::tan(fovy / 2) / o.camera_height;
+    marker.radius = std::max(arm->config().task.success_threshold, kTargetMarkerPixels * pixel);
+  }
 
   // the dataset
   std::unique_ptr<DatasetWriter> writer;
@@ -226,6 +231,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
     }
     const int n = static_cast<int>(ids.size());
     actions.assign(static_cast<size_t>(n) * nu, 0.0);
+    const auto t_policy = Clock::now();
     if (o.policy == RolloutPolicy::kExternal) {
       o.external->Act(n, episodes.data(), steps.data(), last.data(), actions.data());
     } else {
@@ -244,6 +250,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
         }
       }
     }
+    summary.policy_seconds += since(t_policy);
     results.resize(n);
     obs.resize(static_cast<size_t>(n) * obs_size);
     const auto t0 = Clock::now();

@@ -66,7 +66,8 @@ struct RolloutOptions {
   std::string controllers_path;
   int shard_index = 0, shard_count = 1;  // run episodes j with j % shard_count == shard_index
   // per-step camera images (the observation renderer's "reach" view, the reach target drawn as
-  // a red sphere): width x height, 0 = none; gzip level of their chunks, -1 = uncompressed
+  // a red sphere of the success radius, at least 2.5 pixels): width x height, 0 = none; gzip
+  // level of their chunks, -1 = uncompressed
   int camera_width = 0, camera_height = 0;
   int gzip_level = 4;
   // called after each batch step, from the calling thread
@@ -83,6 +84,7 @@ struct RolloutSummary {
   double seconds = 0;         // wall time of the stepping (HDF5 writing and rendering excluded)
   double render_seconds = 0;  // wall time of the camera images
   double write_seconds = 0;   // wall time of the HDF5 writing
+  double policy_seconds = 0;  // wall time of the policy choosing actions
   double total_seconds = 0;   // wall time of the whole rollout
 };
 

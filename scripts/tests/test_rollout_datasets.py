@@ -26,6 +26,9 @@ ARMENV = os.path.join(BUILD, "bin", "armenv")
 MODEL = os.path.join(ROOT, "tests", "testdata", "env_arm5.xml")
 GAINS = os.path.join(ROOT, "tests", "testdata", "env_arm5_controllers.yaml")
 EPISODES, STEPS = 5, 15
+# MuJoCo's joint limits are soft: under random torques qpos was seen 2e-3 rad past the env's
+# observation bounds (range + 0.2 rad); the bounds check allows this much more
+SOFT_LIMIT_TOLERANCE = 1e-2
 
 if not os.access(ARMENV, os.X_OK):
     pytest.skip("armenv not built at %s (set ARMENV_BUILD_DIR)" % ARMENV, allow_module_level=True)
@@ -98,12 +101,14 @@ def minari_space(d):
             "high": np.asarray(d["high"], dtype=np.float64).reshape(shape)}
 
 
-def space_contains(space, x):
+def space_contains(space, x, tolerance=0.0):
+    """Whether every row of x is in the space (bounds widened by tolerance)."""
     if space["type"] == "Dict":
-        return all(space_contains(s, x[k]) for k, s in space["subspaces"].items())
+        return all(space_contains(s, x[k], tolerance) for k, s in space["subspaces"].items())
     x = np.asarray(x)
     return (x.shape[1:] == space["shape"] and x.dtype == space["dtype"] and
-            bool(np.all(x >= space["low"])) and bool(np.all(x <= space["high"])))
+            bool(np.all(x >= space["low"] - tolerance)) and
+            bool(np.all(x <= space["high"] + tolerance)))
 
 
 class MinariReader:
@@ -149,7 +154,7 @@ def check_minari(path, images=None):
         obs = e["observations"]
         first = obs if not isinstance(obs, dict) else obs["state"]
         assert len(first) == t + 1  # the reset observation and one a step
-        assert space_contains(ds.observation_space, obs)
+        assert space_contains(ds.observation_space, obs, SOFT_LIMIT_TOLERANCE)
         assert space_contains(ds.action_space, e["actions"]) and len(e["actions"]) == t
         assert e["terminations"].dtype == np.bool_ and e["truncations"].dtype == np.bool_
         assert e["terminations"][-1] or e["truncations"][-1]

@@ -363,9 +363,10 @@ TEST(SimRollout, CameraImagesChunkedCompressedWithTheTarget) {
   H5Sclose(space);
   H5Dclose(set);
   H5Fclose(f);
-  // the target marker: saturated red pixels, which the arm and the floor do not have
+  // the target marker: saturated red pixels, which the arm and the floor do not have (over the
+  // episode: the arm may hide it in some frames)
   size_t red = 0;
-  for (size_t i = 0; i < static_cast<size_t>(kW) * kH * 3; i += 3) {
+  for (size_t i = 0; i < images.size(); i += 3) {
     red += images[i] > 150 && images[i + 1] < 90 && images[i + 2] < 90;
   }
   EXPECT_GT(red, 0u);

@@ -38,7 +38,7 @@ std::string ReadText(const std::string& path) {
 }
 
 // (shell command) => exit code, stdout, stderr
-Result Run(const std::string& command) {
+Result RunCommand(const std::string& command) {
   const std::string out = TempPath("rollout_cmd.out"), err = TempPath("rollout_cmd.err");
   const int status = std::system((command + " >" + out + " 2>" + err + " </dev/null").c_str());
   Result r;
@@ -73,36 +73,36 @@ std::map<std::string, std::vector<uint8_t>> Datasets(const std::string& path) {
 
 TEST(RolloutCommand, ShardsMergedEqualOneProcess) {
   const std::string whole = TempPath("whole.hdf5"), merged = TempPath("merged.hdf5");
-  Result r = Run(kRollout + " --format robomimic --quiet --out " + whole);
+  Result r = RunCommand(kRollout + " --format robomimic --quiet --out " + whole);
   ASSERT_EQ(r.code, 0) << r.err;
   std::string shards;
   for (int i = 0; i < 3; ++i) {
     const std::string s = TempPath("shard" + std::to_string(i) + ".hdf5");
-    r = Run(kRollout + " --format robomimic --quiet --shard " + std::to_string(i) + "/3 --out " +
+    r = RunCommand(kRollout + " --format robomimic --quiet --shard " + std::to_string(i) + "/3 --out " +
             s);
     ASSERT_EQ(r.code, 0) << r.err;
     shards += " " + s;
   }
-  r = Run(kArmenv + " rollout merge " + merged + shards);
+  r = RunCommand(kArmenv + " rollout merge " + merged + shards);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("merged 5 episodes from 3 shards"), std::string::npos) << r.out;
   const auto a = Datasets(whole), b = Datasets(merged);
   EXPECT_GT(a.size(), 5u * 10);
   EXPECT_TRUE(a == b);
   // one shard missing: exit 1, one line naming the gap
-  r = Run(kArmenv + " rollout merge " + TempPath("bad.hdf5") + " " + TempPath("shard0.hdf5"));
+  r = RunCommand(kArmenv + " rollout merge " + TempPath("bad.hdf5") + " " + TempPath("shard0.hdf5"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("in no shard"), std::string::npos) << r.err;
 }
 
 TEST(RolloutCommand, ProgressLinesUnlessQuiet) {
-  Result r = Run(kRollout + " --progress-every 0 --out " + TempPath("p.h5"));
+  Result r = RunCommand(kRollout + " --progress-every 0 --out " + TempPath("p.h5"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("armenv rollout: 0/5 episodes"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("steps/s, ETA"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("armenv rollout: 5/5 episodes"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("HDF5 writing"), std::string::npos) << r.out;
-  r = Run(kRollout + " --quiet --out " + TempPath("q.h5"));
+  r = RunCommand(kRollout + " --quiet --out " + TempPath("q.h5"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("armenv rollout:"), std::string::npos) << r.err;
 }
@@ -111,14 +111,14 @@ TEST(RolloutCommand, BadFlagsExitTwoWithOneLine) {
   for (const char* flag :
        {"--format rlds", "--shard 2/2", "--shard x", "--camera 84", "--camera 0x84",
         "--compression lzf", "--policy actions:", "--policy python"}) {
-    Result r = Run(kRollout + " --out " + TempPath("x.h5") + " " + flag);
+    Result r = RunCommand(kRollout + " --out " + TempPath("x.h5") + " " + flag);
     EXPECT_EQ(r.code, 2) << flag << ": " << r.err;
     EXPECT_EQ(r.err.rfind("armenv rollout: ", 0), 0u) << flag << ": " << r.err;
   }
-  Result r = Run(kRollout + " --out " + TempPath("x.h5") + " --policy actions:/nonexistent.h5");
+  Result r = RunCommand(kRollout + " --out " + TempPath("x.h5") + " --policy actions:/nonexistent.h5");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent.h5"), std::string::npos) << r.err;
-  r = Run(kArmenv + " rollout merge " + TempPath("x.h5"));
+  r = RunCommand(kArmenv + " rollout merge " + TempPath("x.h5"));
   EXPECT_EQ(r.code, 2) << r.err;
 }
 

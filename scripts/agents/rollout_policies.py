@@ -5,8 +5,8 @@ scripts/armenv_client/policy_host.py and README.md "Policy processes").
 
     damped  torque mode: -gain * qvel (gain = float(arg), default 2 N*m*s/rad)
     hold    position mode: hold each episode's reset joint positions
-    ppo     position mode: the deterministic policy of a scripts/agents/ppo_reach.py
-            checkpoint (arg = the checkpoint path; `--policy ppo:CKPT` is the shorthand)
+    ppo     a scripts/agents/ppo_reach.py checkpoint (arg = its path; `--policy ppo:CKPT` is
+            the shorthand), through ppo_reach.rollout_policy(spec)
 """
 import os
 import sys
@@ -52,30 +52,19 @@ def hold(spec):
 
 
 def ppo(spec):
-    """A ppo_reach.py checkpoint (version 1: the actor's mean on [obs, target - ee_pos],
-    normalised as in training, mapped from [-1, 1] onto the joint ranges)."""
+    """A scripts/agents/ppo_reach.py checkpoint (spec["arg"] = its path). The learner owns its
+    checkpoint format, so it provides the policy: ppo_reach.rollout_policy(spec) must return a
+    policy as above (the deterministic actor, in position mode) for the checkpoint at
+    spec["arg"]. This forwards to it."""
     here = os.path.dirname(os.path.abspath(__file__))
     sys.path.insert(0, here)
-    import torch
-    import ppo_reach  # noqa: E402  (scripts/agents/ppo_reach.py)
-
+    if not os.path.isfile(os.path.join(here, "ppo_reach.py")):
+        raise ValueError("scripts/agents/ppo_reach.py is missing")
     if not spec.get("arg"):
         raise ValueError("ppo needs the checkpoint path (--policy ppo:CKPT)")
-    net, norm, c = ppo_reach.load_policy(spec["arg"])
-    if c["obs_dim"] != spec["observation_size"] or c["action_dim"] != spec["action_size"]:
-        raise ValueError("checkpoint %s is for obs %d, actions %d; this env has obs %d, "
-                         "actions %d" % (spec["arg"], c["obs_dim"], c["action_dim"],
-                                         spec["observation_size"], spec["action_size"]))
-    target, ee = _field(spec, "target"), _field(spec, "ee_pos")
-    low, high = np.asarray(c["action_low"]), np.asarray(c["action_high"])
-    torch.set_num_threads(1)
+    import ppo_reach  # noqa: E402
 
-    def policy(obs, episodes, steps):
-        x = norm(np.concatenate([obs, obs[:, target] - obs[:, ee]], axis=1), update=False)
-        with torch.no_grad():
-            a = net.actor(torch.as_tensor(x, dtype=torch.float32)).numpy().astype(np.float64)
-        return low + 0.5 * (np.clip(a, -1.0, 1.0) + 1.0) * (high - low)
-
-    policy.action_mode = "position"
-    policy.name = "ppo %s" % os.path.basename(spec["arg"])
-    return policy
+    if not hasattr(ppo_reach, "rollout_policy"):
+        raise ValueError("scripts/agents/ppo_reach.py has no rollout_policy(spec) (README "
+                         "\"Policy processes\": the learner maps its checkpoint to a policy)")
+    return ppo_reach.rollout_policy(spec)

@@ -284,9 +284,10 @@ int RunRollout(int argc, char** argv, int first) {
               armenv::FormatDouble(std::round(s.env_steps / secs)).c_str(),
               armenv::FormatDouble(std::round(s.physics_steps / secs)).c_str(), out.c_str());
   std::printf(
-      "wall %.3f s: stepping %.1f%%, camera images %.1f%%, HDF5 writing %.1f%%; "
+      "wall %.3f s: stepping %.1f%%, policy %.1f%%, camera images %.1f%%, HDF5 writing %.1f%%; "
       "%s env steps/s overall\n",
-      total, 100 * s.seconds / total, 100 * s.render_seconds / total, 100 * s.write_seconds / total,
+      total, 100 * s.seconds / total, 100 * s.policy_seconds / total,
+      100 * s.render_seconds / total, 100 * s.write_seconds / total,
       armenv::FormatDouble(std::round(s.env_steps / total)).c_str());
   if (recorder) {
     const armenv::render::Status video_status = recorder->Finish();

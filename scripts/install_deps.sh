@@ -3,11 +3,20 @@
 # Uses sudo when not root. Safe to run repeatedly: it does nothing when all are present.
 set -eu
 
-PACKAGES="cmake ninja-build g++ pkg-config clang \
+# every package a stage of scripts/test.sh or scripts/demo.sh needs; scripts/tests.d/05-install-list.sh
+# checks this list against what the build, the tests and the scripts really use
+PACKAGES="cmake ninja-build g++ pkg-config clang libclang-rt-14-dev \
   libmujoco-dev libeigen3-dev liblcm-dev liblcm-bin liburdfdom-dev liburdfdom-tools \
   libgtest-dev googletest libbenchmark-dev libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev \
-  libhdf5-dev libglib2.0-dev libqhull-dev liborocos-kdl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev ffmpeg iproute2 \
-  python3-numpy python3-matplotlib python3-h5py python3-pytest"
+  libhdf5-dev libglib2.0-dev libqhull-dev liborocos-kdl-dev libssl-dev \
+  libegl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev ffmpeg iproute2 locales \
+  python3-numpy python3-matplotlib python3-h5py python3-pytest python3-torch \
+  python3-cloudpickle python3-typing-extensions"
+
+if [ "${1:-}" = "--list" ]; then
+  for p in $PACKAGES; do echo "$p"; done
+  exit 0
+fi
 
 missing=""
 for p in $PACKAGES; do

@@ -241,6 +241,28 @@ def test_bad_flags_are_one_line_errors(tmp_path):
         assert r.stderr.startswith("armenv rollout:"), r.stderr
     r = rollout(tmp_path / "x.h5", "--policy", "actions:/nonexistent.h5", check=False)
     assert r.returncode == 1 and "nonexistent" in r.stderr
+    # a checkpoint policy needs the learner's own loader; its absence is one clear line
+    if not os.path.isfile(os.path.join(ROOT, "scripts", "agents", "ppo_reach.py")):
+        r = rollout(tmp_path / "x.h5", "--policy", "ppo:%s" % (tmp_path / "c.pt"), check=False)
+        assert r.returncode == 1 and "ppo_reach.py is missing" in r.stderr, r.stderr
+
+
+def test_python_policy_actions_follow_its_rule(tmp_path):
+    """damped: every recorded action is -gain * qvel of the observation the policy was sent,
+    bit for bit (the float64s cross the pipe unchanged)."""
+    out = tmp_path / "d.h5"
+    rollout(out, "--policy", "python:%s:damped" % os.path.join(ROOT, "scripts", "agents",
+                                                               "rollout_policies.py"),
+            "--policy-arg", "1.5", "--quiet")
+    with h5py.File(out, "r") as f:
+        assert "damped gain 1.5" in f.attrs["policy"]
+        fields = {n: (int(o), int(k)) for n, o, k in
+                  (x.split(":") for x in f.attrs["observation_fields"].split(","))}
+        qvel = slice(fields["qvel"][0], fields["qvel"][0] + fields["qvel"][1])
+        for i in range(EPISODES):
+            g = f["episode_%06d" % i]
+            obs, act = g["observations"][()], g["actions"][()]
+            np.testing.assert_array_equal(act, -1.5 * obs[:-1, qvel])
 
 
 if __name__ == "__main__":

@@ -43,6 +43,8 @@ find_package(tinyxml2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
+# request authentication (HMAC-SHA256): libcrypto of libssl-dev
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 

@@ -6,7 +6,7 @@ set -eu
 PACKAGES="cmake ninja-build g++ pkg-config clang \
   libmujoco-dev libeigen3-dev liblcm-dev liblcm-bin liburdfdom-dev liburdfdom-tools \
   libgtest-dev googletest libbenchmark-dev libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev \
-  libhdf5-dev libglib2.0-dev libqhull-dev liborocos-kdl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev ffmpeg iproute2 \
+  libhdf5-dev libssl-dev libglib2.0-dev libqhull-dev liborocos-kdl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev ffmpeg iproute2 \
   python3-numpy python3-matplotlib python3-h5py python3-pytest"
 
 missing=""

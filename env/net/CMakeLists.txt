@@ -1,5 +1,6 @@
 # LCM protocol: raw-bytes validation, transports, the server over a Backend, the C++ client.
 add_library(armenv_net STATIC
+  auth.cc
   client.cc
   protocol.cc
   server.cc
@@ -8,7 +9,8 @@ add_library(armenv_net STATIC
   wire.cc
 )
 target_include_directories(armenv_net PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(armenv_net PUBLIC armenv_lcm_types Threads::Threads PRIVATE armenv_warnings)
+target_link_libraries(armenv_net PUBLIC armenv_lcm_types Threads::Threads OpenSSL::Crypto
+  PRIVATE armenv_warnings)
 
 # the server's backend on env/sim's Batch (kept apart so the protocol layer needs no MuJoCo)
 add_library(armenv_net_sim STATIC sim_backend.cc)

@@ -50,6 +50,9 @@ struct EnvSpec {
   std::vector<double> obs_low;             // (obs_dim)
   std::vector<double> obs_high;            // (obs_dim)
   std::vector<std::string> reset_options;  // option names Reset accepts
+  // accepted range of each reset option (reset_options); empty = unbounded (finite values)
+  std::vector<double> reset_option_low;
+  std::vector<double> reset_option_high;
   // camera images: 0 x 0 without a camera; RGB, 3 bytes per pixel
   int image_width = 0;
   int image_height = 0;
@@ -75,7 +78,8 @@ class Backend {
   virtual const EnvSpec& spec() const = 0;
 
   // Before each call the server has checked: env ids in range and distinct, one seed per env
-  // (or none), option names in spec().reset_options with finite values, a known mode, actions
+  // (or none), option names in spec().reset_options with finite values inside their ranges
+  // (reset_option_low/high), a known mode, actions
   // finite and of length action_dim, step only on envs that were reset. `out` arrives with
   // num_envs/obs_dim/env_ids set and every per-env array sized; the backend fills row i for
   // env_ids[i]. On failure it throws BackendError (or anything) and changes no env.

@@ -9,13 +9,35 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 
+#include "env/net/server.h"
 #include "env/net/wire.h"
 
 namespace armenv::net {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+std::string Hex(int64_t v) {
+  char text[24];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(v));
+  return text;
+}
+
+bool KnownStatus(int8_t s) {
+  return s == kStatusOk || s == kStatusInvalidArgument || s == kStatusNotFound ||
+         s == kStatusResourceExhausted || s == kStatusFailedPrecondition ||
+         s == kStatusAborted || s == kStatusInternal;
+}
+
+bool Finite(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -29,6 +51,9 @@ Client::Client(Transport* transport, ClientOptions options)
     throw std::invalid_argument("timeout_ms and max_attempts must be >= 1");
   }
   if (options_.client_id == 0) options_.client_id = RandomClientId();
+  // request ids start at the wall clock (us): a client restarted with the same id continues
+  // above the ids of its earlier run (each request takes far more than 1 us)
+  next_request_id_ = std::max<int64_t>(1, NowMicros());
   tokens_.push_back(transport_->Subscribe(
       channels_.spec_reply,
       [this](const std::string&, const uint8_t* d, int n) { OnReply(Expect::kSpec, d, n); }));
@@ -54,6 +79,13 @@ void Client::OnReply(Expect kind, const uint8_t* data, int size) {
     ++stats_.ignored;
     return;
   }
+  // with a key, only replies signed with it count (a forged one is ignored, the real one waited
+  // for)
+  if (!options_.auth.Verify(data, size)) {
+    ++stats_.unauthenticated;
+    return;
+  }
+  size = options_.auth.PayloadSize(size);
   // decode into fresh messages: lcm-gen's decode() leaves an array untouched when its length
   // is 0, so a reused message would keep the previous reply's entries
   WireError error = WireError::kNone;
@@ -84,8 +116,8 @@ void Client::OnReply(Expect kind, const uint8_t* data, int size) {
   got_ = true;
 }
 
-void Client::Call(const std::string& channel, const std::vector<uint8_t>& request,
-                  int64_t request_id, Expect expect) {
+int Client::Call(const std::string& channel, const std::vector<uint8_t>& request,
+                 int64_t request_id, Expect expect) {
   expect_ = expect;
   pending_id_ = request_id;
   got_ = false;
@@ -110,7 +142,7 @@ void Client::Call(const std::string& channel, const std::vector<uint8_t>& reques
       expect_ = Expect::kNone;
       ++stats_.requests;
       last_round_trip_s_ = std::chrono::duration<double>(Clock::now() - start).count();
-      return;
+      return attempt + 1;
     }
   }
   expect_ = Expect::kNone;
@@ -119,27 +151,125 @@ void Client::Call(const std::string& channel, const std::vector<uint8_t>& reques
                      std::to_string(options_.timeout_ms) + " ms");
 }
 
+void Client::Fail(const std::string& what) const {
+  throw ProtocolError("protocol error from server '" + options_.server_name + "': " + what);
+}
+
+template <typename Request>
+int Client::Send(const std::string& channel, Request* r, Expect expect) {
+  r->utime = NowMicros();
+  r->client_id = options_.client_id;
+  r->request_id = next_request_id_++;
+  r->incarnation_id = spec_ ? spec_->incarnation_id : 0;
+  std::vector<uint8_t> bytes = Encode(*r);
+  options_.auth.Sign(&bytes);
+  return Call(channel, bytes, r->request_id, expect);
+}
+
+template <typename Request>
+void Client::SendActing(const std::string& channel, Request* r, Expect expect) {
+  Spec();  // the incarnation every acting request names
+  const int sends = Send(channel, r, expect);
+  const int8_t status = expect == Expect::kImage ? image_reply_.status : batch_reply_.status;
+  // ABORTED: another sender advanced this client id's session. Sent once, the request cannot
+  // have acted: send it again under a fresh id. Sent more often, it may have: report that.
+  if (status != kStatusAborted) return;
+  if (sends != 1) {
+    std::string& message = expect == Expect::kImage ? image_reply_.message : batch_reply_.message;
+    message += " (after " + std::to_string(sends) +
+               " sends of this request: it may have acted before; another sender uses client_id " +
+               std::to_string(options_.client_id) + ")";
+    return;
+  }
+  options_.client_id = RandomClientId();
+  next_request_id_ = std::max(next_request_id_, NowMicros());
+  ++stats_.rekeys;
+  Send(channel, r, expect);
+}
+
+void Client::CheckIdentity(int64_t incarnation_id, int64_t spec_hash, const char* what) const {
+  if (!spec_) return;
+  if (incarnation_id != spec_->incarnation_id || spec_hash != spec_->spec_hash) {
+    Fail(std::string(what) + " comes from server incarnation " + Hex(incarnation_id) +
+         " with spec hash " + Hex(spec_hash) + ", but this client's spec is incarnation " +
+         Hex(spec_->incarnation_id) + " with spec hash " + Hex(spec_->spec_hash) +
+         ": the server restarted or another server answers under its name; make a new client");
+  }
+}
+
+void Client::CheckSpec(const armenv_msgs::spec_reply_t& r) const {
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) Fail("spec reply: " + what);
+  };
+  need(r.server_name == options_.server_name, "server name '" + r.server_name + "'");
+  need(r.incarnation_id != 0, "incarnation id 0");
+  need(r.num_envs >= 1, "num_envs " + std::to_string(r.num_envs));
+  need(r.max_envs_per_request >= 1 && r.max_envs_per_request <= r.num_envs,
+       "max_envs_per_request " + std::to_string(r.max_envs_per_request) + " for " +
+           std::to_string(r.num_envs) + " envs");
+  need(std::isfinite(r.physics_timestep) && r.physics_timestep > 0 &&
+           std::isfinite(r.control_timestep) && r.control_timestep >= r.physics_timestep,
+       "timesteps " + std::to_string(r.physics_timestep) + " / " +
+           std::to_string(r.control_timestep));
+  need(r.num_modes >= 1 && r.action_dim >= 1 && r.obs_dim >= 1,
+       "modes, action_dim or obs_dim below 1");
+  need(r.max_episode_steps >= 0, "negative max_episode_steps");
+  for (int k = 0; k < r.num_obs_fields; ++k) {
+    const int64_t end = static_cast<int64_t>(r.obs_field_offsets[k]) + r.obs_field_sizes[k];
+    need(r.obs_field_offsets[k] >= 0 && r.obs_field_sizes[k] >= 0 && end <= r.obs_dim,
+         "observation field '" + r.obs_field_names[k] + "' outside obs_dim");
+  }
+  need(r.image_width >= 0 && r.image_height >= 0 &&
+           static_cast<int64_t>(r.image_width) * r.image_height * 3 <= kMaxImageBytes,
+       "image size");
+}
+
 const armenv_msgs::spec_reply_t& Client::Spec() {
   if (spec_) return *spec_;
   armenv_msgs::spec_request_t r;
-  r.utime = NowMicros();
-  r.client_id = options_.client_id;
-  r.request_id = next_request_id_++;
   r.protocol_version = kProtocolVersion;
-  Call(channels_.spec_request, Encode(r), r.request_id, Expect::kSpec);
+  Send(channels_.spec_request, &r, Expect::kSpec);
+  if (!KnownStatus(spec_reply_.status)) Fail("unknown status " + std::to_string(spec_reply_.status));
   if (spec_reply_.status != kStatusOk) throw RequestError(spec_reply_.status, spec_reply_.message);
   if (spec_reply_.protocol_version != kProtocolVersion) {
     throw std::runtime_error("server '" + options_.server_name + "' speaks protocol version " +
                              std::to_string(spec_reply_.protocol_version) + ", this client " +
                              std::to_string(kProtocolVersion));
   }
+  CheckSpec(spec_reply_);
   spec_ = spec_reply_;
   return *spec_;
 }
 
-armenv_msgs::batch_reply_t Client::TakeBatch() {
-  if (batch_reply_.status != kStatusOk) {
-    throw RequestError(batch_reply_.status, batch_reply_.message);
+armenv_msgs::batch_reply_t Client::TakeBatch(int8_t kind, const std::vector<int32_t>& env_ids) {
+  const armenv_msgs::batch_reply_t& r = batch_reply_;
+  CheckIdentity(r.incarnation_id, r.spec_hash, "the reply");
+  if (!KnownStatus(r.status)) Fail("unknown status " + std::to_string(r.status));
+  if (r.kind != kind) {
+    Fail("reply of kind " + std::to_string(r.kind) + " to a request of kind " +
+         std::to_string(kind));
+  }
+  if (r.status != kStatusOk) throw RequestError(r.status, r.message);
+  // an OK reply has one row per requested env, in the request's order, of the spec's size
+  const int n = static_cast<int>(env_ids.size());
+  if (r.num_envs != n || r.env_ids != env_ids) {
+    Fail("an OK reply with " + std::to_string(r.num_envs) + " env(s) to a request of " +
+         std::to_string(n) + " (or other env ids)");
+  }
+  if (r.obs_dim != spec_->obs_dim) {
+    Fail("observations of " + std::to_string(r.obs_dim) + " values, the spec says " +
+         std::to_string(spec_->obs_dim));
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::string env = "env " + std::to_string(env_ids[i]) + ": ";
+    if (!Finite(r.observation[i])) Fail(env + "non-finite observation");
+    if (!std::isfinite(r.reward[i]) || !std::isfinite(r.discount[i])) {
+      Fail(env + "non-finite reward or discount");
+    }
+    if ((r.terminated[i] & ~1) || (r.truncated[i] & ~1) || (r.diverged[i] & ~1) ||
+        r.step_type[i] < kStepFirst || r.step_type[i] > kStepLast || r.episode_step[i] < 0) {
+      Fail(env + "flags, step type or episode step out of range");
+    }
   }
   return std::move(batch_reply_);
 }
@@ -148,9 +278,6 @@ armenv_msgs::batch_reply_t Client::Reset(const std::vector<int32_t>& env_ids,
                                          const std::vector<int64_t>& seeds,
                                          const ResetOptions& options) {
   armenv_msgs::reset_request_t r;
-  r.utime = NowMicros();
-  r.client_id = options_.client_id;
-  r.request_id = next_request_id_++;
   r.num_envs = static_cast<int32_t>(env_ids.size());
   r.env_ids = env_ids;
   r.num_seeds = static_cast<int32_t>(seeds.size());
@@ -160,16 +287,13 @@ armenv_msgs::batch_reply_t Client::Reset(const std::vector<int32_t>& env_ids,
     r.option_names.push_back(name);
     r.option_values.push_back(value);
   }
-  Call(channels_.reset, Encode(r), r.request_id, Expect::kBatch);
-  return TakeBatch();
+  SendActing(channels_.reset, &r, Expect::kBatch);
+  return TakeBatch(kKindReset, env_ids);
 }
 
 armenv_msgs::batch_reply_t Client::Step(const std::vector<int32_t>& env_ids, int8_t mode,
                                         const std::vector<std::vector<double>>& actions) {
   armenv_msgs::step_request_t r;
-  r.utime = NowMicros();
-  r.client_id = options_.client_id;
-  r.request_id = next_request_id_++;
   r.mode = mode;
   r.num_envs = static_cast<int32_t>(env_ids.size());
   r.action_dim = actions.empty() ? 0 : static_cast<int32_t>(actions[0].size());
@@ -185,40 +309,44 @@ armenv_msgs::batch_reply_t Client::Step(const std::vector<int32_t>& env_ids, int
   }
   r.env_ids = env_ids;
   r.actions = actions;
-  Call(channels_.step, Encode(r), r.request_id, Expect::kBatch);
-  return TakeBatch();
+  SendActing(channels_.step, &r, Expect::kBatch);
+  return TakeBatch(kKindStep, env_ids);
 }
 
 armenv_msgs::batch_reply_t Client::Observe(const std::vector<int32_t>& env_ids) {
   armenv_msgs::observe_request_t r;
-  r.utime = NowMicros();
-  r.client_id = options_.client_id;
-  r.request_id = next_request_id_++;
   r.num_envs = static_cast<int32_t>(env_ids.size());
   r.env_ids = env_ids;
-  Call(channels_.observe, Encode(r), r.request_id, Expect::kBatch);
-  return TakeBatch();
+  SendActing(channels_.observe, &r, Expect::kBatch);
+  return TakeBatch(kKindObserve, env_ids);
 }
 
 armenv_msgs::image_reply_t Client::Image(int32_t env_id) {
   armenv_msgs::image_request_t r;
-  r.utime = NowMicros();
-  r.client_id = options_.client_id;
-  r.request_id = next_request_id_++;
   r.env_id = env_id;
-  Call(channels_.image_request, Encode(r), r.request_id, Expect::kImage);
-  if (image_reply_.status != kStatusOk) {
-    throw RequestError(image_reply_.status, image_reply_.message);
+  SendActing(channels_.image_request, &r, Expect::kImage);
+  const armenv_msgs::image_reply_t& m = image_reply_;
+  CheckIdentity(m.incarnation_id, m.spec_hash, "the image reply");
+  if (!KnownStatus(m.status)) Fail("unknown status " + std::to_string(m.status));
+  if (m.status != kStatusOk) throw RequestError(m.status, m.message);
+  const int64_t bytes = static_cast<int64_t>(spec_->image_width) * spec_->image_height * 3;
+  if (m.env_id != env_id || m.width != spec_->image_width || m.height != spec_->image_height ||
+      m.channels != 3 || m.num_bytes != bytes || m.episode_step < 0 || !std::isfinite(m.sim_time)) {
+    Fail("image reply for env " + std::to_string(m.env_id) + " of " + std::to_string(m.width) +
+         "x" + std::to_string(m.height) + "x" + std::to_string(m.channels) + " to a request for env " +
+         std::to_string(env_id) + " of the spec's " + std::to_string(spec_->image_width) + "x" +
+         std::to_string(spec_->image_height) + "x3");
   }
   return std::move(image_reply_);
 }
 
 armenv_msgs::status_reply_t Client::Status() {
   armenv_msgs::status_request_t r;
-  r.utime = NowMicros();
-  r.client_id = options_.client_id;
-  r.request_id = next_request_id_++;
-  Call(channels_.status_request, Encode(r), r.request_id, Expect::kStatus);
+  Send(channels_.status_request, &r, Expect::kStatus);
+  CheckIdentity(status_reply_.incarnation_id, status_reply_.spec_hash, "the status reply");
+  if (!KnownStatus(status_reply_.status)) {
+    Fail("unknown status " + std::to_string(status_reply_.status));
+  }
   if (status_reply_.status != kStatusOk) {
     throw RequestError(status_reply_.status, status_reply_.message);
   }

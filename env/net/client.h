@@ -3,6 +3,14 @@
 // request_id), so a lost request or reply never loses or doubles a step (the server answers a
 // repeat from its reply cache). Batch helpers split any number of envs into requests that fit
 // the server's max_envs_per_request.
+//
+// Every reply is checked against its request and the spec before it is returned: the server's
+// incarnation id and spec hash (a change means a restarted or another server), env ids, sizes,
+// finite values, known codes. A mismatch throws ProtocolError; nothing a peer sends crashes the
+// client. Request ids start at the wall clock in microseconds, so a client restarted with the
+// same client_id continues above its earlier ids; when the server answers ABORTED (the session
+// was advanced by another sender) to a request sent once, the client takes a fresh client_id
+// and sends it again (it cannot have acted), and after a retry it throws (it may have acted).
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
@@ -16,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "env/net/auth.h"
 #include "env/net/backend.h"
 #include "env/net/protocol.h"
 #include "env/net/transport.h"
@@ -27,6 +36,7 @@ struct ClientOptions {
   int timeout_ms = 100;     // wait for a reply this long before resending
   int max_attempts = 50;    // sends per request (first one included) before TimeoutError
   int64_t client_id = 0;    // 0 = random
+  AuthKey auth{};           // with a key: requests are signed, unsigned replies ignored
 };
 
 // the server answered with a status other than OK
@@ -40,6 +50,13 @@ class RequestError : public std::runtime_error {
   int8_t status_;
 };
 
+// a reply that contradicts its request or the spec (wrong env ids or sizes, non-finite values,
+// unknown codes), or one from another server incarnation or spec
+class ProtocolError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // no reply after every attempt
 class TimeoutError : public std::runtime_error {
  public:
@@ -51,6 +68,8 @@ struct ClientStats {
   int64_t sends = 0;     // publishes, retries included
   int64_t retries = 0;   // resends after a timeout
   int64_t ignored = 0;   // replies for other clients or older requests, or malformed
+  int64_t unauthenticated = 0;  // replies dropped for a missing or wrong HMAC trailer
+  int64_t rekeys = 0;           // fresh client ids taken after an ABORTED first send
 };
 
 class Client {
@@ -62,11 +81,13 @@ class Client {
   Client& operator=(const Client&) = delete;
 
   // () => the server's spec (fetched on the first call, then cached). Throws RequestError,
-  // TimeoutError; std::runtime_error when the server speaks another protocol version.
+  // TimeoutError; std::runtime_error when the server speaks another protocol version;
+  // ProtocolError when the spec contradicts itself.
   const armenv_msgs::spec_reply_t& Spec();
 
-  // One request each, at most spec().max_envs_per_request envs. Throw RequestError on an error
-  // status and TimeoutError when no reply came.
+  // One request each, at most spec().max_envs_per_request envs (the spec is fetched first).
+  // Throw RequestError on an error status, TimeoutError when no reply came, ProtocolError when
+  // the reply does not match the request and the spec.
   // (env ids, one seed per env or none, options) => first observations
   armenv_msgs::batch_reply_t Reset(const std::vector<int32_t>& env_ids,
                                    const std::vector<int64_t>& seeds = {},
@@ -99,11 +120,24 @@ class Client {
 
  private:
   enum class Expect { kNone, kSpec, kBatch, kStatus, kImage };
-  // (channel, encoded request with request_id) => waits for the matching reply, resending
-  void Call(const std::string& channel, const std::vector<uint8_t>& request, int64_t request_id,
-            Expect expect);
+  // (channel, encoded request with request_id) => waits for the matching reply, resending;
+  // returns how many times the request was sent
+  int Call(const std::string& channel, const std::vector<uint8_t>& request, int64_t request_id,
+           Expect expect);
+  // (channel, request) => header filled (ids, incarnation), signed, sent through Call
+  template <typename Request>
+  int Send(const std::string& channel, Request* request, Expect expect);
+  // (channel, acting request) => Send, once more under a fresh client id when the first and
+  // only send was ABORTED; the reply's status then in the reply message
+  template <typename Request>
+  void SendActing(const std::string& channel, Request* request, Expect expect);
   void OnReply(Expect kind, const uint8_t* data, int size);
-  armenv_msgs::batch_reply_t TakeBatch();
+  // (reply's incarnation and spec hash) => ProtocolError when they are not the spec's
+  void CheckIdentity(int64_t incarnation_id, int64_t spec_hash, const char* what) const;
+  // (kind, env ids) => the batch reply, checked against the request and the spec
+  armenv_msgs::batch_reply_t TakeBatch(int8_t kind, const std::vector<int32_t>& env_ids);
+  void CheckSpec(const armenv_msgs::spec_reply_t& s) const;
+  [[noreturn]] void Fail(const std::string& what) const;
 
   Transport* transport_;
   ClientOptions options_;

@@ -18,6 +18,8 @@ std::string StatusName(int8_t status) {
       return "RESOURCE_EXHAUSTED";
     case kStatusFailedPrecondition:
       return "FAILED_PRECONDITION";
+    case kStatusAborted:
+      return "ABORTED";
     case kStatusInternal:
       return "INTERNAL";
   }

@@ -21,6 +21,8 @@ inline constexpr int8_t kStatusResourceExhausted =
     armenv_msgs::batch_reply_t::STATUS_RESOURCE_EXHAUSTED;
 inline constexpr int8_t kStatusFailedPrecondition =
     armenv_msgs::batch_reply_t::STATUS_FAILED_PRECONDITION;
+// a stale or reused request_id (a sequencing conflict of the client's session): nothing done
+inline constexpr int8_t kStatusAborted = armenv_msgs::batch_reply_t::STATUS_ABORTED;
 inline constexpr int8_t kStatusInternal = armenv_msgs::batch_reply_t::STATUS_INTERNAL;
 
 // lcm-gen's constants are `static const` members without out-of-class definitions, so they

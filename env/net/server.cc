@@ -25,8 +25,36 @@ double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-std::string Clip(std::string text) {
-  if (text.size() > kMaxMessageText) text.resize(kMaxMessageText);
+// (text) => at most kMaxMessageText characters, bytes outside printable ASCII as \xNN (a name
+// from a request may carry NUL or control bytes, which must not reach a reply's string)
+std::string Clip(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text) {
+    if (out.size() >= kMaxMessageText) break;
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02x", c);
+      out += hex;
+    }
+  }
+  if (out.size() > kMaxMessageText) out.resize(kMaxMessageText);
+  return out;
+}
+
+// (name) => true when every byte is printable ASCII (a reset option name)
+bool PrintableName(const std::string& name) {
+  for (unsigned char c : name) {
+    if (c < 0x21 || c >= 0x7f) return false;
+  }
+  return !name.empty();
+}
+
+// (value) => "%.17g" text
+std::string Number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.17g", v);
   return text;
 }
 
@@ -41,12 +69,19 @@ std::string ModeList(const EnvSpec& spec) {
 
 }  // namespace
 
-std::string FormatCounters(const ServerCounters& c) {
+std::string FormatCounters(const ServerCounters& c, int64_t socket_drops) {
   std::ostringstream out;
   out << "requests=" << c.requests << " replies=" << c.replies << " errors=" << c.errors
       << " dropped=" << c.dropped << " duplicates=" << c.duplicates << " stale=" << c.stale
       << " env_steps=" << c.env_steps << " env_resets=" << c.env_resets << " images=" << c.images
-      << " joint_states=" << c.joint_states << " announces=" << c.announces;
+      << " joint_states=" << c.joint_states << " announces=" << c.announces
+      << " unauthenticated=" << c.unauthenticated << " sessions_refused=" << c.sessions_refused
+      << " evictions=" << c.evictions << " socket_drops=";
+  if (socket_drops < 0) {
+    out << "n/a";
+  } else {
+    out << socket_drops;
+  }
   return out.str();
 }
 
@@ -60,6 +95,10 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
                                 "' must be 1-32 characters of [A-Za-z0-9_-]");
   }
   if (options_.max_clients < 1) throw std::invalid_argument("max_clients must be >= 1");
+  if (!(options_.retry_horizon_s >= 0) || options_.tombstones_per_client < 0) {
+    throw std::invalid_argument("retry_horizon_s and tombstones_per_client must be >= 0");
+  }
+  incarnation_id_ = RandomClientId();
   const EnvSpec& spec = backend_->spec();
   if (spec.num_envs < 1) throw std::invalid_argument("the backend hosts no envs");
   if (spec.modes.empty()) throw std::invalid_argument("the backend has no action mode");
@@ -83,7 +122,17 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
   id_marks_.assign(spec.num_envs, 0);
   BuildSpecReply();
 
-  // raw-bytes subscriptions: decoding happens here, after validation
+  // raw-bytes subscriptions: decoding happens here, after validation; the heartbeat channel
+  // at once (to hear a server with the same name), requests now or after Run's listening
+  tokens_.push_back(transport_->Subscribe(
+      kAnnounceChannel,
+      [this](const std::string&, const uint8_t* data, int size) { OnAnnounce(data, size); }));
+  if (options_.listen_s <= 0) SubscribeRequests();
+}
+
+void Server::SubscribeRequests() {
+  if (requests_subscribed_) return;
+  requests_subscribed_ = true;
   auto handler = [this](const std::string& channel, const uint8_t* data, int size) {
     HandleMessage(channel, data, size);
   };
@@ -92,6 +141,31 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
         &channels_.status_request, &channels_.image_request}) {
     tokens_.push_back(transport_->Subscribe(*ch, handler));
   }
+}
+
+double Server::Now() const { return options_.clock ? options_.clock() : SteadySeconds(); }
+
+void Server::OnAnnounce(const uint8_t* data, int size) {
+  // only a heartbeat signed with our key counts when we have one (others cannot stop us)
+  if (!options_.auth.Verify(data, size)) return;
+  armenv_msgs::announce_t a;
+  if (SafeDecode(AnnounceSchema(), data, options_.auth.PayloadSize(size), &a) !=
+          WireError::kNone ||
+      a.server_name != options_.name || a.incarnation_id == incarnation_id_ ||
+      !conflict_.empty()) {
+    return;
+  }
+  // two servers with one name: the younger one stops (a tie goes by incarnation id); while
+  // listening before the start we have not served anything, so we always give way
+  const double uptime = start_s_ < 0 || !requests_subscribed_ ? -1.0 : last_tick_s_ - start_s_;
+  const bool younger = !requests_subscribed_ || a.uptime_s > uptime ||
+                       (a.uptime_s == uptime && a.incarnation_id > incarnation_id_);
+  if (!younger) return;
+  char text[64];
+  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(a.incarnation_id));
+  conflict_ = "another server announces the name '" + options_.name + "' (incarnation " + text +
+              ", up " + Number(a.uptime_s) + " s, " + std::to_string(a.num_envs) +
+              " env(s)); server names must be unique on a bus";
 }
 
 Server::~Server() {
@@ -110,6 +184,12 @@ void Server::HandleMessage(const std::string& channel, const uint8_t* data, int 
 }
 
 void Server::Dispatch(const std::string& channel, const uint8_t* data, int size) {
+  // with a key, a request must end in the HMAC of its bytes; the trailer is then cut off
+  if (!options_.auth.Verify(data, size)) {
+    ++counters_.unauthenticated;
+    return;
+  }
+  size = options_.auth.PayloadSize(size);
   if (channel == channels_.step) return HandleCached(Kind::kStep, data, size);
   if (channel == channels_.reset) return HandleCached(Kind::kReset, data, size);
   if (channel == channels_.observe) return HandleCached(Kind::kObserve, data, size);
@@ -120,23 +200,54 @@ void Server::Dispatch(const std::string& channel, const uint8_t* data, int size)
 }
 
 void Server::Publish(const std::string& channel, const std::vector<uint8_t>& bytes) {
-  transport_->Publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+  Send(channel, bytes);
   ++counters_.replies;
 }
 
-Server::ClientEntry* Server::FindOrAddClient(int64_t client_id) {
+void Server::Send(const std::string& channel, const std::vector<uint8_t>& bytes) {
+  if (!options_.auth.enabled()) {
+    transport_->Publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+    return;
+  }
+  std::vector<uint8_t> signed_bytes = bytes;
+  options_.auth.Sign(&signed_bytes);
+  transport_->Publish(channel, signed_bytes.data(), static_cast<int>(signed_bytes.size()));
+}
+
+Server::ClientEntry* Server::FindOrAddClient(int64_t client_id, double now_s) {
   auto it = clients_.find(client_id);
   if (it != clients_.end()) return &it->second;
-  // evict the least recently used client when the cache is full
   if (static_cast<int>(clients_.size()) >= options_.max_clients) {
+    // evict the least recently used session, but only one idle beyond the retry horizon: a
+    // session inside it may still see a retry, which must not act twice
     auto oldest = clients_.begin();
     for (auto c = clients_.begin(); c != clients_.end(); ++c) {
-      if (c->second.last_used < oldest->second.last_used) oldest = c;
+      if (c->second.last_used_s < oldest->second.last_used_s) oldest = c;
+    }
+    if (now_s - oldest->second.last_used_s <= options_.retry_horizon_s) return nullptr;
+    // its last request id stays as a tombstone (bounded, oldest forgotten first)
+    const size_t max_tombstones =
+        static_cast<size_t>(options_.max_clients) * options_.tombstones_per_client;
+    if (max_tombstones > 0 && oldest->second.has_request) {
+      if (tombstones_.emplace(oldest->first, oldest->second.last_request_id).second) {
+        tombstone_order_.push_back(oldest->first);
+      }
+      while (tombstone_order_.size() > max_tombstones) {
+        tombstones_.erase(tombstone_order_.front());
+        tombstone_order_.pop_front();
+      }
     }
     clients_.erase(oldest);
+    ++counters_.evictions;
   }
   ClientEntry* entry = &clients_[client_id];
-  entry->last_request_id = INT64_MIN;
+  // a session evicted earlier continues from its tombstone
+  if (auto t = tombstones_.find(client_id); t != tombstones_.end()) {
+    entry->has_request = true;
+    entry->last_request_id = t->second;
+    tombstones_.erase(t);
+    tombstone_order_.erase(std::find(tombstone_order_.begin(), tombstone_order_.end(), client_id));
+  }
   return entry;
 }
 
@@ -154,29 +265,34 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
       client_id = spec_request.client_id;
       spec_protocol_version_ = spec_request.protocol_version;
       request_id = spec_request.request_id;
+      request_incarnation_ = spec_request.incarnation_id;
       break;
     case Kind::kReset:
       reset_ = {};
       error = SafeDecode(ResetRequestSchema(), data, size, &reset_);
       client_id = reset_.client_id;
       request_id = reset_.request_id;
+      request_incarnation_ = reset_.incarnation_id;
       break;
     case Kind::kStep:
       step_ = {};
       error = SafeDecode(StepRequestSchema(), data, size, &step_);
       client_id = step_.client_id;
       request_id = step_.request_id;
+      request_incarnation_ = step_.incarnation_id;
       break;
     case Kind::kObserve:
       observe_ = {};
       error = SafeDecode(ObserveRequestSchema(), data, size, &observe_);
       client_id = observe_.client_id;
       request_id = observe_.request_id;
+      request_incarnation_ = observe_.incarnation_id;
       break;
     case Kind::kImage:
       error = SafeDecode(ImageRequestSchema(), data, size, &image_request_);
       client_id = image_request_.client_id;
       request_id = image_request_.request_id;
+      request_incarnation_ = image_request_.incarnation_id;
       break;
   }
   if (error != WireError::kNone) {
@@ -188,32 +304,60 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
                                      : kind == Kind::kImage ? channels_.image_reply
                                                             : channels_.reply;
 
+  // a request built for another run of this server (it restarted) is refused unseen: its
+  // session, if any, died with that run, and acting on it could act twice
+  auto refuse = [&](int8_t status, const std::string& message) {
+    ++counters_.errors;
+    Publish(reply_channel, ErrorReply(kind, client_id, request_id, status, message));
+  };
+  if (request_incarnation_ != 0 && request_incarnation_ != incarnation_id_) {
+    char text[80];
+    std::snprintf(text, sizeof(text), "%016llx, this server is %016llx",
+                  static_cast<unsigned long long>(request_incarnation_),
+                  static_cast<unsigned long long>(incarnation_id_));
+    return refuse(kStatusFailedPrecondition,
+                  std::string("the request is for server incarnation ") + text +
+                      " (it restarted): nothing was done; fetch the spec again");
+  }
+  // spec requests are read-only: answered afresh, they make no session
+  if (kind == Kind::kSpec) {
+    bool ok = false;
+    std::vector<uint8_t> reply = Process(kind, client_id, request_id, &ok);
+    if (!ok) ++counters_.errors;
+    return Publish(reply_channel, reply);
+  }
+
   // exactly-once: a repeat gets the stored reply, an older id an error
   // (the digest skips the utime field, bytes 8..16, which a client may refresh on retry)
   const uint64_t digest = Fnv1a64(data + 16, size - 16, Fnv1a64(data, 8));
-  ClientEntry* entry = FindOrAddClient(client_id);
-  entry->last_used = ++use_clock_;
-  if (request_id == entry->last_request_id) {
-    if (digest == entry->digest) {
+  const double now = Now();
+  ClientEntry* entry = FindOrAddClient(client_id, now);
+  if (entry == nullptr) {
+    ++counters_.sessions_refused;
+    return refuse(kStatusResourceExhausted,
+                  "the reply cache holds " + std::to_string(clients_.size()) +
+                      " sessions, all used within the last " + Number(options_.retry_horizon_s) +
+                      " s: nothing was done; retry later (or start the server with a larger "
+                      "--max-clients)");
+  }
+  entry->last_used_s = now;
+  if (entry->has_request && request_id == entry->last_request_id) {
+    if (digest == entry->digest && entry->channel != nullptr) {
       ++counters_.duplicates;
       Publish(*entry->channel, entry->reply);
       return;
     }
-    ++counters_.errors;
-    Publish(reply_channel,
-            ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition,
-                       "request_id " + std::to_string(request_id) +
-                           " was already used by a different request of this client"));
-    return;
-  }
-  if (request_id < entry->last_request_id) {
     ++counters_.stale;
-    ++counters_.errors;
-    Publish(reply_channel, ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition,
-                                      "stale request_id " + std::to_string(request_id) +
-                                          ": this client's last request was " +
-                                          std::to_string(entry->last_request_id)));
-    return;
+    return refuse(kStatusAborted, "request_id " + std::to_string(request_id) +
+                                      " was already used by a different request of this "
+                                      "client_id: nothing was done");
+  }
+  if (entry->has_request && request_id < entry->last_request_id) {
+    ++counters_.stale;
+    return refuse(kStatusAborted, "stale request_id " + std::to_string(request_id) +
+                                      ": this client_id's last request was " +
+                                      std::to_string(entry->last_request_id) +
+                                      "; nothing was done");
   }
 
   // act once, then remember the reply for repeats
@@ -228,6 +372,7 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
     reply = ErrorReply(kind, client_id, request_id, kStatusInternal, "internal error");
   }
   if (!ok) ++counters_.errors;
+  entry->has_request = true;
   entry->last_request_id = request_id;
   entry->digest = digest;
   entry->channel = &reply_channel;
@@ -252,6 +397,7 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
     r.num_joints = r.num_modes = r.action_dim = r.obs_dim = r.num_obs_fields = r.num_reset_options =
         0;
     r.image_width = r.image_height = 0;
+    r.incarnation_id = incarnation_id_;
     return Encode(r);
   }
   if (kind == Kind::kImage) {
@@ -265,6 +411,8 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
     r.episode_step = 0;
     r.sim_time = 0;
     r.width = r.height = r.channels = r.num_bytes = 0;
+    r.incarnation_id = incarnation_id_;
+    r.spec_hash = spec_hash_;
     return Encode(r);
   }
   armenv_msgs::batch_reply_t r;
@@ -276,6 +424,8 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
   r.message = Clip(message);
   r.num_envs = 0;
   r.obs_dim = backend_->spec().obs_dim;
+  r.incarnation_id = incarnation_id_;
+  r.spec_hash = spec_hash_;
   return Encode(r);
 }
 
@@ -356,8 +506,12 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
     for (int i = 0; i < reset_.num_options; ++i) {
       const std::string& name = reset_.option_names[i];
       const double value = reset_.option_values[i];
-      if (std::find(spec.reset_options.begin(), spec.reset_options.end(), name) ==
-          spec.reset_options.end()) {
+      if (!PrintableName(name)) {
+        return fail(kStatusInvalidArgument, "reset option name '" + name +
+                                                "' has bytes outside printable ASCII");
+      }
+      const auto known_name = std::find(spec.reset_options.begin(), spec.reset_options.end(), name);
+      if (known_name == spec.reset_options.end()) {
         std::string known;
         for (const std::string& k : spec.reset_options) known += (known.empty() ? "" : ", ") + k;
         return fail(kStatusInvalidArgument, "unknown reset option '" + name + "' (known: " +
@@ -365,6 +519,15 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
       }
       if (!std::isfinite(value)) {
         return fail(kStatusInvalidArgument, "reset option '" + name + "' is not finite");
+      }
+      // the option's range (a target the arm can reach, a position inside the joint's range)
+      const size_t k = static_cast<size_t>(known_name - spec.reset_options.begin());
+      const double low = k < spec.reset_option_low.size() ? spec.reset_option_low[k] : -INFINITY;
+      const double high = k < spec.reset_option_high.size() ? spec.reset_option_high[k] : INFINITY;
+      if (!(value >= low && value <= high)) {
+        return fail(kStatusInvalidArgument, "reset option '" + name + "' = " + Number(value) +
+                                                " is outside its range [" + Number(low) + ", " +
+                                                Number(high) + "]");
       }
       for (const auto& [seen, v] : reset_options_) {
         if (seen == name) return fail(kStatusInvalidArgument, "reset option '" + name + "' twice");
@@ -408,6 +571,8 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   batch_.kind = kind == Kind::kReset ? kKindReset : kind == Kind::kStep ? kKindStep : kKindObserve;
   batch_.status = kStatusOk;
   batch_.message.clear();
+  batch_.incarnation_id = incarnation_id_;
+  batch_.spec_hash = spec_hash_;
   batch_.num_envs = n;
   batch_.obs_dim = spec.obs_dim;
   batch_.env_ids = ids;
@@ -466,6 +631,8 @@ std::vector<uint8_t> Server::ProcessImage(int64_t client_id, int64_t request_id,
   image_reply_.request_id = request_id;
   image_reply_.status = kStatusOk;
   image_reply_.message.clear();
+  image_reply_.incarnation_id = incarnation_id_;
+  image_reply_.spec_hash = spec_hash_;
   try {
     backend_->Image(id, &image_reply_);
   } catch (const BackendError& e) {
@@ -495,6 +662,7 @@ void Server::HandleStatus(const uint8_t* data, int size) {
     return;
   }
   ++counters_.requests;
+  // read-only: answered whatever incarnation the request names (the reply names ours)
   armenv_msgs::status_reply_t r;
   r.utime = NowMicros();
   r.client_id = request.client_id;
@@ -514,11 +682,16 @@ void Server::HandleStatus(const uint8_t* data, int size) {
   r.stale = counters_.stale;
   r.env_steps = counters_.env_steps;
   r.env_resets = counters_.env_resets;
-  const std::vector<uint8_t> bytes = Encode(r);
-  transport_->Publish(channels_.status_reply, bytes.data(), static_cast<int>(bytes.size()));
+  r.incarnation_id = incarnation_id_;
+  r.spec_hash = spec_hash_;
+  r.unauthenticated = counters_.unauthenticated;
+  r.sessions_refused = counters_.sessions_refused;
+  r.socket_drops = transport_->SocketDrops();
+  Send(channels_.status_reply, Encode(r));
 }
 
 void Server::Tick(double now_s) {
+  last_tick_s_ = now_s;
   if (start_s_ < 0) {
     start_s_ = now_s;
     last_announce_s_ = now_s;
@@ -562,8 +735,7 @@ void Server::PublishJointStates() {
     backend_->JointState(i, &js.sim_time[i], js.position[i].data(), js.velocity[i].data(),
                          js.effort[i].data());
   }
-  const std::vector<uint8_t> bytes = Encode(js);
-  transport_->Publish(channels_.joint_state, bytes.data(), static_cast<int>(bytes.size()));
+  Send(channels_.joint_state, Encode(js));
   ++counters_.joint_states;
 }
 
@@ -580,17 +752,27 @@ void Server::PublishAnnounce(double now_s) {
   a.load = span > 0 ? std::min(1.0, busy_s_ / span) : 0.0;
   a.requests = counters_.requests;
   a.uptime_s = now_s - start_s_;
+  a.incarnation_id = incarnation_id_;
   busy_s_ = 0;
   last_announce_s_ = now_s;
-  const std::vector<uint8_t> bytes = Encode(a);
-  transport_->Publish(kAnnounceChannel, bytes.data(), static_cast<int>(bytes.size()));
+  Send(kAnnounceChannel, Encode(a));
   ++counters_.announces;
 }
 
 void Server::Run(const std::atomic<bool>& stop) {
+  // listen for a server that already has our name before taking requests
+  if (!requests_subscribed_) {
+    const double until = SteadySeconds() + options_.listen_s;
+    while (!stop.load() && conflict_.empty() && SteadySeconds() < until) {
+      const int wait_ms = std::max(1, static_cast<int>((until - SteadySeconds()) * 1000.0));
+      transport_->Handle(std::min(wait_ms, 50));
+    }
+    if (stop.load() || !conflict_.empty()) return;
+    SubscribeRequests();
+  }
   Tick(SteadySeconds());
   int failures = 0;
-  while (!stop.load()) {
+  while (!stop.load() && conflict_.empty()) {
     // wake for the next due tick, and at least every 50 ms to notice `stop`
     double now = SteadySeconds();
     double next = now + 0.05;

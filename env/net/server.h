@@ -1,11 +1,20 @@
 // armenv's LCM server: request/reply, exactly-once stepping, status counters, the joint-state
 // stream and the heartbeat, over a Backend and a Transport.
 //
-// Every message arrives as raw bytes, is validated (wire.h) before decoding, and is dropped
-// and counted when malformed; nothing a client sends can throw out of HandleMessage.
-// Exactly-once: per client_id the server keeps the last request_id, a digest of that request
-// and the reply it sent. A repeat of that request_id with the same content gets the stored
-// reply again without acting; an older request_id gets FAILED_PRECONDITION; a newer one acts.
+// Every message arrives as raw bytes, is authenticated (auth.h, with a key) and validated
+// (wire.h) before decoding, and is dropped and counted when malformed; nothing a client sends
+// can throw out of HandleMessage.
+// Exactly-once: per client_id (a session) the server keeps the last request_id, a digest of
+// that request and the reply it sent. A repeat of that request_id with the same content gets
+// the stored reply again without acting; an older request_id, or the same one with other
+// content, gets ABORTED; a newer one acts. Only acting requests (reset, step, observe, image)
+// make sessions; spec and status requests are read-only and bypass them. A session is never
+// evicted while it was used within the retry horizon: when every entry is that recent, a new
+// client gets RESOURCE_EXHAUSTED and nothing acts. An evicted session leaves a tombstone (its
+// last request_id), so a late retry of it gets ABORTED instead of acting again.
+// Identity: a random incarnation id per server, in every reply and heartbeat; a request
+// addressed to another incarnation gets FAILED_PRECONDITION. A server that hears another
+// announce its name stops (the younger of the two; Run returns and conflict() says why).
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
@@ -18,10 +27,13 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "env/net/auth.h"
 #include "env/net/backend.h"
 #include "env/net/protocol.h"
 #include "env/net/transport.h"
@@ -36,9 +48,20 @@ inline constexpr int kMaxImageBytes = kMaxMessageBytes - kReplyOverheadBytes;
 
 struct ServerOptions {
   std::string name;              // unique server name (ValidServerName); "" = random
-  int max_clients = 1024;        // reply-cache entries; the least recently used is evicted
+  int max_clients = 1024;        // sessions in the reply cache (see retry_horizon_s)
   double publish_rate = 0;       // joint-state messages per second, 0 = off
   double announce_period = 1.0;  // seconds between heartbeats, 0 = off
+  // a session used within this many seconds is never evicted (clients retry for at most
+  // timeout x attempts, 5 s by default)
+  double retry_horizon_s = 60;
+  // evicted sessions remembered (client id and last request id), per reply-cache entry
+  int tombstones_per_client = 16;
+  // Run() first listens this long for another server announcing the same name before it
+  // subscribes to requests (0: serve at once, e.g. in tests that call HandleMessage)
+  double listen_s = 0;
+  AuthKey auth{};  // with a key: requests must carry its HMAC trailer, replies carry one
+  // the server's clock (s, steady); null = std::chrono::steady_clock
+  std::function<double()> clock{};
 };
 
 struct ServerCounters {
@@ -47,7 +70,10 @@ struct ServerCounters {
   int64_t errors = 0;        // replies with a status other than OK
   int64_t dropped = 0;       // messages dropped undecoded
   int64_t duplicates = 0;    // repeats answered from the cache
-  int64_t stale = 0;         // requests older than the client's last one
+  int64_t stale = 0;         // requests older than the client's last one (or reused ids)
+  int64_t unauthenticated = 0;   // requests dropped for a missing or wrong HMAC trailer
+  int64_t sessions_refused = 0;  // new clients refused: every session inside its horizon
+  int64_t evictions = 0;         // sessions evicted (idle beyond the retry horizon)
   int64_t env_steps = 0;     // env steps taken
   int64_t env_resets = 0;    // env resets done
   int64_t images = 0;        // camera images sent (re-sent ones not counted)
@@ -55,8 +81,9 @@ struct ServerCounters {
   int64_t announces = 0;     // heartbeats published
 };
 
-// (counters) => "requests=… replies=… errors=… dropped=… duplicates=… stale=… env_steps=… …"
-std::string FormatCounters(const ServerCounters& c);
+// (counters, the socket's kernel drops or -1) => "requests=… replies=… errors=… dropped=…
+// duplicates=… stale=… env_steps=… … socket_drops=…"
+std::string FormatCounters(const ServerCounters& c, int64_t socket_drops = -1);
 
 class Server {
  public:
@@ -74,8 +101,16 @@ class Server {
   // (wall time, s) => joint states and heartbeat published when due
   void Tick(double now_s);
 
-  // serve until `stop` becomes true: handle messages (waking at least every 50 ms) and tick
+  // serve until `stop` becomes true or another server announces this name: listen for
+  // options.listen_s first, then handle messages (waking at least every 50 ms) and tick
   void Run(const std::atomic<bool>& stop);
+
+  // "" while this server may serve; otherwise why it stopped (another server has its name)
+  const std::string& conflict() const { return conflict_; }
+  // the random id of this server's run, never 0
+  int64_t incarnation_id() const { return incarnation_id_; }
+  // datagrams the kernel dropped on the transport's socket, -1 when unknown
+  int64_t socket_drops() const { return transport_->SocketDrops(); }
 
   const ServerCounters& counters() const { return counters_; }
   const Channels& channels() const { return channels_; }
@@ -86,11 +121,12 @@ class Server {
 
  private:
   struct ClientEntry {
+    bool has_request = false;  // false until the first request acted (any id may come first)
     int64_t last_request_id = 0;
     uint64_t digest = 0;                   // of the last request's bytes (utime excluded)
     const std::string* channel = nullptr;  // where its reply went
     std::vector<uint8_t> reply;            // the encoded reply
-    uint64_t last_used = 0;
+    double last_used_s = 0;                // server clock of the last request
   };
   enum class Kind { kSpec, kReset, kStep, kObserve, kImage };
 
@@ -104,10 +140,18 @@ class Server {
   std::vector<uint8_t> ErrorReply(Kind kind, int64_t client_id, int64_t request_id, int8_t status,
                                   const std::string& message);
   void HandleStatus(const uint8_t* data, int size);
+  // (channel, reply) => published (signed with a key) and counted as a reply
   void Publish(const std::string& channel, const std::vector<uint8_t>& bytes);
+  // (channel, bytes) => published, signed with a key
+  void Send(const std::string& channel, const std::vector<uint8_t>& bytes);
   // (env ids) => "" when all are in range and distinct, else the error (status in *status)
   std::string CheckEnvIds(const std::vector<int32_t>& ids, int8_t* status);
-  ClientEntry* FindOrAddClient(int64_t client_id);
+  // (client id, now) => its session, a new one, or null when the cache is full of sessions
+  // used within the retry horizon
+  ClientEntry* FindOrAddClient(int64_t client_id, double now_s);
+  void OnAnnounce(const uint8_t* data, int size);
+  void SubscribeRequests();
+  double Now() const;
   void BuildSpecReply();
   void PublishJointStates();
   void PublishAnnounce(double now_s);
@@ -122,7 +166,12 @@ class Server {
   int64_t spec_hash_ = 0;
   int max_envs_per_request_ = 0;
   std::unordered_map<int64_t, ClientEntry> clients_;
-  uint64_t use_clock_ = 0;
+  // evicted sessions: client id => last request id, oldest first in tombstone_order_
+  std::unordered_map<int64_t, int64_t> tombstones_;
+  std::deque<int64_t> tombstone_order_;
+  int64_t incarnation_id_ = 0;
+  std::string conflict_;
+  bool requests_subscribed_ = false;
   std::vector<uint8_t> was_reset_;  // per env: 1 once reset (num_envs)
   std::vector<uint8_t> id_marks_;   // scratch for the distinct-id check (num_envs)
   // decoded requests and the reply, reused between messages
@@ -134,12 +183,14 @@ class Server {
   armenv_msgs::image_reply_t image_reply_;
   ResetOptions reset_options_;
   int32_t spec_protocol_version_ = 0;  // of the spec request being processed
+  int64_t request_incarnation_ = 0;    // incarnation_id of the request being processed
   // stream and heartbeat clocks, s
   double start_s_ = -1;
   double next_joint_state_s_ = 0;
   double next_announce_s_ = 0;
   double busy_s_ = 0;  // time spent in HandleMessage since the last heartbeat
   double last_announce_s_ = 0;
+  double last_tick_s_ = 0;
 };
 
 }  // namespace armenv::net

@@ -2,6 +2,7 @@
 // that identifies the env it serves (announce_t, spec_reply_t).
 #include "env/net/server.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -56,6 +57,10 @@ void Server::BuildSpecReply() {
   r.obs_high = spec.obs_high;
   r.num_reset_options = static_cast<int32_t>(spec.reset_options.size());
   r.reset_option_names = spec.reset_options;
+  r.reset_option_low = spec.reset_option_low;
+  r.reset_option_high = spec.reset_option_high;
+  if (r.reset_option_low.empty()) r.reset_option_low.assign(spec.reset_options.size(), -INFINITY);
+  if (r.reset_option_high.empty()) r.reset_option_high.assign(spec.reset_options.size(), INFINITY);
   r.image_width = spec.image_width;
   r.image_height = spec.image_height;
   r.camera = spec.camera;
@@ -79,14 +84,17 @@ void Server::BuildSpecReply() {
   }
   check(r.obs_low.size(), r.obs_dim, "obs_low");
   check(r.obs_high.size(), r.obs_dim, "obs_high");
+  check(r.reset_option_low.size(), r.num_reset_options, "reset_option_low");
+  check(r.reset_option_high.size(), r.num_reset_options, "reset_option_high");
 
   // the hash covers the content (not the name), so equal hashes serve the same env
-  r.utime = r.client_id = r.request_id = 0;
+  r.utime = r.client_id = r.request_id = r.incarnation_id = 0;
   r.message = "";
   const std::vector<uint8_t> bytes = Encode(r);
   spec_hash_ = static_cast<int64_t>(Fnv1a64(bytes.data(), static_cast<int64_t>(bytes.size())));
   r.spec_hash = spec_hash_;
   r.server_name = options_.name;
+  r.incarnation_id = incarnation_id_;
 }
 
 }  // namespace armenv::net

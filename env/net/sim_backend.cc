@@ -8,6 +8,10 @@
 namespace armenv::net {
 namespace {
 
+// reset position range of a joint without limits: a hinge one turn either way, rad; a slide, m
+constexpr double kUnlimitedHingeReset = 2 * M_PI;
+constexpr double kUnlimitedSlideReset = 1000;
+
 int8_t StatusOf(sim::EnvErrorCode code) {
   switch (code) {
     case sim::EnvErrorCode::kInvalidArgument:
@@ -68,8 +72,23 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
     spec_.obs_low.insert(spec_.obs_low.end(), f.low.begin(), f.low.end());
     spec_.obs_high.insert(spec_.obs_high.end(), f.high.begin(), f.high.end());
   }
-  if (model_->target_size() == 3) spec_.reset_options = {"target_x", "target_y", "target_z"};
-  for (const sim::ActuatedJoint& j : model_->joints()) spec_.reset_options.push_back("q_" + j.name);
+  // reset options and their ranges: a reach target inside the reach radius's box, a joint
+  // position inside the joint's range (unlimited: one turn either way for hinges, 1 km for
+  // slides)
+  auto add_option = [&](const std::string& option, double low, double high) {
+    spec_.reset_options.push_back(option);
+    spec_.reset_option_low.push_back(low);
+    spec_.reset_option_high.push_back(high);
+  };
+  if (model_->target_size() == 3) {
+    const double r = model_->reach_radius();
+    for (const char* option : {"target_x", "target_y", "target_z"}) add_option(option, -r, r);
+  }
+  for (const sim::ActuatedJoint& j : model_->joints()) {
+    const double unlimited = j.slide ? kUnlimitedSlideReset : kUnlimitedHingeReset;
+    add_option("q_" + j.name, j.limited ? j.range[0] : -unlimited,
+               j.limited ? j.range[1] : unlimited);
+  }
 }
 
 void SimBackend::CopyObservations(int n, armenv_msgs::batch_reply_t* out) const {

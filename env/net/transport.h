@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 typedef struct _lcm_t lcm_t;
 typedef struct _lcm_subscription_t lcm_subscription_t;
@@ -32,6 +33,9 @@ class Transport {
   // (timeout, ms) => > 0 when one message was dispatched, 0 on timeout, < 0 on error.
   // Must not be called from inside a handler.
   virtual int Handle(int timeout_ms) = 0;
+  // () => datagrams the kernel dropped on this transport's receive socket (its buffer was
+  // full), -1 when the transport has no socket or the count cannot be read
+  virtual int64_t SocketDrops() const { return -1; }
 };
 
 // LCM through its C API (lcm_create, lcm_publish, lcm_subscribe, lcm_handle_timeout).
@@ -48,6 +52,9 @@ class LcmTransport : public Transport {
   int Subscribe(const std::string& channel, Handler handler) override;
   void Unsubscribe(int token) override;
   int Handle(int timeout_ms) override;
+  // udpm: the drops column of /proc/self/net/udp{,6} for this process's sockets bound to the
+  // URL's port (LCM keeps its socket private); -1 for other providers
+  int64_t SocketDrops() const override;
   const std::string& url() const { return url_; }
 
  private:
@@ -75,6 +82,7 @@ class FaultyTransport : public Transport {
   }
   void Unsubscribe(int token) override { inner_->Unsubscribe(token); }
   int Handle(int timeout_ms) override { return inner_->Handle(timeout_ms); }
+  int64_t SocketDrops() const override { return inner_->SocketDrops(); }
 
   int64_t dropped() const { return dropped_; }
   int64_t duplicated() const { return duplicated_; }
@@ -90,6 +98,13 @@ class FaultyTransport : public Transport {
   int64_t duplicated_ = 0;
   int64_t published_ = 0;
 };
+
+// (text of /proc/net/udp or udp6, socket inodes, local port) => the sum of the drops column
+// over the sockets with one of the inodes bound to the port, or -1 when none is listed
+int64_t ParseUdpDrops(const std::string& proc_net_udp, const std::vector<uint64_t>& inodes,
+                      int port);
+// (LCM URL, "" = $LCM_DEFAULT_URL or LCM's default) => the udpm port, or -1 for another provider
+int UdpmPort(const std::string& url);
 
 // (text) => text with every regex metacharacter escaped, for LCM's regex subscriptions
 std::string EscapeChannelRegex(const std::string& channel);

@@ -159,7 +159,11 @@ WireError ValidateMessage(const MessageSchema& schema, const uint8_t* data, int6
 const MessageSchema& SpecRequestSchema() {
   static const MessageSchema s = BuildSchema(
       "spec_request_t", armenv_msgs::spec_request_t::getHash(),
-      {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}, {"protocol_version", kI32}});
+      {{"utime", kI64},
+                   {"client_id", kI64},
+                   {"request_id", kI64},
+                   {"protocol_version", kI32},
+                   {"incarnation_id", kI64}});
   return s;
 }
 
@@ -204,7 +208,10 @@ const MessageSchema& SpecReplySchema() {
                                               {"reset_option_names", kStr, "num_reset_options"},
                                               {"image_width", kI32},
                                               {"image_height", kI32},
-                                              {"camera", kStr}});
+                                              {"camera", kStr},
+                                              {"incarnation_id", kI64},
+                                              {"reset_option_low", kF64, "num_reset_options"},
+                                              {"reset_option_high", kF64, "num_reset_options"}});
   return s;
 }
 
@@ -220,7 +227,8 @@ const MessageSchema& ResetRequestSchema() {
                    {"seeds", kI64, "num_seeds"},
                    {"num_options", kI32},
                    {"option_names", kStr, "num_options"},
-                   {"option_values", kF64, "num_options"}});
+                   {"option_values", kF64, "num_options"},
+                   {"incarnation_id", kI64}});
   return s;
 }
 
@@ -234,7 +242,8 @@ const MessageSchema& StepRequestSchema() {
                    {"num_envs", kI32},
                    {"action_dim", kI32},
                    {"env_ids", kI32, "num_envs"},
-                   {"actions", kF64, "num_envs", "action_dim"}});
+                   {"actions", kF64, "num_envs", "action_dim"},
+                   {"incarnation_id", kI64}});
   return s;
 }
 
@@ -245,7 +254,8 @@ const MessageSchema& ObserveRequestSchema() {
                    {"client_id", kI64},
                    {"request_id", kI64},
                    {"num_envs", kI32},
-                   {"env_ids", kI32, "num_envs"}});
+                   {"env_ids", kI32, "num_envs"},
+                   {"incarnation_id", kI64}});
   return s;
 }
 
@@ -267,14 +277,20 @@ const MessageSchema& BatchReplySchema() {
                                               {"diverged", kI8, "num_envs"},
                                               {"step_type", kI8, "num_envs"},
                                               {"discount", kF64, "num_envs"},
-                                              {"episode_step", kI32, "num_envs"}});
+                                              {"episode_step", kI32, "num_envs"},
+                                              {"incarnation_id", kI64},
+                                              {"spec_hash", kI64}});
   return s;
 }
 
 const MessageSchema& ImageRequestSchema() {
   static const MessageSchema s =
       BuildSchema("image_request_t", armenv_msgs::image_request_t::getHash(),
-                  {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}, {"env_id", kI32}});
+                  {{"utime", kI64},
+                   {"client_id", kI64},
+                   {"request_id", kI64},
+                   {"env_id", kI32},
+                   {"incarnation_id", kI64}});
   return s;
 }
 
@@ -292,14 +308,16 @@ const MessageSchema& ImageReplySchema() {
                                               {"height", kI32},
                                               {"channels", kI32},
                                               {"num_bytes", kI32},
-                                              {"pixels", kI8, "num_bytes"}});
+                                              {"pixels", kI8, "num_bytes"},
+                                              {"incarnation_id", kI64},
+                                              {"spec_hash", kI64}});
   return s;
 }
 
 const MessageSchema& StatusRequestSchema() {
   static const MessageSchema s =
       BuildSchema("status_request_t", armenv_msgs::status_request_t::getHash(),
-                  {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}});
+                  {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}, {"incarnation_id", kI64}});
   return s;
 }
 
@@ -322,7 +340,12 @@ const MessageSchema& StatusReplySchema() {
                    {"duplicates", kI64},
                    {"stale", kI64},
                    {"env_steps", kI64},
-                   {"env_resets", kI64}});
+                   {"env_resets", kI64},
+                   {"incarnation_id", kI64},
+                   {"spec_hash", kI64},
+                   {"unauthenticated", kI64},
+                   {"sessions_refused", kI64},
+                   {"socket_drops", kI64}});
   return s;
 }
 
@@ -352,7 +375,8 @@ const MessageSchema& AnnounceSchema() {
                                               {"num_clients", kI32},
                                               {"load", kF64},
                                               {"requests", kI64},
-                                              {"uptime_s", kF64}});
+                                              {"uptime_s", kF64},
+                                              {"incarnation_id", kI64}});
   return s;
 }
 

@@ -19,8 +19,10 @@ namespace armenv::net {
 inline constexpr int kMaxMessageBytes = 60000;
 
 // the protocol version carried in spec_reply_t and announce_t
-// (2: camera images, image_request_t / image_reply_t and the spec's image fields)
-inline constexpr int32_t kProtocolVersion = 2;
+// (2: camera images, image_request_t / image_reply_t and the spec's image fields; 3: the server's
+// incarnation id and spec hash in every reply, the addressed incarnation in every request,
+// reset option ranges in the spec, optional HMAC trailers)
+inline constexpr int32_t kProtocolVersion = 3;
 
 enum class FieldKind { kInt8, kInt16, kInt32, kInt64, kFloat, kDouble, kString };
 

@@ -74,7 +74,7 @@ struct Rig {
 
 std::vector<uint8_t> StepRequest(int64_t client_id, int64_t request_id, std::vector<int32_t> ids,
                                  std::vector<std::vector<double>> a, int8_t mode = kPosition) {
-  armenv_msgs::step_request_t m;
+  armenv_msgs::step_request_t m{};
   m.utime = NowMicros();
   m.client_id = client_id;
   m.request_id = request_id;
@@ -314,7 +314,7 @@ TEST(NetServer, RepeatsAreAnsweredFromTheCacheAndStaleIdsRejected) {
   const std::vector<uint8_t> other = StepRequest(42, 10, {1}, {{-2, -2}});
   rig.lcm.Publish(step, other.data(), static_cast<int>(other.size()));
   Pump(&rig.lcm);
-  EXPECT_EQ(replies.LastBatch().status, kStatusFailedPrecondition);
+  EXPECT_EQ(replies.LastBatch().status, kStatusAborted);
   EXPECT_EQ(rig.backend.steps(1), 1);
 
   // a newer id acts; then the older one is stale
@@ -326,10 +326,10 @@ TEST(NetServer, RepeatsAreAnsweredFromTheCacheAndStaleIdsRejected) {
   rig.lcm.Publish(step, req.data(), static_cast<int>(req.size()));
   Pump(&rig.lcm);
   Msg stale = replies.LastBatch();
-  EXPECT_EQ(stale.status, kStatusFailedPrecondition);
+  EXPECT_EQ(stale.status, kStatusAborted);
   EXPECT_NE(stale.message.find("stale"), std::string::npos) << stale.message;
   EXPECT_EQ(rig.backend.steps(1), 2);
-  EXPECT_EQ(rig.server.counters().stale, 1);
+  EXPECT_EQ(rig.server.counters().stale, 2);  // the reused id and the stale one
   // the stale error did not replace the cached reply of request 11
   rig.lcm.Publish(step, next.data(), static_cast<int>(next.size()));
   Pump(&rig.lcm);
@@ -467,6 +467,7 @@ TEST(NetServer, ReplyCacheIsBounded) {
   ToyBackend backend(1, 2);
   ServerOptions options{"small"};
   options.max_clients = 4;
+  options.retry_horizon_s = 0;  // every idle session may go (net_trust_test covers the horizon)
   Server server(&backend, &lcm, options);
   for (int k = 0; k < 10; ++k) {
     Client c(&lcm, ClientOptions{"small", kPatientMs, 3});

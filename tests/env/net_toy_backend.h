@@ -50,6 +50,8 @@ class ToyBackend : public Backend {
     spec_.obs_low.assign(spec_.obs_dim, -INFINITY);
     spec_.obs_high.assign(spec_.obs_dim, INFINITY);
     spec_.reset_options = {"q0"};
+    spec_.reset_option_low = {-3};
+    spec_.reset_option_high = {3};
   }
 
   const EnvSpec& spec() const override { return spec_; }

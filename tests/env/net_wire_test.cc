@@ -105,6 +105,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.client_id = g.I();
       m.request_id = g.I();
       m.protocol_version = static_cast<int32_t>(g.I());
+      m.incarnation_id = g.I();
       CheckAccepted(SpecRequestSchema(), m);
     }
     {
@@ -112,6 +113,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.utime = g.I();
       m.client_id = g.I();
       m.request_id = g.I();
+      m.incarnation_id = g.I();
       CheckAccepted(StatusRequestSchema(), m);
     }
     {
@@ -126,6 +128,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.num_options = g.Len();
       m.option_names = g.Ss(m.num_options);
       m.option_values = g.Ds(m.num_options);
+      m.incarnation_id = g.I();
       CheckAccepted(ResetRequestSchema(), m);
     }
     {
@@ -138,6 +141,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.action_dim = g.Len();
       m.env_ids = g.Is<int32_t>(m.num_envs);
       m.actions = g.D2(m.num_envs, m.action_dim);
+      m.incarnation_id = g.I();
       CheckAccepted(StepRequestSchema(), m);
     }
     {
@@ -147,6 +151,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.request_id = g.I();
       m.num_envs = g.Len();
       m.env_ids = g.Is<int32_t>(m.num_envs);
+      m.incarnation_id = g.I();
       CheckAccepted(ObserveRequestSchema(), m);
     }
     {
@@ -169,6 +174,8 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.step_type = g.Is<int8_t>(n);
       m.discount = g.Ds(n);
       m.episode_step = g.Is<int32_t>(n);
+      m.incarnation_id = g.I();
+      m.spec_hash = g.I();
       CheckAccepted(BatchReplySchema(), m);
     }
     {
@@ -214,6 +221,9 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.image_width = g.Len();
       m.image_height = g.Len();
       m.camera = g.S();
+      m.incarnation_id = g.I();
+      m.reset_option_low = g.Ds(m.num_reset_options);
+      m.reset_option_high = g.Ds(m.num_reset_options);
       CheckAccepted(SpecReplySchema(), m);
     }
     {
@@ -235,6 +245,11 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.stale = g.I();
       m.env_steps = g.I();
       m.env_resets = g.I();
+      m.incarnation_id = g.I();
+      m.spec_hash = g.I();
+      m.unauthenticated = g.I();
+      m.sessions_refused = g.I();
+      m.socket_drops = g.I();
       CheckAccepted(StatusReplySchema(), m);
     }
     {
@@ -263,6 +278,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.load = g.D();
       m.requests = g.I();
       m.uptime_s = g.D();
+      m.incarnation_id = g.I();
       CheckAccepted(AnnounceSchema(), m);
     }
     {
@@ -271,6 +287,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.client_id = g.I();
       m.request_id = g.I();
       m.env_id = g.Len();
+      m.incarnation_id = g.I();
       CheckAccepted(ImageRequestSchema(), m);
     }
     {
@@ -289,6 +306,8 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.num_bytes = g.Len();
       const std::vector<int8_t> bytes = g.Is<int8_t>(m.num_bytes);
       m.pixels.assign(bytes.begin(), bytes.end());
+      m.incarnation_id = g.I();
+      m.spec_hash = g.I();
       CheckAccepted(ImageReplySchema(), m);
     }
   }
@@ -296,7 +315,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
 
 // a valid step request with 2 envs of 3 actions, and the byte offsets of its length fields
 std::vector<uint8_t> StepBytes() {
-  armenv_msgs::step_request_t m;
+  armenv_msgs::step_request_t m{};
   m.utime = 1;
   m.client_id = 2;
   m.request_id = 3;
@@ -381,7 +400,7 @@ TEST(NetWire, RandomBytesNeverPassAsAStepRequest) {
   for (int k = 0; k < 2000; ++k) {
     std::vector<uint8_t> b = good;
     b[rng() % b.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
-    armenv_msgs::step_request_t m;
+    armenv_msgs::step_request_t m{};
     if (SafeDecode(StepRequestSchema(), b.data(), b.size(), &m) == WireError::kNone) {
       ++accepted;
       EXPECT_EQ(static_cast<int>(m.env_ids.size()), m.num_envs);

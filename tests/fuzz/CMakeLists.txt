@@ -3,11 +3,11 @@
 # (the protocol sources are compiled into the fuzzer so that libFuzzer sees their coverage)
 armenv_add_fuzzer(net_dispatch_fuzzer
   SOURCES net_dispatch_fuzzer.cc
-    ${PROJECT_SOURCE_DIR}/env/net/client.cc ${PROJECT_SOURCE_DIR}/env/net/protocol.cc
+    ${PROJECT_SOURCE_DIR}/env/net/auth.cc ${PROJECT_SOURCE_DIR}/env/net/client.cc ${PROJECT_SOURCE_DIR}/env/net/protocol.cc
     ${PROJECT_SOURCE_DIR}/env/net/server.cc ${PROJECT_SOURCE_DIR}/env/net/server_spec.cc
     ${PROJECT_SOURCE_DIR}/env/net/transport.cc
     ${PROJECT_SOURCE_DIR}/env/net/wire.cc
-  LIBS armenv_lcm_types Threads::Threads
+  LIBS armenv_lcm_types Threads::Threads OpenSSL::Crypto
   SECONDS 45)
 armenv_add_fuzzer(controllers_yaml_fuzzer
   SOURCES controllers_yaml_fuzzer.cc

@@ -1,0 +1,531 @@
+// Exactly-once, sessions, authentication, reply validation and identity under hostile peers
+// (issue 13, "Protocol and trust"), in one process over memq:// on the toy backend. Each test
+// reproduces a defect of the fault campaign and checks that it is gone.
+#include <gtest/gtest.h>
+#include <armenv_msgs/announce_t.hpp>
+#include <armenv_msgs/observe_request_t.hpp>
+#include <armenv_msgs/reset_request_t.hpp>
+#include <armenv_msgs/spec_request_t.hpp>
+#include <armenv_msgs/status_reply_t.hpp>
+#include <armenv_msgs/step_request_t.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <thread>
+
+#include "env/net/auth.h"
+#include "env/net/client.h"
+#include "env/net/server.h"
+#include "env/net/wire.h"
+#include "tests/env/net_toy_backend.h"
+
+namespace armenv::net {
+namespace {
+
+using armenv::net::testing::ToyBackend;
+using Msg = armenv_msgs::batch_reply_t;
+constexpr int8_t kPosition = kModePosition;
+// a timeout no scheduling hiccup reaches (nothing is lost in these tests)
+constexpr int kPatientMs = 5000;
+// the issue's flood: fresh client ids inside one retry window with --max-clients 8
+constexpr int kFloodClients = 84;
+constexpr int kSmallCache = 8;
+constexpr double kHorizon = 60;
+
+void Pump(Transport* t) {
+  for (int k = 0; k < 100000 && t->Handle(0) > 0; ++k) {
+  }
+}
+
+struct Capture {
+  Capture(Transport* t, const std::string& channel) {
+    t->Subscribe(channel, [this](const std::string&, const uint8_t* d, int n) {
+      messages.emplace_back(d, d + n);
+    });
+  }
+  std::vector<std::vector<uint8_t>> messages;
+  Msg LastBatch(int trailer = 0) const {
+    Msg m;
+    EXPECT_FALSE(messages.empty());
+    if (messages.empty()) return m;
+    const auto& b = messages.back();
+    EXPECT_EQ(SafeDecode(BatchReplySchema(), b.data(), b.size() - trailer, &m), WireError::kNone);
+    return m;
+  }
+};
+
+std::vector<uint8_t> StepRequest(int64_t client_id, int64_t request_id, std::vector<int32_t> ids,
+                                 std::vector<std::vector<double>> a, int64_t incarnation = 0) {
+  armenv_msgs::step_request_t m{};
+  m.utime = NowMicros();
+  m.client_id = client_id;
+  m.request_id = request_id;
+  m.mode = kPosition;
+  m.num_envs = static_cast<int32_t>(ids.size());
+  m.action_dim = a.empty() ? 0 : static_cast<int32_t>(a[0].size());
+  m.env_ids = std::move(ids);
+  m.actions = std::move(a);
+  m.incarnation_id = incarnation;
+  return Encode(m);
+}
+
+std::vector<uint8_t> ResetRequest(int64_t client_id, int64_t request_id, std::vector<int32_t> ids,
+                                  std::vector<std::string> names = {},
+                                  std::vector<double> values = {}) {
+  armenv_msgs::reset_request_t m{};
+  m.utime = NowMicros();
+  m.client_id = client_id;
+  m.request_id = request_id;
+  m.num_envs = static_cast<int32_t>(ids.size());
+  m.env_ids = std::move(ids);
+  m.num_options = static_cast<int32_t>(names.size());
+  m.option_names = std::move(names);
+  m.option_values = std::move(values);
+  return Encode(m);
+}
+
+std::vector<uint8_t> ObserveRequest(int64_t client_id, int64_t request_id,
+                                    std::vector<int32_t> ids) {
+  armenv_msgs::observe_request_t m{};
+  m.utime = NowMicros();
+  m.client_id = client_id;
+  m.request_id = request_id;
+  m.num_envs = static_cast<int32_t>(ids.size());
+  m.env_ids = std::move(ids);
+  return Encode(m);
+}
+
+void Send(Transport* t, const std::string& channel, const std::vector<uint8_t>& bytes) {
+  t->Publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+  Pump(t);
+}
+
+// --- item 1: exactly-once whatever other peers send ------------------------------------------
+
+TEST(NetTrust, CachePressureNeverMakesARetryActTwice) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  double now = 1000;
+  ServerOptions options{"pressure"};
+  options.max_clients = kSmallCache;
+  options.retry_horizon_s = kHorizon;
+  options.clock = [&] { return now; };
+  Server server(&backend, &lcm, options);
+  const Channels& ch = server.channels();
+  Capture replies(&lcm, ch.reply);
+  constexpr int64_t kVictim = 5;
+  Send(&lcm, ch.reset, ResetRequest(kVictim, 1, {0}));
+  const std::vector<uint8_t> step = StepRequest(kVictim, 2, {0}, {{1, 1}});
+  Send(&lcm, ch.step, step);
+  ASSERT_EQ(backend.steps(0), 1);
+
+  // a flood of fresh client ids inside the victim's retry window
+  for (int k = 0; k < kFloodClients; ++k) {
+    now += 0.01;
+    Send(&lcm, ch.observe, ObserveRequest(1000 + k, 1, {0}));
+  }
+  EXPECT_EQ(server.num_clients(), kSmallCache);
+  EXPECT_EQ(server.counters().sessions_refused, kFloodClients - (kSmallCache - 1));
+  EXPECT_EQ(replies.LastBatch().status, kStatusResourceExhausted);
+  EXPECT_EQ(server.counters().evictions, 0);
+
+  // the victim's retry is answered from its session, not acted again
+  Send(&lcm, ch.step, step);
+  EXPECT_EQ(replies.LastBatch().status, kStatusOk);
+  EXPECT_EQ(backend.steps(0), 1);
+
+  // beyond the horizon idle sessions go (the victim's too), but a very late repeat of its step
+  // meets the tombstone and is refused instead of acting again
+  now += kHorizon + 1;
+  for (int k = 0; k < kSmallCache; ++k) Send(&lcm, ch.observe, ObserveRequest(5000 + k, 1, {0}));
+  EXPECT_EQ(server.counters().evictions, kSmallCache);
+  now += kHorizon + 1;
+  Send(&lcm, ch.step, step);
+  EXPECT_EQ(replies.LastBatch().status, kStatusAborted);
+  EXPECT_EQ(backend.steps(0), 1);
+  // the victim's next request continues its session
+  Send(&lcm, ch.step, StepRequest(kVictim, 3, {0}, {{1, 1}}));
+  EXPECT_EQ(replies.LastBatch().status, kStatusOk);
+  EXPECT_EQ(backend.steps(0), 2);
+}
+
+TEST(NetTrust, ReadOnlyRequestsMakeNoSession) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  Server server(&backend, &lcm, ServerOptions{"readonly"});
+  for (int k = 0; k < 2000; ++k) {
+    armenv_msgs::spec_request_t r{};
+    r.client_id = 10 + k;
+    r.request_id = 1;
+    r.protocol_version = kProtocolVersion;
+    lcm.Publish(server.channels().spec_request, Encode(r).data(), r.getEncodedSize());
+  }
+  Pump(&lcm);
+  EXPECT_EQ(server.counters().replies, 2000);
+  EXPECT_EQ(server.num_clients(), 0);
+}
+
+// --- item 2: sessions one peer cannot lock out ------------------------------------------------
+
+TEST(NetTrust, SpoofedInt64MaxRequestIdDoesNotLockOutTheClient) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(2, 2);
+  Server server(&backend, &lcm, ServerOptions{"spoofed"});
+  Client client(&lcm, ClientOptions{"spoofed", kPatientMs, 3});
+  client.Reset({0});
+  client.Step({0}, kPosition, {{1, 1}});
+  const int64_t victim = client.client_id();
+  // the victim's client_id is on the bus: another peer sends INT64_MAX with it
+  Send(&lcm, server.channels().observe, ObserveRequest(victim, INT64_MAX, {1}));
+  Msg r = client.Step({0}, kPosition, {{1, 1}});
+  EXPECT_EQ(r.status, kStatusOk);
+  EXPECT_EQ(backend.steps(0), 2);
+  EXPECT_EQ(client.stats().rekeys, 1);
+  EXPECT_NE(client.client_id(), victim);
+}
+
+TEST(NetTrust, ClientRestartedWithTheSameIdIsNotLockedOut) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  Server server(&backend, &lcm, ServerOptions{"restart"});
+  for (int run = 0; run < 3; ++run) {
+    Client client(&lcm, ClientOptions{"restart", kPatientMs, 3, 777});
+    if (run == 0) client.Reset({0});
+    EXPECT_EQ(client.Step({0}, kPosition, {{1, 1}}).status, kStatusOk);
+    EXPECT_EQ(client.stats().rekeys, 0);
+    EXPECT_EQ(client.client_id(), 777);
+  }
+  EXPECT_EQ(backend.steps(0), 3);
+  EXPECT_EQ(server.counters().stale, 0);
+}
+
+TEST(NetTrust, AnyFirstRequestIdWorks) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  Server server(&backend, &lcm, ServerOptions{"firstid"});
+  Capture replies(&lcm, server.channels().reply);
+  for (int64_t id : {INT64_MIN, int64_t{0}, int64_t{-5}, INT64_MAX}) {
+    SCOPED_TRACE(id);
+    Send(&lcm, server.channels().observe, ObserveRequest(900 + (id & 0xff), id, {0}));
+    EXPECT_EQ(replies.LastBatch().status, kStatusOk) << replies.LastBatch().message;
+  }
+}
+
+// --- item 2: the shared key -------------------------------------------------------------------
+
+TEST(NetTrust, AuthKeyDropsAndCountsEveryUnsignedRequest) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  const AuthKey key(std::string(32, 'k'));
+  ServerOptions options{"secure"};
+  options.auth = key;
+  Server server(&backend, &lcm, options);
+  Capture replies(&lcm, server.channels().reply);
+
+  ClientOptions signed_options{"secure", kPatientMs, 3};
+  signed_options.auth = key;
+  Client good(&lcm, signed_options);
+  good.Reset({0});
+  EXPECT_EQ(good.Step({0}, kPosition, {{1, 1}}).status, kStatusOk);
+  ASSERT_FALSE(replies.messages.empty());
+  EXPECT_TRUE(key.Verify(replies.messages.back().data(),
+                         static_cast<int>(replies.messages.back().size())));
+  EXPECT_EQ(replies.LastBatch(kAuthTagBytes).status, kStatusOk);
+
+  // no key, a wrong key, a forged trailer: dropped and counted, nothing acts
+  Client plain(&lcm, ClientOptions{"secure", 5, 2});
+  EXPECT_THROW(plain.Spec(), TimeoutError);
+  ClientOptions wrong_options{"secure", 5, 2};
+  wrong_options.auth = AuthKey(std::string(32, 'x'));
+  Client wrong(&lcm, wrong_options);
+  EXPECT_THROW(wrong.Spec(), TimeoutError);
+  std::vector<uint8_t> forged = StepRequest(good.client_id(), INT64_MAX, {0}, {{2, 2}});
+  forged.resize(forged.size() + kAuthTagBytes, 0xab);
+  Send(&lcm, server.channels().step, forged);
+  EXPECT_EQ(server.counters().unauthenticated, 5);
+  EXPECT_EQ(backend.steps(0), 1);
+  EXPECT_EQ(good.Status().unauthenticated, 5);
+  // the signed client goes on
+  EXPECT_EQ(good.Step({0}, kPosition, {{1, 1}}).status, kStatusOk);
+  EXPECT_EQ(backend.steps(0), 2);
+}
+
+TEST(NetTrust, AuthKeyFiles) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("armenv_key_" + std::to_string(RandomClientId() & 0xffff));
+  std::filesystem::create_directories(dir);
+  const std::string good = (dir / "good").string(), short_key = (dir / "short").string();
+  std::ofstream(good) << "0123456789abcdef0123\n";
+  std::ofstream(short_key) << "abc\n";
+  const AuthKey from_file = AuthKey::FromFile(good);
+  std::vector<uint8_t> message = {1, 2, 3};
+  from_file.Sign(&message);
+  // the final newline is not part of the key
+  EXPECT_TRUE(AuthKey("0123456789abcdef0123").Verify(message.data(), message.size()));
+  EXPECT_THROW(AuthKey::FromFile(short_key), std::invalid_argument);
+  EXPECT_THROW(AuthKey::FromFile(dir.string()), std::invalid_argument);
+  EXPECT_THROW(AuthKey::FromFile((dir / "missing").string()), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
+// --- item 3: clients check every reply --------------------------------------------------------
+
+// A peer that answers a client's requests itself: spec requests with a real server's spec,
+// reset requests with `forge` applied to a reply that would be correct.
+struct Forger {
+  Forger(Transport* t, const armenv_msgs::spec_reply_t& spec) : transport(t), spec(spec) {
+    const Channels ch(spec.server_name);
+    t->Subscribe(ch.spec_request, [this, ch](const std::string&, const uint8_t* d, int n) {
+      armenv_msgs::spec_request_t r;
+      if (SafeDecode(SpecRequestSchema(), d, n, &r) != WireError::kNone) return;
+      armenv_msgs::spec_reply_t s = this->spec;
+      s.client_id = r.client_id;
+      s.request_id = r.request_id;
+      forge_spec(&s);
+      const std::vector<uint8_t> b = Encode(s);
+      transport->Publish(ch.spec_reply, b.data(), static_cast<int>(b.size()));
+    });
+    t->Subscribe(ch.reset, [this, ch](const std::string&, const uint8_t* d, int n) {
+      armenv_msgs::reset_request_t r;
+      if (SafeDecode(ResetRequestSchema(), d, n, &r) != WireError::kNone) return;
+      Msg m{};
+      m.client_id = r.client_id;
+      m.request_id = r.request_id;
+      m.kind = kKindReset;
+      m.status = kStatusOk;
+      m.num_envs = r.num_envs;
+      m.obs_dim = this->spec.obs_dim;
+      m.env_ids = r.env_ids;
+      m.observation.assign(r.num_envs, std::vector<double>(m.obs_dim, 0.0));
+      m.reward.assign(r.num_envs, 0.0);
+      m.terminated.assign(r.num_envs, 0);
+      m.truncated.assign(r.num_envs, 0);
+      m.diverged.assign(r.num_envs, 0);
+      m.step_type.assign(r.num_envs, kStepFirst);
+      m.discount.assign(r.num_envs, 1.0);
+      m.episode_step.assign(r.num_envs, 0);
+      m.incarnation_id = this->spec.incarnation_id;
+      m.spec_hash = this->spec.spec_hash;
+      forge(&m);
+      const std::vector<uint8_t> b = Encode(m);
+      transport->Publish(ch.reply, b.data(), static_cast<int>(b.size()));
+    });
+  }
+  Transport* transport;
+  armenv_msgs::spec_reply_t spec;
+  std::function<void(armenv_msgs::spec_reply_t*)> forge_spec = [](armenv_msgs::spec_reply_t*) {};
+  std::function<void(Msg*)> forge = [](Msg*) {};
+};
+
+TEST(NetTrust, ClientsRejectForgedRepliesWithAProtocolError) {
+  // a real server's spec, fetched on another bus
+  LcmTransport real_bus{"memq://"};
+  ToyBackend backend(3, 2);
+  Server server(&backend, &real_bus, ServerOptions{"forged"});
+  Client fetch(&real_bus, ClientOptions{"forged", kPatientMs, 3});
+  LcmTransport lcm{"memq://"};
+  Forger forger(&lcm, fetch.Spec());
+  {
+    // the untouched reply passes: the checks below are what makes the others fail
+    Client client(&lcm, ClientOptions{"forged", kPatientMs, 3});
+    EXPECT_EQ(client.Reset({0, 2}).num_envs, 2);
+  }
+  struct Case {
+    const char* what;
+    std::function<void(Msg*)> forge;
+  };
+  const std::vector<Case> cases = {
+      {"OK with zero envs",
+       [](Msg* m) {
+         m->num_envs = 0;
+         m->env_ids.clear();
+         m->observation.clear();
+         m->reward.clear();
+         m->terminated.clear();
+         m->truncated.clear();
+         m->diverged.clear();
+         m->step_type.clear();
+         m->discount.clear();
+         m->episode_step.clear();
+       }},
+      {"env ids swapped", [](Msg* m) { std::swap(m->env_ids[0], m->env_ids[1]); }},
+      {"NaN observation", [](Msg* m) { m->observation[1][0] = std::nan(""); }},
+      {"inf reward", [](Msg* m) { m->reward[0] = INFINITY; }},
+      {"NaN discount", [](Msg* m) { m->discount[0] = std::nan(""); }},
+      {"wrong obs_dim",
+       [](Msg* m) {
+         ++m->obs_dim;
+         for (auto& row : m->observation) row.push_back(0);
+       }},
+      {"other incarnation", [](Msg* m) { m->incarnation_id ^= 1; }},
+      {"other spec hash", [](Msg* m) { m->spec_hash ^= 1; }},
+      {"unknown status", [](Msg* m) { m->status = 77; }},
+      {"step reply to a reset", [](Msg* m) { m->kind = kKindStep; }},
+      {"step type 9", [](Msg* m) { m->step_type[0] = 9; }},
+      {"terminated 2", [](Msg* m) { m->terminated[1] = 2; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    forger.forge = c.forge;
+    Client client(&lcm, ClientOptions{"forged", kPatientMs, 3});
+    try {
+      client.Reset({0, 2});
+      ADD_FAILURE() << "accepted";
+    } catch (const ProtocolError& e) {
+      EXPECT_NE(std::string(e.what()).find("protocol error from server 'forged'"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  // a spec that contradicts itself
+  forger.forge = [](Msg*) {};
+  forger.forge_spec = [](armenv_msgs::spec_reply_t* s) { s->max_envs_per_request = 0; };
+  Client client(&lcm, ClientOptions{"forged", kPatientMs, 3});
+  EXPECT_THROW(client.Spec(), ProtocolError);
+}
+
+// --- item 4: identity -------------------------------------------------------------------------
+
+TEST(NetTrust, AClientNoticesARestartedServerAndNothingActs) {
+  LcmTransport lcm{"memq://"};
+  auto first_backend = std::make_unique<ToyBackend>(2, 2);
+  auto first = std::make_unique<Server>(first_backend.get(), &lcm, ServerOptions{"phoenix"});
+  Client client(&lcm, ClientOptions{"phoenix", kPatientMs, 3});
+  client.Reset({0});
+  client.Step({0}, kPosition, {{1, 1}});
+  const int64_t old_incarnation = first->incarnation_id();
+  first.reset();
+  // the same name, another model, reset by someone else
+  ToyBackend backend(2, 2, 7);
+  Server second(&backend, &lcm, ServerOptions{"phoenix"});
+  EXPECT_NE(second.incarnation_id(), old_incarnation);
+  Client other(&lcm, ClientOptions{"phoenix", kPatientMs, 3});
+  other.Reset({0});
+  try {
+    client.Step({0}, kPosition, {{1, 1}});
+    ADD_FAILURE() << "stepped on a stale spec";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("restarted"), std::string::npos) << e.what();
+  }
+  // the request named the old incarnation: the new server did nothing with it
+  EXPECT_EQ(backend.steps(0), 0);
+  EXPECT_EQ(second.counters().env_steps, 0);
+}
+
+TEST(NetTrust, TheYoungerOfTwoServersWithOneNameStops) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend a(1, 2), b(1, 2);
+  Server older(&a, &lcm, ServerOptions{"dup"});
+  Server younger(&b, &lcm, ServerOptions{"dup"});
+  older.Tick(100);
+  older.Tick(105);  // up 5 s
+  younger.Tick(200);
+  Pump(&lcm);
+  EXPECT_NE(younger.conflict().find("another server announces the name 'dup'"),
+            std::string::npos)
+      << younger.conflict();
+  EXPECT_EQ(older.conflict(), "");
+  // Run returns at once for the younger one
+  std::atomic<bool> stop{false};
+  younger.Run(stop);
+}
+
+TEST(NetTrust, AServerRefusesToStartUnderATakenName) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  ServerOptions options{"taken"};
+  options.listen_s = 5;  // returns as soon as the announce is heard
+  Server server(&backend, &lcm, options);
+  armenv_msgs::announce_t a{};
+  a.server_name = "taken";
+  a.channel_prefix = "ARMENV/taken/";
+  a.protocol_version = kProtocolVersion;
+  a.num_envs = 4;
+  a.uptime_s = 7;
+  a.incarnation_id = 12345;
+  const std::vector<uint8_t> bytes = Encode(a);
+  lcm.Publish(kAnnounceChannel, bytes.data(), static_cast<int>(bytes.size()));
+  std::atomic<bool> stop{false};
+  const auto t0 = std::chrono::steady_clock::now();
+  server.Run(stop);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(4));
+  EXPECT_NE(server.conflict().find("'taken'"), std::string::npos) << server.conflict();
+  // it never took a request
+  Client client(&lcm, ClientOptions{"taken", 5, 2});
+  EXPECT_THROW(client.Spec(), TimeoutError);
+  EXPECT_EQ(server.counters().requests, 0);
+}
+
+// --- items 5 and 7: validation before acting --------------------------------------------------
+
+TEST(NetTrust, ResetOptionsOutsideTheirRangeOrWithNulChangeNothing) {
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  Server server(&backend, &lcm, ServerOptions{"ranges"});
+  Client client(&lcm, ClientOptions{"ranges", kPatientMs, 3});
+  EXPECT_EQ(client.Spec().reset_option_low, std::vector<double>{-3});
+  client.Reset({0}, {}, {{"q0", 1.5}});
+  for (double v : {100.0, 1e308, -1e200}) {
+    SCOPED_TRACE(v);
+    try {
+      client.Reset({0}, {}, {{"q0", v}});
+      ADD_FAILURE() << "accepted";
+    } catch (const RequestError& e) {
+      EXPECT_EQ(e.status(), kStatusInvalidArgument);
+      EXPECT_NE(std::string(e.what()).find("outside its range"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(backend.resets(0), 1);
+  EXPECT_EQ(backend.q(0)[0], 1.5);
+  // a NUL inside an option name: INVALID_ARGUMENT, and the message stays printable
+  Capture replies(&lcm, server.channels().reply);
+  // (lcm-gen's encoder measures strings with strlen, so the NUL goes in after encoding, as a
+  // hostile peer would send it)
+  std::vector<uint8_t> bytes = ResetRequest(31, 1, {0}, {"q0Zx"}, {1.0});
+  const auto z = std::find(bytes.begin(), bytes.end(), 'Z');
+  ASSERT_NE(z, bytes.end());
+  *z = 0;
+  Send(&lcm, server.channels().reset, bytes);
+  const Msg r = replies.LastBatch();
+  EXPECT_EQ(r.status, kStatusInvalidArgument) << r.message;
+  EXPECT_NE(r.message.find("q0\\x00x"), std::string::npos) << r.message;
+  EXPECT_EQ(backend.resets(0), 1);
+}
+
+// --- item 6: socket drops ---------------------------------------------------------------------
+
+TEST(NetTrust, SocketDropsAreReadFromProcNetUdp) {
+  const std::string table =
+      "   sl  local_address rem_address   st tx_queue rx_queue tr tm->when retrnsmt   uid  "
+      "timeout inode ref pointer drops\n"
+      "  101: 00000000:1DF3 00000000:0000 07 00000000:00000000 00:00000000 00000000     0  "
+      "      0 4242 2 0000000000000000 17\n"
+      "  102: 00000000:1DF3 00000000:0000 07 00000000:00000000 00:00000000 00000000     0  "
+      "      0 5151 2 0000000000000000 900\n"
+      "  103: 0100007F:0035 00000000:0000 07 00000000:00000000 00:00000000 00000000     0  "
+      "      0 4343 2 0000000000000000 5\n";
+  EXPECT_EQ(ParseUdpDrops(table, {4242, 4343}, 7667), 17);  // 5151 is another process's
+  EXPECT_EQ(ParseUdpDrops(table, {9999}, 7667), -1);
+  EXPECT_EQ(UdpmPort("udpm://239.255.76.67:7667?ttl=0"), 7667);
+  EXPECT_EQ(UdpmPort("udpm://239.255.76.67:7700"), 7700);
+  EXPECT_EQ(UdpmPort("memq://"), -1);
+  // memq has no socket: the status says so
+  LcmTransport lcm{"memq://"};
+  ToyBackend backend(1, 2);
+  Server server(&backend, &lcm, ServerOptions{"nosocket"});
+  Client client(&lcm, ClientOptions{"nosocket", kPatientMs, 3});
+  EXPECT_EQ(client.Status().socket_drops, -1);
+  EXPECT_NE(FormatCounters(server.counters(), server.socket_drops()).find("socket_drops=n/a"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace armenv::net

@@ -161,11 +161,11 @@ void Server::OnAnnounce(const uint8_t* data, int size) {
   const bool younger = !requests_subscribed_ || a.uptime_s > uptime ||
                        (a.uptime_s == uptime && a.incarnation_id > incarnation_id_);
   if (!younger) return;
-  char text[64];
-  std::snprintf(text, sizeof(text), "%016llx", static_cast<unsigned long long>(a.incarnation_id));
+  char text[96];
+  std::snprintf(text, sizeof(text), "%016llx, up %.1f s",
+                static_cast<unsigned long long>(a.incarnation_id), a.uptime_s);
   conflict_ = "another server announces the name '" + options_.name + "' (incarnation " + text +
-              ", up " + Number(a.uptime_s) + " s, " + std::to_string(a.num_envs) +
-              " env(s)); server names must be unique on a bus";
+              ", " + std::to_string(a.num_envs) + " env(s)); server names must be unique on a bus";
 }
 
 Server::~Server() {

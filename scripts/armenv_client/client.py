@@ -1,6 +1,16 @@
 """Blocking request/reply over LCM: retries resend the same bytes (same request_id), so the
-server's reply cache makes every step happen exactly once."""
+server's reply cache makes every step happen exactly once.
+
+Every reply is checked against its request and the spec (the server's incarnation id and spec
+hash, env ids, sizes, finite values, known codes); a mismatch raises ProtocolError. With a
+shared key (auth_key / auth_key_file, the server's --auth-key-file) requests carry an
+HMAC-SHA256 trailer and replies without a valid one are ignored."""
+import hashlib
+import hmac
+import math
+import os
 import random
+import stat
 import struct
 import time
 
@@ -8,7 +18,10 @@ import numpy as np
 
 from . import _msgs as m
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
+AUTH_TAG_BYTES = 32
+MIN_AUTH_KEY_BYTES = 16
+MAX_AUTH_KEY_FILE_BYTES = 4096
 MODE_POSITION = m.step_request_t.MODE_POSITION
 MODE_TORQUE = m.step_request_t.MODE_TORQUE
 STATUS_NAMES = {
@@ -17,8 +30,26 @@ STATUS_NAMES = {
     m.batch_reply_t.STATUS_NOT_FOUND: "NOT_FOUND",
     m.batch_reply_t.STATUS_RESOURCE_EXHAUSTED: "RESOURCE_EXHAUSTED",
     m.batch_reply_t.STATUS_FAILED_PRECONDITION: "FAILED_PRECONDITION",
+    m.batch_reply_t.STATUS_ABORTED: "ABORTED",
     m.batch_reply_t.STATUS_INTERNAL: "INTERNAL",
 }
+STATUS_ABORTED = m.batch_reply_t.STATUS_ABORTED
+
+
+def load_auth_key(path):
+    """(path) => the key bytes in the file, trailing whitespace removed (as the C++ side)."""
+    st = os.stat(path)
+    if not stat.S_ISREG(st.st_mode):
+        raise ValueError("auth key file %r is not a regular file" % path)
+    if st.st_size > MAX_AUTH_KEY_FILE_BYTES:
+        raise ValueError("auth key file %r is larger than %d bytes" % (path,
+                                                                      MAX_AUTH_KEY_FILE_BYTES))
+    with open(path, "rb") as f:
+        key = f.read().rstrip(b" \t\r\n")
+    if len(key) < MIN_AUTH_KEY_BYTES:
+        raise ValueError("auth key file %r: the key has %d bytes; at least %d are needed"
+                         % (path, len(key), MIN_AUTH_KEY_BYTES))
+    return key
 
 
 class RequestError(RuntimeError):
@@ -31,6 +62,11 @@ class RequestError(RuntimeError):
 
 class TimeoutError_(TimeoutError):
     """No reply after every attempt."""
+
+
+class ProtocolError(RuntimeError):
+    """A reply that contradicts its request or the spec, or one from another server
+    incarnation or spec."""
 
 
 class Box:
@@ -87,6 +123,10 @@ class Spec:
         self.obs_fields = {r.obs_field_names[k]: (r.obs_field_offsets[k], r.obs_field_sizes[k])
                            for k in range(r.num_obs_fields)}
         self.reset_options = list(r.reset_option_names)
+        self.reset_option_ranges = {r.reset_option_names[k]: (r.reset_option_low[k],
+                                                              r.reset_option_high[k])
+                                    for k in range(r.num_reset_options)}
+        self.incarnation_id = r.incarnation_id
         # camera images: (height, width, 3) uint8, or None when the server has no camera
         self.camera = r.camera
         self.image_shape = ((r.image_height, r.image_width, 3)
@@ -125,16 +165,27 @@ class Batch:
 class Client:
     """Blocking client of one server. timeout_ms per attempt, attempts sends per request."""
 
-    def __init__(self, lcm, server_name, timeout_ms=200, attempts=25, client_id=None):
+    def __init__(self, lcm, server_name, timeout_ms=200, attempts=25, client_id=None,
+                 auth_key=None, auth_key_file=None):
         self.lcm = lcm
         self.server = server_name
         self.prefix = "ARMENV/%s/" % server_name
         self.timeout_ms = timeout_ms
         self.attempts = attempts
         self.client_id = client_id or random.SystemRandom().randrange(1, 2 ** 63)
-        self.next_id = 1
+        # request ids start at the wall clock (us): a client restarted with the same id
+        # continues above the ids of its earlier run
+        self.next_id = max(1, int(time.time() * 1e6))
+        if auth_key_file is not None:
+            auth_key = load_auth_key(auth_key_file)
+        if auth_key is not None and len(auth_key) < MIN_AUTH_KEY_BYTES:
+            raise ValueError("the auth key has %d bytes; at least %d are needed"
+                             % (len(auth_key), MIN_AUTH_KEY_BYTES))
+        self.auth_key = auth_key
         self.retries = 0
         self.ignored = 0
+        self.unauthenticated = 0
+        self.rekeys = 0
         self.last_round_trip_s = 0.0
         self._spec = None
         self._want = None  # (kind, request_id)
@@ -161,6 +212,13 @@ class Client:
         if cid != self.client_id or rid != self._want[1]:
             self.ignored += 1
             return
+        if self.auth_key is not None:
+            body, tag = data[:-AUTH_TAG_BYTES], data[-AUTH_TAG_BYTES:]
+            want = hmac.new(self.auth_key, body, hashlib.sha256).digest()
+            if len(data) < AUTH_TAG_BYTES or not hmac.compare_digest(want, tag):
+                self.unauthenticated += 1
+                return
+            data = body
         cls = {"spec": m.spec_reply_t, "batch": m.batch_reply_t, "status": m.status_reply_t,
                "image": m.image_reply_t}[kind]
         try:
@@ -169,7 +227,10 @@ class Client:
             self.ignored += 1
 
     def _call(self, channel, msg, kind):
+        """(channel, request, reply kind) => (reply, sends)."""
         data = msg.encode()
+        if self.auth_key is not None:
+            data += hmac.new(self.auth_key, data, hashlib.sha256).digest()
         self._want = (kind, msg.request_id)
         self._got = None
         start = time.monotonic()
@@ -187,7 +248,7 @@ class Client:
                         raise RuntimeError("LCM failed while waiting for a reply")
                 if self._got is not None:
                     self.last_round_trip_s = time.monotonic() - start
-                    return self._got
+                    return self._got, attempt + 1
         finally:
             self._want = None
         raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms"
@@ -197,29 +258,108 @@ class Client:
         msg.utime = int(time.time() * 1e6)
         msg.client_id = self.client_id
         msg.request_id = self.next_id
+        msg.incarnation_id = self._spec.incarnation_id if self._spec is not None else 0
         self.next_id += 1
         return msg
+
+    def _fail(self, what):
+        raise ProtocolError("protocol error from server %r: %s" % (self.server, what))
+
+    def _check_identity(self, reply, what):
+        s = self._spec
+        if s is not None and (reply.incarnation_id != s.incarnation_id or
+                              reply.spec_hash != s.spec_hash):
+            self._fail("%s comes from server incarnation %016x with spec hash %016x, but this "
+                       "client's spec is incarnation %016x with spec hash %016x: the server "
+                       "restarted or another server answers under its name; make a new client"
+                       % (what, reply.incarnation_id & (2 ** 64 - 1),
+                          reply.spec_hash & (2 ** 64 - 1), s.incarnation_id & (2 ** 64 - 1),
+                          s.spec_hash & (2 ** 64 - 1)))
+        if reply.status not in STATUS_NAMES:
+            self._fail("unknown status %d" % reply.status)
+
+    def _check_spec(self, r):
+        def need(ok, what):
+            if not ok:
+                self._fail("spec reply: " + what)
+        need(r.server_name == self.server, "server name %r" % r.server_name)
+        need(r.incarnation_id != 0, "incarnation id 0")
+        need(1 <= r.max_envs_per_request <= r.num_envs,
+             "max_envs_per_request %d for %d envs" % (r.max_envs_per_request, r.num_envs))
+        need(math.isfinite(r.physics_timestep) and r.physics_timestep > 0 and
+             math.isfinite(r.control_timestep) and r.control_timestep >= r.physics_timestep,
+             "timesteps")
+        need(r.num_modes >= 1 and r.action_dim >= 1 and r.obs_dim >= 1,
+             "modes, action_dim or obs_dim below 1")
+        for k in range(r.num_obs_fields):
+            need(r.obs_field_offsets[k] >= 0 and r.obs_field_sizes[k] >= 0 and
+                 r.obs_field_offsets[k] + r.obs_field_sizes[k] <= r.obs_dim,
+                 "observation field %r outside obs_dim" % r.obs_field_names[k])
+        need(r.image_width >= 0 and r.image_height >= 0, "image size")
 
     def spec(self):
         """() => Spec (fetched once)."""
         if self._spec is None:
             r = self._header(m.spec_request_t())
             r.protocol_version = PROTOCOL_VERSION
-            reply = self._call("SPEC_REQUEST", r, "spec")
+            reply, _ = self._call("SPEC_REQUEST", r, "spec")
+            self._check_identity(reply, "the spec reply")
             if reply.status != 0:
                 raise RequestError(reply.status, reply.message)
+            if reply.protocol_version != PROTOCOL_VERSION:
+                raise RuntimeError("server %r speaks protocol version %d, this client %d"
+                                   % (self.server, reply.protocol_version, PROTOCOL_VERSION))
+            self._check_spec(reply)
             self._spec = Spec(reply)
         return self._spec
 
-    def _batch(self, channel, msg):
-        reply = self._call(channel, msg, "batch")
+    def _acting(self, channel, msg, kind):
+        """(channel, acting request, reply kind) => reply; sent again under a fresh client id
+        when the only send was ABORTED (another sender advanced this id's session: the request
+        cannot have acted)."""
+        self.spec()
+        self._header(msg)
+        reply, sends = self._call(channel, msg, kind)
+        if reply.status == STATUS_ABORTED and sends == 1:
+            self.client_id = random.SystemRandom().randrange(1, 2 ** 63)
+            self.next_id = max(self.next_id, int(time.time() * 1e6))
+            self.rekeys += 1
+            self._header(msg)
+            reply, sends = self._call(channel, msg, kind)
+        elif reply.status == STATUS_ABORTED:
+            reply.message += (" (after %d sends of this request: it may have acted before; "
+                              "another sender uses client_id %d)" % (sends, self.client_id))
+        return reply
+
+    def _batch(self, channel, msg, kind):
+        env_ids = list(msg.env_ids)
+        reply = self._acting(channel, msg, "batch")
+        self._check_identity(reply, "the reply")
+        if reply.kind != kind:
+            self._fail("reply of kind %d to a request of kind %d" % (reply.kind, kind))
         if reply.status != 0:
             raise RequestError(reply.status, reply.message)
-        return Batch(reply)
+        # an OK reply has one row per requested env, in order, of the spec's size, all finite
+        if reply.num_envs != len(env_ids) or list(reply.env_ids) != env_ids:
+            self._fail("an OK reply with %d env(s) to a request of %d (or other env ids)"
+                       % (reply.num_envs, len(env_ids)))
+        if reply.obs_dim != self._spec.obs_dim:
+            self._fail("observations of %d values, the spec says %d"
+                       % (reply.obs_dim, self._spec.obs_dim))
+        b = Batch(reply)
+        if not (np.all(np.isfinite(b.observation)) and np.all(np.isfinite(b.reward)) and
+                np.all(np.isfinite(b.discount))):
+            self._fail("non-finite observation, reward or discount")
+        flags = np.concatenate([np.array(reply.terminated), np.array(reply.truncated),
+                                np.array(reply.diverged)]) if reply.num_envs else np.zeros(0)
+        if np.any((flags != 0) & (flags != 1)) or np.any(b.step_type < 0) or \
+                np.any(b.step_type > 2) or np.any(b.episode_step < 0):
+            self._fail("flags, step type or episode step out of range")
+        return b
 
     def reset(self, env_ids, seeds=None, options=None):
         """(env ids, seeds (one per env) or None, {name: value}) => Batch of first observations."""
-        r = self._header(m.reset_request_t())
+        r = m.reset_request_t()
         r.env_ids = [int(i) for i in env_ids]
         r.num_envs = len(r.env_ids)
         r.seeds = [int(s) for s in seeds] if seeds is not None else []
@@ -228,12 +368,12 @@ class Client:
         r.option_names = list(options.keys())
         r.option_values = [float(v) for v in options.values()]
         r.num_options = len(r.option_names)
-        return self._batch("RESET", r)
+        return self._batch("RESET", r, m.batch_reply_t.KIND_RESET)
 
     def step(self, env_ids, actions, mode=MODE_POSITION):
         """(env ids, actions (n x action_dim), mode) => Batch of results."""
         a = np.asarray(actions, dtype=np.float64)
-        r = self._header(m.step_request_t())
+        r = m.step_request_t()
         r.mode = int(mode)
         r.env_ids = [int(i) for i in env_ids]
         r.num_envs = len(r.env_ids)
@@ -241,29 +381,39 @@ class Client:
             raise ValueError("actions must be (%d, action_dim), got %s" % (r.num_envs, a.shape))
         r.action_dim = a.shape[1]
         r.actions = a.tolist()
-        return self._batch("STEP", r)
+        return self._batch("STEP", r, m.batch_reply_t.KIND_STEP)
 
     def observe(self, env_ids):
         """(env ids) => Batch of current observations (nothing stepped)."""
-        r = self._header(m.observe_request_t())
+        r = m.observe_request_t()
         r.env_ids = [int(i) for i in env_ids]
         r.num_envs = len(r.env_ids)
-        return self._batch("OBSERVE", r)
+        return self._batch("OBSERVE", r, m.batch_reply_t.KIND_OBSERVE)
 
     def image(self, env_id):
         """(env id) => its camera image now, (height, width, 3) uint8 RGB, row 0 at the top;
         nothing is stepped. RequestError FAILED_PRECONDITION when the server has no camera."""
-        r = self._header(m.image_request_t())
+        r = m.image_request_t()
         r.env_id = int(env_id)
-        reply = self._call("IMAGE", r, "image")
+        reply = self._acting("IMAGE", r, "image")
+        self._check_identity(reply, "the image reply")
         if reply.status != 0:
             raise RequestError(reply.status, reply.message)
+        shape = self._spec.image_shape
+        if reply.env_id != r.env_id or shape is None or \
+                (reply.height, reply.width, reply.channels) != shape or \
+                reply.num_bytes != shape[0] * shape[1] * 3:
+            self._fail("image reply for env %d of %dx%dx%d to a request for env %d (spec: %s)"
+                       % (reply.env_id, reply.width, reply.height, reply.channels, r.env_id,
+                          shape))
         pixels = np.frombuffer(bytes(reply.pixels), dtype=np.uint8)
         return pixels.reshape(reply.height, reply.width, reply.channels)
 
     def status(self):
         """() => the server's status_reply_t (counters)."""
-        return self._call("STATUS_REQUEST", self._header(m.status_request_t()), "status")
+        reply, _ = self._call("STATUS_REQUEST", self._header(m.status_request_t()), "status")
+        self._check_identity(reply, "the status reply")
+        return reply
 
     # batch helpers: any number of envs, split into requests the server accepts
     def _chunks(self, n):

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Multi-process LCM tests over udpm inside a private network namespace (DESIGN.md, network
 # rules): armenv serve + armenv agent, the Python client's pytest, lcm-logger recording a
-# session that then decodes with our types, and SIGTERM shutdown. Skips, saying why, when a
+# session that then decodes with our types, SIGTERM shutdown, a second server under a taken
+# name refusing to start, the shared key (--auth-key-file), and kernel socket drops counted. Skips, saying why, when a
 # network namespace cannot be made (not root, or no unshare).
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -40,10 +41,38 @@ exec unshare -n sh -eu -c '
   /usr/bin/python3 -c "import sys, zlib, struct; b = open(sys.argv[1], \"rb\").read(); \
 assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24]) == (84, 84), b[:24]" \
     "$WORK/agent.png" || { echo "net: agent image is not an 84x84 PNG"; exit 1; }
+  # a second server under a taken name hears the first one announce it and refuses to start
+  if timeout 30 "$A" serve --model "$MODEL" --envs 1 --name nettest > "$WORK/dup.out" 2> "$WORK/dup.err"; then
+    echo "net: a second server named nettest started"; exit 1
+  fi
+  grep -q "another server announces the name .nettest." "$WORK/dup.err" || { echo "net: no name-conflict message"; cat "$WORK/dup.err"; exit 1; }
+  head -1 "$WORK/dup.err"
+  timeout 60 "$A" agent --policy zero --envs 1 --steps 5 --name nettest > /dev/null || { echo "net: the first server stopped serving"; exit 1; }
   kill -TERM $SERVER; wait $SERVER || { echo "net: serve exited non-zero"; cat "$WORK/serve.err"; exit 1; }
   grep "stopped; requests=" "$WORK/serve.out" || { echo "net: no counters on exit"; exit 1; }
   kill -INT $LOGGER; wait $LOGGER || true
   /usr/bin/python3 "$ROOT/scripts/tests/lcm_log_check.py" "$WORK/session.lcmlog"
+  # the shared key: the agent with it drives the server, one without it gets no answer, and
+  # the server counts what it dropped
+  head -c 32 /dev/urandom | od -An -tx1 | tr -d " \\n" > "$WORK/key"
+  "$A" serve --model "$MODEL" --envs 2 --name keyed --auth-key-file "$WORK/key" > "$WORK/keyed.out" 2>&1 &
+  KEYED=$!
+  timeout 60 "$A" agent --policy zero --envs 2 --steps 20 --name keyed --auth-key-file "$WORK/key" > "$WORK/keyed_agent.out" || { echo "net: keyed agent failed"; cat "$WORK/keyed.out"; exit 1; }
+  if timeout 30 "$A" agent --policy zero --envs 1 --steps 1 --name keyed --timeout-ms 50 --attempts 3 > /dev/null 2>&1; then
+    echo "net: an agent without the key was served"; exit 1
+  fi
+  kill -TERM $KEYED; wait $KEYED
+  grep -o "unauthenticated=[0-9]*" "$WORK/keyed.out"
+  grep -q "unauthenticated=3 " "$WORK/keyed.out" || { echo "net: unauthenticated requests not counted"; cat "$WORK/keyed.out"; exit 1; }
+  # a flood into a stopped server overflows its socket buffer: the kernel drops show in the
+  # status reply and the stop line
+  "$A" serve --model "$MODEL" --envs 1 --name drops --listen 0 \
+    --lcm-url "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=65536" > "$WORK/drops.out" 2>&1 &
+  DROPS=$!
+  timeout 60 /usr/bin/python3 "$ROOT/scripts/tests/socket_drops_check.py" "$DROPS" drops || { echo "net: socket drops not reported"; cat "$WORK/drops.out"; exit 1; }
+  kill -TERM $DROPS; wait $DROPS
+  grep -o "socket_drops=[0-9]*" "$WORK/drops.out" | grep -qv "socket_drops=0" || { echo "net: no socket drops in the stop line"; cat "$WORK/drops.out"; exit 1; }
+  grep -o "socket_drops=[0-9]*" "$WORK/drops.out"
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider test_armenv_client.py
 '

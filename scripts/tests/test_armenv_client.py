@@ -11,6 +11,8 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from armenv_client import ArmEnv, Client, Lcm, RequestError, VectorArmEnv  # noqa: E402
+from armenv_client import _msgs as msgs  # noqa: E402
+from armenv_client.client import ProtocolError, TimeoutError_  # noqa: E402
 from armenv_client.client import MODE_TORQUE  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -54,7 +56,7 @@ def server():
 
 def test_spec_and_spaces(server):
     env = ArmEnv(SERVER, lcm=server, mode="torque")
-    assert env.spec.protocol_version == 2
+    assert env.spec.protocol_version == 3
     assert env.spec.image_shape == (IMAGE_H, IMAGE_W, 3)
     assert env.spec.camera == "reach"
     assert env.spec.num_envs == NUM_ENVS
@@ -148,3 +150,92 @@ def test_camera_images_follow_the_env(server):
     env.close()
     with pytest.raises(ValueError):
         ArmEnv(SERVER, lcm=server, render_mode="human")
+
+
+def test_reset_options_are_checked_before_acting(server):
+    client = Client(server, SERVER)
+    spec = client.spec()
+    client.reset([1], seeds=[3])
+    before = client.observe([1]).observation
+    joint = "q_" + spec.joint_names[0]
+    low, high = spec.reset_option_ranges[joint]
+    for bad in ({joint: 100.0}, {joint: 1e308},
+                {"target_x": 1e200, "target_y": 1e200, "target_z": 1e200}):
+        with pytest.raises(RequestError) as e:
+            client.reset([1], options=bad)
+        assert "INVALID_ARGUMENT" in str(e.value)
+        np.testing.assert_array_equal(client.observe([1]).observation, before)
+    b = client.reset([1], options={joint: 0.5 * (low + high)})
+    assert abs(b.observation[0, 0] - 0.5 * (low + high)) < 1e-12
+    client.close()
+
+
+def test_forged_replies_raise_a_protocol_error(server):
+    """A peer that answers first (here: the only one answering under the name "forger") with
+    an OK reply of zero envs, or a NaN observation: a ProtocolError, never a crash."""
+    real = Client(server, SERVER).spec().raw
+    forge = {"kind": "zero envs"}
+
+    def on_spec(channel, data):
+        r = msgs.spec_request_t.decode(data)
+        s = msgs.spec_reply_t.decode(real.encode())
+        s.client_id, s.request_id, s.server_name = r.client_id, r.request_id, "forger"
+        server.publish("ARMENV/forger/SPEC_REPLY", s.encode())
+
+    def on_reset(channel, data):
+        r = msgs.reset_request_t.decode(data)
+        m = msgs.batch_reply_t()
+        m.client_id, m.request_id = r.client_id, r.request_id
+        m.kind, m.status = msgs.batch_reply_t.KIND_RESET, 0
+        m.incarnation_id, m.spec_hash = real.incarnation_id, real.spec_hash
+        m.obs_dim = real.obs_dim
+        n = 0 if forge["kind"] == "zero envs" else r.num_envs
+        m.num_envs, m.env_ids = n, list(r.env_ids)[:n]
+        m.observation = [[float("nan")] * real.obs_dim for _ in range(n)]
+        m.reward, m.discount, m.episode_step = [0.0] * n, [1.0] * n, [0] * n
+        m.terminated, m.truncated, m.diverged, m.step_type = [0] * n, [0] * n, [0] * n, [0] * n
+        server.publish("ARMENV/forger/REPLY", m.encode())
+    tokens = [server.subscribe("ARMENV/forger/SPEC_REQUEST", on_spec),
+              server.subscribe("ARMENV/forger/RESET", on_reset)]
+    try:
+        for kind in ("zero envs", "NaN observation"):
+            forge["kind"] = kind
+            client = Client(server, "forger", timeout_ms=500, attempts=4)
+            with pytest.raises(ProtocolError) as e:
+                client.reset([0, 1])
+            assert "protocol error from server 'forger'" in str(e.value), kind
+            client.close()
+    finally:
+        for t in tokens:
+            server.unsubscribe(t)
+
+
+def test_auth_key(server, tmp_path):
+    """A server with --auth-key-file answers clients with the key (Python's hmac) and drops,
+    and counts, the others."""
+    key_file = tmp_path / "key"
+    key_file.write_bytes(b"correct horse battery staple\n")
+    name = SERVER + "k"
+    proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
+                             model_path(), "--envs", "2", "--name", name, "--auth-key-file",
+                             str(key_file)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        keyed = Client(server, name, timeout_ms=200, attempts=50, auth_key_file=str(key_file))
+        keyed.reset([0, 1], seeds=[1, 2])
+        keyed.step([0, 1], np.zeros((2, keyed.spec().action_dim)), MODE_TORQUE)
+        plain = Client(server, name, timeout_ms=100, attempts=3)
+        with pytest.raises(TimeoutError_):
+            plain.spec()
+        wrong = Client(server, name, timeout_ms=100, attempts=2, auth_key=b"x" * 32)
+        with pytest.raises(TimeoutError_):
+            wrong.spec()
+        st = keyed.status()
+        assert st.unauthenticated == 5 and st.env_steps == 2, st.unauthenticated
+        for c in (keyed, plain, wrong):
+            c.close()
+    finally:
+        proc.terminate()
+        out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "unauthenticated=5" in out, out

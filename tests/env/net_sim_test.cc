@@ -4,6 +4,7 @@
 // otherwise the env tests' 5-joint arm.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <random>
 
@@ -155,6 +156,48 @@ TEST(NetSim, UnseededResetsDifferAndRepeat) {
   if (arm->target_size() == 3) {
     EXPECT_NE(a1, b1);
   }
+}
+
+// a reset option outside its range (a target the arm cannot reach, a position outside the
+// joint's range) is INVALID_ARGUMENT and changes nothing; before, a target of 1e200 was taken
+// and every later step answered INTERNAL while physics advanced
+TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
+  auto arm = Arm();
+  SimBackend backend(arm, 1);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"ranges"});
+  Client client(&lcm, ClientOptions{"ranges", kPatientMs, 3});
+  const auto& spec = client.Spec();
+  ASSERT_EQ(spec.reset_option_low.size(), spec.reset_option_names.size());
+  client.Reset({0}, {5});
+  const auto before = client.Observe({0}).observation[0];
+  const std::string joint = "q_" + arm->joints()[0].name;
+  std::vector<ResetOptions> bad = {{{joint, 100}}, {{joint, 1e308}}, {{joint, -1e308}}};
+  if (arm->target_size() == 3) {
+    bad.push_back({{"target_x", 1e200}, {"target_y", 1e200}, {"target_z", 1e200}});
+    bad.push_back({{"target_x", 0.1}, {"target_y", 0.1}, {"target_z", 1e3}});
+  }
+  for (const ResetOptions& options : bad) {
+    SCOPED_TRACE(options[0].first + "=" + std::to_string(options.back().second));
+    try {
+      client.Reset({0}, {}, options);
+      ADD_FAILURE() << "accepted";
+    } catch (const RequestError& e) {
+      EXPECT_EQ(e.status(), kStatusInvalidArgument) << e.what();
+    }
+    EXPECT_EQ(client.Observe({0}).observation[0], before);
+  }
+  EXPECT_EQ(server.counters().env_resets, 1);
+  // in range: accepted, and the joint starts there
+  const size_t k = std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), joint) -
+                   spec.reset_option_names.begin();
+  ASSERT_LT(k, spec.reset_option_names.size());
+  const double q = 0.5 * (spec.reset_option_low[k] + spec.reset_option_high[k]);
+  const auto r = client.Reset({0}, {}, {{joint, q}});
+  EXPECT_NEAR(r.observation[0][0], q, 1e-12);
+  // stepping after the refused resets is normal
+  EXPECT_EQ(client.Step({0}, kModeTorque, {std::vector<double>(arm->nu(), 0.0)}).status,
+            kStatusOk);
 }
 
 }  // namespace

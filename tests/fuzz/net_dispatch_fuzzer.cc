@@ -1,8 +1,8 @@
 // libFuzzer over the LCM server's whole receive path (raw-bytes validation, decode, dispatch,
 // exactly-once cache, replies) and the client's reply path, on the toy backend.
 //
-// Input: byte 0 picks the channel (the server's six request channels, the client's four
-// reply channels); when bit 0 of byte 1 is set the rest is prefixed with the right type's
+// Input: byte 0 picks the channel (the server's six request channels and the heartbeat channel
+// it listens to for name conflicts, the client's four reply channels); when bit 0 of byte 1 is set the rest is prefixed with the right type's
 // fingerprint, so the fuzzer reaches past the fingerprint check at once.
 #include <cstdint>
 #include <cstring>
@@ -45,6 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static Rig* rig = new Rig();
   if (size < 2) return 0;
   const Channels& ch = rig->server.channels();
+  static const std::string announce = kAnnounceChannel;
   struct Target {
     const std::string* channel;
     const MessageSchema* schema;
@@ -60,6 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       {&ch.status_reply, &StatusReplySchema()},
       {&ch.image_request, &ImageRequestSchema()},
       {&ch.image_reply, &ImageReplySchema()},
+      {&announce, &AnnounceSchema()},
   };
   const Target& t = targets[data[0] % (sizeof(targets) / sizeof(targets[0]))];
   std::vector<uint8_t> bytes;

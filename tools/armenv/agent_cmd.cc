@@ -22,14 +22,16 @@ using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
 namespace net = armenv::net;
 
-// (transport, wait) => the name of the first server heard on the heartbeat channel, or ""
-std::string DiscoverServer(net::Transport* lcm, int wait_ms) {
+// (transport, wait, key) => the name of the first server heard on the heartbeat channel (signed
+// with the key when there is one), or ""
+std::string DiscoverServer(net::Transport* lcm, int wait_ms, const net::AuthKey& auth) {
   std::string found;
   const int token =
       lcm->Subscribe(net::kAnnounceChannel, [&](const std::string&, const uint8_t* d, int n) {
         armenv_msgs::announce_t a;
-        if (found.empty() &&
-            net::SafeDecode(net::AnnounceSchema(), d, n, &a) == net::WireError::kNone &&
+        if (found.empty() && auth.Verify(d, n) &&
+            net::SafeDecode(net::AnnounceSchema(), d, auth.PayloadSize(n), &a) ==
+                net::WireError::kNone &&
             net::ValidServerName(a.server_name)) {
           found = a.server_name;
         }
@@ -48,13 +50,14 @@ double Quantile(const std::vector<double>& sorted, double q) {
 }
 
 int RunAgent(int argc, char** argv, int first) {
-  std::string policy = "random", url, name, save_image;
+  std::string policy = "random", url, name, save_image, auth_key_file;
   bool images = false;
   int envs = 1, steps = 100, timeout_ms = 200, attempts = 25;
   long long seed = 0;
   armenv::cli::FlagParser flags("armenv agent",
                                 "armenv agent --policy random|zero|pid-steps --envs N --steps K "
-                                "[--lcm-url URL] [--name NAME] [--images] [--save-image PNG]");
+                                "[--lcm-url URL] [--name NAME] [--images] [--save-image PNG] "
+                                "[--auth-key-file FILE]");
   flags.AddString("policy", &policy,
                   "random (torques uniform in the bounds), zero (zero torques), pid-steps "
                   "(position targets switching every 50 steps); default random");
@@ -69,23 +72,34 @@ int RunAgent(int argc, char** argv, int first) {
                 "after every step also fetch each env's camera image (server: --camera-size)");
   flags.AddString("save-image", &save_image,
                   "write env 0's camera image after the last step to this PNG file");
+  flags.AddString("auth-key-file", &auth_key_file,
+                  "the server's shared key: requests are signed, unsigned replies ignored");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (policy != "random" && policy != "zero" && policy != "pid-steps") {
     return flags.UsageError("--policy must be random, zero or pid-steps, got '" + policy + "'");
   }
   if (envs < 1 || steps < 1) return flags.UsageError("--envs and --steps must be >= 1");
+  net::ClientOptions client_options{name, timeout_ms, attempts};
+  if (!auth_key_file.empty()) {
+    try {
+      client_options.auth = net::AuthKey::FromFile(auth_key_file);
+    } catch (const std::invalid_argument& e) {
+      return flags.UsageError(e.what());
+    }
+  }
 
   net::LcmTransport lcm(url);
   if (name.empty()) {
-    name = DiscoverServer(&lcm, 3000);
+    name = DiscoverServer(&lcm, 3000, client_options.auth);
     if (name.empty()) {
       std::fprintf(stderr, "armenv agent: no server announced itself on %s within 3 s\n",
                    net::kAnnounceChannel);
       return kExitInvalidInput;
     }
   }
-  net::Client client(&lcm, net::ClientOptions{name, timeout_ms, attempts});
+  client_options.server_name = name;
+  net::Client client(&lcm, client_options);
   const auto& spec = client.Spec();
   if (envs > spec.num_envs) {
     std::fprintf(stderr, "armenv agent: --envs %d but server '%s' hosts %d\n", envs, name.c_str(),

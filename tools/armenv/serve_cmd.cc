@@ -2,6 +2,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -41,16 +42,18 @@ extern "C" void OnStopSignal(int) { g_stop.store(true); }
 
 int RunServe(int argc, char** argv, int first) {
   armenv::cli::EnvFlags env;
-  std::string url, name, camera_size;
+  std::string url, name, camera_size, auth_key_file;
   std::string camera = armenv::render::kCameraReach;
   int envs = 1, threads = 1, max_clients = 1024;
+  double retry_horizon = 60, listen = -1;
   double publish_rate = -1;
   long long seed = 0;
   armenv::cli::FlagParser flags(
       "armenv serve",
       "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
       "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
-      "[--publish-rate HZ] [--camera-size WxH [--camera NAME]]");
+      "[--publish-rate HZ] [--camera-size WxH [--camera NAME]] [--auth-key-file FILE] "
+      "[--max-clients N] [--retry-horizon S] [--listen S]");
   armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "envs hosted, default 1");
   flags.AddInt("threads", &threads, "worker threads of the batch, default 1");
@@ -60,7 +63,18 @@ int RunServe(int argc, char** argv, int first) {
   flags.AddDouble("publish-rate", &publish_rate,
                   "joint-state messages per second, 0 = off; default the controllers YAML's "
                   "joint_state_controller publish_rate, else the MJCF's armenv_publish_rate");
-  flags.AddInt("max-clients", &max_clients, "clients in the reply cache, default 1024");
+  flags.AddInt("max-clients", &max_clients,
+               "sessions in the reply cache, default 1024 (a new client is refused with "
+               "RESOURCE_EXHAUSTED while all are inside their retry horizon)");
+  flags.AddDouble("retry-horizon", &retry_horizon,
+                  "seconds a session is kept after its last request before it may be evicted, "
+                  "default 60 (clients retry for 5 s by default)");
+  flags.AddDouble("listen", &listen,
+                  "seconds to listen for another server with this name before serving, default "
+                  "1.5 heartbeat periods (1.5)");
+  flags.AddString("auth-key-file", &auth_key_file,
+                  "shared key (at least 16 bytes, a final newline ignored): every request must "
+                  "carry its HMAC-SHA256, others are dropped and counted; replies are signed");
   flags.AddString("camera-size", &camera_size,
                   "serve camera images of WxH pixels (RGB, e.g. 84x84; at most 19658 pixels so "
                   "one image fits a 64 KB message); default no camera");
@@ -71,6 +85,21 @@ int RunServe(int argc, char** argv, int first) {
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (env.model.empty()) return flags.UsageError("--model is required");
   if (envs < 1 || threads < 1) return flags.UsageError("--envs and --threads must be >= 1");
+  if (max_clients < 1) return flags.UsageError("--max-clients must be >= 1");
+  if (!(retry_horizon >= 0) || !std::isfinite(retry_horizon)) {
+    return flags.UsageError("--retry-horizon must be a finite number of seconds >= 0");
+  }
+  if (listen != -1 && (!(listen >= 0) || !std::isfinite(listen))) {
+    return flags.UsageError("--listen must be a finite number of seconds >= 0");
+  }
+  net::AuthKey auth;
+  if (!auth_key_file.empty()) {
+    try {
+      auth = net::AuthKey::FromFile(auth_key_file);
+    } catch (const std::invalid_argument& e) {
+      return flags.UsageError(e.what());
+    }
+  }
   if (!name.empty() && !net::ValidServerName(name)) {
     return flags.UsageError("--name must be 1-32 characters of [A-Za-z0-9_-], got '" + name + "'");
   }
@@ -113,6 +142,9 @@ int RunServe(int argc, char** argv, int first) {
   options.name = name;
   options.publish_rate = publish_rate;
   options.max_clients = max_clients;
+  options.retry_horizon_s = retry_horizon;
+  options.listen_s = listen >= 0 ? listen : 1.5 * options.announce_period;
+  options.auth = auth;
   net::Server server(&backend, &lcm, options);
 
   // clean shutdown on SIGINT and SIGTERM: the loop notices within 50 ms
@@ -134,9 +166,17 @@ int RunServe(int argc, char** argv, int first) {
     std::printf("armenv serve: camera '%s', %dx%d RGB images on request\n", camera.c_str(),
                 image_width, image_height);
   }
+  if (auth.enabled()) std::printf("armenv serve: requests must be signed (--auth-key-file)\n");
   std::fflush(stdout);
   server.Run(g_stop);
-  std::printf("armenv serve: stopped; %s\n", net::FormatCounters(server.counters()).c_str());
+  if (!server.conflict().empty()) {
+    std::fprintf(stderr, "armenv serve: %s: not serving\n", server.conflict().c_str());
+    std::printf("armenv serve: stopped; %s\n",
+                net::FormatCounters(server.counters(), server.socket_drops()).c_str());
+    return armenv::cli::kExitInvalidInput;
+  }
+  std::printf("armenv serve: stopped; %s\n",
+              net::FormatCounters(server.counters(), server.socket_drops()).c_str());
   return kExitOk;
 }
 

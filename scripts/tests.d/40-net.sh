@@ -41,6 +41,15 @@ exec unshare -n sh -eu -c '
   /usr/bin/python3 -c "import sys, zlib, struct; b = open(sys.argv[1], \"rb\").read(); \
 assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24]) == (84, 84), b[:24]" \
     "$WORK/agent.png" || { echo "net: agent image is not an 84x84 PNG"; exit 1; }
+  # a peer answering first with an OK reply of zero envs: the agent reports a protocol error
+  timeout 60 /usr/bin/python3 "$ROOT/scripts/tests/forged_server.py" nettest forger 30 > "$WORK/forger.out" &
+  FORGER=$!
+  for _ in $(seq 100); do grep -q answering "$WORK/forger.out" 2>/dev/null && break; sleep 0.1; done
+  rc=0
+  timeout 60 "$A" agent --policy zero --envs 2 --steps 5 --name forger > /dev/null 2> "$WORK/forged.err" || rc=$?
+  kill $FORGER 2>/dev/null || true
+  [ "$rc" = 1 ] && grep -q "protocol error from server .forger." "$WORK/forged.err" || { echo "net: agent on a forged reply: exit $rc"; cat "$WORK/forged.err"; exit 1; }
+  cat "$WORK/forged.err"
   # a second server under a taken name hears the first one announce it and refuses to start
   if timeout 30 "$A" serve --model "$MODEL" --envs 1 --name nettest > "$WORK/dup.out" 2> "$WORK/dup.err"; then
     echo "net: a second server named nettest started"; exit 1

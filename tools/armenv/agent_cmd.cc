@@ -91,9 +91,9 @@ int RunAgent(int argc, char** argv, int first) {
 
   net::LcmTransport lcm(url);
   if (name.empty()) {
-    name = DiscoverServer(&lcm, 3000, client_options.auth);
+    name = DiscoverServer(&lcm, 10000, client_options.auth);
     if (name.empty()) {
-      std::fprintf(stderr, "armenv agent: no server announced itself on %s within 3 s\n",
+      std::fprintf(stderr, "armenv agent: no server announced itself on %s within 10 s\n",
                    net::kAnnounceChannel);
       return kExitInvalidInput;
     }

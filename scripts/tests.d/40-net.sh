@@ -24,6 +24,8 @@ exec unshare -n sh -eu -c '
   ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
   export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
   A="$BUILD/bin/armenv"
+  # a failed check must not leave servers running in the namespace
+  trap "kill \$(jobs -p) 2>/dev/null || true" EXIT
   # every wait below is bounded
   lcm-logger --quiet "$WORK/session.lcmlog" > /dev/null 2>&1 &
   LOGGER=$!

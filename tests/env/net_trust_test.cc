@@ -433,9 +433,19 @@ TEST(NetTrust, TheYoungerOfTwoServersWithOneNameStops) {
             std::string::npos)
       << younger.conflict();
   EXPECT_EQ(older.conflict(), "");
-  // Run returns at once for the younger one
+  // Run returns at once for the younger one (a watchdog bounds the wait if it did not)
   std::atomic<bool> stop{false};
+  std::thread watchdog([&] {
+    for (int k = 0; k < 100 && !stop.load(); ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    stop.store(true);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
   younger.Run(stop);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(2));
+  stop.store(true);
+  watchdog.join();
 }
 
 TEST(NetTrust, AServerRefusesToStartUnderATakenName) {

@@ -15,8 +15,8 @@ namespace {
 // (key, bytes) => HMAC-SHA256 of the bytes into tag (kAuthTagBytes)
 void Tag(const std::string& key, const uint8_t* data, int size, uint8_t* tag) {
   unsigned int length = 0;
-  if (HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), data,
-           static_cast<size_t>(size), tag, &length) == nullptr ||
+  if (HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), data, static_cast<size_t>(size),
+           tag, &length) == nullptr ||
       length != kAuthTagBytes) {
     throw std::runtime_error("HMAC-SHA256 failed (libcrypto)");
   }
@@ -48,8 +48,8 @@ AuthKey AuthKey::FromFile(const std::string& path) {
   if (!in) throw std::invalid_argument("auth key file '" + path + "' cannot be opened");
   std::string key((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // a final newline (echo, an editor) is not part of the key
-  while (!key.empty() && (key.back() == '\n' || key.back() == '\r' || key.back() == ' ' ||
-                          key.back() == '\t')) {
+  while (!key.empty() &&
+         (key.back() == '\n' || key.back() == '\r' || key.back() == ' ' || key.back() == '\t')) {
     key.pop_back();
   }
   try {

@@ -28,8 +28,8 @@ std::string Hex(int64_t v) {
 
 bool KnownStatus(int8_t s) {
   return s == kStatusOk || s == kStatusInvalidArgument || s == kStatusNotFound ||
-         s == kStatusResourceExhausted || s == kStatusFailedPrecondition ||
-         s == kStatusAborted || s == kStatusInternal;
+         s == kStatusResourceExhausted || s == kStatusFailedPrecondition || s == kStatusAborted ||
+         s == kStatusInternal;
 }
 
 bool Finite(const std::vector<double>& v) {
@@ -229,7 +229,8 @@ const armenv_msgs::spec_reply_t& Client::Spec() {
   armenv_msgs::spec_request_t r;
   r.protocol_version = kProtocolVersion;
   Send(channels_.spec_request, &r, Expect::kSpec);
-  if (!KnownStatus(spec_reply_.status)) Fail("unknown status " + std::to_string(spec_reply_.status));
+  if (!KnownStatus(spec_reply_.status))
+    Fail("unknown status " + std::to_string(spec_reply_.status));
   if (spec_reply_.status != kStatusOk) throw RequestError(spec_reply_.status, spec_reply_.message);
   if (spec_reply_.protocol_version != kProtocolVersion) {
     throw std::runtime_error("server '" + options_.server_name + "' speaks protocol version " +
@@ -333,9 +334,9 @@ armenv_msgs::image_reply_t Client::Image(int32_t env_id) {
   if (m.env_id != env_id || m.width != spec_->image_width || m.height != spec_->image_height ||
       m.channels != 3 || m.num_bytes != bytes || m.episode_step < 0 || !std::isfinite(m.sim_time)) {
     Fail("image reply for env " + std::to_string(m.env_id) + " of " + std::to_string(m.width) +
-         "x" + std::to_string(m.height) + "x" + std::to_string(m.channels) + " to a request for env " +
-         std::to_string(env_id) + " of the spec's " + std::to_string(spec_->image_width) + "x" +
-         std::to_string(spec_->image_height) + "x3");
+         "x" + std::to_string(m.height) + "x" + std::to_string(m.channels) +
+         " to a request for env " + std::to_string(env_id) + " of the spec's " +
+         std::to_string(spec_->image_width) + "x" + std::to_string(spec_->image_height) + "x3");
   }
   return std::move(image_reply_);
 }

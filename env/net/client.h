@@ -64,10 +64,10 @@ class TimeoutError : public std::runtime_error {
 };
 
 struct ClientStats {
-  int64_t requests = 0;  // requests completed (a reply arrived)
-  int64_t sends = 0;     // publishes, retries included
-  int64_t retries = 0;   // resends after a timeout
-  int64_t ignored = 0;   // replies for other clients or older requests, or malformed
+  int64_t requests = 0;         // requests completed (a reply arrived)
+  int64_t sends = 0;            // publishes, retries included
+  int64_t retries = 0;          // resends after a timeout
+  int64_t ignored = 0;          // replies for other clients or older requests, or malformed
   int64_t unauthenticated = 0;  // replies dropped for a missing or wrong HMAC trailer
   int64_t rekeys = 0;           // fresh client ids taken after an ABORTED first send
 };

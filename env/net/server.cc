@@ -149,10 +149,8 @@ void Server::OnAnnounce(const uint8_t* data, int size) {
   // only a heartbeat signed with our key counts when we have one (others cannot stop us)
   if (!options_.auth.Verify(data, size)) return;
   armenv_msgs::announce_t a;
-  if (SafeDecode(AnnounceSchema(), data, options_.auth.PayloadSize(size), &a) !=
-          WireError::kNone ||
-      a.server_name != options_.name || a.incarnation_id == incarnation_id_ ||
-      !conflict_.empty()) {
+  if (SafeDecode(AnnounceSchema(), data, options_.auth.PayloadSize(size), &a) != WireError::kNone ||
+      a.server_name != options_.name || a.incarnation_id == incarnation_id_ || !conflict_.empty()) {
     return;
   }
   // two servers with one name: the younger one stops (a tie goes by incarnation id); while
@@ -507,8 +505,8 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
       const std::string& name = reset_.option_names[i];
       const double value = reset_.option_values[i];
       if (!PrintableName(name)) {
-        return fail(kStatusInvalidArgument, "reset option name '" + name +
-                                                "' has bytes outside printable ASCII");
+        return fail(kStatusInvalidArgument,
+                    "reset option name '" + name + "' has bytes outside printable ASCII");
       }
       const auto known_name = std::find(spec.reset_options.begin(), spec.reset_options.end(), name);
       if (known_name == spec.reset_options.end()) {

@@ -65,20 +65,20 @@ struct ServerOptions {
 };
 
 struct ServerCounters {
-  int64_t requests = 0;      // well-formed requests, duplicates included
-  int64_t replies = 0;       // replies published, re-sent ones included
-  int64_t errors = 0;        // replies with a status other than OK
-  int64_t dropped = 0;       // messages dropped undecoded
-  int64_t duplicates = 0;    // repeats answered from the cache
-  int64_t stale = 0;         // requests older than the client's last one (or reused ids)
+  int64_t requests = 0;          // well-formed requests, duplicates included
+  int64_t replies = 0;           // replies published, re-sent ones included
+  int64_t errors = 0;            // replies with a status other than OK
+  int64_t dropped = 0;           // messages dropped undecoded
+  int64_t duplicates = 0;        // repeats answered from the cache
+  int64_t stale = 0;             // requests older than the client's last one (or reused ids)
   int64_t unauthenticated = 0;   // requests dropped for a missing or wrong HMAC trailer
   int64_t sessions_refused = 0;  // new clients refused: every session inside its horizon
   int64_t evictions = 0;         // sessions evicted (idle beyond the retry horizon)
-  int64_t env_steps = 0;     // env steps taken
-  int64_t env_resets = 0;    // env resets done
-  int64_t images = 0;        // camera images sent (re-sent ones not counted)
-  int64_t joint_states = 0;  // joint-state messages published
-  int64_t announces = 0;     // heartbeats published
+  int64_t env_steps = 0;         // env steps taken
+  int64_t env_resets = 0;        // env resets done
+  int64_t images = 0;            // camera images sent (re-sent ones not counted)
+  int64_t joint_states = 0;      // joint-state messages published
+  int64_t announces = 0;         // heartbeats published
 };
 
 // (counters, the socket's kernel drops or -1) => "requests=… replies=… errors=… dropped=…

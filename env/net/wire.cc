@@ -157,9 +157,9 @@ WireError ValidateMessage(const MessageSchema& schema, const uint8_t* data, int6
 }
 
 const MessageSchema& SpecRequestSchema() {
-  static const MessageSchema s = BuildSchema(
-      "spec_request_t", armenv_msgs::spec_request_t::getHash(),
-      {{"utime", kI64},
+  static const MessageSchema s =
+      BuildSchema("spec_request_t", armenv_msgs::spec_request_t::getHash(),
+                  {{"utime", kI64},
                    {"client_id", kI64},
                    {"request_id", kI64},
                    {"protocol_version", kI32},
@@ -315,36 +315,22 @@ const MessageSchema& ImageReplySchema() {
 }
 
 const MessageSchema& StatusRequestSchema() {
-  static const MessageSchema s =
-      BuildSchema("status_request_t", armenv_msgs::status_request_t::getHash(),
-                  {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}, {"incarnation_id", kI64}});
+  static const MessageSchema s = BuildSchema(
+      "status_request_t", armenv_msgs::status_request_t::getHash(),
+      {{"utime", kI64}, {"client_id", kI64}, {"request_id", kI64}, {"incarnation_id", kI64}});
   return s;
 }
 
 const MessageSchema& StatusReplySchema() {
   static const MessageSchema s =
       BuildSchema("status_reply_t", armenv_msgs::status_reply_t::getHash(),
-                  {{"utime", kI64},
-                   {"client_id", kI64},
-                   {"request_id", kI64},
-                   {"status", kI8},
-                   {"message", kStr},
-                   {"server_name", kStr},
-                   {"uptime_s", kF64},
-                   {"num_envs", kI32},
-                   {"num_clients", kI32},
-                   {"requests", kI64},
-                   {"replies", kI64},
-                   {"errors", kI64},
-                   {"dropped", kI64},
-                   {"duplicates", kI64},
-                   {"stale", kI64},
-                   {"env_steps", kI64},
-                   {"env_resets", kI64},
-                   {"incarnation_id", kI64},
-                   {"spec_hash", kI64},
-                   {"unauthenticated", kI64},
-                   {"sessions_refused", kI64},
+                  {{"utime", kI64},       {"client_id", kI64},       {"request_id", kI64},
+                   {"status", kI8},       {"message", kStr},         {"server_name", kStr},
+                   {"uptime_s", kF64},    {"num_envs", kI32},        {"num_clients", kI32},
+                   {"requests", kI64},    {"replies", kI64},         {"errors", kI64},
+                   {"dropped", kI64},     {"duplicates", kI64},      {"stale", kI64},
+                   {"env_steps", kI64},   {"env_resets", kI64},      {"incarnation_id", kI64},
+                   {"spec_hash", kI64},   {"unauthenticated", kI64}, {"sessions_refused", kI64},
                    {"socket_drops", kI64}});
   return s;
 }

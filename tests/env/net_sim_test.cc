@@ -189,15 +189,15 @@ TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
   }
   EXPECT_EQ(server.counters().env_resets, 1);
   // in range: accepted, and the joint starts there
-  const size_t k = std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), joint) -
-                   spec.reset_option_names.begin();
+  const size_t k =
+      std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), joint) -
+      spec.reset_option_names.begin();
   ASSERT_LT(k, spec.reset_option_names.size());
   const double q = 0.5 * (spec.reset_option_low[k] + spec.reset_option_high[k]);
   const auto r = client.Reset({0}, {}, {{joint, q}});
   EXPECT_NEAR(r.observation[0][0], q, 1e-12);
   // stepping after the refused resets is normal
-  EXPECT_EQ(client.Step({0}, kModeTorque, {std::vector<double>(arm->nu(), 0.0)}).status,
-            kStatusOk);
+  EXPECT_EQ(client.Step({0}, kModeTorque, {std::vector<double>(arm->nu(), 0.0)}).status, kStatusOk);
 }
 
 }  // namespace

@@ -236,8 +236,8 @@ TEST(NetTrust, AuthKeyDropsAndCountsEveryUnsignedRequest) {
   good.Reset({0});
   EXPECT_EQ(good.Step({0}, kPosition, {{1, 1}}).status, kStatusOk);
   ASSERT_FALSE(replies.messages.empty());
-  EXPECT_TRUE(key.Verify(replies.messages.back().data(),
-                         static_cast<int>(replies.messages.back().size())));
+  EXPECT_TRUE(
+      key.Verify(replies.messages.back().data(), static_cast<int>(replies.messages.back().size())));
   EXPECT_EQ(replies.LastBatch(kAuthTagBytes).status, kStatusOk);
 
   // no key, a wrong key, a forged trailer: dropped and counted, nothing acts
@@ -429,8 +429,7 @@ TEST(NetTrust, TheYoungerOfTwoServersWithOneNameStops) {
   older.Tick(105);  // up 5 s
   younger.Tick(200);
   Pump(&lcm);
-  EXPECT_NE(younger.conflict().find("another server announces the name 'dup'"),
-            std::string::npos)
+  EXPECT_NE(younger.conflict().find("another server announces the name 'dup'"), std::string::npos)
       << younger.conflict();
   EXPECT_EQ(older.conflict(), "");
   // Run returns at once for the younger one (a watchdog bounds the wait if it did not)

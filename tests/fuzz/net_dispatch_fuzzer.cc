@@ -2,8 +2,9 @@
 // exactly-once cache, replies) and the client's reply path, on the toy backend.
 //
 // Input: byte 0 picks the channel (the server's six request channels and the heartbeat channel
-// it listens to for name conflicts, the client's four reply channels); when bit 0 of byte 1 is set the rest is prefixed with the right type's
-// fingerprint, so the fuzzer reaches past the fingerprint check at once.
+// it listens to for name conflicts, the client's four reply channels); when bit 0 of byte 1 is set
+// the rest is prefixed with the right type's fingerprint, so the fuzzer reaches past the
+// fingerprint check at once.
 #include <cstdint>
 #include <cstring>
 #include <map>

@@ -241,6 +241,8 @@ armenv_msgs::batch_reply_t ConcatReplies(const std::vector<armenv_msgs::batch_re
     out.step_type.insert(out.step_type.end(), r.step_type.begin(), r.step_type.end());
     out.discount.insert(out.discount.end(), r.discount.begin(), r.discount.end());
     out.episode_step.insert(out.episode_step.end(), r.episode_step.begin(), r.episode_step.end());
+    out.action_clipped.insert(out.action_clipped.end(), r.action_clipped.begin(),
+                              r.action_clipped.end());
     out.request_id = r.request_id;
   }
   return out;

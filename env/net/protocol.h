@@ -34,8 +34,12 @@ inline constexpr int8_t kStepLast = armenv_msgs::batch_reply_t::STEP_LAST;
 // action modes (step_request_t::MODE_*)
 inline constexpr int8_t kModePosition = 1;
 inline constexpr int8_t kModeTorque = 2;
+inline constexpr int8_t kModeNormalizedPosition = 3;
+inline constexpr int8_t kModeNormalizedTorque = 4;
 static_assert(kModePosition == armenv_msgs::step_request_t::MODE_POSITION &&
-              kModeTorque == armenv_msgs::step_request_t::MODE_TORQUE);
+              kModeTorque == armenv_msgs::step_request_t::MODE_TORQUE &&
+              kModeNormalizedPosition == armenv_msgs::step_request_t::MODE_NORMALIZED_POSITION &&
+              kModeNormalizedTorque == armenv_msgs::step_request_t::MODE_NORMALIZED_TORQUE);
 
 // (status code) => "OK", "INVALID_ARGUMENT", ... ("UNKNOWN(n)" otherwise)
 std::string StatusName(int8_t status);

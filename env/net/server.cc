@@ -64,7 +64,7 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
   if (spec.num_envs < 1) throw std::invalid_argument("the backend hosts no envs");
   if (spec.modes.empty()) throw std::invalid_argument("the backend has no action mode");
   // how many envs one request may carry so that request and reply stay under 64 KB
-  const int per_reply = 8 * spec.obs_dim + 28;
+  const int per_reply = 8 * spec.obs_dim + 29;
   const int per_step = 4 + 8 * spec.action_dim;
   max_envs_per_request_ =
       std::min({spec.num_envs, (kMaxMessageBytes - kReplyOverheadBytes) / per_reply,
@@ -420,6 +420,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   batch_.step_type.assign(n, kStepMid);
   batch_.discount.assign(n, 1.0);
   batch_.episode_step.assign(n, 0);
+  batch_.action_clipped.assign(n, 0);
   try {
     if (kind == Kind::kReset) {
       backend_->Reset(ids, reset_.num_seeds ? &reset_.seeds : nullptr, reset_options_, &batch_);

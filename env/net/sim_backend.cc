@@ -35,8 +35,8 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
                        uint64_t base_seed)
     : model_(std::move(model)),
       batch_(model_, num_envs, num_threads),
-      base_seed_(base_seed),
-      resets_(num_envs, 0) {
+      base_seed_(base_seed) {
+  batch_.Seed(base_seed_);
   const mjModel* m = model_->mj();
   const sim::EnvConfig& config = model_->config();
   spec_.model_name = m->names;  // the model name is the first entry of mjModel.names
@@ -60,6 +60,10 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
   };
   add_mode(sim::ActionMode::kTorque, kModeTorque);
   if (model_->has_gains()) add_mode(sim::ActionMode::kPosition, kModePosition);
+  if (model_->effort_limited()) add_mode(sim::ActionMode::kNormalizedTorque, kModeNormalizedTorque);
+  if (model_->has_gains()) {
+    add_mode(sim::ActionMode::kNormalizedPosition, kModeNormalizedPosition);
+  }
   spec_.action_dim = model_->nu();
   const sim::ObservationSpec& obs = model_->observation_spec();
   spec_.obs_dim = obs.size;
@@ -109,21 +113,17 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
   if (target_given == 3) shared.target = target;
   reset_options_.assign(n, shared);
 
-  // seeds: given, or the env's next unseeded one
-  seeds_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    seeds_[i] = seeds ? static_cast<uint64_t>((*seeds)[i])
-                      : sim::DeriveEnvSeed(sim::DeriveEnvSeed(base_seed_, resets_[env_ids[i]]),
-                                           static_cast<uint64_t>(env_ids[i]));
+  // seeds: given, or none (every env continues its own stream)
+  if (seeds) {
+    seeds_.resize(n);
+    for (int i = 0; i < n; ++i) seeds_[i] = static_cast<uint64_t>((*seeds)[i]);
   }
   obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
   try {
-    batch_.Reset(env_ids.data(), n, seeds_.data(), reset_options_.data(), obs_.data());
+    batch_.Reset(env_ids.data(), n, seeds ? seeds_.data() : nullptr, reset_options_.data(),
+                 obs_.data());
   } catch (const sim::EnvError& e) {
     throw BackendError(StatusOf(e.code()), e.what());
-  }
-  if (!seeds) {
-    for (int32_t id : env_ids) ++resets_[id];
   }
   CopyObservations(n, out);
   for (int i = 0; i < n; ++i) out->step_type[i] = kStepFirst;
@@ -138,8 +138,12 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
   for (int i = 0; i < n; ++i) std::copy(actions[i].begin(), actions[i].end(), &actions_[i * a]);
   results_.resize(n);
   obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
-  const sim::ActionMode sim_mode =
-      mode == kModePosition ? sim::ActionMode::kPosition : sim::ActionMode::kTorque;
+  const sim::ActionMode sim_mode = mode == kModePosition ? sim::ActionMode::kPosition
+                                   : mode == kModeNormalizedTorque
+                                       ? sim::ActionMode::kNormalizedTorque
+                                   : mode == kModeNormalizedPosition
+                                       ? sim::ActionMode::kNormalizedPosition
+                                       : sim::ActionMode::kTorque;
   try {
     batch_.Step(env_ids.data(), n, sim_mode, actions_.data(), n * a, results_.data(), obs_.data());
   } catch (const sim::EnvError& e) {
@@ -155,6 +159,7 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
     out->step_type[i] = static_cast<int8_t>(r.step_type);
     out->discount[i] = r.discount;
     out->episode_step[i] = batch_.env(env_ids[i]).episode_step();
+    out->action_clipped[i] = r.action_clipped;
   }
 }
 

@@ -1,13 +1,15 @@
 // The LCM server's Backend on env/sim's Batch: N envs of one ArmModel on a worker pool.
 //
 // Mapping (README, section "protocol"):
-//   - modes: torque (kModeTorque) always, position (kModePosition) when the model has gains;
-//     the action bounds are the ArmModel's ActionSpec of each mode;
+//   - modes: torque (kModeTorque) always, position (kModePosition) and normalized_position
+//     when the model has gains, normalized_torque when every effort limit is finite; the action
+//     bounds are the ArmModel's ActionSpec of each mode; action_clipped is StepResult's;
 //   - observation: the ArmModel's ObservationSpec, fields and bounds as they are;
 //   - reset options: target_x/target_y/target_z (reach; all three or none) and q_JOINT (the
 //     initial position of an actuated joint; the others start at qpos0);
-//   - a reset without seeds gives env i its k-th seed DeriveEnvSeed(DeriveEnvSeed(base, k), i),
-//     so unseeded resets still differ from episode to episode and are reproducible;
+//   - a reset without seeds continues each env's own RNG stream (Env::ResetUnseeded), the
+//     stream of its last seed, or DeriveEnvSeed(base, i) before any: reset(seed=s) then reset()
+//     is reproducible, and an unseeded reset is the episode an autoreset would have begun;
 //   - EnvError codes become the matching status codes;
 //   - camera images (EnableCamera): one offscreen renderer shared by all envs, drawing env i's
 //     current state on request; its failures are INTERNAL error replies, never a crash.
@@ -56,7 +58,6 @@ class SimBackend : public Backend {
   sim::Batch batch_;
   EnvSpec spec_;
   uint64_t base_seed_;
-  std::vector<uint64_t> resets_;  // (num_envs) unseeded resets so far, per env
   // scratch, grown on demand
   std::vector<double> actions_;                   // (n x action_dim)
   std::vector<double> obs_;                       // (n x obs_dim)

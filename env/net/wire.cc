@@ -267,7 +267,8 @@ const MessageSchema& BatchReplySchema() {
                                               {"diverged", kI8, "num_envs"},
                                               {"step_type", kI8, "num_envs"},
                                               {"discount", kF64, "num_envs"},
-                                              {"episode_step", kI32, "num_envs"}});
+                                              {"episode_step", kI32, "num_envs"},
+                                              {"action_clipped", kI8, "num_envs"}});
   return s;
 }
 

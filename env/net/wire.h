@@ -7,6 +7,8 @@
 // random messages encoded by lcm-gen's own code); only bytes that pass are handed to decode().
 #pragma once
 
+#include <armenv_msgs/spec_reply_t.hpp>
+
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -20,7 +22,7 @@ inline constexpr int kMaxMessageBytes = 60000;
 
 // the protocol version carried in spec_reply_t and announce_t
 // (2: camera images, image_request_t / image_reply_t and the spec's image fields)
-inline constexpr int32_t kProtocolVersion = 2;
+inline constexpr int32_t kProtocolVersion = armenv_msgs::spec_reply_t::PROTOCOL_VERSION;
 
 enum class FieldKind { kInt8, kInt16, kInt32, kInt64, kFloat, kDouble, kString };
 

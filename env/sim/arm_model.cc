@@ -93,7 +93,16 @@ std::string NameOf(const mjModel* m, int type, int id) {
 }  // namespace
 
 const char* ActionModeName(ActionMode mode) {
-  return mode == ActionMode::kTorque ? "torque" : "position";
+  switch (mode) {
+    case ActionMode::kPosition:
+      return "position";
+    case ActionMode::kNormalizedTorque:
+      return "normalized_torque";
+    case ActionMode::kNormalizedPosition:
+      return "normalized_position";
+    default:
+      return "torque";
+  }
 }
 
 const ObservationField* ObservationSpec::Find(const std::string& name) const {
@@ -365,21 +374,34 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   }
   target_size_ = task.kind == TaskKind::kReach ? 3 : task.kind == TaskKind::kTrack ? nu : 0;
 
-  // action specs
-  for (ActionSpec* spec : {&torque_spec_, &position_spec_}) {
-    spec->mode = spec == &torque_spec_ ? ActionMode::kTorque : ActionMode::kPosition;
+  // action specs: finite position bounds for every joint (unlimited hinge: one turn, unlimited
+  // slide: the reach radius), [-1, 1] for the normalized modes
+  effort_limited_ = true;
+  for (const auto& aj : joints_) {
+    effort_limited_ &= std::isfinite(aj.effort_low) && std::isfinite(aj.effort_high);
+  }
+  for (ActionSpec* spec : {&torque_spec_, &position_spec_, &normalized_torque_spec_,
+                           &normalized_position_spec_}) {
+    spec->mode = spec == &torque_spec_              ? ActionMode::kTorque
+                 : spec == &position_spec_          ? ActionMode::kPosition
+                 : spec == &normalized_torque_spec_ ? ActionMode::kNormalizedTorque
+                                                    : ActionMode::kNormalizedPosition;
     spec->size = nu;
     spec->names.clear();
     spec->low.clear();
     spec->high.clear();
     for (const auto& aj : joints_) {
       spec->names.push_back(aj.name);
-      if (spec->mode == ActionMode::kTorque) {
+      if (IsNormalizedMode(spec->mode)) {
+        spec->low.push_back(-1.0);
+        spec->high.push_back(1.0);
+      } else if (spec->mode == ActionMode::kTorque) {
         spec->low.push_back(aj.effort_low);
         spec->high.push_back(aj.effort_high);
       } else {
-        spec->low.push_back(aj.limited ? aj.range[0] : -kInf);
-        spec->high.push_back(aj.limited ? aj.range[1] : kInf);
+        const double half = aj.slide ? reach_radius_ : M_PI;
+        spec->low.push_back(aj.limited ? aj.range[0] : -half);
+        spec->high.push_back(aj.limited ? aj.range[1] : half);
       }
     }
   }

@@ -30,9 +30,22 @@ namespace armenv::sim {
 // how an action is interpreted; chosen per step request
 enum class ActionMode : int8_t {
   kTorque = 0,    // effort per actuated joint, N·m (hinge) or N (slide), before the effort clamp
-  kPosition = 1,  // PID target per actuated joint, rad or m (clamped to the joint range)
+  kPosition = 1,  // PID target per actuated joint, rad or m (within the position bounds)
+  // a value in [-1, 1] per actuated joint, mapped linearly onto the torque bounds (the effort
+  // limits: -1 -> low, 1 -> high); offered when every effort limit is finite
+  kNormalizedTorque = 2,
+  // a value in [-1, 1] per actuated joint, mapped linearly onto the position bounds
+  kNormalizedPosition = 3,
 };
+// "torque" | "position" | "normalized_torque" | "normalized_position"
 const char* ActionModeName(ActionMode mode);
+// (mode) => whether the action drives the position PID (position and normalized_position)
+inline bool IsPositionMode(ActionMode mode) {
+  return mode == ActionMode::kPosition || mode == ActionMode::kNormalizedPosition;
+}
+inline bool IsNormalizedMode(ActionMode mode) {
+  return mode == ActionMode::kNormalizedTorque || mode == ActionMode::kNormalizedPosition;
+}
 
 // one actuated joint, resolved once
 struct ActuatedJoint {
@@ -90,8 +103,12 @@ struct ActionSpec {
   ActionMode mode = ActionMode::kTorque;
   int size = 0;
   std::vector<std::string> names;  // (size) joint names
-  std::vector<double> low;         // (size) torque: effort limit; position: joint range
-  std::vector<double> high;        // (size) (+-inf when unlimited; such values are still legal)
+  // (size) torque: the effort limits (+-inf when unlimited); position: the joint range, for an
+  // unlimited hinge [-pi, pi] (every angle has an equivalent target there: its PID error is the
+  // shortest angle), for an unlimited slide +-reach_radius; normalized modes: [-1, 1]. Values
+  // outside are clipped (action_clipped) or rejected, as torque_policy / position_policy say.
+  std::vector<double> low;
+  std::vector<double> high;  // (size)
 };
 
 // slack added around joint ranges in the qpos/pid_error bounds: MuJoCo's joint limits are soft
@@ -132,8 +149,19 @@ class ArmModel {
   const std::string& gains_source() const { return gains_source_; }
   const ObservationSpec& observation_spec() const { return obs_spec_; }
   const ActionSpec& action_spec(ActionMode mode) const {
-    return mode == ActionMode::kTorque ? torque_spec_ : position_spec_;
+    switch (mode) {
+      case ActionMode::kPosition:
+        return position_spec_;
+      case ActionMode::kNormalizedTorque:
+        return normalized_torque_spec_;
+      case ActionMode::kNormalizedPosition:
+        return normalized_position_spec_;
+      default:
+        return torque_spec_;
+    }
   }
+  // whether every actuated joint has finite effort limits (normalized_torque is possible)
+  bool effort_limited() const { return effort_limited_; }
   // size of the task target (reach 3, track nu, none 0)
   int target_size() const { return target_size_; }
   // radius around the world origin that bounds every site position, m
@@ -163,6 +191,9 @@ class ArmModel {
   ObservationSpec obs_spec_;
   ActionSpec torque_spec_;
   ActionSpec position_spec_;
+  ActionSpec normalized_torque_spec_;
+  ActionSpec normalized_position_spec_;
+  bool effort_limited_ = false;
   int target_size_ = 0;
   double reach_radius_ = 0;
   std::string model_hash_;

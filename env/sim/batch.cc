@@ -119,6 +119,11 @@ Batch::Batch(std::shared_ptr<const ArmModel> model, int num_envs, int num_thread
   seeds_.assign(num_envs, 0);
   for (int i = 0; i < num_envs; ++i) all_ids_.push_back(i);
   pool_ = std::make_unique<WorkerPool>(num_threads);
+  Seed(0);
+}
+
+void Batch::Seed(uint64_t seed) {
+  for (int i = 0; i < num_envs(); ++i) envs_[i].Seed(DeriveEnvSeed(seed, i));
 }
 
 Batch::~Batch() = default;
@@ -153,7 +158,6 @@ void Batch::CheckIds(const int* env_ids, int n) const {
 void Batch::Reset(const int* env_ids, int n, const uint64_t* seeds, const ResetOptions* options,
                   double* obs_out) {
   CheckIds(env_ids, n);
-  if (n > 0 && !seeds) Invalid("null seed list");
   // validate every env's options before resetting any
   if (options) {
     for (int r = 0; r < n; ++r) {
@@ -168,7 +172,11 @@ void Batch::Reset(const int* env_ids, int n, const uint64_t* seeds, const ResetO
   static const ResetOptions kDefaults;
   pool_->ParallelFor(n, [&](int r) {
     Env& e = envs_[env_ids[r]];
-    e.Reset(seeds[r], options ? options[r] : kDefaults);
+    if (seeds) {
+      e.Reset(seeds[r], options ? options[r] : kDefaults);
+    } else {
+      e.ResetUnseeded(options ? options[r] : kDefaults);
+    }
     if (obs_out) e.Observe(obs_out + static_cast<size_t>(r) * obs_size);
   });
 }

@@ -12,7 +12,8 @@
 //
 // A Batch serves one caller at a time (calls must not overlap); it parallelises inside a call.
 //
-// Determinism: env i reset through ResetAll(seed) uses DeriveEnvSeed(seed, i); every env's
+// Determinism: env i reset through ResetAll(seed) uses DeriveEnvSeed(seed, i) (= seed + i, as
+// Gymnasium's SyncVectorEnv seeds its envs); every env's
 // trajectory depends only on its own seed, options and actions, so results are bit-identical
 // for any thread count, batch size, id order or split of the ids over requests.
 #pragma once
@@ -45,8 +46,9 @@ class Batch {
   // direct access to one env (throws EnvError kNotFound for a bad id)
   const Env& env(int id) const;
 
-  // (env ids (n), seeds (n), options (n, or null for defaults), obs_out (n x observation_size,
-  // or null)) => each listed env reset with its seed; observations written row by row.
+  // (env ids (n), seeds (n, or null: every listed env continues its own RNG stream, as
+  // Env::ResetUnseeded), options (n, or null for defaults), obs_out (n x observation_size, or
+  // null)) => each listed env reset; observations written row by row.
   void Reset(const int* env_ids, int n, const uint64_t* seeds, const ResetOptions* options,
              double* obs_out);
 
@@ -59,6 +61,10 @@ class Batch {
   // listed env in `mode`; autoreset as in Env::Step.
   void Step(const int* env_ids, int n, ActionMode mode, const double* actions, int actions_length,
             StepResult* results, double* obs_out);
+
+  // (seed) => env i's RNG stream restarts from DeriveEnvSeed(seed, i), no env is reset (what
+  // unseeded resets and autoresets draw from; the constructor calls Seed(0))
+  void Seed(uint64_t seed);
 
   // (mode, actions (num_envs x action_size), results (num_envs), obs_out or null) => every env
   void StepAll(ActionMode mode, const double* actions, StepResult* results, double* obs_out);

@@ -32,9 +32,7 @@ uint64_t SplitMix64(uint64_t x) {
 
 }  // namespace
 
-uint64_t DeriveEnvSeed(uint64_t seed, uint64_t index) {
-  return SplitMix64(SplitMix64(seed) ^ SplitMix64(index + 0x632be59bd9b4e019ull));
-}
+uint64_t DeriveEnvSeed(uint64_t seed, uint64_t index) { return seed + index; }
 
 Env::Env(std::shared_ptr<const ArmModel> model) : model_(std::move(model)) {
   if (!model_) throw std::invalid_argument("Env: null model");
@@ -46,6 +44,7 @@ Env::Env(std::shared_ptr<const ArmModel> model) : model_(std::move(model)) {
   command_.assign(nu, 0.0);
   target_.assign(model_->target_size(), 0.0);
   q0_.assign(nu, 0.0);
+  Seed(0);
   // site positions of qpos0, so Observe before Reset is meaningful
   mj_kinematics(model_->mj(), data_.get());
 }
@@ -70,9 +69,17 @@ void Env::ValidateResetOptions(const ResetOptions& options) const {
 void Env::Reset(uint64_t seed, const ResetOptions& options) {
   // validate everything first: a failed reset changes nothing
   ValidateResetOptions(options);
-  rng_.seed(seed);
+  Seed(seed);
   BeginEpisode(&options);
 }
+
+void Env::ResetUnseeded(const ResetOptions& options) {
+  ValidateResetOptions(options);
+  BeginEpisode(&options);
+}
+
+// neighbouring seeds (DeriveEnvSeed's seed + index) must give unrelated streams: hash first
+void Env::Seed(uint64_t seed) { rng_.seed(SplitMix64(seed)); }
 
 void Env::BeginEpisode(const ResetOptions* options) {
   const mjModel* m = model_->mj();
@@ -134,13 +141,19 @@ void Env::ValidateAction(ActionMode mode, const double* action, int action_lengt
   if (!started_) {
     throw EnvError(EnvErrorCode::kFailedPrecondition, "step before the first reset");
   }
-  if (mode != ActionMode::kTorque && mode != ActionMode::kPosition) {
+  if (mode != ActionMode::kTorque && mode != ActionMode::kPosition &&
+      mode != ActionMode::kNormalizedTorque && mode != ActionMode::kNormalizedPosition) {
     Invalid("unknown action mode " + std::to_string(static_cast<int>(mode)));
   }
-  if (mode == ActionMode::kPosition && !model_->has_gains()) {
+  if (IsPositionMode(mode) && !model_->has_gains()) {
     throw EnvError(EnvErrorCode::kFailedPrecondition,
-                   "position mode needs PID gains: give a controllers YAML or an MJCF with "
-                   "armenv_pid_* numerics");
+                   std::string(ActionModeName(mode)) +
+                       " mode needs PID gains: give a controllers YAML or an MJCF with "
+                       "armenv_pid_* numerics");
+  }
+  if (mode == ActionMode::kNormalizedTorque && !model_->effort_limited()) {
+    throw EnvError(EnvErrorCode::kFailedPrecondition,
+                   "normalized_torque mode needs a finite effort limit on every actuator");
   }
   const int nu = model_->nu();
   if (action_length != nu) {
@@ -149,16 +162,19 @@ void Env::ValidateAction(ActionMode mode, const double* action, int action_lengt
   }
   if (nu > 0 && !action) Invalid("action: null");
   const auto& joints = model_->joints();
+  const ActionSpec& spec = model_->action_spec(mode);
+  const bool reject = IsPositionMode(mode)
+                          ? model_->config().position_policy == PositionPolicy::kReject
+                          : model_->config().torque_policy == TorquePolicy::kReject;
   for (int k = 0; k < nu; ++k) {
     if (!std::isfinite(action[k])) {
       Invalid("action[" + std::to_string(k) + "] (" + joints[k].name + ") is not finite");
     }
-    if (mode == ActionMode::kTorque && model_->config().torque_policy == TorquePolicy::kReject &&
-        (action[k] < joints[k].effort_low || action[k] > joints[k].effort_high)) {
+    if (reject && (action[k] < spec.low[k] || action[k] > spec.high[k])) {
       Invalid("action[" + std::to_string(k) + "] (" + joints[k].name +
-              ") = " + std::to_string(action[k]) + " outside the effort limits [" +
-              std::to_string(joints[k].effort_low) + ", " + std::to_string(joints[k].effort_high) +
-              "] (torque_policy reject)");
+              ") = " + std::to_string(action[k]) + " outside the " + ActionModeName(mode) +
+              " bounds [" + std::to_string(spec.low[k]) + ", " + std::to_string(spec.high[k]) +
+              "] (" + (IsPositionMode(mode) ? "position" : "torque") + "_policy reject)");
     }
   }
 }
@@ -185,18 +201,24 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
     return;
   }
 
-  // the commands: clipped torques, or targets clamped to the joint ranges
+  // the commands: the action clipped to its bounds, normalized values mapped onto the torque
+  // or position bounds (-1 -> low, 1 -> high)
+  const ActionSpec& spec = model_->action_spec(mode);
+  const ActionSpec& physical =
+      model_->action_spec(IsPositionMode(mode) ? ActionMode::kPosition : ActionMode::kTorque);
+  bool clipped = false;
   for (int k = 0; k < nu; ++k) {
-    const ActuatedJoint& j = joints[k];
-    command_[k] = mode == ActionMode::kTorque
-                      ? std::clamp(action[k], j.effort_low, j.effort_high)
-                      : (j.limited ? std::clamp(action[k], j.range[0], j.range[1]) : action[k]);
+    const double a = std::clamp(action[k], spec.low[k], spec.high[k]);
+    clipped |= a != action[k];
+    command_[k] = IsNormalizedMode(mode)
+                      ? physical.low[k] + 0.5 * (a + 1.0) * (physical.high[k] - physical.low[k])
+                      : a;
   }
   // switching to position mode restarts the controllers (JointPositionController::starting)
-  if (mode == ActionMode::kPosition && last_mode_ != ActionMode::kPosition) {
+  if (IsPositionMode(mode) && !IsPositionMode(last_mode_)) {
     std::fill(pid_.begin(), pid_.end(), PidState());
   }
-  if (mode == ActionMode::kTorque) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
+  if (!IsPositionMode(mode)) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   last_mode_ = mode;
 
   // substeps: mj_step1 -> controller writes ctrl -> mj_step2
@@ -209,7 +231,7 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
     for (int k = 0; k < nu; ++k) {
       const ActuatedJoint& j = joints[k];
       double u = command_[k];
-      if (mode == ActionMode::kPosition) {
+      if (IsPositionMode(mode)) {
         const double error = JointError(j, d->qpos[j.qpos_adr], command_[k]);
         u = PidUpdate(j.gains, error, dt, &pid_[k]);
         pid_error_[k] = std::isfinite(error) ? error : 0.0;
@@ -241,6 +263,7 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
   }
   StepResult r;
   r.step_type = StepType::kMid;
+  r.action_clipped = clipped;
   if (diverged) {
     r.diverged = true;
     r.truncated = true;

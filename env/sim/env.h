@@ -10,6 +10,13 @@
 //     (dm_env). max_episode_steps truncates. After a LAST step the next Step is an autoreset: it
 //     ignores the action (it is still validated), starts a new episode with the env's RNG where
 //     it left off, and returns step_type kFirst, reward 0, discount 1.
+//   - Seeding: every env has one RNG stream. Reset(seed) restarts it from `seed`; ResetUnseeded
+//     and autoresets draw from it where it left off, so Reset(s) then ResetUnseeded() is
+//     reproducible. Before any Reset(seed) the stream is Seed()'s (the constructor seeds 0).
+//   - Actions: each mode's ActionSpec bounds are finite for every joint. A value outside them is
+//     clipped (torque_policy / position_policy clip; StepResult::action_clipped says so) or
+//     rejected (reject). Normalized modes map [-1, 1] linearly onto the torque or position
+//     bounds, after that clip or rejection.
 //   - Divergence: when MuJoCo's warning counters mjWARN_BADQPOS/BADQVEL/BADQACC (or BADCTRL, a ctrl
 //     beyond mjMAXVAL = 1e10 that MuJoCo zeroes) rise during a step
 //     (or qpos/qvel stop being finite), the step reports diverged = true, truncated = true, the
@@ -67,6 +74,9 @@ struct StepResult {
   bool truncated = false;   // max_episode_steps reached, or divergence
   bool diverged = false;    // MuJoCo flagged bad qpos/qvel/qacc during this step
   bool success = false;     // reach: within success_threshold after this step
+  // some action value was outside its mode's bounds and clipped (never under kReject; false on
+  // an autoreset step, whose action is ignored)
+  bool action_clipped = false;
 };
 
 struct ResetOptions {
@@ -78,8 +88,10 @@ struct ResetOptions {
   std::vector<double> target;
 };
 
-// (batch seed, env index) => the seed of env `index` of a batch seeded `seed` (splitmix64 mix;
-// distinct indices give unrelated streams)
+// (batch seed, env index) => the seed of env `index` of a batch seeded `seed`: seed + index
+// (mod 2^64), the rule of Gymnasium's SyncVectorEnv and EnvPool, used by Batch::ResetAll,
+// `armenv rollout`, the server and both clients. Streams stay unrelated because Env hashes
+// every seed (splitmix64) before seeding its engine.
 uint64_t DeriveEnvSeed(uint64_t seed, uint64_t index);
 
 class Env {
@@ -101,9 +113,18 @@ class Env {
   // size or non-finite values (state unchanged then).
   void Reset(uint64_t seed, const ResetOptions& options = {});
 
+  // (options) => new episode drawn from the env's RNG where it left off (Gymnasium's
+  // reset(seed=None)); throws as Reset does
+  void ResetUnseeded(const ResetOptions& options = {});
+
+  // (seed) => the RNG stream restarts from `seed` without a new episode (what the next
+  // ResetUnseeded or autoreset draws from)
+  void Seed(uint64_t seed);
+
   // (mode, action (action_size), result) => one env step. Throws EnvError, state unchanged:
-  // kInvalidArgument for a wrong length, NaN/inf, or (kReject) a torque outside the limits;
-  // kFailedPrecondition before the first Reset or for position mode on a model without gains.
+  // kInvalidArgument for a wrong length, NaN/inf, or (kReject) a value outside the mode's
+  // bounds; kFailedPrecondition before the first Reset, for a position mode on a model without
+  // gains, or normalized_torque on a model without finite effort limits.
   void Step(ActionMode mode, const double* action, int action_length, StepResult* result);
   StepResult Step(ActionMode mode, const std::vector<double>& action);
 

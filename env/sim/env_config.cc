@@ -128,6 +128,10 @@ const char* TorquePolicyName(TorquePolicy policy) {
   return policy == TorquePolicy::kReject ? "reject" : "clip";
 }
 
+const char* PositionPolicyName(PositionPolicy policy) {
+  return policy == PositionPolicy::kReject ? "reject" : "clip";
+}
+
 EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source) {
   EnvConfig c;
   YAML::Node root;
@@ -156,6 +160,15 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
         c.torque_policy = TorquePolicy::kReject;
       } else {
         Fail(source, v, "torque_policy must be clip or reject, got '" + p + "'");
+      }
+    } else if (key == "position_policy") {
+      const std::string p = Text(source, v, key);
+      if (p == "clip") {
+        c.position_policy = PositionPolicy::kClip;
+      } else if (p == "reject") {
+        c.position_policy = PositionPolicy::kReject;
+      } else {
+        Fail(source, v, "position_policy must be clip or reject, got '" + p + "'");
       }
     } else if (key == "site") {
       c.site = Text(source, v, key);
@@ -186,6 +199,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "control_period: " + FormatDouble(c.control_period) + "\n";
   out += "max_episode_steps: " + std::to_string(c.max_episode_steps) + "\n";
   out += std::string("torque_policy: ") + TorquePolicyName(c.torque_policy) + "\n";
+  out += std::string("position_policy: ") + PositionPolicyName(c.position_policy) + "\n";
   out += "site: " + Quoted(c.site) + "\n";
   out += "reset_noise: " + FormatDouble(c.reset_noise) + "\n";
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";

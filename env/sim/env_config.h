@@ -8,6 +8,7 @@
 //   control_period: 0.02       # one env step, s (must be a whole number of timesteps)
 //   max_episode_steps: 500     # truncation
 //   torque_policy: clip        # clip | reject (torque actions outside the effort limits)
+//   position_policy: clip      # clip | reject (position targets outside the action bounds)
 //   site: tool                 # end-effector site
 //   reset_noise: 0             # uniform qpos noise at reset, +- rad (or m)
 //   divergence_reward: 0       # reward of a step that diverged
@@ -31,6 +32,13 @@ enum class TaskKind { kNone, kReach, kTrack };
 // what happens to a torque action outside the actuator's effort limits
 enum class TorquePolicy {
   kClip,    // clipped to [low, high] (the applied effort is what the observation reports)
+  kReject,  // the whole request is rejected with an error, state unchanged
+};
+
+// what happens to a position target outside the position action bounds (the joint range; for
+// an unlimited joint the finite bounds ArmModel gives it)
+enum class PositionPolicy {
+  kClip,    // clipped to [low, high]; the step result reports action_clipped
   kReject,  // the whole request is rejected with an error, state unchanged
 };
 
@@ -59,6 +67,7 @@ struct EnvConfig {
   double control_period = 0.02;  // env step, s; the paper's 50 Hz
   int max_episode_steps = 500;   // steps before truncation
   TorquePolicy torque_policy = TorquePolicy::kClip;
+  PositionPolicy position_policy = PositionPolicy::kClip;
   std::string site = "tool";     // end-effector site name
   double reset_noise = 0;        // uniform noise added to qpos0 at reset, +- (rad or m)
   double divergence_reward = 0;  // reward reported for a step that diverged
@@ -70,6 +79,7 @@ const char* TaskKindName(TaskKind kind);
 // ("none" | "reach" | "track") => kind; false (kind untouched) for any other name
 [[nodiscard]] bool ParseTaskKind(const std::string& name, TaskKind* kind);
 const char* TorquePolicyName(TorquePolicy policy);
+const char* PositionPolicyName(PositionPolicy policy);
 
 // (YAML text, source name) => config; keys absent from the text keep their defaults.
 // Throws std::invalid_argument naming source, line and key for unknown keys or bad values.

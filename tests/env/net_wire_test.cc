@@ -169,6 +169,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.step_type = g.Is<int8_t>(n);
       m.discount = g.Ds(n);
       m.episode_step = g.Is<int32_t>(n);
+      m.action_clipped = g.Is<int8_t>(n);
       CheckAccepted(BatchReplySchema(), m);
     }
     {

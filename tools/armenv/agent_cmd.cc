@@ -13,6 +13,7 @@
 #include "env/net/client.h"
 #include "env/net/wire.h"
 #include "env/render/image.h"
+#include "env/sim/env.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 
@@ -121,7 +122,7 @@ int RunAgent(int argc, char** argv, int first) {
   std::vector<int64_t> seeds(envs);
   for (int i = 0; i < envs; ++i) {
     ids[i] = i;
-    seeds[i] = seed * 1000003 + i;
+    seeds[i] = static_cast<int64_t>(armenv::sim::DeriveEnvSeed(static_cast<uint64_t>(seed), i));
   }
   std::mt19937_64 rng(static_cast<uint64_t>(seed));
   std::vector<double> round_trips, image_trips;

@@ -54,7 +54,9 @@ int RunServe(int argc, char** argv, int first) {
   armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "envs hosted, default 1");
   flags.AddInt("threads", &threads, "worker threads of the batch, default 1");
-  flags.AddInt64("seed", &seed, "base seed of resets that carry no seed, default 0");
+  flags.AddInt64("seed", &seed,
+                 "base seed of the envs' RNG streams (env i starts from seed + i until a reset "
+                 "seeds it), default 0");
   flags.AddString("lcm-url", &url, "LCM URL, default $LCM_DEFAULT_URL (LCM's own default)");
   flags.AddString("name", &name, "unique server name, [A-Za-z0-9_-]{1,32}; default random");
   flags.AddDouble("publish-rate", &publish_rate,

@@ -20,7 +20,8 @@ struct EnvFlags {
   std::string controllers;    // ros_control YAML, "" = the MJCF's armenv_pid_* numerics
   std::string config;         // env config YAML, "" = defaults
   std::string task;           // "" = the config's
-  int max_episode_steps = 0;  // <= 0 = the config's
+  int max_episode_steps = kUnset;  // kUnset = the config's; given, it must be > 0
+  static constexpr int kUnset = -2147483647 - 1;
 };
 
 // (parser, destination) => --model, --controllers, --config, --task, --max-episode-steps added
@@ -32,7 +33,7 @@ inline void AddEnvFlags(FlagParser* flags, EnvFlags* env) {
   flags->AddString("config", &env->config, "env config YAML (timing, episode length, task)");
   flags->AddString("task", &env->task, "override the config's task: none | reach | track");
   flags->AddInt("max-episode-steps", &env->max_episode_steps,
-                "override the config's max_episode_steps");
+                "override the config's max_episode_steps (> 0)");
 }
 
 // (parsed flags) => *config loaded from --config with the overrides applied; returns "" or the
@@ -44,7 +45,13 @@ inline std::string ResolveEnvConfig(const EnvFlags& env, sim::EnvConfig* config)
   if (!env.task.empty() && !sim::ParseTaskKind(env.task, &config->task.kind)) {
     return "--task must be none, reach or track, got '" + env.task + "'";
   }
-  if (env.max_episode_steps > 0) config->max_episode_steps = env.max_episode_steps;
+  if (env.max_episode_steps != EnvFlags::kUnset) {
+    if (env.max_episode_steps <= 0) {
+      return "--max-episode-steps must be > 0 (episodes are always truncated), got " +
+             std::to_string(env.max_episode_steps);
+    }
+    config->max_episode_steps = env.max_episode_steps;
+  }
   return "";
 }
 

@@ -23,11 +23,11 @@ def evaluate(env, thetas, seeds, horizon, mid, low, high):
         obs = b.observation
         ret = np.zeros(len(thetas))
         for _ in range(horizon):
-            target = env.spec.field(obs, "target")
+            target = env.server_spec.field(obs, "target")
             f = np.concatenate([target, np.ones((len(thetas), 1))], axis=1)
             actions = np.clip(mid + np.einsum("pai,pi->pa", thetas, f), low, high)
             obs, reward, terminated, truncated, info = env.step(actions)
-            ret += np.where(info["autoreset"], 0.0, reward)
+            ret += reward  # 0 on the autoreset rows (NEXT_STEP)
         total += ret
     return total / len(seeds)
 
@@ -40,9 +40,9 @@ def main():
     p.add_argument("--elite", type=float, default=0.25, help="elite fraction")
     args = p.parse_args()
     env = VectorArmEnv(args.server, num_envs=args.envs, mode="position", url=args.url)
-    if "target" not in env.spec.obs_fields or env.spec.obs_fields["target"][1] != 3:
+    if "target" not in env.server_spec.obs_fields or env.server_spec.obs_fields["target"][1] != 3:
         raise SystemExit("learn_reach: the server's task is %r, not reach (serve --task reach)"
-                         % env.spec.task)
+                         % env.server_spec.task)
     pop = env.num_envs
     if pop < 4:
         raise SystemExit("learn_reach: needs at least 4 envs (one candidate per env)")
@@ -52,7 +52,7 @@ def main():
     high = np.where(np.isfinite(high), high, np.pi)
     mid = 0.5 * (low + high)
     rng = np.random.default_rng(args.seed)
-    a = env.spec.action_dim
+    a = env.server_spec.action_dim
     mean = np.zeros((a, 4))
     std = np.full((a, 4), 1.0)
     n_elite = max(2, int(round(args.elite * pop)))

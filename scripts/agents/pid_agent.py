@@ -24,8 +24,8 @@ def main():
         actions = np.tile(target, (env.num_envs, 1))
         for _ in range(args.hold):
             obs, reward, terminated, truncated, info = env.step(actions)
-            total += np.where(info["autoreset"], 0.0, reward)
-        q = env.spec.field(obs, "qpos")[:, :len(target)]
+            total += reward  # 0 on the autoreset rows (NEXT_STEP)
+        q = env.server_spec.field(obs, "qpos")[:, :len(target)]
         err = np.abs(q - target).max()
         print("set point %d: max |q - target| = %.4f rad after %d steps" % (k, err, args.hold))
     print("pid_agent: return per env %s" % np.array2string(total, precision=3))

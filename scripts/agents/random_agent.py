@@ -9,7 +9,8 @@ from armenv_client import VectorArmEnv
 def main():
     p = _common.parser(__doc__)
     p.add_argument("--steps", type=int, default=200, help="vector steps")
-    p.add_argument("--mode", default="torque", choices=["torque", "position"])
+    p.add_argument("--mode", default="torque", choices=["torque", "position", "normalized_torque",
+                                                        "normalized_position"])
     args = p.parse_args()
     env = VectorArmEnv(args.server, num_envs=args.envs, mode=args.mode, url=args.url)
     obs, info = env.reset(seed=args.seed)
@@ -17,7 +18,7 @@ def main():
     finished = []
     for _ in range(args.steps):
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        returns += np.where(info["autoreset"], 0.0, reward)
+        returns += reward  # 0 on the autoreset rows (NEXT_STEP)
         for i in np.flatnonzero(terminated | truncated):
             finished.append(returns[i])
             print("episode %d (env %d): return %.4f" % (len(finished), env.env_ids[i], returns[i]))

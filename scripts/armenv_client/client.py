@@ -8,7 +8,7 @@ import numpy as np
 
 from . import _msgs as m
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = m.spec_reply_t.PROTOCOL_VERSION
 MODE_POSITION = m.step_request_t.MODE_POSITION
 MODE_TORQUE = m.step_request_t.MODE_TORQUE
 STATUS_NAMES = {
@@ -19,6 +19,18 @@ STATUS_NAMES = {
     m.batch_reply_t.STATUS_FAILED_PRECONDITION: "FAILED_PRECONDITION",
     m.batch_reply_t.STATUS_INTERNAL: "INTERNAL",
 }
+
+
+def derive_env_seed(seed, index):
+    """(seed, env index) => the seed of env `index` of a vector env seeded `seed`: seed + index
+    modulo 2^64 (C++ armenv::sim::DeriveEnvSeed, Gymnasium's SyncVectorEnv)."""
+    return (int(seed) + int(index)) % (1 << 64)
+
+
+def _wire_seed(seed):
+    """(seed in 0 .. 2^64-1, or a negative int64) => the int64 the wire carries (same bits)."""
+    s = int(seed) % (1 << 64)
+    return s - (1 << 64) if s >= (1 << 63) else s
 
 
 class RequestError(RuntimeError):
@@ -112,13 +124,17 @@ class Batch:
         self.step_type = np.array(r.step_type, dtype=np.int8)
         self.discount = np.array(r.discount, dtype=np.float64)
         self.episode_step = np.array(r.episode_step, dtype=np.int32)
+        # 1 when the action was clipped to its bounds (protocol 3; None from older servers)
+        clipped = getattr(r, "action_clipped", None)
+        self.action_clipped = None if clipped is None else np.array(clipped, dtype=bool)
 
     @staticmethod
     def concat(parts):
         out = parts[0]
         for p in parts[1:]:
             for k in vars(out):
-                setattr(out, k, np.concatenate([getattr(out, k), getattr(p, k)]))
+                if getattr(out, k) is not None:
+                    setattr(out, k, np.concatenate([getattr(out, k), getattr(p, k)]))
         return out
 
 
@@ -222,7 +238,7 @@ class Client:
         r = self._header(m.reset_request_t())
         r.env_ids = [int(i) for i in env_ids]
         r.num_envs = len(r.env_ids)
-        r.seeds = [int(s) for s in seeds] if seeds is not None else []
+        r.seeds = [_wire_seed(s) for s in seeds] if seeds is not None else []
         r.num_seeds = len(r.seeds)
         options = options or {}
         r.option_names = list(options.keys())

@@ -1,21 +1,107 @@
-"""Gymnasium-style envs over the protocol: ArmEnv (one env id) and VectorArmEnv (N ids).
+"""Gymnasium envs over the protocol: ArmEnv (one env id) and VectorArmEnv (N ids).
 
-Autoreset (the server's, DESIGN.md "Episodes"): after a step that ends an episode
-(terminated or truncated), the next step ignores its action and starts a new episode; it
-returns the first observation with reward 0 and info["autoreset"] = True. ArmEnv hides this by
-resetting on the next step() call if the caller did not; VectorArmEnv passes it through, as
-Gymnasium's next-step autoreset vector envs do.
+When `import gymnasium` works, ArmEnv is a gymnasium.Env and VectorArmEnv a
+gymnasium.vector.VectorEnv, their spaces are gymnasium.spaces.Box, and the ids armenv/Reach-v0
+and armenv/Track-v0 are registered (armenv_client/registration.py). Without Gymnasium the same
+classes run on small stand-ins (the client's Box, a np.random.Generator np_random) with the same
+API, so Gymnasium stays optional.
+
+Seeding (README, "Python client"): reset(seed=s) sends s to the server, which reseeds the env's
+RNG; reset() sends no seed and the env continues its own stream, so reset(seed=s); reset() is
+reproducible. A vector env seeded with an int s gives env k the seed derive_env_seed(s, k) =
+s + k, the rule of Gymnasium's SyncVectorEnv, C++ Batch::ResetAll and `armenv rollout`; a list
+gives each env its own seed (None: that env continues its stream).
+
+Autoreset (the server's, DESIGN.md "Episodes"): after a step that ends an episode, the server's
+next step ignores its action and starts a new episode (NEXT_STEP: reward 0, terminated and
+truncated False, the reset's info). VectorArmEnv passes that through with autoreset_mode
+NEXT_STEP (the default) or, with SAME_STEP, resets the ended envs within the step and returns
+their last observation and info under info["final_obs"] / info["final_info"]. ArmEnv needs a
+reset() after the end of an episode, like every Gymnasium env.
 """
-import struct
+import enum
 import time
 
 import numpy as np
 
 from . import _msgs as m
-from .client import MODE_POSITION, MODE_TORQUE, Box, Client
+from .client import Box, Client, derive_env_seed
 from .lcm_ctypes import Lcm
 
+try:
+    import gymnasium
+    from gymnasium import spaces as _gym_spaces
+    from gymnasium.vector import AutoresetMode
+    from gymnasium.vector.utils import batch_space as _batch_space
+    HAVE_GYMNASIUM = True
+    _EnvBase = gymnasium.Env
+    _VectorEnvBase = gymnasium.vector.VectorEnv
+except ImportError:
+    gymnasium = None
+    HAVE_GYMNASIUM = False
+
+    class AutoresetMode(enum.Enum):
+        """Gymnasium's vector autoreset modes (gymnasium.vector.AutoresetMode)."""
+        NEXT_STEP = "NextStep"
+        SAME_STEP = "SameStep"
+        DISABLED = "Disabled"
+
+    class _EnvBase:
+        """The part of gymnasium.Env the client uses, for machines without Gymnasium."""
+        metadata = {"render_modes": []}
+        render_mode = None
+        spec = None
+        _np_random = None
+        _np_random_seed = None
+
+        def reset(self, *, seed=None, options=None):
+            if seed is not None:
+                self._np_random = np.random.default_rng(seed)
+                self._np_random_seed = seed
+
+        @property
+        def np_random(self):
+            if self._np_random is None:
+                self._np_random = np.random.default_rng()
+            return self._np_random
+
+        @property
+        def unwrapped(self):
+            return self
+
+    class _VectorEnvBase(_EnvBase):
+        """The part of gymnasium.vector.VectorEnv the client uses."""
+        closed = False
+
+        def _add_info(self, vector_infos, env_info, env_num):
+            # Gymnasium's rule: one array per key (num_envs rows) and a boolean mask `_key`
+            for key, value in env_info.items():
+                if key == "final_obs":
+                    array = vector_infos.get("final_obs")
+                    if array is None:
+                        array = np.full(self.num_envs, fill_value=None, dtype=object)
+                    array[env_num] = value
+                elif isinstance(value, dict):
+                    array = self._add_info(vector_infos.get(key, {}), value, env_num)
+                else:
+                    array = vector_infos.get(key)
+                    if array is None:
+                        if type(value) in (int, float, bool) or isinstance(value, np.number):
+                            array = np.zeros(self.num_envs, dtype=type(value))
+                        elif isinstance(value, np.ndarray):
+                            array = np.zeros((self.num_envs,) + value.shape, dtype=value.dtype)
+                        else:
+                            array = np.full(self.num_envs, fill_value=None, dtype=object)
+                    array[env_num] = value
+                mask = vector_infos.get("_" + key, np.zeros(self.num_envs, dtype=np.bool_))
+                mask[env_num] = True
+                vector_infos[key] = array
+                vector_infos["_" + key] = mask
+            return vector_infos
+
 STEP_FIRST = m.batch_reply_t.STEP_FIRST
+# mode names in the order a learner prefers them: the first one the server has is the default
+MODE_PREFERENCE = ("normalized_position", "normalized_torque", "position", "torque")
 
 
 def discover_servers(lcm, wait_s=2.0):
@@ -36,52 +122,198 @@ def discover_servers(lcm, wait_s=2.0):
     return found
 
 
-class VectorArmEnv:
-    """N envs of one server. reset(seed=None, options=None) -> (obs (N, obs_dim), info);
-    step(actions (N, action_dim)) -> (obs, reward, terminated, truncated, info)."""
+def _box(low, high):
+    low = np.asarray(low, dtype=np.float64)
+    high = np.asarray(high, dtype=np.float64)
+    if HAVE_GYMNASIUM:
+        return _gym_spaces.Box(low, high, dtype=np.float64)
+    return Box(low, high)
 
-    def __init__(self, server=None, num_envs=None, mode="position", url=None, lcm=None,
-                 env_ids=None, timeout_ms=200, attempts=25):
+
+def _step_info(b, i):
+    """(Batch, row) => the info of one env's step, the same for ArmEnv and VectorArmEnv."""
+    info = {"diverged": bool(b.diverged[i]), "episode_step": int(b.episode_step[i])}
+    if getattr(b, "action_clipped", None) is not None:
+        info["action_clipped"] = bool(b.action_clipped[i])
+    return info
+
+
+class _Connection:
+    """The client of one server: finds it (by name, or the first announced one with the
+    requested task), checks the task and the mode, owns the Lcm it made."""
+
+    def __init__(self, server, mode, task, url, lcm, timeout_ms, attempts):
+        self.own_lcm = lcm is None
         self.lcm = lcm or Lcm(url)
-        if server is None:
-            servers = discover_servers(self.lcm)
-            if not servers:
-                raise RuntimeError("no armenv server announced itself on ARMENV_ANNOUNCE")
-            server = sorted(servers)[0]
-        self.client = Client(self.lcm, server, timeout_ms=timeout_ms, attempts=attempts)
-        self.spec = self.client.spec()
+        try:
+            if server is None:
+                server = self._find(task, timeout_ms, attempts)
+            self.client = Client(self.lcm, server, timeout_ms=timeout_ms, attempts=attempts)
+            self.spec = self.client.spec()
+            if task is not None and self.spec.task != task:
+                raise ValueError("server %r serves the %r task, not %r" % (server, self.spec.task,
+                                                                          task))
+            if mode is None:
+                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
+            if mode not in self.spec.modes:
+                raise ValueError("server %r has no %r mode (has %s)" % (server, mode,
+                                                                     sorted(self.spec.modes)))
+        except BaseException:
+            self.close()
+            raise
+        self.mode_name = mode
+        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
+        self.metadata = {"render_modes": ["rgb_array"] if self.spec.image_shape else [],
+                         "render_fps": 1.0 / self.spec.control_timestep}
+
+    def _find(self, task, timeout_ms, attempts):
+        servers = discover_servers(self.lcm)
+        for name in sorted(servers):
+            if task is None:
+                return name
+            c = Client(self.lcm, name, timeout_ms=timeout_ms, attempts=attempts)
+            try:
+                if c.spec().task == task:
+                    return name
+            finally:
+                c.close()
+        raise RuntimeError("no armenv server%s announced itself on ARMENV_ANNOUNCE"
+                           % ("" if task is None else " with the %r task" % task))
+
+    def check_render_mode(self, render_mode):
+        if render_mode is None:
+            return
+        if render_mode != "rgb_array":
+            raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
+        if not self.metadata["render_modes"]:
+            raise ValueError("server %r has no camera (start it with --camera-size WxH)"
+                             % self.client.server)
+
+    def close(self):
+        client = getattr(self, "client", None)
+        if client is not None:
+            client.close()
+            self.client = None
+        if self.own_lcm and self.lcm is not None:
+            self.lcm.close()
+        self.lcm = None
+
+
+class VectorArmEnv(_VectorEnvBase):
+    """N envs of one server. reset(seed=None, options=None) -> (obs (N, obs_dim), info);
+    step(actions (N, action_dim)) -> (obs, reward, terminated, truncated, info).
+
+    server: its name (None: the first announced server with `task`); num_envs or env_ids: which
+    of its envs (default all); mode: a mode name of the server's spec (default the first of
+    MODE_PREFERENCE it has); task: "reach" / "track" to insist on it; autoreset_mode: NEXT_STEP
+    (the server's) or SAME_STEP; url or lcm: the LCM to use (an Lcm made from `url` is owned
+    and closed by close())."""
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, server=None, num_envs=None, mode=None, url=None, lcm=None, env_ids=None,
+                 timeout_ms=200, attempts=25, task=None, render_mode=None,
+                 autoreset_mode=AutoresetMode.NEXT_STEP):
+        autoreset_mode = AutoresetMode(autoreset_mode)
+        if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP, got %s"
+                             % autoreset_mode)
+        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts)
+        try:
+            self._conn.check_render_mode(render_mode)
+        except BaseException:
+            self._conn.close()
+            raise
+        self.lcm = self._conn.lcm
+        self.client = self._conn.client
+        self.server_spec = self._conn.spec
         if env_ids is None:
-            env_ids = list(range(num_envs or self.spec.num_envs))
+            env_ids = list(range(num_envs or self.server_spec.num_envs))
         self.env_ids = list(env_ids)
         self.num_envs = len(self.env_ids)
-        if mode not in self.spec.modes:
-            raise ValueError("server %r has no %r mode (has %s)" % (server, mode,
-                                                                 sorted(self.spec.modes)))
-        self.mode_name = mode
-        self.mode, low, high = self.spec.modes[mode]
-        self.single_action_space = Box(low, high)
-        self.single_observation_space = Box(self.spec.obs_low, self.spec.obs_high)
-        self.action_space = Box(np.tile(low, (self.num_envs, 1)), np.tile(high, (self.num_envs, 1)))
-        self.observation_space = Box(np.tile(self.spec.obs_low, (self.num_envs, 1)),
-                                     np.tile(self.spec.obs_high, (self.num_envs, 1)))
+        self.mode_name, self.mode = self._conn.mode_name, self._conn.mode
+        self.render_mode = render_mode
+        self.autoreset_mode = autoreset_mode
+        self.metadata = dict(self._conn.metadata, autoreset_mode=autoreset_mode)
+        self.single_action_space = _box(self._conn.action_low, self._conn.action_high)
+        self.single_observation_space = _box(self.server_spec.obs_low, self.server_spec.obs_high)
+        if HAVE_GYMNASIUM:
+            self.action_space = _batch_space(self.single_action_space, self.num_envs)
+            self.observation_space = _batch_space(self.single_observation_space, self.num_envs)
+        else:
+            n = self.num_envs
+            self.action_space = Box(np.tile(self._conn.action_low, (n, 1)),
+                                    np.tile(self._conn.action_high, (n, 1)))
+            self.observation_space = Box(np.tile(self.server_spec.obs_low, (n, 1)),
+                                         np.tile(self.server_spec.obs_high, (n, 1)))
+        self._obs = np.zeros((self.num_envs, self.server_spec.obs_dim))
 
-    def _info(self, b):
-        return {"env_ids": b.env_ids, "diverged": b.diverged, "step_type": b.step_type,
-                "discount": b.discount, "episode_step": b.episode_step,
-                "autoreset": b.step_type == STEP_FIRST}
+    def _seeds(self, seed):
+        """(None, int or list) => one seed or None per env."""
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            return [derive_env_seed(int(seed), k) for k in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError("%d seeds for %d envs" % (len(seeds), self.num_envs))
+        return [None if s is None else int(s) for s in seeds]
 
-    def reset(self, seed=None, options=None):
-        seeds = None
-        if seed is not None:
-            seeds = [int(seed) * 1000003 + k for k in range(self.num_envs)]
-            self.action_space.seed(seed)
-            self.single_action_space.seed(seed)
-        b = self.client.reset_batch(self.env_ids, seeds, options)
-        return b.observation, self._info(b)
+    def _reset_rows(self, rows, seeds, options):
+        """(rows of env_ids, a seed or None per row, wire options) => self._obs rows reset;
+        seeded and unseeded rows go in separate requests (a request seeds all or none)."""
+        for seeded in (True, False):
+            sel = [r for r in rows if (seeds[r] is not None) == seeded]
+            if not sel:
+                continue
+            b = self.client.reset_batch([self.env_ids[r] for r in sel],
+                                        [seeds[r] for r in sel] if seeded else None, options)
+            self._obs[sel] = b.observation
+
+    def reset(self, *, seed=None, options=None):
+        """(seed: None, int or list of num_envs ints/None; options: the server's reset options
+        by name, plus Gymnasium's "reset_mask" (num_envs bools)) => (obs, info)."""
+        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
+        seeds = self._seeds(seed)
+        options = dict(options or {})
+        rows = list(range(self.num_envs))
+        if "reset_mask" in options:
+            mask = np.asarray(options.pop("reset_mask"))
+            if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
+                raise ValueError("reset_mask must be (%d,) bools" % self.num_envs)
+            rows = [r for r in rows if mask[r]]
+        self._reset_rows(rows, seeds, options)
+        if isinstance(seed, (int, np.integer)):
+            self.action_space.seed(int(seed))
+            self.single_action_space.seed(int(seed))
+        return self._obs.copy(), {}
 
     def step(self, actions):
         b = self.client.step_batch(self.env_ids, actions, self.mode)
-        return b.observation, b.reward, b.terminated, b.truncated, self._info(b)
+        obs = b.observation
+        reward = b.reward.copy()
+        terminated, truncated = b.terminated.copy(), b.truncated.copy()
+        infos = {}
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            # the server's autoreset rows carry the new episode's first observation
+            first = b.step_type == STEP_FIRST
+            reward[first] = 0.0
+            for i in range(self.num_envs):
+                if not first[i]:
+                    self._add_info(infos, _step_info(b, i), i)
+            self._obs = obs.copy()
+        else:
+            ended = [i for i in range(self.num_envs) if terminated[i] or truncated[i]]
+            final = {i: ({"final_obs": obs[i].copy(), "final_info": _step_info(b, i)}) for i in ended}
+            self._obs = obs.copy()
+            # SAME_STEP: the ended envs start their next episode now, continuing their streams
+            self._reset_rows(ended, [None] * self.num_envs, {})
+            for i in range(self.num_envs):
+                if i in final:
+                    self._add_info(infos, final[i], i)
+                else:
+                    self._add_info(infos, _step_info(b, i), i)
+        return self._obs.copy(), reward, terminated, truncated, infos
 
     def observe(self):
         return self.client.observe_batch(self.env_ids).observation
@@ -91,54 +323,70 @@ class VectorArmEnv:
         one image fills most of a message)."""
         return np.stack([self.client.image(i) for i in self.env_ids])
 
-    def close(self):
-        self.client.close()
+    def render(self):
+        """() => a tuple of every env's (height, width, 3) image, or None without render_mode."""
+        if self.render_mode is None:
+            return None
+        return tuple(self.images())
+
+    def close_extras(self, **kwargs):
+        self._conn.close()
+
+    def close(self, **kwargs):
+        if self.closed:
+            return
+        self.close_extras(**kwargs)
+        self.closed = True
 
 
-class ArmEnv:
-    """One env of a server, Gymnasium-style: reset(seed=None, options=None) -> (obs, info),
+class ArmEnv(_EnvBase):
+    """One env of a server as a Gymnasium env: reset(seed=None, options=None) -> (obs, info),
     step(action) -> (obs, reward, terminated, truncated, info); render() -> the env's camera
-    image (Gymnasium's render_mode "rgb_array", served when the server has a camera)."""
+    image (render_mode "rgb_array", offered only when the server has a camera). The server's
+    spec is `server_spec` (Gymnasium's `spec` is the registration's EnvSpec). Arguments as
+    VectorArmEnv's, with env_id the server's env to drive."""
 
-    metadata = {"render_modes": ["rgb_array"]}
+    # what the class can do (gymnasium.make checks it); an instance's metadata says what its
+    # server can: no render modes without a camera, render_fps the control rate
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, server=None, env_id=0, mode="position", url=None, lcm=None,
-                 render_mode=None, **kw):
-        self._vec = VectorArmEnv(server, mode=mode, url=url, lcm=lcm, env_ids=[env_id], **kw)
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
-        if render_mode is not None and self._vec.spec.image_shape is None:
-            raise ValueError("server %r has no camera (start it with --camera-size WxH)"
-                             % self._vec.client.server)
+    def __init__(self, server=None, env_id=0, mode=None, url=None, lcm=None, render_mode=None,
+                 timeout_ms=200, attempts=25, task=None):
+        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts)
+        try:
+            self._conn.check_render_mode(render_mode)
+        except BaseException:
+            self._conn.close()
+            raise
+        self.client = self._conn.client
+        self.server_spec = self._conn.spec
+        self.env_id = int(env_id)
+        self.mode_name, self.mode = self._conn.mode_name, self._conn.mode
+        self.metadata = dict(self._conn.metadata)
         self.render_mode = render_mode
-        self.spec = self._vec.spec
-        self.action_space = self._vec.single_action_space
-        self.observation_space = self._vec.single_observation_space
-        self._needs_reset = True
+        self.action_space = _box(self._conn.action_low, self._conn.action_high)
+        self.observation_space = _box(self.server_spec.obs_low, self.server_spec.obs_high)
 
-    def reset(self, seed=None, options=None):
-        seeds = None if seed is None else [int(seed)]
-        if seed is not None:
-            self.action_space.seed(seed)
-        b = self._vec.client.reset(self._vec.env_ids, seeds, options)
-        self._needs_reset = False
-        return b.observation[0], {"episode_step": int(b.episode_step[0])}
+    def reset(self, *, seed=None, options=None):
+        """(seed or None: continue the env's stream, the server's reset options by name)
+        => (first observation, {})."""
+        super().reset(seed=seed)
+        b = self.client.reset([self.env_id], None if seed is None else [int(seed)], options)
+        return b.observation[0], {}
 
     def step(self, action):
-        if self._needs_reset:
-            self.reset()
-        b = self._vec.client.step(self._vec.env_ids, np.asarray(action)[None, :], self._vec.mode)
-        terminated, truncated = bool(b.terminated[0]), bool(b.truncated[0])
-        self._needs_reset = terminated or truncated
-        info = {"diverged": bool(b.diverged[0]), "discount": float(b.discount[0]),
-                "episode_step": int(b.episode_step[0]), "step_type": int(b.step_type[0])}
-        return b.observation[0], float(b.reward[0]), terminated, truncated, info
+        a = np.asarray(action, dtype=np.float64).reshape(1, -1)
+        b = self.client.step([self.env_id], a, self.mode)
+        return (b.observation[0], float(b.reward[0]), bool(b.terminated[0]),
+                bool(b.truncated[0]), _step_info(b, 0))
 
     def render(self):
         """() => (height, width, 3) uint8 image of the env now, or None without render_mode."""
         if self.render_mode is None:
             return None
-        return self._vec.client.image(self._vec.env_ids[0])
+        return self.client.image(self.env_id)
 
     def close(self):
-        self._vec.close()
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None

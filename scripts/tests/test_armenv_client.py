@@ -11,6 +11,7 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from armenv_client import ArmEnv, Client, Lcm, RequestError, VectorArmEnv  # noqa: E402
+from armenv_client import derive_env_seed  # noqa: E402
 from armenv_client.client import MODE_TORQUE  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -54,13 +55,15 @@ def server():
 
 def test_spec_and_spaces(server):
     env = ArmEnv(SERVER, lcm=server, mode="torque")
-    assert env.spec.protocol_version == 2
-    assert env.spec.image_shape == (IMAGE_H, IMAGE_W, 3)
-    assert env.spec.camera == "reach"
-    assert env.spec.num_envs == NUM_ENVS
-    assert env.action_space.shape == (env.spec.action_dim,)
-    assert env.observation_space.shape == (env.spec.obs_dim,)
-    assert "qpos" in env.spec.obs_fields and "target" in env.spec.obs_fields
+    spec = env.server_spec
+    assert spec.protocol_version == 3
+    assert spec.image_shape == (IMAGE_H, IMAGE_W, 3)
+    assert spec.camera == "reach"
+    assert spec.num_envs == NUM_ENVS
+    assert env.action_space.shape == (spec.action_dim,)
+    assert env.observation_space.shape == (spec.obs_dim,)
+    assert "qpos" in spec.obs_fields and "target" in spec.obs_fields
+    assert set(spec.modes) == {"torque", "position", "normalized_torque", "normalized_position"}
     env.close()
 
 
@@ -74,6 +77,8 @@ def test_gymnasium_api_and_bounds(server):
         assert np.all(np.isfinite(obs)) and np.isfinite(reward)
         assert env.observation_space.contains(obs)
         ends += terminated or truncated
+        if terminated or truncated:
+            env.reset()
     assert ends >= 2  # max_episode_steps 20: truncated twice, reset in between
     env.close()
 
@@ -85,7 +90,7 @@ def test_same_seed_same_trajectory(server):
         obs, _ = env.reset(seed=11)
         traj = [obs]
         for k in range(5):
-            traj.append(env.step(np.full(env.spec.action_dim, 0.1 * k))[0])
+            traj.append(env.step(np.full(env.server_spec.action_dim, 0.1 * k))[0])
         runs.append(np.array(traj))
     np.testing.assert_array_equal(runs[0], runs[1])
     env.close()
@@ -94,12 +99,17 @@ def test_same_seed_same_trajectory(server):
 def test_vector_env_and_autoreset(server):
     venv = VectorArmEnv(SERVER, lcm=server, mode="torque")
     obs, info = venv.reset(seed=1)
-    assert obs.shape == (NUM_ENVS, venv.spec.obs_dim)
+    assert obs.shape == (NUM_ENVS, venv.server_spec.obs_dim)
     autoresets = 0
+    ended = np.zeros(NUM_ENVS, dtype=bool)
     for _ in range(25):
         obs, reward, terminated, truncated, info = venv.step(venv.action_space.sample())
         assert reward.shape == (NUM_ENVS,)
-        autoresets += int(info["autoreset"].sum())
+        # NEXT_STEP: the step after an end is the next episode's first (reward 0, no info)
+        autoresets += int(ended.sum())
+        assert np.all(reward[ended] == 0) and not np.any(info.get("_episode_step", np.zeros(NUM_ENVS, bool))[ended])
+        assert np.all(obs[ended, -1] == 0)  # episode_step of the first observation
+        ended = terminated | truncated
     assert autoresets == NUM_ENVS  # step 21 of each env is its autoreset
     np.testing.assert_array_equal(venv.observe(), obs)
     venv.close()
@@ -133,7 +143,7 @@ def test_camera_images_follow_the_env(server):
     assert first.shape == (IMAGE_H, IMAGE_W, 3) and first.dtype == np.uint8
     assert first.std() > 0  # not a uniform image
     assert np.array_equal(env.render(), first)  # rendering steps nothing
-    target = np.zeros(env.spec.action_dim)
+    target = np.zeros(env.server_spec.action_dim)
     target[1] = 1.0
     for _ in range(10):
         env.step(target)
@@ -148,3 +158,27 @@ def test_camera_images_follow_the_env(server):
     env.close()
     with pytest.raises(ValueError):
         ArmEnv(SERVER, lcm=server, render_mode="human")
+
+
+def test_vector_env_equals_armenv_rollout(server, tmp_path):
+    # the same seed gives the same episodes as `armenv rollout` (C++ Batch): env k is reset with
+    # derive_env_seed(seed, k) = seed + k, and zero torques are rollout's --policy zero
+    seed, n = 12, 3
+    out = tmp_path / "zero.h5"
+    subprocess.run([os.path.join(BUILD, "bin", "armenv"), "rollout", "--model", model_path(),
+                    "--task", "reach", "--max-episode-steps", "20", "--policy", "zero",
+                    "--episodes", str(n), "--seed", str(seed), "--out", str(out)],
+                   check=True, capture_output=True, timeout=120)
+    h5py = pytest.importorskip("h5py")
+    venv = VectorArmEnv(SERVER, lcm=server, mode="torque", env_ids=[0, 1, 2])
+    traj = [venv.reset(seed=seed)[0]]
+    for _ in range(20):
+        traj.append(venv.step(np.zeros(venv.action_space.shape))[0])
+    traj = np.array(traj)
+    with h5py.File(out, "r") as f:
+        for k in range(n):
+            g = f["episode_%06d" % k]
+            assert int(g.attrs["seed"]) == derive_env_seed(seed, k)
+            rows = g["observations"][()]
+            np.testing.assert_array_equal(traj[:len(rows), k], rows)
+    venv.close()

@@ -67,7 +67,8 @@ class Client {
 
   // One request each, at most spec().max_envs_per_request envs. Throw RequestError on an error
   // status and TimeoutError when no reply came.
-  // (env ids, one seed per env or none, options) => first observations
+  // (env ids, one seed per env or none (each env continues its own RNG stream), options) =>
+  // first observations
   armenv_msgs::batch_reply_t Reset(const std::vector<int32_t>& env_ids,
                                    const std::vector<int64_t>& seeds = {},
                                    const ResetOptions& options = {});

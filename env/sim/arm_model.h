@@ -112,8 +112,10 @@ struct ActionSpec {
 };
 
 // slack added around joint ranges in the qpos/pid_error bounds: MuJoCo's joint limits are soft
-// constraints, so qpos can pass the range by a little under large efforts
-inline constexpr double kJointRangeSlack = 0.2;
+// constraints, so qpos can pass the range under large efforts (random full-range torques on the
+// test arm passed it by up to 0.26 rad over 80 seeded runs of SimEnv.RandomPolicy...; 0.2 was
+// too little)
+inline constexpr double kJointRangeSlack = 0.5;
 
 class ArmModel {
  public:

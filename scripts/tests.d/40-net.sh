@@ -1,6 +1,7 @@
 #!/bin/sh
 # Multi-process LCM tests over udpm inside a private network namespace (DESIGN.md, network
-# rules): armenv serve + armenv agent, the Python client's pytest, lcm-logger recording a
+# rules): armenv serve + armenv agent, the Python client's pytest (with Gymnasium's checkers
+# when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python), lcm-logger recording a
 # session that then decodes with our types, and SIGTERM shutdown. Skips, saying why, when a
 # network namespace cannot be made (not root, or no unshare).
 set -eu
@@ -45,5 +46,6 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   kill -INT $LOGGER; wait $LOGGER || true
   /usr/bin/python3 "$ROOT/scripts/tests/lcm_log_check.py" "$WORK/session.lcmlog"
   # the Python client against a real server
-  cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider test_armenv_client.py
+  cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
+    test_gymnasium.py
 '

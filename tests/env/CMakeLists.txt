@@ -7,6 +7,7 @@ armenv_add_test(render_test SOURCES render_test.cc LIBS armenv_render armenv_cor
 armenv_add_test(sim_pid_test SOURCES sim_pid_test.cc LIBS armenv_sim)
 armenv_add_test(sim_env_test SOURCES sim_env_test.cc LIBS armenv_sim)
 armenv_add_test(sim_batch_test SOURCES sim_batch_test.cc LIBS armenv_sim)
+armenv_add_test(sim_seed_action_test SOURCES sim_seed_action_test.cc LIBS armenv_sim)
 armenv_add_test(sim_rollout_test SOURCES sim_rollout_test.cc LIBS armenv_rollout ${HDF5_C_LIBRARIES})
 target_include_directories(sim_rollout_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 armenv_add_test(sim_task_test SOURCES sim_task_test.cc LIBS armenv_sim)

@@ -10,6 +10,7 @@
 #include "env/net/client.h"
 #include "env/net/server.h"
 #include "env/net/sim_backend.h"
+#include "env/sim/env.h"
 
 namespace armenv::net {
 namespace {
@@ -44,7 +45,9 @@ TEST(NetSim, SpecMirrorsTheArmModel) {
   EXPECT_EQ(spec.control_timestep, arm->config().control_period);
   EXPECT_EQ(spec.task, "reach");
   for (int j = 0; j < spec.num_joints; ++j) EXPECT_EQ(spec.joint_names[j], arm->joints()[j].name);
-  ASSERT_EQ(spec.num_modes, arm->has_gains() ? 2 : 1);
+  // torque always, position and normalized_position with gains, normalized_torque with finite
+  // effort limits
+  ASSERT_EQ(spec.num_modes, 1 + (arm->has_gains() ? 2 : 0) + (arm->effort_limited() ? 1 : 0));
   EXPECT_EQ(spec.action_high[0], arm->action_spec(sim::ActionMode::kTorque).high);
 }
 
@@ -155,6 +158,59 @@ TEST(NetSim, UnseededResetsDifferAndRepeat) {
   if (arm->target_size() == 3) {
     EXPECT_NE(a1, b1);
   }
+}
+
+// an unseeded reset over the protocol continues the env's stream: the episodes of an Env reset
+// with the same seed and then unseeded, whatever the server did before; before any seed env i
+// draws from DeriveEnvSeed(--seed, i)
+TEST(NetSim, UnseededResetsContinueTheSeededStream) {
+  auto arm = Arm();
+  SimBackend backend(arm, 2, 1, 40);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"stream"});
+  Client client(&lcm, ClientOptions{"stream", kPatientMs, 3});
+  sim::Env fresh(arm);
+  fresh.Reset(sim::DeriveEnvSeed(40, 1));
+  EXPECT_EQ(client.Reset({1}).observation[0], fresh.Observe());
+  (void)client.Reset({0});
+  const std::vector<double> zero(arm->nu(), 0.0);
+  (void)client.Step({0}, kModeTorque, {zero});
+  std::vector<std::vector<double>> got = {client.Reset({0}, {5}).observation[0]};
+  for (int k = 0; k < 2; ++k) got.push_back(client.Reset({0}).observation[0]);
+  sim::Env reference(arm);
+  reference.Reset(5);
+  std::vector<std::vector<double>> want = {reference.Observe()};
+  for (int k = 0; k < 2; ++k) {
+    reference.ResetUnseeded();
+    want.push_back(reference.Observe());
+  }
+  EXPECT_EQ(got, want);
+}
+
+// the normalized modes and action_clipped over the protocol: what the in-process Env reports
+TEST(NetSim, NormalizedModesAndClippingAreServed) {
+  auto arm = Arm();
+  if (!arm->has_gains()) GTEST_SKIP() << "the model has no gains (no position modes)";
+  SimBackend backend(arm, 1);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"norm"});
+  Client client(&lcm, ClientOptions{"norm", kPatientMs, 3});
+  sim::Env reference(arm);
+  (void)client.Reset({0}, {3});
+  reference.Reset(3);
+  std::vector<double> a(arm->nu(), 0.5);
+  a[0] = 1.5;  // clipped to 1
+  for (int k = 0; k < 3; ++k) {
+    const auto r = client.Step({0}, kModeNormalizedPosition, {a});
+    const sim::StepResult ref = reference.Step(sim::ActionMode::kNormalizedPosition, a);
+    EXPECT_EQ(r.observation[0], reference.Observe());
+    EXPECT_EQ(r.reward[0], ref.reward);
+    EXPECT_EQ(r.action_clipped[0], 1);
+    EXPECT_TRUE(ref.action_clipped);
+  }
+  a[0] = 0.0;
+  EXPECT_EQ(client.Step({0}, kModeNormalizedPosition, {a}).action_clipped[0], 0);
+  EXPECT_EQ(client.Observe({0}).action_clipped[0], 0);
 }
 
 }  // namespace

@@ -66,6 +66,14 @@ TEST(SimCli, ServeRefusesBadArgumentsBeforeServing) {
   EXPECT_EQ(Armenv(base + " --task bogus").code, 2);
   EXPECT_EQ(Armenv(base + " --envs 0").code, 2);
   EXPECT_EQ(Armenv(base + " --name 'bad name'").code, 2);
+  // an episode length <= 0 is refused, not ignored (serve and rollout share the flag)
+  for (const char* steps : {"0", "-5"}) {
+    for (const std::string& cmd : {base, "rollout --out x.h5 --model " + kArm}) {
+      CliRun r = Armenv(cmd + " --max-episode-steps " + steps);
+      EXPECT_EQ(r.code, 2) << cmd << " " << steps;
+      EXPECT_NE(r.err.find("--max-episode-steps must be > 0"), std::string::npos) << r.err;
+    }
+  }
   for (const char* size : {"84", "x84", "84x", "0x84", "84x-3", "a4x84"}) {
     CliRun r = Armenv(base + " --camera-size " + size);
     EXPECT_EQ(r.code, 2) << size;

@@ -17,7 +17,7 @@ namespace armenv::net {
 // one action mode and its per-joint bounds
 struct ActionMode {
   int8_t id = 0;             // step_request_t::MODE_*
-  std::string name;          // "position" or "torque"
+  std::string name;          // "torque", "position", "normalized_torque", "normalized_position"
   std::vector<double> low;   // lower bound (action_dim)
   std::vector<double> high;  // upper bound (action_dim)
 };
@@ -36,7 +36,7 @@ struct EnvSpec {
   int num_envs = 0;
   double physics_timestep = 0;           // s
   double control_timestep = 0;           // s
-  int max_episode_steps = 0;             // 0 = never truncated
+  int max_episode_steps = 0;             // 0 = never truncated (SimBackend: the config's, >= 1)
   std::vector<std::string> joint_names;  // (num_joints)
   std::vector<int8_t> position_limited;  // (num_joints)
   std::vector<double> position_lower;    // rad or m (num_joints)

@@ -33,9 +33,7 @@ double ModelPublishRate(const mjModel* m) { return CustomNumeric(m, "armenv_publ
 
 SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs, int num_threads,
                        uint64_t base_seed)
-    : model_(std::move(model)),
-      batch_(model_, num_envs, num_threads),
-      base_seed_(base_seed) {
+    : model_(std::move(model)), batch_(model_, num_envs, num_threads), base_seed_(base_seed) {
   batch_.Seed(base_seed_);
   const mjModel* m = model_->mj();
   const sim::EnvConfig& config = model_->config();
@@ -138,12 +136,11 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
   for (int i = 0; i < n; ++i) std::copy(actions[i].begin(), actions[i].end(), &actions_[i * a]);
   results_.resize(n);
   obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
-  const sim::ActionMode sim_mode = mode == kModePosition ? sim::ActionMode::kPosition
-                                   : mode == kModeNormalizedTorque
-                                       ? sim::ActionMode::kNormalizedTorque
-                                   : mode == kModeNormalizedPosition
-                                       ? sim::ActionMode::kNormalizedPosition
-                                       : sim::ActionMode::kTorque;
+  const sim::ActionMode sim_mode =
+      mode == kModePosition             ? sim::ActionMode::kPosition
+      : mode == kModeNormalizedTorque   ? sim::ActionMode::kNormalizedTorque
+      : mode == kModeNormalizedPosition ? sim::ActionMode::kNormalizedPosition
+                                        : sim::ActionMode::kTorque;
   try {
     batch_.Step(env_ids.data(), n, sim_mode, actions_.data(), n * a, results_.data(), obs_.data());
   } catch (const sim::EnvError& e) {

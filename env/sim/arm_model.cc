@@ -380,8 +380,8 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   for (const auto& aj : joints_) {
     effort_limited_ &= std::isfinite(aj.effort_low) && std::isfinite(aj.effort_high);
   }
-  for (ActionSpec* spec : {&torque_spec_, &position_spec_, &normalized_torque_spec_,
-                           &normalized_position_spec_}) {
+  for (ActionSpec* spec :
+       {&torque_spec_, &position_spec_, &normalized_torque_spec_, &normalized_position_spec_}) {
     spec->mode = spec == &torque_spec_              ? ActionMode::kTorque
                  : spec == &position_spec_          ? ActionMode::kPosition
                  : spec == &normalized_torque_spec_ ? ActionMode::kNormalizedTorque

@@ -304,7 +304,8 @@ class VectorArmEnv(_VectorEnvBase):
             self._obs = obs.copy()
         else:
             ended = [i for i in range(self.num_envs) if terminated[i] or truncated[i]]
-            final = {i: ({"final_obs": obs[i].copy(), "final_info": _step_info(b, i)}) for i in ended}
+            final = {i: {"final_obs": obs[i].copy(), "final_info": _step_info(b, i)}
+                     for i in ended}
             self._obs = obs.copy()
             # SAME_STEP: the ended envs start their next episode now, continuing their streams
             self._reset_rows(ended, [None] * self.num_envs, {})

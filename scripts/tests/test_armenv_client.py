@@ -107,7 +107,8 @@ def test_vector_env_and_autoreset(server):
         assert reward.shape == (NUM_ENVS,)
         # NEXT_STEP: the step after an end is the next episode's first (reward 0, no info)
         autoresets += int(ended.sum())
-        assert np.all(reward[ended] == 0) and not np.any(info.get("_episode_step", np.zeros(NUM_ENVS, bool))[ended])
+        has_step_info = info.get("_episode_step", np.zeros(NUM_ENVS, dtype=bool))
+        assert np.all(reward[ended] == 0) and not np.any(has_step_info[ended])
         assert np.all(obs[ended, -1] == 0)  # episode_step of the first observation
         ended = terminated | truncated
     assert autoresets == NUM_ENVS  # step 21 of each env is its autoreset

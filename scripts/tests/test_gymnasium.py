@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 import pytest
 
-from conftest import GYMNASIUM_PATH, ROOT
+from conftest import ROOT
 
 try:
     import gymnasium
@@ -68,7 +68,8 @@ def lcm(tmp_path_factory):
         pytest.skip("needs LCM_DEFAULT_URL=udpm://...?ttl=0 inside a private network namespace "
                     "(scripts/tests.d/40-net.sh sets it up)")
     track = tmp_path_factory.mktemp("track") / "track.yaml"
-    track.write_text("task:\n  kind: track\n  steps:\n    - {time: 0.1, q: [0.3, 0.2, 0, 0.3, 0]}\n")
+    track.write_text("task:\n  kind: track\n  steps:\n"
+                     "    - {time: 0.1, q: [0.3, 0.2, 0, 0.3, 0]}\n")
     procs = [start(SERVER, ["--envs", str(NUM_ENVS), "--task", "reach", "--camera-size", "32x24"]),
              start(TRACK_SERVER, ["--envs", "2", "--config", str(track)])]
     lcm = Lcm()

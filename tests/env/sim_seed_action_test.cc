@@ -124,8 +124,8 @@ TEST(SimEnvActions, EveryJointHasFiniteBoundsInEveryMode) {
   auto arm = TestArm();
   ASSERT_FALSE(arm->joints()[4].limited);  // the test arm's continuous joint
   EXPECT_TRUE(arm->effort_limited());
-  for (ActionMode mode : {ActionMode::kTorque, ActionMode::kPosition,
-                          ActionMode::kNormalizedTorque, ActionMode::kNormalizedPosition}) {
+  for (ActionMode mode : {ActionMode::kTorque, ActionMode::kPosition, ActionMode::kNormalizedTorque,
+                          ActionMode::kNormalizedPosition}) {
     const ActionSpec& s = arm->action_spec(mode);
     EXPECT_EQ(s.mode, mode);
     ASSERT_EQ(s.size, arm->nu());
@@ -152,8 +152,7 @@ TEST(SimEnvActions, NormalizedModesAreTheLinearlyMappedPhysicalModes) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   for (ActionMode mode : {ActionMode::kNormalizedPosition, ActionMode::kNormalizedTorque}) {
-    const ActionMode physical =
-        IsPositionMode(mode) ? ActionMode::kPosition : ActionMode::kTorque;
+    const ActionMode physical = IsPositionMode(mode) ? ActionMode::kPosition : ActionMode::kTorque;
     const ActionSpec& s = arm->action_spec(physical);
     Env normalized(arm), direct(arm);
     normalized.Reset(4);
@@ -234,8 +233,7 @@ TEST(SimEnvActions, PositionPolicyRejectRefusesAndChangesNothing) {
 }
 
 TEST(SimEnvActions, PositionPolicyIsAConfigKey) {
-  EXPECT_EQ(ParseEnvConfigYaml("position_policy: reject").position_policy,
-            PositionPolicy::kReject);
+  EXPECT_EQ(ParseEnvConfigYaml("position_policy: reject").position_policy, PositionPolicy::kReject);
   EXPECT_EQ(ParseEnvConfigYaml("").position_policy, PositionPolicy::kClip);
   EnvConfig c;
   c.position_policy = PositionPolicy::kReject;

@@ -16,10 +16,10 @@
 namespace armenv::cli {
 
 struct EnvFlags {
-  std::string model;          // MJCF file
-  std::string controllers;    // ros_control YAML, "" = the MJCF's armenv_pid_* numerics
-  std::string config;         // env config YAML, "" = defaults
-  std::string task;           // "" = the config's
+  std::string model;               // MJCF file
+  std::string controllers;         // ros_control YAML, "" = the MJCF's armenv_pid_* numerics
+  std::string config;              // env config YAML, "" = defaults
+  std::string task;                // "" = the config's
   int max_episode_steps = kUnset;  // kUnset = the config's; given, it must be > 0
   static constexpr int kUnset = -2147483647 - 1;
 };

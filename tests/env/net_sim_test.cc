@@ -201,6 +201,7 @@ TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
   EXPECT_NEAR(r.observation[0][0], q, 1e-12);
   // stepping after the refused resets is normal
   EXPECT_EQ(client.Step({0}, kModeTorque, {std::vector<double>(arm->nu(), 0.0)}).status, kStatusOk);
+}
 
 // an unseeded reset over the protocol continues the env's stream: the episodes of an Env reset
 // with the same seed and then unseeded, whatever the server did before; before any seed env i

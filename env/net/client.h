@@ -88,7 +88,8 @@ class Client {
   // One request each, at most spec().max_envs_per_request envs (the spec is fetched first).
   // Throw RequestError on an error status, TimeoutError when no reply came, ProtocolError when
   // the reply does not match the request and the spec.
-  // (env ids, one seed per env or none, options) => first observations
+  // (env ids, one seed per env or none (each env continues its own RNG stream), options) =>
+  // first observations
   armenv_msgs::batch_reply_t Reset(const std::vector<int32_t>& env_ids,
                                    const std::vector<int64_t>& seeds = {},
                                    const ResetOptions& options = {});

@@ -279,7 +279,8 @@ const MessageSchema& BatchReplySchema() {
                                               {"discount", kF64, "num_envs"},
                                               {"episode_step", kI32, "num_envs"},
                                               {"incarnation_id", kI64},
-                                              {"spec_hash", kI64}});
+                                              {"spec_hash", kI64},
+                                              {"action_clipped", kI8, "num_envs"}});
   return s;
 }
 

@@ -7,6 +7,8 @@
 // random messages encoded by lcm-gen's own code); only bytes that pass are handed to decode().
 #pragma once
 
+#include <armenv_msgs/spec_reply_t.hpp>
+
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -21,8 +23,9 @@ inline constexpr int kMaxMessageBytes = 60000;
 // the protocol version carried in spec_reply_t and announce_t
 // (2: camera images, image_request_t / image_reply_t and the spec's image fields; 3: the server's
 // incarnation id and spec hash in every reply, the addressed incarnation in every request,
-// reset option ranges in the spec, optional HMAC trailers)
-inline constexpr int32_t kProtocolVersion = 3;
+// reset option ranges in the spec, optional HMAC trailers, the normalized action modes and
+// action_clipped); spec_reply_t.lcm's PROTOCOL_VERSION constant
+inline constexpr int32_t kProtocolVersion = armenv_msgs::spec_reply_t::PROTOCOL_VERSION;
 
 enum class FieldKind { kInt8, kInt16, kInt32, kInt64, kFloat, kDouble, kString };
 

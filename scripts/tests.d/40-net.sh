@@ -1,9 +1,10 @@
 #!/bin/sh
 # Multi-process LCM tests over udpm inside a private network namespace (DESIGN.md, network
-# rules): armenv serve + armenv agent, the Python client's pytest, lcm-logger recording a
+# rules): armenv serve + armenv agent, the Python client's pytest (with Gymnasium's checkers
+# when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python), lcm-logger recording a
 # session that then decodes with our types, SIGTERM shutdown, a second server under a taken
-# name refusing to start, the shared key (--auth-key-file), and kernel socket drops counted. Skips, saying why, when a
-# network namespace cannot be made (not root, or no unshare).
+# name refusing to start, the shared key (--auth-key-file), and kernel socket drops counted.
+# Skips, saying why, when a network namespace cannot be made (not root, or no unshare).
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="${ARMENV_BUILD_DIR:-$ROOT/build}"
@@ -85,5 +86,6 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   grep -o "socket_drops=[0-9]*" "$WORK/drops.out" | grep -qv "socket_drops=0" || { echo "net: no socket drops in the stop line"; cat "$WORK/drops.out"; exit 1; }
   grep -o "socket_drops=[0-9]*" "$WORK/drops.out"
   # the Python client against a real server
-  cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider test_armenv_client.py
+  cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
+    test_gymnasium.py
 '

@@ -312,6 +312,7 @@ struct Forger {
       m.step_type.assign(r.num_envs, kStepFirst);
       m.discount.assign(r.num_envs, 1.0);
       m.episode_step.assign(r.num_envs, 0);
+      m.action_clipped.assign(r.num_envs, 0);
       m.incarnation_id = this->spec.incarnation_id;
       m.spec_hash = this->spec.spec_hash;
       forge(&m);

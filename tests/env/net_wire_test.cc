@@ -176,6 +176,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.episode_step = g.Is<int32_t>(n);
       m.incarnation_id = g.I();
       m.spec_hash = g.I();
+      m.action_clipped = g.Is<int8_t>(n);
       CheckAccepted(BatchReplySchema(), m);
     }
     {

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <mutex>
 
+#include "mjcf/input_file.h"
+
 namespace armenv {
 
 namespace {
@@ -35,6 +37,10 @@ void InitMujoco() {
 
 ModelPtr LoadModelFile(const std::string& path) {
   InitMujoco();
+  // MuJoCo opens the file itself: refuse devices, FIFOs and huge files before it does
+  if (std::string e = CheckInputFile(path); !e.empty()) {
+    throw MujocoError(path + ": MuJoCo could not load the model: " + e);
+  }
   char error[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (!m) {

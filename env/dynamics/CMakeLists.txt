@@ -7,7 +7,7 @@ add_library(armenv_dynamics STATIC
 target_include_directories(armenv_dynamics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_dynamics
   PUBLIC Eigen3::Eigen
-  PRIVATE armenv_urdfdom console_bridge::console_bridge tinyxml2::tinyxml2 armenv_warnings)
+  PRIVATE armenv_textio armenv_urdfdom console_bridge::console_bridge tinyxml2::tinyxml2 armenv_warnings)
 
 # spec (.yaml) or URDF file => model, for the CLI and tests (adds the spec reader's dependencies)
 add_library(armenv_dynamics_load STATIC load.cc)

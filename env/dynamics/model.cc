@@ -18,6 +18,7 @@
 #include <stdexcept>
 
 #include "env/dynamics/dynamics.h"
+#include "mjcf/input_file.h"
 
 namespace armenv::dynamics {
 
@@ -305,12 +306,11 @@ Model ModelFromUrdfString(const std::string& urdf, const std::string& source_nam
 }
 
 Model ModelFromUrdfFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": cannot read file");
-  return ModelFromUrdfString(text.str(), path);
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+    throw std::runtime_error(path + ": cannot read the file: " + e);
+  }
+  return ModelFromUrdfString(text, path);
 }
 
 }  // namespace armenv::dynamics

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "mjcf/controllers/ros_controllers.h"
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 
 namespace armenv::sim {
@@ -18,13 +19,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // relative tolerance for "control_period is a whole number of timesteps"
 constexpr double kSubstepTolerance = 1e-9;
 
-// (path) => file bytes; throws std::invalid_argument naming the file
+// (path) => file bytes (a regular file within the input limit); throws std::invalid_argument
+// naming the file
 std::string ReadFile(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open " + what);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+    throw std::invalid_argument(path + ": cannot read the " + what + ": " + e);
+  }
+  return text;
 }
 
 // (bytes) => FNV-1a 64-bit hash
@@ -110,7 +112,15 @@ std::shared_ptr<const ArmModel> ArmModel::Load(const std::string& mjcf_path,
   const std::string xml = ReadFile(mjcf_path, "MJCF file");
   ModelPtr model = LoadModelFile(mjcf_path);
   std::string yaml;
-  if (!controllers_path.empty()) yaml = ReadFile(controllers_path, "controllers file");
+  if (!controllers_path.empty()) {
+    yaml = ReadFile(controllers_path, "controllers file");
+    // an empty file is a mistake, never "no gains given" (that is leaving the flag out)
+    if (yaml.empty()) {
+      throw ControllersError(controllers_path +
+                             ": empty controllers file (leave --controllers out to use the "
+                             "model's own gains)");
+    }
+  }
   std::shared_ptr<ArmModel> arm(new ArmModel());
   arm->Build(std::move(model), yaml, controllers_path, config, xml + '\0' + yaml);
   return arm;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 
 namespace armenv::sim {
@@ -173,11 +174,11 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
 }
 
 EnvConfig LoadEnvConfigFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open env config");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseEnvConfigYaml(text.str(), path);
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+    throw std::invalid_argument(path + ": cannot read the env config: " + e);
+  }
+  return ParseEnvConfigYaml(text, path);
 }
 
 std::string WriteEnvConfigYaml(const EnvConfig& c) {

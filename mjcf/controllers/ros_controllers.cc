@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 
 namespace armenv {
@@ -208,12 +209,11 @@ ControllersConfig ParseControllersYaml(const std::string& text, const std::strin
 }
 
 ControllersConfig LoadControllersFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ControllersError(path + ": cannot open controllers file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ControllersError(path + ": read error");
-  return ParseControllersYaml(text.str(), path);
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+    throw ControllersError(path + ": cannot read the controllers file: " + e);
+  }
+  return ParseControllersYaml(text, path);
 }
 
 void CheckControllerJoints(const ControllersConfig& config,

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "mjcf/input_file.h"
+
 namespace armenv::convert {
 
 namespace fs = std::filesystem;
@@ -52,12 +54,22 @@ std::vector<std::string> SplitPathList(const std::string& list) {
 std::string ResolveMeshFile(const std::string& reference, const MeshSearch& search,
                             std::string* why) {
   std::vector<fs::path> tried;
+  std::string unusable;  // the first candidate that exists but is no regular file
   auto attempt = [&](const fs::path& p) {
     tried.push_back(p);
-    return IsFile(p);
+    if (IsFile(p)) return true;
+    std::error_code ec;
+    if (unusable.empty() && fs::exists(p, ec)) {
+      unusable = Normal(p) + " " + CheckInputFile(p.string(), kMaxInputFileBytes);
+    }
+    return false;
   };
   auto explain = [&]() {
     if (!why) return;
+    if (!unusable.empty()) {
+      *why = unusable;
+      return;
+    }
     *why = "not found; tried";
     for (size_t i = 0; i < tried.size(); ++i) *why += (i ? ", " : " ") + tried[i].string();
     if (tried.empty()) *why = "not found";
@@ -124,6 +136,8 @@ std::string CheckMeshFormat(const std::string& reference) {
 std::string CheckMeshFile(const std::string& path) {
   if (std::string problem = CheckMeshFormat(path); !problem.empty()) return problem;
   const std::string ext = Lower(fs::path(path).extension().string());
+  // a regular file within the input limit (MuJoCo reads it whole)
+  if (std::string problem = CheckInputFile(path); !problem.empty()) return problem;
   if (ext != ".stl") return "";
   // binary STL: 80-byte header, face count, 50 bytes per face
   std::error_code ec;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "mjcf/convert/error.h"
+#include "mjcf/input_file.h"
 
 namespace armenv::convert {
 
@@ -223,18 +224,15 @@ ParsedUrdf ReadUrdfString(const std::string& text, const std::string& source,
 }
 
 ParsedUrdf ReadUrdfFile(const std::string& path) {
-  // read the whole file
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConvertError(path, 0, "", "cannot open the file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw ConvertError(path, 0, "", "cannot read the file");
+  // read the whole file: a regular file within the input limit
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) throw ConvertError(path, 0, "", e);
   // relative meshes are resolved against the file's folder
   std::error_code ec;
   std::filesystem::path absolute = std::filesystem::absolute(path, ec);
   std::string directory =
       ec ? std::string(".") : absolute.parent_path().lexically_normal().string();
-  return ReadUrdfString(buffer.str(), path, directory);
+  return ReadUrdfString(text, path, directory);
 }
 
 }  // namespace armenv::convert

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 
 namespace armenv::model {
@@ -576,11 +577,11 @@ RobotSpec ParseSpec(const std::string& text, const std::string& file) {
 }
 
 RobotSpec LoadSpecFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SpecError(path, 0, 0, "", "cannot open the spec file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  return ParseSpec(buf.str(), path);
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+    throw SpecError(path, 0, 0, "", "cannot read the spec file: " + e);
+  }
+  return ParseSpec(text, path);
 }
 
 }  // namespace armenv::model

@@ -13,6 +13,7 @@
 #include "env/tune/arm_plant.h"
 #include "env/tune/curves.h"
 #include "mjcf/controllers/ros_controllers.h"
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
@@ -61,11 +62,12 @@ int RunCurves(int argc, char** argv, int first) {
   }
   if (!flags.Given("duration")) duration = steps.back().time + 2.5;
 
-  std::ifstream in(model_path, std::ios::binary);
-  std::ostringstream xml;
-  xml << in.rdbuf();
-  const auto curves = tune::RecordCurves(
-      xml.str(), model_path, armenv::WriteControllersYaml(controllers), config, steps, duration);
+  std::string xml;
+  if (std::string e = armenv::ReadInputFile(model_path, &xml); !e.empty()) {
+    throw std::runtime_error(model_path + ": cannot read the file: " + e);
+  }
+  const auto curves = tune::RecordCurves(xml, model_path, armenv::WriteControllersYaml(controllers),
+                                         config, steps, duration);
   if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST) {
     std::fprintf(stderr, "armenv curves: %s: %s\n", out.c_str(), std::strerror(errno));
     return kExitInvalidInput;

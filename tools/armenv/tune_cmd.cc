@@ -10,6 +10,7 @@
 #include "env/tune/arm_plant.h"
 #include "env/tune/tuner.h"
 #include "mjcf/controllers/ros_controllers.h"
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
@@ -25,11 +26,11 @@ namespace tune = armenv::tune;
 constexpr double kDefaultUltimateLag = 0.02;
 
 std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read the file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string text;
+  if (std::string e = armenv::ReadInputFile(path, &text); !e.empty()) {
+    throw std::runtime_error(path + ": cannot read the file: " + e);
+  }
+  return text;
 }
 
 int RunTune(int argc, char** argv, int first) {

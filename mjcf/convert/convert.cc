@@ -1,5 +1,7 @@
 #include "mjcf/convert/convert.h"
 
+#include <algorithm>
+
 #include "env/core/mujoco_handles.h"
 #include "mjcf/convert/mjcf_writer.h"
 #include "mjcf/convert/urdf_reader.h"
@@ -30,9 +32,38 @@ ConvertResult ConvertUrdfString(const std::string& text, const std::string& sour
   return Finish(ReadUrdfString(text, source, directory), options);
 }
 
-void CheckCompiles(const std::string& mjcf, const std::string& source) {
+int BodyNestingDepth(const std::string& mjcf) {
+  // our writer's text: tags "<body ...>", "<body .../>" and "</body>"
+  int depth = 0, deepest = 0;
+  for (size_t at = mjcf.find("<"); at != std::string::npos; at = mjcf.find('<', at + 1)) {
+    if (mjcf.compare(at, 6, "</body") == 0) {
+      --depth;
+    } else if (mjcf.compare(at, 5, "<body") == 0 && at + 5 < mjcf.size() &&
+               (mjcf[at + 5] == ' ' || mjcf[at + 5] == '>' || mjcf[at + 5] == '/')) {
+      deepest = std::max(deepest, ++depth);
+      const size_t end = mjcf.find('>', at);
+      if (end != std::string::npos && mjcf[end - 1] == '/') --depth;
+    }
+  }
+  return deepest;
+}
+
+void CheckCompiles(const std::string& mjcf, const std::string& source,
+                   const std::string& written_path) {
+  // MuJoCo's own message would be an XML parse error at line 1 of a file
+  if (const int depth = BodyNestingDepth(mjcf); depth > kMaxMujocoBodyDepth) {
+    throw ConvertError(source, 0, "",
+                       "MuJoCo 2.2 cannot load the converted model: its bodies are nested " +
+                           std::to_string(depth) +
+                           " deep (the longest chain of moving or kept links), and MuJoCo's XML "
+                           "reader nests at most " +
+                           std::to_string(kMaxMujocoBodyDepth) +
+                           " (tinyxml2's limit of 100 elements); --fuse-fixed shortens chains of "
+                           "fixed links, --no-check writes the file anyway");
+  }
   try {
-    ModelPtr m = LoadModelString(mjcf, "model.xml");
+    ModelPtr m =
+        written_path.empty() ? LoadModelString(mjcf, "model.xml") : LoadModelFile(written_path);
     DataPtr d = MakeData(m.get());
   } catch (const MujocoError& e) {
     throw ConvertError(source, 0, "",

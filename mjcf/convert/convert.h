@@ -24,9 +24,20 @@ struct ConvertResult {
                                               const std::string& directory,
                                               const ConvertOptions& options);
 
-// (MJCF text, name for messages) => nothing when MuJoCo compiles it and makes its data;
-// throws ConvertError quoting MuJoCo's message otherwise. Our own output only: never hand
-// untrusted URDF to MuJoCo's importer.
-void CheckCompiles(const std::string& mjcf, const std::string& source);
+// MuJoCo 2.2 reads XML with tinyxml2, which refuses elements nested more than 100 deep
+// (XML_ELEMENT_DEPTH_EXCEEDED): below <mujoco><worldbody>, a chain of at most this many bodies,
+// the deepest holding its joint or inertial, loads (measured: 96 loads, 97 does not)
+constexpr int kMaxMujocoBodyDepth = 96;
+
+// (MJCF text) => how deep its <body> elements nest (1: children of <worldbody>; 0: none)
+[[nodiscard]] int BodyNestingDepth(const std::string& mjcf);
+
+// (MJCF text, name for messages, file it was written to or "") => nothing when MuJoCo compiles
+// it and makes its data; throws ConvertError otherwise, naming `source`: a tree deeper than
+// kMaxMujocoBodyDepth as that, anything else quoting MuJoCo's message. With `written_path`,
+// MuJoCo loads that file (relative mesh paths resolve against its folder). Our own output only:
+// never hand untrusted URDF to MuJoCo's importer.
+void CheckCompiles(const std::string& mjcf, const std::string& source,
+                   const std::string& written_path = "");
 
 }  // namespace armenv::convert

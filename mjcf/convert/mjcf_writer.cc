@@ -2,6 +2,8 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
+
 #include "mjcf/text_io.h"
 
 namespace armenv::convert {
@@ -10,6 +12,17 @@ namespace {
 
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
+
+// indentation stops growing at this depth (elements): deeper elements are printed at it, so a
+// 10000-link chain is not a gigabyte of spaces; every tree MuJoCo 2.2 can load (at most 100
+// nested elements) is indented as usual
+constexpr int kMaxIndentDepth = 100;
+
+// tinyxml2's printer with the indentation capped at kMaxIndentDepth levels
+class CappedIndentPrinter : public tinyxml2::XMLPrinter {
+ protected:
+  void PrintSpace(int depth) override { XMLPrinter::PrintSpace(std::min(depth, kMaxIndentDepth)); }
+};
 
 // (parent, tag) => a new child element
 XMLElement* Add(XMLElement* parent, const char* tag) {
@@ -238,7 +251,7 @@ std::string WriteMjcf(const MjcfModel& model) {
     }
   }
 
-  tinyxml2::XMLPrinter printer;
+  CappedIndentPrinter printer;
   doc.Print(&printer);
   std::string text = printer.CStr();
   if (text.empty() || text.back() != '\n') text += '\n';

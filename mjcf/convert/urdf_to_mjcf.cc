@@ -22,6 +22,17 @@ void Builder::CheckOptions() const {
   if (!(options_.geometry_density > 0) || !Finite(options_.geometry_density)) {
     Fail(0, "option density", "must be a positive number");
   }
+  for (double bound : {options_.bound_mass, options_.bound_inertia}) {
+    if (!(bound >= 0) || !Finite(bound)) {
+      Fail(0, bound == options_.bound_mass ? "option bound-mass" : "option bound-inertia",
+           "must be a number >= 0, got " + FormatDouble(bound));
+    }
+  }
+  if (options_.bound_mass > kMaxMass || options_.bound_inertia > kMaxInertia) {
+    Fail(0, "option bound-mass/bound-inertia",
+         "must be at most " + FormatDouble(kMaxMass) + " kg and " + FormatDouble(kMaxInertia) +
+             " kg.m^2");
+  }
   if (options_.actuators == ActuatorPolicy::kPosition &&
       (!(options_.position_kp > 0) || !Finite(options_.position_kp))) {
     Fail(0, "option kp", "must be a positive number");
@@ -31,6 +42,9 @@ void Builder::CheckOptions() const {
 void Builder::CheckJoint(const urdf::Joint& j) const {
   // every number finite
   if (!Finite(j.parent_to_joint_origin_transform)) FailJoint(j, "<origin> is not finite");
+  if (!WithinLength(j.parent_to_joint_origin_transform.position)) {
+    FailJoint(j, "<origin> xyz is beyond " + FormatDouble(kMaxLength) + " m");
+  }
   if (!Finite(j.axis)) FailJoint(j, "<axis> is not finite");
   if (j.limits) {
     const auto& l = *j.limits;
@@ -131,18 +145,86 @@ void Builder::CheckLinkInertial(const urdf::Link& link) const {
   if (!Finite(in.origin)) FailLink(link.name, "<inertial> <origin> is not finite");
   if (in.mass < 0)
     FailLink(link.name, "<inertial> mass is negative (" + FormatDouble(in.mass) + ")");
+  if (in.mass > kMaxMass) {
+    FailLink(link.name, "<inertial> mass " + FormatDouble(in.mass) + " is beyond " +
+                            FormatDouble(kMaxMass) + " kg");
+  }
+  for (double v : {in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz}) {
+    if (std::abs(v) > kMaxInertia) {
+      FailLink(link.name, "<inertia> entry " + FormatDouble(v) + " is beyond " +
+                              FormatDouble(kMaxInertia) + " kg.m^2");
+    }
+  }
+  if (!WithinLength(in.origin.position)) {
+    FailLink(link.name, "<inertial> <origin> xyz is beyond " + FormatDouble(kMaxLength) + " m");
+  }
+}
+
+void Builder::CheckTree(const urdf::Link& root) const {
+  // every link must hang from the root: urdfdom accepts a loop of joints that leaves its links
+  // without a way up to the root (and then takes a lone unattached link as the root)
+  std::set<std::string> reached{root.name};
+  std::vector<std::pair<const urdf::Link*, int>> stack{{&root, 1}};  // (link, its depth)
+  while (!stack.empty()) {
+    const auto [link, depth] = stack.back();
+    stack.pop_back();
+    // the tree is walked recursively below: bound its depth (measured fine at 10000 links)
+    if (depth > kMaxTreeDepth) {
+      FailLink(link->name, "is " + std::to_string(depth) +
+                               " links deep in the tree; the converter takes at most " +
+                               std::to_string(kMaxTreeDepth));
+    }
+    for (const urdf::LinkSharedPtr& child : link->child_links) {
+      if (child && reached.insert(child->name).second) stack.push_back({child.get(), depth + 1});
+    }
+  }
+  if (reached.size() == model_.links_.size()) return;
+  // the first unreached link in document order: its parents lead around a loop
+  for (const std::string& name : urdf_.lines.link_order) {
+    if (reached.count(name)) continue;
+    auto it = model_.links_.find(name);
+    if (it == model_.links_.end()) continue;
+    std::vector<std::string> path;
+    std::map<std::string, size_t> at;
+    const urdf::Link* link = it->second.get();
+    while (link && !at.count(link->name)) {
+      at.emplace(link->name, path.size());
+      path.push_back(link->name);
+      link = link->getParent().get();
+    }
+    const std::string unattached = root.child_joints.empty() && model_.links_.size() > 1
+                                       ? "; link " + Quoted(root.name) +
+                                             ", the only one without a parent, is attached to "
+                                             "nothing"
+                                       : "";
+    if (link) {
+      // path[k + 1] is the parent of path[k]; the loop is path[s..], closed by the parent joint
+      // of path[s]: print it parent -> child, from path[s] round to itself
+      const size_t s = at[link->name];
+      std::string loop = path[s];
+      for (size_t k = path.size(); k-- > s;) loop += " -> " + path[k];
+      const urdf::Link& first = *model_.links_.at(path[s]);
+      const std::string message = "closes a loop of joints " + loop +
+                                  " (a URDF is a tree; these links never reach the root link " +
+                                  Quoted(root.name) + ")" + unattached;
+      if (first.parent_joint) FailJoint(*first.parent_joint, message);
+      FailLink(first.name, message);
+    }
+    FailLink(name, "is not connected to the root link " + Quoted(root.name) + unattached);
+  }
 }
 
 std::vector<urdf::JointSharedPtr> Builder::ChildJoints(const urdf::Link& link) const {
-  // document order, so the MJCF reads like the URDF
+  // document order, so the MJCF reads like the URDF (ranks made once: linear in the joints)
   std::vector<urdf::JointSharedPtr> joints = link.child_joints;
-  std::map<std::string, size_t> order;
-  for (size_t i = 0; i < urdf_.lines.joint_order.size(); ++i) {
-    order.emplace(urdf_.lines.joint_order[i], i);
-  }
+  if (joints.size() < 2) return joints;
+  auto rank = [&](const urdf::JointSharedPtr& j) {
+    auto it = joint_rank_.find(j->name);
+    return it == joint_rank_.end() ? joint_rank_.size() : it->second;
+  };
   std::stable_sort(joints.begin(), joints.end(),
                    [&](const urdf::JointSharedPtr& a, const urdf::JointSharedPtr& b) {
-                     return order[a->name] < order[b->name];
+                     return rank(a) < rank(b);
                    });
   return joints;
 }
@@ -180,6 +262,11 @@ void Builder::CheckUniqueNames() const {
 
 MjcfModel Builder::Build() {
   CheckOptions();
+  for (size_t i = 0; i < urdf_.lines.joint_order.size(); ++i) {
+    joint_rank_.emplace(urdf_.lines.joint_order[i], i);
+  }
+  // a tree first: everything below walks it
+  if (model_.getRoot()) CheckTree(*model_.getRoot());
   // the joints, in document order
   for (const std::string& name : urdf_.lines.joint_order) {
     auto it = model_.joints_.find(name);

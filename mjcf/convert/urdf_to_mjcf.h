@@ -23,6 +23,11 @@ struct ConvertOptions {
   // from its collision geometry (box, cylinder, sphere) at `geometry_density`
   bool inertia_from_geometry = false;
   double geometry_density = 1000;  // kg/m³
+  // lower bounds on every body's mass (kg) and principal moments of inertia (kg·m²), as MuJoCo's
+  // compiler offers with boundmass/boundinertia; 0 = off. With both set, a moving link with no
+  // <inertial> and no geometry (bullet3's widowx) gets this mass and inertia instead of an error.
+  double bound_mass = 0;
+  double bound_inertia = 0;
   // drop <visual> geometry (collision geometry is always kept)
   bool discard_visuals = false;
   ActuatorPolicy actuators = ActuatorPolicy::kMotor;

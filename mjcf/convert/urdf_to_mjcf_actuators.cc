@@ -6,14 +6,15 @@
 namespace armenv::convert::builder {
 
 void Builder::AddActuatorsAndSensors() {
+  // MJCF joints by name, found once (the last of a name wins, as a scan would)
+  std::map<std::string, const Joint*> by_name;
+  for (const Body& b : out_.bodies) {
+    for (const Joint& candidate : b.joints) by_name[candidate.name] = &candidate;
+  }
   for (const urdf::Joint* j : actuated_) {
     for (const std::string& mjcf_joint : mjcf_joints_[j->name]) {
-      const Joint* joint = nullptr;
-      for (const Body& b : out_.bodies) {
-        for (const Joint& candidate : b.joints) {
-          if (candidate.name == mjcf_joint) joint = &candidate;
-        }
-      }
+      auto found = by_name.find(mjcf_joint);
+      const Joint* joint = found == by_name.end() ? nullptr : found->second;
       if (!joint || joint->kind == JointKind::kFree) continue;
       if (options_.sensors) {
         out_.sensors.push_back({mjcf_joint + "_pos", SensorKind::kJointPos, mjcf_joint});

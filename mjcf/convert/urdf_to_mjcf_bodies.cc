@@ -39,7 +39,8 @@ void Builder::ApplyInertialPolicy() {
       if (!parts.empty()) computed_inertials_[name] = Combine(parts);
     }
   }
-  // every moving link, with the links fixed to it, must carry mass
+  // every moving link, with the links fixed to it, must carry mass (or get the bounds)
+  if (options_.bound_mass > 0 && options_.bound_inertia > 0) return;
   for (const auto& [name, joint] : model_.joints_) {
     if (joint->type == urdf::Joint::FIXED) continue;
     std::function<bool(const urdf::Link&)> has_mass = [&](const urdf::Link& link) {
@@ -58,7 +59,9 @@ void Builder::ApplyInertialPolicy() {
                                  " but has no <inertial> (nor does any link fixed to it)" +
                                  (options_.inertia_from_geometry
                                       ? " and no collision geometry to compute one from"
-                                      : "; add one, or pass --inertia-from-geometry"));
+                                      : "; add one, or pass --inertia-from-geometry") +
+                                 ", or --bound-mass and --bound-inertia (both > 0) for a "
+                                 "minimum mass and inertia");
     }
   }
 }
@@ -366,8 +369,20 @@ std::string Builder::MaterialAssetFor(const urdf::Material& material,
 }
 
 void Builder::FinishInertials() {
+  std::vector<std::string> bounded;  // links whose mass or inertia the bounds raised
   for (size_t b = 1; b < out_.bodies.size(); ++b) {
-    if (mass_parts_[b].empty()) continue;
+    if (mass_parts_[b].empty()) {
+      // no mass at all: the bounds alone, at the body origin (MuJoCo's boundmass/boundinertia)
+      if (options_.bound_mass > 0 || options_.bound_inertia > 0) {
+        Inertial inertial;
+        inertial.mass = options_.bound_mass;
+        inertial.diaginertia = {options_.bound_inertia, options_.bound_inertia,
+                                options_.bound_inertia};
+        out_.bodies[b].inertial = inertial;
+        bounded.push_back(body_first_link_[b]);
+      }
+      continue;
+    }
     const MassPart total = Combine(mass_parts_[b]);
     const std::string& link = body_first_link_[b];
     Inertial inertial;
@@ -404,8 +419,26 @@ void Builder::FinishInertials() {
                            " violate the triangle inequality (A + B >= C)");
       }
     }
+    // the bounds raise what is below them (a triangle-valid tensor stays valid: raising the
+    // smallest moments only shortens the largest's lead)
+    bool raised = inertial.mass < options_.bound_mass;
+    inertial.mass = std::max(inertial.mass, options_.bound_mass);
+    for (int k = 0; k < 3; ++k) {
+      raised |= moments[k] < options_.bound_inertia;
+      moments[k] = std::max(moments[k], options_.bound_inertia);
+    }
+    if (raised) bounded.push_back(link);
     inertial.diaginertia = ToVec3(moments);
     out_.bodies[b].inertial = inertial;
+  }
+  if (!bounded.empty()) {
+    std::string list;
+    for (size_t k = 0; k < bounded.size() && k < 5; ++k) {
+      list += (k ? ", " : "") + Quoted(bounded[k]);
+    }
+    if (bounded.size() > 5) list += ", ...";
+    Warn("--bound-mass/--bound-inertia raised the mass or inertia of " +
+         std::to_string(bounded.size()) + " link(s): " + list);
   }
 }
 

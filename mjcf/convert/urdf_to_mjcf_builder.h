@@ -47,6 +47,18 @@ constexpr int kMinConstraintRows = 500;
 constexpr int kRowsPerContact = 4;
 // eigenvalues of an inertia tensor this far below zero (relative to its trace) are rounding
 constexpr double kInertiaRoundingTolerance = 1e-12;
+// the deepest chain of links the converter walks (recursively: bodies, then the XML writer)
+constexpr int kMaxTreeDepth = 10000;
+// magnitudes beyond these belong to no robot and overflow MuJoCo's arithmetic (a mass or an
+// origin of 1e308 is finite and diverges at step 0): lengths in m, masses in kg, moments in
+// kg·m² (the largest mass at the largest distance)
+constexpr double kMaxLength = 1e6;
+constexpr double kMaxMass = 1e9;
+constexpr double kMaxInertia = kMaxMass * kMaxLength * kMaxLength;
+
+inline bool WithinLength(const urdf::Vector3& v) {
+  return std::abs(v.x) <= kMaxLength && std::abs(v.y) <= kMaxLength && std::abs(v.z) <= kMaxLength;
+}
 
 inline bool Finite(double x) { return std::isfinite(x); }
 inline bool Finite(const urdf::Vector3& v) { return Finite(v.x) && Finite(v.y) && Finite(v.z); }
@@ -157,6 +169,7 @@ class Builder {
   void CheckJoint(const urdf::Joint& joint) const;
   void CheckMimic() const;
   void CheckLinkInertial(const urdf::Link& link) const;
+  void CheckTree(const urdf::Link& root) const;
   void ApplyInertialPolicy();
 
   // the tree
@@ -190,6 +203,7 @@ class Builder {
   std::vector<std::vector<MassPart>> mass_parts_;       // per body, in the body frame
   std::vector<std::string> body_first_link_;            // per body: the link it was made for
   std::map<std::string, int> link_body_;                // link name => body index
+  std::map<std::string, size_t> joint_rank_;            // joint name => place in the document
   std::map<std::string, MassPart> computed_inertials_;  // --inertia-from-geometry results
   std::vector<const urdf::Joint*> actuated_;            // hinge/slide joints in document order
   std::map<std::string, std::vector<std::string>> mjcf_joints_;  // urdf joint => MJCF joints

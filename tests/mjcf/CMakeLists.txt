@@ -24,3 +24,6 @@ armenv_add_test(convert_corpus_test SOURCES convert_corpus_test.cc
 armenv_add_test(paper_arm5_mjcf_test SOURCES paper_arm5_mjcf_test.cc
   LIBS armenv_convert armenv_convert_testing armenv_controllers)
 add_dependencies(paper_arm5_mjcf_test urdf2mjcf)
+armenv_add_test(input_file_test SOURCES input_file_test.cc LIBS armenv_textio)
+armenv_add_test(convert_limits_test SOURCES convert_limits_test.cc
+  LIBS armenv_convert armenv_convert_testing)

@@ -1,5 +1,6 @@
 #include "mjcf/text_io.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -16,6 +17,19 @@ std::string FormatDouble(double value) {
   char buf[64];
   auto result = std::to_chars(buf, buf + sizeof(buf), value);
   return std::string(buf, result.ptr);
+}
+
+std::string FormatFixed(double value, int decimals) {
+  if (!std::isfinite(value) || std::abs(value) > kMaxFixedMagnitude) return FormatDouble(value);
+  decimals = std::clamp(decimals, 0, 17);
+  // at most 16 integer digits, a sign, a point and 17 decimals: the buffer always suffices, and
+  // the result is checked all the same
+  char buf[64];
+  auto result = std::to_chars(buf, buf + sizeof(buf), value, std::chars_format::fixed, decimals);
+  if (result.ec != std::errc()) return FormatDouble(value);
+  std::string out(buf, result.ptr);
+  if (out[0] == '-' && out.find_first_not_of("-0.") == std::string::npos) out.erase(0, 1);
+  return out;
 }
 
 std::string FormatDoubles(const double* values, int n, std::string_view separator) {

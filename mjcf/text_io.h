@@ -12,6 +12,15 @@ namespace armenv {
 // Non-finite values are written as "nan", "inf", "-inf".
 std::string FormatDouble(double value);
 
+// fixed-point text above this magnitude would be hundreds of digits long
+constexpr double kMaxFixedMagnitude = 1e15;
+
+// (value, decimals) => fixed-point text with `decimals` places ("12.679"), "-0.000" printed as
+// "0.000"; values beyond kMaxFixedMagnitude (and non-finite ones) as FormatDouble writes them
+// ("1e+62"), so a huge value is printed correctly, never truncated. decimals is clamped to
+// [0, 17].
+std::string FormatFixed(double value, int decimals);
+
 // (values, separator) => values formatted with FormatDouble, joined by `separator`.
 std::string FormatDoubles(const double* values, int n, std::string_view separator = " ");
 std::string FormatDoubles(const std::vector<double>& values, std::string_view separator = " ");

@@ -2,7 +2,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <random>
 
@@ -15,12 +14,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// (value, digits) => fixed-point text, locale-independent
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, digits);
-  return std::string(buf, r.ptr);
-}
+// (value, digits) => fixed-point text, locale-independent, correct at any magnitude
+std::string Fixed(double v, int digits) { return FormatFixed(v, digits); }
 
 // half a unit of the last printed decimal, plus rounding slack
 double PrintTolerance(int decimals) { return 0.5 * std::pow(10.0, -decimals) * (1 + 1e-9); }
@@ -179,17 +174,45 @@ std::vector<ReferenceCheck> CheckReferences(const RobotSpec& spec) {
   return checks;
 }
 
-Eigen::VectorXd GravityTorques(const RobotSpec& spec, const Eigen::VectorXd& q) {
-  const kinematics::DhChain chain = ChainFromSpec(spec);
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(chain.size());
-  // τ = −Σ_j J_v(c_j)ᵀ m_j g: the torque each joint needs to hold link j's weight
-  for (size_t j = 1; j < spec.links.size(); ++j) {
-    const MassProperties mp = LinkMassProperties(spec.links[j]);
-    const Eigen::MatrixXd jac =
-        kinematics::GeometricJacobian(chain, q, static_cast<int>(j), mp.com);
-    tau -= jac.topRows(3).transpose() * (mp.mass * spec.gravity);
+namespace {
+
+// (chain, link mass properties (n + 1), gravity, q (n)) => static gravity torques (n), in one
+// pass: τ = −Σ_j J_v(c_j)ᵀ m_j g over the links j beyond each joint i, which for a revolute
+// joint about z_i through o_i is −(z_i × (Σ m_j c_j − M_i o_i))·g with M_i = Σ m_j, and for a
+// prismatic one −M_i z_i·g: suffix sums make it linear in the joints
+Eigen::VectorXd GravityTorquesOf(const kinematics::DhChain& chain,
+                                 const std::vector<MassProperties>& links,
+                                 const Eigen::Vector3d& gravity, const Eigen::VectorXd& q) {
+  const int n = chain.size();
+  const std::vector<Eigen::Isometry3d> frames = kinematics::LinkFrames(chain, q);
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
+  double mass = 0;                                   // M_i, kg
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // Σ m_j c_j, kg·m
+  for (int i = n - 1; i >= 0; --i) {
+    const MassProperties& mp = links[i + 1];
+    mass += mp.mass;
+    moment += mp.mass * (frames[i + 1] * mp.com);
+    const Eigen::Vector3d z = frames[i].linear().col(2);
+    if (chain.joints[i].prismatic) {
+      tau(i) = -mass * z.dot(gravity);
+    } else {
+      tau(i) = -z.cross(moment - mass * frames[i].translation()).dot(gravity);
+    }
   }
   return tau;
+}
+
+std::vector<MassProperties> LinkProperties(const RobotSpec& spec) {
+  std::vector<MassProperties> out;
+  out.reserve(spec.links.size());
+  for (const auto& link : spec.links) out.push_back(LinkMassProperties(link));
+  return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd GravityTorques(const RobotSpec& spec, const Eigen::VectorXd& q) {
+  return GravityTorquesOf(ChainFromSpec(spec), LinkProperties(spec), spec.gravity, q);
 }
 
 std::vector<GravityLoad> WorstGravityLoads(const RobotSpec& spec, int samples, unsigned seed) {
@@ -201,8 +224,10 @@ std::vector<GravityLoad> WorstGravityLoads(const RobotSpec& spec, int samples, u
     loads[i].worst_q = Eigen::VectorXd::Zero(n);
   }
   std::mt19937 rng(seed);
+  const kinematics::DhChain chain = ChainFromSpec(spec);
+  const std::vector<MassProperties> links = LinkProperties(spec);
   auto consider = [&](const Eigen::VectorXd& q) {
-    const Eigen::VectorXd tau = GravityTorques(spec, q);
+    const Eigen::VectorXd tau = GravityTorquesOf(chain, links, spec.gravity, q);
     for (int i = 0; i < n; ++i) {
       if (std::abs(tau(i)) > loads[i].worst) {
         loads[i].worst = std::abs(tau(i));

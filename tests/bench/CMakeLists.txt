@@ -1,7 +1,7 @@
 # benchmarks (run by hand, never by ctest): figures quoted in the README as ratios
 armenv_add_benchmark(net_bench SOURCES net_bench.cc LIBS armenv_net_sim)  # issue 6, LCM protocol
 armenv_add_benchmark(render_bench SOURCES render_bench.cc LIBS armenv_render armenv_core)
-armenv_add_benchmark(convert_bench SOURCES convert_bench.cc LIBS armenv_convert)
+armenv_add_benchmark(convert_bench SOURCES convert_bench.cc LIBS armenv_convert armenv_model)
 find_package(orocos_kdl REQUIRED)
 armenv_add_benchmark(dynamics_bench SOURCES dynamics_bench.cc
   LIBS armenv_dynamics armenv_core armenv_urdfdom ${orocos_kdl_LIBRARIES})

@@ -51,6 +51,24 @@ TEST(TextIo, ParseRejectsJunk) {
   EXPECT_EQ(v, 3.0);
 }
 
+TEST(TextIo, FixedPrintsEveryMagnitudeCorrectly) {
+  EXPECT_EQ(FormatFixed(12.6789, 3), "12.679");
+  EXPECT_EQ(FormatFixed(-0.0001, 3), "0.000");
+  EXPECT_EQ(FormatFixed(-2.5, 1), "-2.5");
+  // at 1e62 fixed-point text no longer fits a 64-byte buffer (to_chars reports the overflow):
+  // huge values are written in the shortest round-trip form instead, and read back exactly
+  for (double huge : {1e62, -3.5e100, 1.7976931348623157e308, 1e15 * 1.5}) {
+    const std::string text = FormatFixed(huge, 6);
+    double back = 0;
+    ASSERT_TRUE(ParseDouble(text, &back)) << text;
+    EXPECT_EQ(back, huge) << text;
+    EXPECT_LT(text.size(), 30u) << text;
+  }
+  // up to the switch, fixed-point text with every decimal
+  EXPECT_EQ(FormatFixed(1e15, 2), "1000000000000000.00");
+  EXPECT_EQ(FormatFixed(std::numeric_limits<double>::infinity(), 3), "inf");
+}
+
 TEST(TextIo, ParseListNamesBadToken) {
   std::vector<double> values;
   std::string error;

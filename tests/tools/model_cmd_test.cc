@@ -138,4 +138,68 @@ TEST(ModelCmdTest, UsageAndInputErrors) {
   std::remove(bad.c_str());
 }
 
+TEST(ModelCmdTest, HugeValuesArePrintedCorrectlyNeverAsGarbage) {
+  // fixed-point text of 1e62 and beyond overflows to_chars' buffer: the table used to print
+  // the uninitialised rest of it
+  const std::string huge = TempPath("huge.yaml");
+  {
+    std::ofstream f(huge);
+    f << "name: huge\njoints:\n  - name: j\n    type: revolute\n"
+         "    dh: {a: 1e62, alpha: 0, d: -3.5e100, theta_offset: 0}\n"
+         "    limits: {lower: -1, upper: 1, velocity: 1, effort: 1e300}\n"
+         "links:\n  - name: a\n    shapes: [{sphere: {radius: 1}, mass: 1e70}]\n"
+         "  - name: b\n    shapes: [{sphere: {radius: 1}, mass: 1e70}]\n";
+  }
+  const Result r = RunArmenv("model table '" + huge + "' --gravity-samples 10");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (unsigned char c : r.out) {
+    ASSERT_TRUE(c == '\n' || (c >= 0x20 && c < 0x7f)) << "byte " << int(c) << " in\n" << r.out;
+  }
+  // the DH row: joint j's a and d read back exactly
+  std::istringstream lines(r.out);
+  std::string line;
+  bool found = false;
+  while (std::getline(lines, line)) {
+    std::istringstream tokens(line);
+    std::string i, name, type, a, alpha, d;
+    if (!(tokens >> i >> name >> type >> a >> alpha >> d) || i != "1" || name != "j") continue;
+    found = true;
+    EXPECT_EQ(std::stod(a), 1e62) << line;
+    EXPECT_EQ(std::stod(d), -3.5e100) << line;
+  }
+  EXPECT_TRUE(found) << r.out;
+  EXPECT_NE(r.out.find("1e+300"), std::string::npos) << "the effort limit\n" << r.out;
+  std::remove(huge.c_str());
+}
+
+TEST(ModelCmdTest, ALongChainIsTabulated) {
+  // the gravity search is linear in the joints per pose (it was quadratic): 300 joints and the
+  // default 4000 poses finish well inside the test's time (timings: README "Scale")
+  constexpr int kJoints = 300;
+  const std::string chain = TempPath("chain.yaml");
+  {
+    std::ofstream f(chain);
+    f << "name: chain\njoints:\n";
+    for (int i = 0; i < kJoints; ++i) {
+      f << "  - name: j" << i << "\n    type: " << (i % 3 == 2 ? "prismatic" : "revolute")
+        << "\n    dh: {a: 0.1, alpha: 0.3, d: 0.05, theta_offset: 0}\n"
+           "    limits: {lower: -1, upper: 1, velocity: 1, effort: 10}\n";
+    }
+    f << "links:\n";
+    for (int i = 0; i <= kJoints; ++i) {
+      f << "  - name: l" << i << "\n    shapes: [{sphere: {radius: 0.01}, mass: 0.1}]\n";
+    }
+  }
+  const Result r = RunArmenv("model table '" + chain + "' --json", /*merge_stderr=*/false);
+  ASSERT_EQ(r.code, 0) << r.out.substr(0, 2000);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["gravity"].size(), static_cast<size_t>(kJoints));
+  // the last (prismatic) joint holds one link of 0.1 kg, at most 1.1 m from its axis: at most
+  // m g 1.2; the first carries the whole chain
+  EXPECT_LE(j["gravity"][kJoints - 1]["worst_torque"].get<double>(), 0.1 * 9.81 * 1.2);
+  EXPECT_GT(j["gravity"][0]["worst_torque"].get<double>(),
+            j["gravity"][kJoints - 1]["worst_torque"].get<double>());
+  std::remove(chain.c_str());
+}
+
 }  // namespace

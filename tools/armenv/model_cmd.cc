@@ -1,6 +1,5 @@
 // `armenv model urdf SPEC -o OUT.urdf` and `armenv model table SPEC [--q ...] [--json]`:
 // flag parsing and printing only; the work is in mjcf/model and env/kinematics.
-#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -68,14 +67,9 @@ int RunUrdf(int argc, char** argv, int first) {
 // gravity torques below this are rounding noise of a joint that carries no load, N·m
 constexpr double kNoLoad = 1e-9;
 
-// (value, digits) => fixed-point text, locale-independent; "-0.000" printed as "0.000"
-std::string Fixed(double v, int digits) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, digits);
-  std::string out(buf, r.ptr);
-  if (out[0] == '-' && out.find_first_not_of("-0.") == std::string::npos) out.erase(0, 1);
-  return out;
-}
+// (value, digits) => fixed-point text, locale-independent, correct at any magnitude;
+// "-0.000" printed as "0.000"
+std::string Fixed(double v, int digits) { return armenv::FormatFixed(v, digits); }
 
 // (text, width) => right-aligned in `width` columns
 std::string Pad(const std::string& text, size_t width) {

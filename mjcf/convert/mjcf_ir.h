@@ -129,7 +129,8 @@ struct SimOptions {
   std::string integrator = "Euler";
   Vec3 gravity{0, 0, -9.81};  // m/s²
   // MuJoCo 2.2 preallocates contacts and constraint rows; 0 = sized from the model:
-  // nconmax = max(100, 10 per collision geom), njmax = max(500, 4 per contact + 2 per joint)
+  // nconmax = max(100, 10 per collision geom) up to 500, njmax = max(500, 4 per contact + 2 per
+  // joint) up to 3000
   int nconmax = 0;
   int njmax = 0;
 };

@@ -137,10 +137,15 @@ void Builder::SizeBuffers() {
     joints += static_cast<int>(b.joints.size());
   }
   SimOptions& sim = out_.options;
-  if (sim.nconmax <= 0) sim.nconmax = std::max(kMinContacts, kContactsPerGeom * collision_geoms);
+  if (sim.nconmax <= 0) {
+    sim.nconmax =
+        std::min(kMaxAutoContacts, std::max(kMinContacts, kContactsPerGeom * collision_geoms));
+  }
   if (sim.njmax <= 0) {
-    sim.njmax = std::max(kMinConstraintRows, kRowsPerContact * sim.nconmax + 2 * joints +
-                                                 6 * static_cast<int>(out_.equalities.size()));
+    sim.njmax =
+        std::min(kMaxAutoConstraintRows,
+                 std::max(kMinConstraintRows, kRowsPerContact * sim.nconmax + 2 * joints +
+                                                  6 * static_cast<int>(out_.equalities.size())));
   }
 }
 

@@ -45,6 +45,11 @@ constexpr int kMinContacts = 100;
 constexpr int kContactsPerGeom = 10;
 constexpr int kMinConstraintRows = 500;
 constexpr int kRowsPerContact = 4;
+// ... and at most these, whatever the model's size: MuJoCo 2.2 allocates njmax² entries
+// (efc_AR, 12 bytes each), so rows growing with the geoms made the compile check of a 250-link
+// star take 1.2 GB and a 1000-link one fail (--nconmax/--njmax set any size explicitly)
+constexpr int kMaxAutoContacts = 500;
+constexpr int kMaxAutoConstraintRows = 3000;
 // eigenvalues of an inertia tensor this far below zero (relative to its trace) are rounding
 constexpr double kInertiaRoundingTolerance = 1e-12;
 // the deepest chain of links the converter walks (recursively: bodies, then the XML writer)

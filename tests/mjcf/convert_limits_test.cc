@@ -237,9 +237,37 @@ TEST(ConvertLimits, DeepChainsAreIndentedWithinBounds) {
   EXPECT_NE(shallow.find("\n                <body name=\"l2\""), std::string::npos) << shallow;
 }
 
+TEST(ConvertLimits, BufferSizesStopGrowingWithTheModel) {
+  // MuJoCo 2.2 allocates njmax² constraint entries: sized at 40 rows per collision geom, a
+  // 300-link star needed 1.7 GB to compile. The defaults stop at 500 contacts, 3000 rows.
+  std::string body = Link("base");
+  for (int i = 0; i < 300; ++i) {
+    const std::string name = "c" + std::to_string(i);
+    body += "<link name=\"" + name +
+            "\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" "
+            "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><geometry><box size=\"0.1 "
+            "0.1 0.1\"/></geometry></collision></link>\n" +
+            Joint("j" + std::to_string(i), "base", name, std::to_string(0.2 * i) + " 0 0.1");
+  }
+  ModelPtr m = LoadAndRun(ConvertUrdfString(Robot(body), "t.urdf", ".", {}).mjcf);
+  EXPECT_EQ(m->nconmax, 500);
+  EXPECT_EQ(m->njmax, 4 * 500 + 2 * 300);  // rows per contact and per joint, below the 3000 cap
+  // small models keep their sizes: 10 contacts per collision geom, 4 rows per contact
+  const std::string small =
+      Robot(Link("base") +
+            "<link name=\"c\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" "
+            "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial><collision><geometry><sphere "
+            "radius=\"0.1\"/></geometry></collision></link>\n" +
+            Joint("j", "base", "c"));
+  ModelPtr s = LoadAndRun(ConvertUrdfString(small, "t.urdf", ".", {}).mjcf);
+  EXPECT_EQ(s->nconmax, 100);
+  EXPECT_EQ(s->njmax, 500);
+}
+
 TEST(ConvertLimits, ALargeStarConvertsWholeAndInDocumentOrder) {
-  // a base with 2000 children: every one becomes a body, in document order
-  constexpr int kChildren = 2000;
+  // a base with 500 children: every one becomes a body, in document order (the bench times
+  // 10000)
+  constexpr int kChildren = 500;
   std::string body = Link("base");
   for (int i = 0; i < kChildren; ++i) {
     body += Link("c" + std::to_string(i)) +
@@ -249,7 +277,7 @@ TEST(ConvertLimits, ALargeStarConvertsWholeAndInDocumentOrder) {
   ModelPtr m = LoadAndRun(r.mjcf);
   ASSERT_EQ(m->nbody, kChildren + 2);
   ASSERT_EQ(m->nu, kChildren);
-  for (int i = 0; i < kChildren; i += 97) {
+  for (int i = 0; i < kChildren; i += 37) {
     EXPECT_EQ(mj_name2id(m.get(), mjOBJ_BODY, ("c" + std::to_string(i)).c_str()), i + 2);
     EXPECT_EQ(mj_name2id(m.get(), mjOBJ_ACTUATOR, ("j" + std::to_string(i)).c_str()), i);
   }

@@ -95,7 +95,7 @@ class InputFilesTest : public ::testing::Test {
 TEST_F(InputFilesTest, SpecAndUrdfInputs) {
   ExpectRefused("model table {} --gravity-samples 0");
   ExpectRefused("model urdf {} -o -");
-  ExpectRefused("dynamics {} --q 0,0,0,0,0");
+  ExpectRefused("model dynamics {} --q 0 --qd 0 --qdd 0");
 }
 
 TEST_F(InputFilesTest, MjcfAndControllersInputs) {

@@ -195,9 +195,9 @@ TEST(ModelCmdTest, ALongChainIsTabulated) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["gravity"].size(), static_cast<size_t>(kJoints));
   // the last (prismatic) joint holds one link of 0.1 kg, at most 1.1 m from its axis: at most
-  // m g 1.2; the first carries the whole chain
+  // m g 1.2; the second (the first whose axis is not vertical) carries nearly the whole chain
   EXPECT_LE(j["gravity"][kJoints - 1]["worst_torque"].get<double>(), 0.1 * 9.81 * 1.2);
-  EXPECT_GT(j["gravity"][0]["worst_torque"].get<double>(),
+  EXPECT_GT(j["gravity"][1]["worst_torque"].get<double>(),
             j["gravity"][kJoints - 1]["worst_torque"].get<double>());
   std::remove(chain.c_str());
 }

@@ -114,10 +114,11 @@ int Run(int argc, char** argv) {
   flags.AddString("integrator", &integrator, "Euler (default), RK4 or implicit");
   flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
   flags.AddInt("nconmax", &options.sim.nconmax,
-               "contacts MuJoCo preallocates (default: max(100, 10 per collision geom))");
+               "contacts MuJoCo preallocates (default: max(100, 10 per collision geom), at most "
+               "500)");
   flags.AddInt("njmax", &options.sim.njmax,
                "constraint rows MuJoCo preallocates (default: max(500, 4 per contact + 2 per "
-               "joint + 6 per mimic))");
+               "joint + 6 per mimic), at most 3000)");
   flags.AddBool("floating-base", &options.floating_base, "put a free joint on the root link");
   flags.AddString("prefix", &options.name_prefix, "prefix for every MJCF name");
   flags.AddBool("exclude-adjacent-contacts", &options.exclude_adjacent_contacts,

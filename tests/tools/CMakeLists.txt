@@ -3,6 +3,8 @@ armenv_add_test(render_cmd_test SOURCES render_cmd_test.cc LIBS armenv_render)
 add_dependencies(render_cmd_test armenv)
 armenv_add_test(model_cmd_test SOURCES model_cmd_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(model_cmd_test armenv)
+armenv_add_test(input_files_test SOURCES input_files_test.cc)
+add_dependencies(input_files_test armenv)
 
 # rollout datasets read back with h5py as robomimic's and Minari's users read them
 # (scripts/tests/test_rollout_datasets.py; skips when h5py or pytest is missing)

@@ -5,6 +5,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 
 #include "env/core/mujoco_handles.h"
@@ -29,15 +30,41 @@ int InvalidInput(const std::string& text) {
   return kExitInvalidInput;
 }
 
-// (path, text) => the file written through a temporary next to it, then renamed into place
+// (path) => true when it names something that exists and is not a regular file (a device such
+// as /dev/null, a FIFO, a socket): such a target is written in place, never renamed over
+bool IsSpecialFile(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  return !ec && fs::exists(status) && !fs::is_regular_file(status);
+}
+
+// (path, text) => the text written into the existing special file `path` as it is
+void WriteInPlace(const fs::path& path, const std::string& text) {
+  if (fs::is_directory(path)) throw ConvertError(path.string(), 0, "", "is a directory");
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw ConvertError(path.string(), 0, "", "cannot open the output file for writing");
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.flush();
+  if (!out) throw ConvertError(path.string(), 0, "", "cannot write the output file");
+}
+
+// (path, text, temporary next to it) => the regular file `path` replaced atomically: the text
+// goes into the temporary, which takes the old file's permission bits and is renamed over it
 void WriteFileAtomically(const fs::path& path, const std::string& text, const fs::path& temp) {
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw ConvertError(path.string(), 0, "", "cannot open the output file for writing");
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    if (!out) throw ConvertError(path.string(), 0, "", "cannot write the output file");
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(temp, ec);
+      throw ConvertError(path.string(), 0, "", "cannot write the output file");
+    }
   }
   std::error_code ec;
+  const fs::file_status old = fs::status(path, ec);
+  if (!ec && fs::is_regular_file(old)) fs::permissions(temp, old.permissions(), ec);
   fs::rename(temp, path, ec);
   if (ec) {
     fs::remove(temp, ec);
@@ -62,6 +89,12 @@ int Run(int argc, char** argv) {
                 "cylinders and spheres (default: a moving link without <inertial> is an error)");
   flags.AddDouble("density", &options.geometry_density,
                   "density for --inertia-from-geometry, kg/m^3 (default 1000)");
+  flags.AddDouble("bound-mass", &options.bound_mass,
+                  "lower bound on every body's mass, kg, as MuJoCo's boundmass (default 0: off); "
+                  "with --bound-inertia, a moving link without <inertial> gets these");
+  flags.AddDouble("bound-inertia", &options.bound_inertia,
+                  "lower bound on every body's principal moments of inertia, kg.m^2, as MuJoCo's "
+                  "boundinertia (default 0: off)");
   flags.AddBool("discard-visuals", &options.discard_visuals,
                 "drop <visual> geometry (default: keep it, in group 2, colliding with nothing)");
   flags.AddString("actuators", &actuators,
@@ -81,10 +114,11 @@ int Run(int argc, char** argv) {
   flags.AddString("integrator", &integrator, "Euler (default), RK4 or implicit");
   flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
   flags.AddInt("nconmax", &options.sim.nconmax,
-               "contacts MuJoCo preallocates (default: max(100, 10 per collision geom))");
+               "contacts MuJoCo preallocates (default: max(100, 10 per collision geom), at most "
+               "500)");
   flags.AddInt("njmax", &options.sim.njmax,
                "constraint rows MuJoCo preallocates (default: max(500, 4 per contact + 2 per "
-               "joint + 6 per mimic))");
+               "joint + 6 per mimic), at most 3000)");
   flags.AddBool("floating-base", &options.floating_base, "put a free joint on the root link");
   flags.AddString("prefix", &options.name_prefix, "prefix for every MJCF name");
   flags.AddBool("exclude-adjacent-contacts", &options.exclude_adjacent_contacts,
@@ -124,6 +158,8 @@ int Run(int argc, char** argv) {
     return flags.UsageError("--njmax: must be positive");
   }
   if (!(options.geometry_density > 0)) return flags.UsageError("--density: must be positive");
+  if (!(options.bound_mass >= 0)) return flags.UsageError("--bound-mass: must be >= 0");
+  if (!(options.bound_inertia >= 0)) return flags.UsageError("--bound-inertia: must be >= 0");
   if (!(options.position_kp > 0)) return flags.UsageError("--kp: must be positive");
   if (flags.Given("density") && !options.inertia_from_geometry) {
     return flags.UsageError("--density needs --inertia-from-geometry");
@@ -141,11 +177,15 @@ int Run(int argc, char** argv) {
   options.banner = std::string("generated by urdf2mjcf ") + ARMENV_VERSION + " from " +
                    fs::path(input).filename().string() + ", do not edit";
 
-  // mesh paths are written relative to the output file
+  // mesh paths are written relative to the output file; a special file (/dev/null, a FIFO)
+  // is written in place like standard output, with absolute mesh paths
   fs::path out_path, temp_path;
-  if (!output.empty()) {
-    out_path = output;
+  const bool in_place = !output.empty() && IsSpecialFile(output);
+  if (!output.empty() && !in_place) {
+    // a symlink to a regular file: replace the file it points to, keep the link
     std::error_code ec;
+    out_path = fs::exists(output, ec) ? fs::canonical(output, ec) : fs::path(output);
+    if (ec) out_path = output;
     fs::path dir = fs::absolute(out_path, ec).parent_path();
     options.mesh_base_directory = dir.string();
     temp_path = dir / ("." + out_path.filename().string() + ".urdf2mjcf.tmp");
@@ -158,8 +198,12 @@ int Run(int argc, char** argv) {
     }
   }
 
-  if (output.empty()) {
+  if (output.empty() || in_place) {
     if (!no_check) armenv::convert::CheckCompiles(result.mjcf, input);
+    if (in_place) {
+      WriteInPlace(output, result.mjcf);
+      return kExitOk;
+    }
     std::fwrite(result.mjcf.data(), 1, result.mjcf.size(), stdout);
     return std::fflush(stdout) == 0 ? kExitOk : InvalidInput("cannot write to standard output");
   }
@@ -171,13 +215,16 @@ int Run(int argc, char** argv) {
   }
   if (!no_check) {
     try {
-      armenv::ModelPtr m = armenv::LoadModelFile(temp_path.string());
-      armenv::DataPtr d = armenv::MakeData(m.get());
-    } catch (const armenv::MujocoError& e) {
+      armenv::convert::CheckCompiles(result.mjcf, input, temp_path.string());
+    } catch (const ConvertError& e) {
       std::error_code ec;
       fs::remove(temp_path, ec);
-      throw ConvertError(input, 0, "",
-                         std::string("MuJoCo rejects the converted model: ") + e.what());
+      // a message naming the temporary, which is gone now, names the output instead
+      std::string what = e.what();
+      for (size_t at; (at = what.find(temp_path.string())) != std::string::npos;) {
+        what.replace(at, temp_path.string().size(), out_path.string());
+      }
+      throw std::runtime_error(what);
     }
   }
   WriteFileAtomically(out_path, result.mjcf, temp_path);

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Regenerates the generated files in mjcf/models from their hand-written sources:
 #   paper_arm5.yaml --(armenv model urdf)--> paper_arm5.urdf
-#   paper_arm5.urdf + paper_arm5_controllers.yaml --(urdf2mjcf)--> paper_arm5.xml
+#   paper_arm5.urdf + paper_arm5_controllers.yaml --(urdf2mjcf --prune-collisions)--> paper_arm5.xml
+# (self-collision pruning: 10000 configurations within the joint limits, seed 1)
 # Builds armenv and urdf2mjcf first. tests/mjcf/urdf_writer_test and paper_arm5_mjcf_test prove
 # the committed files are what this script writes. ARMENV_BUILD_DIR overrides the build folder.
 set -eu
@@ -17,6 +18,6 @@ fi
 cd "$ROOT/mjcf/models"
 "$BIN/armenv" model urdf paper_arm5.yaml -o paper_arm5.urdf
 echo "regen_models: wrote mjcf/models/paper_arm5.urdf"
-"$BIN/urdf2mjcf" paper_arm5.urdf --controllers paper_arm5_controllers.yaml --quiet \
-  -o paper_arm5.xml
+"$BIN/urdf2mjcf" paper_arm5.urdf --controllers paper_arm5_controllers.yaml --prune-collisions \
+  --quiet -o paper_arm5.xml
 echo "regen_models: wrote mjcf/models/paper_arm5.xml"

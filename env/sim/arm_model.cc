@@ -106,13 +106,25 @@ const ObservationField* ObservationSpec::Find(const std::string& name) const {
 std::shared_ptr<const ArmModel> ArmModel::Load(const std::string& mjcf_path,
                                                const std::string& controllers_path,
                                                const EnvConfig& config) {
+  return LoadWithDisabled(mjcf_path, controllers_path, config, 0);
+}
+
+std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mjcf_path,
+                                                           const std::string& controllers_path,
+                                                           const EnvConfig& config,
+                                                           int mj_disable) {
   // the file bytes feed the model hash; MuJoCo loads from the path so relative assets resolve
   const std::string xml = ReadFile(mjcf_path, "MJCF file");
   ModelPtr model = LoadModelFile(mjcf_path);
   std::string yaml;
   if (!controllers_path.empty()) yaml = ReadFile(controllers_path, "controllers file");
+  std::string hash_input = xml + '\0' + yaml;
+  if (mj_disable != 0) {
+    model->opt.disableflags |= mj_disable;
+    hash_input += "\0disableflags " + std::to_string(mj_disable);
+  }
   std::shared_ptr<ArmModel> arm(new ArmModel());
-  arm->Build(std::move(model), yaml, controllers_path, config, xml + '\0' + yaml);
+  arm->Build(std::move(model), yaml, controllers_path, config, hash_input);
   return arm;
 }
 

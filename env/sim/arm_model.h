@@ -106,6 +106,12 @@ class ArmModel {
                                                             const std::string& controllers_path,
                                                             const EnvConfig& config);
 
+  // the same with MuJoCo's mjtDisableBit flags `mj_disable` (e.g. mjDSBL_CONTACT) added to the
+  // model's opt.disableflags: `armenv bench`'s contact-free floor. The flags enter the model hash.
+  [[nodiscard]] static std::shared_ptr<const ArmModel> LoadWithDisabled(
+      const std::string& mjcf_path, const std::string& controllers_path, const EnvConfig& config,
+      int mj_disable);
+
   // (MJCF text, controllers YAML text or "", config) => model, nothing read from disk except a
   // track trajectory file named by the config.
   [[nodiscard]] static std::shared_ptr<const ArmModel> FromStrings(

@@ -116,6 +116,7 @@ void Env::BeginEpisode(const ResetOptions* options) {
     std::copy(options->qvel.begin(), options->qvel.end(), d->qvel);
   }
   mj_kinematics(m, d);
+  kinematics_stale_ = false;
 
   // controller and episode state
   std::fill(pid_.begin(), pid_.end(), PidState());
@@ -161,6 +162,11 @@ void Env::ValidateAction(ActionMode mode, const double* action, int action_lengt
               "] (torque_policy reject)");
     }
   }
+}
+
+void Env::RefreshKinematics() const {
+  mj_kinematics(model_->mj(), data_.get());
+  kinematics_stale_ = false;
 }
 
 bool Env::WarningCountersRose() const {
@@ -231,8 +237,10 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
     for (int i = 0; i < m->nv; ++i) finite &= std::isfinite(d->qvel[i]);
     if (!finite) mj_resetData(m, d);
   }
-  // refresh positions so the observation is current
-  mj_kinematics(m, d);
+  // positions-derived quantities are refreshed when read (EnsureKinematics); the reach reward
+  // reads the site now
+  kinematics_stale_ = true;
+  if (config.task.kind == TaskKind::kReach) EnsureKinematics();
   ++episode_step_;
 
   // task: target for the new time, reward, episode end
@@ -292,6 +300,7 @@ double Env::TaskReward(bool* success) const {
 }
 
 void Env::Observe(double* out) const {
+  EnsureKinematics();
   const mjModel* m = model_->mj();
   const mjData* d = data_.get();
   const int nu = model_->nu();
@@ -329,6 +338,7 @@ size_t Env::image_size() const {
 
 render::Status Env::ObserveImage(uint8_t* rgb) const {
   if (!camera_) return render::Status::Error("this env has no camera (EnableCamera first)");
+  EnsureKinematics();
   return camera_->RenderRgb(data_.get(), rgb);
 }
 

@@ -5,7 +5,11 @@
 //   - Step: control_period / timestep substeps, each `mj_step1` -> controller writes ctrl ->
 //     `mj_step2` (never mjcb_control); in position mode the PID of every actuated joint runs on
 //     every substep with dt = timestep; the effort is clamped to the actuator's limits; after the
-//     last substep `mj_kinematics` refreshes the site positions so the observation is current.
+//     last substep the site positions are stale (they are those of the last mj_step1): they are
+//     refreshed with `mj_kinematics` only when something reads them (the reach reward, Observe,
+//     ObserveImage, data()), once per step, so an unobserved step skips it and an observation is
+//     bit-identical either way. Hence Observe and data() are const but not safe to call on the
+//     same env from two threads at once (different envs are independent).
 //   - Episodes: every StepResult carries terminated, truncated, step_type and discount
 //     (dm_env). max_episode_steps truncates. After a LAST step the next Step is an autoreset: it
 //     ignores the action (it is still validated), starts a new episode with the env's RNG where
@@ -92,7 +96,11 @@ class Env {
   Env& operator=(Env&&) = default;
 
   const ArmModel& model() const { return *model_; }
-  const mjData* data() const { return data_.get(); }
+  // the env's data, with positions-derived quantities (xpos, site_xpos, ...) current
+  const mjData* data() const {
+    EnsureKinematics();
+    return data_.get();
+  }
   int observation_size() const { return model_->observation_spec().size; }
   int action_size() const { return model_->nu(); }
 
@@ -140,6 +148,11 @@ class Env {
   const double* effort() const { return effort_.data(); }
 
  private:
+  // () => mj_kinematics on the current qpos when a step left it stale (see Step)
+  void EnsureKinematics() const {
+    if (kinematics_stale_) RefreshKinematics();
+  }
+  void RefreshKinematics() const;
   // (options or null) => new episode from the current RNG state
   void BeginEpisode(const ResetOptions* options);
   // => task target and reward for the current state
@@ -160,6 +173,8 @@ class Env {
   int warnings_before_[kNumDivergenceWarnings] = {0, 0, 0, 0};
   ActionMode last_mode_ = ActionMode::kTorque;
   bool started_ = false;
+  // the last Step's final qpos has not been through mj_kinematics yet
+  mutable bool kinematics_stale_ = false;
   bool episode_over_ = false;
   int episode_step_ = 0;
   int64_t episodes_ = 0;

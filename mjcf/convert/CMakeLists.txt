@@ -1,6 +1,7 @@
 # URDF -> MJCF converter in three stages: urdfdom parse (urdf_reader), plain-struct IR
 # (mjcf_ir, urdf_to_mjcf), MJCF writer on tinyxml2 (mjcf_writer); convert chains them.
 add_library(armenv_convert STATIC
+  collision_pass.cc
   convert.cc
   error.cc
   mesh_files.cc

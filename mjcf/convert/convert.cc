@@ -1,6 +1,7 @@
 #include "mjcf/convert/convert.h"
 
 #include "env/core/mujoco_handles.h"
+#include "mjcf/convert/collision_pass.h"
 #include "mjcf/convert/mjcf_writer.h"
 #include "mjcf/convert/urdf_reader.h"
 
@@ -14,7 +15,12 @@ ConvertResult Finish(const ParsedUrdf& urdf, const ConvertOptions& options) {
   result.robot_name = urdf.model->name_;
   for (const std::string& w : urdf.warnings)
     result.warnings.push_back(urdf.source + ": urdfdom: " + w);
-  const MjcfModel model = BuildMjcfModel(urdf, options, &result.warnings);
+  MjcfModel model = BuildMjcfModel(urdf, options, &result.warnings);
+  // collision passes on the finished model: shapes first, so pruning samples the final colliders
+  if (options.collision_shapes == CollisionShapes::kCapsule) UseCapsuleColliders(&model);
+  if (options.prune.enabled) {
+    (void)PruneCollisions(&model, options.prune, options.mesh_base_directory, urdf.source);
+  }
   result.mjcf = WriteMjcf(model);
   return result;
 }

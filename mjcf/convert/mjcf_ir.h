@@ -45,12 +45,13 @@ struct Joint {
   bool mimic = false;       // driven by an equality constraint, not by an actuator
 };
 
-enum class GeomKind { kBox, kCylinder, kSphere, kMesh };
+enum class GeomKind { kBox, kCylinder, kSphere, kMesh, kCapsule };
 
 struct Geom {
   std::string name;
   GeomKind kind = GeomKind::kBox;
-  Vec3 size{0, 0, 0};  // MuJoCo sizes: box half-extents; cylinder radius, half-length; sphere r
+  // MuJoCo sizes: box half-extents; cylinder and capsule radius, half-length; sphere r
+  Vec3 size{0, 0, 0};
   std::string mesh;    // asset name when kind == kMesh
   Pose pose;
   bool visual = false;   // visual class (group 2, collides with nothing) or collision class
@@ -122,6 +123,7 @@ struct CustomNumeric {
 struct ContactExclude {
   std::string body1;
   std::string body2;
+  std::string comment;  // written as an XML comment before the element (why it is excluded)
 };
 
 struct SimOptions {
@@ -147,6 +149,8 @@ struct MjcfModel {
   std::vector<Sensor> sensors;
   std::vector<CustomNumeric> numerics;
   std::vector<ContactExclude> excludes;
+  // XML comments written at the top of <contact> (e.g. the pairs collision pruning kept)
+  std::vector<std::string> contact_notes;
 };
 
 }  // namespace armenv::convert

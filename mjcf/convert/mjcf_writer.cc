@@ -55,6 +55,8 @@ const char* GeomType(GeomKind kind) {
       return "sphere";
     case GeomKind::kMesh:
       return "mesh";
+    case GeomKind::kCapsule:
+      return "capsule";
   }
   return "box";
 }
@@ -82,7 +84,9 @@ void WriteGeom(XMLElement* body_element, const Geom& geom) {
   if (geom.kind == GeomKind::kMesh) {
     e->SetAttribute("mesh", geom.mesh.c_str());
   } else {
-    int n = geom.kind == GeomKind::kBox ? 3 : geom.kind == GeomKind::kCylinder ? 2 : 1;
+    int n = geom.kind == GeomKind::kBox                                       ? 3
+            : geom.kind == GeomKind::kCylinder || geom.kind == GeomKind::kCapsule ? 2
+                                                                                  : 1;
     e->SetAttribute("size", FormatDoubles(geom.size.data(), n).c_str());
   }
   SetPose(e, geom.pose);
@@ -185,9 +189,15 @@ std::string WriteMjcf(const MjcfModel& model) {
     for (int child : world.children) WriteBody(worldbody, model, child);
   }
 
-  if (!model.excludes.empty()) {
+  if (!model.excludes.empty() || !model.contact_notes.empty()) {
     XMLElement* contact = Add(root, "contact");
+    for (const std::string& note : model.contact_notes) {
+      contact->InsertEndChild(doc.NewComment((" " + note + " ").c_str()));
+    }
     for (const ContactExclude& x : model.excludes) {
+      if (!x.comment.empty()) {
+        contact->InsertEndChild(doc.NewComment((" " + x.comment + " ").c_str()));
+      }
       XMLElement* e = Add(contact, "exclude");
       e->SetAttribute("body1", x.body1.c_str());
       e->SetAttribute("body2", x.body2.c_str());

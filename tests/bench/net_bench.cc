@@ -8,6 +8,8 @@
 // One env: overhead = ProtocolStep/1 - RawPingPong/1 - InProcessStep/1 (target <= 15 us);
 // PairedOverhead's `overhead_us` is the figure to quote on a shared, noisy machine.
 // 64 envs: throughput ratio = InProcessStep/64 time / ProtocolStep/64 time (target >= 0.8).
+// 16 envs: ProtocolStep/16 items/s, the `armenv serve` figure compared across models (pruned or
+// not, via ARMENV_BENCH_MODEL) in the README's physics section.
 // The URL is $ARMENV_BENCH_URL (default memq://; udpm inside a network namespace).
 #include <benchmark/benchmark.h>
 #include <lcm/lcm.h>
@@ -155,8 +157,8 @@ void PairedOverhead(benchmark::State& state) {
 }
 
 BENCHMARK(RawPingPong)->Arg(1)->Arg(64)->UseRealTime();
-BENCHMARK(InProcessStep)->Arg(1)->Arg(64)->UseRealTime();
-BENCHMARK(ProtocolStep)->Arg(1)->Arg(64)->UseRealTime();
+BENCHMARK(InProcessStep)->Arg(1)->Arg(16)->Arg(64)->UseRealTime();
+BENCHMARK(ProtocolStep)->Arg(1)->Arg(16)->Arg(64)->UseRealTime();
 BENCHMARK(PairedOverhead)->UseRealTime();
 
 }  // namespace

@@ -24,3 +24,5 @@ armenv_add_test(convert_corpus_test SOURCES convert_corpus_test.cc
 armenv_add_test(paper_arm5_mjcf_test SOURCES paper_arm5_mjcf_test.cc
   LIBS armenv_convert armenv_convert_testing armenv_controllers)
 add_dependencies(paper_arm5_mjcf_test urdf2mjcf)
+armenv_add_test(collision_pass_test SOURCES collision_pass_test.cc
+  LIBS armenv_convert armenv_convert_testing)

@@ -1,7 +1,7 @@
 // mjcf/models/paper_arm5.xml: exactly what scripts/regen_models.sh makes with urdf2mjcf from
-// paper_arm5.urdf and the paper's controllers YAML (freshness), and a model the environment can
-// use: the `tool` site, motors with ±effort, sensors, the Table 6 gains, physics equal to
-// MuJoCo's own reading of the URDF.
+// paper_arm5.urdf and the paper's controllers YAML, collisions pruned (freshness), and a model
+// the environment can use: the `tool` site, motors with ±effort, sensors, the Table 6 gains,
+// physics equal to MuJoCo's own reading of the URDF.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -34,7 +34,7 @@ TEST(PaperArm5Mjcf, IsWhatRegenModelsWrites) {
       fs::path(ARMENV_BINARY_DIR) / ("paper_arm5_regen_" + std::to_string(getpid()) + ".xml");
   const std::string cmd = "cd '" + kModels.string() + "' && '" + ARMENV_BINARY_DIR +
                           "/bin/urdf2mjcf' paper_arm5.urdf --controllers "
-                          "paper_arm5_controllers.yaml --quiet -o '" +
+                          "paper_arm5_controllers.yaml --prune-collisions --quiet -o '" +
                           out.string() + "'";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;

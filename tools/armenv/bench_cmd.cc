@@ -1,9 +1,14 @@
-// armenv bench: env step overhead against a bare mj_step loop, and batch scaling over threads.
+// armenv bench: env step overhead against a bare mj_step loop, batch scaling over threads, and
+// where a physics step's time goes (MuJoCo's timers) beside a contact-disabled run of the same
+// model and actions.
 #include <time.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -44,15 +49,137 @@ double Rate(double (*clock)(), double seconds, long long chunk, const Fn& fn) {
   return units / elapsed;
 }
 
+// () => microseconds on the steady clock: MuJoCo's timer source while the breakdown runs
+mjtNum TimerMicroseconds() {
+  return std::chrono::duration<double, std::micro>(Clock::now().time_since_epoch()).count();
+}
+
+// env steps each random target is held (0.5 s at the default 20 ms control period)
+constexpr int kRandomHoldSteps = 25;
+// random targets drawn, then cycled
+constexpr int kRandomTargets = 64;
+
+// (model, mode, policy, seed) => the bench's action sequence: "hold" repeats qpos0 (zero torque
+// in torque mode); "random" draws position targets uniformly within the joint ranges (qpos0 +- pi
+// for unlimited joints), each held kRandomHoldSteps env steps. Row k is for env step k mod rows.
+std::vector<std::vector<double>> PolicyActions(const sim::ArmModel& arm, sim::ActionMode mode,
+                                               const std::string& policy, uint64_t seed) {
+  const int nu = arm.nu();
+  std::vector<double> hold(nu, 0.0);
+  if (mode == sim::ActionMode::kPosition) {
+    for (int k = 0; k < nu; ++k) hold[k] = arm.mj()->qpos0[arm.joints()[k].qpos_adr];
+  }
+  if (policy == "hold" || mode == sim::ActionMode::kTorque) return {hold};
+  std::mt19937_64 rng(seed);
+  const sim::ActionSpec& spec = arm.action_spec(mode);
+  std::vector<std::vector<double>> rows;
+  for (int t = 0; t < kRandomTargets; ++t) {
+    std::vector<double> a(nu);
+    for (int k = 0; k < nu; ++k) {
+      double low = spec.low[k], high = spec.high[k];
+      if (!std::isfinite(low) || !std::isfinite(high)) {
+        low = hold[k] - M_PI;
+        high = hold[k] + M_PI;
+      }
+      a[k] = low + (high - low) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+    }
+    for (int h = 0; h < kRandomHoldSteps; ++h) rows.push_back(a);
+  }
+  return rows;
+}
+
+// one env of the side-by-side comparison: a model variant, its env and its place in the actions
+struct Variant {
+  std::string name;
+  std::shared_ptr<const sim::ArmModel> arm;
+  std::unique_ptr<sim::Env> env;
+  long long step = 0;  // env steps taken since the last reset (indexes the action sequence)
+};
+
+// where an env's physics steps spend their time, from MuJoCo's timers and the env loop's own
+// clock: sums over the breakdown runs, steady-clock microseconds
+struct Breakdown {
+  double collision = 0;       // mj_collision
+  double position_other = 0;  // the rest of mj_fwdPosition (kinematics, inertia, constraints)
+  double velocity = 0;        // mj_fwdVelocity
+  double constraint = 0;      // mj_fwdConstraint (the solver)
+  double mujoco_other = 0;    // actuation, acceleration, sensors, checks, integration
+  double armenv = 0;          // Env::Step minus time inside mj_step1/mj_step2 (PID, clamps, ...)
+  double total = 0;           // Env::Step
+  double contacts = 0;        // contacts at the last substep of each env step
+  long long physics_steps = 0;
+  long long env_steps = 0;
+};
+
+// (variant, actions, env steps, breakdown) => `steps` env steps from a reset with seed 1 added
+// to the sums. mjcb_time must be set.
+void MeasureBreakdown(Variant* v, sim::ActionMode mode,
+                      const std::vector<std::vector<double>>& actions, int steps, Breakdown* b) {
+  v->env->Reset(1);
+  v->step = 0;
+  const mjData* d = v->env->data();
+  mjtNum before[mjNTIMER];
+  for (int t = 0; t < mjNTIMER; ++t) before[t] = d->timer[t].duration;
+  sim::StepResult result;
+  double wall = 0, contacts = 0;
+  for (int k = 0; k < steps; ++k) {
+    const std::vector<double>& a = actions[v->step++ % actions.size()];
+    const mjtNum t0 = TimerMicroseconds();
+    v->env->Step(mode, a.data(), static_cast<int>(a.size()), &result);
+    wall += TimerMicroseconds() - t0;
+    contacts += d->ncon;
+  }
+  auto spent = [&](int t) { return d->timer[t].duration - before[t]; };
+  b->collision += spent(mjTIMER_POS_COLLISION);
+  b->position_other += spent(mjTIMER_POSITION) - spent(mjTIMER_POS_COLLISION);
+  b->velocity += spent(mjTIMER_VELOCITY);
+  b->constraint += spent(mjTIMER_CONSTRAINT);
+  b->mujoco_other += spent(mjTIMER_STEP) - spent(mjTIMER_POSITION) - spent(mjTIMER_VELOCITY) -
+                     spent(mjTIMER_CONSTRAINT);
+  b->total += wall;
+  b->armenv += wall - spent(mjTIMER_STEP);
+  b->contacts += contacts;
+  b->physics_steps += static_cast<long long>(steps) * v->arm->substeps();
+  b->env_steps += steps;
+}
+
+// (sums, CPU-time cost of one physics step in us) => the breakdown per physics step: each
+// phase's share of the steady-clock total (preemption on a loaded machine falls on the phases
+// in proportion to their length, so shares survive it where absolute wall times do not),
+// scaled to the CPU-time cost measured without timers
+nlohmann::ordered_json BreakdownJson(const Breakdown& b, double step_us) {
+  const double scale = step_us / b.total;
+  nlohmann::ordered_json j;
+  j["collision"] = b.collision * scale;
+  j["position_other"] = b.position_other * scale;
+  j["velocity"] = b.velocity * scale;
+  j["constraint_solver"] = b.constraint * scale;
+  j["mujoco_other"] = b.mujoco_other * scale;
+  j["armenv_loop"] = b.armenv * scale;
+  j["total"] = step_us;
+  j["armenv_loop_over_mujoco"] = b.armenv / (b.total - b.armenv);
+  j["collision_share"] = b.collision / b.total;
+  j["contacts_per_env_step"] = b.contacts / b.env_steps;
+  return j;
+}
+
 int RunBench(int argc, char** argv, int first) {
-  std::string model_path, controllers_path;
-  int threads = 2, envs = 16, repeats = 3;
+  std::string model_path, controllers_path, compare_path, policy = "hold";
+  int threads = 2, envs = 16, repeats = 3, breakdown_steps = 250;
   double seconds = 0.5;
   bool json = false;
   armenv::cli::FlagParser flags("armenv bench",
-                                "armenv bench --model MJCF [--controllers YAML] [--threads T] "
-                                "[--envs N] [--seconds S] [--repeats R] --json");
+                                "armenv bench --model MJCF [--controllers YAML] [--compare MJCF] "
+                                "[--policy hold|random] [--threads T] [--envs N] [--seconds S] "
+                                "[--repeats R] [--breakdown-steps K] --json");
   flags.AddString("model", &model_path, "MJCF file (required)");
+  flags.AddString("compare", &compare_path,
+                  "a second MJCF of the same arm (e.g. unpruned) measured side by side");
+  flags.AddString("policy", &policy,
+                  "hold (qpos0, default) or random (uniform position targets within the joint "
+                  "ranges, each held 25 env steps; position mode only)");
+  flags.AddInt("breakdown-steps", &breakdown_steps,
+               "env steps per timer breakdown run, default 250");
   flags.AddString("controllers", &controllers_path, "ros_control YAML with the PID gains");
   flags.AddInt("threads", &threads, "threads of the multi-threaded batch run, default 2");
   flags.AddInt("envs", &envs, "envs in the batch runs, default 16");
@@ -64,8 +191,12 @@ int RunBench(int argc, char** argv, int first) {
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (model_path.empty()) return flags.UsageError("--model is required");
-  if (threads < 1 || envs < 1 || repeats < 1 || !(seconds > 0)) {
-    return flags.UsageError("--threads, --envs, --repeats and --seconds must be positive");
+  if (threads < 1 || envs < 1 || repeats < 1 || breakdown_steps < 1 || !(seconds > 0)) {
+    return flags.UsageError(
+        "--threads, --envs, --repeats, --breakdown-steps and --seconds must be positive");
+  }
+  if (policy != "hold" && policy != "random") {
+    return flags.UsageError("--policy: expected hold or random, got '" + policy + "'");
   }
 
   // the env in position mode when the model has gains (torque otherwise), holding qpos0
@@ -75,15 +206,37 @@ int RunBench(int argc, char** argv, int first) {
   const sim::ActionMode mode =
       arm->has_gains() ? sim::ActionMode::kPosition : sim::ActionMode::kTorque;
   const int nu = arm->nu();
-  std::vector<double> action(nu, 0.0);
-  for (int k = 0; k < nu; ++k) action[k] = arm->mj()->qpos0[arm->joints()[k].qpos_adr];
-  if (mode == sim::ActionMode::kTorque) std::fill(action.begin(), action.end(), 0.0);
-  sim::Env env(arm);
-  env.Reset(1);
+  const std::vector<std::vector<double>> policy_actions =
+      PolicyActions(*arm, mode, policy, /*seed=*/1);
+  const std::vector<double>& action = policy_actions.front();
+
+  // side by side: the model, the --compare model, and the model with contacts disabled (the
+  // floor), all driven by the same action sequence
+  std::vector<Variant> variants;
+  variants.push_back({"model", arm, nullptr});
+  if (!compare_path.empty()) {
+    variants.push_back({"compare", sim::ArmModel::Load(compare_path, controllers_path, config),
+                        nullptr});
+    if (variants.back().arm->nu() != nu || variants.back().arm->substeps() != arm->substeps()) {
+      return flags.UsageError("--compare: expected the same arm as --model (actuators, timing)");
+    }
+  }
+  variants.push_back({"contacts_disabled",
+                      sim::ArmModel::LoadWithDisabled(model_path, controllers_path, config,
+                                                      mjDSBL_CONTACT),
+                      nullptr});
+  for (Variant& v : variants) {
+    v.env = std::make_unique<sim::Env>(v.arm);
+    v.env->Reset(1);
+  }
+  sim::Env& env = *variants.front().env;
   sim::StepResult result;
   const int env_chunk = 50;  // env steps per timed call
-  auto env_run = [&] {
-    for (int k = 0; k < env_chunk; ++k) env.Step(mode, action.data(), nu, &result);
+  auto variant_run = [&](Variant* v) {
+    for (int k = 0; k < env_chunk; ++k) {
+      const std::vector<double>& a = policy_actions[v->step++ % policy_actions.size()];
+      v->env->Step(mode, a.data(), nu, &result);
+    }
   };
   // the bare loop: mj_step on the same model (same timestep), starting each chunk from the env's
   // state with the env's last ctrl held, so both loops simulate the same motion
@@ -113,15 +266,43 @@ int RunBench(int argc, char** argv, int first) {
 
   // interleaved repeats, best of each; single-thread loops on this thread's CPU time, the
   // batches on wall time (their point is parallelism)
-  double env_rate = 0, raw_rate = 0, b1 = 0, bt = 0;
+  double raw_rate = 0, b1 = 0, bt = 0;
+  std::vector<double> variant_rate(variants.size(), 0.0);
   const long long batch_units = static_cast<long long>(batch_chunk) * envs;
   for (int r = 0; r < repeats; ++r) {
     raw_rate = std::max(raw_rate, Rate(ThreadCpuSeconds, seconds, raw_chunk, raw_run));
-    env_rate =
-        std::max(env_rate, Rate(ThreadCpuSeconds, seconds, env_chunk, env_run) * arm->substeps());
+    for (size_t i = 0; i < variants.size(); ++i) {
+      variant_rate[i] = std::max(
+          variant_rate[i], Rate(ThreadCpuSeconds, seconds, env_chunk,
+                                [&] { variant_run(&variants[i]); }) *
+                               arm->substeps());
+    }
     b1 = std::max(b1, Rate(WallSeconds, seconds, batch_units, [&] { batch_run(&batch1); }));
     bt = std::max(bt, Rate(WallSeconds, seconds, batch_units, [&] { batch_run(&batch_t); }));
   }
+  const double env_rate = variant_rate.front();
+
+  // the breakdown: MuJoCo's timers on (a steady clock through the process-global mjcb_time,
+  // set only here and cleared after), every variant from the same reset and the same actions,
+  // interleaved repeats summed
+  std::vector<Breakdown> breakdown(variants.size());
+  std::vector<double> final_qpos_difference(variants.size(), 0.0);
+  mjcb_time = TimerMicroseconds;
+  for (int r = 0; r < repeats; ++r) {
+    for (size_t i = 0; i < variants.size(); ++i) {
+      MeasureBreakdown(&variants[i], mode, policy_actions, breakdown_steps, &breakdown[i]);
+    }
+    // the same trajectory? the final qpos of each variant against the model's
+    const mjData* d0 = variants.front().env->data();
+    for (size_t i = 1; i < variants.size(); ++i) {
+      const mjData* di = variants[i].env->data();
+      for (int q = 0; q < arm->nq(); ++q) {
+        final_qpos_difference[i] =
+            std::max(final_qpos_difference[i], std::abs(di->qpos[q] - d0->qpos[q]));
+      }
+    }
+  }
+  mjcb_time = nullptr;
 
   nlohmann::ordered_json out;
   out["model"] = model_path;
@@ -135,7 +316,26 @@ int RunBench(int argc, char** argv, int first) {
   out["batch_env_steps_per_s_1thread"] = b1;
   out["batch_env_steps_per_s_" + std::to_string(threads) + "threads"] = bt;
   out["batch_speedup"] = bt / b1;
-  out["clock"] = "env/raw: thread CPU time; batches: wall time";
+  out["policy"] = policy;
+  const double floor_rate = variant_rate.back();
+  out["env_physics_steps_per_s_contacts_disabled"] = floor_rate;
+  out["env_step_time_over_contacts_disabled"] = floor_rate / env_rate;
+  if (!compare_path.empty()) {
+    out["compare"] = compare_path;
+    out["compare_env_physics_steps_per_s"] = variant_rate[1];
+    out["compare_step_time_over_contacts_disabled"] = floor_rate / variant_rate[1];
+    out["compare_step_time_over_model"] = env_rate / variant_rate[1];
+  }
+  nlohmann::ordered_json bd;
+  for (size_t i = 0; i < variants.size(); ++i) {
+    bd[variants[i].name] = BreakdownJson(breakdown[i], 1e6 / variant_rate[i]);
+    if (i > 0) bd[variants[i].name]["final_qpos_max_difference"] = final_qpos_difference[i];
+  }
+  out["breakdown_us_per_physics_step"] = bd;
+  out["breakdown_env_steps"] = breakdown_steps;
+  out["clock"] =
+      "env/raw: thread CPU time; batches: wall time; breakdown: shares of the steady-clock "
+      "time via mjcb_time, scaled to the CPU-time step cost";
   if (json) {
     std::printf("%s\n", out.dump().c_str());
   } else {
@@ -148,5 +348,7 @@ int RunBench(int argc, char** argv, int first) {
 
 }  // namespace
 
-ARMENV_COMMAND("bench", "env step overhead vs a bare mj_step loop, batch scaling over threads",
+ARMENV_COMMAND("bench",
+               "env step overhead vs a bare mj_step loop, batch scaling, a per-phase breakdown "
+               "beside a contact-disabled run",
                RunBench);

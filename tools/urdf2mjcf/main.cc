@@ -89,6 +89,17 @@ int Run(int argc, char** argv) {
   flags.AddString("prefix", &options.name_prefix, "prefix for every MJCF name");
   flags.AddBool("exclude-adjacent-contacts", &options.exclude_adjacent_contacts,
                 "exclude contacts between the bodies of each joint's parent and child links");
+  std::string collision_shapes = "urdf";
+  flags.AddString("collision-shapes", &collision_shapes,
+                  "urdf (default: as the URDF has them) or capsule (every collision cylinder a "
+                  "capsule of the same radius and half-length)");
+  flags.AddBool("prune-collisions", &options.prune.enabled,
+                "sample configurations within the joint limits and exclude the body pairs that "
+                "never touch, always touch, or are adjacent (MoveIt-style self-collision matrix)");
+  flags.AddInt("samples", &options.prune.samples,
+               "configurations --prune-collisions samples, besides the rest pose (default 10000)");
+  long long prune_seed = 1;
+  flags.AddInt64("seed", &prune_seed, "seed of the --prune-collisions sampler (default 1)");
   flags.AddString("model-name", &options.model_name, "MJCF model name (default: the robot's)");
   flags.AddBool("no-check", &no_check,
                 "skip compiling the result in MuJoCo (default: compile it and report failures)");
@@ -131,6 +142,18 @@ int Run(int argc, char** argv) {
   if (flags.Given("kp") && options.actuators != armenv::convert::ActuatorPolicy::kPosition) {
     return flags.UsageError("--kp needs --actuators position");
   }
+  if (collision_shapes == "capsule") {
+    options.collision_shapes = armenv::convert::CollisionShapes::kCapsule;
+  } else if (collision_shapes != "urdf") {
+    return flags.UsageError("--collision-shapes: expected urdf or capsule, got '" +
+                            collision_shapes + "'");
+  }
+  if ((flags.Given("samples") || flags.Given("seed")) && !options.prune.enabled) {
+    return flags.UsageError("--samples and --seed need --prune-collisions");
+  }
+  if (options.prune.samples < 1) return flags.UsageError("--samples: must be positive");
+  if (prune_seed < 0) return flags.UsageError("--seed: must not be negative");
+  options.prune.seed = static_cast<uint64_t>(prune_seed);
   if (!controllers.empty()) options.controllers = armenv::LoadControllersFile(controllers);
   for (const std::string& list : package_paths) {
     for (const std::string& p : armenv::convert::SplitPathList(list)) {

@@ -1,8 +1,9 @@
 #!/bin/sh
 # Regenerates the generated files in mjcf/models from their hand-written sources:
 #   paper_arm5.yaml --(armenv model urdf)--> paper_arm5.urdf
-#   paper_arm5.urdf + paper_arm5_controllers.yaml --(urdf2mjcf --prune-collisions)--> paper_arm5.xml
-# (self-collision pruning: 10000 configurations within the joint limits, seed 1)
+#   paper_arm5.urdf + paper_arm5_controllers.yaml --(urdf2mjcf --prune-collisions --contact-pairs)
+#   --> paper_arm5.xml (self-collision pruning: 10000 configurations within the joint limits,
+#   seed 1; the kept pairs as explicit <pair>s under collision="predefined")
 # Builds armenv and urdf2mjcf first. tests/mjcf/urdf_writer_test and paper_arm5_mjcf_test prove
 # the committed files are what this script writes. ARMENV_BUILD_DIR overrides the build folder.
 set -eu
@@ -19,5 +20,6 @@ cd "$ROOT/mjcf/models"
 "$BIN/armenv" model urdf paper_arm5.yaml -o paper_arm5.urdf
 echo "regen_models: wrote mjcf/models/paper_arm5.urdf"
 "$BIN/urdf2mjcf" paper_arm5.urdf --controllers paper_arm5_controllers.yaml --prune-collisions \
+  --contact-pairs \
   --quiet -o paper_arm5.xml
 echo "regen_models: wrote mjcf/models/paper_arm5.xml"

@@ -243,11 +243,41 @@ PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
                                  std::to_string(options.samples) + " samples, seed " +
                                  std::to_string(options.seed));
   for (const PairVerdict& v : report.pairs) {
-    if (v.decision == PairDecision::kKept) {
+    if (v.decision != PairDecision::kKept) {
+      model->excludes.push_back({v.body1, v.body2, Comment(v, report)});
+    } else if (!options.explicit_pairs) {
       model->contact_notes.push_back(Comment(v, report));
     } else {
-      model->excludes.push_back({v.body1, v.body2, Comment(v, report)});
+      // every geom pair of the two bodies that MuJoCo's contype/conaffinity rule lets collide
+      const int a = mj_name2id(m, mjOBJ_BODY, v.body1.c_str());
+      const int b = mj_name2id(m, mjOBJ_BODY, v.body2.c_str());
+      std::string comment = Comment(v, report);
+      for (int g1 = m->body_geomadr[a]; g1 >= 0 && g1 < m->body_geomadr[a] + m->body_geomnum[a];
+           ++g1) {
+        for (int g2 = m->body_geomadr[b];
+             g2 >= 0 && g2 < m->body_geomadr[b] + m->body_geomnum[b]; ++g2) {
+          if (!(m->geom_contype[g1] & m->geom_conaffinity[g2]) &&
+              !(m->geom_contype[g2] & m->geom_conaffinity[g1])) {
+            continue;
+          }
+          const char* n1 = mj_id2name(m, mjOBJ_GEOM, g1);
+          const char* n2 = mj_id2name(m, mjOBJ_GEOM, g2);
+          if (!n1 || !n2) {
+            throw ConvertError(source, 0, "",
+                               "--contact-pairs: a collision geom of " + v.body1 + " or " +
+                                   v.body2 + " has no name");
+          }
+          model->pairs.push_back({n1, n2, comment});
+          comment.clear();
+        }
+      }
     }
+  }
+  if (options.explicit_pairs) {
+    model->options.collision = "predefined";
+    model->contact_notes.push_back(
+        "collision=\"predefined\": MuJoCo tests only the pairs below (urdf2mjcf "
+        "--contact-pairs)");
   }
   return report;
 }

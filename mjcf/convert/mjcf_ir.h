@@ -129,11 +129,22 @@ struct ContactExclude {
 struct SimOptions {
   double timestep = 0.001;  // s
   std::string integrator = "Euler";
+  // MuJoCo 2.2's opt.collision: "all" (default), or "predefined" (only the <pair>s are tested,
+  // MuJoCo's broadphase is skipped)
+  std::string collision = "all";
   Vec3 gravity{0, 0, -9.81};  // m/s²
   // MuJoCo 2.2 preallocates contacts and constraint rows; 0 = sized from the model:
   // nconmax = max(100, 10 per collision geom), njmax = max(500, 4 per contact + 2 per joint)
   int nconmax = 0;
   int njmax = 0;
+};
+
+// an explicit contact pair (MuJoCo's <contact><pair>, its contact parameters at MuJoCo's
+// defaults, which equal those of two default geoms)
+struct ContactPair {
+  std::string geom1;
+  std::string geom2;
+  std::string comment;  // written as an XML comment before the element
 };
 
 // a whole MJCF model; bodies[0] is the world body
@@ -149,6 +160,7 @@ struct MjcfModel {
   std::vector<Sensor> sensors;
   std::vector<CustomNumeric> numerics;
   std::vector<ContactExclude> excludes;
+  std::vector<ContactPair> pairs;
   // XML comments written at the top of <contact> (e.g. the pairs collision pruning kept)
   std::vector<std::string> contact_notes;
 };

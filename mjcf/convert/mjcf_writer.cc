@@ -133,6 +133,9 @@ std::string WriteMjcf(const MjcfModel& model) {
   XMLElement* option = Add(root, "option");
   SetNumber(option, "timestep", model.options.timestep);
   option->SetAttribute("integrator", model.options.integrator.c_str());
+  if (model.options.collision != "all") {
+    option->SetAttribute("collision", model.options.collision.c_str());
+  }
   SetNumbers(option, "gravity", model.options.gravity);
 
   XMLElement* size = Add(root, "size");
@@ -189,7 +192,7 @@ std::string WriteMjcf(const MjcfModel& model) {
     for (int child : world.children) WriteBody(worldbody, model, child);
   }
 
-  if (!model.excludes.empty() || !model.contact_notes.empty()) {
+  if (!model.excludes.empty() || !model.contact_notes.empty() || !model.pairs.empty()) {
     XMLElement* contact = Add(root, "contact");
     for (const std::string& note : model.contact_notes) {
       contact->InsertEndChild(doc.NewComment((" " + note + " ").c_str()));
@@ -201,6 +204,14 @@ std::string WriteMjcf(const MjcfModel& model) {
       XMLElement* e = Add(contact, "exclude");
       e->SetAttribute("body1", x.body1.c_str());
       e->SetAttribute("body2", x.body2.c_str());
+    }
+    for (const ContactPair& p : model.pairs) {
+      if (!p.comment.empty()) {
+        contact->InsertEndChild(doc.NewComment((" " + p.comment + " ").c_str()));
+      }
+      XMLElement* e = Add(contact, "pair");
+      e->SetAttribute("geom1", p.geom1.c_str());
+      e->SetAttribute("geom2", p.geom2.c_str());
     }
   }
 

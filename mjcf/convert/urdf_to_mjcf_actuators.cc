@@ -123,7 +123,7 @@ void Builder::AddExcludes() {
     if (parent->second == child->second) continue;
     if (!done.insert({parent->second, child->second}).second) continue;
     const std::string body1 = parent->second == 0 ? "world" : out_.bodies[parent->second].name;
-    out_.excludes.push_back({body1, out_.bodies[child->second].name});
+    out_.excludes.push_back({body1, out_.bodies[child->second].name, ""});
   }
 }
 

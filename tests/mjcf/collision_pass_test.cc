@@ -9,7 +9,6 @@
 #include <random>
 #include <set>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -40,8 +39,9 @@ ConvertOptions Pruned(uint64_t seed) {
   return o;
 }
 
-// one contact as a comparable tuple: geoms, then distance and position
-using ContactKey = std::tuple<int, int, double, double, double, double>;
+// one contact as a comparable vector: geoms, distance, position, frame, condim, friction,
+// solref, solimp (what the constraint solver reads)
+using ContactKey = std::vector<double>;
 
 // (model, data with qpos) => the contacts now, with their body pairs (a < b)
 std::vector<std::pair<std::pair<int, int>, ContactKey>> Contacts(const mjModel* m, mjData* d) {
@@ -52,7 +52,14 @@ std::vector<std::pair<std::pair<int, int>, ContactKey>> Contacts(const mjModel* 
     const mjContact& k = d->contact[c];
     int a = m->geom_bodyid[k.geom1], b = m->geom_bodyid[k.geom2];
     if (a > b) std::swap(a, b);
-    out.push_back({{a, b}, {k.geom1, k.geom2, k.dist, k.pos[0], k.pos[1], k.pos[2]}});
+    ContactKey key{static_cast<double>(k.geom1), static_cast<double>(k.geom2), k.dist,
+                   static_cast<double>(k.dim)};
+    key.insert(key.end(), k.pos, k.pos + 3);
+    key.insert(key.end(), k.frame, k.frame + 9);
+    key.insert(key.end(), k.friction, k.friction + 5);
+    key.insert(key.end(), k.solref, k.solref + mjNREF);
+    key.insert(key.end(), k.solimp, k.solimp + mjNIMP);
+    out.push_back({{a, b}, key});
   }
   return out;
 }
@@ -79,11 +86,15 @@ TEST(PruneCollisions, SameSeedSameExcludesEachWithItsReason) {
   testing::LoadAndRun(a.mjcf);
 }
 
-TEST(PruneCollisions, FreshSamplesNeverTouchExcludedPairsAndKeepTheOthersContacts) {
+// with and without explicit <pair>s (--contact-pairs)
+class FreshSamples : public ::testing::TestWithParam<bool> {};
+
+TEST_P(FreshSamples, NeverTouchExcludedPairsAndKeepTheOthersContacts) {
   // the verdicts, from the IR pass itself
   ParsedUrdf urdf = ReadUrdfFile(kPaperUrdf);
   MjcfModel ir = BuildMjcfModel(urdf, ConvertOptions());
-  const ConvertOptions pruned_options = Pruned(1);
+  ConvertOptions pruned_options = Pruned(1);
+  pruned_options.prune.explicit_pairs = GetParam();
   const PruneReport report = PruneCollisions(&ir, pruned_options.prune, "", kPaperUrdf);
   ASSERT_FALSE(report.pairs.empty());
   int adjacent = 0, never = 0;
@@ -128,20 +139,22 @@ TEST(PruneCollisions, FreshSamplesNeverTouchExcludedPairsAndKeepTheOthersContact
     std::sort(got.begin(), got.end());
     ASSERT_EQ(expected.size(), got.size()) << "sample " << s;
     for (size_t i = 0; i < got.size(); ++i) {
-      EXPECT_EQ(std::get<0>(got[i]), std::get<0>(expected[i]));
-      EXPECT_EQ(std::get<1>(got[i]), std::get<1>(expected[i]));
-      EXPECT_NEAR(std::get<2>(got[i]), std::get<2>(expected[i]), kContactTol);
-      EXPECT_NEAR(std::get<3>(got[i]), std::get<3>(expected[i]), kContactTol);
-      EXPECT_NEAR(std::get<4>(got[i]), std::get<4>(expected[i]), kContactTol);
-      EXPECT_NEAR(std::get<5>(got[i]), std::get<5>(expected[i]), kContactTol);
+      ASSERT_EQ(got[i].size(), expected[i].size());
+      for (size_t f = 0; f < got[i].size(); ++f) {
+        EXPECT_NEAR(got[i][f], expected[i][f], kContactTol) << "sample " << s << ", field " << f;
+      }
     }
     kept_contacts += static_cast<int>(got.size());
   }
   // the check has teeth only if kept pairs do touch somewhere in the samples
   bool any_kept = false;
   for (const PairVerdict& v : report.pairs) any_kept |= v.decision == PairDecision::kKept;
-  if (any_kept) EXPECT_GT(kept_contacts, 0);
+  if (any_kept) {
+    EXPECT_GT(kept_contacts, 0);
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(PruneCollisions, FreshSamples, ::testing::Bool());
 
 TEST(PruneCollisions, SamplesStayWithinTheJointLimits) {
   ModelPtr m = LoadModelString(ConvertUrdfFile(kPaperUrdf, ConvertOptions()).mjcf);

@@ -34,7 +34,8 @@ TEST(PaperArm5Mjcf, IsWhatRegenModelsWrites) {
       fs::path(ARMENV_BINARY_DIR) / ("paper_arm5_regen_" + std::to_string(getpid()) + ".xml");
   const std::string cmd = "cd '" + kModels.string() + "' && '" + ARMENV_BINARY_DIR +
                           "/bin/urdf2mjcf' paper_arm5.urdf --controllers "
-                          "paper_arm5_controllers.yaml --prune-collisions --quiet -o '" +
+                          "paper_arm5_controllers.yaml --prune-collisions --contact-pairs "
+                          "--quiet -o '" +
                           out.string() + "'";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;

@@ -97,68 +97,61 @@ struct Variant {
 };
 
 // where an env's physics steps spend their time, from MuJoCo's timers and the env loop's own
-// clock: sums over the breakdown runs, steady-clock microseconds
+// clock: one sample per env step of each phase, steady-clock microseconds
+enum Phase { kCollision, kPositionOther, kVelocity, kConstraint, kMujocoOther, kArmenv, kPhases };
+constexpr const char* kPhaseNames[kPhases] = {"collision",         "position_other", "velocity",
+                                              "constraint_solver", "mujoco_other",   "armenv_loop"};
 struct Breakdown {
-  double collision = 0;       // mj_collision
-  double position_other = 0;  // the rest of mj_fwdPosition (kinematics, inertia, constraints)
-  double velocity = 0;        // mj_fwdVelocity
-  double constraint = 0;      // mj_fwdConstraint (the solver)
-  double mujoco_other = 0;    // actuation, acceleration, sensors, checks, integration
-  double armenv = 0;          // Env::Step minus time inside mj_step1/mj_step2 (PID, clamps, ...)
-  double total = 0;           // Env::Step
-  double contacts = 0;        // contacts at the last substep of each env step
-  long long physics_steps = 0;
+  std::vector<double> samples[kPhases];
+  double contacts = 0;  // contacts at the last substep of each env step, summed
   long long env_steps = 0;
 };
 
-// (variant, actions, env steps, breakdown) => `steps` env steps from a reset with seed 1 added
-// to the sums. mjcb_time must be set.
+// (variant, actions, env steps, breakdown) => `steps` env steps from a reset with seed 1, one
+// sample per phase and env step added. mjcb_time must be set.
 void MeasureBreakdown(Variant* v, sim::ActionMode mode,
                       const std::vector<std::vector<double>>& actions, int steps, Breakdown* b) {
   v->env->Reset(1);
   v->step = 0;
   const mjData* d = v->env->data();
-  mjtNum before[mjNTIMER];
-  for (int t = 0; t < mjNTIMER; ++t) before[t] = d->timer[t].duration;
   sim::StepResult result;
-  double wall = 0, contacts = 0;
+  mjtNum before[mjNTIMER];
   for (int k = 0; k < steps; ++k) {
     const std::vector<double>& a = actions[v->step++ % actions.size()];
+    for (int t = 0; t < mjNTIMER; ++t) before[t] = d->timer[t].duration;
     const mjtNum t0 = TimerMicroseconds();
     v->env->Step(mode, a.data(), static_cast<int>(a.size()), &result);
-    wall += TimerMicroseconds() - t0;
-    contacts += d->ncon;
+    const double wall = TimerMicroseconds() - t0;
+    auto spent = [&](int t) { return d->timer[t].duration - before[t]; };
+    b->samples[kCollision].push_back(spent(mjTIMER_POS_COLLISION));
+    b->samples[kPositionOther].push_back(spent(mjTIMER_POSITION) - spent(mjTIMER_POS_COLLISION));
+    b->samples[kVelocity].push_back(spent(mjTIMER_VELOCITY));
+    b->samples[kConstraint].push_back(spent(mjTIMER_CONSTRAINT));
+    b->samples[kMujocoOther].push_back(spent(mjTIMER_STEP) - spent(mjTIMER_POSITION) -
+                                       spent(mjTIMER_VELOCITY) - spent(mjTIMER_CONSTRAINT));
+    b->samples[kArmenv].push_back(wall - spent(mjTIMER_STEP));
+    b->contacts += d->ncon;
   }
-  auto spent = [&](int t) { return d->timer[t].duration - before[t]; };
-  b->collision += spent(mjTIMER_POS_COLLISION);
-  b->position_other += spent(mjTIMER_POSITION) - spent(mjTIMER_POS_COLLISION);
-  b->velocity += spent(mjTIMER_VELOCITY);
-  b->constraint += spent(mjTIMER_CONSTRAINT);
-  b->mujoco_other += spent(mjTIMER_STEP) - spent(mjTIMER_POSITION) - spent(mjTIMER_VELOCITY) -
-                     spent(mjTIMER_CONSTRAINT);
-  b->total += wall;
-  b->armenv += wall - spent(mjTIMER_STEP);
-  b->contacts += contacts;
-  b->physics_steps += static_cast<long long>(steps) * v->arm->substeps();
   b->env_steps += steps;
 }
 
-// (sums, CPU-time cost of one physics step in us) => the breakdown per physics step: each
-// phase's share of the steady-clock total (preemption on a loaded machine falls on the phases
-// in proportion to their length, so shares survive it where absolute wall times do not),
-// scaled to the CPU-time cost measured without timers
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// (samples, CPU-time cost of one physics step in us) => the breakdown per physics step: the
+// median of each phase over the env steps (an env step is ~0.1 ms, a preemption on a loaded
+// machine lands on few of them, so medians survive it where sums do not), as shares of their
+// sum, scaled to the CPU-time cost measured without timers (which removes the timers' own cost)
 nlohmann::ordered_json BreakdownJson(const Breakdown& b, double step_us) {
-  const double scale = step_us / b.total;
+  double median[kPhases], sum = 0;
+  for (int p = 0; p < kPhases; ++p) sum += median[p] = Median(b.samples[p]);
   nlohmann::ordered_json j;
-  j["collision"] = b.collision * scale;
-  j["position_other"] = b.position_other * scale;
-  j["velocity"] = b.velocity * scale;
-  j["constraint_solver"] = b.constraint * scale;
-  j["mujoco_other"] = b.mujoco_other * scale;
-  j["armenv_loop"] = b.armenv * scale;
+  for (int p = 0; p < kPhases; ++p) j[kPhaseNames[p]] = median[p] / sum * step_us;
   j["total"] = step_us;
-  j["armenv_loop_over_mujoco"] = b.armenv / (b.total - b.armenv);
-  j["collision_share"] = b.collision / b.total;
+  j["armenv_loop_over_mujoco"] = median[kArmenv] / (sum - median[kArmenv]);
+  j["collision_share"] = median[kCollision] / sum;
   j["contacts_per_env_step"] = b.contacts / b.env_steps;
   return j;
 }
@@ -334,8 +327,8 @@ int RunBench(int argc, char** argv, int first) {
   out["breakdown_us_per_physics_step"] = bd;
   out["breakdown_env_steps"] = breakdown_steps;
   out["clock"] =
-      "env/raw: thread CPU time; batches: wall time; breakdown: shares of the steady-clock "
-      "time via mjcb_time, scaled to the CPU-time step cost";
+      "env/raw: thread CPU time; batches: wall time; breakdown: per-env-step medians of "
+      "MuJoCo's timers (steady clock via mjcb_time) as shares, scaled to the CPU-time step cost";
   if (json) {
     std::printf("%s\n", out.dump().c_str());
   } else {

@@ -98,6 +98,10 @@ int Run(int argc, char** argv) {
                 "never touch, always touch, or are adjacent (MoveIt-style self-collision matrix)");
   flags.AddInt("samples", &options.prune.samples,
                "configurations --prune-collisions samples, besides the rest pose (default 10000)");
+  flags.AddBool("contact-pairs", &options.prune.explicit_pairs,
+                "with --prune-collisions: write the kept pairs as explicit <contact><pair>s and "
+                "set collision=\"predefined\" (MuJoCo skips its broadphase; geoms added later "
+                "collide with nothing unless paired)");
   long long prune_seed = 1;
   flags.AddInt64("seed", &prune_seed, "seed of the --prune-collisions sampler (default 1)");
   flags.AddString("model-name", &options.model_name, "MJCF model name (default: the robot's)");
@@ -148,8 +152,9 @@ int Run(int argc, char** argv) {
     return flags.UsageError("--collision-shapes: expected urdf or capsule, got '" +
                             collision_shapes + "'");
   }
-  if ((flags.Given("samples") || flags.Given("seed")) && !options.prune.enabled) {
-    return flags.UsageError("--samples and --seed need --prune-collisions");
+  if ((flags.Given("samples") || flags.Given("seed") || flags.Given("contact-pairs")) &&
+      !options.prune.enabled) {
+    return flags.UsageError("--samples, --seed and --contact-pairs need --prune-collisions");
   }
   if (options.prune.samples < 1) return flags.UsageError("--samples: must be positive");
   if (prune_seed < 0) return flags.UsageError("--seed: must not be negative");

@@ -110,4 +110,30 @@ TEST(SimCli, BenchPrintsTheJsonKeys) {
   EXPECT_EQ(Armenv("bench --json").code, 2);
 }
 
+TEST(SimCli, BenchBreaksAStepDownBesideTheContactFreeFloor) {
+  const CliRun r = Armenv("bench --model " + kArm + " --compare " + kArm +
+                          " --policy random --seconds 0.01 --repeats 1 --envs 1 "
+                          "--breakdown-steps 5 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["env_physics_steps_per_s_contacts_disabled"].get<double>(), 0.0);
+  EXPECT_GT(j["env_step_time_over_contacts_disabled"].get<double>(), 0.0);
+  EXPECT_GT(j["compare_env_physics_steps_per_s"].get<double>(), 0.0);
+  for (const char* variant : {"model", "compare", "contacts_disabled"}) {
+    SCOPED_TRACE(variant);
+    const auto& b = j["breakdown_us_per_physics_step"][variant];
+    double sum = 0;
+    for (const char* phase : {"collision", "position_other", "velocity", "constraint_solver",
+                              "mujoco_other", "armenv_loop"}) {
+      ASSERT_TRUE(b.contains(phase)) << phase;
+      sum += b[phase].get<double>();
+    }
+    // the phases are shares of the total
+    EXPECT_NEAR(sum, b["total"].get<double>(), 1e-9 * b["total"].get<double>());
+  }
+  // the same model under the same actions follows the same trajectory
+  EXPECT_EQ(j["breakdown_us_per_physics_step"]["compare"]["final_qpos_max_difference"], 0.0);
+  EXPECT_EQ(Armenv("bench --model " + kArm + " --policy wander --json").code, 2);
+}
+
 }  // namespace

@@ -279,6 +279,35 @@ TEST(SimEnv, SameSeedSameTrajectory) {
   EXPECT_NE(Rollout(&e, 43, 1)[0], ta[0]);
 }
 
+// mj_kinematics after a step runs only when positions are read: observing every step, or only
+// at the end, gives bit-identical observations, equal to an eager mj_kinematics on the state
+TEST(SimEnv, LazyKinematicsObservationsAreBitIdentical) {
+  EnvConfig c;
+  c.reset_noise = 0.3;
+  auto arm = TestArm(c);
+  Env every(arm), last(arm);
+  every.Reset(5);
+  last.Reset(5);
+  std::vector<double> action(arm->nu(), 0.0);
+  for (int k = 0; k < 30; ++k) {
+    for (int i = 0; i < arm->nu(); ++i) action[i] = 0.2 * std::sin(0.3 * k + i);
+    every.Step(ActionMode::kPosition, action);
+    last.Step(ActionMode::kPosition, action);
+    (void)every.Observe();
+  }
+  const std::vector<double> o = last.Observe();
+  EXPECT_EQ(every.Observe(), o);
+  // an eager refresh of the same state on fresh data
+  DataPtr d = MakeData(arm->mj());
+  std::copy(last.data()->qpos, last.data()->qpos + arm->nq(), d->qpos);
+  mj_kinematics(arm->mj(), d.get());
+  const ObservationField* ee = arm->observation_spec().Find("ee_pos");
+  ASSERT_NE(ee, nullptr);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(o[ee->offset + i], d->site_xpos[3 * arm->site_id() + i]);
+  }
+}
+
 TEST(SimEnv, DivergenceIsFlaggedAndTheNextResetIsFresh) {
   // no effort limits: a huge torque blows the physics up (1e9: bad qacc; 1e30: MuJoCo refuses
   // the ctrl itself)

@@ -31,9 +31,9 @@ MjcfModel CollisionOnlyCopy(const MjcfModel& model, const std::string& mesh_dire
   std::set<std::string> meshes;
   int geoms = 0;
   for (Body& b : copy.bodies) {
-    b.geoms.erase(std::remove_if(b.geoms.begin(), b.geoms.end(),
-                                 [](const Geom& g) { return g.visual; }),
-                  b.geoms.end());
+    b.geoms.erase(
+        std::remove_if(b.geoms.begin(), b.geoms.end(), [](const Geom& g) { return g.visual; }),
+        b.geoms.end());
     for (Geom& g : b.geoms) {
       g.material.clear();
       if (g.kind == GeomKind::kMesh) meshes.insert(g.mesh);
@@ -58,8 +58,7 @@ MjcfModel CollisionOnlyCopy(const MjcfModel& model, const std::string& mesh_dire
 // (model, body a, body b) => whether some geom of a and some geom of b may collide under
 // MuJoCo's contype/conaffinity rule
 bool CanCollide(const mjModel* m, int a, int b) {
-  for (int g1 = m->body_geomadr[a]; g1 >= 0 && g1 < m->body_geomadr[a] + m->body_geomnum[a];
-       ++g1) {
+  for (int g1 = m->body_geomadr[a]; g1 >= 0 && g1 < m->body_geomadr[a] + m->body_geomnum[a]; ++g1) {
     for (int g2 = m->body_geomadr[b]; g2 >= 0 && g2 < m->body_geomadr[b] + m->body_geomnum[b];
          ++g2) {
       if ((m->geom_contype[g1] & m->geom_conaffinity[g2]) ||
@@ -115,8 +114,9 @@ void Touching(const mjModel* m, mjData* d, const std::map<std::pair<int, int>, i
 
 std::string Comment(const PairVerdict& v, const PruneReport& r) {
   const std::string pair = v.body1 + " and " + v.body2;
-  const std::string of = std::to_string(r.samples) + " configurations sampled within the joint "
-                         "limits (seed " + std::to_string(r.seed) + ")";
+  const std::string seed = std::to_string(r.seed);
+  const std::string of = std::to_string(r.samples) +
+                         " configurations sampled within the joint limits (seed " + seed + ")";
   switch (v.decision) {
     case PairDecision::kAdjacent:
       return pair + (v.filtered ? ": adjacent (parent and child, or welded together); MuJoCo's "
@@ -175,8 +175,8 @@ void SampleConfiguration(const mjModel* m, std::mt19937_64* rng, double* qpos) {
 PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
                             const std::string& mesh_directory, const std::string& source) {
   if (options.samples < 1) {
-    throw ConvertError(source, 0, "", "--samples: expected at least 1, got " +
-                                          std::to_string(options.samples));
+    throw ConvertError(source, 0, "",
+                       "--samples: expected at least 1, got " + std::to_string(options.samples));
   }
   // compile the collision geometry alone
   ModelPtr compiled;
@@ -239,9 +239,9 @@ PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
       v.decision = PairDecision::kKept;
     }
   }
-  model->contact_notes.push_back("urdf2mjcf --prune-collisions: " +
-                                 std::to_string(options.samples) + " samples, seed " +
-                                 std::to_string(options.seed));
+  model->contact_notes.push_back(
+      "urdf2mjcf --prune-collisions: " + std::to_string(options.samples) + " samples, seed " +
+      std::to_string(options.seed));
   for (const PairVerdict& v : report.pairs) {
     if (v.decision != PairDecision::kKept) {
       model->excludes.push_back({v.body1, v.body2, Comment(v, report)});
@@ -254,8 +254,8 @@ PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
       std::string comment = Comment(v, report);
       for (int g1 = m->body_geomadr[a]; g1 >= 0 && g1 < m->body_geomadr[a] + m->body_geomnum[a];
            ++g1) {
-        for (int g2 = m->body_geomadr[b];
-             g2 >= 0 && g2 < m->body_geomadr[b] + m->body_geomnum[b]; ++g2) {
+        for (int g2 = m->body_geomadr[b]; g2 >= 0 && g2 < m->body_geomadr[b] + m->body_geomnum[b];
+             ++g2) {
           if (!(m->geom_contype[g1] & m->geom_conaffinity[g2]) &&
               !(m->geom_contype[g2] & m->geom_conaffinity[g1])) {
             continue;

@@ -13,8 +13,8 @@
 //       never     touches in none of the samples;
 //     every other pair is kept and listed in a comment with how often it touched (with
 //     explicit_pairs, written as <pair>s of its geoms under collision="predefined" instead).
-//     Each exclude carries a comment saying how it was decided. The same model, samples and seed give the
-//     same excludes (the sampler draws from std::mt19937_64 with its own uniform mapping).
+//     Each exclude carries a comment saying how it was decided. The same model, samples and seed
+//     give the same excludes (the sampler draws from std::mt19937_64 with its own uniform mapping).
 // "Touches" means MuJoCo's mj_collision reports a contact between a geom of each body.
 #pragma once
 

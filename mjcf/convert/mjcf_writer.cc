@@ -84,7 +84,7 @@ void WriteGeom(XMLElement* body_element, const Geom& geom) {
   if (geom.kind == GeomKind::kMesh) {
     e->SetAttribute("mesh", geom.mesh.c_str());
   } else {
-    int n = geom.kind == GeomKind::kBox                                       ? 3
+    int n = geom.kind == GeomKind::kBox                                           ? 3
             : geom.kind == GeomKind::kCylinder || geom.kind == GeomKind::kCapsule ? 2
                                                                                   : 1;
     e->SetAttribute("size", FormatDoubles(geom.size.data(), n).c_str());

@@ -24,8 +24,8 @@ enum class CollisionShapes { kUrdf, kCapsule };
 // self-collision pruning (collision_pass.h), run on the finished model
 struct PruneOptions {
   bool enabled = false;
-  int samples = 10000;     // random configurations within the joint limits, besides qpos0
-  uint64_t seed = 1;       // the sampler's seed: the same seed gives the same excludes
+  int samples = 10000;  // random configurations within the joint limits, besides qpos0
+  uint64_t seed = 1;    // the sampler's seed: the same seed gives the same excludes
   // also write every kept pair's geom pairs as explicit <contact><pair>s and set MuJoCo's
   // collision="predefined", so MuJoCo tests only those and skips its broadphase (whose fixed
   // cost, ~1.5 us a step on the paper arm, stays even when every pair is excluded). Geoms added

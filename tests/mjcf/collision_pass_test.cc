@@ -198,7 +198,8 @@ TEST(CollisionShapes, CapsuleReplacesCollisionCylindersOnly) {
   // mass properties are the URDF's, not the shapes'
   for (int b = 0; b < cyl->nbody; ++b) {
     EXPECT_EQ(cap->body_mass[b], cyl->body_mass[b]);
-    for (int i = 0; i < 3; ++i) EXPECT_EQ(cap->body_inertia[3 * b + i], cyl->body_inertia[3 * b + i]);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(cap->body_inertia[3 * b + i], cyl->body_inertia[3 * b + i]);
   }
 }
 

@@ -208,16 +208,16 @@ int RunBench(int argc, char** argv, int first) {
   std::vector<Variant> variants;
   variants.push_back({"model", arm, nullptr});
   if (!compare_path.empty()) {
-    variants.push_back({"compare", sim::ArmModel::Load(compare_path, controllers_path, config),
-                        nullptr});
+    variants.push_back(
+        {"compare", sim::ArmModel::Load(compare_path, controllers_path, config), nullptr});
     if (variants.back().arm->nu() != nu || variants.back().arm->substeps() != arm->substeps()) {
       return flags.UsageError("--compare: expected the same arm as --model (actuators, timing)");
     }
   }
-  variants.push_back({"contacts_disabled",
-                      sim::ArmModel::LoadWithDisabled(model_path, controllers_path, config,
-                                                      mjDSBL_CONTACT),
-                      nullptr});
+  variants.push_back(
+      {"contacts_disabled",
+       sim::ArmModel::LoadWithDisabled(model_path, controllers_path, config, mjDSBL_CONTACT),
+       nullptr});
   for (Variant& v : variants) {
     v.env = std::make_unique<sim::Env>(v.arm);
     v.env->Reset(1);
@@ -265,10 +265,9 @@ int RunBench(int argc, char** argv, int first) {
   for (int r = 0; r < repeats; ++r) {
     raw_rate = std::max(raw_rate, Rate(ThreadCpuSeconds, seconds, raw_chunk, raw_run));
     for (size_t i = 0; i < variants.size(); ++i) {
-      variant_rate[i] = std::max(
-          variant_rate[i], Rate(ThreadCpuSeconds, seconds, env_chunk,
-                                [&] { variant_run(&variants[i]); }) *
-                               arm->substeps());
+      variant_rate[i] = std::max(variant_rate[i], Rate(ThreadCpuSeconds, seconds, env_chunk, [&] {
+                                                    variant_run(&variants[i]);
+                                                  }) * arm->substeps());
     }
     b1 = std::max(b1, Rate(WallSeconds, seconds, batch_units, [&] { batch_run(&batch1); }));
     bt = std::max(bt, Rate(WallSeconds, seconds, batch_units, [&] { batch_run(&batch_t); }));

@@ -45,12 +45,13 @@ struct Joint {
   bool mimic = false;       // driven by an equality constraint, not by an actuator
 };
 
-enum class GeomKind { kBox, kCylinder, kSphere, kMesh };
+enum class GeomKind { kBox, kCylinder, kSphere, kMesh, kCapsule };
 
 struct Geom {
   std::string name;
   GeomKind kind = GeomKind::kBox;
-  Vec3 size{0, 0, 0};  // MuJoCo sizes: box half-extents; cylinder radius, half-length; sphere r
+  // MuJoCo sizes: box half-extents; cylinder and capsule radius, half-length; sphere r
+  Vec3 size{0, 0, 0};
   std::string mesh;    // asset name when kind == kMesh
   Pose pose;
   bool visual = false;   // visual class (group 2, collides with nothing) or collision class
@@ -122,17 +123,29 @@ struct CustomNumeric {
 struct ContactExclude {
   std::string body1;
   std::string body2;
+  std::string comment;  // written as an XML comment before the element (why it is excluded)
 };
 
 struct SimOptions {
   double timestep = 0.001;  // s
   std::string integrator = "Euler";
+  // MuJoCo 2.2's opt.collision: "all" (default), or "predefined" (only the <pair>s are tested,
+  // MuJoCo's broadphase is skipped)
+  std::string collision = "all";
   Vec3 gravity{0, 0, -9.81};  // m/s²
   // MuJoCo 2.2 preallocates contacts and constraint rows; 0 = sized from the model:
   // nconmax = max(100, 10 per collision geom) up to 500, njmax = max(500, 4 per contact + 2 per
   // joint) up to 3000
   int nconmax = 0;
   int njmax = 0;
+};
+
+// an explicit contact pair (MuJoCo's <contact><pair>, its contact parameters at MuJoCo's
+// defaults, which equal those of two default geoms)
+struct ContactPair {
+  std::string geom1;
+  std::string geom2;
+  std::string comment;  // written as an XML comment before the element
 };
 
 // a whole MJCF model; bodies[0] is the world body
@@ -148,6 +161,9 @@ struct MjcfModel {
   std::vector<Sensor> sensors;
   std::vector<CustomNumeric> numerics;
   std::vector<ContactExclude> excludes;
+  std::vector<ContactPair> pairs;
+  // XML comments written at the top of <contact> (e.g. the pairs collision pruning kept)
+  std::vector<std::string> contact_notes;
 };
 
 }  // namespace armenv::convert

@@ -68,6 +68,8 @@ const char* GeomType(GeomKind kind) {
       return "sphere";
     case GeomKind::kMesh:
       return "mesh";
+    case GeomKind::kCapsule:
+      return "capsule";
   }
   return "box";
 }
@@ -95,7 +97,9 @@ void WriteGeom(XMLElement* body_element, const Geom& geom) {
   if (geom.kind == GeomKind::kMesh) {
     e->SetAttribute("mesh", geom.mesh.c_str());
   } else {
-    int n = geom.kind == GeomKind::kBox ? 3 : geom.kind == GeomKind::kCylinder ? 2 : 1;
+    int n = geom.kind == GeomKind::kBox                                           ? 3
+            : geom.kind == GeomKind::kCylinder || geom.kind == GeomKind::kCapsule ? 2
+                                                                                  : 1;
     e->SetAttribute("size", FormatDoubles(geom.size.data(), n).c_str());
   }
   SetPose(e, geom.pose);
@@ -142,6 +146,9 @@ std::string WriteMjcf(const MjcfModel& model) {
   XMLElement* option = Add(root, "option");
   SetNumber(option, "timestep", model.options.timestep);
   option->SetAttribute("integrator", model.options.integrator.c_str());
+  if (model.options.collision != "all") {
+    option->SetAttribute("collision", model.options.collision.c_str());
+  }
   SetNumbers(option, "gravity", model.options.gravity);
 
   XMLElement* size = Add(root, "size");
@@ -198,12 +205,26 @@ std::string WriteMjcf(const MjcfModel& model) {
     for (int child : world.children) WriteBody(worldbody, model, child);
   }
 
-  if (!model.excludes.empty()) {
+  if (!model.excludes.empty() || !model.contact_notes.empty() || !model.pairs.empty()) {
     XMLElement* contact = Add(root, "contact");
+    for (const std::string& note : model.contact_notes) {
+      contact->InsertEndChild(doc.NewComment((" " + note + " ").c_str()));
+    }
     for (const ContactExclude& x : model.excludes) {
+      if (!x.comment.empty()) {
+        contact->InsertEndChild(doc.NewComment((" " + x.comment + " ").c_str()));
+      }
       XMLElement* e = Add(contact, "exclude");
       e->SetAttribute("body1", x.body1.c_str());
       e->SetAttribute("body2", x.body2.c_str());
+    }
+    for (const ContactPair& p : model.pairs) {
+      if (!p.comment.empty()) {
+        contact->InsertEndChild(doc.NewComment((" " + p.comment + " ").c_str()));
+      }
+      XMLElement* e = Add(contact, "pair");
+      e->SetAttribute("geom1", p.geom1.c_str());
+      e->SetAttribute("geom2", p.geom2.c_str());
     }
   }
 

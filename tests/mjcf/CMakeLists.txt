@@ -27,3 +27,5 @@ add_dependencies(paper_arm5_mjcf_test urdf2mjcf)
 armenv_add_test(input_file_test SOURCES input_file_test.cc LIBS armenv_textio)
 armenv_add_test(convert_limits_test SOURCES convert_limits_test.cc
   LIBS armenv_convert armenv_convert_testing)
+armenv_add_test(collision_pass_test SOURCES collision_pass_test.cc
+  LIBS armenv_convert armenv_convert_testing)

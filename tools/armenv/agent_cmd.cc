@@ -23,9 +23,11 @@ using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
 namespace net = armenv::net;
 
-// (transport, wait, key) => the name of the first server heard on the heartbeat channel (signed
-// with the key when there is one), or ""
-std::string DiscoverServer(net::Transport* lcm, int wait_ms, const net::AuthKey& auth) {
+// (transport, wait, key, wanted name or "") => the name of the first server heard on the
+// heartbeat channel (signed with the key when there is one; the wanted one when a name is given),
+// or ""
+std::string DiscoverServer(net::Transport* lcm, int wait_ms, const net::AuthKey& auth,
+                           const std::string& wanted = "") {
   std::string found;
   const int token =
       lcm->Subscribe(net::kAnnounceChannel, [&](const std::string&, const uint8_t* d, int n) {
@@ -33,7 +35,8 @@ std::string DiscoverServer(net::Transport* lcm, int wait_ms, const net::AuthKey&
         if (found.empty() && auth.Verify(d, n) &&
             net::SafeDecode(net::AnnounceSchema(), d, auth.PayloadSize(n), &a) ==
                 net::WireError::kNone &&
-            net::ValidServerName(a.server_name)) {
+            net::ValidServerName(a.server_name) &&
+            (wanted.empty() || a.server_name == wanted)) {
           found = a.server_name;
         }
       });
@@ -91,7 +94,12 @@ int RunAgent(int argc, char** argv, int first) {
   }
 
   net::LcmTransport lcm(url);
-  if (name.empty()) {
+  if (!name.empty()) {
+    // a named server that is still starting (loading its model, listening for a name conflict)
+    // has not subscribed yet: wait for its first heartbeat, then talk; without one the requests
+    // below still try, and time out with their own message
+    DiscoverServer(&lcm, 10000, client_options.auth, name);
+  } else {
     name = DiscoverServer(&lcm, 10000, client_options.auth);
     if (name.empty()) {
       std::fprintf(stderr, "armenv agent: no server announced itself on %s within 10 s\n",

@@ -10,10 +10,10 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 
 #include "env/sim/env_config.h"
+#include "mjcf/input_file.h"
 #include "mjcf/text_io.h"
 
 namespace armenv::sim {
@@ -192,11 +192,10 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 }
 
 std::string ReadTextFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::invalid_argument("cannot read " + path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
+  std::string bytes;
+  const std::string error = ReadInputFile(path, &bytes);
+  if (!error.empty()) throw std::invalid_argument(error);
+  return bytes;
 }
 
 // (format, index) => the path of episode `index`'s group

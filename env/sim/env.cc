@@ -212,6 +212,8 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
       if (mode == ActionMode::kPosition) {
         const double error = JointError(j, d->qpos[j.qpos_adr], command_[k]);
         u = PidUpdate(j.gains, error, dt, &pid_[k]);
+        // feed-forward of the bias force mj_step1 just computed for this state
+        if (config.gravity_compensation) u += d->qfrc_bias[j.dof_adr];
         pid_error_[k] = std::isfinite(error) ? error : 0.0;
         u = std::isfinite(u) ? std::clamp(u, j.effort_low, j.effort_high) : 0.0;
       }

@@ -4,7 +4,8 @@
 //
 //   - Step: control_period / timestep substeps, each `mj_step1` -> controller writes ctrl ->
 //     `mj_step2` (never mjcb_control); in position mode the PID of every actuated joint runs on
-//     every substep with dt = timestep; the effort is clamped to the actuator's limits; after the
+//     every substep with dt = timestep (with EnvConfig::gravity_compensation, plus the joint's
+//     qfrc_bias of that substep); the effort is clamped to the actuator's limits; after the
 //     last substep `mj_kinematics` refreshes the site positions so the observation is current.
 //   - Episodes: every StepResult carries terminated, truncated, step_type and discount
 //     (dm_env). max_episode_steps truncates. After a LAST step the next Step is an autoreset: it

@@ -163,6 +163,8 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       c.reset_noise = Number(source, v, key);
     } else if (key == "divergence_reward") {
       c.divergence_reward = Number(source, v, key);
+    } else if (key == "gravity_compensation") {
+      c.gravity_compensation = Bool(source, v, key);
     } else if (key == "task") {
       ReadTask(source, v, &c.task);
     } else {
@@ -189,6 +191,8 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "site: " + Quoted(c.site) + "\n";
   out += "reset_noise: " + FormatDouble(c.reset_noise) + "\n";
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
+  // written only when on, so the config text (and the hashes over it) of existing setups stay
+  if (c.gravity_compensation) out += "gravity_compensation: true\n";
   out += "task:\n";
   out += std::string("  kind: ") + TaskKindName(c.task.kind) + "\n";
   out += "  control_cost_weight: " + FormatDouble(c.task.control_cost_weight) + "\n";

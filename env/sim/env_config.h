@@ -11,6 +11,7 @@
 //   site: tool                 # end-effector site
 //   reset_noise: 0             # uniform qpos noise at reset, +- rad (or m)
 //   divergence_reward: 0       # reward of a step that diverged
+//   gravity_compensation: false  # position mode: PID + MuJoCo's bias force (qfrc_bias)
 //   task:
 //     kind: reach              # none | reach | track
 //     control_cost_weight: 0.001
@@ -62,6 +63,11 @@ struct EnvConfig {
   std::string site = "tool";     // end-effector site name
   double reset_noise = 0;        // uniform noise added to qpos0 at reset, +- (rad or m)
   double divergence_reward = 0;  // reward reported for a step that diverged
+  // position mode: each joint's effort is PID + MuJoCo's bias force at that joint (qfrc_bias:
+  // gravity, Coriolis and centrifugal terms at the current state, computed by mj_step1), clamped
+  // to the effort limits, so a PD holds a pose without the gravity sag p x error = g(q). Off
+  // by default: the paper's controllers (PD under ROS) had no feed-forward.
+  bool gravity_compensation = false;
   TaskConfig task;
 };
 

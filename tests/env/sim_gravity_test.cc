@@ -17,8 +17,9 @@ namespace {
 const std::string kPaperArm = testing::SourcePath("mjcf/models/paper_arm5.xml");
 const std::string kPaperYaml = testing::SourcePath("mjcf/models/paper_arm5_controllers.yaml");
 
-// steps to hold a pose before measuring (4 s at 50 Hz: every Table 6 PD has settled)
-constexpr int kHoldSteps = 200;
+// steps to hold a pose before measuring (10 s at 50 Hz: joint 1's PD, the slowest at zeta ~ 0.25,
+// has settled)
+constexpr int kHoldSteps = 500;
 // with the feed-forward a PD holds its target: joint error at rest, rad
 constexpr double kHoldTolerance = 1e-3;
 // at rest the effort equals the gravity force, relative to the joint's effort limit
@@ -44,11 +45,15 @@ struct Hold {
   double max_speed = 0;        // final max |qvel|
 };
 
-// (model, pose) => the env reset at `pose` and commanded to hold it for kHoldSteps
+// start this far from the pose on every joint, rad: the controller has to get there
+constexpr double kStartOffset = 0.05;
+
+// (model, pose) => the env reset near `pose` and commanded to it for kHoldSteps
 Hold HoldPose(const std::shared_ptr<const ArmModel>& arm, const std::vector<double>& pose) {
   Env env(arm);
   ResetOptions options;
   options.qpos = pose;
+  for (double& q : options.qpos) q -= kStartOffset;
   env.Reset(1, options);
   for (int t = 0; t < kHoldSteps; ++t) (void)env.Step(ActionMode::kPosition, pose);
   Hold h;
@@ -154,14 +159,16 @@ TEST(SimGravityCompensation, PaperArmHoldsPosesThatThePdAloneSagsFrom) {
       const double hold_error = std::abs(held.q[k] - pose[j.qpos_adr]);
       worst_hold = std::max(worst_hold, hold_error);
       EXPECT_LT(hold_error, kHoldTolerance) << j.name;
-      // at rest the effort is the gravity force at the pose held (an independent mjData)
+      // at rest the effort is the PD's p x error plus the gravity force at the pose held (an
+      // independent mjData)
       const std::vector<double> q_held = [&] {
         std::vector<double> q(pose);
         for (const ActuatedJoint& i : gc->joints()) q[i.qpos_adr] = held.q[i.actuator_id];
         return q;
       }();
       const double g = GravityAt(*gc, q_held)[j.dof_adr];
-      EXPECT_NEAR(held.effort[k], g, kBiasTolerance * j.effort_high) << j.name;
+      const double p_term = j.gains.p * (pose[j.qpos_adr] - held.q[k]);
+      EXPECT_NEAR(held.effort[k] - p_term, g, kBiasTolerance * j.effort_high) << j.name;
       // the PD alone: p * error balances gravity at the sagged pose (closed form of a PD at rest)
       std::vector<double> q_sag(pose);
       for (const ActuatedJoint& i : pd->joints()) q_sag[i.qpos_adr] = sagged.q[i.actuator_id];

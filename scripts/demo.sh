@@ -44,6 +44,22 @@ trap 'kill -TERM $SERVER 2>/dev/null || true' EXIT
 /usr/bin/python3 "$ROOT/scripts/agents/learn_reach.py" --server demo --iterations 8
 kill -TERM $SERVER
 wait $SERVER
+# PPO on the learner's reach config: a short training, then the evaluation of what it trained
+# on targets of another seed (the full run that reaches >= 0.9 is in the README)
+if /usr/bin/python3 -c "import torch" 2>/dev/null; then
+  "$BIN/armenv" serve --model "$MJCF" --config "$ROOT/scripts/agents/ppo_reach_env.yaml" \
+    --envs 16 --name ppodemo > "$OUT/ppo_serve.log" &
+  SERVER=$!
+  /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \
+    --total-steps "${ARMENV_DEMO_PPO_STEPS:-65536}" --log-every 4 --out "$OUT/ppo" --seed 1
+  /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \
+    --eval "$OUT/ppo/ppo_reach.pt" --episodes 32 --seed 2
+  echo "demo: learning curve $OUT/ppo/ppo_reach_curve.png"
+  kill -TERM $SERVER
+  wait $SERVER
+else
+  echo "demo: python3-torch missing (apt-get install python3-torch): PPO skipped"
+fi
 INNER
 echo "== LCM: armenv serve on $(basename "$MJCF"), armenv agent and learn_reach.py over udpm ttl=0"
 export BIN MJCF ROOT OUT

@@ -26,6 +26,9 @@ uint64_t SplitMix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// collision_free_targets: configurations drawn per target at most (then the last one is used)
+constexpr int kMaxTargetDraws = 100;
+
 [[noreturn]] void Invalid(const std::string& message) {
   throw EnvError(EnvErrorCode::kInvalidArgument, message);
 }
@@ -92,16 +95,25 @@ void Env::BeginEpisode(const ResetOptions* options) {
     if (options && !options->target.empty()) {
       std::copy(options->target.begin(), options->target.end(), target_.begin());
     } else {
-      mj_resetData(m, d);
-      for (int j = 0; j < m->njnt; ++j) {
-        const int adr = m->jnt_qposadr[j];
-        if (m->jnt_limited[j]) {
-          d->qpos[adr] = Uniform(&rng_, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
-        } else if (m->jnt_type[j] == mjJNT_HINGE) {
-          d->qpos[adr] = Uniform(&rng_, -M_PI, M_PI);
+      // collision_free_targets: draw again while the configuration has contacts (the arm in
+      // itself or its base), a bounded number of times
+      for (int draw = 1;; ++draw) {
+        mj_resetData(m, d);
+        for (int j = 0; j < m->njnt; ++j) {
+          const int adr = m->jnt_qposadr[j];
+          if (m->jnt_limited[j]) {
+            d->qpos[adr] = Uniform(&rng_, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+          } else if (m->jnt_type[j] == mjJNT_HINGE) {
+            d->qpos[adr] = Uniform(&rng_, -M_PI, M_PI);
+          }
         }
+        if (!config.task.collision_free_targets) {
+          mj_kinematics(m, d);
+          break;
+        }
+        mj_fwdPosition(m, d);  // kinematics and collision detection
+        if (d->ncon == 0 || draw >= kMaxTargetDraws) break;
       }
-      mj_kinematics(m, d);
       std::copy(d->site_xpos + 3 * model_->site_id(), d->site_xpos + 3 * model_->site_id() + 3,
                 target_.begin());
     }

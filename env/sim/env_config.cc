@@ -62,6 +62,8 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
       task->success_threshold = Number(source, v, "task." + key);
     } else if (key == "terminate_on_success") {
       task->terminate_on_success = Bool(source, v, "task." + key);
+    } else if (key == "collision_free_targets") {
+      task->collision_free_targets = Bool(source, v, "task." + key);
     } else if (key == "trajectory_file") {
       task->trajectory_file = Text(source, v, "task." + key);
     } else if (key == "steps") {
@@ -213,6 +215,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "  success_threshold: " + FormatDouble(c.task.success_threshold) + "\n";
   out += std::string("  terminate_on_success: ") +
          (c.task.terminate_on_success ? "true" : "false") + "\n";
+  if (c.task.collision_free_targets) out += "  collision_free_targets: true\n";
   if (!c.task.trajectory_file.empty()) {
     out += "  trajectory_file: " + Quoted(c.task.trajectory_file) + "\n";
   }

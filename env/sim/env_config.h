@@ -18,6 +18,7 @@
 //     control_cost_weight: 0.001
 //     success_threshold: 0.05  # reach, m
 //     terminate_on_success: true
+//     collision_free_targets: false  # reach: only targets of contact-free arm configurations
 //     steps:                   # track: piecewise-constant joint reference
 //       - {time: 0.5, q: [0, 0, 0, 0.5, 0]}
 //     trajectory_file: ref.csv # track: "t,q1,...,qn" rows, linearly interpolated
@@ -58,6 +59,11 @@ struct TaskConfig {
   double success_threshold = 0.05;
   // reach: success ends the episode (terminated, discount 0)
   bool terminate_on_success = true;
+  // reach: the random joint configuration a target is drawn from is drawn again (up to 100
+  // times) while it has contacts (MuJoCo's collision detection: the arm in itself or its base),
+  // so every target has a contact-free configuration that reaches it. Off by default: targets
+  // as drawn before the option existed.
+  bool collision_free_targets = false;
   // track: a step sequence (sorted by time) or a trajectory file; exactly one of the two
   std::vector<TrackStep> steps;
   std::string trajectory_file;

@@ -16,7 +16,7 @@ armenv_add_test(render_video_test SOURCES render_video_test.cc LIBS armenv_rende
 armenv_add_test(render_camera_obs_test SOURCES render_camera_obs_test.cc LIBS armenv_sim armenv_render)
 armenv_add_test(kinematics_test SOURCES kinematics_test.cc LIBS armenv_kinematics)
 armenv_add_test(sim_paper_test SOURCES sim_paper_test.cc LIBS armenv_rollout)
-armenv_add_test(sim_gravity_test SOURCES sim_gravity_test.cc LIBS armenv_sim)
+armenv_add_test(sim_gravity_test SOURCES sim_gravity_test.cc sim_reach_targets_test.cc LIBS armenv_sim)
 armenv_add_test(tune_test
   SOURCES tune_rules_test.cc tune_metrics_test.cc tune_zn_test.cc tune_refine_test.cc
     tune_arm_test.cc tune_lag_test.cc

@@ -1,0 +1,502 @@
+#!/usr/bin/python3
+"""PPO on armenv's reach task over LCM (Debian's python3-torch, CPU, one process).
+
+Trains a Gaussian MLP policy with the clipped surrogate objective, GAE(lambda) and a separate
+value network through the vector env of armenv_client (N envs of one `armenv serve`, normalised
+[-1, 1] position targets: normalized_position), saves a checkpoint, a CSV and a PNG learning curve (episodic return
+and success rate against env steps), and with --eval CHECKPOINT runs the deterministic policy
+(the Gaussian's mean) on fresh targets and prints `success rate X over N episodes`.
+
+Autoreset is the server's NEXT_STEP: the step after an episode's last step is a reset step
+whose action is ignored; those steps are masked out of the training data.
+
+    armenv serve --model mjcf/models/paper_arm5.xml --config scripts/agents/ppo_reach_env.yaml \\
+        --envs 16 --task reach --name reach &
+    ppo_reach.py --server reach --total-steps 1000000 --out build/ppo
+    ppo_reach.py --server reach --eval build/ppo/ppo_reach.pt --episodes 100 --seed 7
+"""
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+import _common
+
+try:
+    import torch
+    from torch import nn
+except ImportError:
+    sys.exit("ppo_reach: python3-torch missing: apt-get install python3-torch "
+             "(run with /usr/bin/python3)")
+
+# Gymnasium where the user keeps it (the client is a gymnasium.vector.VectorEnv when it imports)
+if os.environ.get("ARMENV_GYMNASIUM_PATH"):
+    sys.path.insert(0, os.environ["ARMENV_GYMNASIUM_PATH"])
+from armenv_client import VectorArmEnv  # noqa: E402
+from armenv_client.env import HAVE_GYMNASIUM  # noqa: E402
+
+CHECKPOINT_VERSION = 1
+
+
+# ---------------------------------------------------------------------------------------------
+# the env: [-1, 1] actions, Gymnasium VectorEnv API, NEXT_STEP autoreset
+
+class Layout:
+    """What the learner needs of the server's spec: observation fields, the position bounds
+    that the normalised actions map onto (-1 -> low, 1 -> high), sizes."""
+
+    def __init__(self, spec):
+        self.spec = spec
+        _, self.low, self.high = spec.modes["position"]
+        self.action_dim = spec.action_dim
+        self.obs_dim = spec.obs_dim
+
+    def field(self, obs, name):
+        return self.spec.field(obs, name)
+
+
+def make_env(args, num_envs):
+    """(args, envs) => (gymnasium VectorEnv of the server's reach envs in normalized_position
+    mode, NEXT_STEP autoreset; its Layout)."""
+    try:
+        env = VectorArmEnv(args.server, num_envs=num_envs, mode="normalized_position",
+                           url=args.url, task="reach")
+    except (ValueError, RuntimeError) as e:
+        raise SystemExit("ppo_reach: %s" % e)
+    lay = Layout(env.server_spec)
+    if "target" not in lay.spec.obs_fields or lay.spec.obs_fields["target"][1] != 3:
+        raise SystemExit("ppo_reach: the server's task is %r, not reach (serve --task reach)"
+                         % lay.spec.task)
+    return env, lay
+
+
+# ---------------------------------------------------------------------------------------------
+# features, normalisation, networks
+
+def hold_action(lay, obs, residual):
+    """(env, obs (N, obs_dim)) => the normalised action that targets the current joint
+    positions (N, action_dim), the base of a residual policy; zeros for an absolute one."""
+    if not residual:
+        return np.zeros((obs.shape[0], lay.action_dim), dtype=np.float32)
+    q = lay.field(obs, "qpos")[:, :lay.action_dim]
+    return np.clip(2.0 * (q - lay.low) / (lay.high - lay.low) - 1.0, -1.0, 1.0).astype(
+        np.float32)
+
+
+def features(lay, obs):
+    """(env, obs (N, obs_dim)) => the policy's input: the observation and target - ee_pos."""
+    delta = lay.field(obs, "target") - lay.field(obs, "ee_pos")
+    return np.concatenate([obs, delta], axis=1)
+
+
+class RunningMeanStd:
+    """Running mean and variance (parallel algorithm), for observations and returns."""
+
+    def __init__(self, shape):
+        self.mean = np.zeros(shape)
+        self.var = np.ones(shape)
+        self.count = 1e-4
+
+    def update(self, x):
+        batch_mean, batch_var, n = x.mean(axis=0), x.var(axis=0), x.shape[0]
+        delta = batch_mean - self.mean
+        total = self.count + n
+        self.mean = self.mean + delta * n / total
+        m2 = self.var * self.count + batch_var * n + delta ** 2 * self.count * n / total
+        self.var = m2 / total
+        self.count = total
+
+    def state(self):
+        return {"mean": self.mean, "var": self.var, "count": self.count}
+
+    def load(self, s):
+        self.mean, self.var, self.count = np.asarray(s["mean"]), np.asarray(s["var"]), s["count"]
+
+
+class ObsNormalizer:
+    def __init__(self, dim, clip=10.0):
+        self.rms = RunningMeanStd(dim)
+        self.clip = clip
+
+    def __call__(self, x, update):
+        if update:
+            self.rms.update(x)
+        return np.clip((x - self.rms.mean) / np.sqrt(self.rms.var + 1e-8), -self.clip, self.clip)
+
+
+class RewardScaler:
+    """Divides rewards by the running std of the discounted return (per env, reset at episode
+    ends), so the value targets stay O(1) whatever the reward's units."""
+
+    def __init__(self, num_envs, gamma):
+        self.rms = RunningMeanStd(())
+        self.ret = np.zeros(num_envs)
+        self.gamma = gamma
+
+    def __call__(self, reward, done):
+        self.ret = self.ret * self.gamma + reward
+        self.rms.update(self.ret)
+        self.ret[done] = 0.0
+        return reward / np.sqrt(self.rms.var + 1e-8)
+
+
+def layer(n_in, n_out, gain=math.sqrt(2)):
+    lin = nn.Linear(n_in, n_out)
+    nn.init.orthogonal_(lin.weight, gain)
+    nn.init.zeros_(lin.bias)
+    return lin
+
+
+class ActorCritic(nn.Module):
+    def __init__(self, obs_dim, action_dim, hidden, log_std_init):
+        super().__init__()
+        self.actor = nn.Sequential(layer(obs_dim, hidden), nn.Tanh(), layer(hidden, hidden),
+                                   nn.Tanh(), layer(hidden, action_dim, 0.01))
+        self.critic = nn.Sequential(layer(obs_dim, hidden), nn.Tanh(), layer(hidden, hidden),
+                                    nn.Tanh(), layer(hidden, 1, 1.0))
+        self.log_std = nn.Parameter(torch.full((action_dim,), float(log_std_init)))
+
+    def value(self, x):
+        return self.critic(x).squeeze(-1)
+
+    def dist(self, x, base):
+        # the mean is relative to `base`: the normalised action that holds the current pose
+        # (residual policy) or zeros (absolute policy)
+        mean = base + self.actor(x)
+        return torch.distributions.Normal(mean, self.log_std.exp().expand_as(mean))
+
+
+# ---------------------------------------------------------------------------------------------
+# training
+
+def gae(rewards, values, next_values, terminated, done, gamma, lam):
+    """(T, N) arrays => advantages (T, N). next_values[t] is V(obs after step t); a terminated
+    step does not bootstrap, a done step (terminated or truncated) ends the GAE chain. Reset
+    steps (masked out later) cannot leak into the step before them: that step is done."""
+    T = rewards.shape[0]
+    adv = np.zeros_like(rewards)
+    last = np.zeros(rewards.shape[1])
+    for t in reversed(range(T)):
+        delta = rewards[t] + gamma * next_values[t] * (1.0 - terminated[t]) - values[t]
+        last = delta + gamma * lam * (1.0 - done[t]) * last
+        adv[t] = last
+    return adv
+
+
+class Curve:
+    """Episode statistics against env steps: the CSV and PNG learning curve."""
+
+    def __init__(self, window):
+        self.window = window
+        self.rows = []  # (env steps, mean return, success rate, episodes)
+        self.returns, self.successes = [], []
+
+    def episode(self, ret, success):
+        self.returns.append(ret)
+        self.successes.append(success)
+
+    def point(self, steps):
+        if not self.returns:
+            return None
+        r = float(np.mean(self.returns[-self.window:]))
+        s = float(np.mean(self.successes[-self.window:]))
+        self.rows.append((steps, r, s, len(self.returns)))
+        return r, s
+
+    def write(self, out_dir, title):
+        with open(os.path.join(out_dir, "ppo_reach_curve.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["env_steps", "mean_return", "success_rate", "episodes"])
+            w.writerows(self.rows)
+        if not self.rows:
+            return
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        steps = np.array([r[0] for r in self.rows])
+        fig, (a, b) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+        a.plot(steps, [r[1] for r in self.rows], color="tab:blue")
+        a.set_ylabel("episodic return\n(mean of last %d)" % self.window)
+        a.grid(alpha=0.3)
+        b.plot(steps, [r[2] for r in self.rows], color="tab:green")
+        b.axhline(0.9, color="gray", ls="--", lw=1)
+        b.set_ylim(-0.02, 1.02)
+        b.set_ylabel("success rate\n(last %d, sampled actions)" % self.window)
+        b.set_xlabel("env steps")
+        b.grid(alpha=0.3)
+        fig.suptitle(title, fontsize=10)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "ppo_reach_curve.png"), dpi=110)
+        plt.close(fig)
+
+
+def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
+    torch.save({"version": CHECKPOINT_VERSION, "model": net.state_dict(),
+                "obs_rms": obs_norm.rms.state(), "obs_dim": lay.obs_dim,
+                "action_dim": lay.action_dim, "hidden": args.hidden,
+                "joint_names": list(lay.spec.joint_names), "action_low": lay.low,
+                "action_high": lay.high, "train_seed": args.seed, "policy": args.policy, "env_steps": steps,
+                "train_targets": np.asarray(targets, dtype=np.float64).reshape(-1, 3)},
+               path + ".tmp")
+    os.replace(path + ".tmp", path)
+
+
+def train(args):
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(args.torch_threads)
+    env, lay = make_env(args, args.envs)
+    n, t_len = env.num_envs, args.num_steps
+    obs_dim = lay.obs_dim + 3
+    net = ActorCritic(obs_dim, lay.action_dim, args.hidden, args.log_std_init)
+    opt = torch.optim.Adam(net.parameters(), lr=args.lr, eps=1e-5)
+    obs_norm = ObsNormalizer(obs_dim)
+    rew_scale = RewardScaler(n, args.gamma)
+    curve = Curve(args.window)
+    os.makedirs(args.out, exist_ok=True)
+    ckpt = os.path.join(args.out, "ppo_reach.pt")
+    batch = n * t_len
+    updates = max(1, args.total_steps // batch)
+    mb_size = max(1, batch // args.minibatches)
+    print("ppo_reach: %s" % ("gymnasium %s VectorEnv" % sys.modules["gymnasium"].__version__
+                             if HAVE_GYMNASIUM else "no gymnasium: the client's own VectorEnv API"))
+    print("ppo_reach: server %s, %d envs x %d steps = %d per update, %d updates (%d env steps), "
+          "obs %d, actions %d" % (lay.spec.server_name, n, t_len, batch, updates,
+                                  updates * batch, lay.obs_dim, lay.action_dim), flush=True)
+
+    raw, _ = env.reset(seed=args.seed)
+    x = obs_norm(features(lay, raw), update=True)
+    base = hold_action(lay, raw, args.policy == "residual")
+    prev_done = np.zeros(n, dtype=bool)  # the next step is a reset step (NEXT_STEP)
+    ep_ret = np.zeros(n)
+    targets = list(lay.field(raw, "target").copy())
+    steps = 0
+    start = time.monotonic()
+    env_time = 0.0
+    buf_x = np.zeros((t_len, n, obs_dim), dtype=np.float32)
+    buf_a = np.zeros((t_len, n, lay.action_dim), dtype=np.float32)
+    buf_base = np.zeros((t_len, n, lay.action_dim), dtype=np.float32)
+    buf_logp = np.zeros((t_len, n), dtype=np.float32)
+    buf_r = np.zeros((t_len, n))
+    buf_v = np.zeros((t_len, n))
+    buf_nv = np.zeros((t_len, n))
+    buf_term = np.zeros((t_len, n))
+    buf_done = np.zeros((t_len, n))
+    buf_valid = np.zeros((t_len, n), dtype=bool)
+    for update in range(updates):
+        frac = 1.0 - update / updates
+        for g in opt.param_groups:
+            g["lr"] = args.lr * frac
+        for t in range(t_len):
+            with torch.no_grad():
+                xt = torch.as_tensor(x, dtype=torch.float32)
+                d = net.dist(xt, torch.as_tensor(base))
+                a = d.sample()
+                buf_logp[t] = d.log_prob(a).sum(-1).numpy()
+                buf_v[t] = net.value(xt).numpy()
+            buf_x[t] = x
+            buf_base[t] = base
+            buf_a[t] = a.numpy()
+            buf_valid[t] = ~prev_done
+            t0 = time.monotonic()
+            raw, reward, term, trunc, info = env.step(a.numpy())
+            env_time += time.monotonic() - t0
+            steps += n
+            done = term | trunc
+            valid = ~prev_done
+            # episode bookkeeping on real steps; a reset step starts the next episode
+            ep_ret[valid] += reward[valid]
+            for i in np.nonzero(valid & done)[0]:
+                curve.episode(ep_ret[i], bool(term[i]))
+                ep_ret[i] = 0.0
+            for i in np.nonzero(prev_done)[0]:
+                targets.append(lay.field(raw[i], "target").copy())
+            buf_r[t] = np.where(valid, rew_scale(np.where(valid, reward, 0.0), done & valid), 0)
+            buf_term[t] = term & valid
+            buf_done[t] = done & valid
+            x = obs_norm(features(lay, raw), update=True)
+            base = hold_action(lay, raw, args.policy == "residual")
+            prev_done = done & valid
+        # V(obs after step t) is the value the next step computed (under NEXT_STEP the
+        # observation after a last step is the episode's final one, the reset step's input)
+        buf_nv[:-1] = buf_v[1:]
+        with torch.no_grad():
+            buf_nv[-1] = net.value(torch.as_tensor(x, dtype=torch.float32)).numpy()
+        adv = gae(buf_r, buf_v, buf_nv, buf_term, buf_done, args.gamma, args.lam)
+        ret = adv + buf_v
+        mask = buf_valid.reshape(-1)
+        bx = torch.as_tensor(buf_x.reshape(-1, obs_dim)[mask])
+        ba = torch.as_tensor(buf_a.reshape(-1, lay.action_dim)[mask])
+        bbase = torch.as_tensor(buf_base.reshape(-1, lay.action_dim)[mask])
+        blogp = torch.as_tensor(buf_logp.reshape(-1)[mask])
+        badv = torch.as_tensor(adv.reshape(-1)[mask], dtype=torch.float32)
+        bret = torch.as_tensor(ret.reshape(-1)[mask], dtype=torch.float32)
+        m = bx.shape[0]
+        stats = []
+        for _ in range(args.epochs):
+            perm = torch.randperm(m)
+            for s0 in range(0, m, mb_size):
+                idx = perm[s0:s0 + mb_size]
+                d = net.dist(bx[idx], bbase[idx])
+                logp = d.log_prob(ba[idx]).sum(-1)
+                ratio = (logp - blogp[idx]).exp()
+                a_mb = badv[idx]
+                a_mb = (a_mb - a_mb.mean()) / (a_mb.std() + 1e-8) if len(idx) > 1 else a_mb
+                pg = torch.max(-a_mb * ratio,
+                               -a_mb * ratio.clamp(1 - args.clip, 1 + args.clip)).mean()
+                v_loss = 0.5 * ((net.value(bx[idx]) - bret[idx]) ** 2).mean()
+                entropy = d.entropy().sum(-1).mean()
+                loss = pg + args.vf_coef * v_loss - args.ent_coef * entropy
+                opt.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(net.parameters(), args.max_grad_norm)
+                opt.step()
+                stats.append((loss.item(), pg.item(), v_loss.item(), entropy.item()))
+        loss_mean = np.mean(stats, axis=0)
+        if not np.all(np.isfinite(loss_mean)):
+            raise SystemExit("ppo_reach: loss is not finite at update %d: %s" % (update,
+                                                                                  loss_mean))
+        point = curve.point(steps)
+        wall = time.monotonic() - start
+        if update % args.log_every == 0 or update == updates - 1:
+            r, s = point if point else (float("nan"), float("nan"))
+            print("update %4d  steps %8d  episodes %6d  return %9.2f  success %.3f  loss %.4f "
+                  "(pg %.4f v %.4f ent %.3f)  std %.3f  %5.0f env steps/s  env %.0f%%  wall %.0fs"
+                  % (update, steps, len(curve.returns), r, s, loss_mean[0], loss_mean[1],
+                     loss_mean[2], loss_mean[3], net.log_std.exp().mean().item(),
+                     steps / wall, 100 * env_time / wall, wall), flush=True)
+        if update % args.save_every == 0 or update == updates - 1:
+            save_checkpoint(ckpt, net, obs_norm, lay, args, targets, steps)
+            curve.write(args.out, "PPO on armenv reach (%s), %d envs" % (lay.spec.server_name,
+                                                                          n))
+    wall = time.monotonic() - start
+    env.close()
+    print("ppo_reach: trained %d env steps in %.1f s wall (%.0f env steps/s, %.0f%% of it "
+          "waiting for the server), %d episodes, last success rate %.3f; checkpoint %s, "
+          "curve %s" % (steps, wall, steps / wall, 100 * env_time / wall, len(curve.returns),
+                        curve.rows[-1][2] if curve.rows else float("nan"), ckpt,
+                        os.path.join(args.out, "ppo_reach_curve.png")), flush=True)
+    return ckpt
+
+
+# ---------------------------------------------------------------------------------------------
+# evaluation
+
+def load_policy(path):
+    if not os.path.isfile(path):
+        raise SystemExit("ppo_reach: checkpoint %s: no such file" % path)
+    try:
+        c = torch.load(path)
+    except Exception as e:  # a truncated or foreign file
+        raise SystemExit("ppo_reach: checkpoint %s: cannot be read: %s" % (path, e))
+    if not isinstance(c, dict) or c.get("version") != CHECKPOINT_VERSION:
+        raise SystemExit("ppo_reach: checkpoint %s: not a ppo_reach checkpoint of version %d"
+                         % (path, CHECKPOINT_VERSION))
+    net = ActorCritic(c["obs_dim"] + 3, c["action_dim"], c["hidden"], 0.0)
+    net.load_state_dict(c["model"])
+    norm = ObsNormalizer(c["obs_dim"] + 3)
+    norm.rms.load(c["obs_rms"])
+    return net, norm, c
+
+
+def evaluate(args):
+    torch.set_num_threads(args.torch_threads)
+    net, obs_norm, c = load_policy(args.eval)
+    if args.seed == c["train_seed"]:
+        raise SystemExit("ppo_reach: --seed %d is the training seed: pick another so the "
+                         "targets are new" % args.seed)
+    env, lay = make_env(args, min(args.envs or args.episodes, args.episodes))
+    if lay.obs_dim != c["obs_dim"] or list(lay.spec.joint_names) != list(c["joint_names"]):
+        raise SystemExit("ppo_reach: the server's arm (joints %s, obs %d) is not the "
+                         "checkpoint's (joints %s, obs %d)" % (lay.spec.joint_names, lay.obs_dim,
+                                                              c["joint_names"], c["obs_dim"]))
+    n = env.num_envs
+    # env i runs a fixed number of episodes, decided before any result: taking the first N
+    # episodes to finish would favour the short (successful) ones
+    quota = np.array([args.episodes // n + (1 if i < args.episodes % n else 0)
+                      for i in range(n)])
+    done_eps = np.zeros(n, dtype=int)
+    successes, finals, targets = 0, [], []
+    raw, _ = env.reset(seed=args.seed)
+    targets.extend(lay.field(raw, "target"))
+    prev_done = np.zeros(n, dtype=bool)
+    while np.any(done_eps < quota):
+        x = obs_norm(features(lay, raw), update=False)
+        base = hold_action(lay, raw, c["policy"] == "residual")
+        with torch.no_grad():
+            a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
+            a = a.numpy()
+        raw, reward, term, trunc, info = env.step(a)
+        valid = ~prev_done
+        done = term | trunc
+        for i in np.nonzero(valid & done)[0]:
+            if done_eps[i] < quota[i]:
+                done_eps[i] += 1
+                successes += bool(term[i])
+                finals.append(float(np.linalg.norm(lay.field(raw[i], "target") -
+                                                   lay.field(raw[i], "ee_pos"))))
+        for i in np.nonzero(prev_done)[0]:
+            if done_eps[i] < quota[i]:
+                targets.append(lay.field(raw[i], "target"))
+        prev_done = done & valid
+    env.close()
+    total = int(quota.sum())
+    train_targets = np.asarray(c["train_targets"]).reshape(-1, 3)
+    targets = np.asarray(targets[:total])
+    if len(train_targets):
+        near = np.array([np.min(np.linalg.norm(train_targets - p, axis=1)) for p in targets])
+        print("ppo_reach: %d evaluation targets; %d equal a training target; nearest training "
+              "target at median %.3f m (of %d trained on)" % (len(targets),
+                                                              int(np.sum(near < 1e-9)),
+                                                              float(np.median(near)),
+                                                              len(train_targets)))
+    print("ppo_reach: final distance median %.4f m, max %.4f m (threshold of the task: success "
+          "ends the episode)" % (float(np.median(finals)), float(np.max(finals))))
+    rate = successes / total
+    print("success rate %.3f over %d episodes" % (rate, total), flush=True)
+    return rate
+
+
+def main():
+    p = _common.parser(__doc__)
+    p.add_argument("--eval", metavar="CHECKPOINT", default=None,
+                   help="evaluate this checkpoint instead of training")
+    p.add_argument("--episodes", type=int, default=100, help="--eval: episodes")
+    p.add_argument("--out", default="ppo_reach_out", help="folder for checkpoint and curve")
+    p.add_argument("--total-steps", type=int, default=1_000_000, help="env steps to train")
+    p.add_argument("--num-steps", type=int, default=128, help="steps per env per update")
+    p.add_argument("--epochs", type=int, default=10)
+    p.add_argument("--minibatches", type=int, default=4)
+    p.add_argument("--lr", type=float, default=5e-4)
+    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--lam", type=float, default=0.95)
+    p.add_argument("--clip", type=float, default=0.2)
+    p.add_argument("--ent-coef", type=float, default=0.0)
+    p.add_argument("--vf-coef", type=float, default=0.5)
+    p.add_argument("--max-grad-norm", type=float, default=0.5)
+    p.add_argument("--hidden", type=int, default=64)
+    p.add_argument("--policy", choices=("residual", "absolute"), default="absolute",
+                   help="the policy's mean: residual = the action holding the current joint "
+                   "positions + the network's output; absolute = the network's output")
+    p.add_argument("--log-std-init", type=float, default=-1.0)
+    p.add_argument("--window", type=int, default=100, help="episodes per curve point")
+    p.add_argument("--log-every", type=int, default=5, help="updates between log lines")
+    p.add_argument("--save-every", type=int, default=20, help="updates between checkpoints")
+    p.add_argument("--torch-threads", type=int, default=1)
+    args = p.parse_args()
+    for name in ("episodes", "total_steps", "num_steps", "epochs", "minibatches", "hidden",
+                 "window", "log_every", "save_every", "torch_threads"):
+        if getattr(args, name) < 1:
+            p.error("--%s must be >= 1" % name.replace("_", "-"))
+    if args.envs is not None and args.envs < 1:
+        p.error("--envs must be >= 1")
+    if args.eval:
+        evaluate(args)
+    else:
+        train(args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,117 @@
+"""pytest for scripts/agents/ppo_reach.py: GAE with NEXT_STEP masks (no server), and a smoke run
+against a real `armenv serve` with the learner's env config (a few thousand env steps: losses
+finite, checkpoint and curve written, the checkpoint reloads for --eval). Needs python3-torch
+(skipped, saying so, without it) and, for the smoke run, LCM_DEFAULT_URL=udpm://...?ttl=0 in a
+private network namespace (scripts/tests.d/40-net.sh)."""
+import math
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch", reason="python3-torch not installed (apt-get install "
+                            "python3-torch): the PPO learner needs it")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+AGENTS = os.path.join(ROOT, "scripts", "agents")
+sys.path.insert(0, AGENTS)
+import ppo_reach  # noqa: E402
+
+BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
+SERVER = "ppotest%d" % os.getpid()
+PPO = [sys.executable, os.path.join(AGENTS, "ppo_reach.py"), "--server", SERVER]
+
+
+def test_gae_masks_reset_steps_and_bootstraps_only_truncation():
+    gamma, lam = 0.9, 0.8
+    # one env: steps 0-1 an episode that terminates at 1, step 2 the reset step (action ignored,
+    # reward 0), steps 3-4 an episode truncated at 4
+    r = np.array([[-1.0], [-2.0], [0.0], [-1.0], [-1.0]])
+    v = np.array([[5.0], [4.0], [100.0], [3.0], [2.0]])
+    nv = np.array([[4.0], [100.0], [3.0], [2.0], [7.0]])
+    term = np.array([[0.0], [1.0], [0.0], [0.0], [0.0]])
+    done = np.array([[0.0], [1.0], [0.0], [0.0], [1.0]])
+    adv = ppo_reach.gae(r, v, nv, term, done, gamma, lam)[:, 0]
+    # terminated: no bootstrap from the (huge) value after it
+    assert adv[1] == pytest.approx(-2.0 - 4.0)
+    assert adv[0] == pytest.approx((-1.0 + gamma * 4.0 - 5.0) + gamma * lam * adv[1])
+    # truncated: bootstraps from V(final observation) and ends the chain
+    assert adv[4] == pytest.approx(-1.0 + gamma * 7.0 - 2.0)
+    assert adv[3] == pytest.approx((-1.0 + gamma * 2.0 - 3.0) + gamma * lam * adv[4])
+    # the reset step's own (garbage) advantage never reaches the episode before it
+    r2 = r.copy()
+    r2[2] = 1e6
+    assert ppo_reach.gae(r2, v, nv, term, done, gamma, lam)[:2, 0] == pytest.approx(adv[:2])
+
+
+def test_running_mean_std_matches_numpy():
+    rng = np.random.default_rng(1)
+    x = rng.normal(3.0, 2.0, size=(1000, 4))
+    rms = ppo_reach.RunningMeanStd(4)
+    for chunk in np.array_split(x, 7):
+        rms.update(chunk)
+    np.testing.assert_allclose(rms.mean, x.mean(axis=0), rtol=1e-6)
+    np.testing.assert_allclose(rms.var, x.var(axis=0), rtol=1e-4)
+
+
+@pytest.fixture(scope="module")
+def server():
+    if "udpm" not in os.environ.get("LCM_DEFAULT_URL", ""):
+        pytest.skip("needs LCM_DEFAULT_URL=udpm://...?ttl=0 inside a private network namespace "
+                    "(scripts/tests.d/40-net.sh sets it up)")
+    model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
+    if not os.path.exists(model):
+        pytest.skip("%s not generated (scripts/regen_models.sh)" % model)
+    proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", model,
+                             "--config", os.path.join(AGENTS, "ppo_reach_env.yaml"),
+                             "--envs", "4", "--name", SERVER],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    yield proc
+    proc.terminate()
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+
+
+def run(args, timeout):
+    p = subprocess.run(PPO + args, capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout + p.stderr
+
+
+def test_smoke_train_then_eval(server, tmp_path):
+    out = str(tmp_path / "ppo")
+    rc, log = run(["--total-steps", "3072", "--num-steps", "64", "--epochs", "2",
+                   "--minibatches", "4", "--log-every", "1", "--out", out, "--seed", "3"], 300)
+    assert rc == 0, log
+    losses = [float(x) for x in re.findall(r"loss (\S+) ", log)]
+    assert len(losses) == 12, log  # 3072 / (4 envs x 64 steps) updates, one line each
+    assert all(math.isfinite(x) for x in losses), log
+    assert "trained 3072 env steps" in log, log
+    for name in ("ppo_reach.pt", "ppo_reach_curve.csv"):
+        assert os.path.getsize(os.path.join(out, name)) > 0, name
+    # the curve: one row per update once an episode has ended, steps increasing
+    rows = open(os.path.join(out, "ppo_reach_curve.csv")).read().split()
+    assert rows[0] == "env_steps,mean_return,success_rate,episodes"
+    steps = [int(r.split(",")[0]) for r in rows[1:]]
+    assert steps == sorted(steps) and steps[-1] == 3072
+    # the checkpoint reloads and drives the env on targets of another seed
+    ckpt = os.path.join(out, "ppo_reach.pt")
+    rc, log = run(["--eval", ckpt, "--episodes", "6", "--seed", "11"], 300)
+    assert rc == 0, log
+    m = re.search(r"^success rate (\d\.\d+) over 6 episodes$", log, re.M)
+    assert m and 0.0 <= float(m.group(1)) <= 1.0, log
+    assert re.search(r"6 evaluation targets; 0 equal a training target", log), log
+    # evaluating on the training seed is refused: those targets are not new
+    rc, log = run(["--eval", ckpt, "--episodes", "2", "--seed", "3"], 120)
+    assert rc != 0 and "training seed" in log, log
+
+
+def test_bad_checkpoint_is_one_clear_error(tmp_path):
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a checkpoint")
+    rc, log = run(["--eval", str(bad), "--seed", "1"], 120)
+    assert rc != 0 and "cannot be read" in log and "Traceback" not in log, log
+    rc, log = run(["--eval", str(tmp_path / "missing.pt"), "--seed", "1"], 120)
+    assert rc != 0 and "no such file" in log and "Traceback" not in log, log

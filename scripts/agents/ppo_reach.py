@@ -407,7 +407,10 @@ def evaluate(args):
     if args.seed == c["train_seed"]:
         raise SystemExit("ppo_reach: --seed %d is the training seed: pick another so the "
                          "targets are new" % args.seed)
-    env, lay = make_env(args, min(args.envs or args.episodes, args.episodes))
+    env, lay = make_env(args, args.envs)
+    if env.num_envs > args.episodes:  # no env without an episode to run
+        env.close()
+        env, lay = make_env(args, args.episodes)
     if lay.obs_dim != c["obs_dim"] or list(lay.spec.joint_names) != list(c["joint_names"]):
         raise SystemExit("ppo_reach: the server's arm (joints %s, obs %d) is not the "
                          "checkpoint's (joints %s, obs %d)" % (lay.spec.joint_names, lay.obs_dim,
@@ -468,8 +471,8 @@ def main():
     p.add_argument("--total-steps", type=int, default=1_000_000, help="env steps to train")
     p.add_argument("--num-steps", type=int, default=128, help="steps per env per update")
     p.add_argument("--epochs", type=int, default=10)
-    p.add_argument("--minibatches", type=int, default=4)
-    p.add_argument("--lr", type=float, default=5e-4)
+    p.add_argument("--minibatches", type=int, default=8)
+    p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--lam", type=float, default=0.95)
     p.add_argument("--clip", type=float, default=0.2)
@@ -480,7 +483,7 @@ def main():
     p.add_argument("--policy", choices=("residual", "absolute"), default="absolute",
                    help="the policy's mean: residual = the action holding the current joint "
                    "positions + the network's output; absolute = the network's output")
-    p.add_argument("--log-std-init", type=float, default=-1.0)
+    p.add_argument("--log-std-init", type=float, default=-2.0)
     p.add_argument("--window", type=int, default=100, help="episodes per curve point")
     p.add_argument("--log-every", type=int, default=5, help="updates between log lines")
     p.add_argument("--save-every", type=int, default=20, help="updates between checkpoints")

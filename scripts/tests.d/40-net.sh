@@ -46,4 +46,6 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   /usr/bin/python3 "$ROOT/scripts/tests/lcm_log_check.py" "$WORK/session.lcmlog"
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider test_armenv_client.py
+  # the PPO learner: a smoke run, its checkpoint reloaded (skips, saying why, without torch)
+  timeout 600 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py
 '

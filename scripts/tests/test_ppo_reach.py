@@ -75,8 +75,20 @@ def server():
     assert proc.returncode == 0, err
 
 
+def gymnasium_path():
+    """Gymnasium's folder as conftest.py finds it (the learner runs in a subprocess)."""
+    for c in (os.environ.get("ARMENV_GYMNASIUM_PATH"),
+              os.path.join(ROOT, "..", "shared", "peers", "python")):
+        if c and os.path.isfile(os.path.join(c, "gymnasium", "__init__.py")):
+            return os.path.abspath(c)
+    return None
+
+
 def run(args, timeout):
-    p = subprocess.run(PPO + args, capture_output=True, text=True, timeout=timeout)
+    env = dict(os.environ)
+    if gymnasium_path():
+        env["ARMENV_GYMNASIUM_PATH"] = gymnasium_path()
+    p = subprocess.run(PPO + args, capture_output=True, text=True, timeout=timeout, env=env)
     return p.returncode, p.stdout + p.stderr
 
 

@@ -45,9 +45,10 @@ trap 'kill -TERM $SERVER 2>/dev/null || true' EXIT
 kill -TERM $SERVER
 wait $SERVER
 # PPO on the learner's reach config: a short training, then the evaluation of what it trained
-# on targets of another seed (the full run that reaches >= 0.9 is in the README)
+# on targets of another seed (the README has the full run and what it reached)
 if /usr/bin/python3 -c "import torch" 2>/dev/null; then
   "$BIN/armenv" serve --model "$MJCF" --config "$ROOT/scripts/agents/ppo_reach_env.yaml" \
+    --controllers "$ROOT/scripts/agents/ppo_reach_controllers.yaml" \
     --envs 16 --name ppodemo > "$OUT/ppo_serve.log" &
   SERVER=$!
   /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \

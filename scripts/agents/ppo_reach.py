@@ -38,7 +38,7 @@ if os.environ.get("ARMENV_GYMNASIUM_PATH"):
 from armenv_client import VectorArmEnv  # noqa: E402
 from armenv_client.env import HAVE_GYMNASIUM  # noqa: E402
 
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 
 
 # ---------------------------------------------------------------------------------------------
@@ -86,10 +86,36 @@ def hold_action(lay, obs, residual):
         np.float32)
 
 
-def features(lay, obs):
-    """(env, obs (N, obs_dim)) => the policy's input: the observation and target - ee_pos."""
+def env_action(lay, obs, a, policy, delta_scale):
+    """(env, obs (N, obs_dim), the policy's sample a (N, action_dim)) => the normalised
+    position action sent. absolute/residual: a itself (the client clips it to [-1, 1]).
+    delta: the joint target q + delta_scale * clip(a, -1, 1) rad, clipped to the joint range,
+    normalised; a = 0 holds the current pose."""
+    if policy != "delta":
+        return a
+    q = lay.field(obs, "qpos")[:, :lay.action_dim]
+    target = np.clip(q + delta_scale * np.clip(a, -1.0, 1.0), lay.low, lay.high)
+    return np.clip(2.0 * (target - lay.low) / (lay.high - lay.low) - 1.0, -1.0, 1.0).astype(
+        np.float32)
+
+
+FEATURES = ("obs+delta", "obs+delta+sincos")
+
+
+def features(lay, obs, kind="obs+delta"):
+    """(env, obs (N, obs_dim), kind) => the policy's input: the observation and target -
+    ee_pos; obs+delta+sincos adds sin and cos of the joint angles (continuous in the angle
+    where the raw angle of a full-turn joint jumps)."""
     delta = lay.field(obs, "target") - lay.field(obs, "ee_pos")
-    return np.concatenate([obs, delta], axis=1)
+    parts = [obs, delta]
+    if kind == "obs+delta+sincos":
+        q = lay.field(obs, "qpos")[:, :lay.action_dim]
+        parts += [np.sin(q), np.cos(q)]
+    return np.concatenate(parts, axis=1)
+
+
+def feature_dim(obs_dim, action_dim, kind):
+    return obs_dim + 3 + (2 * action_dim if kind == "obs+delta+sincos" else 0)
 
 
 class RunningMeanStd:
@@ -238,7 +264,8 @@ def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
                 "obs_rms": obs_norm.rms.state(), "obs_dim": lay.obs_dim,
                 "action_dim": lay.action_dim, "hidden": args.hidden,
                 "joint_names": list(lay.spec.joint_names), "action_low": lay.low,
-                "action_high": lay.high, "train_seed": args.seed, "policy": args.policy, "env_steps": steps,
+                "action_high": lay.high, "train_seed": args.seed, "policy": args.policy,
+                "delta_scale": args.delta_scale, "features": args.features, "env_steps": steps,
                 "train_targets": np.asarray(targets, dtype=np.float64).reshape(-1, 3)},
                path + ".tmp")
     os.replace(path + ".tmp", path)
@@ -249,7 +276,7 @@ def train(args):
     torch.set_num_threads(args.torch_threads)
     env, lay = make_env(args, args.envs)
     n, t_len = env.num_envs, args.num_steps
-    obs_dim = lay.obs_dim + 3
+    obs_dim = feature_dim(lay.obs_dim, lay.action_dim, args.features)
     net = ActorCritic(obs_dim, lay.action_dim, args.hidden, args.log_std_init)
     opt = torch.optim.Adam(net.parameters(), lr=args.lr, eps=1e-5)
     obs_norm = ObsNormalizer(obs_dim)
@@ -267,7 +294,7 @@ def train(args):
                                   updates * batch, lay.obs_dim, lay.action_dim), flush=True)
 
     raw, _ = env.reset(seed=args.seed)
-    x = obs_norm(features(lay, raw), update=True)
+    x = obs_norm(features(lay, raw, args.features), update=True)
     base = hold_action(lay, raw, args.policy == "residual")
     prev_done = np.zeros(n, dtype=bool)  # the next step is a reset step (NEXT_STEP)
     ep_ret = np.zeros(n)
@@ -301,7 +328,8 @@ def train(args):
             buf_a[t] = a.numpy()
             buf_valid[t] = ~prev_done
             t0 = time.monotonic()
-            raw, reward, term, trunc, info = env.step(a.numpy())
+            sent = env_action(lay, raw, a.numpy(), args.policy, args.delta_scale)
+            raw, reward, term, trunc, info = env.step(sent)
             env_time += time.monotonic() - t0
             steps += n
             done = term | trunc
@@ -313,10 +341,12 @@ def train(args):
                 ep_ret[i] = 0.0
             for i in np.nonzero(prev_done)[0]:
                 targets.append(lay.field(raw[i], "target").copy())
-            buf_r[t] = np.where(valid, rew_scale(np.where(valid, reward, 0.0), done & valid), 0)
+            # the learner's reward: the env's plus a bonus on success (terminated)
+            shaped = np.where(valid, reward + args.success_bonus * term, 0.0)
+            buf_r[t] = np.where(valid, rew_scale(shaped, done & valid), 0)
             buf_term[t] = term & valid
             buf_done[t] = done & valid
-            x = obs_norm(features(lay, raw), update=True)
+            x = obs_norm(features(lay, raw, args.features), update=True)
             base = hold_action(lay, raw, args.policy == "residual")
             prev_done = done & valid
         # V(obs after step t) is the value the next step computed (under NEXT_STEP the
@@ -394,9 +424,10 @@ def load_policy(path):
     if not isinstance(c, dict) or c.get("version") != CHECKPOINT_VERSION:
         raise SystemExit("ppo_reach: checkpoint %s: not a ppo_reach checkpoint of version %d"
                          % (path, CHECKPOINT_VERSION))
-    net = ActorCritic(c["obs_dim"] + 3, c["action_dim"], c["hidden"], 0.0)
+    dim = feature_dim(c["obs_dim"], c["action_dim"], c["features"])
+    net = ActorCritic(dim, c["action_dim"], c["hidden"], 0.0)
     net.load_state_dict(c["model"])
-    norm = ObsNormalizer(c["obs_dim"] + 3)
+    norm = ObsNormalizer(dim)
     norm.rms.load(c["obs_rms"])
     return net, norm, c
 
@@ -426,11 +457,11 @@ def evaluate(args):
     targets.extend(lay.field(raw, "target"))
     prev_done = np.zeros(n, dtype=bool)
     while np.any(done_eps < quota):
-        x = obs_norm(features(lay, raw), update=False)
+        x = obs_norm(features(lay, raw, c["features"]), update=False)
         base = hold_action(lay, raw, c["policy"] == "residual")
         with torch.no_grad():
             a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
-            a = a.numpy()
+            a = env_action(lay, raw, a.numpy(), c["policy"], c["delta_scale"])
         raw, reward, term, trunc, info = env.step(a)
         valid = ~prev_done
         done = term | trunc
@@ -480,9 +511,16 @@ def main():
     p.add_argument("--vf-coef", type=float, default=0.5)
     p.add_argument("--max-grad-norm", type=float, default=0.5)
     p.add_argument("--hidden", type=int, default=64)
-    p.add_argument("--policy", choices=("residual", "absolute"), default="absolute",
-                   help="the policy's mean: residual = the action holding the current joint "
-                   "positions + the network's output; absolute = the network's output")
+    p.add_argument("--policy", choices=("delta", "residual", "absolute"), default="delta",
+                   help="delta = joint targets q + DELTA_SCALE * clip(a, -1, 1) rad; residual = "
+                   "the mean is the normalised action holding the current joint positions + the "
+                   "network's output; absolute = the mean is the normalised target itself")
+    p.add_argument("--delta-scale", type=float, default=0.25,
+                   help="--policy delta: rad of joint target offset per unit action")
+    p.add_argument("--features", choices=FEATURES, default="obs+delta+sincos",
+                   help="the policy's input")
+    p.add_argument("--success-bonus", type=float, default=10.0,
+                   help="added to the env's reward on a successful (terminated) step")
     p.add_argument("--log-std-init", type=float, default=-2.0)
     p.add_argument("--window", type=int, default=100, help="episodes per curve point")
     p.add_argument("--log-every", type=int, default=5, help="updates between log lines")
@@ -495,6 +533,8 @@ def main():
             p.error("--%s must be >= 1" % name.replace("_", "-"))
     if args.envs is not None and args.envs < 1:
         p.error("--envs must be >= 1")
+    if not args.delta_scale > 0:
+        p.error("--delta-scale must be > 0")
     if args.eval:
         evaluate(args)
     else:

@@ -57,6 +57,72 @@ def test_running_mean_std_matches_numpy():
     np.testing.assert_allclose(rms.var, x.var(axis=0), rtol=1e-4)
 
 
+class FakeLayout:
+    """The part of ppo_reach.Layout that actions and features read: obs = qpos (2) + ee_pos +
+    target."""
+
+    def __init__(self):
+        self.low, self.high = np.array([-1.0, -3.0]), np.array([1.0, 3.0])
+        self.action_dim = 2
+        self.fields = {"qpos": (0, 2), "ee_pos": (2, 3), "target": (5, 3)}
+
+    def field(self, obs, name):
+        off, size = self.fields[name]
+        return np.asarray(obs)[..., off:off + size]
+
+
+def test_delta_action_holds_the_pose_moves_by_the_scale_and_clips_to_the_range():
+    lay = FakeLayout()
+    obs = np.zeros((3, 8))
+    obs[:, :2] = [[0.0, 0.0], [0.5, -1.5], [0.95, 2.9]]
+    hold = ppo_reach.env_action(lay, obs, np.zeros((3, 2)), "delta", 0.2)
+    # a = 0: the normalised action of the current pose
+    np.testing.assert_allclose(hold, [[0.0, 0.0], [0.5, -0.5], [0.95, 2.9 / 3.0]], atol=1e-6)
+    step = ppo_reach.env_action(lay, obs, np.full((3, 2), 0.5), "delta", 0.2)
+    # +0.1 rad on each joint, normalised by the half-range (1 and 3 rad); the last clips at high
+    np.testing.assert_allclose(step[:2], [[0.1, 0.1 / 3], [0.6, -0.5 + 0.1 / 3]], atol=1e-6)
+    np.testing.assert_allclose(step[2], [1.0, 1.0], atol=1e-6)
+    # samples beyond [-1, 1] count as +-1 (at most DELTA_SCALE rad per step)
+    big = ppo_reach.env_action(lay, obs, np.full((3, 2), -50.0), "delta", 0.2)
+    np.testing.assert_allclose(big[0], [-0.2, -0.2 / 3], atol=1e-6)
+    # the other policies send the sample itself
+    a = np.full((3, 2), 0.3, dtype=np.float32)
+    assert ppo_reach.env_action(lay, obs, a, "absolute", 0.2) is a
+
+
+def test_features_add_the_tool_error_and_sin_cos_of_the_angles():
+    lay = FakeLayout()
+    obs = np.arange(8, dtype=float).reshape(1, 8) / 10
+    f = ppo_reach.features(lay, obs, "obs+delta+sincos")
+    assert f.shape == (1, ppo_reach.feature_dim(8, 2, "obs+delta+sincos")) == (1, 15)
+    np.testing.assert_allclose(f[0, 8:11], obs[0, 5:8] - obs[0, 2:5])
+    np.testing.assert_allclose(f[0, 11:13], np.sin(obs[0, :2]))
+    np.testing.assert_allclose(f[0, 13:15], np.cos(obs[0, :2]))
+    assert ppo_reach.features(lay, obs).shape == (1, ppo_reach.feature_dim(8, 2, "obs+delta"))
+
+
+def test_ik_chain_of_the_paper_arm():
+    import ik_reach
+    model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
+    if not os.path.exists(model):
+        pytest.skip("%s not generated (scripts/regen_models.sh)" % model)
+    names = ["base_link_link_01", "link_01_link_02", "link_02_link_03", "link_03_link_04",
+             "link_04_link_05"]
+    chain = ik_reach.Chain(model, "tool", names)
+    # q = 0: the arm lies along +x at the shoulder's height, 0.8 + 0.8 + 1.05 m out
+    np.testing.assert_allclose(chain.fk(np.zeros(5)), [2.65, 0.0, 1.2], atol=1e-12)
+    # joint 1 turns the whole arm about z; joint 5 turns the tool about its own axis only
+    np.testing.assert_allclose(chain.fk([math.pi / 2, 0, 0, 0, 1.0]), [0.0, 2.65, 1.2],
+                               atol=1e-12)
+    # IK from another pose reaches a reachable point within the range
+    low = np.array([-math.pi, -0.25, -2.6, -2.6, -math.pi])
+    high = np.array([math.pi, 3.39, 2.6, 2.6, math.pi])
+    goal = chain.fk([0.4, 1.0, -0.8, 0.6, 0.0])
+    q = chain.ik([0.2, 0.8, -0.5, 0.3, 0.0], goal, low, high, iters=100)
+    assert np.linalg.norm(chain.fk(q) - goal) < 1e-3
+    assert np.all(q >= low) and np.all(q <= high)
+
+
 @pytest.fixture(scope="module")
 def server():
     if "udpm" not in os.environ.get("LCM_DEFAULT_URL", ""):
@@ -67,6 +133,8 @@ def server():
         pytest.skip("%s not generated (scripts/regen_models.sh)" % model)
     proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", model,
                              "--config", os.path.join(AGENTS, "ppo_reach_env.yaml"),
+                             "--controllers",
+                             os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
                              "--envs", "4", "--name", SERVER],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     yield proc

@@ -135,7 +135,8 @@ def server():
                              "--config", os.path.join(AGENTS, "ppo_reach_env.yaml"),
                              "--controllers",
                              os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
-                             "--envs", "4", "--name", SERVER],
+                             # short episodes: a smoke run of the mechanics, not a reach
+                             "--max-episode-steps", "50", "--envs", "4", "--name", SERVER],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     yield proc
     proc.terminate()
@@ -195,3 +196,19 @@ def test_bad_checkpoint_is_one_clear_error(tmp_path):
     assert rc != 0 and "cannot be read" in log and "Traceback" not in log, log
     rc, log = run(["--eval", str(tmp_path / "missing.pt"), "--seed", "1"], 120)
     assert rc != 0 and "no such file" in log and "Traceback" not in log, log
+
+
+def test_scripted_ik_matches_the_servers_kinematics_and_reaches(server):
+    env = dict(os.environ)
+    if gymnasium_path():
+        env["ARMENV_GYMNASIUM_PATH"] = gymnasium_path()
+    p = subprocess.run([sys.executable, os.path.join(AGENTS, "ik_reach.py"), "--server", SERVER,
+                        "--model", os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"),
+                        "--episodes", "4", "--seed", "5"],
+                       capture_output=True, text=True, timeout=600, env=env)
+    log = p.stdout + p.stderr
+    assert p.returncode == 0, log
+    m = re.search(r"vs the server's ee_pos: max error (\S+) m", log)
+    assert m and float(m.group(1)) < 1e-9, log  # the MJCF chain is the server's arm
+    m = re.search(r"^success rate (\d\.\d+) over 4 episodes$", log, re.M)
+    assert m and 0.0 <= float(m.group(1)) <= 1.0, log

@@ -3,14 +3,16 @@
 
 Trains a Gaussian MLP policy with the clipped surrogate objective, GAE(lambda) and a separate
 value network through the vector env of armenv_client (N envs of one `armenv serve`, normalised
-[-1, 1] position targets: normalized_position), saves a checkpoint, a CSV and a PNG learning curve (episodic return
-and success rate against env steps), and with --eval CHECKPOINT runs the deterministic policy
+[-1, 1] position targets: normalized_position; the policy's action is by default a bounded
+joint-target offset around the observed pose, --policy delta), saves a checkpoint, a CSV and a
+PNG learning curve (episodic return and success rate against env steps), and with --eval CHECKPOINT runs the deterministic policy
 (the Gaussian's mean) on fresh targets and prints `success rate X over N episodes`.
 
 Autoreset is the server's NEXT_STEP: the step after an episode's last step is a reset step
 whose action is ignored; those steps are masked out of the training data.
 
     armenv serve --model mjcf/models/paper_arm5.xml --config scripts/agents/ppo_reach_env.yaml \\
+        --controllers scripts/agents/ppo_reach_controllers.yaml \\
         --envs 16 --task reach --name reach &
     ppo_reach.py --server reach --total-steps 1000000 --out build/ppo
     ppo_reach.py --server reach --eval build/ppo/ppo_reach.pt --episodes 100 --seed 7

@@ -4,7 +4,8 @@
 //
 //   - Step: control_period / timestep substeps, each `mj_step1` -> controller writes ctrl ->
 //     `mj_step2` (never mjcb_control); in position mode the PID of every actuated joint runs on
-//     every substep with dt = timestep; the effort is clamped to the actuator's limits; after the
+//     every substep with dt = timestep (with EnvConfig::gravity_compensation, plus the joint's
+//     qfrc_bias of that substep); the effort is clamped to the actuator's limits; after the
 //     last substep the site positions are stale (they are those of the last mj_step1): they are
 //     refreshed with `mj_kinematics` only when something reads them (the reach reward, Observe,
 //     ObserveImage, data()), once per step, so an unobserved step skips it and an observation is

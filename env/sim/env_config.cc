@@ -63,6 +63,8 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
       task->success_threshold = Number(source, v, "task." + key);
     } else if (key == "terminate_on_success") {
       task->terminate_on_success = Bool(source, v, "task." + key);
+    } else if (key == "collision_free_targets") {
+      task->collision_free_targets = Bool(source, v, "task." + key);
     } else if (key == "trajectory_file") {
       task->trajectory_file = Text(source, v, "task." + key);
     } else if (key == "steps") {
@@ -177,6 +179,8 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       c.reset_noise = Number(source, v, key);
     } else if (key == "divergence_reward") {
       c.divergence_reward = Number(source, v, key);
+    } else if (key == "gravity_compensation") {
+      c.gravity_compensation = Bool(source, v, key);
     } else if (key == "task") {
       ReadTask(source, v, &c.task);
     } else {
@@ -204,12 +208,15 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "site: " + Quoted(c.site) + "\n";
   out += "reset_noise: " + FormatDouble(c.reset_noise) + "\n";
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
+  // written only when on, so the config text (and the hashes over it) of existing setups stay
+  if (c.gravity_compensation) out += "gravity_compensation: true\n";
   out += "task:\n";
   out += std::string("  kind: ") + TaskKindName(c.task.kind) + "\n";
   out += "  control_cost_weight: " + FormatDouble(c.task.control_cost_weight) + "\n";
   out += "  success_threshold: " + FormatDouble(c.task.success_threshold) + "\n";
   out += std::string("  terminate_on_success: ") +
          (c.task.terminate_on_success ? "true" : "false") + "\n";
+  if (c.task.collision_free_targets) out += "  collision_free_targets: true\n";
   if (!c.task.trajectory_file.empty()) {
     out += "  trajectory_file: " + Quoted(c.task.trajectory_file) + "\n";
   }

@@ -12,11 +12,13 @@
 //   site: tool                 # end-effector site
 //   reset_noise: 0             # uniform qpos noise at reset, +- rad (or m)
 //   divergence_reward: 0       # reward of a step that diverged
+//   gravity_compensation: false  # position mode: PID + MuJoCo's bias force (qfrc_bias)
 //   task:
 //     kind: reach              # none | reach | track
 //     control_cost_weight: 0.001
 //     success_threshold: 0.05  # reach, m
 //     terminate_on_success: true
+//     collision_free_targets: false  # reach: only targets of contact-free arm configurations
 //     steps:                   # track: piecewise-constant joint reference
 //       - {time: 0.5, q: [0, 0, 0, 0.5, 0]}
 //     trajectory_file: ref.csv # track: "t,q1,...,qn" rows, linearly interpolated
@@ -57,6 +59,11 @@ struct TaskConfig {
   double success_threshold = 0.05;
   // reach: success ends the episode (terminated, discount 0)
   bool terminate_on_success = true;
+  // reach: the random joint configuration a target is drawn from is drawn again (up to 100
+  // times) while it has contacts (MuJoCo's collision detection: the arm in itself or its base),
+  // so every target has a contact-free configuration that reaches it. Off by default: targets
+  // as drawn before the option existed.
+  bool collision_free_targets = false;
   // track: a step sequence (sorted by time) or a trajectory file; exactly one of the two
   std::vector<TrackStep> steps;
   std::string trajectory_file;
@@ -71,6 +78,11 @@ struct EnvConfig {
   std::string site = "tool";     // end-effector site name
   double reset_noise = 0;        // uniform noise added to qpos0 at reset, +- (rad or m)
   double divergence_reward = 0;  // reward reported for a step that diverged
+  // position mode: each joint's effort is PID + MuJoCo's bias force at that joint (qfrc_bias:
+  // gravity, Coriolis and centrifugal terms at the current state, computed by mj_step1), clamped
+  // to the effort limits, so a PD holds a pose without the gravity sag p x error = g(q). Off
+  // by default: the paper's controllers (PD under ROS) had no feed-forward.
+  bool gravity_compensation = false;
   TaskConfig task;
 };
 

@@ -34,11 +34,18 @@ MJCF="$ROOT/mjcf/models/paper_arm5.xml"
 cat > "$OUT/lcm_demo.sh" <<'INNER'
 set -eu
 export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
+# (log file) => returns once the server writing it serves (it loads its model and listens for a
+# name conflict first), or after 60 s; clients give up after a few seconds without replies
+wait_serving() {
+  for _ in $(seq 600); do grep -q " serving " "$1" 2>/dev/null && break; sleep 0.1; done
+  cat "$1"
+}
 "$BIN/armenv" serve --model "$MJCF" --envs 16 --task reach --max-episode-steps 100 --name demo \
-  --camera-size 84x84 --camera pose &
+  --camera-size 84x84 --camera pose > "$OUT/serve.log" &
 SERVER=$!
 # the server never outlives the demo, whatever fails below
 trap 'kill -TERM $SERVER 2>/dev/null || true' EXIT
+wait_serving "$OUT/serve.log"
 "$BIN/armenv" agent --policy pid-steps --envs 4 --steps 250 --name demo \
   --save-image "$OUT/agent_env0.png"
 /usr/bin/python3 "$ROOT/scripts/agents/learn_reach.py" --server demo --iterations 8
@@ -51,6 +58,7 @@ if /usr/bin/python3 -c "import torch" 2>/dev/null; then
     --controllers "$ROOT/scripts/agents/ppo_reach_controllers.yaml" \
     --envs 16 --name ppodemo > "$OUT/ppo_serve.log" &
   SERVER=$!
+  wait_serving "$OUT/ppo_serve.log"
   /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \
     --total-steps "${ARMENV_DEMO_PPO_STEPS:-65536}" --log-every 4 --out "$OUT/ppo" --seed 1
   /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \

@@ -434,6 +434,54 @@ def load_policy(path):
     return net, norm, c
 
 
+class _HandshakeLayout:
+    """The Layout of an `armenv rollout` policy process: the same fields and position bounds,
+    read from its handshake (scripts/armenv_client/policy_host.py) instead of a server's spec."""
+
+    def __init__(self, hello):
+        self.fields = {f["name"]: (f["offset"], f["size"]) for f in hello["observation_fields"]}
+        self.low = np.asarray(hello["position_low"], dtype=np.float64)
+        self.high = np.asarray(hello["position_high"], dtype=np.float64)
+        self.action_dim = int(hello["action_size"])
+        self.obs_dim = int(hello["observation_size"])
+
+    def field(self, obs, name):
+        offset, size = self.fields[name]
+        return obs[..., offset:offset + size]
+
+
+def rollout_policy(hello):
+    """`armenv rollout --policy ppo:CKPT`: (policy-process handshake, arg = the checkpoint) =>
+    the checkpoint's deterministic actor as a position-mode policy(obs, episodes, steps) ->
+    joint targets (n, nu) in rad or m. Run the rollout with the env config and gains the
+    learner trained on (scripts/agents/ppo_reach_env.yaml, ppo_reach_controllers.yaml)."""
+    net, obs_norm, c = load_policy(hello["arg"])
+    lay = _HandshakeLayout(hello)
+    if lay.obs_dim != c["obs_dim"] or lay.action_dim != c["action_dim"]:
+        raise SystemExit("ppo_reach: the rollout's arm (obs %d, actions %d) is not the "
+                         "checkpoint's (obs %d, actions %d)" % (lay.obs_dim, lay.action_dim,
+                                                                c["obs_dim"], c["action_dim"]))
+    if not (np.allclose(lay.low, c["action_low"]) and np.allclose(lay.high, c["action_high"])):
+        raise SystemExit("ppo_reach: the rollout's joint ranges are not the checkpoint's")
+    if "target" not in lay.fields or lay.fields["target"][1] != 3:
+        raise SystemExit("ppo_reach: the rollout's task is %r, not reach (--task reach)"
+                         % hello.get("task"))
+
+    def policy(obs, episodes, steps):
+        obs = np.asarray(obs, dtype=np.float64)
+        x = obs_norm(features(lay, obs, c["features"]), update=False)
+        base = hold_action(lay, obs, c["policy"] == "residual")
+        with torch.no_grad():
+            a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
+        n = np.clip(env_action(lay, obs, a.numpy(), c["policy"], c["delta_scale"]), -1.0, 1.0)
+        # the normalised target back to the joint range: -1 -> low, 1 -> high
+        return lay.low + (n.astype(np.float64) + 1.0) * 0.5 * (lay.high - lay.low)
+
+    policy.action_mode = "position"
+    policy.name = "ppo_reach %s" % os.path.basename(hello["arg"])
+    return policy
+
+
 def evaluate(args):
     torch.set_num_threads(args.torch_threads)
     net, obs_norm, c = load_policy(args.eval)

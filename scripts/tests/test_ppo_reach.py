@@ -187,6 +187,34 @@ def test_smoke_train_then_eval(server, tmp_path):
     # evaluating on the training seed is refused: those targets are not new
     rc, log = run(["--eval", ckpt, "--episodes", "2", "--seed", "3"], 120)
     assert rc != 0 and "training seed" in log, log
+    # the checkpoint as an `armenv rollout` policy (--policy ppo:CKPT): the dataset's actions
+    # are the actor's joint targets for the dataset's own observations
+    h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")
+    data = str(tmp_path / "ppo_rollout.h5")
+    p = subprocess.run([os.path.join(BUILD, "bin", "armenv"), "rollout", "--model",
+                        os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"), "--config",
+                        os.path.join(AGENTS, "ppo_reach_env.yaml"), "--controllers",
+                        os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
+                        "--max-episode-steps", "20", "--envs", "2", "--episodes", "2",
+                        "--policy", "ppo:" + ckpt, "--seed", "5", "--out", data, "--quiet"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    c = torch.load(ckpt)
+    with h5py.File(data, "r") as f:
+        fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
+        hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
+                                        for n, o, z in fields],
+                 "position_low": list(c["action_low"]), "position_high": list(c["action_high"]),
+                 "action_size": c["action_dim"], "observation_size": c["obs_dim"],
+                 "arg": ckpt, "task": "reach"}
+        policy = ppo_reach.rollout_policy(hello)
+        episodes = [k for k in f.keys() if k.startswith("episode_")]
+        assert len(episodes) == 2
+        for k in episodes:
+            obs, act = f[k]["observations"][:], f[k]["actions"][:]
+            assert len(act) > 0 and np.all(np.isfinite(act))
+            assert np.all(act >= c["action_low"] - 1e-12) and np.all(act <= c["action_high"] + 1e-12)
+            np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0, atol=1e-9)
 
 
 def test_bad_checkpoint_is_one_clear_error(tmp_path):

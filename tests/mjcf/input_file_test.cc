@@ -40,7 +40,9 @@ class InputFileTest : public ::testing::Test {
 std::string Refusal(const std::string& path, uint64_t limit = kMaxInputFileBytes) {
   std::string bytes = "stale";
   const std::string reason = ReadInputFile(path, &bytes, limit);
-  if (!reason.empty()) EXPECT_EQ(bytes, "") << "nothing is returned with a refusal";
+  if (!reason.empty()) {
+    EXPECT_EQ(bytes, "") << "nothing is returned with a refusal";
+  }
   // the stat-only check agrees with the reader
   EXPECT_EQ(CheckInputFile(path, limit), reason) << path;
   return reason;

@@ -266,7 +266,8 @@ def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
                 "obs_rms": obs_norm.rms.state(), "obs_dim": lay.obs_dim,
                 "action_dim": lay.action_dim, "hidden": args.hidden,
                 "joint_names": list(lay.spec.joint_names), "action_low": lay.low,
-                "action_high": lay.high, "train_seed": args.seed, "policy": args.policy,
+                "action_high": lay.high, "train_seed": args.seed,
+                "train_envs": getattr(args, "train_envs", None), "policy": args.policy,
                 "delta_scale": args.delta_scale, "features": args.features, "env_steps": steps,
                 "train_targets": np.asarray(targets, dtype=np.float64).reshape(-1, 3)},
                path + ".tmp")
@@ -277,6 +278,7 @@ def train(args):
     torch.manual_seed(args.seed)
     torch.set_num_threads(args.torch_threads)
     env, lay = make_env(args, args.envs)
+    args.train_envs = env.num_envs
     n, t_len = env.num_envs, args.num_steps
     obs_dim = feature_dim(lay.obs_dim, lay.action_dim, args.features)
     net = ActorCritic(obs_dim, lay.action_dim, args.hidden, args.log_std_init)
@@ -497,6 +499,15 @@ def evaluate(args):
                          "checkpoint's (joints %s, obs %d)" % (lay.spec.joint_names, lay.obs_dim,
                                                               c["joint_names"], c["obs_dim"]))
     n = env.num_envs
+    # env k of a vector env seeded s runs seed s + k (DeriveEnvSeed), so nearby seeds share
+    # streams: the evaluation's seeds must all differ from the training envs' seeds
+    t, tn = c["train_seed"], c.get("train_envs") or 1
+    if args.seed < t + tn and t < args.seed + n:
+        env.close()
+        raise SystemExit("ppo_reach: --seed %d gives envs the seeds %d..%d, which overlap the "
+                         "training seeds %d..%d (env k of seed s runs seed s + k): pick a seed "
+                         "at least %d away from the training seed so the targets are new"
+                         % (args.seed, args.seed, args.seed + n - 1, t, t + tn - 1, tn))
     # env i runs a fixed number of episodes, decided before any result: taking the first N
     # episodes to finish would favour the short (successful) ones
     quota = np.array([args.episodes // n + (1 if i < args.episodes % n else 0)

@@ -187,6 +187,9 @@ def test_smoke_train_then_eval(server, tmp_path):
     # evaluating on the training seed is refused: those targets are not new
     rc, log = run(["--eval", ckpt, "--episodes", "2", "--seed", "3"], 120)
     assert rc != 0 and "training seed" in log, log
+    # so is a seed whose envs' seeds (s + k) overlap the training envs' (3..6)
+    rc, log = run(["--eval", ckpt, "--episodes", "2", "--seed", "5"], 120)
+    assert rc != 0 and "overlap the training seeds 3..6" in log, log
     # the checkpoint as an `armenv rollout` policy (--policy ppo:CKPT): the dataset's actions
     # are the actor's joint targets for the dataset's own observations
     h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")

@@ -240,7 +240,7 @@ PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
     }
   }
   model->contact_notes.push_back(
-      "urdf2mjcf --prune-collisions: " + std::to_string(options.samples) + " samples, seed " +
+      "urdf2mjcf prune-collisions: " + std::to_string(options.samples) + " samples, seed " +
       std::to_string(options.seed));
   for (const PairVerdict& v : report.pairs) {
     if (v.decision != PairDecision::kKept) {
@@ -277,7 +277,7 @@ PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
     model->options.collision = "predefined";
     model->contact_notes.push_back(
         "collision=\"predefined\": MuJoCo tests only the pairs below (urdf2mjcf "
-        "--contact-pairs)");
+        "contact-pairs)");
   }
   return report;
 }

@@ -10,6 +10,17 @@ namespace armenv::convert {
 
 namespace {
 
+// (text) => the body of an XML comment saying it: padded with spaces, every "--" (which XML
+// forbids inside a comment, and strict parsers such as Python's expat reject) written "- -"
+std::string CommentText(const std::string& text) {
+  std::string out = " ";
+  for (char c : text) {
+    if (c == '-' && !out.empty() && out.back() == '-') out += ' ';
+    out += c;
+  }
+  return out + " ";
+}
+
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
 
@@ -133,7 +144,7 @@ void WriteBody(XMLElement* parent_element, const MjcfModel& model, int index) {
 
 std::string WriteMjcf(const MjcfModel& model) {
   XMLDocument doc;
-  if (!model.banner.empty()) doc.InsertEndChild(doc.NewComment((" " + model.banner + " ").c_str()));
+  if (!model.banner.empty()) doc.InsertEndChild(doc.NewComment(CommentText(model.banner).c_str()));
   XMLElement* root = doc.NewElement("mujoco");
   doc.InsertEndChild(root);
   root->SetAttribute("model", model.model_name.c_str());
@@ -208,11 +219,11 @@ std::string WriteMjcf(const MjcfModel& model) {
   if (!model.excludes.empty() || !model.contact_notes.empty() || !model.pairs.empty()) {
     XMLElement* contact = Add(root, "contact");
     for (const std::string& note : model.contact_notes) {
-      contact->InsertEndChild(doc.NewComment((" " + note + " ").c_str()));
+      contact->InsertEndChild(doc.NewComment(CommentText(note).c_str()));
     }
     for (const ContactExclude& x : model.excludes) {
       if (!x.comment.empty()) {
-        contact->InsertEndChild(doc.NewComment((" " + x.comment + " ").c_str()));
+        contact->InsertEndChild(doc.NewComment(CommentText(x.comment).c_str()));
       }
       XMLElement* e = Add(contact, "exclude");
       e->SetAttribute("body1", x.body1.c_str());
@@ -220,7 +231,7 @@ std::string WriteMjcf(const MjcfModel& model) {
     }
     for (const ContactPair& p : model.pairs) {
       if (!p.comment.empty()) {
-        contact->InsertEndChild(doc.NewComment((" " + p.comment + " ").c_str()));
+        contact->InsertEndChild(doc.NewComment(CommentText(p.comment).c_str()));
       }
       XMLElement* e = Add(contact, "pair");
       e->SetAttribute("geom1", p.geom1.c_str());

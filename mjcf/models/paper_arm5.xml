@@ -73,8 +73,8 @@
         </body>
     </worldbody>
     <contact>
-        <!-- urdf2mjcf --prune-collisions: 10000 samples, seed 1 -->
-        <!-- collision="predefined": MuJoCo tests only the pairs below (urdf2mjcf --contact-pairs) -->
+        <!-- urdf2mjcf prune-collisions: 10000 samples, seed 1 -->
+        <!-- collision="predefined": MuJoCo tests only the pairs below (urdf2mjcf contact-pairs) -->
         <!-- base_link and link_01: adjacent (parent and child); MuJoCo would test them, the parent being welded to the world -->
         <exclude body1="base_link" body2="link_01"/>
         <!-- link_01 and link_02: adjacent (parent and child, or welded together); MuJoCo's parent filter skips them too -->

@@ -82,7 +82,15 @@ TEST(PruneCollisions, SameSeedSameExcludesEachWithItsReason) {
     ++at;
   }
   EXPECT_GT(excludes, 0u);
-  EXPECT_NE(a.mjcf.find("--prune-collisions: 3000 samples, seed 7"), std::string::npos);
+  EXPECT_NE(a.mjcf.find("urdf2mjcf prune-collisions: 3000 samples, seed 7"), std::string::npos);
+  // well-formed XML: no "--" inside a comment (tinyxml2 and MuJoCo accept it, expat does not)
+  for (size_t open = a.mjcf.find("<!--"); open != std::string::npos;
+       open = a.mjcf.find("<!--", open + 4)) {
+    const size_t close = a.mjcf.find("-->", open + 4);
+    ASSERT_NE(close, std::string::npos);
+    EXPECT_EQ(a.mjcf.substr(open + 4, close - open - 4).find("--"), std::string::npos)
+        << a.mjcf.substr(open, close + 3 - open);
+  }
   testing::LoadAndRun(a.mjcf);
 }
 

@@ -239,9 +239,8 @@ PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
       v.decision = PairDecision::kKept;
     }
   }
-  model->contact_notes.push_back(
-      "urdf2mjcf prune-collisions: " + std::to_string(options.samples) + " samples, seed " +
-      std::to_string(options.seed));
+  model->contact_notes.push_back("urdf2mjcf prune-collisions: " + std::to_string(options.samples) +
+                                 " samples, seed " + std::to_string(options.seed));
   for (const PairVerdict& v : report.pairs) {
     if (v.decision != PairDecision::kKept) {
       model->excludes.push_back({v.body1, v.body2, Comment(v, report)});

@@ -52,7 +52,7 @@ struct Geom {
   GeomKind kind = GeomKind::kBox;
   // MuJoCo sizes: box half-extents; cylinder and capsule radius, half-length; sphere r
   Vec3 size{0, 0, 0};
-  std::string mesh;    // asset name when kind == kMesh
+  std::string mesh;  // asset name when kind == kMesh
   Pose pose;
   bool visual = false;   // visual class (group 2, collides with nothing) or collision class
   std::string material;  // asset name, or empty

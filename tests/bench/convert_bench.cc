@@ -104,8 +104,7 @@ std::string SyntheticUrdf(int links, bool chain) {
     link(name);
     text += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"" +
             (chain ? "l" + std::to_string(i - 1) : std::string("l0")) + "\"/><child link=\"" +
-            name +
-            "\"/><origin xyz=\"" + (chain ? std::string("0") : std::to_string(0.2 * i)) +
+            name + "\"/><origin xyz=\"" + (chain ? std::string("0") : std::to_string(0.2 * i)) +
             " 0 0.1\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" "
             "upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n";
   }

@@ -185,9 +185,10 @@ TEST(SimGravityCompensation, PaperArmHoldsPosesThatThePdAloneSagsFrom) {
   // the feed-forward removes the sag, and the sag is large enough to matter for reach
   EXPECT_GT(worst_sag, 0.05);
   EXPECT_LT(worst_hold, worst_sag / 50);
-  std::printf("paper arm, 6 poses: worst PD sag %.4f rad, worst hold error with gravity "
-              "compensation %.2e rad\n",
-              worst_sag, worst_hold);
+  std::printf(
+      "paper arm, 6 poses: worst PD sag %.4f rad, worst hold error with gravity "
+      "compensation %.2e rad\n",
+      worst_sag, worst_hold);
 }
 
 }  // namespace

@@ -113,7 +113,7 @@ TEST_F(InputFilesTest, EnvConfigAndTrajectoryInputs) {
     const std::string config = (dir_ / "track.yaml").string();
     std::ofstream(config) << "task:\n  kind: track\n  trajectory_file: \"" << file << "\"\n";
     const Result r = RunArmenv("rollout --model '" + kMjcf + "' --config '" + config + "' --out '" +
-                         (dir_ / "r.h5").string() + "'");
+                               (dir_ / "r.h5").string() + "'");
     EXPECT_EQ(r.code, 1) << file << "\n" << r.err;
     EXPECT_EQ(Lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find(reason), std::string::npos) << file << "\n" << r.err;
@@ -122,8 +122,8 @@ TEST_F(InputFilesTest, EnvConfigAndTrajectoryInputs) {
 
 TEST_F(InputFilesTest, AnEmptyControllersFileIsAnErrorNotNoGains) {
   // it used to be read as "no --controllers" and the run went on with the model's own gains
-  const Result r = RunArmenv("rollout --model '" + kMjcf + "' --controllers '" + empty_ + "' --out '" +
-                       (dir_ / "r.h5").string() + "'");
+  const Result r = RunArmenv("rollout --model '" + kMjcf + "' --controllers '" + empty_ +
+                             "' --out '" + (dir_ / "r.h5").string() + "'");
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_EQ(Lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find(empty_ + ": empty controllers file"), std::string::npos) << r.err;

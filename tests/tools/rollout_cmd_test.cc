@@ -78,8 +78,8 @@ TEST(RolloutCommand, ShardsMergedEqualOneProcess) {
   std::string shards;
   for (int i = 0; i < 3; ++i) {
     const std::string s = TempPath("shard" + std::to_string(i) + ".hdf5");
-    r = RunCommand(kRollout + " --format robomimic --quiet --shard " + std::to_string(i) + "/3 --out " +
-            s);
+    r = RunCommand(kRollout + " --format robomimic --quiet --shard " + std::to_string(i) +
+                   "/3 --out " + s);
     ASSERT_EQ(r.code, 0) << r.err;
     shards += " " + s;
   }
@@ -90,7 +90,8 @@ TEST(RolloutCommand, ShardsMergedEqualOneProcess) {
   EXPECT_GT(a.size(), 5u * 10);
   EXPECT_TRUE(a == b);
   // one shard missing: exit 1, one line naming the gap
-  r = RunCommand(kArmenv + " rollout merge " + TempPath("bad.hdf5") + " " + TempPath("shard0.hdf5"));
+  r = RunCommand(kArmenv + " rollout merge " + TempPath("bad.hdf5") + " " +
+                 TempPath("shard0.hdf5"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("in no shard"), std::string::npos) << r.err;
 }
@@ -115,7 +116,8 @@ TEST(RolloutCommand, BadFlagsExitTwoWithOneLine) {
     EXPECT_EQ(r.code, 2) << flag << ": " << r.err;
     EXPECT_EQ(r.err.rfind("armenv rollout: ", 0), 0u) << flag << ": " << r.err;
   }
-  Result r = RunCommand(kRollout + " --out " + TempPath("x.h5") + " --policy actions:/nonexistent.h5");
+  Result r =
+      RunCommand(kRollout + " --out " + TempPath("x.h5") + " --policy actions:/nonexistent.h5");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent.h5"), std::string::npos) << r.err;
   r = RunCommand(kArmenv + " rollout merge " + TempPath("x.h5"));

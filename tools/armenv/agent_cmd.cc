@@ -35,8 +35,7 @@ std::string DiscoverServer(net::Transport* lcm, int wait_ms, const net::AuthKey&
         if (found.empty() && auth.Verify(d, n) &&
             net::SafeDecode(net::AnnounceSchema(), d, auth.PayloadSize(n), &a) ==
                 net::WireError::kNone &&
-            net::ValidServerName(a.server_name) &&
-            (wanted.empty() || a.server_name == wanted)) {
+            net::ValidServerName(a.server_name) && (wanted.empty() || a.server_name == wanted)) {
           found = a.server_name;
         }
       });

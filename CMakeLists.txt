@@ -53,7 +53,9 @@ add_library(armenv_urdfdom INTERFACE)
 target_include_directories(armenv_urdfdom SYSTEM INTERFACE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(armenv_urdfdom INTERFACE ${urdfdom_LIBRARIES})
 
-# libraries first (description layer, then simulation), then messages, tools, tests
+# libraries from the ground floor up (base, description, simulation), messages, tools, tests;
+# README "Layout" has the picture and tests/layers_test.py enforces it
+add_subdirectory(base)
 add_subdirectory(lcm_types)
 add_subdirectory(mjcf)
 add_subdirectory(env)

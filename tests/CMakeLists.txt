@@ -65,6 +65,15 @@ function(armenv_add_benchmark name)
   target_compile_definitions(${name} PRIVATE ARMENV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
+# the layers of the source folders (scripts/tests/check_layers.py): no folder includes one above
+# or beside it; the second test shows the check catches such includes
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers_test
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layers_self_test
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_layers.py --self-test)
+set_tests_properties(layers_test layers_self_test PROPERTIES LABELS unit)
+
 # the subfolders come last: they use every helper defined above
 foreach(area mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "env/dynamics/model.h"
+#include "env/dynamics/urdf_model.h"
 
 namespace armenv::dynamics {
 

@@ -1,6 +1,6 @@
 // Kinematic-tree model for rigid-body dynamics (Eigen only, no MuJoCo).
 //
-// A Model is built once from a URDF (through urdfdom) and never modified by the algorithms in
+// A Model is built once from a URDF (urdf_model.h, through urdfdom) and never modified by the algorithms in
 // dynamics.h; everything they compute goes into a Data (model/data split, as in MuJoCo and
 // Pinocchio). One body per moving joint: links attached by fixed joints are fused into the body
 // they hang from (their inertia merged), links fixed to the root belong to the fixed base and
@@ -73,14 +73,5 @@ struct Model {
   // (link name) => frame index, -1 if none
   int FrameIndex(const std::string& link_name) const;
 };
-
-// (URDF text, name used in errors) => model. Throws std::runtime_error with one message naming
-// the source and the offending link/joint: urdfdom parse errors (its log is captured, never
-// printed), floating/planar or mimic joints, zero axes, negative or non-finite masses and
-// inertias, joints that move no mass (singular mass matrix).
-Model ModelFromUrdfString(const std::string& urdf, const std::string& source_name = "URDF");
-
-// (URDF file path) => model; a missing or unreadable file throws naming it.
-Model ModelFromUrdfFile(const std::string& path);
 
 }  // namespace armenv::dynamics

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <shared_mutex>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 
 namespace armenv::render {
 

@@ -14,7 +14,7 @@
 #include <cstring>
 #include <vector>
 
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 extern char** environ;
 

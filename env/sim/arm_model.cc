@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "mjcf/controllers/ros_controllers.h"
-#include "mjcf/input_file.h"
-#include "mjcf/text_io.h"
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 
 namespace armenv::sim {
 

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/sim/env_config.h"
 #include "env/sim/pid.h"
 

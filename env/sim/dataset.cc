@@ -13,8 +13,8 @@
 #include <stdexcept>
 
 #include "env/sim/env_config.h"
-#include "mjcf/input_file.h"
-#include "mjcf/text_io.h"
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 
 namespace armenv::sim {
 

@@ -42,7 +42,7 @@
 #include <string>
 #include <vector>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/render/renderer.h"
 #include "env/sim/arm_model.h"
 

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mjcf/input_file.h"
-#include "mjcf/text_io.h"
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 
 namespace armenv::sim {
 

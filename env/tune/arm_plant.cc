@@ -5,10 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/sim/env.h"
 #include "env/sim/pid.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 namespace armenv::tune {
 namespace {

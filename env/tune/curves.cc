@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "env/sim/env.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 namespace armenv::tune {
 

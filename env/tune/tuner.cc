@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 namespace armenv::tune {
 namespace {

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "env/tune/reaction_curve.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 namespace armenv::tune {
 namespace {

@@ -6,7 +6,7 @@
 #include <set>
 #include <utility>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "mjcf/convert/error.h"
 #include "mjcf/convert/mjcf_writer.h"
 

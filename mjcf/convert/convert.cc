@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "mjcf/convert/collision_pass.h"
 #include "mjcf/convert/mjcf_writer.h"
 #include "mjcf/convert/urdf_reader.h"

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "mjcf/input_file.h"
+#include "base/io/input_file.h"
 
 namespace armenv::convert {
 

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 namespace armenv::convert {
 

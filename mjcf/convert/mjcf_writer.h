@@ -1,6 +1,6 @@
 // Stage 3 of the URDF -> MJCF converter: print the intermediate representation as MJCF.
 //
-// Built on tinyxml2; every number goes through mjcf/text_io.h (shortest round-trip text,
+// Built on tinyxml2; every number goes through base/io/text_io.h (shortest round-trip text,
 // independent of the C and C++ locales), so the same model always gives the same bytes.
 #pragma once
 

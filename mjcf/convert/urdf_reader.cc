@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "mjcf/convert/error.h"
-#include "mjcf/input_file.h"
+#include "base/io/input_file.h"
 
 namespace armenv::convert {
 

@@ -20,7 +20,7 @@
 #include "mjcf/convert/error.h"
 #include "mjcf/convert/mesh_files.h"
 #include "mjcf/model/inertia.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 #include <array>
 #include <map>

@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "mjcf/input_file.h"
-#include "mjcf/text_io.h"
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 
 namespace armenv::model {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "env/kinematics/dh.h"
+#include "base/kinematics/dh.h"
 #include "mjcf/model/inertia.h"
 
 namespace armenv::model {
@@ -132,7 +132,7 @@ MassProperties ShapeMassProperties(const ShapeSpec& shape);
 // (link) => mass properties of the whole link in its DH frame (all shapes combined).
 MassProperties LinkMassProperties(const LinkSpec& link);
 
-// (spec) => its DH chain for env/kinematics (prismatic joints add q to d)
+// (spec) => its DH chain for base/kinematics (prismatic joints add q to d)
 kinematics::DhChain ChainFromSpec(const RobotSpec& spec);
 
 // (rpy) => R = Rz(yaw) Ry(pitch) Rx(roll), URDF's convention

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "env/kinematics/dh.h"
-#include "mjcf/text_io.h"
+#include "base/kinematics/dh.h"
+#include "base/io/text_io.h"
 
 namespace armenv::model {
 

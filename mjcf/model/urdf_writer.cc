@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 namespace armenv::model {
 

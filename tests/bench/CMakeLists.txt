@@ -4,4 +4,4 @@ armenv_add_benchmark(render_bench SOURCES render_bench.cc LIBS armenv_render arm
 armenv_add_benchmark(convert_bench SOURCES convert_bench.cc LIBS armenv_convert armenv_model)
 find_package(orocos_kdl REQUIRED)
 armenv_add_benchmark(dynamics_bench SOURCES dynamics_bench.cc
-  LIBS armenv_dynamics armenv_core armenv_urdfdom ${orocos_kdl_LIBRARIES})
+  LIBS armenv_dynamics_urdf armenv_core armenv_urdfdom ${orocos_kdl_LIBRARIES})

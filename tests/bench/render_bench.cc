@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/render/renderer.h"
 
 namespace {

@@ -11,8 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "env/core/mujoco_handles.h"
-#include "env/dynamics/dynamics.h"
+#include "base/mujoco/mujoco_handles.h"
+include "env/dynamics/dynamics.h"
+#include "env/dynamics/urdf_model.h"
 #include "mjcf/convert/convert.h"
 #include "tests/env/dynamics_test_util.h"
 

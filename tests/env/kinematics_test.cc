@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "env/kinematics/dh.h"
+#include "base/kinematics/dh.h"
 
 namespace armenv::kinematics {
 namespace {

@@ -1,4 +1,4 @@
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 
 #include <gtest/gtest.h>
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <thread>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/render/framing.h"
 #include "env/render/image.h"
 

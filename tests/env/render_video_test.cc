@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/render/recorder.h"
 #include "env/render/renderer.h"
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "mjcf/convert/convert.h"
 
 namespace {

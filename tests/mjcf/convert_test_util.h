@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 
 namespace armenv::convert::testing {
 

@@ -1,7 +1,7 @@
-// The one reader of input files (mjcf/input_file.h): regular files within the limit are read
+// The one reader of input files (base/io/input_file.h): regular files within the limit are read
 // whole; devices, FIFOs, directories, symlinks to devices and huge (sparse) files are refused
 // at once with the reason, never read.
-#include "mjcf/input_file.h"
+#include "base/io/input_file.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

@@ -6,7 +6,7 @@
 
 #include <random>
 
-#include "env/kinematics/dh.h"
+#include "base/kinematics/dh.h"
 
 namespace armenv::model {
 namespace {

@@ -12,7 +12,7 @@
 #include <random>
 #include <sstream>
 
-#include "env/kinematics/dh.h"
+#include "base/kinematics/dh.h"
 #include "mjcf/model/spec.h"
 
 namespace armenv::model {

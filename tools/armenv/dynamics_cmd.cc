@@ -8,7 +8,7 @@
 
 #include "env/dynamics/dynamics.h"
 #include "env/dynamics/load.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/eigen_json.h"
 #include "tools/common/flags.h"

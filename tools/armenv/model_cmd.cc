@@ -1,16 +1,16 @@
 // `armenv model urdf SPEC -o OUT.urdf` and `armenv model table SPEC [--q ...] [--json]`:
-// flag parsing and printing only; the work is in mjcf/model and env/kinematics.
+// flag parsing and printing only; the work is in mjcf/model and base/kinematics.
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "env/kinematics/dh.h"
+#include "base/kinematics/dh.h"
 #include "mjcf/model/spec.h"
 #include "mjcf/model/table.h"
 #include "mjcf/model/urdf_writer.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/eigen_json.h"
 #include "tools/common/flags.h"

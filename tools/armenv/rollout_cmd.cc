@@ -12,7 +12,7 @@
 #include "env/sim/dataset.h"
 #include "env/sim/policy_process.h"
 #include "env/sim/rollout.h"
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/env_flags.h"
 #include "tools/common/flags.h"

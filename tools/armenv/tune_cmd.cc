@@ -10,8 +10,8 @@
 #include "env/tune/arm_plant.h"
 #include "env/tune/tuner.h"
 #include "mjcf/controllers/ros_controllers.h"
-#include "mjcf/input_file.h"
-#include "mjcf/text_io.h"
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "mjcf/controllers/ros_controllers.h"
 #include "mjcf/convert/convert.h"
 #include "mjcf/convert/mesh_files.h"

@@ -1,11 +1,11 @@
-#include "env/core/mujoco_handles.h"
+#include "base/mujoco/mujoco_handles.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
 
-#include "mjcf/input_file.h"
+#include "base/io/input_file.h"
 
 namespace armenv {
 

@@ -1,4 +1,4 @@
-#include "env/kinematics/dh.h"
+#include "base/kinematics/dh.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "mjcf/input_file.h"
+#include "base/io/input_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

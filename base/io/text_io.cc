@@ -1,4 +1,4 @@
-#include "mjcf/text_io.h"
+#include "base/io/text_io.h"
 
 #include <algorithm>
 #include <charconv>

@@ -1,0 +1,15 @@
+# ground floor: what every other layer may use, and which uses nothing of armenv above it.
+#   io/          the one reader of input files, shortest round-trip number text
+#   kinematics/  DH transforms, forward kinematics, geometric Jacobians (Eigen only)
+#   mujoco/      MuJoCo handles, error/warning handlers, version check
+add_library(armenv_textio STATIC io/input_file.cc io/text_io.cc)
+target_include_directories(armenv_textio PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_textio PRIVATE armenv_warnings)
+
+add_library(armenv_kinematics STATIC kinematics/dh.cc)
+target_include_directories(armenv_kinematics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_kinematics PUBLIC Eigen3::Eigen PRIVATE armenv_warnings)
+
+add_library(armenv_core STATIC mujoco/mujoco_handles.cc)
+target_include_directories(armenv_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_core PUBLIC mujoco::mujoco PRIVATE armenv_textio armenv_warnings)

@@ -198,8 +198,8 @@ void SimBackend::Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch
 }
 
 render::Status SimBackend::EnableCamera(const render::RenderOptions& options) {
-  std::unique_ptr<render::Renderer> camera;
-  render::Status s = render::Renderer::Create(model_->mj(), options, &camera);
+  std::unique_ptr<render::Camera> camera;
+  render::Status s = render::Camera::Create(model_->mj(), options, &camera);
   if (!s.ok()) return s;
   camera_ = std::move(camera);
   spec_.image_width = options.width;
@@ -211,7 +211,7 @@ render::Status SimBackend::EnableCamera(const render::RenderOptions& options) {
 void SimBackend::Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
   if (!camera_) Backend::Image(env_id, out);  // throws FAILED_PRECONDITION
   const sim::Env& env = batch_.env(env_id);
-  const int w = camera_->options().width, h = camera_->options().height;
+  const int w = camera_->width(), h = camera_->height();
   out->env_id = env_id;
   out->episode_step = env.episode_step();
   out->sim_time = env.data()->time;
@@ -222,7 +222,7 @@ void SimBackend::Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
   out->pixels.resize(static_cast<size_t>(out->num_bytes));
   // the env keeps its kinematics current after every reset and step (Env::Step runs
   // mj_kinematics), which is what the renderer needs
-  const render::Status s = camera_->RenderRgb(env.data(), out->pixels.data());
+  const render::Status s = camera_->Observe(env.data(), out->pixels.data());
   if (!s.ok()) {
     throw BackendError(kStatusInternal,
                        "env " + std::to_string(env_id) + ": rendering failed: " + s.message());

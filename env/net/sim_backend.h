@@ -11,7 +11,7 @@
 //     stream of its last seed, or DeriveEnvSeed(base, i) before any: reset(seed=s) then reset()
 //     is reproducible, and an unseeded reset is the episode an autoreset would have begun;
 //   - EnvError codes become the matching status codes;
-//   - camera images (EnableCamera): one offscreen renderer shared by all envs, drawing env i's
+//   - camera images (EnableCamera): one render::Camera shared by all envs, drawing env i's
 //     current state on request; its failures are INTERNAL error replies, never a crash.
 #pragma once
 
@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "env/net/backend.h"
-#include "env/render/renderer.h"
+#include "env/render/camera.h"
 #include "env/sim/arm_model.h"
 #include "env/sim/batch.h"
 
@@ -64,7 +64,7 @@ class SimBackend : public Backend {
   std::vector<sim::StepResult> results_;          // (n)
   std::vector<uint64_t> seeds_;                   // (n)
   std::vector<sim::ResetOptions> reset_options_;  // (n)
-  std::unique_ptr<render::Renderer> camera_;      // null without a camera
+  std::unique_ptr<render::Camera> camera_;        // null without a camera
 };
 
 // (model) => the MJCF's joint_state publish rate (custom numeric armenv_publish_rate), Hz, or 0

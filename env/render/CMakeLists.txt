@@ -2,14 +2,17 @@
 # PNG files through libpng, videos through an ffmpeg child process.
 #
 # libEGL is loaded at run time (dlopen), so every armenv binary starts on a machine without EGL
-# and only rendering reports what to install. The EGL headers (libegl-dev) are needed to build.
-find_package(PNG REQUIRED)
-find_path(ARMENV_EGL_INCLUDE_DIR EGL/egl.h)
-if(NOT ARMENV_EGL_INCLUDE_DIR)
-  message(FATAL_ERROR "EGL headers not found: install libegl-dev (scripts/install_deps.sh)")
+# and only rendering reports what to install. The EGL headers (libegl-dev) and libpng are needed
+# to build (found in the top-level CMakeLists.txt): without them this part is left out.
+#
+# The camera (camera.h) is an adapter over a model's `const mjData*`: env/sim knows nothing of
+# rendering and links none of this; the server's backend and the rollouts hand it their states.
+if(NOT ARMENV_HAVE_RENDER)
+  return()
 endif()
 
 add_library(armenv_render STATIC
+  camera.cc
   image.cc
   egl_context.cc
   framing.cc
@@ -17,7 +20,7 @@ add_library(armenv_render STATIC
   video.cc
   recorder.cc
 )
-target_include_directories(armenv_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_render PUBLIC ${ARMENV_INCLUDES})
 target_include_directories(armenv_render SYSTEM PRIVATE ${ARMENV_EGL_INCLUDE_DIR})
 target_link_libraries(armenv_render
   PUBLIC armenv_core

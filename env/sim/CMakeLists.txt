@@ -6,15 +6,20 @@ add_library(armenv_sim STATIC
   env.cc
   env_config.cc
   pid.cc
+  policy.cc
 )
-target_include_directories(armenv_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_sim PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_sim
-  PUBLIC armenv_core armenv_controllers armenv_textio armenv_render Threads::Threads
+  PUBLIC armenv_core armenv_controllers armenv_textio Threads::Threads
   PRIVATE yaml-cpp armenv_warnings)
 
-# headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5
+# headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5, and
+# the one part of env/sim that renders (camera images in the datasets)
+if(NOT ARMENV_HAVE_ROLLOUT)
+  return()
+endif()
 add_library(armenv_rollout STATIC rollout.cc dataset.cc policy_process.cc)
 target_compile_definitions(armenv_rollout PRIVATE ARMENV_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
-target_include_directories(armenv_rollout PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_rollout PUBLIC ${ARMENV_INCLUDES})
 target_include_directories(armenv_rollout SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(armenv_rollout PUBLIC armenv_sim PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json armenv_warnings)
+target_link_libraries(armenv_rollout PUBLIC armenv_sim PRIVATE armenv_render ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json armenv_warnings)

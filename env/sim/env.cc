@@ -360,23 +360,4 @@ std::vector<double> Env::Observe() const {
   return out;
 }
 
-render::Status Env::EnableCamera(const render::RenderOptions& options) {
-  std::unique_ptr<render::Renderer> camera;
-  render::Status s = render::Renderer::Create(model_->mj(), options, &camera);
-  if (!s.ok()) return s;
-  camera_ = std::move(camera);
-  return render::Status::Ok();
-}
-
-size_t Env::image_size() const {
-  if (!camera_) return 0;
-  return static_cast<size_t>(camera_->options().width) * camera_->options().height * 3;
-}
-
-render::Status Env::ObserveImage(uint8_t* rgb) const {
-  if (!camera_) return render::Status::Error("this env has no camera (EnableCamera first)");
-  EnsureKinematics();
-  return camera_->RenderRgb(data_.get(), rgb);
-}
-
 }  // namespace armenv::sim

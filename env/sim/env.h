@@ -8,7 +8,7 @@
 //     qfrc_bias of that substep); the effort is clamped to the actuator's limits; after the
 //     last substep the site positions are stale (they are those of the last mj_step1): they are
 //     refreshed with `mj_kinematics` only when something reads them (the reach reward, Observe,
-//     ObserveImage, data()), once per step, so an unobserved step skips it and an observation is
+//     data()), once per step, so an unobserved step skips it and an observation is
 //     bit-identical either way. Hence Observe and data() are const but not safe to call on the
 //     same env from two threads at once (different envs are independent).
 //   - Episodes: every StepResult carries terminated, truncated, step_type and discount
@@ -43,7 +43,6 @@
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
-#include "env/render/renderer.h"
 #include "env/sim/arm_model.h"
 
 namespace armenv::sim {
@@ -147,17 +146,8 @@ class Env {
   void Observe(double* out) const;
   std::vector<double> Observe() const;
 
-  // camera observations (optional, for pixel-based agents; env/render). EnableCamera gives this
-  // env its own offscreen renderer (render::ObservationRenderOptions(w, h) is a good start);
-  // an error result (never an exception) when rendering is unavailable or the options are bad,
-  // and the env is unchanged. ObserveImage writes the image of the current state to `rgb`
-  // (image_size() bytes: height x width x 3, row 0 at the top), or returns an error (no camera,
-  // rendering failed); it never changes the env's state and allocates nothing.
-  [[nodiscard]] render::Status EnableCamera(const render::RenderOptions& options);
-  void DisableCamera() { camera_.reset(); }
-  bool has_camera() const { return camera_ != nullptr; }
-  size_t image_size() const;  // bytes, 0 without a camera
-  [[nodiscard]] render::Status ObserveImage(uint8_t* rgb) const;
+  // camera observations live beside the env, not in it: a render::Camera (env/render/camera.h)
+  // of model().mj() draws data(), which is always current
 
   // state accessors
   bool started() const { return started_; }
@@ -184,7 +174,6 @@ class Env {
 
   std::shared_ptr<const ArmModel> model_;
   DataPtr data_;
-  std::unique_ptr<render::Renderer> camera_;  // null unless EnableCamera succeeded
   std::mt19937_64 rng_;
   std::vector<PidState> pid_;      // (nu)
   std::vector<double> effort_;     // (nu) applied ctrl at the last substep

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "env/render/renderer.h"
+#include "env/render/camera.h"
 
 namespace armenv::sim {
 
@@ -20,11 +20,15 @@ constexpr double kTargetMarkerPixels = 2.5;
 
 // one episode's data, gathered while it runs
 struct EpisodeBuffer {
-  EpisodeData data;  // data.index == -1: this env is idle
-  std::mt19937_64 rng;
+  EpisodeData data;                     // data.index == -1: this env is idle
+  std::unique_ptr<BuiltinActor> actor;  // the built-in policy of the episode (not for external)
 };
 
-double Uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
+BuiltinPolicy BuiltinOf(RolloutPolicy policy) {
+  return policy == RolloutPolicy::kZero       ? BuiltinPolicy::kZero
+         : policy == RolloutPolicy::kPidSteps ? BuiltinPolicy::kPidSteps
+                                              : BuiltinPolicy::kRandom;
+}
 
 }  // namespace
 
@@ -133,10 +137,10 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   const ActionSpec& spec = arm->action_spec(mode);
   const bool reach = arm->config().task.kind == TaskKind::kReach && arm->target_size() == 3;
 
-  // the camera: the env's observation renderer ("reach" view), the reach target drawn on it
-  std::unique_ptr<render::Renderer> renderer;
+  // the camera: the observation view ("reach"), the reach target drawn on it
+  std::unique_ptr<render::Camera> renderer;
   if (camera) {
-    const render::Status s = render::Renderer::Create(
+    const render::Status s = render::Camera::Create(
         arm->mj(), render::ObservationRenderOptions(o.camera_width, o.camera_height), &renderer);
     if (!s.ok()) throw std::runtime_error("rollout: camera: " + s.message());
   }
@@ -174,6 +178,12 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
 
   // (slot) => the env's current observation-time extras recorded: state, image
   std::vector<EpisodeBuffer> slots(envs);
+  if (o.policy != RolloutPolicy::kExternal) {
+    for (EpisodeBuffer& b : slots) {
+      b.actor = std::make_unique<BuiltinActor>(BuiltinOf(o.policy), spec.low.data(),
+                                               spec.high.data(), nu);
+    }
+  }
   auto record_extras = [&](int env) {
     EpisodeData& e = slots[env].data;
     const Env& en = batch.env(env);
@@ -186,7 +196,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
     const size_t at = e.images.size();
     e.images.resize(at + image_bytes);
     if (reach) std::copy(en.target(), en.target() + 3, marker.pos);
-    const render::Status s = renderer->RenderRgb(d, &marker, reach ? 1 : 0, e.images.data() + at);
+    const render::Status s = renderer->Observe(d, &marker, reach ? 1 : 0, e.images.data() + at);
     if (!s.ok()) throw std::runtime_error("rollout: camera: " + s.message());
     summary.render_seconds += since(t0);
   };
@@ -199,7 +209,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
     b.data.index = mine[next++];
     b.data.env = env;
     b.data.seed = DeriveEnvSeed(o.seed, b.data.index);
-    b.rng.seed(DeriveEnvSeed(o.seed ^ kPolicySeedSalt, b.data.index));
+    if (b.actor) b.actor->Seed(DeriveEnvSeed(o.seed ^ kPolicySeedSalt, b.data.index));
     b.data.observations.resize(obs_size);
     if (camera) b.data.images.reserve(image_bytes * (arm->config().max_episode_steps + 1));
     const auto t0 = Clock::now();
@@ -235,19 +245,13 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
     if (o.policy == RolloutPolicy::kExternal) {
       o.external->Act(n, episodes.data(), steps.data(), last.data(), actions.data());
     } else {
+      // pid-steps follows the track reference of the observation
       for (int r = 0; r < n; ++r) {
-        EpisodeBuffer& b = slots[ids[r]];
-        for (int k = 0; k < nu; ++k) {
-          double a = 0;
-          if (o.policy == RolloutPolicy::kRandom) {
-            const double lo = std::isfinite(spec.low[k]) ? spec.low[k] : -1.0;
-            const double hi = std::isfinite(spec.high[k]) ? spec.high[k] : 1.0;
-            a = lo + (hi - lo) * Uniform01(&b.rng);
-          } else if (o.policy == RolloutPolicy::kPidSteps) {
-            a = last[static_cast<size_t>(r) * obs_size + target_field->offset + k];
-          }
-          actions[static_cast<size_t>(r) * nu + k] = a;
-        }
+        const double* reference =
+            o.policy == RolloutPolicy::kPidSteps
+                ? last.data() + static_cast<size_t>(r) * obs_size + target_field->offset
+                : nullptr;
+        slots[ids[r]].actor->Act(steps[r], reference, actions.data() + static_cast<size_t>(r) * nu);
       }
     }
     summary.policy_seconds += since(t_policy);

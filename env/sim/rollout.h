@@ -19,13 +19,16 @@
 
 #include "env/sim/batch.h"
 #include "env/sim/dataset.h"
+#include "env/sim/policy.h"
 
 namespace armenv::sim {
 
+// the built-in policies (env/sim/policy.h; pid-steps follows the track task's reference) and
+// an external one
 enum class RolloutPolicy {
-  kRandom,    // torques uniform in the effort limits (+-1 where unlimited)
-  kZero,      // zero torques
-  kPidSteps,  // position targets = the track task's reference (the paper's step responses)
+  kRandom,    // BuiltinPolicy::kRandom: torques uniform in the effort limits (+-1 where unlimited)
+  kZero,      // BuiltinPolicy::kZero: zero torques
+  kPidSteps,  // BuiltinPolicy::kPidSteps: position targets = the track task's reference
   kExternal,  // RolloutOptions::external: a recorded action file or a policy process
 };
 
@@ -49,8 +52,6 @@ struct RolloutProgress {
   double fraction = 0;  // of the work, from episodes done and the steps of those running
   double seconds = 0;   // wall time since the start
 };
-
-inline constexpr uint64_t kPolicySeedSalt = 0x5eed0f9011c7ull;
 
 struct RolloutOptions {
   int envs = 1;

@@ -1,12 +1,15 @@
-// Camera observations of the env: images of the env's current state at the configured size,
-// equal to an independent renderer's image of the same state, changing as the arm moves,
-// identical for identical episodes; every failure is an error result and the env goes on.
+// Camera observations of the env (a render::Camera over Env::data()): images of the env's current
+// state at the configured size, equal to an independent renderer's image of the same state,
+// changing as the arm moves, identical for identical episodes, the same from one camera shared by
+// many envs; every failure is an error result and the env goes on.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "env/render/camera.h"
 #include "env/render/renderer.h"
 #include "env/sim/env.h"
 
@@ -31,21 +34,32 @@ double ChangedFraction(const std::vector<uint8_t>& a, const std::vector<uint8_t>
   return static_cast<double>(changed) / (a.size() / 3);
 }
 
+// (env) => a camera of its model at the observation settings, or a failed test
+std::unique_ptr<render::Camera> CameraOf(const Env& env, int width = kWidth, int height = kHeight) {
+  std::unique_ptr<render::Camera> camera;
+  const render::Status s = render::Camera::Create(
+      env.model().mj(), render::ObservationRenderOptions(width, height), &camera);
+  EXPECT_TRUE(s.ok()) << s.message();
+  return camera;
+}
+
 TEST(CameraObservation, ImagesFollowTheEnvState) {
   Env env(Arm());
-  EXPECT_FALSE(env.has_camera());
-  EXPECT_EQ(env.image_size(), 0u);
   const render::RenderOptions options = render::ObservationRenderOptions(kWidth, kHeight);
-  render::Status s = env.EnableCamera(options);
+  std::unique_ptr<render::Camera> camera;
+  render::Status s = render::Camera::Create(env.model().mj(), options, &camera);
   ASSERT_TRUE(s.ok()) << s.message();
-  ASSERT_EQ(env.image_size(), static_cast<size_t>(kWidth * kHeight * 3));
+  ASSERT_EQ(camera->image_size(), static_cast<size_t>(kWidth * kHeight * 3));
+  EXPECT_EQ(camera->width(), kWidth);
+  EXPECT_EQ(camera->height(), kHeight);
+  EXPECT_EQ(camera->name(), render::kCameraReach);
   env.Reset(1);
 
-  std::vector<uint8_t> first(env.image_size()), later(env.image_size());
-  ASSERT_TRUE(env.ObserveImage(first.data()).ok());
+  std::vector<uint8_t> first(camera->image_size()), later(camera->image_size());
+  ASSERT_TRUE(camera->Observe(env.data(), first.data()).ok());
   // observing changes nothing: the numeric observation is the same before and after
   const std::vector<double> before = env.Observe();
-  ASSERT_TRUE(env.ObserveImage(later.data()).ok());
+  ASSERT_TRUE(camera->Observe(env.data(), later.data()).ok());
   EXPECT_EQ(env.Observe(), before);
   EXPECT_EQ(first, later);
 
@@ -58,51 +72,75 @@ TEST(CameraObservation, ImagesFollowTheEnvState) {
 
   // the arm moves to a position target: the image changes
   for (int k = 0; k < kSteps; ++k) (void)env.Step(ActionMode::kPosition, {0.8, 0.6, -0.7, 0.9, 0});
-  ASSERT_TRUE(env.ObserveImage(later.data()).ok());
+  ASSERT_TRUE(camera->Observe(env.data(), later.data()).ok());
   EXPECT_GT(ChangedFraction(first, later), kMinChangedFraction);
 }
 
 TEST(CameraObservation, SameEpisodeSameImages) {
   Env a(Arm()), b(Arm());
-  ASSERT_TRUE(a.EnableCamera(render::ObservationRenderOptions(kWidth, kHeight)).ok());
-  ASSERT_TRUE(b.EnableCamera(render::ObservationRenderOptions(kWidth, kHeight)).ok());
+  std::unique_ptr<render::Camera> ca = CameraOf(a), cb = CameraOf(b);
+  ASSERT_TRUE(ca && cb);
   a.Reset(7);
   b.Reset(7);
-  std::vector<uint8_t> ia(a.image_size()), ib(b.image_size());
+  std::vector<uint8_t> ia(ca->image_size()), ib(cb->image_size());
   for (int k = 0; k < 5; ++k) {
     (void)a.Step(ActionMode::kTorque, {5, -5, 3, 1, 0});
     (void)b.Step(ActionMode::kTorque, {5, -5, 3, 1, 0});
-    ASSERT_TRUE(a.ObserveImage(ia.data()).ok());
-    ASSERT_TRUE(b.ObserveImage(ib.data()).ok());
+    ASSERT_TRUE(ca->Observe(a.data(), ia.data()).ok());
+    ASSERT_TRUE(cb->Observe(b.data(), ib.data()).ok());
     EXPECT_EQ(ia, ib) << "step " << k;
   }
+}
+
+// one camera over many envs' states (the server's way) draws what each env's own camera draws
+TEST(CameraObservation, OneCameraDrawsManyEnvs) {
+  auto arm = Arm();
+  Env a(arm), b(arm);
+  std::unique_ptr<render::Camera> shared = CameraOf(a), own_a = CameraOf(a), own_b = CameraOf(b);
+  ASSERT_TRUE(shared && own_a && own_b);
+  a.Reset(2);
+  b.Reset(5);
+  std::vector<uint8_t> sa(shared->image_size()), sb(sa.size()), oa(sa.size()), ob(sa.size());
+  for (int k = 0; k < 8; ++k) {
+    (void)a.Step(ActionMode::kPosition, {0.8, 0.6, -0.7, 0.9, 0});
+    (void)b.Step(ActionMode::kPosition, {-0.8, -0.4, 0.7, -0.9, 0});
+    ASSERT_TRUE(shared->Observe(a.data(), sa.data()).ok());
+    ASSERT_TRUE(shared->Observe(b.data(), sb.data()).ok());
+    ASSERT_TRUE(own_a->Observe(a.data(), oa.data()).ok());
+    ASSERT_TRUE(own_b->Observe(b.data(), ob.data()).ok());
+    EXPECT_EQ(sa, oa) << "step " << k;
+    EXPECT_EQ(sb, ob) << "step " << k;
+  }
+  // the two envs are in different states, so the images tell them apart
+  EXPECT_GT(ChangedFraction(sa, sb), kMinChangedFraction);
 }
 
 TEST(CameraObservation, FailuresAreErrorResultsAndTheEnvGoesOn) {
   Env env(Arm());
   env.Reset(3);
-  std::vector<uint8_t> buffer(16);
-  render::Status s = env.ObserveImage(buffer.data());
-  EXPECT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("no camera"), std::string::npos) << s.message();
-
+  std::unique_ptr<render::Camera> camera;
   render::RenderOptions bad = render::ObservationRenderOptions(0, 84);
-  EXPECT_FALSE(env.EnableCamera(bad).ok());
-  EXPECT_FALSE(env.has_camera());
+  EXPECT_FALSE(render::Camera::Create(env.model().mj(), bad, &camera).ok());
+  EXPECT_EQ(camera, nullptr);
   bad = render::ObservationRenderOptions();
   bad.camera = "no-such-camera";
-  EXPECT_FALSE(env.EnableCamera(bad).ok());
-  EXPECT_FALSE(env.has_camera());
+  render::Status s = render::Camera::Create(env.model().mj(), bad, &camera);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("no-such-camera"), std::string::npos) << s.message();
+  EXPECT_EQ(camera, nullptr);
 
-  // the env steps as before, and a camera enabled later works
+  // the env steps as before, and a camera made later works
   StepResult r = env.Step(ActionMode::kTorque, {0, 0, 0, 0, 0});
   EXPECT_EQ(r.step_type, StepType::kMid);
-  ASSERT_TRUE(env.EnableCamera(render::ObservationRenderOptions(32, 24)).ok());
-  buffer.resize(env.image_size());
-  EXPECT_TRUE(env.ObserveImage(buffer.data()).ok());
-  EXPECT_FALSE(env.ObserveImage(nullptr).ok());
-  env.DisableCamera();
-  EXPECT_FALSE(env.ObserveImage(buffer.data()).ok());
+  camera = CameraOf(env, 32, 24);
+  ASSERT_TRUE(camera);
+  std::vector<uint8_t> buffer(camera->image_size());
+  EXPECT_EQ(buffer.size(), static_cast<size_t>(32 * 24 * 3));
+  EXPECT_TRUE(camera->Observe(env.data(), buffer.data()).ok());
+  EXPECT_FALSE(camera->Observe(env.data(), nullptr).ok());
+  s = camera->Observe(nullptr, buffer.data());
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("null mjData"), std::string::npos) << s.message();
 }
 
 }  // namespace

@@ -1,19 +1,17 @@
 // armenv agent: drive an armenv server over LCM with a simple policy through the C++ client
 // and print a summary (steps, episodes, mean return, round-trip percentiles).
-#include <armenv_msgs/announce_t.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "env/net/client.h"
-#include "env/net/wire.h"
+#include "env/net/discovery.h"
 #include "env/render/image.h"
 #include "env/sim/env.h"
+#include "env/sim/policy.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 
@@ -22,28 +20,6 @@ namespace {
 using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
 namespace net = armenv::net;
-
-// (transport, wait, key, wanted name or "") => the name of the first server heard on the
-// heartbeat channel (signed with the key when there is one; the wanted one when a name is given),
-// or ""
-std::string DiscoverServer(net::Transport* lcm, int wait_ms, const net::AuthKey& auth,
-                           const std::string& wanted = "") {
-  std::string found;
-  const int token =
-      lcm->Subscribe(net::kAnnounceChannel, [&](const std::string&, const uint8_t* d, int n) {
-        armenv_msgs::announce_t a;
-        if (found.empty() && auth.Verify(d, n) &&
-            net::SafeDecode(net::AnnounceSchema(), d, auth.PayloadSize(n), &a) ==
-                net::WireError::kNone &&
-            net::ValidServerName(a.server_name) && (wanted.empty() || a.server_name == wanted)) {
-          found = a.server_name;
-        }
-      });
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
-  while (found.empty() && std::chrono::steady_clock::now() < deadline) lcm->Handle(50);
-  lcm->Unsubscribe(token);
-  return found;
-}
 
 // (sorted values, q in [0,1]) => the q-quantile (nearest rank)
 double Quantile(const std::vector<double>& sorted, double q) {
@@ -79,7 +55,8 @@ int RunAgent(int argc, char** argv, int first) {
                   "the server's shared key: requests are signed, unsigned replies ignored");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
-  if (policy != "random" && policy != "zero" && policy != "pid-steps") {
+  armenv::sim::BuiltinPolicy builtin;
+  if (!armenv::sim::ParseBuiltinPolicy(policy, &builtin)) {
     return flags.UsageError("--policy must be random, zero or pid-steps, got '" + policy + "'");
   }
   if (envs < 1 || steps < 1) return flags.UsageError("--envs and --steps must be >= 1");
@@ -97,9 +74,9 @@ int RunAgent(int argc, char** argv, int first) {
     // a named server that is still starting (loading its model, listening for a name conflict)
     // has not subscribed yet: wait for its first heartbeat, then talk; without one the requests
     // below still try, and time out with their own message
-    DiscoverServer(&lcm, 10000, client_options.auth, name);
+    net::DiscoverServer(&lcm, 10000, client_options.auth, name);
   } else {
-    name = DiscoverServer(&lcm, 10000, client_options.auth);
+    name = net::DiscoverServer(&lcm, 10000, client_options.auth);
     if (name.empty()) {
       std::fprintf(stderr, "armenv agent: no server announced itself on %s within 10 s\n",
                    net::kAnnounceChannel);
@@ -115,7 +92,9 @@ int RunAgent(int argc, char** argv, int first) {
     return kExitInvalidInput;
   }
   // the policy's mode and bounds
-  const int8_t mode = policy == "pid-steps" ? net::kModePosition : net::kModeTorque;
+  const int8_t mode = armenv::sim::BuiltinPolicyMode(builtin) == armenv::sim::ActionMode::kPosition
+                          ? net::kModePosition
+                          : net::kModeTorque;
   int mode_index = -1;
   for (int m = 0; m < spec.num_modes; ++m) {
     if (spec.mode_ids[m] == mode) mode_index = m;
@@ -131,12 +110,14 @@ int RunAgent(int argc, char** argv, int first) {
                  mode == net::kModePosition ? "position" : "torque");
     return kExitInvalidInput;
   }
+  // one actor per env, in the bounds of the policy's mode (unbounded: +-1), each on its own RNG
   const int a = spec.action_dim;
-  std::vector<double> low(a), high(a);
-  for (int j = 0; j < a; ++j) {
-    // unbounded actions fall back to the effort limit, or 1
-    low[j] = std::isfinite(spec.action_low[mode_index][j]) ? spec.action_low[mode_index][j] : -1;
-    high[j] = std::isfinite(spec.action_high[mode_index][j]) ? spec.action_high[mode_index][j] : 1;
+  std::vector<armenv::sim::BuiltinActor> actors;
+  for (int i = 0; i < envs; ++i) {
+    actors.emplace_back(builtin, spec.action_low[mode_index].data(),
+                        spec.action_high[mode_index].data(), a);
+    actors.back().Seed(
+        armenv::sim::DeriveEnvSeed(static_cast<uint64_t>(seed) ^ armenv::sim::kPolicySeedSalt, i));
   }
 
   std::vector<int32_t> ids(envs);
@@ -145,7 +126,6 @@ int RunAgent(int argc, char** argv, int first) {
     ids[i] = i;
     seeds[i] = static_cast<int64_t>(armenv::sim::DeriveEnvSeed(static_cast<uint64_t>(seed), i));
   }
-  std::mt19937_64 rng(static_cast<uint64_t>(seed));
   std::vector<double> round_trips, image_trips;
   round_trips.reserve(steps);
   client.ResetBatch(ids, seeds);
@@ -153,19 +133,8 @@ int RunAgent(int argc, char** argv, int first) {
   std::vector<double> finished_returns;
   std::vector<std::vector<double>> actions(envs, std::vector<double>(a, 0.0));
   for (int k = 0; k < steps; ++k) {
-    for (int i = 0; i < envs; ++i) {
-      for (int j = 0; j < a; ++j) {
-        if (policy == "random") {
-          actions[i][j] = std::uniform_real_distribution<double>(low[j], high[j])(rng);
-        } else if (policy == "pid-steps") {
-          // a step sequence: mid-range, then a quarter of the range up and down every 50 steps
-          const double mid = 0.5 * (low[j] + high[j]);
-          const double amp = 0.25 * (high[j] - low[j]);
-          const int phase = (k / 50) % 4;
-          actions[i][j] = mid + (phase == 1 ? amp : phase == 3 ? -amp : 0.0);
-        }
-      }
-    }
+    // pid-steps without a reference: the policy's own step sequence
+    for (int i = 0; i < envs; ++i) actors[i].Act(k, nullptr, actions[i].data());
     const auto t0 = std::chrono::steady_clock::now();
     const armenv_msgs::batch_reply_t r = client.StepBatch(ids, mode, actions);
     round_trips.push_back(

@@ -33,20 +33,76 @@ if(ARMENV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# dependencies: every one is a Debian package (see README, scripts/install_deps.sh)
+# dependencies: every one is a Debian package (see README, scripts/install_deps.sh). The core
+# (base, mjcf, env/dynamics, env/sim, env/tune) needs the first group; each optional part is built
+# only where its own dependencies are found (README "Installing and linking armenv")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 find_package(Threads REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(console_bridge REQUIRED)
 find_package(PkgConfig REQUIRED)
-# request authentication (HMAC-SHA256): libcrypto of libssl-dev
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
-find_program(LCM_GEN lcm-gen REQUIRED)
+# render: EGL headers (libEGL itself is loaded at run time) and libpng
+find_package(PNG QUIET)
+find_path(ARMENV_EGL_INCLUDE_DIR EGL/egl.h)
+# rollout (HDF5 datasets, JSON attributes; with render for the camera images)
+find_package(nlohmann_json 3 QUIET)
+find_package(HDF5 QUIET COMPONENTS C)
+# net: LCM and lcm-gen; request authentication (HMAC-SHA256) through libcrypto of libssl-dev
+find_package(OpenSSL QUIET COMPONENTS Crypto)
+pkg_check_modules(LCM QUIET IMPORTED_TARGET lcm)
+find_program(LCM_GEN lcm-gen)
+
+set(ARMENV_HAVE_RENDER OFF)
+if(PNG_FOUND AND ARMENV_EGL_INCLUDE_DIR)
+  set(ARMENV_HAVE_RENDER ON)
+endif()
+set(ARMENV_HAVE_ROLLOUT OFF)
+if(ARMENV_HAVE_RENDER AND nlohmann_json_FOUND AND HDF5_FOUND)
+  set(ARMENV_HAVE_ROLLOUT ON)
+endif()
+set(ARMENV_HAVE_NET OFF)
+if(LCM_FOUND AND LCM_GEN AND OpenSSL_FOUND)
+  set(ARMENV_HAVE_NET ON)
+endif()
+# the libraries built, as armenv::NAME (cmake/armenvConfig.cmake.in finds what each one needs)
+set(ARMENV_LIBRARIES base textio kinematics core controllers model convert dynamics dynamics_urdf
+  dynamics_load sim tune)
+set(ARMENV_MISSING "")
+if(ARMENV_HAVE_RENDER)
+  list(APPEND ARMENV_LIBRARIES render)
+else()
+  list(APPEND ARMENV_MISSING "render (libegl-dev, libpng-dev)")
+endif()
+if(ARMENV_HAVE_ROLLOUT)
+  list(APPEND ARMENV_LIBRARIES rollout)
+else()
+  list(APPEND ARMENV_MISSING "rollout (render, libhdf5-dev, nlohmann-json3-dev)")
+endif()
+if(ARMENV_HAVE_NET)
+  list(APPEND ARMENV_LIBRARIES lcm_types net)
+else()
+  list(APPEND ARMENV_MISSING "net (liblcm-dev, liblcm-bin, libssl-dev)")
+endif()
+if(ARMENV_HAVE_NET AND ARMENV_HAVE_RENDER)
+  list(APPEND ARMENV_LIBRARIES net_sim)
+endif()
+if(ARMENV_MISSING)
+  message(STATUS "armenv: not building ${ARMENV_MISSING}; the armenv command and the tests need "
+                 "every part (scripts/install_deps.sh installs them)")
+endif()
+
+# include directories of every library: the source tree while building; once installed,
+# PREFIX/include/armenv (the folders, as in this tree) and PREFIX/include (<armenv/NAME.h>)
+set(ARMENV_INCLUDES
+  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>"
+  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armenv>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 
 # urdfdom 3.0.1 exports variables, not targets: wrap them once
 add_library(armenv_urdfdom INTERFACE)
@@ -56,12 +112,19 @@ target_link_libraries(armenv_urdfdom INTERFACE ${urdfdom_LIBRARIES})
 # libraries from the ground floor up (base, description, simulation), messages, tools, tests;
 # README "Layout" has the picture and tests/layers_test.py enforces it
 add_subdirectory(base)
-add_subdirectory(lcm_types)
+if(ARMENV_HAVE_NET)
+  add_subdirectory(lcm_types)
+endif()
 add_subdirectory(mjcf)
 add_subdirectory(env)
 add_subdirectory(tools)
 
-if(ARMENV_BUILD_TESTS)
+# the installed package: libraries, headers, armenvConfig.cmake (README "Installing and linking")
+include(cmake/install.cmake)
+
+if(ARMENV_BUILD_TESTS AND ARMENV_MISSING)
+  message(STATUS "armenv: tests skipped: they need every part")
+elseif(ARMENV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -41,8 +41,9 @@ add_custom_command(
 add_custom_target(armenv_lcm_gen DEPENDS ${lcm_outputs})
 
 # header-only target carrying the generated C++ types and liblcm (SYSTEM: generated code is
-# not held to our warning flags)
+# not held to our warning flags); installed into PREFIX/include/armenv/armenv_msgs
 add_library(armenv_lcm_types INTERFACE)
 add_dependencies(armenv_lcm_types armenv_lcm_gen)
-target_include_directories(armenv_lcm_types SYSTEM INTERFACE ${LCM_CPP_DIR})
+target_include_directories(armenv_lcm_types SYSTEM INTERFACE
+  $<BUILD_INTERFACE:${LCM_CPP_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armenv>)
 target_link_libraries(armenv_lcm_types INTERFACE PkgConfig::LCM)

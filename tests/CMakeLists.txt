@@ -74,6 +74,13 @@ add_test(NAME layers_self_test
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_layers.py --self-test)
 set_tests_properties(layers_test layers_self_test PROPERTIES LABELS unit)
 
+# the installed package used from outside (cmake --install into a fresh prefix, find_package,
+# a small consumer built and run: scripts/tests/package_test.sh, tests/package)
+add_test(NAME package_test
+  COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/tests/package_test.sh ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_test PROPERTIES LABELS package TIMEOUT 300)
+
 # the subfolders come last: they use every helper defined above
 foreach(area mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -3,7 +3,9 @@ add_library(armenv_cli STATIC common/flags.cc common/command.cc)
 target_include_directories(armenv_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_cli PUBLIC armenv_textio PRIVATE armenv_warnings)
 
-# armenv: one command, subcommands registered by the files below (ARMENV_COMMAND)
+# armenv: one command, subcommands registered by the files below (ARMENV_COMMAND); it needs every
+# optional part of the libraries
+if(NOT ARMENV_MISSING)
 add_executable(armenv
   armenv/main.cc
   armenv/dynamics_cmd.cc
@@ -24,6 +26,8 @@ target_link_libraries(armenv PRIVATE armenv_cli armenv_dynamics_load nlohmann_js
 
 # serve and agent (LCM protocol)
 target_link_libraries(armenv PRIVATE armenv_net_sim)
+install(TARGETS armenv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)

@@ -3,7 +3,7 @@ add_library(armenv_dynamics STATIC
   model.cc
   dynamics.cc
 )
-target_include_directories(armenv_dynamics PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_dynamics PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_dynamics PUBLIC Eigen3::Eigen PRIVATE armenv_warnings)
 # -O3 over the build type's -O2: GCC 12 then inlines Eigen's fixed-size products in the
 # recursions, which measured 1.4-2x faster (RNEA 1.20 -> 0.70 us on the paper arm)

@@ -11,5 +11,5 @@ add_library(armenv_tune STATIC
   ultimate.cc
   zn_rules.cc
 )
-target_include_directories(armenv_tune PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_tune PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_tune PUBLIC Eigen3::Eigen armenv_sim armenv_textio PRIVATE armenv_warnings)

@@ -11,7 +11,7 @@ add_library(armenv_convert STATIC
   urdf_to_mjcf_actuators.cc
   urdf_to_mjcf_bodies.cc
 )
-target_include_directories(armenv_convert PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_convert PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_convert
   PUBLIC armenv_urdfdom armenv_controllers
   PRIVATE armenv_model armenv_textio armenv_core tinyxml2::tinyxml2 Eigen3::Eigen armenv_warnings)

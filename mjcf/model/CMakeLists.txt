@@ -5,7 +5,7 @@ add_library(armenv_model STATIC
   table.cc
   urdf_writer.cc
 )
-target_include_directories(armenv_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armenv_model PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_model
   PUBLIC Eigen3::Eigen armenv_textio armenv_kinematics
   PRIVATE yaml-cpp tinyxml2::tinyxml2 armenv_warnings)

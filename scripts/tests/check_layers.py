@@ -32,8 +32,12 @@ LEVELS = [
     ("tools/common", 7, "flag parsing shared by the commands"),
     ("tools/armenv", 8, "the armenv command"),
     ("tools/urdf2mjcf", 8, "the urdf2mjcf command"),
+    ("include/armenv", 9, "the public headers <armenv/NAME.h>, one per library, for users"),
 ]
-SOURCE_ROOTS = ("base", "mjcf", "env", "tools")
+SOURCE_ROOTS = ("base", "mjcf", "env", "tools", "include")
+# an include of a public header, <armenv/NAME.h> or "armenv/NAME.h", is one of include/armenv
+PUBLIC_PREFIX = "armenv/"
+PUBLIC_INCLUDE = re.compile(r'^\s*#\s*include\s+[<"](armenv/[^">]+)[">]')
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
 
 
@@ -65,10 +69,12 @@ def check(root):
                     continue
                 with open(os.path.join(root, path), encoding="utf-8", errors="replace") as f:
                     for lineno, line in enumerate(f, 1):
-                        m = INCLUDE.match(line)
+                        m = INCLUDE.match(line) or PUBLIC_INCLUDE.match(line)
                         if not m:
                             continue
                         inc = m.group(1)
+                        if inc.startswith(PUBLIC_PREFIX):
+                            inc = "include/" + inc
                         if inc.split("/")[0] == "tests":
                             problems.append(f"{path}:{lineno}: includes the tests ({inc})")
                             continue
@@ -97,6 +103,8 @@ def self_test():
             "env/tune/t.cc": '#include "env/net/client.h"\n',         # beside: caught
             "env/newthing/x.cc": '#include "base/io/a.h"\n',          # unplaced: caught
             "env/sim/e.cc": '#include "tests/helpers.h"\n',           # tests: caught
+            "env/sim/p.cc": '#include <armenv/sim.h>\n',             # public header: caught
+            "include/armenv/sim.h": '#include "env/sim/e.h"\n',      # public header: fine
         }
         for rel, text in files.items():
             os.makedirs(os.path.dirname(os.path.join(root, rel)), exist_ok=True)
@@ -104,7 +112,7 @@ def self_test():
                 f.write(text)
         got = check(root)
         want = ["mjcf/model/s.cc:1:", "env/tune/t.cc:1:", "env/newthing/x.cc:1:",
-                "env/sim/e.cc:1:"]
+                "env/sim/e.cc:1:", "env/sim/p.cc:1:"]
         missing = [w for w in want if not any(p.startswith(w) for p in got)]
         extra = [p for p in got if not any(p.startswith(w) for w in want)]
         if missing or extra or len(got) != len(want):

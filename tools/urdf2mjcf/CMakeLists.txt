@@ -2,3 +2,4 @@
 add_executable(urdf2mjcf main.cc)
 target_link_libraries(urdf2mjcf PRIVATE armenv_convert armenv_cli armenv_core armenv_warnings)
 target_compile_definitions(urdf2mjcf PRIVATE ARMENV_VERSION="${PROJECT_VERSION}")
+install(TARGETS urdf2mjcf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,6 @@
+// <armenv/dynamics_load.h>, the one public header of armenv::dynamics_load: robot spec or URDF
+// file => dynamics model. Code inside armenv includes the headers below directly; README
+// "Installing and linking armenv" lists every library and its header.
+#pragma once
+
+#include "env/dynamics/load.h"

@@ -1,0 +1,9 @@
+// <armenv/model.h>, the one public header of armenv::model: robot spec -> mass properties ->
+// URDF. Code inside armenv includes the headers below directly; README "Installing and linking
+// armenv" lists every library and its header.
+#pragma once
+
+#include "mjcf/model/inertia.h"
+#include "mjcf/model/spec.h"
+#include "mjcf/model/table.h"
+#include "mjcf/model/urdf_writer.h"

@@ -1,0 +1,11 @@
+// <armenv/sim.h>, the one public header of armenv::sim: PID, the arm model, the env, the batch,
+// the built-in policies. Code inside armenv includes the headers below directly; README "Installing
+// and linking armenv" lists every library and its header.
+#pragma once
+
+#include "env/sim/arm_model.h"
+#include "env/sim/batch.h"
+#include "env/sim/env.h"
+#include "env/sim/env_config.h"
+#include "env/sim/pid.h"
+#include "env/sim/policy.h"

@@ -35,12 +35,12 @@ LAUNCHER=""
 command -v ccache >/dev/null 2>&1 && LAUNCHER="-DCMAKE_CXX_COMPILER_LAUNCHER=ccache"
 # shellcheck disable=SC2086
 cmake -S "$ROOT/tests/package" -B "$WORK/build" $GEN $LAUNCHER -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$PREFIX" >"$WORK/configure.log" || {
+  -DCMAKE_PREFIX_PATH="$PREFIX" >"$WORK/configure.log" 2>&1 || {
   cat "$WORK/configure.log" >&2
   exit 1
 }
 grep "^-- armenv" "$WORK/configure.log" || true
-cmake --build "$WORK/build" -j 2 >"$WORK/build.log" || {
+cmake --build "$WORK/build" -j 2 >"$WORK/build.log" 2>&1 || {
   cat "$WORK/build.log" >&2
   exit 1
 }

@@ -17,9 +17,10 @@
 
 namespace {
 
-// a position step is followed when the arm ends this much closer to the targets than it began
-constexpr double kMinApproach = 0.5;
-constexpr int kSteps = 60;
+// the position targets are followed when, after kSteps (3 s), the summed joint distance to them
+// is below this fraction of the initial one (measured: 0.02 on the paper arm)
+constexpr double kMinApproach = 0.1;
+constexpr int kSteps = 150;
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -75,9 +76,9 @@ int main(int argc, char** argv) {
     }
   }
   const double after = distance();
-  if (!(after < kMinApproach * before)) return Fail("the arm did not follow the position targets");
   std::printf("armenv_consumer: sim: %d pid-steps steps, distance to the targets %.4f -> %.4f\n",
               kSteps, before, after);
+  if (!(after < kMinApproach * before)) return Fail("the arm did not follow the position targets");
 
   // armenv::net
   armenv::net::LcmTransport memq("memq://");

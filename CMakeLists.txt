@@ -92,8 +92,9 @@ if(ARMENV_HAVE_NET AND ARMENV_HAVE_RENDER)
   list(APPEND ARMENV_LIBRARIES net_sim)
 endif()
 if(ARMENV_MISSING)
-  message(STATUS "armenv: not building ${ARMENV_MISSING}; the armenv command and the tests need "
-                 "every part (scripts/install_deps.sh installs them)")
+  string(JOIN ", " armenv_missing_text ${ARMENV_MISSING})
+  message(STATUS "armenv: not building ${armenv_missing_text}; the armenv command and the tests "
+                 "need every part (scripts/install_deps.sh installs them)")
 endif()
 
 # include directories of every library: the source tree while building; once installed,

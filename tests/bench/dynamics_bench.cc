@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
-include "env/dynamics/dynamics.h"
+#include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "tests/env/dynamics_kdl_chain.h"
 

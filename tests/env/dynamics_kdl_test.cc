@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-include "env/dynamics/dynamics.h"
+#include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "tests/env/dynamics_kdl_chain.h"
 #include "tests/env/dynamics_test_util.h"

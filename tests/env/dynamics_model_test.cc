@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
-include "env/dynamics/dynamics.h"
+#include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "env/dynamics/load.h"
 #include "tests/env/dynamics_test_util.h"

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
-include "env/dynamics/dynamics.h"
+#include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "mjcf/convert/convert.h"
 #include "tests/env/dynamics_test_util.h"

@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-include "env/dynamics/dynamics.h"
+#include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "tests/env/dynamics_test_util.h"
 

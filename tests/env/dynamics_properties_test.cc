@@ -7,7 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
-include "env/dynamics/dynamics.h"
+#include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "tests/env/dynamics_test_util.h"
 

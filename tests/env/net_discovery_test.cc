@@ -127,7 +127,7 @@ TEST(Discovery, NobodyAnnouncesTheWaitRunsOut) {
 
 TEST(Discovery, FindsARealServer) {
   LcmTransport lcm{"memq://"};
-  ToyBackend backend(1, 2);
+  testing::ToyBackend backend(1, 2);
   ServerOptions options{"found-me"};
   options.announce_period = 1.0;
   Server server(&backend, &lcm, options);

@@ -104,12 +104,30 @@ class Chain:
             q = np.clip(q + dq, low, high)
         return q
 
+    def plan(self, q_now, target, low, high, starts, tol=1e-3):
+        """A goal pose for a new target: the local solution from q_now when it reaches the target,
+        else the best of the solutions from every start pose (a local method stalls at a joint
+        limit, e.g. the base yaw at +pi for a target the other way round); among reaching
+        solutions, the one nearest q_now (largest joint move smallest)."""
+        best, best_key = None, None
+        for q0 in [q_now] + list(starts):
+            q = self.ik(q0, target, low, high, iters=100)
+            err = float(np.linalg.norm(self.fk(q) - target))
+            key = (max(err, tol), float(np.max(np.abs(q - q_now))))
+            if best_key is None or key < best_key:
+                best, best_key = q, key
+            if q0 is q_now and err < tol:
+                break
+        return best
+
 
 def main():
     p = _common.parser(__doc__)
     p.add_argument("--model", required=True, help="the MJCF the server runs")
     p.add_argument("--site", default="tool", help="the end-effector site")
     p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--starts", type=int, default=16,
+                   help="start poses of the global IK for each new target (0: local IK only)")
     args = p.parse_args()
     if args.episodes < 1:
         p.error("--episodes must be >= 1")
@@ -131,11 +149,22 @@ def main():
     successes, finals, steps = 0, [], []
     ep_len = np.zeros(n, dtype=int)
     prev_done = np.zeros(n, dtype=bool)
+    # the start poses of the global IK: fixed, drawn within the joint ranges from --seed
+    starts = np.random.default_rng(args.seed).uniform(low, high, size=(args.starts, n_act))
+    goal = [None] * n  # (target, goal pose) of each env's current episode
     while np.any(done_eps < quota):
         a = np.zeros((n, n_act), dtype=np.float32)
         for i in range(n):
             q = spec.field(raw[i], "qpos")[:n_act]
-            qt = chain.ik(q, spec.field(raw[i], "target"), low, high)
+            target = spec.field(raw[i], "target")
+            if args.starts == 0:
+                qt = chain.ik(q, target, low, high)
+            else:
+                # plan once per target, then refine from the plan (not from q: a local step from
+                # the current pose would pull back towards the stalled solution)
+                if goal[i] is None or not np.array_equal(goal[i][0], target):
+                    goal[i] = (np.array(target), chain.plan(q, target, low, high, starts))
+                qt = chain.ik(goal[i][1], target, low, high)
             a[i] = np.clip(2 * (qt - low) / (high - low) - 1, -1, 1)
         raw, _, term, trunc, _ = env.step(a)
         valid = ~prev_done

@@ -121,6 +121,16 @@ def test_ik_chain_of_the_paper_arm():
     q = chain.ik([0.2, 0.8, -0.5, 0.3, 0.0], goal, low, high, iters=100)
     assert np.linalg.norm(chain.fk(q) - goal) < 1e-3
     assert np.all(q >= low) and np.all(q <= high)
+    # a target "the other way round": the local IK from a base yaw near +pi stalls at the yaw's
+    # limit; the global plan (several start poses) reaches it within the ranges
+    goal = chain.fk([-3.0, 1.0, -0.8, 0.6, 0.0])
+    q_now = np.array([3.0, 1.0, -0.8, 0.6, 0.0])
+    stalled = chain.ik(q_now, goal, low, high, iters=100)
+    assert np.linalg.norm(chain.fk(stalled) - goal) > 0.1
+    starts = np.random.default_rng(0).uniform(low, high, size=(16, 5))
+    q = chain.plan(q_now, goal, low, high, starts)
+    assert np.linalg.norm(chain.fk(q) - goal) < 1e-3
+    assert np.all(q >= low) and np.all(q <= high)
 
 
 @pytest.fixture(scope="module")

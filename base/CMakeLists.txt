@@ -2,6 +2,9 @@
 #   io/          the one reader of input files, shortest round-trip number text
 #   kinematics/  DH transforms, forward kinematics, geometric Jacobians (Eigen only)
 #   mujoco/      MuJoCo handles, error/warning handlers, version check
+#   vocab/       the shared vocabulary: StatusCode/StatusError, ActionMode, JointType, FNV-1a
+#                (header only, numbered as on the wire)
+#   urdf/        urdfdom's parser with its console_bridge log captured (one capture, one mutex)
 add_library(armenv_textio STATIC io/input_file.cc io/text_io.cc)
 target_include_directories(armenv_textio PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_textio PRIVATE armenv_warnings)
@@ -13,3 +16,12 @@ target_link_libraries(armenv_kinematics PUBLIC Eigen3::Eigen PRIVATE armenv_warn
 add_library(armenv_core STATIC mujoco/mujoco_handles.cc)
 target_include_directories(armenv_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_core PUBLIC mujoco::mujoco PRIVATE armenv_textio armenv_warnings)
+
+add_library(armenv_vocab INTERFACE)
+target_include_directories(armenv_vocab INTERFACE ${PROJECT_SOURCE_DIR})
+
+find_package(console_bridge REQUIRED)
+add_library(armenv_urdf_log STATIC urdf/urdfdom_log.cc)
+target_include_directories(armenv_urdf_log PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armenv_urdf_log
+  PUBLIC armenv_urdfdom PRIVATE console_bridge::console_bridge armenv_warnings)

@@ -15,7 +15,7 @@ find_package(console_bridge REQUIRED)
 add_library(armenv_dynamics_urdf STATIC urdf_model.cc)
 target_link_libraries(armenv_dynamics_urdf
   PUBLIC armenv_dynamics
-  PRIVATE armenv_textio armenv_urdfdom console_bridge::console_bridge tinyxml2::tinyxml2 armenv_warnings)
+  PRIVATE armenv_textio armenv_urdf_log tinyxml2::tinyxml2 armenv_warnings)
 
 # spec (.yaml) or URDF file => model, for the CLI and tests (adds the spec reader's dependencies)
 add_library(armenv_dynamics_load STATIC load.cc)

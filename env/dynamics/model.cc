@@ -3,18 +3,6 @@
 
 namespace armenv::dynamics {
 
-const char* JointTypeName(JointType type) {
-  switch (type) {
-    case JointType::kRevolute:
-      return "revolute";
-    case JointType::kContinuous:
-      return "continuous";
-    case JointType::kPrismatic:
-      return "prismatic";
-  }
-  return "?";
-}
-
 std::vector<std::string> Model::JointNames() const {
   std::vector<std::string> names;
   names.reserve(bodies.size());

@@ -15,12 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "base/vocab/joint_type.h"
+
 namespace armenv::dynamics {
 
-enum class JointType { kRevolute, kContinuous, kPrismatic };
-
-// (type) => "revolute", "continuous", "prismatic"
-const char* JointTypeName(JointType type);
+// base/vocab's JointType and its names ("revolute", "continuous", "prismatic")
+using armenv::JointType;
+using armenv::JointTypeName;
 
 // one moving joint and the rigid body (its child link plus fused fixed children) it moves
 struct Body {

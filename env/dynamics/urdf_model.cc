@@ -2,7 +2,6 @@
 // the URDF -> MJCF converter, so that comparing the two catches mistakes in either.
 #include "env/dynamics/urdf_model.h"
 
-#include <console_bridge/console.h>
 #include <tinyxml2.h>
 
 #include <urdf_parser/urdf_parser.h>
@@ -13,34 +12,16 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
 #include "env/dynamics/dynamics.h"
 #include "base/io/input_file.h"
+#include "base/urdf/urdfdom_log.h"
 
 namespace armenv::dynamics {
 
 namespace {
-
-// collects urdfdom's console_bridge messages instead of printing them
-class LogCapture : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char* filename,
-           int line) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
-      if (!errors.empty()) errors += "; ";
-      errors += text;
-    }
-  }
-  std::string errors;
-};
-
-std::mutex& ConsoleBridgeMutex() {
-  static std::mutex mutex;
-  return mutex;
-}
 
 // (urdf pose) => rotation and translation
 void PoseToEigen(const urdf::Pose& pose, Eigen::Matrix3d* rotation, Eigen::Vector3d* translation) {
@@ -252,21 +233,11 @@ std::vector<std::string> JointDocumentOrder(const std::string& urdf) {
 
 Model ModelFromUrdfString(const std::string& urdf, const std::string& source_name) {
   // parse with urdfdom, capturing its log: it reports some errors only there
-  urdf::ModelInterfaceSharedPtr parsed;
+  // (base/urdf's capture: the one swap of console_bridge's process-wide handler, one mutex)
+  std::vector<std::string> logged;
+  urdf::ModelInterfaceSharedPtr parsed = urdf_io::ParseUrdfCapturingLog(urdf, &logged, nullptr);
   std::string errors;
-  {
-    std::lock_guard<std::mutex> lock(ConsoleBridgeMutex());
-    LogCapture capture;
-    console_bridge::useOutputHandler(&capture);
-    try {
-      parsed = urdf::parseURDF(urdf);
-    } catch (const std::exception& e) {
-      capture.errors += std::string(capture.errors.empty() ? "" : "; ") + e.what();
-      parsed.reset();
-    }
-    console_bridge::restorePreviousOutputHandler();
-    errors = capture.errors;
-  }
+  for (const std::string& e : logged) errors += (errors.empty() ? "" : "; ") + e;
   if (!errors.empty()) throw std::runtime_error(source_name + ": " + errors);
   if (!parsed) throw std::runtime_error(source_name + ": not a valid URDF");
   return Builder(*parsed, JointDocumentOrder(urdf), source_name).Build();

@@ -86,15 +86,6 @@ int64_t ReadInt64BigEndian(const uint8_t* data, int64_t offset) {
   return static_cast<int64_t>(v);
 }
 
-uint64_t Fnv1a64(const uint8_t* data, int64_t size, uint64_t seed) {
-  uint64_t h = seed;
-  for (int64_t i = 0; i < size; ++i) {
-    h ^= data[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 const char* WireErrorName(WireError error) {
   switch (error) {
     case WireError::kNone:

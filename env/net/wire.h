@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "base/vocab/fnv1a.h"
+
 namespace armenv::net {
 
 // LCM's UDP multicast fragments messages above 64 KB and fragments get lost; everything armenv
@@ -81,8 +83,8 @@ const char* WireErrorName(WireError error);
 // (bytes) => the big-endian int64 at `offset`; the caller checks the size first
 int64_t ReadInt64BigEndian(const uint8_t* data, int64_t offset);
 
-// (bytes) => 64-bit FNV-1a digest
-uint64_t Fnv1a64(const uint8_t* data, int64_t size, uint64_t seed = 14695981039346656037ull);
+// (bytes) => 64-bit FNV-1a digest: base/vocab's Fnv1a64
+using armenv::Fnv1a64;
 
 // generated-type helpers: (message) => its encoding. Throws std::length_error when the
 // encoding would exceed kMaxMessageBytes (the caller splits the batch instead).

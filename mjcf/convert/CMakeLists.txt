@@ -14,4 +14,4 @@ add_library(armenv_convert STATIC
 target_include_directories(armenv_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_convert
   PUBLIC armenv_urdfdom armenv_controllers
-  PRIVATE armenv_model armenv_textio armenv_core tinyxml2::tinyxml2 Eigen3::Eigen armenv_warnings)
+  PRIVATE armenv_urdf_log armenv_model armenv_textio armenv_core tinyxml2::tinyxml2 Eigen3::Eigen armenv_warnings)

@@ -1,42 +1,19 @@
 #include "mjcf/convert/urdf_reader.h"
 
-#include <console_bridge/console.h>
 #include <tinyxml2.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 
 #include "mjcf/convert/error.h"
 #include "base/io/input_file.h"
+#include "base/urdf/urdfdom_log.h"
 
 namespace armenv::convert {
 
 namespace {
-
-// console_bridge sink that keeps urdfdom's messages instead of printing them
-class CapturingHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char* filename,
-           int line) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
-      errors.push_back(text);
-    } else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
-      warnings.push_back(text);
-    }
-  }
-  std::vector<std::string> errors;
-  std::vector<std::string> warnings;
-};
-
-// console_bridge's handler and level are process-wide: one capture at a time
-std::mutex& CaptureMutex() {
-  static std::mutex mutex;
-  return mutex;
-}
 
 // (text) => the text with surrounding blanks removed
 std::string Trim(const std::string& text) {
@@ -50,23 +27,12 @@ std::string Trim(const std::string& text) {
 urdf::ModelInterfaceSharedPtr ParseWithUrdfdom(const std::string& robot_xml,
                                                std::vector<std::string>* errors,
                                                std::vector<std::string>* warnings) {
-  std::lock_guard<std::mutex> lock(CaptureMutex());
-  CapturingHandler handler;
-  const console_bridge::LogLevel old_level = console_bridge::getLogLevel();
-  console_bridge::useOutputHandler(&handler);
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);
-  urdf::ModelInterfaceSharedPtr model;
-  // urdfdom throws from a few places (the version attribute); that is an error like any other
-  try {
-    model = urdf::parseURDF(robot_xml);
-  } catch (const std::exception& e) {
-    handler.errors.push_back(e.what());
-    model.reset();
-  }
-  console_bridge::restorePreviousOutputHandler();
-  console_bridge::setLogLevel(old_level);
-  for (auto& e : handler.errors) errors->push_back(Trim(e));
-  for (auto& w : handler.warnings) warnings->push_back(Trim(w));
+  // base/urdf's capture: the one swap of console_bridge's process-wide handler, one mutex
+  std::vector<std::string> logged_errors, logged_warnings;
+  urdf::ModelInterfaceSharedPtr model =
+      urdf_io::ParseUrdfCapturingLog(robot_xml, &logged_errors, &logged_warnings);
+  for (auto& e : logged_errors) errors->push_back(Trim(e));
+  for (auto& w : logged_warnings) warnings->push_back(Trim(w));
   return model;
 }
 

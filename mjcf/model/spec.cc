@@ -22,18 +22,6 @@ SpecError::SpecError(const std::string& file, int line, int column, const std::s
       field_(field),
       message_(message) {}
 
-const char* JointTypeName(JointType type) {
-  switch (type) {
-    case JointType::kRevolute:
-      return "revolute";
-    case JointType::kContinuous:
-      return "continuous";
-    case JointType::kPrismatic:
-      return "prismatic";
-  }
-  return "?";
-}
-
 Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
@@ -229,6 +217,7 @@ JointSpec ParseJoint(const Reader& r, const YAML::Node& node, const std::string&
   j.dh.alpha = r.Number(r.Require(dh, "alpha", f_dh), f_dh + ".alpha");
   j.dh.d = r.Number(r.Require(dh, "d", f_dh), f_dh + ".d");
   j.dh.theta_offset = r.Number(r.Require(dh, "theta_offset", f_dh), f_dh + ".theta_offset");
+  j.dh.prismatic = j.type == JointType::kPrismatic;
 
   // limits
   const std::string f_lim = field + ".limits";
@@ -549,11 +538,7 @@ MassProperties LinkMassProperties(const LinkSpec& link) {
 kinematics::DhChain ChainFromSpec(const RobotSpec& spec) {
   kinematics::DhChain chain;
   for (const auto& j : spec.joints) {
-    kinematics::DhJoint row;
-    row.a = j.dh.a;
-    row.alpha = j.dh.alpha;
-    row.d = j.dh.d;
-    row.theta_offset = j.dh.theta_offset;
+    kinematics::DhJoint row = j.dh;
     row.prismatic = j.type == JointType::kPrismatic;
     chain.joints.push_back(row);
   }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "base/kinematics/dh.h"
+#include "base/vocab/joint_type.h"
 #include "mjcf/model/inertia.h"
 
 namespace armenv::model {
@@ -35,19 +36,14 @@ class SpecError : public std::runtime_error {
   std::string message_;
 };
 
-enum class JointType { kRevolute, kContinuous, kPrismatic };
+// base/vocab's JointType and its names ("revolute" / "continuous" / "prismatic")
+using armenv::JointType;
+using armenv::JointTypeName;
 
-// (type) => "revolute" / "continuous" / "prismatic"
-const char* JointTypeName(JointType type);
-
-// standard DH parameters of one joint: H(i-1,i) = Rz(θ) Tz(d) Tx(a) Rx(α) with
-// θ = theta_offset + q for revolute/continuous joints and d = d + q for prismatic joints.
-struct DhParams {
-  double a = 0;             // m
-  double alpha = 0;         // rad
-  double d = 0;             // m
-  double theta_offset = 0;  // rad
-};
+// standard DH parameters of one joint: base/kinematics' row, H(i-1,i) = Rz(θ) Tz(d) Tx(a) Rx(α)
+// with θ = theta_offset + q for revolute/continuous joints and d = d + q for prismatic joints
+// (its `prismatic` follows JointSpec::type: the loader sets it, DhChainOf reads the type)
+using DhParams = kinematics::DhJoint;
 
 struct JointSpec {
   std::string name;

@@ -20,6 +20,8 @@ import tempfile
 LEVELS = [
     ("base/io", 0, "the one input-file reader, shortest round-trip number text"),
     ("base/kinematics", 0, "DH transforms, FK, Jacobians (Eigen only)"),
+    ("base/vocab", 0, "the shared vocabulary: StatusCode, ActionMode, JointType, FNV-1a"),
+    ("base/urdf", 0, "urdfdom parsing with its console_bridge log captured (one mutex)"),
     ("base/mujoco", 1, "MuJoCo handles, error/warning handlers, version check"),
     ("mjcf/controllers", 2, "ros_control gains YAML"),
     ("mjcf/model", 2, "robot spec -> mass properties -> URDF"),

@@ -12,7 +12,7 @@ find_package(console_bridge REQUIRED)
 armenv_add_test(dynamics_noalloc_test
   SOURCES dynamics_noalloc_test.cc ${PROJECT_SOURCE_DIR}/env/dynamics/dynamics.cc
           ${PROJECT_SOURCE_DIR}/env/dynamics/model.cc ${PROJECT_SOURCE_DIR}/env/dynamics/urdf_model.cc
-  LIBS Eigen3::Eigen armenv_urdfdom console_bridge::console_bridge tinyxml2::tinyxml2 armenv_textio)
+  LIBS Eigen3::Eigen armenv_urdf_log tinyxml2::tinyxml2 armenv_textio)
 target_compile_definitions(dynamics_noalloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(dynamics_noalloc_test PRIVATE -UNDEBUG)
 armenv_add_test(dynamics_cli_test SOURCES dynamics_cli_test.cc LIBS nlohmann_json::nlohmann_json)

@@ -19,8 +19,8 @@ inline uint64_t Fnv1a64(const uint8_t* data, int64_t size, uint64_t seed = kFnv1
   return h;
 }
 inline uint64_t Fnv1a64(const std::string& bytes, uint64_t seed = kFnv1aOffset) {
-  return Fnv1a64(reinterpret_cast<const uint8_t*>(bytes.data()),
-                 static_cast<int64_t>(bytes.size()), seed);
+  return Fnv1a64(reinterpret_cast<const uint8_t*>(bytes.data()), static_cast<int64_t>(bytes.size()),
+                 seed);
 }
 
 }  // namespace armenv

@@ -12,11 +12,13 @@
 #include <utility>
 #include <vector>
 
+#include "base/vocab/status.h"
+
 namespace armenv::net {
 
-// one action mode and its per-joint bounds
-struct ActionMode {
-  int8_t id = 0;             // step_request_t::MODE_*
+// one action mode the backend offers and its per-joint bounds
+struct ModeSpec {
+  int8_t id = 0;             // base/vocab's ActionMode as on the wire (step_request_t::MODE_*)
   std::string name;          // "torque", "position", "normalized_torque", "normalized_position"
   std::vector<double> low;   // lower bound (action_dim)
   std::vector<double> high;  // upper bound (action_dim)
@@ -43,7 +45,7 @@ struct EnvSpec {
   std::vector<double> position_upper;    // rad or m (num_joints)
   std::vector<double> velocity_limit;    // rad/s or m/s, 0 = none (num_joints)
   std::vector<double> effort_limit;      // N·m or N (num_joints)
-  std::vector<ActionMode> modes;
+  std::vector<ModeSpec> modes;
   int action_dim = 0;
   int obs_dim = 0;
   std::vector<ObsField> obs_fields;
@@ -59,34 +61,28 @@ struct EnvSpec {
   std::string camera;  // the camera's name, "" without one
 };
 
-// a request-level failure with the status code the reply carries
-class BackendError : public std::runtime_error {
- public:
-  BackendError(int8_t status, const std::string& message)
-      : std::runtime_error(message), status_(status) {}
-  int8_t status() const { return status_; }
-
- private:
-  int8_t status_;
-};
-
-using ResetOptions = std::vector<std::pair<std::string, double>>;
+// a reset request's options as the wire names them (name, value), in request order; SimBackend
+// maps them onto sim::ResetOptions
+using ResetOptionValues = std::vector<std::pair<std::string, double>>;
 
 class Backend {
  public:
   virtual ~Backend() = default;
   virtual const EnvSpec& spec() const = 0;
 
-  // Before each call the server has checked: env ids in range and distinct, one seed per env
-  // (or none), option names in spec().reset_options with finite values inside their ranges
-  // (reset_option_low/high), a known mode, actions
-  // finite and of length action_dim, step only on envs that were reset. `out` arrives with
-  // num_envs/obs_dim/env_ids set and every per-env array sized; the backend fills row i for
-  // env_ids[i]. On failure it throws BackendError (or anything) and changes no env.
+  // Before each call the server has checked only the wire: at least one and at most
+  // max_envs_per_request env ids, one seed per env (or none), option names in
+  // spec().reset_options, each once, with finite values inside their ranges
+  // (reset_option_low/high), actions of length action_dim. The backend is the validating layer
+  // for the rest (SimBackend: sim::Batch and sim::Env): env ids in range and distinct, a mode
+  // it offers, finite actions, step only on envs that were reset; it throws StatusError with
+  // the code the reply carries (std::invalid_argument counts as INVALID_ARGUMENT) and then has
+  // changed no env. `out` arrives with num_envs/obs_dim/env_ids set and every per-env array
+  // sized; the backend fills row i for env_ids[i], all of it finite.
 
   // (env ids, seeds or null, options) => envs reset, first observations in out
   virtual void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-                     const ResetOptions& options, armenv_msgs::batch_reply_t* out) = 0;
+                     const ResetOptionValues& options, armenv_msgs::batch_reply_t* out) = 0;
   // (env ids, mode, actions (n x action_dim)) => one control period stepped, results in out
   virtual void Step(const std::vector<int32_t>& env_ids, int8_t mode,
                     const std::vector<std::vector<double>>& actions,
@@ -96,12 +92,12 @@ class Backend {
   // (env id in range) => out's env_id, episode_step, sim_time, width, height, channels,
   // num_bytes and pixels set to the env's current image. Any time, before a reset too; changes
   // no env. The default (a backend without a camera) throws FAILED_PRECONDITION; a rendering
-  // failure throws BackendError(INTERNAL) and the server stays up.
+  // failure throws StatusError(kInternal) and the server stays up.
   virtual void Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
     (void)env_id;
     (void)out;
-    throw BackendError(armenv_msgs::batch_reply_t::STATUS_FAILED_PRECONDITION,
-                       "this server has no camera (start it with --camera-size WxH)");
+    throw StatusError(StatusCode::kFailedPrecondition,
+                      "this server has no camera (start it with --camera-size WxH)");
   }
   // (env id) => sim time (s), joint positions, velocities and efforts (num_joints each)
   virtual void JointState(int env_id, double* time, double* position, double* velocity,

@@ -26,11 +26,7 @@ std::string Hex(int64_t v) {
   return text;
 }
 
-bool KnownStatus(int8_t s) {
-  return s == kStatusOk || s == kStatusInvalidArgument || s == kStatusNotFound ||
-         s == kStatusResourceExhausted || s == kStatusFailedPrecondition || s == kStatusAborted ||
-         s == kStatusInternal;
-}
+bool KnownStatus(int8_t s) { return StatusCodeName(static_cast<StatusCode>(s)) != nullptr; }
 
 bool Finite(const std::vector<double>& v) {
   for (double x : v) {
@@ -277,7 +273,7 @@ armenv_msgs::batch_reply_t Client::TakeBatch(int8_t kind, const std::vector<int3
 
 armenv_msgs::batch_reply_t Client::Reset(const std::vector<int32_t>& env_ids,
                                          const std::vector<int64_t>& seeds,
-                                         const ResetOptions& options) {
+                                         const ResetOptionValues& options) {
   armenv_msgs::reset_request_t r;
   r.num_envs = static_cast<int32_t>(env_ids.size());
   r.env_ids = env_ids;
@@ -388,7 +384,7 @@ std::vector<std::pair<size_t, size_t>> Chunks(size_t n, size_t chunk) {
 
 armenv_msgs::batch_reply_t Client::ResetBatch(const std::vector<int32_t>& env_ids,
                                               const std::vector<int64_t>& seeds,
-                                              const ResetOptions& options) {
+                                              const ResetOptionValues& options) {
   if (!seeds.empty() && seeds.size() != env_ids.size()) {
     throw std::invalid_argument(std::to_string(seeds.size()) + " seeds for " +
                                 std::to_string(env_ids.size()) + " envs");

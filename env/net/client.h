@@ -39,15 +39,14 @@ struct ClientOptions {
   AuthKey auth{};           // with a key: requests are signed, unsigned replies ignored
 };
 
-// the server answered with a status other than OK
-class RequestError : public std::runtime_error {
+// the server answered with a status other than OK: a StatusError whose code() is the reply's
+// status, what() "NAME: message"
+class RequestError : public StatusError {
  public:
   RequestError(int8_t status, const std::string& message)
-      : std::runtime_error(StatusName(status) + ": " + message), status_(status) {}
-  int8_t status() const { return status_; }
-
- private:
-  int8_t status_;
+      : StatusError(static_cast<StatusCode>(status), StatusName(status) + ": " + message) {}
+  // the reply's status as the wire carries it
+  int8_t status() const { return static_cast<int8_t>(code()); }
 };
 
 // a reply that contradicts its request or the spec (wrong env ids or sizes, non-finite values,
@@ -92,7 +91,7 @@ class Client {
   // first observations
   armenv_msgs::batch_reply_t Reset(const std::vector<int32_t>& env_ids,
                                    const std::vector<int64_t>& seeds = {},
-                                   const ResetOptions& options = {});
+                                   const ResetOptionValues& options = {});
   // (env ids, mode, actions (n x action_dim)) => step results
   armenv_msgs::batch_reply_t Step(const std::vector<int32_t>& env_ids, int8_t mode,
                                   const std::vector<std::vector<double>>& actions);
@@ -108,7 +107,7 @@ class Client {
   // the results are concatenated in the order of env_ids.
   armenv_msgs::batch_reply_t ResetBatch(const std::vector<int32_t>& env_ids,
                                         const std::vector<int64_t>& seeds = {},
-                                        const ResetOptions& options = {});
+                                        const ResetOptionValues& options = {});
   armenv_msgs::batch_reply_t StepBatch(const std::vector<int32_t>& env_ids, int8_t mode,
                                        const std::vector<std::vector<double>>& actions);
   armenv_msgs::batch_reply_t ObserveBatch(const std::vector<int32_t>& env_ids);

@@ -7,22 +7,7 @@
 namespace armenv::net {
 
 std::string StatusName(int8_t status) {
-  switch (status) {
-    case kStatusOk:
-      return "OK";
-    case kStatusInvalidArgument:
-      return "INVALID_ARGUMENT";
-    case kStatusNotFound:
-      return "NOT_FOUND";
-    case kStatusResourceExhausted:
-      return "RESOURCE_EXHAUSTED";
-    case kStatusFailedPrecondition:
-      return "FAILED_PRECONDITION";
-    case kStatusAborted:
-      return "ABORTED";
-    case kStatusInternal:
-      return "INTERNAL";
-  }
+  if (const char* name = StatusCodeName(static_cast<StatusCode>(status))) return name;
   return "UNKNOWN(" + std::to_string(status) + ")";
 }
 

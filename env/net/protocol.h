@@ -7,23 +7,36 @@
 #include <cstdint>
 #include <string>
 
+#include "base/vocab/action_mode.h"
+#include "base/vocab/status.h"
+
 namespace armenv::net {
 
 // the shared heartbeat channel every server announces itself on (announce_t)
 inline constexpr const char* kAnnounceChannel = "ARMENV_ANNOUNCE";
 
-// status codes (batch_reply_t::STATUS_*, numbered as gRPC's canonical codes)
-inline constexpr int8_t kStatusOk = armenv_msgs::batch_reply_t::STATUS_OK;
-inline constexpr int8_t kStatusInvalidArgument =
-    armenv_msgs::batch_reply_t::STATUS_INVALID_ARGUMENT;
-inline constexpr int8_t kStatusNotFound = armenv_msgs::batch_reply_t::STATUS_NOT_FOUND;
+// status codes: base/vocab's StatusCode as the int8_t a message carries (the wire's
+// batch_reply_t::STATUS_*, numbered as gRPC's canonical codes; checked below)
+inline constexpr int8_t kStatusOk = static_cast<int8_t>(StatusCode::kOk);
+inline constexpr int8_t kStatusInvalidArgument = static_cast<int8_t>(StatusCode::kInvalidArgument);
+inline constexpr int8_t kStatusNotFound = static_cast<int8_t>(StatusCode::kNotFound);
 inline constexpr int8_t kStatusResourceExhausted =
-    armenv_msgs::batch_reply_t::STATUS_RESOURCE_EXHAUSTED;
+    static_cast<int8_t>(StatusCode::kResourceExhausted);
 inline constexpr int8_t kStatusFailedPrecondition =
-    armenv_msgs::batch_reply_t::STATUS_FAILED_PRECONDITION;
+    static_cast<int8_t>(StatusCode::kFailedPrecondition);
 // a stale or reused request_id (a sequencing conflict of the client's session): nothing done
-inline constexpr int8_t kStatusAborted = armenv_msgs::batch_reply_t::STATUS_ABORTED;
-inline constexpr int8_t kStatusInternal = armenv_msgs::batch_reply_t::STATUS_INTERNAL;
+inline constexpr int8_t kStatusAborted = static_cast<int8_t>(StatusCode::kAborted);
+inline constexpr int8_t kStatusInternal = static_cast<int8_t>(StatusCode::kInternal);
+static_assert(kStatusOk == armenv_msgs::batch_reply_t::STATUS_OK &&
+                  kStatusInvalidArgument == armenv_msgs::batch_reply_t::STATUS_INVALID_ARGUMENT &&
+                  kStatusNotFound == armenv_msgs::batch_reply_t::STATUS_NOT_FOUND &&
+                  kStatusResourceExhausted ==
+                      armenv_msgs::batch_reply_t::STATUS_RESOURCE_EXHAUSTED &&
+                  kStatusFailedPrecondition ==
+                      armenv_msgs::batch_reply_t::STATUS_FAILED_PRECONDITION &&
+                  kStatusAborted == armenv_msgs::batch_reply_t::STATUS_ABORTED &&
+                  kStatusInternal == armenv_msgs::batch_reply_t::STATUS_INTERNAL,
+              "base/vocab/status.h and batch_reply_t.lcm disagree");
 
 // lcm-gen's constants are `static const` members without out-of-class definitions, so they
 // cannot be bound to a reference (vector::assign, EXPECT_EQ): use these copies instead
@@ -33,17 +46,20 @@ inline constexpr int8_t kKindObserve = armenv_msgs::batch_reply_t::KIND_OBSERVE;
 inline constexpr int8_t kStepFirst = armenv_msgs::batch_reply_t::STEP_FIRST;
 inline constexpr int8_t kStepMid = armenv_msgs::batch_reply_t::STEP_MID;
 inline constexpr int8_t kStepLast = armenv_msgs::batch_reply_t::STEP_LAST;
-// action modes (step_request_t::MODE_*)
-inline constexpr int8_t kModePosition = 1;
-inline constexpr int8_t kModeTorque = 2;
-inline constexpr int8_t kModeNormalizedPosition = 3;
-inline constexpr int8_t kModeNormalizedTorque = 4;
+// action modes: base/vocab's ActionMode as the int8_t a step_request_t carries (MODE_*)
+inline constexpr int8_t kModePosition = static_cast<int8_t>(ActionMode::kPosition);
+inline constexpr int8_t kModeTorque = static_cast<int8_t>(ActionMode::kTorque);
+inline constexpr int8_t kModeNormalizedPosition =
+    static_cast<int8_t>(ActionMode::kNormalizedPosition);
+inline constexpr int8_t kModeNormalizedTorque = static_cast<int8_t>(ActionMode::kNormalizedTorque);
 static_assert(kModePosition == armenv_msgs::step_request_t::MODE_POSITION &&
-              kModeTorque == armenv_msgs::step_request_t::MODE_TORQUE &&
-              kModeNormalizedPosition == armenv_msgs::step_request_t::MODE_NORMALIZED_POSITION &&
-              kModeNormalizedTorque == armenv_msgs::step_request_t::MODE_NORMALIZED_TORQUE);
+                  kModeTorque == armenv_msgs::step_request_t::MODE_TORQUE &&
+                  kModeNormalizedPosition ==
+                      armenv_msgs::step_request_t::MODE_NORMALIZED_POSITION &&
+                  kModeNormalizedTorque == armenv_msgs::step_request_t::MODE_NORMALIZED_TORQUE,
+              "base/vocab/action_mode.h and step_request_t.lcm disagree");
 
-// (status code) => "OK", "INVALID_ARGUMENT", ... ("UNKNOWN(n)" otherwise)
+// (status code) => StatusCodeName's "OK", "INVALID_ARGUMENT", ... ("UNKNOWN(n)" otherwise)
 std::string StatusName(int8_t status);
 
 // the channels of one server, all under "ARMENV/<server name>/"

@@ -8,6 +8,7 @@
 #include <armenv_msgs/status_request_t.hpp>
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -56,15 +57,6 @@ std::string Number(double v) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.17g", v);
   return text;
-}
-
-std::string ModeList(const EnvSpec& spec) {
-  std::string out;
-  for (const ActionMode& m : spec.modes) {
-    if (!out.empty()) out += ", ";
-    out += m.name + "=" + std::to_string(m.id);
-  }
-  return out;
 }
 
 }  // namespace
@@ -118,8 +110,6 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
                                 " RGB image does not fit in one 64 KB message (at most " +
                                 std::to_string(kMaxImageBytes / 3) + " pixels, e.g. 140x140)");
   }
-  was_reset_.assign(spec.num_envs, 0);
-  id_marks_.assign(spec.num_envs, 0);
   BuildSpecReply();
 
   // raw-bytes subscriptions: decoding happens here, after validation; the heartbeat channel
@@ -427,8 +417,7 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
   return Encode(r);
 }
 
-std::string Server::CheckEnvIds(const std::vector<int32_t>& ids, int8_t* status) {
-  const int num_envs = backend_->spec().num_envs;
+std::string Server::CheckEnvCount(const std::vector<int32_t>& ids, int8_t* status) {
   if (ids.empty()) {
     *status = kStatusInvalidArgument;
     return "the request names no env";
@@ -438,25 +427,7 @@ std::string Server::CheckEnvIds(const std::vector<int32_t>& ids, int8_t* status)
     return std::to_string(ids.size()) + " envs in one request; at most " +
            std::to_string(max_envs_per_request_) + " fit in a reply (split the batch)";
   }
-  std::string error;
-  for (int32_t id : ids) {
-    if (id < 0 || id >= num_envs) {
-      *status = kStatusNotFound;
-      error = "unknown env id " + std::to_string(id) + " (this server hosts envs 0.." +
-              std::to_string(num_envs - 1) + ")";
-      break;
-    }
-    if (id_marks_[id]) {
-      *status = kStatusInvalidArgument;
-      error = "env id " + std::to_string(id) + " appears twice";
-      break;
-    }
-    id_marks_[id] = 1;
-  }
-  for (int32_t id : ids) {
-    if (id >= 0 && id < num_envs) id_marks_[id] = 0;
-  }
-  return error;
+  return "";
 }
 
 std::vector<uint8_t> Server::Process(Kind kind, int64_t client_id, int64_t request_id, bool* ok) {
@@ -491,9 +462,10 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
                                     : kind == Kind::kStep ? step_.env_ids
                                                           : observe_.env_ids;
   int8_t status = kStatusOk;
-  if (std::string e = CheckEnvIds(ids, &status); !e.empty()) return fail(status, e);
+  if (std::string e = CheckEnvCount(ids, &status); !e.empty()) return fail(status, e);
 
-  // request-specific checks: everything is checked before anything changes
+  // the request's shape against the spec (the backend validates what it asks of the envs):
+  // everything is checked before anything changes
   if (kind == Kind::kReset) {
     if (reset_.num_seeds != 0 && reset_.num_seeds != reset_.num_envs) {
       return fail(kStatusInvalidArgument, std::to_string(reset_.num_seeds) + " seeds for " +
@@ -533,33 +505,10 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
       reset_options_.emplace_back(name, value);
     }
   } else if (kind == Kind::kStep) {
-    bool known_mode = false;
-    for (const ActionMode& m : spec.modes) known_mode |= m.id == step_.mode;
-    if (!known_mode) {
-      return fail(kStatusInvalidArgument, "unknown action mode " + std::to_string(step_.mode) +
-                                              " (known: " + ModeList(spec) + ")");
-    }
+    // the wire's actions array must have the spec's row length to reach the backend
     if (step_.action_dim != spec.action_dim) {
       return fail(kStatusInvalidArgument, "action length " + std::to_string(step_.action_dim) +
                                               ", expected " + std::to_string(spec.action_dim));
-    }
-    for (int i = 0; i < step_.num_envs; ++i) {
-      for (int j = 0; j < step_.action_dim; ++j) {
-        if (!std::isfinite(step_.actions[i][j])) {
-          return fail(
-              kStatusInvalidArgument,
-              "env " + std::to_string(ids[i]) + ": action[" + std::to_string(j) + "]" +
-                  (j < static_cast<int>(spec.joint_names.size()) ? " (" + spec.joint_names[j] + ")"
-                                                                 : std::string()) +
-                  " is not finite");
-        }
-      }
-    }
-    for (int32_t id : ids) {
-      if (!was_reset_[id]) {
-        return fail(kStatusFailedPrecondition,
-                    "env " + std::to_string(id) + " is stepped before its first reset");
-      }
     }
   }
 
@@ -587,7 +536,6 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   try {
     if (kind == Kind::kReset) {
       backend_->Reset(ids, reset_.num_seeds ? &reset_.seeds : nullptr, reset_options_, &batch_);
-      for (int32_t id : ids) was_reset_[id] = 1;
       counters_.env_resets += n;
     } else if (kind == Kind::kStep) {
       backend_->Step(ids, step_.mode, step_.actions, &batch_);
@@ -595,20 +543,18 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
     } else {
       backend_->Observe(ids, &batch_);
     }
-  } catch (const BackendError& e) {
-    return fail(e.status(), e.what());
+  } catch (const StatusError& e) {
+    return fail(static_cast<int8_t>(e.code()), e.what());
   } catch (const std::invalid_argument& e) {
     return fail(kStatusInvalidArgument, e.what());
   }
-  // no NaN ever leaves the server (the env guarantees it; this guards the guarantee)
+  // no NaN ever leaves the server: the backend guarantees it (sim::Env guards its state once)
+#ifndef NDEBUG
   for (int i = 0; i < n; ++i) {
-    bool finite = std::isfinite(batch_.reward[i]) && std::isfinite(batch_.discount[i]);
-    for (double v : batch_.observation[i]) finite &= std::isfinite(v);
-    if (!finite) {
-      return fail(kStatusInternal,
-                  "env " + std::to_string(ids[i]) + " produced a non-finite observation");
-    }
+    assert(std::isfinite(batch_.reward[i]) && std::isfinite(batch_.discount[i]));
+    for (double v : batch_.observation[i]) assert(std::isfinite(v));
   }
+#endif
   *ok = true;
   return Encode(batch_);
 }
@@ -634,8 +580,8 @@ std::vector<uint8_t> Server::ProcessImage(int64_t client_id, int64_t request_id,
   image_reply_.spec_hash = spec_hash_;
   try {
     backend_->Image(id, &image_reply_);
-  } catch (const BackendError& e) {
-    return fail(e.status(), e.what());
+  } catch (const StatusError& e) {
+    return fail(static_cast<int8_t>(e.code()), e.what());
   }
   // the backend's image must be what the spec announced, or the client would misread it
   const int64_t expected = static_cast<int64_t>(spec.image_width) * spec.image_height * 3;

@@ -12,6 +12,12 @@
 // evicted while it was used within the retry horizon: when every entry is that recent, a new
 // client gets RESOURCE_EXHAUSTED and nothing acts. An evicted session leaves a tombstone (its
 // last request_id), so a late retry of it gets ABORTED instead of acting again.
+// Validation: the server checks only the wire and what exactly-once needs: bytes (wire.h),
+// HMAC, incarnation, request ids, how many envs fit in one reply, the shape of a request against
+// the spec (one seed per env, action_dim, reset option names, values and ranges as the spec
+// announces them). What the request asks of the envs (ids in range and distinct, the mode, finite
+// actions, step before reset) the backend validates: for SimBackend that is sim::Batch and
+// sim::Env, the one validating layer. The backend's StatusError is the reply's status as it is.
 // Identity: a random incarnation id per server, in every reply and heartbeat; a request
 // addressed to another incarnation gets FAILED_PRECONDITION. A server that hears another
 // announce its name stops (the younger of the two; Run returns and conflict() says why).
@@ -144,8 +150,9 @@ class Server {
   void Publish(const std::string& channel, const std::vector<uint8_t>& bytes);
   // (channel, bytes) => published, signed with a key
   void Send(const std::string& channel, const std::vector<uint8_t>& bytes);
-  // (env ids) => "" when all are in range and distinct, else the error (status in *status)
-  std::string CheckEnvIds(const std::vector<int32_t>& ids, int8_t* status);
+  // (env ids) => "" when there are some and they fit in one reply, else the error (status in
+  // *status); range and repeats are the backend's to check
+  std::string CheckEnvCount(const std::vector<int32_t>& ids, int8_t* status);
   // (client id, now) => its session, a new one, or null when the cache is full of sessions
   // used within the retry horizon
   ClientEntry* FindOrAddClient(int64_t client_id, double now_s);
@@ -172,8 +179,6 @@ class Server {
   int64_t incarnation_id_ = 0;
   std::string conflict_;
   bool requests_subscribed_ = false;
-  std::vector<uint8_t> was_reset_;  // per env: 1 once reset (num_envs)
-  std::vector<uint8_t> id_marks_;   // scratch for the distinct-id check (num_envs)
   // decoded requests and the reply, reused between messages
   armenv_msgs::reset_request_t reset_;
   armenv_msgs::step_request_t step_;
@@ -181,7 +186,7 @@ class Server {
   armenv_msgs::batch_reply_t batch_;
   armenv_msgs::image_request_t image_request_;
   armenv_msgs::image_reply_t image_reply_;
-  ResetOptions reset_options_;
+  ResetOptionValues reset_options_;
   int32_t spec_protocol_version_ = 0;  // of the spec request being processed
   int64_t request_incarnation_ = 0;    // incarnation_id of the request being processed
   // stream and heartbeat clocks, s

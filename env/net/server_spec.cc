@@ -36,7 +36,7 @@ void Server::BuildSpecReply() {
   r.mode_names.clear();
   r.action_low.clear();
   r.action_high.clear();
-  for (const ActionMode& m : spec.modes) {
+  for (const ModeSpec& m : spec.modes) {
     r.mode_ids.push_back(m.id);
     r.mode_names.push_back(m.name);
     r.action_low.push_back(m.low);
@@ -78,7 +78,7 @@ void Server::BuildSpecReply() {
   check(r.position_upper.size(), r.num_joints, "position_upper");
   check(r.velocity_limit.size(), r.num_joints, "velocity_limit");
   check(r.effort_limit.size(), r.num_joints, "effort_limit");
-  for (const ActionMode& m : spec.modes) {
+  for (const ModeSpec& m : spec.modes) {
     check(m.low.size(), r.action_dim, "an action mode's low bound");
     check(m.high.size(), r.action_dim, "an action mode's high bound");
   }

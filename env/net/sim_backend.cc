@@ -12,18 +12,6 @@ namespace {
 constexpr double kUnlimitedHingeReset = 2 * M_PI;
 constexpr double kUnlimitedSlideReset = 1000;
 
-int8_t StatusOf(sim::EnvErrorCode code) {
-  switch (code) {
-    case sim::EnvErrorCode::kInvalidArgument:
-      return kStatusInvalidArgument;
-    case sim::EnvErrorCode::kNotFound:
-      return kStatusNotFound;
-    case sim::EnvErrorCode::kFailedPrecondition:
-      return kStatusFailedPrecondition;
-  }
-  return kStatusInternal;
-}
-
 // (model, numeric name) => its first value, or `fallback` when the model has no such numeric
 double CustomNumeric(const mjModel* m, const std::string& name, double fallback) {
   const int id = mj_name2id(m, mjOBJ_NUMERIC, name.c_str());
@@ -56,16 +44,14 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
     spec_.effort_limit.push_back(std::max(std::fabs(j.effort_low), std::fabs(j.effort_high)));
   }
   // torque always; position when every joint has gains
-  auto add_mode = [&](sim::ActionMode mode, int8_t id) {
+  auto add_mode = [&](ActionMode mode) {
     const sim::ActionSpec& a = model_->action_spec(mode);
-    spec_.modes.push_back({id, sim::ActionModeName(mode), a.low, a.high});
+    spec_.modes.push_back({static_cast<int8_t>(mode), ActionModeName(mode), a.low, a.high});
   };
-  add_mode(sim::ActionMode::kTorque, kModeTorque);
-  if (model_->has_gains()) add_mode(sim::ActionMode::kPosition, kModePosition);
-  if (model_->effort_limited()) add_mode(sim::ActionMode::kNormalizedTorque, kModeNormalizedTorque);
-  if (model_->has_gains()) {
-    add_mode(sim::ActionMode::kNormalizedPosition, kModeNormalizedPosition);
-  }
+  add_mode(ActionMode::kTorque);
+  if (model_->has_gains()) add_mode(ActionMode::kPosition);
+  if (model_->effort_limited()) add_mode(ActionMode::kNormalizedTorque);
+  if (model_->has_gains()) add_mode(ActionMode::kNormalizedPosition);
   spec_.action_dim = model_->nu();
   const sim::ObservationSpec& obs = model_->observation_spec();
   spec_.obs_dim = obs.size;
@@ -102,7 +88,7 @@ void SimBackend::CopyObservations(int n, armenv_msgs::batch_reply_t* out) const 
 }
 
 void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-                       const ResetOptions& options, armenv_msgs::batch_reply_t* out) {
+                       const ResetOptionValues& options, armenv_msgs::batch_reply_t* out) {
   const int n = static_cast<int>(env_ids.size());
   const mjModel* m = model_->mj();
   // options: one ResetOptions shared by every env of the request
@@ -124,8 +110,8 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
     }
   }
   if (target_given != 0 && target_given != 3) {
-    throw BackendError(kStatusInvalidArgument,
-                       "give all of target_x, target_y, target_z or none of them");
+    throw StatusError(StatusCode::kInvalidArgument,
+                      "give all of target_x, target_y, target_z or none of them");
   }
   if (target_given == 3) shared.target = target;
   reset_options_.assign(n, shared);
@@ -136,12 +122,8 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
     for (int i = 0; i < n; ++i) seeds_[i] = static_cast<uint64_t>((*seeds)[i]);
   }
   obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
-  try {
-    batch_.Reset(env_ids.data(), n, seeds ? seeds_.data() : nullptr, reset_options_.data(),
-                 obs_.data());
-  } catch (const sim::EnvError& e) {
-    throw BackendError(StatusOf(e.code()), e.what());
-  }
+  batch_.Reset(env_ids.data(), n, seeds ? seeds_.data() : nullptr, reset_options_.data(),
+               obs_.data());
   CopyObservations(n, out);
   for (int i = 0; i < n; ++i) out->step_type[i] = kStepFirst;
 }
@@ -155,16 +137,9 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
   for (int i = 0; i < n; ++i) std::copy(actions[i].begin(), actions[i].end(), &actions_[i * a]);
   results_.resize(n);
   obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
-  const sim::ActionMode sim_mode =
-      mode == kModePosition             ? sim::ActionMode::kPosition
-      : mode == kModeNormalizedTorque   ? sim::ActionMode::kNormalizedTorque
-      : mode == kModeNormalizedPosition ? sim::ActionMode::kNormalizedPosition
-                                        : sim::ActionMode::kTorque;
-  try {
-    batch_.Step(env_ids.data(), n, sim_mode, actions_.data(), n * a, results_.data(), obs_.data());
-  } catch (const sim::EnvError& e) {
-    throw BackendError(StatusOf(e.code()), e.what());
-  }
+  // the wire's mode number is the ActionMode; Batch refuses one the model cannot serve
+  batch_.Step(env_ids.data(), n, static_cast<ActionMode>(mode), actions_.data(), n * a,
+              results_.data(), obs_.data());
   CopyObservations(n, out);
   for (int i = 0; i < n; ++i) {
     const sim::StepResult& r = results_[i];
@@ -182,11 +157,7 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
 void SimBackend::Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) {
   const int n = static_cast<int>(env_ids.size());
   obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
-  try {
-    batch_.Observe(env_ids.data(), n, obs_.data());
-  } catch (const sim::EnvError& e) {
-    throw BackendError(StatusOf(e.code()), e.what());
-  }
+  batch_.Observe(env_ids.data(), n, obs_.data());
   CopyObservations(n, out);
   for (int i = 0; i < n; ++i) {
     const sim::Env& env = batch_.env(env_ids[i]);
@@ -224,8 +195,8 @@ void SimBackend::Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
   // mj_kinematics), which is what the renderer needs
   const render::Status s = camera_->RenderRgb(env.data(), out->pixels.data());
   if (!s.ok()) {
-    throw BackendError(kStatusInternal,
-                       "env " + std::to_string(env_id) + ": rendering failed: " + s.message());
+    throw StatusError(StatusCode::kInternal,
+                      "env " + std::to_string(env_id) + ": rendering failed: " + s.message());
   }
 }
 

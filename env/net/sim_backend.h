@@ -10,7 +10,8 @@
 //   - a reset without seeds continues each env's own RNG stream (Env::ResetUnseeded), the
 //     stream of its last seed, or DeriveEnvSeed(base, i) before any: reset(seed=s) then reset()
 //     is reproducible, and an unseeded reset is the episode an autoreset would have begun;
-//   - EnvError codes become the matching status codes;
+//   - sim's StatusError is the reply's status as it is (one StatusCode, numbered as on the wire);
+//     Batch and Env validate the ids, the mode and the actions (the server checks the wire);
 //   - camera images (EnableCamera): one offscreen renderer shared by all envs, drawing env i's
 //     current state on request; its failures are INTERNAL error replies, never a crash.
 #pragma once
@@ -34,7 +35,7 @@ class SimBackend : public Backend {
 
   const EnvSpec& spec() const override { return spec_; }
   void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-             const ResetOptions& options, armenv_msgs::batch_reply_t* out) override;
+             const ResetOptionValues& options, armenv_msgs::batch_reply_t* out) override;
   void Step(const std::vector<int32_t>& env_ids, int8_t mode,
             const std::vector<std::vector<double>>& actions,
             armenv_msgs::batch_reply_t* out) override;

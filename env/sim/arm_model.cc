@@ -10,6 +10,7 @@
 #include "mjcf/controllers/ros_controllers.h"
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/vocab/fnv1a.h"
 
 namespace armenv::sim {
 
@@ -27,15 +28,6 @@ std::string ReadFile(const std::string& path, const char* what) {
     throw std::invalid_argument(path + ": cannot read the " + what + ": " + e);
   }
   return text;
-}
-
-// (bytes) => FNV-1a 64-bit hash
-uint64_t Fnv1a(const std::string& bytes, uint64_t hash = 14695981039346656037ull) {
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  return hash;
 }
 
 std::string Hex16(uint64_t v) {
@@ -93,19 +85,6 @@ std::string NameOf(const mjModel* m, int type, int id) {
 }
 
 }  // namespace
-
-const char* ActionModeName(ActionMode mode) {
-  switch (mode) {
-    case ActionMode::kPosition:
-      return "position";
-    case ActionMode::kNormalizedTorque:
-      return "normalized_torque";
-    case ActionMode::kNormalizedPosition:
-      return "normalized_position";
-    default:
-      return "torque";
-  }
-}
 
 const ObservationField* ObservationSpec::Find(const std::string& name) const {
   for (const auto& f : fields) {
@@ -167,7 +146,7 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   model_ = std::move(model);
   config_ = config;
   mjModel* m = model_.get();
-  model_hash_ = Hex16(Fnv1a(hash_input));
+  model_hash_ = Hex16(Fnv1a64(hash_input));
 
   // timing: the env's timestep replaces the MJCF's; the control period must divide exactly
   m->opt.timestep = config.timestep;

@@ -22,30 +22,18 @@
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
+#include "base/vocab/action_mode.h"
 #include "env/sim/env_config.h"
 #include "env/sim/pid.h"
 
 namespace armenv::sim {
 
-// how an action is interpreted; chosen per step request
-enum class ActionMode : int8_t {
-  kTorque = 0,    // effort per actuated joint, N·m (hinge) or N (slide), before the effort clamp
-  kPosition = 1,  // PID target per actuated joint, rad or m (within the position bounds)
-  // a value in [-1, 1] per actuated joint, mapped linearly onto the torque bounds (the effort
-  // limits: -1 -> low, 1 -> high); offered when every effort limit is finite
-  kNormalizedTorque = 2,
-  // a value in [-1, 1] per actuated joint, mapped linearly onto the position bounds
-  kNormalizedPosition = 3,
-};
-// "torque" | "position" | "normalized_torque" | "normalized_position"
-const char* ActionModeName(ActionMode mode);
-// (mode) => whether the action drives the position PID (position and normalized_position)
-inline bool IsPositionMode(ActionMode mode) {
-  return mode == ActionMode::kPosition || mode == ActionMode::kNormalizedPosition;
-}
-inline bool IsNormalizedMode(ActionMode mode) {
-  return mode == ActionMode::kNormalizedTorque || mode == ActionMode::kNormalizedPosition;
-}
+// how an action is interpreted, chosen per step request: base/vocab's ActionMode, numbered as
+// on the wire
+using armenv::ActionMode;
+using armenv::ActionModeName;
+using armenv::IsNormalizedMode;
+using armenv::IsPositionMode;
 
 // one actuated joint, resolved once
 struct ActuatedJoint {

@@ -98,12 +98,12 @@ class WorkerPool {
 namespace {
 
 [[noreturn]] void Invalid(const std::string& message) {
-  throw EnvError(EnvErrorCode::kInvalidArgument, message);
+  throw StatusError(StatusCode::kInvalidArgument, message);
 }
 
 // (env id, error) => the same error with "env ID: " in front
-[[noreturn]] void Rethrow(int id, const EnvError& e) {
-  throw EnvError(e.code(), "env " + std::to_string(id) + ": " + e.what());
+[[noreturn]] void Rethrow(int id, const StatusError& e) {
+  throw StatusError(e.code(), "env " + std::to_string(id) + ": " + e.what());
 }
 
 }  // namespace
@@ -130,9 +130,9 @@ Batch::~Batch() = default;
 
 const Env& Batch::env(int id) const {
   if (id < 0 || id >= num_envs()) {
-    throw EnvError(EnvErrorCode::kNotFound, "unknown env id " + std::to_string(id) +
-                                                " (the batch has " + std::to_string(num_envs()) +
-                                                " envs)");
+    throw StatusError(StatusCode::kNotFound, "unknown env id " + std::to_string(id) +
+                                                 " (the batch has envs 0.." +
+                                                 std::to_string(num_envs() - 1) + ")");
   }
   return envs_[id];
 }
@@ -163,20 +163,17 @@ void Batch::Reset(const int* env_ids, int n, const uint64_t* seeds, const ResetO
     for (int r = 0; r < n; ++r) {
       try {
         envs_[env_ids[r]].ValidateResetOptions(options[r]);
-      } catch (const EnvError& e) {
+      } catch (const StatusError& e) {
         Rethrow(env_ids[r], e);
       }
     }
   }
   const int obs_size = observation_size();
+  // the defaults are valid for every model; the options were validated above
   static const ResetOptions kDefaults;
   pool_->ParallelFor(n, [&](int r) {
     Env& e = envs_[env_ids[r]];
-    if (seeds) {
-      e.Reset(seeds[r], options ? options[r] : kDefaults);
-    } else {
-      e.ResetUnseeded(options ? options[r] : kDefaults);
-    }
+    e.ResetValidated(seeds ? seeds + r : nullptr, options ? options[r] : kDefaults);
     if (obs_out) e.Observe(obs_out + static_cast<size_t>(r) * obs_size);
   });
 }
@@ -200,14 +197,14 @@ void Batch::Step(const int* env_ids, int n, ActionMode mode, const double* actio
   for (int r = 0; r < n; ++r) {
     try {
       envs_[env_ids[r]].ValidateAction(mode, actions + static_cast<size_t>(r) * nu, nu);
-    } catch (const EnvError& e) {
+    } catch (const StatusError& e) {
       Rethrow(env_ids[r], e);
     }
   }
   const int obs_size = observation_size();
   pool_->ParallelFor(n, [&](int r) {
     Env& e = envs_[env_ids[r]];
-    e.Step(mode, actions + static_cast<size_t>(r) * nu, nu, results + r);
+    e.StepValidated(mode, actions + static_cast<size_t>(r) * nu, results + r);
     if (obs_out) e.Observe(obs_out + static_cast<size_t>(r) * obs_size);
   });
 }

@@ -5,10 +5,13 @@
 // `results` and `obs_out` belongs to env_ids[r]. Nothing is allocated per call.
 //
 // Every request is validated completely before any env is touched: an unknown id
-// (EnvError kNotFound), a repeated id, a wrong buffer length, a non-finite action or an
+// (StatusError kNotFound), a repeated id, a wrong buffer length, a non-finite action or an
 // out-of-range torque under torque_policy reject (kInvalidArgument), a step before the env's
 // first reset or position mode without gains (kFailedPrecondition) throws, and then no env has
-// changed. The next valid request works normally.
+// changed. The next valid request works normally. Batch checks what is its own (ids, buffer
+// lengths) and runs Env's checks (Env::ValidateAction, Env::ValidateResetOptions) on every env
+// first; the envs then step without checking again. Batch is the validating layer of the LCM
+// server too: the server checks only the wire (see env/net/server.h).
 //
 // A Batch serves one caller at a time (calls must not overlap); it parallelises inside a call.
 //
@@ -43,7 +46,7 @@ class Batch {
   int action_size() const { return model_->nu(); }
   const ArmModel& model() const { return *model_; }
   const std::shared_ptr<const ArmModel>& model_ptr() const { return model_; }
-  // direct access to one env (throws EnvError kNotFound for a bad id)
+  // direct access to one env (throws StatusError kNotFound for a bad id)
   const Env& env(int id) const;
 
   // (env ids (n), seeds (n, or null: every listed env continues its own RNG stream, as

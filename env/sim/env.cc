@@ -1,6 +1,7 @@
 #include "env/sim/env.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace armenv::sim {
@@ -30,7 +31,7 @@ uint64_t SplitMix64(uint64_t x) {
 constexpr int kMaxTargetDraws = 100;
 
 [[noreturn]] void Invalid(const std::string& message) {
-  throw EnvError(EnvErrorCode::kInvalidArgument, message);
+  throw StatusError(StatusCode::kInvalidArgument, message);
 }
 
 }  // namespace
@@ -72,12 +73,18 @@ void Env::ValidateResetOptions(const ResetOptions& options) const {
 void Env::Reset(uint64_t seed, const ResetOptions& options) {
   // validate everything first: a failed reset changes nothing
   ValidateResetOptions(options);
-  Seed(seed);
-  BeginEpisode(&options);
+  ResetValidated(&seed, options);
 }
 
 void Env::ResetUnseeded(const ResetOptions& options) {
   ValidateResetOptions(options);
+  ResetValidated(nullptr, options);
+}
+
+void Env::ResetValidated(const uint64_t* seed, const ResetOptions& options) {
+  assert(options.qpos.empty() || static_cast<int>(options.qpos.size()) == model_->mj()->nq);
+  assert(options.qvel.empty() || static_cast<int>(options.qvel.size()) == model_->mj()->nv);
+  if (seed) Seed(*seed);
   BeginEpisode(&options);
 }
 
@@ -152,21 +159,20 @@ void Env::BeginEpisode(const ResetOptions* options) {
 
 void Env::ValidateAction(ActionMode mode, const double* action, int action_length) const {
   if (!started_) {
-    throw EnvError(EnvErrorCode::kFailedPrecondition, "step before the first reset");
+    throw StatusError(StatusCode::kFailedPrecondition, "step before the first reset");
   }
-  if (mode != ActionMode::kTorque && mode != ActionMode::kPosition &&
-      mode != ActionMode::kNormalizedTorque && mode != ActionMode::kNormalizedPosition) {
+  if (!IsKnownActionMode(mode)) {
     Invalid("unknown action mode " + std::to_string(static_cast<int>(mode)));
   }
   if (IsPositionMode(mode) && !model_->has_gains()) {
-    throw EnvError(EnvErrorCode::kFailedPrecondition,
-                   std::string(ActionModeName(mode)) +
-                       " mode needs PID gains: give a controllers YAML or an MJCF with "
-                       "armenv_pid_* numerics");
+    throw StatusError(StatusCode::kFailedPrecondition,
+                      std::string(ActionModeName(mode)) +
+                          " mode needs PID gains: give a controllers YAML or an MJCF with "
+                          "armenv_pid_* numerics");
   }
   if (mode == ActionMode::kNormalizedTorque && !model_->effort_limited()) {
-    throw EnvError(EnvErrorCode::kFailedPrecondition,
-                   "normalized_torque mode needs a finite effort limit on every actuator");
+    throw StatusError(StatusCode::kFailedPrecondition,
+                      "normalized_torque mode needs a finite effort limit on every actuator");
   }
   const int nu = model_->nu();
   if (action_length != nu) {
@@ -206,6 +212,11 @@ bool Env::WarningCountersRose() const {
 
 void Env::Step(ActionMode mode, const double* action, int action_length, StepResult* result) {
   ValidateAction(mode, action, action_length);
+  StepValidated(mode, action, result);
+}
+
+void Env::StepValidated(ActionMode mode, const double* action, StepResult* result) {
+  assert(started_ && IsKnownActionMode(mode) && (action || model_->nu() == 0));
   const mjModel* m = model_->mj();
   mjData* d = data_.get();
   const EnvConfig& config = model_->config();

@@ -29,9 +29,13 @@
 //   - Reset restores the full state: mj_resetData (qpos, qvel, act, ctrl, qacc_warmstart, time,
 //     warning counters, all of mjData's buffer), PID states, RNG and counters, so a reset after
 //     anything is bit-identical to a reset of a fresh Env with the same seed and options.
-//   - Step before the first Reset throws EnvError(kFailedPrecondition); Observe before it writes
+//   - Step before the first Reset throws StatusError(kFailedPrecondition); Observe before it writes
 //     the model's default state (qpos0) with time 0 and a zero target.
-//   - Errors: bad input throws EnvError and leaves the env exactly as it was.
+//   - Errors: bad input throws StatusError and leaves the env exactly as it was. Env is the one
+//     layer that validates a step's content (mode, action length, finiteness, bounds under
+//     reject, stepped before reset) and a reset's options (sizes, finiteness): Batch runs the
+//     same checks (ValidateAction, ValidateResetOptions) for every env of a request before
+//     touching any and then steps without checking again; the server checks only the wire.
 // No memory is allocated in Step or Observe.
 #pragma once
 
@@ -43,27 +47,15 @@
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
+#include "base/vocab/status.h"
 #include "env/render/renderer.h"
 #include "env/sim/arm_model.h"
 
 namespace armenv::sim {
 
-// error categories, matching the LCM protocol's status codes
-enum class EnvErrorCode : int8_t {
-  kInvalidArgument = 1,     // NaN/inf, wrong length, out-of-range torque under kReject, ...
-  kNotFound = 2,            // unknown env id
-  kFailedPrecondition = 3,  // step before reset, position mode without gains
-};
-
-class EnvError : public std::runtime_error {
- public:
-  EnvError(EnvErrorCode code, const std::string& message)
-      : std::runtime_error(message), code_(code) {}
-  EnvErrorCode code() const { return code_; }
-
- private:
-  EnvErrorCode code_;
-};
+// bad input throws base/vocab's StatusError: kInvalidArgument (NaN/inf, wrong length, an
+// out-of-range value under reject), kFailedPrecondition (step before reset, a mode the model
+// cannot serve); Batch adds kNotFound (unknown env id)
 
 // number of MuJoCo warning counters watched for divergence (see Env)
 inline constexpr int kNumDivergenceWarnings = 4;
@@ -118,7 +110,7 @@ class Env {
   int action_size() const { return model_->nu(); }
 
   // (seed, options) => new episode; the RNG is seeded with `seed`; the reach target and the
-  // reset noise are drawn from it. Throws EnvError(kInvalidArgument) for options of the wrong
+  // reset noise are drawn from it. Throws StatusError(kInvalidArgument) for options of the wrong
   // size or non-finite values (state unchanged then).
   void Reset(uint64_t seed, const ResetOptions& options = {});
 
@@ -130,7 +122,7 @@ class Env {
   // ResetUnseeded or autoreset draws from)
   void Seed(uint64_t seed);
 
-  // (mode, action (action_size), result) => one env step. Throws EnvError, state unchanged:
+  // (mode, action (action_size), result) => one env step. Throws StatusError, state unchanged:
   // kInvalidArgument for a wrong length, NaN/inf, or (kReject) a value outside the mode's
   // bounds; kFailedPrecondition before the first Reset, for a position mode on a model without
   // gains, or normalized_torque on a model without finite effort limits.
@@ -170,6 +162,14 @@ class Env {
   const double* effort() const { return effort_.data(); }
 
  private:
+  // Batch validates every env of a request (ValidateAction, ValidateResetOptions) before it
+  // touches any, then calls these, which do not check again (debug builds assert)
+  friend class Batch;
+  // (mode, action (action_size), result) => Step after ValidateAction passed
+  void StepValidated(ActionMode mode, const double* action, StepResult* result);
+  // (seed or null: unseeded, options) => Reset / ResetUnseeded after ValidateResetOptions passed
+  void ResetValidated(const uint64_t* seed, const ResetOptions& options);
+
   // () => mj_kinematics on the current qpos when a step left it stale (see Step)
   void EnsureKinematics() const {
     if (kinematics_stale_) RefreshKinematics();

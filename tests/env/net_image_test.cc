@@ -130,7 +130,7 @@ class FailingCameraBackend : public SimBackend {
  public:
   using SimBackend::SimBackend;
   void Image(int32_t env_id, armenv_msgs::image_reply_t* out) override {
-    if (env_id == 1) throw BackendError(kStatusInternal, "env 1: rendering failed: GL lost");
+    if (env_id == 1) throw StatusError(StatusCode::kInternal, "env 1: rendering failed: GL lost");
     if (env_id == 2) throw std::runtime_error("driver exploded");
     SimBackend::Image(env_id, out);
   }

@@ -145,7 +145,10 @@ TEST(NetServer, ResetStepObserveMatchTheBackend) {
   EXPECT_EQ(st.dropped, 0);
 }
 
-// every bad request gets its status, changes nothing, and the next good request succeeds
+// every bad request gets its status, changes nothing, and the next good request succeeds (the
+// server answers the wire-level cases itself: no env, too many envs, action length, seeds,
+// options; the env ids, mode, finiteness and step-before-reset come from the backend's
+// StatusError, here the toy's, and reach the client as they are)
 TEST(NetServer, BadRequestsGetErrorsAndChangeNothing) {
   Rig rig(3, 2);
   rig.client.Reset({0, 1});

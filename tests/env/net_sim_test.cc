@@ -140,6 +140,72 @@ TEST(NetSim, EnvErrorsBecomeStatusCodes) {
       kStatusOk);
 }
 
+// the server checks only the wire; what a step asks of the envs is validated once, by Batch and
+// Env: each bad request gets that layer's one error (its status, the env named once, the text
+// Env gives in process) and no env moves
+TEST(NetSim, StepsAreValidatedOnceByTheEnvLayer) {
+  auto arm = Arm();
+  SimBackend backend(arm, 2);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"validate"});
+  Client client(&lcm, ClientOptions{"validate", kPatientMs, 3});
+  const int nu = arm->nu();
+  const std::vector<double> zero(nu, 0.0);
+  std::vector<double> nan_action = zero;
+  nan_action[nu - 1] = std::nan("");
+  client.Reset({0, 1}, {1, 2});
+  const auto before = client.Observe({0, 1}).observation;
+  struct Case {
+    const char* what;
+    std::vector<int32_t> ids;
+    int8_t mode;
+    std::vector<std::vector<double>> actions;
+    int8_t status;
+    std::string message;  // the whole text after "NAME: "
+  };
+  const std::string last = arm->joints()[nu - 1].name;
+  const std::vector<Case> cases = {
+      {"unknown env id",
+       {0, 2},
+       kModeTorque,
+       {zero, zero},
+       kStatusNotFound,
+       "unknown env id 2 (the batch has envs 0..1)"},
+      {"negative env id",
+       {-1},
+       kModeTorque,
+       {zero},
+       kStatusNotFound,
+       "unknown env id -1 (the batch has envs 0..1)"},
+      {"repeated env id",
+       {1, 1},
+       kModeTorque,
+       {zero, zero},
+       kStatusInvalidArgument,
+       "env id 1 appears twice"},
+      {"NaN action",
+       {0, 1},
+       kModeTorque,
+       {zero, nan_action},
+       kStatusInvalidArgument,
+       "env 1: action[" + std::to_string(nu - 1) + "] (" + last + ") is not finite"},
+      {"unknown mode", {0}, 9, {zero}, kStatusInvalidArgument, "env 0: unknown action mode 9"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      client.Step(c.ids, c.mode, c.actions);
+      ADD_FAILURE() << "accepted";
+    } catch (const RequestError& e) {
+      EXPECT_EQ(e.status(), c.status) << e.what();
+      EXPECT_EQ(std::string(e.what()), StatusName(c.status) + ": " + c.message);
+    }
+    EXPECT_EQ(client.Observe({0, 1}).observation, before);
+  }
+  EXPECT_EQ(server.counters().env_steps, 0);
+  EXPECT_EQ(server.counters().errors, static_cast<int64_t>(cases.size()));
+}
+
 TEST(NetSim, UnseededResetsDifferAndRepeat) {
   auto arm = Arm();
   auto run = [&]() {
@@ -175,12 +241,12 @@ TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
   client.Reset({0}, {5});
   const auto before = client.Observe({0}).observation[0];
   const std::string joint = "q_" + arm->joints()[0].name;
-  std::vector<ResetOptions> bad = {{{joint, 100}}, {{joint, 1e308}}, {{joint, -1e308}}};
+  std::vector<ResetOptionValues> bad = {{{joint, 100}}, {{joint, 1e308}}, {{joint, -1e308}}};
   if (arm->target_size() == 3) {
     bad.push_back({{"target_x", 1e200}, {"target_y", 1e200}, {"target_z", 1e200}});
     bad.push_back({{"target_x", 0.1}, {"target_y", 0.1}, {"target_z", 1e3}});
   }
-  for (const ResetOptions& options : bad) {
+  for (const ResetOptionValues& options : bad) {
     SCOPED_TRACE(options[0].first + "=" + std::to_string(options.back().second));
     try {
       client.Reset({0}, {}, options);

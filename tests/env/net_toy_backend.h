@@ -2,6 +2,8 @@
 // joints (position mode: q += kGain (target - q); torque mode: q += kTorqueScale u), so every
 // step's effect is exact and a lost or doubled step shows in the state and in the per-env step
 // counters. The real env (SimBackend) is tested against the same properties in net_sim_test.
+// As Backend says, the server checks only the wire: the toy validates what a request asks of
+// its envs (ids, mode, finite actions, step before reset) as sim::Batch does for SimBackend.
 #pragma once
 
 #include <cmath>
@@ -23,7 +25,8 @@ class ToyBackend : public Backend {
       : q_(num_envs, std::vector<double>(num_joints, 0.0)),
         steps_(num_envs, 0),
         resets_(num_envs, 0),
-        episode_step_(num_envs, 0) {
+        episode_step_(num_envs, 0),
+        was_reset_(num_envs, 0) {
     spec_.model_name = "toy";
     spec_.task = "none";
     spec_.num_envs = num_envs;
@@ -57,7 +60,8 @@ class ToyBackend : public Backend {
   const EnvSpec& spec() const override { return spec_; }
 
   void Reset(const std::vector<int32_t>& ids, const std::vector<int64_t>* seeds,
-             const ResetOptions& options, armenv_msgs::batch_reply_t* out) override {
+             const ResetOptionValues& options, armenv_msgs::batch_reply_t* out) override {
+    CheckIds(ids);
     double q0 = 0;
     for (const auto& [name, value] : options) {
       if (name == "q0") q0 = value;
@@ -68,6 +72,7 @@ class ToyBackend : public Backend {
       for (double& q : q_[ids[i]]) q = q0 + shift;
       episode_step_[ids[i]] = 0;
       ++resets_[ids[i]];
+      was_reset_[ids[i]] = 1;
       Fill(ids[i], i, out);
       out->step_type[i] = kStepFirst;
     }
@@ -76,6 +81,25 @@ class ToyBackend : public Backend {
   void Step(const std::vector<int32_t>& ids, int8_t mode,
             const std::vector<std::vector<double>>& actions,
             armenv_msgs::batch_reply_t* out) override {
+    CheckIds(ids);
+    if (mode != kModePosition && mode != kModeTorque) {
+      throw StatusError(
+          StatusCode::kInvalidArgument,
+          "unknown action mode " + std::to_string(mode) + " (known: position=1, torque=2)");
+    }
+    for (size_t i = 0; i < ids.size(); ++i) {
+      for (size_t j = 0; j < actions[i].size(); ++j) {
+        if (!std::isfinite(actions[i][j])) {
+          throw StatusError(StatusCode::kInvalidArgument, "env " + std::to_string(ids[i]) +
+                                                              ": action[" + std::to_string(j) +
+                                                              "] is not finite");
+        }
+      }
+      if (!was_reset_[ids[i]]) {
+        throw StatusError(StatusCode::kFailedPrecondition,
+                          "env " + std::to_string(ids[i]) + ": step before the first reset");
+      }
+    }
     for (size_t i = 0; i < ids.size(); ++i) {
       auto& q = q_[ids[i]];
       for (size_t j = 0; j < q.size(); ++j) {
@@ -96,6 +120,7 @@ class ToyBackend : public Backend {
   }
 
   void Observe(const std::vector<int32_t>& ids, armenv_msgs::batch_reply_t* out) override {
+    CheckIds(ids);
     for (size_t i = 0; i < ids.size(); ++i) Fill(ids[i], i, out);
   }
 
@@ -114,6 +139,20 @@ class ToyBackend : public Backend {
   int64_t resets(int env) const { return resets_[env]; }
 
  private:
+  // => throws NOT_FOUND for an id out of range, INVALID_ARGUMENT for a repeated one
+  void CheckIds(const std::vector<int32_t>& ids) const {
+    std::vector<uint8_t> seen(q_.size(), 0);
+    for (int32_t id : ids) {
+      if (id < 0 || id >= static_cast<int32_t>(q_.size())) {
+        throw StatusError(StatusCode::kNotFound, "unknown env id " + std::to_string(id));
+      }
+      if (seen[id]++) {
+        throw StatusError(StatusCode::kInvalidArgument,
+                          "env id " + std::to_string(id) + " appears twice");
+      }
+    }
+  }
+
   void Fill(int env, size_t row, armenv_msgs::batch_reply_t* out) const {
     const auto& q = q_[env];
     for (size_t j = 0; j < q.size(); ++j) out->observation[row][j] = q[j];
@@ -126,6 +165,7 @@ class ToyBackend : public Backend {
   std::vector<int64_t> steps_;
   std::vector<int64_t> resets_;
   std::vector<int> episode_step_;
+  std::vector<uint8_t> was_reset_;
 };
 
 }  // namespace armenv::net::testing

@@ -143,50 +143,50 @@ TEST(SimBatch, BadRequestsChangeNothing) {
   std::vector<double> good(4 * 5, 0.1);
   std::vector<StepResult> results(4);
   const auto before = SnapAll(batch);
-  auto expect_code = [&](EnvErrorCode code, auto&& fn) {
+  auto expect_code = [&](StatusCode code, auto&& fn) {
     try {
       fn();
       ADD_FAILURE() << "request accepted";
-    } catch (const EnvError& e) {
+    } catch (const StatusError& e) {
       EXPECT_EQ(e.code(), code) << e.what();
     }
     EXPECT_TRUE(before == SnapAll(batch));
   };
   const int unknown[] = {0, 9};
-  expect_code(EnvErrorCode::kNotFound, [&] {
+  expect_code(StatusCode::kNotFound, [&] {
     batch.Step(unknown, 2, ActionMode::kTorque, good.data(), 10, results.data(), nullptr);
   });
   const int negative[] = {-1};
-  expect_code(EnvErrorCode::kNotFound, [&] {
+  expect_code(StatusCode::kNotFound, [&] {
     batch.Step(negative, 1, ActionMode::kTorque, good.data(), 5, results.data(), nullptr);
   });
   const int twice[] = {1, 2, 1};
-  expect_code(EnvErrorCode::kInvalidArgument, [&] {
+  expect_code(StatusCode::kInvalidArgument, [&] {
     batch.Step(twice, 3, ActionMode::kTorque, good.data(), 15, results.data(), nullptr);
   });
   // wrong length
-  expect_code(EnvErrorCode::kInvalidArgument, [&] {
+  expect_code(StatusCode::kInvalidArgument, [&] {
     batch.Step(first3, 3, ActionMode::kTorque, good.data(), 14, results.data(), nullptr);
   });
   // NaN in the last env's action: the first two are not stepped either
   std::vector<double> bad = good;
   bad[2 * 5 + 3] = NAN;
-  expect_code(EnvErrorCode::kInvalidArgument, [&] {
+  expect_code(StatusCode::kInvalidArgument, [&] {
     batch.Step(first3, 3, ActionMode::kPosition, bad.data(), 15, results.data(), nullptr);
   });
   // one env never reset
   const int all[] = {0, 1, 2, 3};
-  expect_code(EnvErrorCode::kFailedPrecondition, [&] {
+  expect_code(StatusCode::kFailedPrecondition, [&] {
     batch.Step(all, 4, ActionMode::kTorque, good.data(), 20, results.data(), nullptr);
   });
   // reset options wrong for one env: nobody is reset
   std::vector<ResetOptions> options(3);
   options[2].qpos = {1, 2, 3};
-  expect_code(EnvErrorCode::kInvalidArgument,
+  expect_code(StatusCode::kInvalidArgument,
               [&] { batch.Reset(first3, 3, seeds, options.data(), nullptr); });
   // observe with a bad id
   std::vector<double> obs(4 * batch.observation_size());
-  expect_code(EnvErrorCode::kNotFound, [&] { batch.Observe(unknown, 2, obs.data()); });
+  expect_code(StatusCode::kNotFound, [&] { batch.Observe(unknown, 2, obs.data()); });
   // and the next valid request works
   EXPECT_NO_THROW(
       batch.Step(first3, 3, ActionMode::kTorque, good.data(), 15, results.data(), obs.data()));

@@ -92,8 +92,8 @@ TEST(SimEnv, StepBeforeResetIsAFailedPrecondition) {
   try {
     (void)env.Step(ActionMode::kTorque, Zeros(5));
     FAIL();
-  } catch (const EnvError& e) {
-    EXPECT_EQ(e.code(), EnvErrorCode::kFailedPrecondition);
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.code(), StatusCode::kFailedPrecondition);
   }
   EXPECT_TRUE(before == Snap(env));
   env.Reset(1);
@@ -113,8 +113,8 @@ TEST(SimEnv, BadActionsAreRejectedAndChangeNothing) {
       try {
         (void)env.Step(mode, a);
         ADD_FAILURE() << "accepted a bad action of length " << a.size();
-      } catch (const EnvError& e) {
-        EXPECT_EQ(e.code(), EnvErrorCode::kInvalidArgument);
+      } catch (const StatusError& e) {
+        EXPECT_EQ(e.code(), StatusCode::kInvalidArgument);
       }
       EXPECT_TRUE(before == Snap(env));
     }
@@ -125,7 +125,7 @@ TEST(SimEnv, BadActionsAreRejectedAndChangeNothing) {
   Env strict(TestArm(c));
   strict.Reset(7);
   const auto strict_before = Snap(strict);
-  EXPECT_THROW((void)strict.Step(ActionMode::kTorque, {41, 0, 0, 0, 0}), EnvError);
+  EXPECT_THROW((void)strict.Step(ActionMode::kTorque, {41, 0, 0, 0, 0}), StatusError);
   EXPECT_TRUE(strict_before == Snap(strict));
   EXPECT_NO_THROW((void)strict.Step(ActionMode::kTorque, {40, -80, 0, 0, 5}));
   // position mode without gains
@@ -134,8 +134,8 @@ TEST(SimEnv, BadActionsAreRejectedAndChangeNothing) {
   try {
     (void)none.Step(ActionMode::kPosition, Zeros(5));
     FAIL();
-  } catch (const EnvError& e) {
-    EXPECT_EQ(e.code(), EnvErrorCode::kFailedPrecondition);
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.code(), StatusCode::kFailedPrecondition);
   }
   // the next valid request succeeds
   EXPECT_NO_THROW((void)env.Step(ActionMode::kTorque, Zeros(5)));
@@ -143,7 +143,7 @@ TEST(SimEnv, BadActionsAreRejectedAndChangeNothing) {
   const auto before_reset = Snap(env);
   ResetOptions o;
   o.qpos = {1, 2};
-  EXPECT_THROW(env.Reset(3, o), EnvError);
+  EXPECT_THROW(env.Reset(3, o), StatusError);
   EXPECT_TRUE(before_reset == Snap(env));
 }
 
@@ -244,7 +244,7 @@ TEST(SimEnv, EpisodesTruncateAndAutoreset) {
   (void)env.Step(ActionMode::kTorque, Zeros(5));
   (void)env.Step(ActionMode::kTorque, Zeros(5));
   (void)env.Step(ActionMode::kTorque, Zeros(5));
-  EXPECT_THROW((void)env.Step(ActionMode::kTorque, {NAN, 0, 0, 0, 0}), EnvError);
+  EXPECT_THROW((void)env.Step(ActionMode::kTorque, {NAN, 0, 0, 0, 0}), StatusError);
   EXPECT_TRUE(env.episode_over());
 }
 

@@ -220,8 +220,8 @@ TEST(SimEnvActions, PositionPolicyRejectRefusesAndChangesNothing) {
     try {
       (void)env.Step(mode, a);
       ADD_FAILURE() << ActionModeName(mode) << " accepted an out-of-range target";
-    } catch (const EnvError& e) {
-      EXPECT_EQ(e.code(), EnvErrorCode::kInvalidArgument);
+    } catch (const StatusError& e) {
+      EXPECT_EQ(e.code(), StatusCode::kInvalidArgument);
       EXPECT_NE(std::string(e.what()).find("position_policy reject"), std::string::npos)
           << e.what();
     }

@@ -74,6 +74,14 @@ add_test(NAME layers_self_test
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_layers.py --self-test)
 set_tests_properties(layers_test layers_self_test PROPERTIES LABELS unit)
 
+# one status and mode vocabulary (scripts/tests/test_vocabulary.py): base/vocab's enums, the
+# .lcm constants and the Python client's tables number and name them alike
+add_test(NAME vocabulary_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_vocabulary.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(vocabulary_py PROPERTIES
+  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+
 # the subfolders come last: they use every helper defined above
 foreach(area mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -24,15 +24,13 @@ MIN_AUTH_KEY_BYTES = 16
 MAX_AUTH_KEY_FILE_BYTES = 4096
 MODE_POSITION = m.step_request_t.MODE_POSITION
 MODE_TORQUE = m.step_request_t.MODE_TORQUE
-STATUS_NAMES = {
-    m.batch_reply_t.STATUS_OK: "OK",
-    m.batch_reply_t.STATUS_INVALID_ARGUMENT: "INVALID_ARGUMENT",
-    m.batch_reply_t.STATUS_NOT_FOUND: "NOT_FOUND",
-    m.batch_reply_t.STATUS_RESOURCE_EXHAUSTED: "RESOURCE_EXHAUSTED",
-    m.batch_reply_t.STATUS_FAILED_PRECONDITION: "FAILED_PRECONDITION",
-    m.batch_reply_t.STATUS_ABORTED: "ABORTED",
-    m.batch_reply_t.STATUS_INTERNAL: "INTERNAL",
-}
+# the status and mode vocabulary, taken from the .lcm constants (batch_reply_t STATUS_*,
+# step_request_t MODE_*), which is how base/vocab/status.h and action_mode.h number and name
+# them (scripts/tests/test_vocabulary.py checks the three agree): number => name
+STATUS_NAMES = {v: k[len("STATUS_"):] for k, v in sorted(vars(m.batch_reply_t).items())
+                if k.startswith("STATUS_")}
+MODE_NAMES = {v: k[len("MODE_"):].lower() for k, v in sorted(vars(m.step_request_t).items())
+              if k.startswith("MODE_")}
 STATUS_ABORTED = m.batch_reply_t.STATUS_ABORTED
 
 

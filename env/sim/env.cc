@@ -162,7 +162,8 @@ void Env::ValidateAction(ActionMode mode, const double* action, int action_lengt
     throw StatusError(StatusCode::kFailedPrecondition, "step before the first reset");
   }
   if (!IsKnownActionMode(mode)) {
-    Invalid("unknown action mode " + std::to_string(static_cast<int>(mode)));
+    Invalid("unknown action mode " + std::to_string(static_cast<int>(mode)) +
+            " (known: position=1, torque=2, normalized_position=3, normalized_torque=4)");
   }
   if (IsPositionMode(mode) && !model_->has_gains()) {
     throw StatusError(StatusCode::kFailedPrecondition,

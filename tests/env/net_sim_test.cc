@@ -189,7 +189,13 @@ TEST(NetSim, StepsAreValidatedOnceByTheEnvLayer) {
        {zero, nan_action},
        kStatusInvalidArgument,
        "env 1: action[" + std::to_string(nu - 1) + "] (" + last + ") is not finite"},
-      {"unknown mode", {0}, 9, {zero}, kStatusInvalidArgument, "env 0: unknown action mode 9"},
+      {"unknown mode",
+       {0},
+       9,
+       {zero},
+       kStatusInvalidArgument,
+       "env 0: unknown action mode 9 (known: position=1, torque=2, normalized_position=3, "
+       "normalized_torque=4)"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);

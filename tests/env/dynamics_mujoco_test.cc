@@ -9,12 +9,14 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
 #include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "mjcf/convert/convert.h"
+#include "mjcf/convert/urdf_reader.h"
 #include "tests/env/dynamics_test_util.h"
 
 namespace armenv::dynamics {
@@ -277,6 +279,45 @@ TEST_P(DynamicsMujoco, EulerTrajectoryFollowsMujocoForOneSecond) {
 
 INSTANTIATE_TEST_SUITE_P(Urdfs, DynamicsMujoco, ::testing::ValuesIn(MujocoCases()),
                          [](const auto& info) { return CaseName(info.param); });
+
+// urdfdom logs through console_bridge's one process-wide handler: the converter and the dynamics
+// model read URDFs through base/urdf's one capture, so on two threads each gets its own errors
+// (with a capture and a mutex each, as before, the two swapped the handler under each other:
+// this test then crashed within 3000 rounds, a handler used after its scope ended)
+TEST(DynamicsUrdf, ConverterAndDynamicsCaptureTheirOwnUrdfdomErrorsOnTwoThreads) {
+  constexpr int kRounds = 3000;
+  auto urdf = [](const std::string& parent) {
+    return "<robot name=\"r\"><link name=\"base\"/><link name=\"arm\"/>"
+           "<joint name=\"j\" type=\"fixed\"><parent link=\"" +
+           parent + "\"/><child link=\"arm\"/></joint></robot>";
+  };
+  const std::string for_convert = urdf("missing_parent_a");
+  const std::string for_dynamics = urdf("missing_parent_b");
+  int convert_own = 0, dynamics_own = 0;
+  std::thread converter([&] {
+    for (int k = 0; k < kRounds; ++k) {
+      try {
+        (void)convert::ReadUrdfString(for_convert, "a.urdf", ".");
+      } catch (const std::exception& e) {
+        const std::string what = e.what();
+        convert_own += what.find("missing_parent_a") != std::string::npos &&
+                       what.find("missing_parent_b") == std::string::npos;
+      }
+    }
+  });
+  for (int k = 0; k < kRounds; ++k) {
+    try {
+      (void)ModelFromUrdfString(for_dynamics, "b.urdf");
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      dynamics_own += what.find("missing_parent_b") != std::string::npos &&
+                      what.find("missing_parent_a") == std::string::npos;
+    }
+  }
+  converter.join();
+  EXPECT_EQ(convert_own, kRounds);
+  EXPECT_EQ(dynamics_own, kRounds);
+}
 
 }  // namespace
 }  // namespace armenv::dynamics

@@ -81,6 +81,14 @@ add_test(NAME package_test
     ${PROJECT_SOURCE_DIR})
 set_tests_properties(package_test PROPERTIES LABELS package TIMEOUT 300)
 
+# one status and mode vocabulary (scripts/tests/test_vocabulary.py): base/vocab's enums, the
+# .lcm constants and the Python client's tables number and name them alike
+add_test(NAME vocabulary_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_vocabulary.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(vocabulary_py PROPERTIES
+  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+
 # the subfolders come last: they use every helper defined above
 foreach(area mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -1,5 +1,5 @@
 // <armenv/base.h>, the one public header of armenv::base: the ground floor (input files and
-// number text, DH kinematics, MuJoCo handles). Code inside armenv includes the headers below
+// number text, DH kinematics, MuJoCo handles, the shared vocabulary). Code inside armenv includes the headers below
 // directly; README "Installing and linking armenv" lists every library and its header.
 #pragma once
 
@@ -7,3 +7,7 @@
 #include "base/io/text_io.h"
 #include "base/kinematics/dh.h"
 #include "base/mujoco/mujoco_handles.h"
+#include "base/vocab/action_mode.h"
+#include "base/vocab/fnv1a.h"
+#include "base/vocab/joint_type.h"
+#include "base/vocab/status.h"

@@ -13,3 +13,4 @@
 #include <armenv/rollout.h>
 #include <armenv/sim.h>
 #include <armenv/tune.h>
+#include <armenv/urdf_log.h>

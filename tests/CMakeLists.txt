@@ -75,7 +75,7 @@ add_test(NAME layers_self_test
 set_tests_properties(layers_test layers_self_test PROPERTIES LABELS unit)
 
 # the subfolders come last: they use every helper defined above
-foreach(area mjcf env tools scripts fuzz bench)
+foreach(area base mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -18,7 +18,7 @@
 #include "base/mujoco/mujoco_handles.h"
 include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
-#include "tests/env/dynamics_kdl_chain.h"
+#include "tests/env/dynamics/dynamics_kdl_chain.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <random>
 
 #include "env/sim/env_config.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "tests/mjcf/convert_test_util.h"
+#include "tests/mjcf/convert/convert_test_util.h"
 
 #include <gtest/gtest.h>
 

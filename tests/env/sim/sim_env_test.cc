@@ -7,7 +7,7 @@
 #include <random>
 
 #include "mjcf/controllers/ros_controllers.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
 namespace {

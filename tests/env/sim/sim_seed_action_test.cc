@@ -9,7 +9,7 @@
 
 #include "env/sim/batch.h"
 #include "env/sim/env.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
 namespace {

@@ -14,8 +14,8 @@
 
 include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
-#include "tests/env/dynamics_kdl_chain.h"
-#include "tests/env/dynamics_test_util.h"
+#include "tests/env/dynamics/dynamics_kdl_chain.h"
+#include "tests/env/dynamics/dynamics_test_util.h"
 
 namespace armenv::dynamics {
 namespace {

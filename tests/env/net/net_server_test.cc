@@ -17,7 +17,7 @@
 #include "env/net/client.h"
 #include "env/net/server.h"
 #include "env/net/wire.h"
-#include "tests/env/net_toy_backend.h"
+#include "tests/env/net/net_toy_backend.h"
 
 namespace armenv::net {
 namespace {

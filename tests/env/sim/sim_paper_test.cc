@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "env/sim/rollout.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
 namespace {

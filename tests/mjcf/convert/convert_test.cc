@@ -16,7 +16,7 @@
 
 #include "mjcf/convert/convert.h"
 #include "mjcf/convert/mesh_files.h"
-#include "tests/mjcf/convert_test_util.h"
+#include "tests/mjcf/convert/convert_test_util.h"
 
 namespace armenv::convert {
 namespace {

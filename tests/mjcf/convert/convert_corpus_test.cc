@@ -9,7 +9,7 @@
 
 #include "mjcf/convert/convert.h"
 #include "mjcf/convert/urdf_reader.h"
-#include "tests/mjcf/convert_test_util.h"
+#include "tests/mjcf/convert/convert_test_util.h"
 
 namespace armenv::convert {
 namespace {

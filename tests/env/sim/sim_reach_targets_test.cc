@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "env/sim/env_config.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
 namespace {

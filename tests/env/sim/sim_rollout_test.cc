@@ -17,7 +17,7 @@
 #include "env/render/renderer.h"
 #include "env/sim/dataset.h"
 #include "env/sim/policy_process.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
 namespace {

@@ -15,7 +15,7 @@
 include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
 #include "mjcf/convert/convert.h"
-#include "tests/env/dynamics_test_util.h"
+#include "tests/env/dynamics/dynamics_test_util.h"
 
 namespace armenv::dynamics {
 namespace {

@@ -8,7 +8,7 @@
 
 include "env/dynamics/dynamics.h"
 #include "env/dynamics/urdf_model.h"
-#include "tests/env/dynamics_test_util.h"
+#include "tests/env/dynamics/dynamics_test_util.h"
 
 namespace armenv::dynamics {
 namespace {

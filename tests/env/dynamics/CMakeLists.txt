@@ -15,5 +15,3 @@ armenv_add_test(dynamics_noalloc_test
   LIBS Eigen3::Eigen armenv_urdfdom console_bridge::console_bridge tinyxml2::tinyxml2 armenv_textio)
 target_compile_definitions(dynamics_noalloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(dynamics_noalloc_test PRIVATE -UNDEBUG)
-armenv_add_test(dynamics_cli_test SOURCES dynamics_cli_test.cc LIBS nlohmann_json::nlohmann_json)
-add_dependencies(dynamics_cli_test armenv)

@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "mjcf/convert/convert.h"
-#include "tests/mjcf/convert_test_util.h"
+#include "tests/mjcf/convert/convert_test_util.h"
 
 namespace armenv::convert {
 namespace {

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "mjcf/controllers/ros_controllers.h"
-#include "tests/mjcf/convert_test_util.h"
+#include "tests/mjcf/convert/convert_test_util.h"
 
 namespace armenv::convert {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "env/sim/batch.h"
 #include "env/sim/env_config.h"
-#include "tests/env/sim_test_util.h"
+#include "tests/env/sim/sim_test_util.h"
 
 // count every operator new in this test binary (MuJoCo allocates with malloc, only in
 // mj_makeData; its step uses its own preallocated stack). GCC 12 flags malloc-backed operator

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Bounded libFuzzer runs under ASan+UBSan (clang 14). Each target runs for the seconds its
 # armenv_add_fuzzer() call names; ARMENV_FUZZ_SCALE multiplies them (e.g. 60 for a long run by
-# hand). Skips, saying why, when clang is absent or no fuzz target exists yet.
+# hand). Skips, saying why, when clang is absent.
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 FUZZ_BUILD="${ARMENV_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
@@ -10,9 +10,9 @@ if ! command -v clang++ >/dev/null 2>&1; then
   echo "fuzz: skipped: clang++ not installed (apt-get install clang)"
   exit 0
 fi
-if [ ! -d "$ROOT/tests/fuzz" ]; then
-  echo "fuzz: skipped: no fuzz targets in tests/fuzz"
-  exit 0
+if [ ! -f "$ROOT/tests/fuzz/CMakeLists.txt" ]; then
+  echo "fuzz: FAILED: tests/fuzz is committed but missing (a broken checkout)"
+  exit 1
 fi
 GEN=""
 command -v ninja >/dev/null 2>&1 && GEN="-G Ninja"
@@ -25,8 +25,10 @@ cmake --build "$FUZZ_BUILD" --target armenv_fuzzers -j "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export ARMENV_QUIET_MUJOCO=1
+ran=0
 while read -r name seconds seeds; do
   [ -n "$name" ] || continue
+  ran=$((ran + 1))
   total=$((seconds * SCALE))
   work="$FUZZ_BUILD/fuzz-corpus/$name"
   mkdir -p "$work"
@@ -36,4 +38,8 @@ while read -r name seconds seeds; do
     "$work" $seeds 2>"$work.log" || { tail -50 "$work.log"; echo "fuzz: $name FAILED"; exit 1; }
   grep -E "stat::number_of_executed_units" "$work.log" || true
 done < "$FUZZ_BUILD/fuzzers.txt"
-echo "fuzz: all targets ran clean"
+if [ "$ran" -eq 0 ]; then
+  echo "fuzz: FAILED: no fuzz target listed in $FUZZ_BUILD/fuzzers.txt"
+  exit 1
+fi
+echo "fuzz: all $ran targets ran clean"

@@ -24,9 +24,8 @@ IMAGE_W, IMAGE_H = 48, 32
 
 
 def model_path():
-    paper = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
-    return paper if os.path.exists(paper) else os.path.join(ROOT, "tests", "testdata",
-                                                           "env_arm5.xml")
+    """The committed paper arm (never a stand-in: a missing file fails the test that loads it)."""
+    return os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
 
 
 @pytest.fixture(scope="module")

@@ -43,9 +43,8 @@ NOT_NORMALIZED = "For Box action spaces, we recommend using a symmetric and norm
 
 
 def model_path():
-    paper = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
-    return paper if os.path.exists(paper) else os.path.join(ROOT, "tests", "testdata",
-                                                           "env_arm5.xml")
+    """The committed paper arm (never a stand-in: a missing file fails the test that loads it)."""
+    return os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
 
 
 def start(name, extra):

@@ -104,8 +104,7 @@ def test_features_add_the_tool_error_and_sin_cos_of_the_angles():
 def test_ik_chain_of_the_paper_arm():
     import ik_reach
     model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
-    if not os.path.exists(model):
-        pytest.skip("%s not generated (scripts/regen_models.sh)" % model)
+    assert os.path.exists(model), "%s is committed: missing means a broken checkout" % model
     names = ["base_link_link_01", "link_01_link_02", "link_02_link_03", "link_03_link_04",
              "link_04_link_05"]
     chain = ik_reach.Chain(model, "tool", names)
@@ -129,8 +128,7 @@ def server():
         pytest.skip("needs LCM_DEFAULT_URL=udpm://...?ttl=0 inside a private network namespace "
                     "(scripts/tests.d/40-net.sh sets it up)")
     model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
-    if not os.path.exists(model):
-        pytest.skip("%s not generated (scripts/regen_models.sh)" % model)
+    assert os.path.exists(model), "%s is committed: missing means a broken checkout" % model
     proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", model,
                              "--config", os.path.join(AGENTS, "ppo_reach_env.yaml"),
                              "--controllers",

@@ -18,7 +18,7 @@ import sys
 import numpy as np
 import pytest
 
-h5py = pytest.importorskip("h5py")
+h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -30,8 +30,10 @@ EPISODES, STEPS = 5, 15
 # observation bounds (range + 0.2 rad); the bounds check allows this much more
 SOFT_LIMIT_TOLERANCE = 1e-2
 
-if not os.access(ARMENV, os.X_OK):
-    pytest.skip("armenv not built at %s (set ARMENV_BUILD_DIR)" % ARMENV, allow_module_level=True)
+
+def test_armenv_is_built():
+    """Every other test runs armenv: without it they fail, and this one says why."""
+    assert os.access(ARMENV, os.X_OK), "armenv not built at %s (set ARMENV_BUILD_DIR)" % ARMENV
 
 
 def rollout(out, *extra, check=True):

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <random>
 
 #include "env/net/client.h"
@@ -20,11 +19,8 @@ namespace {
 constexpr int kLossySteps = 60;
 constexpr int kPatientMs = 5000;
 
-std::string ModelPath() {
-  const std::string paper = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
-  if (std::filesystem::exists(paper)) return paper;
-  return std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5.xml";
-}
+// the committed paper arm (its MJCF numerics carry the Table 6 gains)
+std::string ModelPath() { return std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml"; }
 
 std::shared_ptr<const sim::ArmModel> Arm(int max_steps = 500) {
   sim::EnvConfig config;
@@ -233,7 +229,7 @@ TEST(NetSim, UnseededResetsContinueTheSeededStream) {
 // the normalized modes and action_clipped over the protocol: what the in-process Env reports
 TEST(NetSim, NormalizedModesAndClippingAreServed) {
   auto arm = Arm();
-  if (!arm->has_gains()) GTEST_SKIP() << "the model has no gains (no position modes)";
+  ASSERT_TRUE(arm->has_gains()) << ModelPath() << " lost its gains (no position modes)";
   SimBackend backend(arm, 1);
   LcmTransport lcm{"memq://"};
   Server server(&backend, &lcm, ServerOptions{"norm"});

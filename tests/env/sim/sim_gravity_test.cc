@@ -145,7 +145,7 @@ TEST(SimGravityCompensation, EffortStaysWithinTheLimits) {
 // the paper arm with Table 6 (PD): with the feed-forward it holds random poses, without it it
 // sags by the closed form g(q) / p
 TEST(SimGravityCompensation, PaperArmHoldsPosesThatThePdAloneSagsFrom) {
-  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " not generated yet (urdf2mjcf, issue 3)";
+  ASSERT_TRUE(HavePaperArm()) << kPaperArm << " is committed: missing means a broken checkout";
   EnvConfig off, on;
   on.gravity_compensation = true;
   auto pd = ArmModel::Load(kPaperArm, kPaperYaml, off);

@@ -73,7 +73,7 @@ constexpr double kStaticBalanceTolerance = 1e-2;
 bool HavePaperArm() { return std::ifstream(kPaperArm).good(); }
 
 TEST(SimPaperArm, StepSequenceSettlesOnEveryJointWithTheIntegralAtZero) {
-  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " not generated yet (urdf2mjcf, issue 3)";
+  ASSERT_TRUE(HavePaperArm()) << kPaperArm << " is committed: missing means a broken checkout";
   EnvConfig probe;
   auto base = ArmModel::Load(kPaperArm, kPaperYaml, probe);
   EXPECT_EQ(base->warnings().size(), 5u);  // every Table 6 controller runs as PD

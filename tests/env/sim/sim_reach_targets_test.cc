@@ -34,7 +34,8 @@ int TargetsInsideBase(bool collision_free) {
 }
 
 TEST(SimReachTargets, CollisionFreeTargetsAvoidTheBaseAndAreSeeded) {
-  if (!std::ifstream(kPaperArm).good()) GTEST_SKIP() << kPaperArm << " not generated yet";
+  ASSERT_TRUE(std::ifstream(kPaperArm).good())
+      << kPaperArm << " is committed: missing means a broken checkout";
   const int off = TargetsInsideBase(false), on = TargetsInsideBase(true);
   std::printf("targets inside the base: %d of %d as drawn, %d collision-free\n", off, kEpisodes,
               on);

@@ -99,7 +99,7 @@ TEST(TuneArm, CurvesRecordEveryJointAndTheJolts) {
 }
 
 TEST(TuneArm, PaperArmZieglerNicholsStepIsStableOnEveryJoint) {
-  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " is not generated yet";
+  ASSERT_TRUE(HavePaperArm()) << kPaperArm << " is committed: missing means a broken checkout";
   const ControllersConfig start = StartingControllers(kPaperArm, kPaperGains);
   const std::string xml = Read(kPaperArm);
   for (const auto& c : start.position_controllers) {
@@ -120,7 +120,7 @@ TEST(TuneArm, PaperArmZieglerNicholsStepIsStableOnEveryJoint) {
 }
 
 TEST(TuneArm, PaperArmRefinedGainsAreStableAndDoNotOscillate) {
-  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " is not generated yet";
+  ASSERT_TRUE(HavePaperArm()) << kPaperArm << " is committed: missing means a broken checkout";
   const ControllersConfig start = StartingControllers(kPaperArm, kPaperGains);
   const std::string xml = Read(kPaperArm);
   for (const auto& c : start.position_controllers) {
@@ -141,7 +141,7 @@ TEST(TuneArm, PaperArmRefinedGainsAreStableAndDoNotOscillate) {
 }
 
 TEST(TuneArm, PaperArmHasNoUltimateGainWithoutActuatorLag) {
-  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " is not generated yet";
+  ASSERT_TRUE(HavePaperArm()) << kPaperArm << " is committed: missing means a broken checkout";
   // a rigid joint without actuator lag: P-only never loses stability before the integrator does
   const ControllersConfig start = StartingControllers(kPaperArm, kPaperGains);
   const auto& c = start.position_controllers[3];
@@ -158,7 +158,7 @@ TEST(TuneArm, PaperArmHasNoUltimateGainWithoutActuatorLag) {
 }
 
 TEST(TuneArm, PaperArmUltimateGainWithActuatorLagGivesStableTable4Gains) {
-  if (!HavePaperArm()) GTEST_SKIP() << kPaperArm << " is not generated yet";
+  ASSERT_TRUE(HavePaperArm()) << kPaperArm << " is committed: missing means a broken checkout";
   const ControllersConfig start = StartingControllers(kPaperArm, kPaperGains);
   const std::string xml = Read(kPaperArm);
   for (const auto& c : start.position_controllers) {

@@ -4,7 +4,7 @@
 #   paper_arm5.urdf + paper_arm5_controllers.yaml --(urdf2mjcf --prune-collisions --contact-pairs)
 #   --> paper_arm5.xml (self-collision pruning: 10000 configurations within the joint limits,
 #   seed 1; the kept pairs as explicit <pair>s under collision="predefined")
-# Builds armenv and urdf2mjcf first. tests/mjcf/urdf_writer_test and paper_arm5_mjcf_test prove
+# Builds armenv and urdf2mjcf first. urdf_writer_test and paper_arm5_mjcf_test (tests/mjcf) prove
 # the committed files are what this script writes. ARMENV_BUILD_DIR overrides the build folder.
 set -eu
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -23,3 +23,5 @@ echo "regen_models: wrote mjcf/models/paper_arm5.urdf"
   --contact-pairs \
   --quiet -o paper_arm5.xml
 echo "regen_models: wrote mjcf/models/paper_arm5.xml"
+# the fuzz seeds are copies of the committed inputs, the models among them (fuzz_seeds_test)
+/usr/bin/python3 "$ROOT/scripts/regen_fuzz_seeds.py" "$ROOT"

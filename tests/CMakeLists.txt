@@ -73,18 +73,6 @@ add_test(NAME layers_test
 add_test(NAME layers_self_test
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_layers.py --self-test)
 set_tests_properties(layers_test layers_self_test PROPERTIES LABELS unit)
-# tests/ mirrors those folders (scripts/tests/check_test_layout.py), and the fuzz seeds are the
-# committed inputs they were taken from (scripts/regen_fuzz_seeds.py); each with its self-test
-add_test(NAME test_layout_test
-  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_test_layout.py ${PROJECT_SOURCE_DIR})
-add_test(NAME test_layout_self_test
-  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/tests/check_test_layout.py --self-test)
-add_test(NAME fuzz_seeds_test
-  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/regen_fuzz_seeds.py --check ${PROJECT_SOURCE_DIR})
-add_test(NAME fuzz_seeds_self_test
-  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/regen_fuzz_seeds.py --self-test)
-set_tests_properties(test_layout_test test_layout_self_test fuzz_seeds_test fuzz_seeds_self_test
-  PROPERTIES LABELS unit)
 
 # the subfolders come last: they use every helper defined above
 foreach(area base mjcf env tools scripts fuzz bench)

@@ -25,6 +25,8 @@ BY_KIND = {
     "fuzz": "libFuzzer targets (scripts/tests.d/60-fuzz.sh)",
     "bench": "Google Benchmark programs, run by hand",
     "testdata": "input files the tests read",
+    "package": "an out-of-tree consumer of the installed package",
+    "scripts": "ctest entries for the scripts' checks (CMake only)",
 }
 SOURCES = (".h", ".cc", ".hpp", ".cpp")
 

@@ -24,3 +24,6 @@ armenv_add_fuzzer(urdf_convert_fuzzer
   LIBS armenv_convert armenv_core
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds/urdf
   SECONDS 45)
+# in every build (not only with the fuzzers): the YAML seeds are inputs the readers accept
+armenv_add_test(fuzz_seeds_parse_test SOURCES fuzz_seeds_test.cc
+  LIBS armenv_sim armenv_model armenv_controllers)

@@ -90,7 +90,7 @@ set_tests_properties(vocabulary_py PROPERTIES
   LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
 # the subfolders come last: they use every helper defined above
-foreach(area mjcf env tools scripts fuzz bench)
+foreach(area base mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

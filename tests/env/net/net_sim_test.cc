@@ -1,0 +1,328 @@
+// The server on the real env (SimBackend over env/sim's Batch) over memq://: the protocol
+// returns exactly what the Batch computes in process, lossy transports change nothing, and the
+// env's own errors come back as status codes. Runs the paper arm when its MJCF exists,
+// otherwise the env tests' 5-joint arm.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "env/net/client.h"
+#include "env/net/server.h"
+#include "env/net/sim_backend.h"
+#include "env/sim/env.h"
+
+namespace armenv::net {
+namespace {
+
+// steps of the lossy comparison
+constexpr int kLossySteps = 60;
+constexpr int kPatientMs = 5000;
+
+// the committed paper arm (its MJCF numerics carry the Table 6 gains)
+std::string ModelPath() { return std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml"; }
+
+std::shared_ptr<const sim::ArmModel> Arm(int max_steps = 500) {
+  sim::EnvConfig config;
+  config.task.kind = sim::TaskKind::kReach;
+  config.max_episode_steps = max_steps;
+  return sim::ArmModel::Load(ModelPath(), "", config);
+}
+
+TEST(NetSim, SpecMirrorsTheArmModel) {
+  auto arm = Arm();
+  SimBackend backend(arm, 3);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"sim"});
+  Client client(&lcm, ClientOptions{"sim", kPatientMs, 3});
+  const auto& spec = client.Spec();
+  EXPECT_EQ(spec.num_joints, arm->nu());
+  EXPECT_EQ(spec.obs_dim, arm->observation_spec().size);
+  EXPECT_EQ(spec.num_obs_fields, static_cast<int>(arm->observation_spec().fields.size()));
+  EXPECT_EQ(spec.control_timestep, arm->config().control_period);
+  EXPECT_EQ(spec.task, "reach");
+  for (int j = 0; j < spec.num_joints; ++j) EXPECT_EQ(spec.joint_names[j], arm->joints()[j].name);
+  // torque always, position and normalized_position with gains, normalized_torque with finite
+  // effort limits
+  ASSERT_EQ(spec.num_modes, 1 + (arm->has_gains() ? 2 : 0) + (arm->effort_limited() ? 1 : 0));
+  EXPECT_EQ(spec.action_high[0], arm->action_spec(sim::ActionMode::kTorque).high);
+}
+
+// protocol results equal the in-process Batch's, bit for bit, through lost and doubled messages
+TEST(NetSim, LossyProtocolMatchesInProcessBatch) {
+  auto arm = Arm(25);  // short episodes: the run crosses autoresets
+  SimBackend backend(arm, 2);
+  sim::Batch reference(arm, 2);
+  LcmTransport lcm{"memq://"};
+  FaultyTransport server_side(&lcm, 0.25, 0.25, 11, "ARMENV/");
+  FaultyTransport client_side(&lcm, 0.25, 0.25, 12, "ARMENV/");
+  Server server(&backend, &server_side, ServerOptions{"simlossy"});
+  Client client(&client_side, ClientOptions{"simlossy", 5, 200});
+  const int obs_dim = arm->observation_spec().size;
+  const int nu = arm->nu();
+
+  std::vector<int32_t> ids = {1, 0};
+  armenv_msgs::batch_reply_t r = client.Reset(ids, {7, 8});
+  std::vector<uint64_t> seeds = {7, 8};
+  std::vector<double> ref_obs(2 * obs_dim);
+  reference.Reset(ids.data(), 2, seeds.data(), nullptr, ref_obs.data());
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(r.observation[i],
+              std::vector<double>(&ref_obs[i * obs_dim], &ref_obs[(i + 1) * obs_dim]));
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<sim::StepResult> results(2);
+  int autoresets = 0;
+  for (int k = 0; k < kLossySteps; ++k) {
+    std::vector<std::vector<double>> a(2, std::vector<double>(nu));
+    std::vector<double> flat;
+    for (auto& row : a) {
+      for (double& v : row) {
+        v = 2 * u(rng);
+        flat.push_back(v);
+      }
+    }
+    r = client.Step(ids, kModeTorque, a);
+    reference.Step(ids.data(), 2, sim::ActionMode::kTorque, flat.data(),
+                   static_cast<int>(flat.size()), results.data(), ref_obs.data());
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_EQ(r.observation[i],
+                std::vector<double>(&ref_obs[i * obs_dim], &ref_obs[(i + 1) * obs_dim]))
+          << "step " << k;
+      ASSERT_EQ(r.reward[i], results[i].reward);
+      ASSERT_EQ(r.step_type[i], static_cast<int8_t>(results[i].step_type));
+      ASSERT_EQ(r.truncated[i], results[i].truncated);
+      autoresets += r.step_type[i] == kStepFirst;
+    }
+  }
+  EXPECT_GT(autoresets, 0);
+  EXPECT_EQ(server.counters().env_steps, 2 * kLossySteps);
+  EXPECT_GT(client.stats().retries, 5);
+  EXPECT_GT(server.counters().duplicates, 5);
+}
+
+TEST(NetSim, EnvErrorsBecomeStatusCodes) {
+  auto arm = Arm();
+  SimBackend backend(arm, 2);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"simerr"});
+  Client client(&lcm, ClientOptions{"simerr", kPatientMs, 3});
+  const int nu = arm->nu();
+  // step before reset
+  try {
+    client.Step({0}, kModeTorque, {std::vector<double>(nu, 0.0)});
+    ADD_FAILURE();
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.status(), kStatusFailedPrecondition);
+  }
+  client.Reset({0, 1}, {1, 2});
+  const auto before = client.Observe({0, 1});
+  // a half-given target option is refused by the backend, nothing changes
+  EXPECT_THROW(client.Reset({0}, {}, {{"target_x", 0.1}}), RequestError);
+  EXPECT_EQ(client.Observe({0, 1}).observation, before.observation);
+  // a full target is applied
+  if (arm->target_size() == 3) {
+    auto r = client.Reset({1}, {5}, {{"target_x", 0.1}, {"target_y", 0.0}, {"target_z", 0.3}});
+    const auto* f = arm->observation_spec().Find("target");
+    ASSERT_NE(f, nullptr);
+    EXPECT_EQ(r.observation[0][f->offset], 0.1);
+    EXPECT_EQ(r.observation[0][f->offset + 2], 0.3);
+  }
+  // a valid step still works
+  EXPECT_EQ(
+      client.Step({0, 1}, kModeTorque, {std::vector<double>(nu, 0.0), std::vector<double>(nu, 0.0)})
+          .status,
+      kStatusOk);
+}
+
+// the server checks only the wire; what a step asks of the envs is validated once, by Batch and
+// Env: each bad request gets that layer's one error (its status, the env named once, the text
+// Env gives in process) and no env moves
+TEST(NetSim, StepsAreValidatedOnceByTheEnvLayer) {
+  auto arm = Arm();
+  SimBackend backend(arm, 2);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"validate"});
+  Client client(&lcm, ClientOptions{"validate", kPatientMs, 3});
+  const int nu = arm->nu();
+  const std::vector<double> zero(nu, 0.0);
+  std::vector<double> nan_action = zero;
+  nan_action[nu - 1] = std::nan("");
+  client.Reset({0, 1}, {1, 2});
+  const auto before = client.Observe({0, 1}).observation;
+  struct Case {
+    const char* what;
+    std::vector<int32_t> ids;
+    int8_t mode;
+    std::vector<std::vector<double>> actions;
+    int8_t status;
+    std::string message;  // the whole text after "NAME: "
+  };
+  const std::string last = arm->joints()[nu - 1].name;
+  const std::vector<Case> cases = {
+      {"unknown env id",
+       {0, 2},
+       kModeTorque,
+       {zero, zero},
+       kStatusNotFound,
+       "unknown env id 2 (the batch has envs 0..1)"},
+      {"negative env id",
+       {-1},
+       kModeTorque,
+       {zero},
+       kStatusNotFound,
+       "unknown env id -1 (the batch has envs 0..1)"},
+      {"repeated env id",
+       {1, 1},
+       kModeTorque,
+       {zero, zero},
+       kStatusInvalidArgument,
+       "env id 1 appears twice"},
+      {"NaN action",
+       {0, 1},
+       kModeTorque,
+       {zero, nan_action},
+       kStatusInvalidArgument,
+       "env 1: action[" + std::to_string(nu - 1) + "] (" + last + ") is not finite"},
+      {"unknown mode",
+       {0},
+       9,
+       {zero},
+       kStatusInvalidArgument,
+       "env 0: unknown action mode 9 (known: position=1, torque=2, normalized_position=3, "
+       "normalized_torque=4)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      client.Step(c.ids, c.mode, c.actions);
+      ADD_FAILURE() << "accepted";
+    } catch (const RequestError& e) {
+      EXPECT_EQ(e.status(), c.status) << e.what();
+      EXPECT_EQ(std::string(e.what()), StatusName(c.status) + ": " + c.message);
+    }
+    EXPECT_EQ(client.Observe({0, 1}).observation, before);
+  }
+  EXPECT_EQ(server.counters().env_steps, 0);
+  EXPECT_EQ(server.counters().errors, static_cast<int64_t>(cases.size()));
+}
+
+TEST(NetSim, UnseededResetsDifferAndRepeat) {
+  auto arm = Arm();
+  auto run = [&]() {
+    SimBackend backend(arm, 1, 1, 99);
+    LcmTransport lcm{"memq://"};
+    Server server(&backend, &lcm, ServerOptions{"seeds"});
+    Client client(&lcm, ClientOptions{"seeds", kPatientMs, 3});
+    auto a = client.Reset({0}).observation[0];
+    auto b = client.Reset({0}).observation[0];
+    return std::make_pair(a, b);
+  };
+  auto [a1, b1] = run();
+  auto [a2, b2] = run();
+  EXPECT_EQ(a1, a2);
+  EXPECT_EQ(b1, b2);
+  // a new target per episode
+  if (arm->target_size() == 3) {
+    EXPECT_NE(a1, b1);
+  }
+}
+
+// a reset option outside its range (a target the arm cannot reach, a position outside the
+// joint's range) is INVALID_ARGUMENT and changes nothing; before, a target of 1e200 was taken
+// and every later step answered INTERNAL while physics advanced
+TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
+  auto arm = Arm();
+  SimBackend backend(arm, 1);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"ranges"});
+  Client client(&lcm, ClientOptions{"ranges", kPatientMs, 3});
+  const auto& spec = client.Spec();
+  ASSERT_EQ(spec.reset_option_low.size(), spec.reset_option_names.size());
+  client.Reset({0}, {5});
+  const auto before = client.Observe({0}).observation[0];
+  const std::string joint = "q_" + arm->joints()[0].name;
+  std::vector<ResetOptionValues> bad = {{{joint, 100}}, {{joint, 1e308}}, {{joint, -1e308}}};
+  if (arm->target_size() == 3) {
+    bad.push_back({{"target_x", 1e200}, {"target_y", 1e200}, {"target_z", 1e200}});
+    bad.push_back({{"target_x", 0.1}, {"target_y", 0.1}, {"target_z", 1e3}});
+  }
+  for (const ResetOptionValues& options : bad) {
+    SCOPED_TRACE(options[0].first + "=" + std::to_string(options.back().second));
+    try {
+      client.Reset({0}, {}, options);
+      ADD_FAILURE() << "accepted";
+    } catch (const RequestError& e) {
+      EXPECT_EQ(e.status(), kStatusInvalidArgument) << e.what();
+    }
+    EXPECT_EQ(client.Observe({0}).observation[0], before);
+  }
+  EXPECT_EQ(server.counters().env_resets, 1);
+  // in range: accepted, and the joint starts there
+  const size_t k =
+      std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), joint) -
+      spec.reset_option_names.begin();
+  ASSERT_LT(k, spec.reset_option_names.size());
+  const double q = 0.5 * (spec.reset_option_low[k] + spec.reset_option_high[k]);
+  const auto r = client.Reset({0}, {}, {{joint, q}});
+  EXPECT_NEAR(r.observation[0][0], q, 1e-12);
+  // stepping after the refused resets is normal
+  EXPECT_EQ(client.Step({0}, kModeTorque, {std::vector<double>(arm->nu(), 0.0)}).status, kStatusOk);
+}
+
+// an unseeded reset over the protocol continues the env's stream: the episodes of an Env reset
+// with the same seed and then unseeded, whatever the server did before; before any seed env i
+// draws from DeriveEnvSeed(--seed, i)
+TEST(NetSim, UnseededResetsContinueTheSeededStream) {
+  auto arm = Arm();
+  SimBackend backend(arm, 2, 1, 40);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"stream"});
+  Client client(&lcm, ClientOptions{"stream", kPatientMs, 3});
+  sim::Env fresh(arm);
+  fresh.Reset(sim::DeriveEnvSeed(40, 1));
+  EXPECT_EQ(client.Reset({1}).observation[0], fresh.Observe());
+  (void)client.Reset({0});
+  const std::vector<double> zero(arm->nu(), 0.0);
+  (void)client.Step({0}, kModeTorque, {zero});
+  std::vector<std::vector<double>> got = {client.Reset({0}, {5}).observation[0]};
+  for (int k = 0; k < 2; ++k) got.push_back(client.Reset({0}).observation[0]);
+  sim::Env reference(arm);
+  reference.Reset(5);
+  std::vector<std::vector<double>> want = {reference.Observe()};
+  for (int k = 0; k < 2; ++k) {
+    reference.ResetUnseeded();
+    want.push_back(reference.Observe());
+  }
+  EXPECT_EQ(got, want);
+}
+
+// the normalized modes and action_clipped over the protocol: what the in-process Env reports
+TEST(NetSim, NormalizedModesAndClippingAreServed) {
+  auto arm = Arm();
+  ASSERT_TRUE(arm->has_gains()) << ModelPath() << " lost its gains (no position modes)";
+  SimBackend backend(arm, 1);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"norm"});
+  Client client(&lcm, ClientOptions{"norm", kPatientMs, 3});
+  sim::Env reference(arm);
+  (void)client.Reset({0}, {3});
+  reference.Reset(3);
+  std::vector<double> a(arm->nu(), 0.5);
+  a[0] = 1.5;  // clipped to 1
+  for (int k = 0; k < 3; ++k) {
+    const auto r = client.Step({0}, kModeNormalizedPosition, {a});
+    const sim::StepResult ref = reference.Step(sim::ActionMode::kNormalizedPosition, a);
+    EXPECT_EQ(r.observation[0], reference.Observe());
+    EXPECT_EQ(r.reward[0], ref.reward);
+    EXPECT_EQ(r.action_clipped[0], 1);
+    EXPECT_TRUE(ref.action_clipped);
+  }
+  a[0] = 0.0;
+  EXPECT_EQ(client.Step({0}, kModeNormalizedPosition, {a}).action_clipped[0], 0);
+  EXPECT_EQ(client.Observe({0}).action_clipped[0], 0);
+}
+
+}  // namespace
+}  // namespace armenv::net

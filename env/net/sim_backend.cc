@@ -42,7 +42,7 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
   const mjModel* m = model_->mj();
   const sim::EnvConfig& config = model_->config();
   spec_.model_name = m->names;  // the model name is the first entry of mjModel.names
-  spec_.task = sim::TaskKindName(config.task.kind);
+  spec_.task = model_->task().name();
   spec_.num_envs = num_envs;
   spec_.physics_timestep = config.timestep;
   spec_.control_timestep = config.control_period;
@@ -82,7 +82,7 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
     spec_.reset_option_low.push_back(low);
     spec_.reset_option_high.push_back(high);
   };
-  if (model_->target_size() == 3) {
+  if (model_->task().target_option_size() == 3) {
     const double r = model_->reach_radius();
     for (const char* option : {"target_x", "target_y", "target_z"}) add_option(option, -r, r);
   }

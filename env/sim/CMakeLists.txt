@@ -3,9 +3,14 @@
 add_library(armenv_sim STATIC
   arm_model.cc
   batch.cc
+  controller.cc
   env.cc
   env_config.cc
   pid.cc
+  task.cc
+  task_none.cc
+  task_reach.cc
+  task_track.cc
 )
 target_include_directories(armenv_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armenv_sim

@@ -2,14 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
-#include "mjcf/controllers/ros_controllers.h"
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "mjcf/controllers/ros_controllers.h"
 
 namespace armenv::sim {
 
@@ -114,6 +112,18 @@ const ObservationField* ObservationSpec::Find(const std::string& name) const {
   return nullptr;
 }
 
+void ObservationSpec::Append(FieldDecl field) {
+  ObservationField f;
+  f.name = std::move(field.name);
+  f.offset = size;
+  f.size = static_cast<int>(field.low.size());
+  f.low = std::move(field.low);
+  f.high = std::move(field.high);
+  f.unit = std::move(field.unit);
+  size += f.size;
+  fields.push_back(std::move(f));
+}
+
 std::shared_ptr<const ArmModel> ArmModel::Load(const std::string& mjcf_path,
                                                const std::string& controllers_path,
                                                const EnvConfig& config) {
@@ -144,7 +154,7 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
     hash_input += "disableflags " + std::to_string(mj_disable);
   }
   std::shared_ptr<ArmModel> arm(new ArmModel());
-  arm->Build(std::move(model), yaml, controllers_path, config, hash_input);
+  arm->Build(std::move(model), yaml, controllers_path, config, hash_input, MakeTask);
   return arm;
 }
 
@@ -153,32 +163,44 @@ std::shared_ptr<const ArmModel> ArmModel::FromStrings(const std::string& mjcf_xm
                                                       const EnvConfig& config,
                                                       const std::string& mjcf_name,
                                                       const std::string& controllers_name) {
+  return FromStringsWithTask(mjcf_xml, controllers_yaml, config, MakeTask, mjcf_name,
+                             controllers_name);
+}
+
+std::shared_ptr<const ArmModel> ArmModel::FromStringsWithTask(const std::string& mjcf_xml,
+                                                              const std::string& controllers_yaml,
+                                                              const EnvConfig& config,
+                                                              const TaskFactory& make_task,
+                                                              const std::string& mjcf_name,
+                                                              const std::string& controllers_name) {
+  if (!make_task) throw std::invalid_argument("ArmModel: no task factory");
   ModelPtr model = LoadModelString(mjcf_xml, mjcf_name);
   std::shared_ptr<ArmModel> arm(new ArmModel());
   arm->Build(std::move(model), controllers_yaml, controllers_yaml.empty() ? "" : controllers_name,
-             config, mjcf_xml + '\0' + controllers_yaml);
+             config, mjcf_xml + '\0' + controllers_yaml, make_task);
   return arm;
 }
 
 void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
                      const std::string& controllers_name, const EnvConfig& config,
-                     const std::string& hash_input) {
+                     const std::string& hash_input, const TaskFactory& make_task) {
   ValidateConfig(config);
-  model_ = std::move(model);
+  physics_.model = std::move(model);
   config_ = config;
-  mjModel* m = model_.get();
+  mjModel* m = physics_.model.get();
   model_hash_ = Hex16(Fnv1a(hash_input));
 
   // timing: the env's timestep replaces the MJCF's; the control period must divide exactly
   m->opt.timestep = config.timestep;
   const double ratio = config.control_period / config.timestep;
-  substeps_ = static_cast<int>(std::llround(ratio));
-  if (substeps_ < 1 || std::abs(substeps_ * config.timestep - config.control_period) >
-                           kSubstepTolerance * config.control_period) {
+  const int substeps = static_cast<int>(std::llround(ratio));
+  if (substeps < 1 || std::abs(substeps * config.timestep - config.control_period) >
+                          kSubstepTolerance * config.control_period) {
     throw std::invalid_argument("config: control_period " + FormatDouble(config.control_period) +
                                 " s is not a whole number of timesteps " +
                                 FormatDouble(config.timestep) + " s");
   }
+  physics_.substeps = substeps;
 
   // joints: hinge or slide only
   for (int j = 0; j < m->njnt; ++j) {
@@ -191,7 +213,8 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   if (m->nu == 0) throw std::invalid_argument("model: no actuators");
 
   // actuators: plain motors on one joint each, in actuator order
-  joints_.clear();
+  std::vector<ActuatedJoint>& joints = physics_.joints;
+  joints.clear();
   for (int a = 0; a < m->nu; ++a) {
     const std::string aname = NameOf(m, mjOBJ_ACTUATOR, a);
     if (m->actuator_trntype[a] != mjTRN_JOINT) {
@@ -208,7 +231,7 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
     aj.joint_id = m->actuator_trnid[2 * a];
     aj.actuator_id = a;
     aj.name = NameOf(m, mjOBJ_JOINT, aj.joint_id);
-    for (const auto& other : joints_) {
+    for (const auto& other : joints) {
       if (other.joint_id == aj.joint_id) {
         throw std::invalid_argument("model: joint '" + aj.name + "' has two actuators");
       }
@@ -233,19 +256,52 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
     if (!(aj.effort_low <= 0 && 0 <= aj.effort_high)) {
       throw std::invalid_argument("model: actuator '" + aname + "' effort range must contain 0");
     }
-    joints_.push_back(aj);
+    joints.push_back(aj);
+  }
+  physics_.effort_limited = true;
+  for (const auto& aj : joints) {
+    physics_.effort_limited &= std::isfinite(aj.effort_low) && std::isfinite(aj.effort_high);
   }
 
   // end-effector site
-  site_id_ = mj_name2id(m, mjOBJ_SITE, config.site.c_str());
-  if (site_id_ < 0) {
+  const int site_id = mj_name2id(m, mjOBJ_SITE, config.site.c_str());
+  if (site_id < 0) {
     throw std::invalid_argument("model: end-effector site '" + config.site +
                                 "' not found (config: site)");
   }
+  physics_.site_id = site_id;
 
-  // gains: controllers YAML, else MJCF numerics, else none
+  // the controller's defaults: gains from the controllers YAML, else MJCF numerics, else none
+  LoadGains(controllers_yaml, controllers_name);
+  controller_.gravity_compensation = config.gravity_compensation;
+
+  // reach radius: the site's chain of body offsets, joint-axis offsets and slide travel
+  double reach = Norm3(m->site_pos + 3 * site_id);
+  for (int b = m->site_bodyid[site_id]; b > 0; b = m->body_parentid[b]) {
+    reach += Norm3(m->body_pos + 3 * b);
+    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+      if (m->jnt_type[j] == mjJNT_SLIDE) {
+        reach += m->jnt_limited[j]
+                     ? std::max(std::abs(m->jnt_range[2 * j]), std::abs(m->jnt_range[2 * j + 1]))
+                     : kInf;
+      } else {
+        reach += 2 * Norm3(m->jnt_pos + 3 * j);
+      }
+    }
+  }
+  physics_.reach_radius = reach;
+
+  // the task, then the spec of physics, controller and task
+  task_ = make_task(config.task, physics_);
+  if (!task_) throw std::invalid_argument("ArmModel: the task factory made no task");
+  DeclareSpec();
+}
+
+void ArmModel::LoadGains(const std::string& controllers_yaml, const std::string& controllers_name) {
+  const mjModel* m = physics_.mj();
+  const std::vector<ActuatedJoint>& joints = physics_.joints;
   warnings_.clear();
-  has_gains_ = false;
+  controller_.gains.clear();
   gains_source_ = "none";
   if (!controllers_yaml.empty()) {
     ControllersConfig cc = ParseControllersYaml(controllers_yaml, controllers_name);
@@ -254,166 +310,175 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
     CheckControllerJoints(cc, names);
     for (const auto& pc : cc.position_controllers) {
       bool actuated = false;
-      for (const auto& aj : joints_) actuated |= aj.name == pc.joint;
+      for (const auto& aj : joints) actuated |= aj.name == pc.joint;
       if (!actuated) {
         throw ControllersError(controllers_name + ":" + std::to_string(pc.line) + ": " + pc.name +
                                ": joint '" + pc.joint + "' has no actuator in the model");
       }
     }
-    for (auto& aj : joints_) {
+    std::vector<PidGains> gains;
+    for (const auto& aj : joints) {
       const JointPositionControllerConfig* pc = cc.FindJoint(aj.name);
       if (!pc) {
         throw ControllersError(controllers_name + ": no JointPositionController for joint '" +
                                aj.name + "'");
       }
       CheckPidGains(pc->pid, controllers_name + ": " + pc->name);
-      aj.gains = pc->pid;
-      aj.has_gains = true;
+      gains.push_back(pc->pid);
     }
     warnings_ = cc.warnings;
-    has_gains_ = true;
+    controller_.gains = std::move(gains);
     gains_source_ = "controllers YAML " + controllers_name;
-  } else {
-    int with = 0;
-    for (auto& aj : joints_) {
-      const std::string key = "armenv_pid_" + aj.name;
-      const int id = mj_name2id(m, mjOBJ_NUMERIC, key.c_str());
-      if (id < 0) continue;
-      if (m->numeric_size[id] != 6) {
-        throw std::invalid_argument("model: numeric '" + key + "' must have size 6 (p i d " +
-                                    "i_clamp_min i_clamp_max antiwindup), has " +
-                                    std::to_string(m->numeric_size[id]));
-      }
-      const double* v = m->numeric_data + m->numeric_adr[id];
-      aj.gains.p = v[0];
-      aj.gains.i = v[1];
-      aj.gains.d = v[2];
-      aj.gains.i_clamp_min = v[3];
-      aj.gains.i_clamp_max = v[4];
-      aj.gains.antiwindup = v[5] != 0;
-      aj.gains.has_i_clamp = true;
-      CheckPidGains(aj.gains, "model: numeric '" + key + "'");
-      aj.has_gains = true;
-      ++with;
-    }
-    if (with > 0 && with < static_cast<int>(joints_.size())) {
-      for (const auto& aj : joints_) {
-        if (!aj.has_gains) {
-          throw std::invalid_argument("model: numeric 'armenv_pid_" + aj.name +
-                                      "' missing (other joints have PID gains)");
-        }
-      }
-    }
-    has_gains_ = with > 0;
-    if (has_gains_) gains_source_ = "MJCF numerics";
+    return;
   }
-
-  // reach radius: the site's chain of body offsets, joint-axis offsets and slide travel
-  reach_radius_ = Norm3(m->site_pos + 3 * site_id_);
-  for (int b = m->site_bodyid[site_id_]; b > 0; b = m->body_parentid[b]) {
-    reach_radius_ += Norm3(m->body_pos + 3 * b);
-    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
-      if (m->jnt_type[j] == mjJNT_SLIDE) {
-        reach_radius_ += m->jnt_limited[j] ? std::max(std::abs(m->jnt_range[2 * j]),
-                                                      std::abs(m->jnt_range[2 * j + 1]))
-                                           : kInf;
-      } else {
-        reach_radius_ += 2 * Norm3(m->jnt_pos + 3 * j);
+  std::vector<PidGains> gains(joints.size());
+  std::vector<bool> found(joints.size(), false);
+  int with = 0;
+  for (size_t k = 0; k < joints.size(); ++k) {
+    const std::string key = "armenv_pid_" + joints[k].name;
+    const int id = mj_name2id(m, mjOBJ_NUMERIC, key.c_str());
+    if (id < 0) continue;
+    if (m->numeric_size[id] != 6) {
+      throw std::invalid_argument("model: numeric '" + key + "' must have size 6 (p i d " +
+                                  "i_clamp_min i_clamp_max antiwindup), has " +
+                                  std::to_string(m->numeric_size[id]));
+    }
+    const double* v = m->numeric_data + m->numeric_adr[id];
+    PidGains& g = gains[k];
+    g.p = v[0];
+    g.i = v[1];
+    g.d = v[2];
+    g.i_clamp_min = v[3];
+    g.i_clamp_max = v[4];
+    g.antiwindup = v[5] != 0;
+    g.has_i_clamp = true;
+    CheckPidGains(g, "model: numeric '" + key + "'");
+    found[k] = true;
+    ++with;
+  }
+  if (with > 0 && with < static_cast<int>(joints.size())) {
+    for (size_t k = 0; k < joints.size(); ++k) {
+      if (!found[k]) {
+        throw std::invalid_argument("model: numeric 'armenv_pid_" + joints[k].name +
+                                    "' missing (other joints have PID gains)");
       }
     }
   }
-
-  // track reference
-  const int nu = m->nu;
-  track_times_.clear();
-  track_values_.clear();
-  track_interpolate_ = false;
-  const TaskConfig& task = config.task;
-  if (task.kind == TaskKind::kTrack) {
-    if (task.steps.empty() == task.trajectory_file.empty()) {
-      throw std::invalid_argument(
-          "config: task track needs exactly one of task.steps and task.trajectory_file");
-    }
-    if (!task.steps.empty()) {
-      for (size_t s = 0; s < task.steps.size(); ++s) {
-        const TrackStep& st = task.steps[s];
-        const std::string what = "config: task.steps[" + std::to_string(s) + "]";
-        if (static_cast<int>(st.q.size()) != nu) {
-          throw std::invalid_argument(what + ".q: expected " + std::to_string(nu) +
-                                      " values, got " + std::to_string(st.q.size()));
-        }
-        CheckFinite(st.time, "task.steps[" + std::to_string(s) + "].time");
-        for (double q : st.q) CheckFinite(q, "task.steps[" + std::to_string(s) + "].q");
-        if (!track_times_.empty() && st.time <= track_times_.back()) {
-          throw std::invalid_argument(what + ".time: times must increase");
-        }
-        track_times_.push_back(st.time);
-        track_values_.insert(track_values_.end(), st.q.begin(), st.q.end());
-      }
-    } else {
-      track_interpolate_ = true;
-      std::istringstream lines(ReadFile(task.trajectory_file, "trajectory file"));
-      std::string line;
-      int line_no = 0;
-      while (std::getline(lines, line)) {
-        ++line_no;
-        const std::string where = task.trajectory_file + ":" + std::to_string(line_no) + ": ";
-        if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
-        std::vector<double> row;
-        std::string error;
-        if (!ParseDoubleList(line, &row, &error)) {
-          // a header line is allowed first
-          if (track_times_.empty() && line_no == 1) continue;
-          throw std::invalid_argument(where + "not a number: '" + error + "'");
-        }
-        if (static_cast<int>(row.size()) != nu + 1) {
-          throw std::invalid_argument(where + "expected " + std::to_string(nu + 1) +
-                                      " values (t, q1..q" + std::to_string(nu) + "), got " +
-                                      std::to_string(row.size()));
-        }
-        for (double v : row) {
-          if (!std::isfinite(v)) throw std::invalid_argument(where + "values must be finite");
-        }
-        if (!track_times_.empty() && row[0] <= track_times_.back()) {
-          throw std::invalid_argument(where + "times must increase");
-        }
-        track_times_.push_back(row[0]);
-        track_values_.insert(track_values_.end(), row.begin() + 1, row.end());
-      }
-      if (track_times_.empty()) {
-        throw std::invalid_argument(task.trajectory_file + ": no trajectory rows");
-      }
-    }
-    // the PID clamps targets to the joint ranges; the reference is clamped the same way
-    for (size_t r = 0; r < track_times_.size(); ++r) {
-      for (int k = 0; k < nu; ++k) {
-        const ActuatedJoint& aj = joints_[k];
-        if (aj.limited) {
-          double& v = track_values_[r * nu + k];
-          v = std::clamp(v, aj.range[0], aj.range[1]);
-        }
-      }
-    }
+  if (with > 0) {
+    controller_.gains = std::move(gains);
+    gains_source_ = "MJCF numerics";
   }
-  target_size_ = task.kind == TaskKind::kReach ? 3 : task.kind == TaskKind::kTrack ? nu : 0;
+}
 
+namespace {
+
+// one row of the arm's declared observation fields: a name, a unit and the rule that gives its
+// bounds (one per value) from the physics and the config
+struct ArmFieldRule {
+  const char* name;
+  const char* unit;
+  void (*bounds)(const ArmPhysics& p, const EnvConfig& c, std::vector<double>* low,
+                 std::vector<double>* high);
+};
+
+// qpos: the joint ranges widened by kJointRangeSlack (soft limits), unbounded without a range
+void QposBounds(const ArmPhysics& p, const EnvConfig&, std::vector<double>* lo,
+                std::vector<double>* hi) {
+  const mjModel* m = p.mj();
+  for (int j = 0; j < m->njnt; ++j) {
+    const bool limited = m->jnt_limited[j] != 0;
+    lo->push_back(limited ? m->jnt_range[2 * j] - kJointRangeSlack : -kInf);
+    hi->push_back(limited ? m->jnt_range[2 * j + 1] + kJointRangeSlack : kInf);
+  }
+}
+
+// qvel: unbounded
+void QvelBounds(const ArmPhysics& p, const EnvConfig&, std::vector<double>* lo,
+                std::vector<double>* hi) {
+  lo->assign(p.mj()->nv, -kInf);
+  hi->assign(p.mj()->nv, kInf);
+}
+
+// effort: the actuators' effort limits
+void EffortBounds(const ArmPhysics& p, const EnvConfig&, std::vector<double>* lo,
+                  std::vector<double>* hi) {
+  for (const auto& aj : p.joints) {
+    lo->push_back(aj.effort_low);
+    hi->push_back(aj.effort_high);
+  }
+}
+
+// pid_error: the range's width plus slack (at least half a turn for a hinge, whose error is the
+// shortest angle), half a turn for an unlimited hinge, unbounded for an unlimited slide
+void PidErrorBounds(const ArmPhysics& p, const EnvConfig&, std::vector<double>* lo,
+                    std::vector<double>* hi) {
+  for (const auto& aj : p.joints) {
+    double bound = kInf;
+    if (aj.limited) {
+      bound = aj.range[1] - aj.range[0] + kJointRangeSlack;
+      if (!aj.slide) bound = std::max(bound, M_PI);
+    } else if (!aj.slide) {
+      bound = M_PI;
+    }
+    lo->push_back(-bound);
+    hi->push_back(bound);
+  }
+}
+
+// ee_pos: the reach radius's box
+void EePosBounds(const ArmPhysics& p, const EnvConfig&, std::vector<double>* lo,
+                 std::vector<double>* hi) {
+  lo->assign(3, -p.reach_radius);
+  hi->assign(3, p.reach_radius);
+}
+
+// time: an episode's length plus one timestep
+void TimeBounds(const ArmPhysics&, const EnvConfig& c, std::vector<double>* lo,
+                std::vector<double>* hi) {
+  lo->assign(1, 0.0);
+  hi->assign(1, c.max_episode_steps * c.control_period + c.timestep);
+}
+
+// episode_step: up to max_episode_steps
+void EpisodeStepBounds(const ArmPhysics&, const EnvConfig& c, std::vector<double>* lo,
+                       std::vector<double>* hi) {
+  lo->assign(1, 0.0);
+  hi->assign(1, static_cast<double>(c.max_episode_steps));
+}
+
+// the observation, before and after the task's fields
+constexpr ArmFieldRule kArmFields[] = {
+    {"qpos", "rad|m", QposBounds},     {"qvel", "rad/s|m/s", QvelBounds},
+    {"effort", "N·m|N", EffortBounds}, {"pid_error", "rad|m", PidErrorBounds},
+    {"ee_pos", "m", EePosBounds},
+};
+constexpr ArmFieldRule kEpisodeFields[] = {
+    {"time", "s", TimeBounds},
+    {"episode_step", "steps", EpisodeStepBounds},
+};
+
+FieldDecl Declare(const ArmFieldRule& rule, const ArmPhysics& p, const EnvConfig& c) {
+  FieldDecl f{rule.name, rule.unit, {}, {}};
+  rule.bounds(p, c, &f.low, &f.high);
+  return f;
+}
+
+}  // namespace
+
+void ArmModel::DeclareSpec() {
   // action specs: finite position bounds for every joint (unlimited hinge: one turn, unlimited
   // slide: the reach radius), [-1, 1] for the normalized modes
-  effort_limited_ = true;
-  for (const auto& aj : joints_) {
-    effort_limited_ &= std::isfinite(aj.effort_low) && std::isfinite(aj.effort_high);
-  }
   for (ActionSpec* spec :
        {&torque_spec_, &position_spec_, &normalized_torque_spec_, &normalized_position_spec_}) {
     spec->mode = spec == &torque_spec_              ? ActionMode::kTorque
                  : spec == &position_spec_          ? ActionMode::kPosition
                  : spec == &normalized_torque_spec_ ? ActionMode::kNormalizedTorque
                                                     : ActionMode::kNormalizedPosition;
-    spec->size = nu;
+    spec->size = nu();
     spec->names.clear();
     spec->low.clear();
     spec->high.clear();
-    for (const auto& aj : joints_) {
+    for (const auto& aj : physics_.joints) {
       spec->names.push_back(aj.name);
       if (IsNormalizedMode(spec->mode)) {
         spec->low.push_back(-1.0);
@@ -422,94 +487,41 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
         spec->low.push_back(aj.effort_low);
         spec->high.push_back(aj.effort_high);
       } else {
-        const double half = aj.slide ? reach_radius_ : M_PI;
+        const double half = aj.slide ? physics_.reach_radius : M_PI;
         spec->low.push_back(aj.limited ? aj.range[0] : -half);
         spec->high.push_back(aj.limited ? aj.range[1] : half);
       }
     }
   }
 
-  // observation spec
+  // observation: the arm's fields, the task's, the episode's
   obs_spec_ = ObservationSpec();
-  auto add = [this](const std::string& name, const std::string& unit, std::vector<double> low,
-                    std::vector<double> high) {
-    ObservationField f;
-    f.name = name;
-    f.offset = obs_spec_.size;
-    f.size = static_cast<int>(low.size());
-    f.low = std::move(low);
-    f.high = std::move(high);
-    f.unit = unit;
-    obs_spec_.size += f.size;
-    obs_spec_.fields.push_back(std::move(f));
-  };
-  std::vector<double> lo, hi;
-  for (int j = 0; j < m->njnt; ++j) {
-    const bool limited = m->jnt_limited[j] != 0;
-    lo.push_back(limited ? m->jnt_range[2 * j] - kJointRangeSlack : -kInf);
-    hi.push_back(limited ? m->jnt_range[2 * j + 1] + kJointRangeSlack : kInf);
+  for (const ArmFieldRule& rule : kArmFields) obs_spec_.Append(Declare(rule, physics_, config_));
+  // the task's fields are its target vector, which Env::Observe writes in their place
+  int task_values = 0;
+  for (FieldDecl& f : task_->ObservationFields(physics_)) {
+    task_values += static_cast<int>(f.low.size());
+    obs_spec_.Append(std::move(f));
   }
-  add("qpos", "rad|m", lo, hi);
-  add("qvel", "rad/s|m/s", std::vector<double>(m->nv, -kInf), std::vector<double>(m->nv, kInf));
-  lo.clear();
-  hi.clear();
-  for (const auto& aj : joints_) {
-    lo.push_back(aj.effort_low);
-    hi.push_back(aj.effort_high);
+  if (task_values != task_->target_size()) {
+    throw std::invalid_argument(std::string("task ") + task_->name() +
+                                ": its observation fields have " + std::to_string(task_values) +
+                                " values, its target " + std::to_string(task_->target_size()));
   }
-  add("effort", "N·m|N", lo, hi);
-  lo.clear();
-  hi.clear();
-  for (const auto& aj : joints_) {
-    double bound = kInf;
-    if (aj.limited) {
-      bound = aj.range[1] - aj.range[0] + kJointRangeSlack;
-      if (!aj.slide) bound = std::max(bound, M_PI);
-    } else if (!aj.slide) {
-      bound = M_PI;
-    }
-    lo.push_back(-bound);
-    hi.push_back(bound);
+  for (const ArmFieldRule& rule : kEpisodeFields) {
+    obs_spec_.Append(Declare(rule, physics_, config_));
   }
-  add("pid_error", "rad|m", lo, hi);
-  add("ee_pos", "m", std::vector<double>(3, -reach_radius_), std::vector<double>(3, reach_radius_));
-  lo.clear();
-  hi.clear();
-  if (task.kind == TaskKind::kReach) {
-    lo.assign(3, -reach_radius_);
-    hi.assign(3, reach_radius_);
-  } else if (task.kind == TaskKind::kTrack) {
-    for (const auto& aj : joints_) {
-      lo.push_back(aj.limited ? aj.range[0] : -kInf);
-      hi.push_back(aj.limited ? aj.range[1] : kInf);
+  for (const ObservationField& f : obs_spec_.fields) {
+    if (f.low.size() != f.high.size()) {
+      throw std::invalid_argument("spec: field '" + f.name + "' has " +
+                                  std::to_string(f.low.size()) + " lower and " +
+                                  std::to_string(f.high.size()) + " upper bounds");
     }
   }
-  add("target", task.kind == TaskKind::kReach ? "m" : "rad|m", lo, hi);
-  add("time", "s", {0.0}, {config.max_episode_steps * config.control_period + config.timestep});
-  add("episode_step", "steps", {0.0}, {static_cast<double>(config.max_episode_steps)});
 }
 
 void ArmModel::TrackReference(double time, const double* q0, double* q_ref) const {
-  const int nu = model_->nu;
-  const size_t n = track_times_.size();
-  // before the first sample: the initial positions (steps) or the first row (file)
-  if (n == 0 || time < track_times_[0]) {
-    const double* src = (n == 0 || !track_interpolate_) ? q0 : track_values_.data();
-    std::copy(src, src + nu, q_ref);
-    return;
-  }
-  // the last sample at or before `time`
-  const size_t r = static_cast<size_t>(
-      std::upper_bound(track_times_.begin(), track_times_.end(), time) - track_times_.begin() - 1);
-  const double* a = track_values_.data() + r * nu;
-  if (!track_interpolate_ || r + 1 == n) {
-    std::copy(a, a + nu, q_ref);
-    return;
-  }
-  // linear interpolation between rows r and r + 1
-  const double* b = a + nu;
-  const double w = (time - track_times_[r]) / (track_times_[r + 1] - track_times_[r]);
-  for (int k = 0; k < nu; ++k) q_ref[k] = a[k] + w * (b[k] - a[k]);
+  if (!task_->JointReference(time, q0, q_ref)) std::copy(q0, q0 + nu(), q_ref);
 }
 
 }  // namespace armenv::sim

@@ -2,6 +2,10 @@
 //
 // Built once from an MJCF, optional ros_control gains and an EnvConfig; never mutated afterwards.
 // Every Env and every env of a Batch holds a std::shared_ptr<const ArmModel> and its own mjData.
+// It is three parts: the compiled physics (ArmPhysics: mjModel, actuated joints, site, timing),
+// the controller's default parameters (ControllerParams: gains, gravity feed-forward; an Env may
+// replace them) and the Task (reach, track, none or one given by a TaskFactory); the spec
+// (observation fields, action bounds) is declared from them once, here.
 //
 // Requirements on the MJCF (checked, each failure is an std::invalid_argument naming the item):
 //   - every joint is a hinge or a slide (nq == nv);
@@ -22,8 +26,12 @@
 #include <vector>
 
 #include "base/mujoco/mujoco_handles.h"
+#include "env/sim/arm_physics.h"
+#include "env/sim/controller.h"
 #include "env/sim/env_config.h"
 #include "env/sim/pid.h"
+#include "env/sim/spec.h"
+#include "env/sim/task.h"
 
 namespace armenv::sim {
 
@@ -47,56 +55,12 @@ inline bool IsNormalizedMode(ActionMode mode) {
   return mode == ActionMode::kNormalizedTorque || mode == ActionMode::kNormalizedPosition;
 }
 
-// one actuated joint, resolved once
-struct ActuatedJoint {
-  std::string name;          // joint (and actuator) name
-  int joint_id = -1;         // mjModel joint id
-  int actuator_id = -1;      // mjModel actuator id (== index in the action vector)
-  int qpos_adr = -1;         // index into qpos
-  int dof_adr = -1;          // index into qvel
-  bool slide = false;        // slide (prismatic) joint; otherwise hinge
-  bool limited = false;      // joint has a range
-  double range[2] = {0, 0};  // joint range, rad or m (when limited)
-  // effort limits of the actuator's ctrl, N·m or N: ctrlrange when ctrllimited, intersected
-  // with forcerange / gear when forcelimited; +-inf when unlimited
-  double effort_low = 0;
-  double effort_high = 0;
-  bool has_gains = false;
-  PidGains gains;  // valid when has_gains
-};
-
-// (joint, current position, target) => the position PID's error under effort_controllers'
-// rules: target - position for slides, the shortest angle for unlimited hinges, the shortest
-// angle that stays inside the range for limited ones (inline: Env::Step calls it per substep)
-inline double JointError(const ActuatedJoint& j, double position, double target) {
-  if (j.slide) return target - position;
-  if (!j.limited) return ShortestAngularDistance(position, target);
-  double error = 0;
-  (void)ShortestAngularDistanceWithLargeLimits(position, target, j.range[0], j.range[1], &error);
-  return error;
-}
-
-// bounds of one named observation field inside the flat observation vector
-struct ObservationField {
-  std::string name;          // "qpos", "qvel", "effort", "pid_error", "ee_pos", "target", ...
-  int offset = 0;            // index of the first value in the observation vector
-  int size = 0;              // number of values
-  std::vector<double> low;   // (size) lower bounds, -inf when unbounded
-  std::vector<double> high;  // (size) upper bounds, +inf when unbounded
-  std::string unit;          // "rad|m", "rad/s|m/s", "N·m|N", "m", "s", "steps"
-};
-
-// observation layout: one flat vector of doubles, fields in this order:
+// the observation's layout, fields in this order:
 //   qpos (nq), qvel (nv), effort (nu, the ctrl applied at the last substep, after clamping),
 //   pid_error (nu, the PID error at the last substep; 0 in torque mode), ee_pos (3, world frame,
-//   the end-effector site), target (reach: 3, the target point; track: nu, the joint reference at
-//   the current time; none: 0), time (1, s since reset), episode_step (1, steps since reset)
-struct ObservationSpec {
-  int size = 0;
-  std::vector<ObservationField> fields;
-  // the field with this name, or nullptr
-  const ObservationField* Find(const std::string& name) const;
-};
+//   the end-effector site), the task's fields (each built-in task: target; reach: 3, the target
+//   point; track: nu, the joint reference at the current time; none: 0), time (1, s since
+//   reset), episode_step (1, steps since reset)
 
 // action layout for one mode: `size` values, one per actuator, with bounds
 struct ActionSpec {
@@ -138,21 +102,33 @@ class ArmModel {
       const std::string& mjcf_name = "model.xml",
       const std::string& controllers_name = "controllers.yaml");
 
+  // the same with the task made by `make_task` from config.task and the physics instead of
+  // the built-in task of config.task.kind (README "Tasks": a new task is one new file)
+  [[nodiscard]] static std::shared_ptr<const ArmModel> FromStringsWithTask(
+      const std::string& mjcf_xml, const std::string& controllers_yaml, const EnvConfig& config,
+      const TaskFactory& make_task, const std::string& mjcf_name = "model.xml",
+      const std::string& controllers_name = "controllers.yaml");
+
   ArmModel(const ArmModel&) = delete;
   ArmModel& operator=(const ArmModel&) = delete;
 
-  const mjModel* mj() const { return model_.get(); }
+  // the three parts
+  const ArmPhysics& physics() const { return physics_; }
+  const ControllerParams& controller() const { return controller_; }
+  const Task& task() const { return *task_; }
+
+  const mjModel* mj() const { return physics_.mj(); }
   const EnvConfig& config() const { return config_; }
-  int nq() const { return model_->nq; }
-  int nv() const { return model_->nv; }
-  int nu() const { return model_->nu; }
+  int nq() const { return mj()->nq; }
+  int nv() const { return mj()->nv; }
+  int nu() const { return mj()->nu; }
   // physics substeps per env step (control_period / timestep)
-  int substeps() const { return substeps_; }
-  int site_id() const { return site_id_; }
+  int substeps() const { return physics_.substeps; }
+  int site_id() const { return physics_.site_id; }
   // actuated joints in actuator order (nu)
-  const std::vector<ActuatedJoint>& joints() const { return joints_; }
+  const std::vector<ActuatedJoint>& joints() const { return physics_.joints; }
   // whether every actuated joint has PID gains (position mode is possible)
-  bool has_gains() const { return has_gains_; }
+  bool has_gains() const { return !controller_.gains.empty(); }
   // where the gains came from: "controllers YAML FILE", "MJCF numerics", or "none"
   const std::string& gains_source() const { return gains_source_; }
   const ObservationSpec& observation_spec() const { return obs_spec_; }
@@ -169,47 +145,41 @@ class ArmModel {
     }
   }
   // whether every actuated joint has finite effort limits (normalized_torque is possible)
-  bool effort_limited() const { return effort_limited_; }
+  bool effort_limited() const { return physics_.effort_limited; }
   // size of the task target (reach 3, track nu, none 0)
-  int target_size() const { return target_size_; }
+  int target_size() const { return task_->target_size(); }
   // radius around the world origin that bounds every site position, m
-  double reach_radius() const { return reach_radius_; }
+  double reach_radius() const { return physics_.reach_radius; }
   // FNV-1a 64 of the MJCF bytes, then the controllers YAML bytes, as 16 hex digits
   const std::string& model_hash() const { return model_hash_; }
   // non-fatal findings while loading (e.g. the controllers YAML's PD warning)
   const std::vector<std::string>& warnings() const { return warnings_; }
 
-  // track task: the joint reference (nu) at `time` s since reset, given the episode's initial
-  // actuated-joint positions `q0` (nu, the reference before the first step). Allocation-free.
+  // the task's joint reference (nu) at `time` s since reset, given the episode's initial
+  // actuated-joint positions `q0` (nu): the track task's reference, `q0` for a task without
+  // one. Allocation-free.
   void TrackReference(double time, const double* q0, double* q_ref) const;
 
  private:
   ArmModel() = default;
   void Build(ModelPtr model, const std::string& controllers_yaml,
              const std::string& controllers_name, const EnvConfig& config,
-             const std::string& hash_input);
+             const std::string& hash_input, const TaskFactory& make_task);
+  void LoadGains(const std::string& controllers_yaml, const std::string& controllers_name);
+  void DeclareSpec();
 
-  ModelPtr model_;
+  ArmPhysics physics_;
+  ControllerParams controller_;
+  std::unique_ptr<const Task> task_;
   EnvConfig config_;
-  int substeps_ = 1;
-  int site_id_ = -1;
-  std::vector<ActuatedJoint> joints_;
-  bool has_gains_ = false;
   std::string gains_source_ = "none";
   ObservationSpec obs_spec_;
   ActionSpec torque_spec_;
   ActionSpec position_spec_;
   ActionSpec normalized_torque_spec_;
   ActionSpec normalized_position_spec_;
-  bool effort_limited_ = false;
-  int target_size_ = 0;
-  double reach_radius_ = 0;
   std::string model_hash_;
   std::vector<std::string> warnings_;
-  // track reference samples: times (n) and values (n x nu); from config steps or the file
-  std::vector<double> track_times_;
-  std::vector<double> track_values_;
-  bool track_interpolate_ = false;  // trajectory file: linear; steps: piecewise constant
 };
 
 }  // namespace armenv::sim

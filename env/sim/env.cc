@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "env/sim/random.h"
+
 namespace armenv::sim {
 
 namespace {
@@ -12,22 +14,12 @@ namespace {
 constexpr int kDivergenceWarnings[kNumDivergenceWarnings] = {mjWARN_BADQPOS, mjWARN_BADQVEL,
                                                              mjWARN_BADQACC, mjWARN_BADCTRL};
 
-// (rng) => uniform double in [0, 1), the same on every platform
-double Uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
-
-double Uniform(std::mt19937_64* rng, double lo, double hi) {
-  return lo + (hi - lo) * Uniform01(rng);
-}
-
 uint64_t SplitMix64(uint64_t x) {
   x += 0x9e3779b97f4a7c15ull;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
 }
-
-// collision_free_targets: configurations drawn per target at most (then the last one is used)
-constexpr int kMaxTargetDraws = 100;
 
 [[noreturn]] void Invalid(const std::string& message) {
   throw EnvError(EnvErrorCode::kInvalidArgument, message);
@@ -37,11 +29,21 @@ constexpr int kMaxTargetDraws = 100;
 
 uint64_t DeriveEnvSeed(uint64_t seed, uint64_t index) { return seed + index; }
 
-Env::Env(std::shared_ptr<const ArmModel> model) : model_(std::move(model)) {
-  if (!model_) throw std::invalid_argument("Env: null model");
+namespace {
+
+// (model) => the model itself; std::invalid_argument when it is null (before a member uses it)
+const ArmModel& NonNull(const std::shared_ptr<const ArmModel>& model) {
+  if (!model) throw std::invalid_argument("Env: null model");
+  return *model;
+}
+
+}  // namespace
+
+Env::Env(std::shared_ptr<const ArmModel> model)
+    : model_(std::move(model)),
+      controller_(NonNull(model_).physics(), NonNull(model_).controller()) {
   data_ = MakeData(model_->mj());
   const int nu = model_->nu();
-  pid_.assign(nu, PidState());
   effort_.assign(nu, 0.0);
   pid_error_.assign(nu, 0.0);
   command_.assign(nu, 0.0);
@@ -66,7 +68,7 @@ void Env::ValidateResetOptions(const ResetOptions& options) const {
   };
   check(options.qpos, m->nq, "qpos");
   check(options.qvel, m->nv, "qvel");
-  if (model_->config().task.kind == TaskKind::kReach) check(options.target, 3, "target");
+  if (const int n = model_->task().target_option_size(); n > 0) check(options.target, n, "target");
 }
 
 void Env::Reset(uint64_t seed, const ResetOptions& options) {
@@ -88,36 +90,13 @@ void Env::BeginEpisode(const ResetOptions* options) {
   const mjModel* m = model_->mj();
   mjData* d = data_.get();
   const EnvConfig& config = model_->config();
+  const Task& task = model_->task();
   const int nu = model_->nu();
 
-  // reach: a target reachable by construction, the site at a random joint configuration
-  if (config.task.kind == TaskKind::kReach) {
-    if (options && !options->target.empty()) {
-      std::copy(options->target.begin(), options->target.end(), target_.begin());
-    } else {
-      // collision_free_targets: draw again while the configuration has contacts (the arm in
-      // itself or its base), a bounded number of times
-      for (int draw = 1;; ++draw) {
-        mj_resetData(m, d);
-        for (int j = 0; j < m->njnt; ++j) {
-          const int adr = m->jnt_qposadr[j];
-          if (m->jnt_limited[j]) {
-            d->qpos[adr] = Uniform(&rng_, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
-          } else if (m->jnt_type[j] == mjJNT_HINGE) {
-            d->qpos[adr] = Uniform(&rng_, -M_PI, M_PI);
-          }
-        }
-        if (!config.task.collision_free_targets) {
-          mj_kinematics(m, d);
-          break;
-        }
-        mj_fwdPosition(m, d);  // kinematics and collision detection
-        if (d->ncon == 0 || draw >= kMaxTargetDraws) break;
-      }
-      std::copy(d->site_xpos + 3 * model_->site_id(), d->site_xpos + 3 * model_->site_id() + 3,
-                target_.begin());
-    }
-  }
+  // the task's start (reach: a target drawn with the data as scratch) before the state's reset
+  const bool target_given = options && !options->target.empty();
+  task.InitialiseEpisode(model_->physics(), d, &rng_,
+                         target_given ? options->target.data() : nullptr, target_.data());
 
   // the full state: every field of mjData, then the initial state
   mj_resetData(m, d);
@@ -138,11 +117,11 @@ void Env::BeginEpisode(const ResetOptions* options) {
   kinematics_stale_ = false;
 
   // controller and episode state
-  std::fill(pid_.begin(), pid_.end(), PidState());
+  controller_.Restart();
   std::fill(effort_.begin(), effort_.end(), 0.0);
   std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   for (int k = 0; k < nu; ++k) q0_[k] = d->qpos[model_->joints()[k].qpos_adr];
-  if (config.task.kind == TaskKind::kTrack) model_->TrackReference(0.0, q0_.data(), target_.data());
+  task.UpdateTarget(0.0, q0_.data(), target_.data());
   last_mode_ = ActionMode::kPosition;  // PID states are fresh: no restart on the first step
   started_ = true;
   episode_over_ = false;
@@ -209,7 +188,7 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
   const mjModel* m = model_->mj();
   mjData* d = data_.get();
   const EnvConfig& config = model_->config();
-  const auto& joints = model_->joints();
+  const Task& task = model_->task();
   const int nu = model_->nu();
 
   // autoreset: the step after a LAST step starts the next episode
@@ -233,33 +212,19 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
                       : a;
   }
   // switching to position mode restarts the controllers (JointPositionController::starting)
-  if (IsPositionMode(mode) && !IsPositionMode(last_mode_)) {
-    std::fill(pid_.begin(), pid_.end(), PidState());
-  }
+  if (IsPositionMode(mode) && !IsPositionMode(last_mode_)) controller_.Restart();
   if (!IsPositionMode(mode)) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   last_mode_ = mode;
 
   // substeps: mj_step1 -> controller writes ctrl -> mj_step2
   for (int w = 0; w < kNumDivergenceWarnings; ++w)
     warnings_before_[w] = d->warning[kDivergenceWarnings[w]].number;
-  const double dt = m->opt.timestep;
+  const bool position = IsPositionMode(mode);
   bool diverged = false;
   for (int s = 0; s < model_->substeps() && !diverged; ++s) {
     mj_step1(m, d);
-    for (int k = 0; k < nu; ++k) {
-      const ActuatedJoint& j = joints[k];
-      double u = command_[k];
-      if (IsPositionMode(mode)) {
-        const double error = JointError(j, d->qpos[j.qpos_adr], command_[k]);
-        u = PidUpdate(j.gains, error, dt, &pid_[k]);
-        // feed-forward of the bias force mj_step1 just computed for this state
-        if (config.gravity_compensation) u += d->qfrc_bias[j.dof_adr];
-        pid_error_[k] = std::isfinite(error) ? error : 0.0;
-        u = std::isfinite(u) ? std::clamp(u, j.effort_low, j.effort_high) : 0.0;
-      }
-      d->ctrl[j.actuator_id] = u;
-      effort_[k] = u;
-    }
+    controller_.Substep(model_->physics(), d, position, command_.data(), effort_.data(),
+                        pid_error_.data());
     mj_step2(m, d);
     diverged = WarningCountersRose();
   }
@@ -273,16 +238,14 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
     for (int i = 0; i < m->nv; ++i) finite &= std::isfinite(d->qvel[i]);
     if (!finite) mj_resetData(m, d);
   }
-  // positions-derived quantities are refreshed when read (EnsureKinematics); the reach reward
-  // reads the site now
+  // positions-derived quantities are refreshed when read (EnsureKinematics); a task that
+  // reads them (the reach reward reads the site) has them refreshed now
   kinematics_stale_ = true;
-  if (config.task.kind == TaskKind::kReach) EnsureKinematics();
+  if (task.reads_kinematics()) EnsureKinematics();
   ++episode_step_;
 
   // task: target for the new time, reward, episode end
-  if (config.task.kind == TaskKind::kTrack) {
-    model_->TrackReference(d->time, q0_.data(), target_.data());
-  }
+  task.UpdateTarget(d->time, q0_.data(), target_.data());
   StepResult r;
   r.step_type = StepType::kMid;
   r.action_clipped = clipped;
@@ -291,8 +254,10 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
     r.truncated = true;
     r.reward = config.divergence_reward;
   } else {
-    r.reward = TaskReward(&r.success);
-    r.terminated = r.success && config.task.terminate_on_success;
+    const TaskOutcome outcome = task.Evaluate(model_->physics(), d, effort_.data(), target_.data());
+    r.reward = outcome.reward;
+    r.success = outcome.success;
+    r.terminated = outcome.terminated;
     r.truncated = !r.terminated && episode_step_ >= config.max_episode_steps;
   }
   if (r.terminated || r.truncated) r.step_type = StepType::kLast;
@@ -307,33 +272,8 @@ StepResult Env::Step(ActionMode mode, const std::vector<double>& action) {
   return r;
 }
 
-double Env::TaskReward(bool* success) const {
-  const TaskConfig& task = model_->config().task;
-  *success = false;
-  if (task.kind == TaskKind::kNone) return 0;
-  const mjData* d = data_.get();
-  const auto& joints = model_->joints();
-  // control cost on the applied effort, relative to the limit when there is one
-  double cost = 0;
-  for (size_t k = 0; k < joints.size(); ++k) {
-    const double limit = std::max(std::abs(joints[k].effort_low), std::abs(joints[k].effort_high));
-    const double u = std::isfinite(limit) && limit > 0 ? effort_[k] / limit : effort_[k];
-    cost += u * u;
-  }
-  double distance = 0;
-  if (task.kind == TaskKind::kReach) {
-    const double* p = d->site_xpos + 3 * model_->site_id();
-    for (int i = 0; i < 3; ++i) distance += (p[i] - target_[i]) * (p[i] - target_[i]);
-    distance = std::sqrt(distance);
-    *success = distance < task.success_threshold;
-  } else {
-    for (size_t k = 0; k < joints.size(); ++k) {
-      const double e = d->qpos[joints[k].qpos_adr] - target_[k];
-      distance += e * e;
-    }
-    distance = std::sqrt(distance);
-  }
-  return -distance - task.control_cost_weight * cost;
+void Env::SetController(ControllerParams params) {
+  controller_.SetParams(model_->physics(), std::move(params));
 }
 
 void Env::Observe(double* out) const {
@@ -341,7 +281,8 @@ void Env::Observe(double* out) const {
   const mjModel* m = model_->mj();
   const mjData* d = data_.get();
   const int nu = model_->nu();
-  // the layout of ObservationSpec: qpos, qvel, effort, pid_error, ee_pos, target, time, step
+  // the layout of ObservationSpec: qpos, qvel, effort, pid_error, ee_pos, the task's target,
+  // time, step
   double* o = out;
   o = std::copy(d->qpos, d->qpos + m->nq, o);
   o = std::copy(d->qvel, d->qvel + m->nv, o);

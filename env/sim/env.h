@@ -3,9 +3,11 @@
 // "Determinism":
 //
 //   - Step: control_period / timestep substeps, each `mj_step1` -> controller writes ctrl ->
-//     `mj_step2` (never mjcb_control); in position mode the PID of every actuated joint runs on
-//     every substep with dt = timestep (with EnvConfig::gravity_compensation, plus the joint's
-//     qfrc_bias of that substep); the effort is clamped to the actuator's limits; after the
+//     `mj_step2` (never mjcb_control); the Controller (controller.h) runs on every substep: in
+//     position mode the PID of every actuated joint with dt = timestep (with
+//     EnvConfig::gravity_compensation, plus the joint's qfrc_bias of that substep), the effort
+//     clamped to the actuator's limits, then any actuator lag; the Task (task.h) gives the
+//     target, the reward and the termination; after the
 //     last substep the site positions are stale (they are those of the last mj_step1): they are
 //     refreshed with `mj_kinematics` only when something reads them (the reach reward, Observe,
 //     ObserveImage, data()), once per step, so an unobserved step skips it and an observation is
@@ -45,6 +47,7 @@
 #include "base/mujoco/mujoco_handles.h"
 #include "env/render/renderer.h"
 #include "env/sim/arm_model.h"
+#include "env/sim/controller.h"
 
 namespace armenv::sim {
 
@@ -143,6 +146,13 @@ class Env {
   // (action, mode) => nothing; throws as Step would, without touching anything
   void ValidateAction(ActionMode mode, const double* action, int action_length) const;
 
+  // (params) => this env's controller runs with these gains, lags and feed-forward from now on
+  // (the model's defaults are ArmModel::controller()); no recompiling, other envs unchanged.
+  // Throws std::invalid_argument (env unchanged) for wrong counts, bad gains or lags. The PID
+  // states restart. A model without gains keeps refusing position modes.
+  void SetController(ControllerParams params);
+  const ControllerParams& controller() const { return controller_.params(); }
+
   // (out (observation_size)) => the current observation
   void Observe(double* out) const;
   std::vector<double> Observe() const;
@@ -164,7 +174,7 @@ class Env {
   bool episode_over() const { return episode_over_; }
   int episode_step() const { return episode_step_; }
   int64_t episodes() const { return episodes_; }  // episodes started (resets + autoresets)
-  const std::vector<PidState>& pid_states() const { return pid_; }
+  const std::vector<PidState>& pid_states() const { return controller_.pid_states(); }
   const double* target() const { return target_.data(); }  // (target_size)
   // applied effort per actuator at the last substep (nu)
   const double* effort() const { return effort_.data(); }
@@ -177,16 +187,13 @@ class Env {
   void RefreshKinematics() const;
   // (options or null) => new episode from the current RNG state
   void BeginEpisode(const ResetOptions* options);
-  // => task target and reward for the current state
-  void UpdateTaskTarget();
-  double TaskReward(bool* success) const;
   bool WarningCountersRose() const;
 
   std::shared_ptr<const ArmModel> model_;
   DataPtr data_;
   std::unique_ptr<render::Renderer> camera_;  // null unless EnableCamera succeeded
   std::mt19937_64 rng_;
-  std::vector<PidState> pid_;      // (nu)
+  Controller controller_;          // gains, PID and lag states
   std::vector<double> effort_;     // (nu) applied ctrl at the last substep
   std::vector<double> pid_error_;  // (nu) PID error at the last substep
   std::vector<double> command_;    // (nu) scratch: clipped torques or clamped targets

@@ -127,7 +127,7 @@ PolicyProcess::PolicyProcess(const std::string& target, const std::string& arg, 
       {"has_gains", arm.has_gains()},
       {"control_period", arm.config().control_period},
       {"max_episode_steps", arm.config().max_episode_steps},
-      {"task", TaskKindName(arm.config().task.kind)},
+      {"task", arm.task().name()},
       {"seed", seed},
       {"arg", arg.empty() ? nlohmann::json(nullptr) : nlohmann::json(arg)}};
   try {

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "base/io/text_io.h"
 #include "base/mujoco/mujoco_handles.h"
 #include "env/sim/env.h"
 #include "env/sim/pid.h"
-#include "base/io/text_io.h"
 
 namespace armenv::tune {
 namespace {
@@ -134,45 +134,30 @@ Response ArmPlant::ClosedLoopStep(const LoopGains& gains, double amplitude, doub
                                 ": closed-loop step needs a finite amplitude and a "
                                 "positive duration");
   }
-  auto arm =
-      sim::ArmModel::FromStrings(mjcf_xml_, WriteControllersYaml(WithGains(ToPidGains(gains))),
-                                 config_, mjcf_name_, "controllers");
-  sim::Env env(arm);
+  // the experiment's gains on the compiled starting model (no recompiling): the tested joint's
+  // gains, behind its actuator lag when there is one; the held joints keep their starting gains
+  sim::Env env(base_);
+  sim::ControllerParams controller = base_->controller();
+  controller.gains[index_] = ToPidGains(gains);
+  if (options_.actuator_lag > 0) {
+    controller.actuator_lag.assign(base_->nu(), 0.0);
+    controller.actuator_lag[index_] = options_.actuator_lag;
+  }
+  env.SetController(std::move(controller));
   sim::ResetOptions reset;
   reset.qpos = qpos_op_;
   env.Reset(0, reset);
-  const auto& joints = arm->joints();
-  const int nu = arm->nu();
+  const auto& joints = base_->joints();
+  const int nu = base_->nu();
   std::vector<double> target(nu);
   for (int k = 0; k < nu; ++k) target[k] = qpos_op_[joints[k].qpos_adr];
   const sim::ActuatedJoint& j = joints[index_];
   const mjData* d = env.data();
   const double dt = config_.timestep;
 
-  // one physics step: position mode, or with a lag the same PIDs by hand in torque mode
-  const bool lagged = options_.actuator_lag > 0;
-  const double alpha = lagged ? LagFactor(dt, options_.actuator_lag) : 1;
-  std::vector<sim::PidState> pid(nu);
-  std::vector<double> u(nu);
-  double lagged_effort = 0;  // the filter's state: the tested joint's torque
-  bool first = true;
+  // one physics step in position mode: the env's PIDs (and the lag) on every substep
   sim::StepResult step;
-  auto advance = [&]() {
-    if (!lagged) {
-      env.Step(sim::ActionMode::kPosition, target.data(), nu, &step);
-      return;
-    }
-    for (int a = 0; a < nu; ++a) {
-      const sim::ActuatedJoint& ja = joints[a];
-      const double error = sim::JointError(ja, d->qpos[ja.qpos_adr], target[a]);
-      const double v = sim::PidUpdate(ja.gains, error, dt, &pid[a]);
-      u[a] = std::isfinite(v) ? std::clamp(v, ja.effort_low, ja.effort_high) : 0.0;
-    }
-    lagged_effort = first ? u[index_] : lagged_effort + alpha * (u[index_] - lagged_effort);
-    first = false;
-    u[index_] = lagged_effort;
-    env.Step(sim::ActionMode::kTorque, u.data(), nu, &step);
-  };
+  auto advance = [&]() { env.Step(sim::ActionMode::kPosition, target.data(), nu, &step); };
 
   // settle on the operating point
   Response r;
@@ -219,6 +204,7 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
   reset.qpos = qpos_op_;
   env.Reset(0, reset);
   const auto& joints = base_->joints();
+  const auto& gains = base_->controller().gains;
   const int nu = base_->nu();
   const mjData* d = env.data();
   const double dt = config_.timestep;
@@ -265,7 +251,7 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
       } else {
         const double error =
             !ja.slide && !ja.limited ? sim::ShortestAngularDistance(qa, target) : target - qa;
-        u[a] = hold_[a] + sim::PidUpdate(ja.gains, error, dt, &pid[a]);
+        u[a] = hold_[a] + sim::PidUpdate(gains[a], error, dt, &pid[a]);
       }
     }
     env.Step(sim::ActionMode::kTorque, u.data(), nu, &step);
@@ -299,7 +285,7 @@ ControllersConfig StartingControllers(const std::string& mjcf_path,
   c.joint_state_controllers.push_back({"joint_state_controller", rate, 0});
   for (size_t k = 0; k < arm->joints().size(); ++k) {
     const sim::ActuatedJoint& j = arm->joints()[k];
-    if (!j.has_gains) {
+    if (!arm->has_gains()) {
       throw std::invalid_argument(mjcf_path + ": joint '" + j.name +
                                   "' has no PID gains (no armenv_pid_" + j.name +
                                   " numeric); give --controllers");
@@ -307,7 +293,7 @@ ControllersConfig StartingControllers(const std::string& mjcf_path,
     JointPositionControllerConfig pc;
     pc.name = "joint" + std::to_string(k + 1) + "_position_controller";
     pc.joint = j.name;
-    pc.pid = j.gains;
+    pc.pid = arm->controller().gains[k];
     c.position_controllers.push_back(pc);
   }
   return c;

@@ -9,8 +9,8 @@
 //     `settle_time` s on the operating point, then the tested joint's target steps by the
 //     amplitude (clamped to the joint range); the record starts at the step. As under
 //     ros_control there is no gravity feed-forward: gravity sag is part of the static error.
-//     Gains are changed by building a fresh ArmModel from the MJCF text and a controllers YAML
-//     (the model is constant by design).
+//     The experiment's gains run on the one compiled starting model: the env's controller
+//     parameters are replaced (sim::Env::SetController), the MJCF is not compiled again.
 //   - Open loop (OpenLoopStep): torque mode. Every joint gets the torque that holds the
 //     operating point against gravity (qfrc_bias at rest, from MuJoCo); the other joints add their
 //     own PID (control_toolbox update, sim::PidUpdate) towards the operating point; the tested
@@ -29,10 +29,10 @@
 // without lag). The filter starts at the torque of the starting state (the hold torque in the open
 // loop, the controller's first output in the closed loop). Only the tested joint lags: the held
 // joints keep their starting gains, which need not be stable behind a lag. The closed loop then
-// runs the env in torque mode with the same control_toolbox PIDs and error rules as position
-// mode (tested: the records agree as τ -> 0). Why a rigid joint needs it: P-only control of
-// J s² + b s has no finite ultimate gain. With the lag, and b = b_j + D (b_j the joint's own
-// damping, D the inner damping, which is part of the controller's output and so lags too), the
+// runs the env in position mode with the lag in the env's controller (sim::Controller's "PID
+// behind an actuator lag"; tested: the records agree as τ -> 0). Why a rigid joint needs it: P-only
+// control of J s² + b s has no finite ultimate gain. With the lag, and b = b_j + D (b_j the joint's
+// own damping, D the inner damping, which is part of the controller's output and so lags too), the
 // loop J τ s³ + (J + b_j τ) s² + b s + K is marginal at Ku = b (J + b_j τ) / (J τ), with
 // ωu = √(b / (J τ)) (README "tune"; tests/env/tune_lag_test.cc).
 #pragma once

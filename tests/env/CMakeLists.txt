@@ -11,6 +11,7 @@ armenv_add_test(sim_seed_action_test SOURCES sim_seed_action_test.cc LIBS armenv
 armenv_add_test(sim_rollout_test SOURCES sim_rollout_test.cc LIBS armenv_rollout armenv_render ${HDF5_C_LIBRARIES})
 target_include_directories(sim_rollout_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 armenv_add_test(sim_task_test SOURCES sim_task_test.cc LIBS armenv_sim)
+armenv_add_test(sim_seams_test SOURCES sim_seams_test.cc LIBS armenv_sim)
 armenv_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test armenv)
 armenv_add_test(render_video_test SOURCES render_video_test.cc LIBS armenv_render armenv_core)

@@ -29,14 +29,14 @@ TEST(SimArmModel, ResolvesJointsSubstepsAndGainSources) {
   EXPECT_EQ(arm->mj()->opt.timestep, 0.001);  // the config's timestep replaces the MJCF's
   EXPECT_EQ(arm->gains_source(), "MJCF numerics");
   EXPECT_EQ(arm->joints()[1].name, "joint2");
-  EXPECT_EQ(arm->joints()[1].gains.p, 600.0);
+  EXPECT_EQ(arm->controller().gains[1].p, 600.0);
   EXPECT_EQ(arm->joints()[1].effort_high, 80.0);
-  EXPECT_TRUE(arm->joints()[3].gains.antiwindup);
+  EXPECT_TRUE(arm->controller().gains[3].antiwindup);
   EXPECT_FALSE(arm->joints()[4].limited);
   // the YAML overrides the numerics
   auto yaml = TestArm({}, true);
-  EXPECT_EQ(yaml->joints()[1].gains.p, 500.0);
-  EXPECT_EQ(yaml->joints()[1].gains.i_clamp_max, 50.0);
+  EXPECT_EQ(yaml->controller().gains[1].p, 500.0);
+  EXPECT_EQ(yaml->controller().gains[1].i_clamp_max, 50.0);
   EXPECT_NE(yaml->gains_source().find("env_arm5_controllers.yaml"), std::string::npos);
   EXPECT_NE(yaml->model_hash(), arm->model_hash());
   // no numerics and no YAML: no gains
@@ -179,7 +179,7 @@ TEST(SimEnv, PidHoldsASetPointUnderGravity) {
   EXPECT_GT(std::abs(env.effort()[1]), 1.0);
   // and the integral term carries it (i_error * i equals the held effort minus the P term)
   const auto& s = env.pid_states()[1];
-  const auto& g = env.model().joints()[1].gains;
+  const auto& g = env.model().controller().gains[1];
   EXPECT_NEAR(g.i * s.i_error + g.p * s.p_error, env.effort()[1], 0.05 * std::abs(env.effort()[1]));
 }
 
@@ -208,7 +208,7 @@ TEST(SimEnv, ControllerUpdateMatchesAHandComputationInsideTheEnv) {
   env.Reset(1);
   const double target = 0.01;
   (void)env.Step(ActionMode::kPosition, {0, 0, 0, target, 0});
-  const PidGains& g = env.model().joints()[3].gains;  // p 90, i 40, d 4, clamp 8, antiwindup
+  const PidGains& g = env.model().controller().gains[3];  // p 90, i 40, d 4, clamp 8, antiwindup
   const double e = target, dt = c.timestep;
   const double i_error = std::clamp(dt * e, -8 / 40.0, 8 / 40.0);
   const double expected = std::clamp(g.p * e + g.i * i_error + g.d * e / dt, -20.0, 20.0);

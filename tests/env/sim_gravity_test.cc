@@ -167,7 +167,7 @@ TEST(SimGravityCompensation, PaperArmHoldsPosesThatThePdAloneSagsFrom) {
         return q;
       }();
       const double g = GravityAt(*gc, q_held)[j.dof_adr];
-      const double p_term = j.gains.p * (pose[j.qpos_adr] - held.q[k]);
+      const double p_term = pd->controller().gains[k].p * (pose[j.qpos_adr] - held.q[k]);
       EXPECT_NEAR(held.effort[k] - p_term, g, kBiasTolerance * j.effort_high) << j.name;
       // the PD alone: p * error balances gravity at the sagged pose (closed form of a PD at rest)
       std::vector<double> q_sag(pose);
@@ -176,7 +176,8 @@ TEST(SimGravityCompensation, PaperArmHoldsPosesThatThePdAloneSagsFrom) {
       const double sag = pose[j.qpos_adr] - sagged.q[k];
       worst_sag = std::max(worst_sag, std::abs(sag));
       if (std::abs(g_sag) > 1.0) {
-        EXPECT_NEAR(sag, g_sag / j.gains.p, kSagRelativeTolerance * std::abs(g_sag / j.gains.p))
+        EXPECT_NEAR(sag, g_sag / pd->controller().gains[k].p,
+                    kSagRelativeTolerance * std::abs(g_sag / pd->controller().gains[k].p))
             << j.name;
       }
     }

@@ -32,7 +32,7 @@ TEST(SimPaperGains, Table6RunsAsPdWithTheIntegralTermAtZero) {
   const double table6[5][3] = {
       {2000, 100, 500}, {50000, 100, 2000}, {20000, 50, 1000}, {2000, 50, 200}, {700, 50, 70}};
   for (int k = 0; k < 5; ++k) {
-    const PidGains& g = arm->joints()[k].gains;
+    const PidGains& g = arm->controller().gains[k];
     EXPECT_EQ(g.p, table6[k][0]);
     EXPECT_EQ(g.i, table6[k][1]);
     EXPECT_EQ(g.d, table6[k][2]);
@@ -46,7 +46,7 @@ TEST(SimPaperGains, Table6RunsAsPdWithTheIntegralTermAtZero) {
   for (int k = 0; k < 10; ++k) (void)env.Step(ActionMode::kPosition, {0.1, 0.2, -0.1, 0.3, 0.5});
   for (int k = 0; k < 5; ++k) {
     const PidState& s = env.pid_states()[k];
-    const PidGains& g = arm->joints()[k].gains;
+    const PidGains& g = arm->controller().gains[k];
     EXPECT_NE(s.i_error, 0.0) << "joint " << k + 1;
     EXPECT_EQ(s.command, g.p * s.p_error + g.d * s.d_error) << "joint " << k + 1;
   }
@@ -96,7 +96,7 @@ TEST(SimPaperArm, StepSequenceSettlesOnEveryJointWithTheIntegralAtZero) {
     // the integral term stays 0 under control_toolbox's rules: the command is P + D exactly
     for (int k = 0; k < 5; ++k) {
       const PidState& s = env.pid_states()[k];
-      const PidGains& g = arm->joints()[k].gains;
+      const PidGains& g = arm->controller().gains[k];
       ASSERT_EQ(s.command, g.p * s.p_error + g.d * s.d_error) << "joint " << k + 1;
     }
   } while (r.step_type != StepType::kLast);
@@ -114,7 +114,7 @@ TEST(SimPaperArm, StepSequenceSettlesOnEveryJointWithTheIntegralAtZero) {
     // it went to its step (within the PD's gravity offset), and at rest effort = p * error
     EXPECT_LT(std::abs(q.back()[k] - final_ref[k]), 0.1) << "joint " << k + 1;
     const double effort = env.effort()[k];
-    const double pe = arm->joints()[k].gains.p * env.pid_states()[k].p_error;
+    const double pe = arm->controller().gains[k].p * env.pid_states()[k].p_error;
     EXPECT_NEAR(effort, pe, kStaticBalanceTolerance * std::max(1.0, std::abs(effort)))
         << "joint " << k + 1;
   }

@@ -179,6 +179,11 @@ TEST(SimTask, StepAndBatchStepDoNotAllocate) {
   c.max_episode_steps = 10;  // autoresets inside the counted loop
   auto arm = testing::TestArm(c);
   Env env(arm);
+  // the controller hook with a lag on one joint allocates nothing either
+  ControllerParams lagged = arm->controller();
+  lagged.actuator_lag.assign(arm->nu(), 0.0);
+  lagged.actuator_lag[2] = 0.01;
+  env.SetController(lagged);
   env.Reset(1);
   std::vector<double> action = {0.1, 0.2, 0.3, 0.4, 0.5}, obs(env.observation_size());
   StepResult r;

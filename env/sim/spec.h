@@ -1,0 +1,40 @@
+// The declared spec of an env: fields with a name, a size, bounds per value and a unit. The
+// observation is one flat vector of doubles laid out as its fields in order; ArmModel declares
+// the arm's fields in one table (arm_model.cc, kArmFields), its Task declares its own, and the
+// server serialises the result into spec_reply_t as it is (env/net/server_spec.cc).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace armenv::sim {
+
+// one declared field: its size is the number of bounds
+struct FieldDecl {
+  std::string name;          // "qpos", "qvel", "effort", "pid_error", "ee_pos", "target", ...
+  std::string unit;          // "rad|m", "rad/s|m/s", "N·m|N", "m", "s", "steps"
+  std::vector<double> low;   // (size) lower bounds, -inf when unbounded
+  std::vector<double> high;  // (size) upper bounds, +inf when unbounded
+};
+
+// bounds of one named observation field inside the flat observation vector
+struct ObservationField {
+  std::string name;
+  int offset = 0;            // index of the first value in the observation vector
+  int size = 0;              // number of values
+  std::vector<double> low;   // (size) lower bounds, -inf when unbounded
+  std::vector<double> high;  // (size) upper bounds, +inf when unbounded
+  std::string unit;
+};
+
+// observation layout: one flat vector of doubles, the fields in order
+struct ObservationSpec {
+  int size = 0;
+  std::vector<ObservationField> fields;
+  // the field with this name, or nullptr
+  const ObservationField* Find(const std::string& name) const;
+  // (declared field) => appended at offset `size`
+  void Append(FieldDecl field);
+};
+
+}  // namespace armenv::sim

@@ -1,0 +1,97 @@
+// The Task seam: what an episode is for (dm_control's "environment = physics + task").
+//
+// A Task is constant, shared by every env of one ArmModel like the physics it reads, and owns
+// the task's part of an episode: its observation fields, how an episode starts (the target it
+// draws), the target at each step, the reward and the termination. The env keeps the per-env
+// data (the target vector, the RNG) and calls the task at fixed points:
+//
+//   Reset:  InitialiseEpisode (before the state is reset: it may draw from the RNG and use the
+//           env's mjData as scratch) -> state reset -> UpdateTarget(0, q0)
+//   Step:   substeps -> UpdateTarget(time, q0) -> (kinematics refreshed when reads_kinematics())
+//           -> Evaluate (unless the step diverged)
+//
+// The built-in tasks are one file each: task_none.cc, task_reach.cc, task_track.cc; MakeTask
+// picks one by TaskConfig::kind. A new task is one new file with a class implementing Task and
+// a factory passed to ArmModel::FromStringsWithTask (README "Tasks").
+// Every method called from Env::Step allocates nothing.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "env/sim/arm_physics.h"
+#include "env/sim/env_config.h"
+#include "env/sim/spec.h"
+
+namespace armenv::sim {
+
+// what one step did for the task
+struct TaskOutcome {
+  double reward = 0;
+  bool success = false;     // the task's goal is met after this step (reach: within threshold)
+  bool terminated = false;  // the task ends the episode (terminated, discount 0)
+};
+
+class Task {
+ public:
+  virtual ~Task() = default;
+
+  // the task's name in specs and messages ("none", "reach", "track")
+  virtual const char* name() const = 0;
+  // size of the env's target vector (the observation field "target"): reach 3, track nu
+  virtual int target_size() const = 0;
+  // values of the target a reset may give (ResetOptions::target; reach 3), 0 = not accepted
+  virtual int target_option_size() const { return 0; }
+  // the task's observation fields, placed after ee_pos: the target vector's layout (their sizes
+  // add up to target_size; each built-in task declares one field, "target")
+  virtual std::vector<FieldDecl> ObservationFields(const ArmPhysics& physics) const = 0;
+
+  // (physics, scratch data, rng, given target (target_option_size) or null) => target
+  // (target_size) of a new episode; runs before the env resets the state, so `scratch` may be
+  // used freely
+  virtual void InitialiseEpisode(const ArmPhysics& physics, mjData* scratch, std::mt19937_64* rng,
+                                 const double* given_target, double* target) const {
+    (void)physics, (void)scratch, (void)rng, (void)given_target, (void)target;
+  }
+  // (time since reset s, q0 (nu) the episode's initial actuated-joint positions) => target
+  // (target_size) at that time; after the reset (time 0) and after every step
+  virtual void UpdateTarget(double time, const double* q0, double* target) const {
+    (void)time, (void)q0, (void)target;
+  }
+  // (time, q0 (nu), q_ref (nu)) => the joint reference the task asks the arm to follow, true;
+  // false (q_ref untouched) for tasks without one
+  virtual bool JointReference(double time, const double* q0, double* q_ref) const {
+    (void)time, (void)q0, (void)q_ref;
+    return false;
+  }
+  // whether Evaluate reads positions-derived quantities (site_xpos): the env refreshes them
+  virtual bool reads_kinematics() const { return false; }
+  // (physics, data after the step, applied effort (nu), target (target_size)) => outcome
+  virtual TaskOutcome Evaluate(const ArmPhysics& physics, const mjData* d, const double* effort,
+                               const double* target) const = 0;
+};
+
+// (task config, physics) => a task; throws std::invalid_argument naming the config key
+using TaskFactory =
+    std::function<std::unique_ptr<const Task>(const TaskConfig&, const ArmPhysics&)>;
+
+// the built-in tasks by TaskConfig::kind
+[[nodiscard]] std::unique_ptr<const Task> MakeTask(const TaskConfig& config,
+                                                   const ArmPhysics& physics);
+[[nodiscard]] std::unique_ptr<const Task> MakeNoneTask(const TaskConfig& config,
+                                                       const ArmPhysics& physics);
+[[nodiscard]] std::unique_ptr<const Task> MakeReachTask(const TaskConfig& config,
+                                                        const ArmPhysics& physics);
+[[nodiscard]] std::unique_ptr<const Task> MakeTrackTask(const TaskConfig& config,
+                                                        const ArmPhysics& physics);
+
+// (physics, applied effort (nu)) => sum_k (effort_k / limit_k)^2, the effort relative to the
+// limit max(|low|, |high|) when it is finite and > 0, else the effort itself
+double ControlCost(const ArmPhysics& physics, const double* effort);
+
+}  // namespace armenv::sim

@@ -12,6 +12,9 @@
 #include <utility>
 #include <vector>
 
+#include "env/net/flat_msgs.h"
+#include "env/sim/spec.h"
+
 namespace armenv::net {
 
 // one action mode and its per-joint bounds
@@ -22,14 +25,8 @@ struct ActionMode {
   std::vector<double> high;  // upper bound (action_dim)
 };
 
-// a named slice of the observation vector
-struct ObsField {
-  std::string name;
-  int offset = 0;
-  int size = 0;
-};
-
-// everything spec_reply_t carries about the env (the server adds its name, hash and limits)
+// everything spec_reply_t carries about the env (the server adds its name, hash and limits);
+// the observation is the env's declared spec itself (env/sim/spec.h), serialised as it is
 struct EnvSpec {
   std::string model_name;
   std::string task;
@@ -45,10 +42,8 @@ struct EnvSpec {
   std::vector<double> effort_limit;      // N·m or N (num_joints)
   std::vector<ActionMode> modes;
   int action_dim = 0;
-  int obs_dim = 0;
-  std::vector<ObsField> obs_fields;
-  std::vector<double> obs_low;             // (obs_dim)
-  std::vector<double> obs_high;            // (obs_dim)
+  int obs_dim = 0;                         // observation.size
+  sim::ObservationSpec observation;        // fields with offsets, sizes, bounds (obs_dim in all)
   std::vector<std::string> reset_options;  // option names Reset accepts
   // accepted range of each reset option (reset_options); empty = unbounded (finite values)
   std::vector<double> reset_option_low;
@@ -72,6 +67,16 @@ class BackendError : public std::runtime_error {
 
 using ResetOptions = std::vector<std::pair<std::string, double>>;
 
+// a read-only view of `size` contiguous values (C++17 has no std::span)
+template <class T>
+struct ConstSpan {
+  const T* data = nullptr;
+  size_t size = 0;
+  const T& operator[](size_t i) const { return data[i]; }
+  const T* begin() const { return data; }
+  const T* end() const { return data + size; }
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -81,18 +86,19 @@ class Backend {
   // (or none), option names in spec().reset_options with finite values inside their ranges
   // (reset_option_low/high), a known mode, actions
   // finite and of length action_dim, step only on envs that were reset. `out` arrives with
-  // num_envs/obs_dim/env_ids set and every per-env array sized; the backend fills row i for
-  // env_ids[i]. On failure it throws BackendError (or anything) and changes no env.
+  // num_envs/obs_dim/env_ids set and every per-env array sized, its observation flat
+  // (num_envs x obs_dim); the backend fills row i (out->row(i)) for env_ids[i], in place. On
+  // failure it throws BackendError (or anything) and changes no env.
 
   // (env ids, seeds or null, options) => envs reset, first observations in out
   virtual void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-                     const ResetOptions& options, armenv_msgs::batch_reply_t* out) = 0;
-  // (env ids, mode, actions (n x action_dim)) => one control period stepped, results in out
-  virtual void Step(const std::vector<int32_t>& env_ids, int8_t mode,
-                    const std::vector<std::vector<double>>& actions,
-                    armenv_msgs::batch_reply_t* out) = 0;
+                     const ResetOptions& options, FlatBatchReply* out) = 0;
+  // (env ids, mode, actions (n x action_dim, flat, as decoded from the request)) => one
+  // control period stepped, results in out
+  virtual void Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpan<double> actions,
+                    FlatBatchReply* out) = 0;
   // (env ids) => current observations in out (reward 0, step_type as of the last step)
-  virtual void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) = 0;
+  virtual void Observe(const std::vector<int32_t>& env_ids, FlatBatchReply* out) = 0;
   // (env id in range) => out's env_id, episode_step, sim_time, width, height, channels,
   // num_bytes and pixels set to the env's current image. Any time, before a reset too; changes
   // no env. The default (a backend without a camera) throws FAILED_PRECONDITION; a rendering

@@ -545,7 +545,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
     }
     for (int i = 0; i < step_.num_envs; ++i) {
       for (int j = 0; j < step_.action_dim; ++j) {
-        if (!std::isfinite(step_.actions[i][j])) {
+        if (!std::isfinite(step_.actions[static_cast<size_t>(i) * step_.action_dim + j])) {
           return fail(
               kStatusInvalidArgument,
               "env " + std::to_string(ids[i]) + ": action[" + std::to_string(j) + "]" +
@@ -574,8 +574,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   batch_.num_envs = n;
   batch_.obs_dim = spec.obs_dim;
   batch_.env_ids = ids;
-  batch_.observation.resize(n);
-  for (auto& row : batch_.observation) row.assign(spec.obs_dim, 0.0);
+  batch_.observation.assign(static_cast<size_t>(n) * spec.obs_dim, 0.0);
   batch_.reward.assign(n, 0.0);
   batch_.terminated.assign(n, 0);
   batch_.truncated.assign(n, 0);
@@ -590,7 +589,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
       for (int32_t id : ids) was_reset_[id] = 1;
       counters_.env_resets += n;
     } else if (kind == Kind::kStep) {
-      backend_->Step(ids, step_.mode, step_.actions, &batch_);
+      backend_->Step(ids, step_.mode, {step_.actions.data(), step_.actions.size()}, &batch_);
       counters_.env_steps += n;
     } else {
       backend_->Observe(ids, &batch_);
@@ -603,7 +602,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   // no NaN ever leaves the server (the env guarantees it; this guards the guarantee)
   for (int i = 0; i < n; ++i) {
     bool finite = std::isfinite(batch_.reward[i]) && std::isfinite(batch_.discount[i]);
-    for (double v : batch_.observation[i]) finite &= std::isfinite(v);
+    for (int k = 0; k < spec.obs_dim; ++k) finite &= std::isfinite(batch_.row(i)[k]);
     if (!finite) {
       return fail(kStatusInternal,
                   "env " + std::to_string(ids[i]) + " produced a non-finite observation");

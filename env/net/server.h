@@ -35,6 +35,7 @@
 
 #include "env/net/auth.h"
 #include "env/net/backend.h"
+#include "env/net/flat_msgs.h"
 #include "env/net/protocol.h"
 #include "env/net/transport.h"
 #include "env/net/wire.h"
@@ -174,11 +175,12 @@ class Server {
   bool requests_subscribed_ = false;
   std::vector<uint8_t> was_reset_;  // per env: 1 once reset (num_envs)
   std::vector<uint8_t> id_marks_;   // scratch for the distinct-id check (num_envs)
-  // decoded requests and the reply, reused between messages
+  // decoded requests and the reply, reused between messages (the step's actions and the
+  // reply's observations flat: the backend reads and writes them in place)
   armenv_msgs::reset_request_t reset_;
-  armenv_msgs::step_request_t step_;
+  FlatStepRequest step_;
   armenv_msgs::observe_request_t observe_;
-  armenv_msgs::batch_reply_t batch_;
+  FlatBatchReply batch_;
   armenv_msgs::image_request_t image_request_;
   armenv_msgs::image_reply_t image_reply_;
   ResetOptions reset_options_;

@@ -1,5 +1,6 @@
 // The server's spec reply (spec_reply_t) built once from the backend's EnvSpec, with the hash
-// that identifies the env it serves (announce_t, spec_reply_t).
+// that identifies the env it serves (announce_t, spec_reply_t). The observation part is the
+// env's declared spec (sim::ObservationSpec: the model's field table) serialised as it is.
 #include "env/net/server.h"
 
 #include <cmath>
@@ -43,18 +44,22 @@ void Server::BuildSpecReply() {
     r.action_high.push_back(m.high);
   }
   r.action_dim = spec.action_dim;
+  // the declared observation fields, as they are
+  const sim::ObservationSpec& obs = spec.observation;
   r.obs_dim = spec.obs_dim;
-  r.num_obs_fields = static_cast<int32_t>(spec.obs_fields.size());
+  r.num_obs_fields = static_cast<int32_t>(obs.fields.size());
   r.obs_field_names.clear();
   r.obs_field_offsets.clear();
   r.obs_field_sizes.clear();
-  for (const ObsField& f : spec.obs_fields) {
+  r.obs_low.clear();
+  r.obs_high.clear();
+  for (const sim::ObservationField& f : obs.fields) {
     r.obs_field_names.push_back(f.name);
     r.obs_field_offsets.push_back(f.offset);
     r.obs_field_sizes.push_back(f.size);
+    r.obs_low.insert(r.obs_low.end(), f.low.begin(), f.low.end());
+    r.obs_high.insert(r.obs_high.end(), f.high.begin(), f.high.end());
   }
-  r.obs_low = spec.obs_low;
-  r.obs_high = spec.obs_high;
   r.num_reset_options = static_cast<int32_t>(spec.reset_options.size());
   r.reset_option_names = spec.reset_options;
   r.reset_option_low = spec.reset_option_low;
@@ -82,6 +87,7 @@ void Server::BuildSpecReply() {
     check(m.low.size(), r.action_dim, "an action mode's low bound");
     check(m.high.size(), r.action_dim, "an action mode's high bound");
   }
+  check(static_cast<size_t>(obs.size), r.obs_dim, "the observation's fields");
   check(r.obs_low.size(), r.obs_dim, "obs_low");
   check(r.obs_high.size(), r.obs_dim, "obs_high");
   check(r.reset_option_low.size(), r.num_reset_options, "reset_option_low");

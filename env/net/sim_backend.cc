@@ -55,25 +55,19 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
     spec_.velocity_limit.push_back(CustomNumeric(m, "armenv_velocity_limit_" + j.name, 0.0));
     spec_.effort_limit.push_back(std::max(std::fabs(j.effort_low), std::fabs(j.effort_high)));
   }
-  // torque always; position when every joint has gains
-  auto add_mode = [&](sim::ActionMode mode, int8_t id) {
+  // the modes the model offers, with their wire ids
+  for (sim::ActionMode mode : model_->offered_modes()) {
+    const int8_t id = mode == sim::ActionMode::kPosition             ? kModePosition
+                      : mode == sim::ActionMode::kNormalizedTorque   ? kModeNormalizedTorque
+                      : mode == sim::ActionMode::kNormalizedPosition ? kModeNormalizedPosition
+                                                                     : kModeTorque;
     const sim::ActionSpec& a = model_->action_spec(mode);
     spec_.modes.push_back({id, sim::ActionModeName(mode), a.low, a.high});
-  };
-  add_mode(sim::ActionMode::kTorque, kModeTorque);
-  if (model_->has_gains()) add_mode(sim::ActionMode::kPosition, kModePosition);
-  if (model_->effort_limited()) add_mode(sim::ActionMode::kNormalizedTorque, kModeNormalizedTorque);
-  if (model_->has_gains()) {
-    add_mode(sim::ActionMode::kNormalizedPosition, kModeNormalizedPosition);
   }
   spec_.action_dim = model_->nu();
-  const sim::ObservationSpec& obs = model_->observation_spec();
-  spec_.obs_dim = obs.size;
-  for (const sim::ObservationField& f : obs.fields) {
-    spec_.obs_fields.push_back({f.name, f.offset, f.size});
-    spec_.obs_low.insert(spec_.obs_low.end(), f.low.begin(), f.low.end());
-    spec_.obs_high.insert(spec_.obs_high.end(), f.high.begin(), f.high.end());
-  }
+  // the observation as the model declares it
+  spec_.observation = model_->observation_spec();
+  spec_.obs_dim = spec_.observation.size;
   // reset options and their ranges: a reach target inside the reach radius's box, a joint
   // position inside the joint's range (unlimited: one turn either way for hinges, 1 km for
   // slides)
@@ -93,16 +87,8 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
   }
 }
 
-void SimBackend::CopyObservations(int n, armenv_msgs::batch_reply_t* out) const {
-  const int d = spec_.obs_dim;
-  for (int i = 0; i < n; ++i) {
-    std::copy(obs_.begin() + static_cast<size_t>(i) * d,
-              obs_.begin() + static_cast<size_t>(i + 1) * d, out->observation[i].begin());
-  }
-}
-
 void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-                       const ResetOptions& options, armenv_msgs::batch_reply_t* out) {
+                       const ResetOptions& options, FlatBatchReply* out) {
   const int n = static_cast<int>(env_ids.size());
   const mjModel* m = model_->mj();
   // options: one ResetOptions shared by every env of the request
@@ -135,37 +121,30 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
     seeds_.resize(n);
     for (int i = 0; i < n; ++i) seeds_[i] = static_cast<uint64_t>((*seeds)[i]);
   }
-  obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
   try {
     batch_.Reset(env_ids.data(), n, seeds ? seeds_.data() : nullptr, reset_options_.data(),
-                 obs_.data());
+                 out->observation.data());
   } catch (const sim::EnvError& e) {
     throw BackendError(StatusOf(e.code()), e.what());
   }
-  CopyObservations(n, out);
   for (int i = 0; i < n; ++i) out->step_type[i] = kStepFirst;
 }
 
-void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
-                      const std::vector<std::vector<double>>& actions,
-                      armenv_msgs::batch_reply_t* out) {
+void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpan<double> actions,
+                      FlatBatchReply* out) {
   const int n = static_cast<int>(env_ids.size());
-  const int a = spec_.action_dim;
-  actions_.resize(static_cast<size_t>(n) * a);
-  for (int i = 0; i < n; ++i) std::copy(actions[i].begin(), actions[i].end(), &actions_[i * a]);
   results_.resize(n);
-  obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
   const sim::ActionMode sim_mode =
       mode == kModePosition             ? sim::ActionMode::kPosition
       : mode == kModeNormalizedTorque   ? sim::ActionMode::kNormalizedTorque
       : mode == kModeNormalizedPosition ? sim::ActionMode::kNormalizedPosition
                                         : sim::ActionMode::kTorque;
   try {
-    batch_.Step(env_ids.data(), n, sim_mode, actions_.data(), n * a, results_.data(), obs_.data());
+    batch_.Step(env_ids.data(), n, sim_mode, actions.data, static_cast<int>(actions.size),
+                results_.data(), out->observation.data());
   } catch (const sim::EnvError& e) {
     throw BackendError(StatusOf(e.code()), e.what());
   }
-  CopyObservations(n, out);
   for (int i = 0; i < n; ++i) {
     const sim::StepResult& r = results_[i];
     out->reward[i] = r.reward;
@@ -179,15 +158,13 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode,
   }
 }
 
-void SimBackend::Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) {
+void SimBackend::Observe(const std::vector<int32_t>& env_ids, FlatBatchReply* out) {
   const int n = static_cast<int>(env_ids.size());
-  obs_.resize(static_cast<size_t>(n) * spec_.obs_dim);
   try {
-    batch_.Observe(env_ids.data(), n, obs_.data());
+    batch_.Observe(env_ids.data(), n, out->observation.data());
   } catch (const sim::EnvError& e) {
     throw BackendError(StatusOf(e.code()), e.what());
   }
-  CopyObservations(n, out);
   for (int i = 0; i < n; ++i) {
     const sim::Env& env = batch_.env(env_ids[i]);
     out->episode_step[i] = env.episode_step();

@@ -34,11 +34,10 @@ class SimBackend : public Backend {
 
   const EnvSpec& spec() const override { return spec_; }
   void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-             const ResetOptions& options, armenv_msgs::batch_reply_t* out) override;
-  void Step(const std::vector<int32_t>& env_ids, int8_t mode,
-            const std::vector<std::vector<double>>& actions,
-            armenv_msgs::batch_reply_t* out) override;
-  void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) override;
+             const ResetOptions& options, FlatBatchReply* out) override;
+  void Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpan<double> actions,
+            FlatBatchReply* out) override;
+  void Observe(const std::vector<int32_t>& env_ids, FlatBatchReply* out) override;
   void JointState(int env_id, double* time, double* position, double* velocity,
                   double* effort) override;
   void Image(int32_t env_id, armenv_msgs::image_reply_t* out) override;
@@ -52,15 +51,12 @@ class SimBackend : public Backend {
   sim::Batch& batch() { return batch_; }
 
  private:
-  void CopyObservations(int n, armenv_msgs::batch_reply_t* out) const;
-
   std::shared_ptr<const sim::ArmModel> model_;
   sim::Batch batch_;
   EnvSpec spec_;
   uint64_t base_seed_;
-  // scratch, grown on demand
-  std::vector<double> actions_;                   // (n x action_dim)
-  std::vector<double> obs_;                       // (n x obs_dim)
+  // scratch, grown on demand (actions and observations are the request's and the reply's own
+  // flat arrays: no copies)
   std::vector<sim::StepResult> results_;          // (n)
   std::vector<uint64_t> seeds_;                   // (n)
   std::vector<sim::ResetOptions> reset_options_;  // (n)

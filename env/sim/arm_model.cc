@@ -105,25 +105,6 @@ const char* ActionModeName(ActionMode mode) {
   }
 }
 
-const ObservationField* ObservationSpec::Find(const std::string& name) const {
-  for (const auto& f : fields) {
-    if (f.name == name) return &f;
-  }
-  return nullptr;
-}
-
-void ObservationSpec::Append(FieldDecl field) {
-  ObservationField f;
-  f.name = std::move(field.name);
-  f.offset = size;
-  f.size = static_cast<int>(field.low.size());
-  f.low = std::move(field.low);
-  f.high = std::move(field.high);
-  f.unit = std::move(field.unit);
-  size += f.size;
-  fields.push_back(std::move(f));
-}
-
 std::shared_ptr<const ArmModel> ArmModel::Load(const std::string& mjcf_path,
                                                const std::string& controllers_path,
                                                const EnvConfig& config) {
@@ -493,6 +474,12 @@ void ArmModel::DeclareSpec() {
       }
     }
   }
+
+  // the modes offered: torque always, the PID's with gains, normalized torque with finite limits
+  offered_modes_ = {ActionMode::kTorque};
+  if (has_gains()) offered_modes_.push_back(ActionMode::kPosition);
+  if (effort_limited()) offered_modes_.push_back(ActionMode::kNormalizedTorque);
+  if (has_gains()) offered_modes_.push_back(ActionMode::kNormalizedPosition);
 
   // observation: the arm's fields, the task's, the episode's
   obs_spec_ = ObservationSpec();

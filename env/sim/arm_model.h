@@ -144,6 +144,9 @@ class ArmModel {
         return torque_spec_;
     }
   }
+  // the modes this model offers, in the spec's order: torque; position when it has gains;
+  // normalized_torque when every effort limit is finite; normalized_position when it has gains
+  const std::vector<ActionMode>& offered_modes() const { return offered_modes_; }
   // whether every actuated joint has finite effort limits (normalized_torque is possible)
   bool effort_limited() const { return physics_.effort_limited; }
   // size of the task target (reach 3, track nu, none 0)
@@ -178,6 +181,7 @@ class ArmModel {
   ActionSpec position_spec_;
   ActionSpec normalized_torque_spec_;
   ActionSpec normalized_position_spec_;
+  std::vector<ActionMode> offered_modes_;
   std::string model_hash_;
   std::vector<std::string> warnings_;
 };

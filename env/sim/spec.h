@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace armenv::sim {
@@ -27,14 +28,32 @@ struct ObservationField {
   std::string unit;
 };
 
-// observation layout: one flat vector of doubles, the fields in order
+// observation layout: one flat vector of doubles, the fields in order (header-only, so that a
+// backend of the server declares its observation with it without the env core)
 struct ObservationSpec {
   int size = 0;
   std::vector<ObservationField> fields;
+
   // the field with this name, or nullptr
-  const ObservationField* Find(const std::string& name) const;
+  const ObservationField* Find(const std::string& name) const {
+    for (const auto& f : fields) {
+      if (f.name == name) return &f;
+    }
+    return nullptr;
+  }
+
   // (declared field) => appended at offset `size`
-  void Append(FieldDecl field);
+  void Append(FieldDecl field) {
+    ObservationField f;
+    f.name = std::move(field.name);
+    f.offset = size;
+    f.size = static_cast<int>(field.low.size());
+    f.low = std::move(field.low);
+    f.high = std::move(field.high);
+    f.unit = std::move(field.unit);
+    size += f.size;
+    fields.push_back(std::move(f));
+  }
 };
 
 }  // namespace armenv::sim

@@ -347,8 +347,9 @@ TEST(NetServer, LossyTransportLosesNoStepAndDoublesNone) {
   Server server(&backend, &server_side, ServerOptions{"lossy"});
   Client client(&client_side, ClientOptions{"lossy", 5, 200});
   client.Reset({0, 1}, {4, 9});
-  Msg ref_reply;
-  ref_reply.observation.assign(2, std::vector<double>(reference.spec().obs_dim));
+  FlatBatchReply ref_reply;
+  ref_reply.obs_dim = reference.spec().obs_dim;
+  ref_reply.observation.assign(2 * ref_reply.obs_dim, 0.0);
   ref_reply.reward.assign(2, 0);
   ref_reply.episode_step.assign(2, 0);
   ref_reply.truncated.assign(2, 0);
@@ -361,10 +362,12 @@ TEST(NetServer, LossyTransportLosesNoStepAndDoublesNone) {
     const int8_t mode = k % 2 ? kPosition : kTorque;
     std::vector<std::vector<double>> a = {{u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}};
     Msg r = client.Step({0, 1}, mode, a);
-    reference.Step({0, 1}, mode, a, &ref_reply);
+    std::vector<double> flat = a[0];
+    flat.insert(flat.end(), a[1].begin(), a[1].end());
+    reference.Step({0, 1}, mode, {flat.data(), flat.size()}, &ref_reply);
     ASSERT_EQ(r.episode_step[0], k + 1);
     for (int e = 0; e < 2; ++e) {
-      for (int j = 0; j < 3; ++j) ASSERT_NEAR(r.observation[e][j], ref_reply.observation[e][j], 0);
+      for (int j = 0; j < 3; ++j) ASSERT_NEAR(r.observation[e][j], ref_reply.row(e)[j], 0);
     }
   }
   EXPECT_EQ(backend.steps(0), kLossySteps);

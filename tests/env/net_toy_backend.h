@@ -44,11 +44,14 @@ class ToyBackend : public Backend {
                     std::vector<double>(num_joints, 100)}};
     spec_.action_dim = num_joints;
     // observation: qpos, then the episode step, then `extra_obs` zeros (to make big replies)
-    spec_.obs_dim = num_joints + 1 + extra_obs;
-    spec_.obs_fields = {{"qpos", 0, num_joints}, {"episode_step", num_joints, 1}};
-    if (extra_obs) spec_.obs_fields.push_back({"padding", num_joints + 1, extra_obs});
-    spec_.obs_low.assign(spec_.obs_dim, -INFINITY);
-    spec_.obs_high.assign(spec_.obs_dim, INFINITY);
+    auto unbounded = [](const char* name, int size) {
+      return sim::FieldDecl{name, "", std::vector<double>(size, -INFINITY),
+                            std::vector<double>(size, INFINITY)};
+    };
+    spec_.observation.Append(unbounded("qpos", num_joints));
+    spec_.observation.Append(unbounded("episode_step", 1));
+    if (extra_obs) spec_.observation.Append(unbounded("padding", extra_obs));
+    spec_.obs_dim = spec_.observation.size;
     spec_.reset_options = {"q0"};
     spec_.reset_option_low = {-3};
     spec_.reset_option_high = {3};
@@ -57,7 +60,7 @@ class ToyBackend : public Backend {
   const EnvSpec& spec() const override { return spec_; }
 
   void Reset(const std::vector<int32_t>& ids, const std::vector<int64_t>* seeds,
-             const ResetOptions& options, armenv_msgs::batch_reply_t* out) override {
+             const ResetOptions& options, FlatBatchReply* out) override {
     double q0 = 0;
     for (const auto& [name, value] : options) {
       if (name == "q0") q0 = value;
@@ -73,14 +76,14 @@ class ToyBackend : public Backend {
     }
   }
 
-  void Step(const std::vector<int32_t>& ids, int8_t mode,
-            const std::vector<std::vector<double>>& actions,
-            armenv_msgs::batch_reply_t* out) override {
+  void Step(const std::vector<int32_t>& ids, int8_t mode, ConstSpan<double> actions,
+            FlatBatchReply* out) override {
+    const size_t dim = static_cast<size_t>(spec_.action_dim);
     for (size_t i = 0; i < ids.size(); ++i) {
       auto& q = q_[ids[i]];
+      const double* a = actions.data + i * dim;
       for (size_t j = 0; j < q.size(); ++j) {
-        q[j] +=
-            mode == kModePosition ? kGain * (actions[i][j] - q[j]) : kTorqueScale * actions[i][j];
+        q[j] += mode == kModePosition ? kGain * (a[j] - q[j]) : kTorqueScale * a[j];
       }
       ++steps_[ids[i]];
       ++episode_step_[ids[i]];
@@ -95,7 +98,7 @@ class ToyBackend : public Backend {
     }
   }
 
-  void Observe(const std::vector<int32_t>& ids, armenv_msgs::batch_reply_t* out) override {
+  void Observe(const std::vector<int32_t>& ids, FlatBatchReply* out) override {
     for (size_t i = 0; i < ids.size(); ++i) Fill(ids[i], i, out);
   }
 
@@ -114,10 +117,11 @@ class ToyBackend : public Backend {
   int64_t resets(int env) const { return resets_[env]; }
 
  private:
-  void Fill(int env, size_t row, armenv_msgs::batch_reply_t* out) const {
+  void Fill(int env, size_t row, FlatBatchReply* out) const {
     const auto& q = q_[env];
-    for (size_t j = 0; j < q.size(); ++j) out->observation[row][j] = q[j];
-    out->observation[row][q.size()] = episode_step_[env];
+    double* obs = out->row(static_cast<int>(row));
+    for (size_t j = 0; j < q.size(); ++j) obs[j] = q[j];
+    obs[q.size()] = episode_step_[env];
     out->episode_step[row] = episode_step_[env];
   }
 

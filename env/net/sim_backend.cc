@@ -12,18 +12,6 @@ namespace {
 constexpr double kUnlimitedHingeReset = 2 * M_PI;
 constexpr double kUnlimitedSlideReset = 1000;
 
-int8_t StatusOf(sim::EnvErrorCode code) {
-  switch (code) {
-    case sim::EnvErrorCode::kInvalidArgument:
-      return kStatusInvalidArgument;
-    case sim::EnvErrorCode::kNotFound:
-      return kStatusNotFound;
-    case sim::EnvErrorCode::kFailedPrecondition:
-      return kStatusFailedPrecondition;
-  }
-  return kStatusInternal;
-}
-
 // (model, numeric name) => its first value, or `fallback` when the model has no such numeric
 double CustomNumeric(const mjModel* m, const std::string& name, double fallback) {
   const int id = mj_name2id(m, mjOBJ_NUMERIC, name.c_str());
@@ -55,14 +43,10 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
     spec_.velocity_limit.push_back(CustomNumeric(m, "armenv_velocity_limit_" + j.name, 0.0));
     spec_.effort_limit.push_back(std::max(std::fabs(j.effort_low), std::fabs(j.effort_high)));
   }
-  // the modes the model offers, with their wire ids
-  for (sim::ActionMode mode : model_->offered_modes()) {
-    const int8_t id = mode == sim::ActionMode::kPosition             ? kModePosition
-                      : mode == sim::ActionMode::kNormalizedTorque   ? kModeNormalizedTorque
-                      : mode == sim::ActionMode::kNormalizedPosition ? kModeNormalizedPosition
-                                                                     : kModeTorque;
+  // the modes the model offers (the wire's mode number is the ActionMode)
+  for (ActionMode mode : model_->offered_modes()) {
     const sim::ActionSpec& a = model_->action_spec(mode);
-    spec_.modes.push_back({id, sim::ActionModeName(mode), a.low, a.high});
+    spec_.modes.push_back({static_cast<int8_t>(mode), ActionModeName(mode), a.low, a.high});
   }
   spec_.action_dim = model_->nu();
   // the observation as the model declares it
@@ -88,7 +72,7 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
 }
 
 void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-                       const ResetOptions& options, FlatBatchReply* out) {
+                       const ResetOptionValues& options, FlatBatchReply* out) {
   const int n = static_cast<int>(env_ids.size());
   const mjModel* m = model_->mj();
   // options: one ResetOptions shared by every env of the request
@@ -110,8 +94,8 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
     }
   }
   if (target_given != 0 && target_given != 3) {
-    throw BackendError(kStatusInvalidArgument,
-                       "give all of target_x, target_y, target_z or none of them");
+    throw StatusError(StatusCode::kInvalidArgument,
+                      "give all of target_x, target_y, target_z or none of them");
   }
   if (target_given == 3) shared.target = target;
   reset_options_.assign(n, shared);
@@ -121,12 +105,8 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
     seeds_.resize(n);
     for (int i = 0; i < n; ++i) seeds_[i] = static_cast<uint64_t>((*seeds)[i]);
   }
-  try {
-    batch_.Reset(env_ids.data(), n, seeds ? seeds_.data() : nullptr, reset_options_.data(),
-                 out->observation.data());
-  } catch (const sim::EnvError& e) {
-    throw BackendError(StatusOf(e.code()), e.what());
-  }
+  batch_.Reset(env_ids.data(), n, seeds ? seeds_.data() : nullptr, reset_options_.data(),
+               out->observation.data());
   for (int i = 0; i < n; ++i) out->step_type[i] = kStepFirst;
 }
 
@@ -134,17 +114,9 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpa
                       FlatBatchReply* out) {
   const int n = static_cast<int>(env_ids.size());
   results_.resize(n);
-  const sim::ActionMode sim_mode =
-      mode == kModePosition             ? sim::ActionMode::kPosition
-      : mode == kModeNormalizedTorque   ? sim::ActionMode::kNormalizedTorque
-      : mode == kModeNormalizedPosition ? sim::ActionMode::kNormalizedPosition
-                                        : sim::ActionMode::kTorque;
-  try {
-    batch_.Step(env_ids.data(), n, sim_mode, actions.data, static_cast<int>(actions.size),
-                results_.data(), out->observation.data());
-  } catch (const sim::EnvError& e) {
-    throw BackendError(StatusOf(e.code()), e.what());
-  }
+  // the wire's mode number is the ActionMode; Batch refuses one the model cannot serve
+  batch_.Step(env_ids.data(), n, static_cast<ActionMode>(mode), actions.data,
+              static_cast<int>(actions.size), results_.data(), out->observation.data());
   for (int i = 0; i < n; ++i) {
     const sim::StepResult& r = results_[i];
     out->reward[i] = r.reward;
@@ -160,11 +132,7 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpa
 
 void SimBackend::Observe(const std::vector<int32_t>& env_ids, FlatBatchReply* out) {
   const int n = static_cast<int>(env_ids.size());
-  try {
-    batch_.Observe(env_ids.data(), n, out->observation.data());
-  } catch (const sim::EnvError& e) {
-    throw BackendError(StatusOf(e.code()), e.what());
-  }
+  batch_.Observe(env_ids.data(), n, out->observation.data());
   for (int i = 0; i < n; ++i) {
     const sim::Env& env = batch_.env(env_ids[i]);
     out->episode_step[i] = env.episode_step();
@@ -201,8 +169,8 @@ void SimBackend::Image(int32_t env_id, armenv_msgs::image_reply_t* out) {
   // mj_kinematics), which is what the renderer needs
   const render::Status s = camera_->RenderRgb(env.data(), out->pixels.data());
   if (!s.ok()) {
-    throw BackendError(kStatusInternal,
-                       "env " + std::to_string(env_id) + ": rendering failed: " + s.message());
+    throw StatusError(StatusCode::kInternal,
+                      "env " + std::to_string(env_id) + ": rendering failed: " + s.message());
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/vocab/fnv1a.h"
 #include "mjcf/controllers/ros_controllers.h"
 
 namespace armenv::sim {
@@ -25,15 +26,6 @@ std::string ReadFile(const std::string& path, const char* what) {
     throw std::invalid_argument(path + ": cannot read the " + what + ": " + e);
   }
   return text;
-}
-
-// (bytes) => FNV-1a 64-bit hash
-uint64_t Fnv1a(const std::string& bytes, uint64_t hash = 14695981039346656037ull) {
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  return hash;
 }
 
 std::string Hex16(uint64_t v) {
@@ -91,19 +83,6 @@ std::string NameOf(const mjModel* m, int type, int id) {
 }
 
 }  // namespace
-
-const char* ActionModeName(ActionMode mode) {
-  switch (mode) {
-    case ActionMode::kPosition:
-      return "position";
-    case ActionMode::kNormalizedTorque:
-      return "normalized_torque";
-    case ActionMode::kNormalizedPosition:
-      return "normalized_position";
-    default:
-      return "torque";
-  }
-}
 
 std::shared_ptr<const ArmModel> ArmModel::Load(const std::string& mjcf_path,
                                                const std::string& controllers_path,
@@ -169,7 +148,7 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   physics_.model = std::move(model);
   config_ = config;
   mjModel* m = physics_.model.get();
-  model_hash_ = Hex16(Fnv1a(hash_input));
+  model_hash_ = Hex16(Fnv1a64(hash_input));
 
   // timing: the env's timestep replaces the MJCF's; the control period must divide exactly
   m->opt.timestep = config.timestep;

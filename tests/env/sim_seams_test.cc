@@ -145,7 +145,7 @@ TEST(SimSeams, ATaskWrittenOutsidePlugsIn) {
   Env env(arm);
   ResetOptions bad;
   bad.target = {0.1, 0.2, 0.3};
-  EXPECT_THROW(env.Reset(0, bad), EnvError);
+  EXPECT_THROW(env.Reset(0, bad), StatusError);
   ResetOptions options;
   options.target = {0.3};
   env.Reset(0, options);

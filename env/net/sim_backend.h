@@ -12,7 +12,7 @@
 //     is reproducible, and an unseeded reset is the episode an autoreset would have begun;
 //   - sim's StatusError is the reply's status as it is (one StatusCode, numbered as on the wire);
 //     Batch and Env validate the ids, the mode and the actions (the server checks the wire);
-//   - camera images (EnableCamera): one offscreen renderer shared by all envs, drawing env i's
+//   - camera images (EnableCamera): one render::Camera shared by all envs, drawing env i's
 //     current state on request; its failures are INTERNAL error replies, never a crash.
 #pragma once
 
@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "env/net/backend.h"
-#include "env/render/renderer.h"
+#include "env/render/camera.h"
 #include "env/sim/arm_model.h"
 #include "env/sim/batch.h"
 
@@ -61,7 +61,7 @@ class SimBackend : public Backend {
   std::vector<sim::StepResult> results_;          // (n)
   std::vector<uint64_t> seeds_;                   // (n)
   std::vector<sim::ResetOptions> reset_options_;  // (n)
-  std::unique_ptr<render::Renderer> camera_;      // null without a camera
+  std::unique_ptr<render::Camera> camera_;        // null without a camera
 };
 
 // (model) => the MJCF's joint_state publish rate (custom numeric armenv_publish_rate), Hz, or 0

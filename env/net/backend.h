@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "base/vocab/status.h"
+#include "env/net/flat_msgs.h"
+#include "env/sim/spec.h"
 
 namespace armenv::net {
 
@@ -24,14 +26,8 @@ struct ModeSpec {
   std::vector<double> high;  // upper bound (action_dim)
 };
 
-// a named slice of the observation vector
-struct ObsField {
-  std::string name;
-  int offset = 0;
-  int size = 0;
-};
-
-// everything spec_reply_t carries about the env (the server adds its name, hash and limits)
+// everything spec_reply_t carries about the env (the server adds its name, hash and limits);
+// the observation is the env's declared spec itself (env/sim/spec.h), serialised as it is
 struct EnvSpec {
   std::string model_name;
   std::string task;
@@ -47,10 +43,8 @@ struct EnvSpec {
   std::vector<double> effort_limit;      // N·m or N (num_joints)
   std::vector<ModeSpec> modes;
   int action_dim = 0;
-  int obs_dim = 0;
-  std::vector<ObsField> obs_fields;
-  std::vector<double> obs_low;             // (obs_dim)
-  std::vector<double> obs_high;            // (obs_dim)
+  int obs_dim = 0;                         // observation.size
+  sim::ObservationSpec observation;        // fields with offsets, sizes, bounds (obs_dim in all)
   std::vector<std::string> reset_options;  // option names Reset accepts
   // accepted range of each reset option (reset_options); empty = unbounded (finite values)
   std::vector<double> reset_option_low;
@@ -65,6 +59,16 @@ struct EnvSpec {
 // maps them onto sim::ResetOptions
 using ResetOptionValues = std::vector<std::pair<std::string, double>>;
 
+// a read-only view of `size` contiguous values (C++17 has no std::span)
+template <class T>
+struct ConstSpan {
+  const T* data = nullptr;
+  size_t size = 0;
+  const T& operator[](size_t i) const { return data[i]; }
+  const T* begin() const { return data; }
+  const T* end() const { return data + size; }
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -78,17 +82,18 @@ class Backend {
   // it offers, finite actions, step only on envs that were reset; it throws StatusError with
   // the code the reply carries (std::invalid_argument counts as INVALID_ARGUMENT) and then has
   // changed no env. `out` arrives with num_envs/obs_dim/env_ids set and every per-env array
-  // sized; the backend fills row i for env_ids[i], all of it finite.
+  // sized, its observation flat (num_envs x obs_dim); the backend fills row i (out->row(i)) for
+  // env_ids[i] in place, all of it finite.
 
   // (env ids, seeds or null, options) => envs reset, first observations in out
   virtual void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
-                     const ResetOptionValues& options, armenv_msgs::batch_reply_t* out) = 0;
-  // (env ids, mode, actions (n x action_dim)) => one control period stepped, results in out
-  virtual void Step(const std::vector<int32_t>& env_ids, int8_t mode,
-                    const std::vector<std::vector<double>>& actions,
-                    armenv_msgs::batch_reply_t* out) = 0;
+                     const ResetOptionValues& options, FlatBatchReply* out) = 0;
+  // (env ids, mode, actions (n x action_dim, flat, as decoded from the request)) => one
+  // control period stepped, results in out
+  virtual void Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpan<double> actions,
+                    FlatBatchReply* out) = 0;
   // (env ids) => current observations in out (reward 0, step_type as of the last step)
-  virtual void Observe(const std::vector<int32_t>& env_ids, armenv_msgs::batch_reply_t* out) = 0;
+  virtual void Observe(const std::vector<int32_t>& env_ids, FlatBatchReply* out) = 0;
   // (env id in range) => out's env_id, episode_step, sim_time, width, height, channels,
   // num_bytes and pixels set to the env's current image. Any time, before a reset too; changes
   // no env. The default (a backend without a camera) throws FAILED_PRECONDITION; a rendering

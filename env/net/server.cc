@@ -523,8 +523,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   batch_.num_envs = n;
   batch_.obs_dim = spec.obs_dim;
   batch_.env_ids = ids;
-  batch_.observation.resize(n);
-  for (auto& row : batch_.observation) row.assign(spec.obs_dim, 0.0);
+  batch_.observation.assign(static_cast<size_t>(n) * spec.obs_dim, 0.0);
   batch_.reward.assign(n, 0.0);
   batch_.terminated.assign(n, 0);
   batch_.truncated.assign(n, 0);
@@ -538,7 +537,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
       backend_->Reset(ids, reset_.num_seeds ? &reset_.seeds : nullptr, reset_options_, &batch_);
       counters_.env_resets += n;
     } else if (kind == Kind::kStep) {
-      backend_->Step(ids, step_.mode, step_.actions, &batch_);
+      backend_->Step(ids, step_.mode, {step_.actions.data(), step_.actions.size()}, &batch_);
       counters_.env_steps += n;
     } else {
       backend_->Observe(ids, &batch_);
@@ -552,7 +551,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
 #ifndef NDEBUG
   for (int i = 0; i < n; ++i) {
     assert(std::isfinite(batch_.reward[i]) && std::isfinite(batch_.discount[i]));
-    for (double v : batch_.observation[i]) assert(std::isfinite(v));
+    for (int k = 0; k < batch_.obs_dim; ++k) assert(std::isfinite(batch_.row(i)[k]));
   }
 #endif
   *ok = true;

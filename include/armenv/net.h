@@ -7,6 +7,7 @@
 #include "env/net/backend.h"
 #include "env/net/client.h"
 #include "env/net/discovery.h"
+#include "env/net/flat_msgs.h"
 #include "env/net/protocol.h"
 #include "env/net/server.h"
 #include "env/net/transport.h"

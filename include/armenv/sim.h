@@ -4,8 +4,13 @@
 #pragma once
 
 #include "env/sim/arm_model.h"
+#include "env/sim/arm_physics.h"
 #include "env/sim/batch.h"
+#include "env/sim/controller.h"
 #include "env/sim/env.h"
 #include "env/sim/env_config.h"
 #include "env/sim/pid.h"
 #include "env/sim/policy.h"
+#include "env/sim/random.h"
+#include "env/sim/spec.h"
+#include "env/sim/task.h"

@@ -47,11 +47,14 @@ class ToyBackend : public Backend {
                     std::vector<double>(num_joints, 100)}};
     spec_.action_dim = num_joints;
     // observation: qpos, then the episode step, then `extra_obs` zeros (to make big replies)
-    spec_.obs_dim = num_joints + 1 + extra_obs;
-    spec_.obs_fields = {{"qpos", 0, num_joints}, {"episode_step", num_joints, 1}};
-    if (extra_obs) spec_.obs_fields.push_back({"padding", num_joints + 1, extra_obs});
-    spec_.obs_low.assign(spec_.obs_dim, -INFINITY);
-    spec_.obs_high.assign(spec_.obs_dim, INFINITY);
+    auto unbounded = [](const char* name, int size) {
+      return sim::FieldDecl{name, "", std::vector<double>(size, -INFINITY),
+                            std::vector<double>(size, INFINITY)};
+    };
+    spec_.observation.Append(unbounded("qpos", num_joints));
+    spec_.observation.Append(unbounded("episode_step", 1));
+    if (extra_obs) spec_.observation.Append(unbounded("padding", extra_obs));
+    spec_.obs_dim = spec_.observation.size;
     spec_.reset_options = {"q0"};
     spec_.reset_option_low = {-3};
     spec_.reset_option_high = {3};
@@ -60,7 +63,7 @@ class ToyBackend : public Backend {
   const EnvSpec& spec() const override { return spec_; }
 
   void Reset(const std::vector<int32_t>& ids, const std::vector<int64_t>* seeds,
-             const ResetOptionValues& options, armenv_msgs::batch_reply_t* out) override {
+             const ResetOptionValues& options, FlatBatchReply* out) override {
     CheckIds(ids);
     double q0 = 0;
     for (const auto& [name, value] : options) {
@@ -78,18 +81,18 @@ class ToyBackend : public Backend {
     }
   }
 
-  void Step(const std::vector<int32_t>& ids, int8_t mode,
-            const std::vector<std::vector<double>>& actions,
-            armenv_msgs::batch_reply_t* out) override {
+  void Step(const std::vector<int32_t>& ids, int8_t mode, ConstSpan<double> actions,
+            FlatBatchReply* out) override {
     CheckIds(ids);
+    const size_t dim = static_cast<size_t>(spec_.action_dim);
     if (mode != kModePosition && mode != kModeTorque) {
       throw StatusError(
           StatusCode::kInvalidArgument,
           "unknown action mode " + std::to_string(mode) + " (known: position=1, torque=2)");
     }
     for (size_t i = 0; i < ids.size(); ++i) {
-      for (size_t j = 0; j < actions[i].size(); ++j) {
-        if (!std::isfinite(actions[i][j])) {
+      for (size_t j = 0; j < dim; ++j) {
+        if (!std::isfinite(actions[i * dim + j])) {
           throw StatusError(StatusCode::kInvalidArgument, "env " + std::to_string(ids[i]) +
                                                               ": action[" + std::to_string(j) +
                                                               "] is not finite");
@@ -102,9 +105,9 @@ class ToyBackend : public Backend {
     }
     for (size_t i = 0; i < ids.size(); ++i) {
       auto& q = q_[ids[i]];
+      const double* a = actions.data + i * dim;
       for (size_t j = 0; j < q.size(); ++j) {
-        q[j] +=
-            mode == kModePosition ? kGain * (actions[i][j] - q[j]) : kTorqueScale * actions[i][j];
+        q[j] += mode == kModePosition ? kGain * (a[j] - q[j]) : kTorqueScale * a[j];
       }
       ++steps_[ids[i]];
       ++episode_step_[ids[i]];
@@ -119,7 +122,7 @@ class ToyBackend : public Backend {
     }
   }
 
-  void Observe(const std::vector<int32_t>& ids, armenv_msgs::batch_reply_t* out) override {
+  void Observe(const std::vector<int32_t>& ids, FlatBatchReply* out) override {
     CheckIds(ids);
     for (size_t i = 0; i < ids.size(); ++i) Fill(ids[i], i, out);
   }
@@ -153,10 +156,11 @@ class ToyBackend : public Backend {
     }
   }
 
-  void Fill(int env, size_t row, armenv_msgs::batch_reply_t* out) const {
+  void Fill(int env, size_t row, FlatBatchReply* out) const {
     const auto& q = q_[env];
-    for (size_t j = 0; j < q.size(); ++j) out->observation[row][j] = q[j];
-    out->observation[row][q.size()] = episode_step_[env];
+    double* obs = out->row(static_cast<int>(row));
+    for (size_t j = 0; j < q.size(); ++j) obs[j] = q[j];
+    obs[q.size()] = episode_step_[env];
     out->episode_step[row] = episode_step_[env];
   }
 

@@ -1,10 +1,10 @@
 // Kinematic-tree model for rigid-body dynamics (Eigen only, no MuJoCo).
 //
-// A Model is built once from a URDF (urdf_model.h, through urdfdom) and never modified by the algorithms in
-// dynamics.h; everything they compute goes into a Data (model/data split, as in MuJoCo and
-// Pinocchio). One body per moving joint: links attached by fixed joints are fused into the body
-// they hang from (their inertia merged), links fixed to the root belong to the fixed base and
-// carry no dynamics. Every URDF link stays reachable as a Frame.
+// A Model is built once from a URDF (urdf_model.h, through urdfdom) and never modified by the
+// algorithms in dynamics.h; everything they compute goes into a Data (model/data split, as in
+// MuJoCo and Pinocchio). One body per moving joint: links attached by fixed joints are fused into
+// the body they hang from (their inertia merged), links fixed to the root belong to the fixed base
+// and carry no dynamics. Every URDF link stays reachable as a Frame.
 //
 // Conventions: the world z axis points up, gravity defaults to (0, 0, -9.81) m/s^2. Bodies are
 // numbered depth first from the root; children follow the document order of their <joint>

@@ -15,9 +15,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "env/dynamics/dynamics.h"
 #include "base/io/input_file.h"
 #include "base/urdf/urdfdom_log.h"
+#include "env/dynamics/dynamics.h"
 
 namespace armenv::dynamics {
 

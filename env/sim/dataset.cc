@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "env/sim/env_config.h"
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "env/sim/env_config.h"
 
 namespace armenv::sim {
 

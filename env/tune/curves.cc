@@ -5,8 +5,8 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "env/sim/env.h"
 #include "base/io/text_io.h"
+#include "env/sim/env.h"
 
 namespace armenv::tune {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "env/tune/reaction_curve.h"
 #include "base/io/text_io.h"
+#include "env/tune/reaction_curve.h"
 
 namespace armenv::tune {
 namespace {

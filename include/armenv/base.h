@@ -1,6 +1,7 @@
 // <armenv/base.h>, the one public header of armenv::base: the ground floor (input files and
-// number text, DH kinematics, MuJoCo handles, the shared vocabulary). Code inside armenv includes the headers below
-// directly; README "Installing and linking armenv" lists every library and its header.
+// number text, DH kinematics, MuJoCo handles, the shared vocabulary). Code inside armenv includes
+// the headers below directly; README "Installing and linking armenv" lists every library and its
+// header.
 #pragma once
 
 #include "base/io/input_file.h"

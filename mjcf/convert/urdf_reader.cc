@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "mjcf/convert/error.h"
 #include "base/io/input_file.h"
 #include "base/urdf/urdfdom_log.h"
+#include "mjcf/convert/error.h"
 
 namespace armenv::convert {
 

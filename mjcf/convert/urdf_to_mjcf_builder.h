@@ -17,10 +17,10 @@
 #include <functional>
 #include <set>
 
+#include "base/io/text_io.h"
 #include "mjcf/convert/error.h"
 #include "mjcf/convert/mesh_files.h"
 #include "mjcf/model/inertia.h"
-#include "base/io/text_io.h"
 
 #include <array>
 #include <map>

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "base/kinematics/dh.h"
 #include "base/io/text_io.h"
+#include "base/kinematics/dh.h"
 
 namespace armenv::model {
 

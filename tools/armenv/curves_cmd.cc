@@ -9,12 +9,12 @@
 #include <sstream>
 #include <string>
 
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 #include "env/sim/rollout.h"
 #include "env/tune/arm_plant.h"
 #include "env/tune/curves.h"
 #include "mjcf/controllers/ros_controllers.h"
-#include "base/io/input_file.h"
-#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 

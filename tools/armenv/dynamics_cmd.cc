@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "base/io/text_io.h"
 #include "env/dynamics/dynamics.h"
 #include "env/dynamics/load.h"
-#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/eigen_json.h"
 #include "tools/common/flags.h"

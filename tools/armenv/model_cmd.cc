@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "base/io/text_io.h"
 #include "base/kinematics/dh.h"
 #include "mjcf/model/spec.h"
 #include "mjcf/model/table.h"
 #include "mjcf/model/urdf_writer.h"
-#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/eigen_json.h"
 #include "tools/common/flags.h"

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
+#include "base/io/text_io.h"
 #include "base/mujoco/mujoco_handles.h"
 #include "env/render/renderer.h"
-#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "base/io/text_io.h"
 #include "env/render/recorder.h"
 #include "env/sim/dataset.h"
 #include "env/sim/policy_process.h"
 #include "env/sim/rollout.h"
-#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/env_flags.h"
 #include "tools/common/flags.h"

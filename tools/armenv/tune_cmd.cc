@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
 #include "env/tune/arm_plant.h"
 #include "env/tune/tuner.h"
 #include "mjcf/controllers/ros_controllers.h"
-#include "base/io/input_file.h"
-#include "base/io/text_io.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 

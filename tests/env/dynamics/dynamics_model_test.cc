@@ -6,8 +6,8 @@
 #include <string>
 
 #include "env/dynamics/dynamics.h"
-#include "env/dynamics/urdf_model.h"
 #include "env/dynamics/load.h"
+#include "env/dynamics/urdf_model.h"
 #include "tests/env/dynamics/dynamics_test_util.h"
 
 namespace armenv::dynamics {

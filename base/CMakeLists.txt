@@ -1,7 +1,7 @@
 # ground floor: what every other layer may use, and which uses nothing of armenv above it.
 #   io/          the one reader of input files, shortest round-trip number text
 #   kinematics/  DH transforms, forward kinematics, geometric Jacobians (Eigen only)
-#   mujoco/      MuJoCo handles, error/warning handlers, version check
+#   mujoco/      MuJoCo handles, error/warning handlers, version check, the collision prefilter
 #   vocab/       the shared vocabulary: StatusCode/StatusError, ActionMode, JointType, FNV-1a
 #                (header only, numbered as on the wire)
 #   urdf/        urdfdom's parser with its console_bridge log captured (one capture, one mutex)
@@ -13,7 +13,7 @@ add_library(armenv_kinematics STATIC kinematics/dh.cc)
 target_include_directories(armenv_kinematics PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_kinematics PUBLIC Eigen3::Eigen PRIVATE armenv_warnings)
 
-add_library(armenv_core STATIC mujoco/mujoco_handles.cc)
+add_library(armenv_core STATIC mujoco/mujoco_handles.cc mujoco/collision_prefilter.cc)
 target_include_directories(armenv_core PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_core PUBLIC mujoco::mujoco PRIVATE armenv_textio armenv_warnings)
 

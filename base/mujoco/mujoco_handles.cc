@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "base/io/input_file.h"
+#include "base/mujoco/collision_prefilter.h"
 
 namespace armenv {
 
@@ -32,6 +33,8 @@ void InitMujoco() {
     }
     mju_user_error = ThrowingErrorHandler;
     mju_user_warning = WarningHandler;
+    // exact bounding-box test before MuJoCo's convex narrow phase (collision_prefilter.h)
+    SetCollisionPrefilter(true);
   });
 }
 

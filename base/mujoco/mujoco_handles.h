@@ -30,7 +30,8 @@ using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 // () => MuJoCo ready for use in this process. Idempotent and thread-safe.
 // Checks mj_version() against the header the code was built with (throws MujocoError on a
 // mismatch) and installs handlers: mju_error throws MujocoError instead of MuJoCo 2.2's default,
-// which waits on stdin; mju_warning goes to stderr unless ARMENV_QUIET_MUJOCO is set.
+// which waits on stdin; mju_warning goes to stderr unless ARMENV_QUIET_MUJOCO is set. Turns on
+// the collision prefilter (collision_prefilter.h: same contacts, fewer narrow-phase calls).
 void InitMujoco();
 
 // (path to MJCF or URDF) => compiled model. Throws MujocoError naming the file and quoting

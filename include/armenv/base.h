@@ -7,6 +7,7 @@
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
 #include "base/kinematics/dh.h"
+#include "base/mujoco/collision_prefilter.h"
 #include "base/mujoco/mujoco_handles.h"
 #include "base/vocab/action_mode.h"
 #include "base/vocab/fnv1a.h"

@@ -1,6 +1,6 @@
 // armenv bench: env step overhead against a bare mj_step loop, batch scaling over threads, and
 // where a physics step's time goes (MuJoCo's timers) beside a contact-disabled run of the same
-// model and actions.
+// model and actions, the single-env loops interleaved chunk by chunk (ABCABC...).
 #include <time.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/mujoco/collision_prefilter.h"
 #include "env/sim/batch.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
@@ -93,7 +94,8 @@ struct Variant {
   std::string name;
   std::shared_ptr<const sim::ArmModel> arm;
   std::unique_ptr<sim::Env> env;
-  long long step = 0;  // env steps taken since the last reset (indexes the action sequence)
+  bool prefilter = true;  // the collision prefilter (base/mujoco/collision_prefilter.h) on
+  long long step = 0;     // env steps taken since the last reset (indexes the action sequence)
 };
 
 // where an env's physics steps spend their time, from MuJoCo's timers and the env loop's own
@@ -113,6 +115,7 @@ void MeasureBreakdown(Variant* v, sim::ActionMode mode,
                       const std::vector<std::vector<double>>& actions, int steps, Breakdown* b) {
   v->env->Reset(1);
   v->step = 0;
+  armenv::SetCollisionPrefilter(v->prefilter);
   const mjData* d = v->env->data();
   sim::StepResult result;
   mjtNum before[mjNTIMER];
@@ -135,9 +138,11 @@ void MeasureBreakdown(Variant* v, sim::ActionMode mode,
   b->env_steps += steps;
 }
 
+// (values) => their median (the mean of the middle two for an even count)
 double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // (samples, CPU-time cost of one physics step in us) => the breakdown per physics step: the
@@ -160,14 +165,16 @@ int RunBench(int argc, char** argv, int first) {
   std::string model_path, controllers_path, compare_path, policy = "hold";
   int threads = 2, envs = 16, repeats = 3, breakdown_steps = 250;
   double seconds = 0.5;
-  bool json = false;
+  bool json = false, without_prefilter = false;
   armenv::cli::FlagParser flags("armenv bench",
                                 "armenv bench --model MJCF [--controllers YAML] [--compare MJCF] "
                                 "[--policy hold|random] [--threads T] [--envs N] [--seconds S] "
-                                "[--repeats R] [--breakdown-steps K] --json");
+                                "[--repeats R] [--breakdown-steps K] [--without-prefilter] --json");
   flags.AddString("model", &model_path, "MJCF file (required)");
   flags.AddString("compare", &compare_path,
                   "a second MJCF of the same arm (e.g. unpruned) measured side by side");
+  flags.AddBool("without-prefilter", &without_prefilter,
+                "also measure the model with the collision prefilter off, side by side");
   flags.AddString("policy", &policy,
                   "hold (qpos0, default) or random (uniform position targets within the joint "
                   "ranges, each held 25 env steps; position mode only)");
@@ -178,8 +185,8 @@ int RunBench(int argc, char** argv, int first) {
   flags.AddInt("envs", &envs, "envs in the batch runs, default 16");
   flags.AddDouble("seconds", &seconds, "minimum time per measurement, default 0.5");
   flags.AddInt("repeats", &repeats,
-               "measurements per figure (interleaved; the best is kept), "
-               "default 3");
+               "measurements per figure (single-env loops interleaved chunk by chunk, the "
+               "median kept; batches: the best), default 3");
   flags.AddBool("json", &json, "print one JSON object (otherwise one line per figure)");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
@@ -214,6 +221,7 @@ int RunBench(int argc, char** argv, int first) {
       return flags.UsageError("--compare: expected the same arm as --model (actuators, timing)");
     }
   }
+  if (without_prefilter) variants.push_back({"without_prefilter", arm, nullptr, false});
   variants.push_back(
       {"contacts_disabled",
        sim::ArmModel::LoadWithDisabled(model_path, controllers_path, config, mjDSBL_CONTACT),
@@ -257,22 +265,56 @@ int RunBench(int argc, char** argv, int first) {
     }
   };
 
-  // interleaved repeats, best of each; single-thread loops on this thread's CPU time, the
-  // batches on wall time (their point is parallelism)
-  double raw_rate = 0, b1 = 0, bt = 0;
-  std::vector<double> variant_rate(variants.size(), 0.0);
+  // the single-thread loops on this thread's CPU time, interleaved chunk by chunk (raw, model,
+  // compare, ..., floor, raw, model, ...) until each has run `seconds`: a load change hits all
+  // of them alike. One rate per loop and repeat; the figures are medians over the repeats, the
+  // ratios medians of the per-repeat ratios. Loop 0 is the raw loop, loop 1 + i variant i.
+  const size_t loops = 1 + variants.size();
+  std::vector<std::vector<double>> rates(loops);  // physics steps per second, per repeat
+  auto run_loop = [&](size_t l) {
+    if (l == 0) {
+      armenv::SetCollisionPrefilter(true);
+      raw_run();
+    } else {
+      armenv::SetCollisionPrefilter(variants[l - 1].prefilter);
+      variant_run(&variants[l - 1]);
+    }
+  };
+  for (size_t l = 0; l < loops; ++l) run_loop(l);  // warm up
+  for (int r = 0; r < repeats; ++r) {
+    std::vector<double> cpu(loops, 0.0);
+    long long chunks = 0;
+    while (*std::min_element(cpu.begin(), cpu.end()) < seconds) {
+      for (size_t l = 0; l < loops; ++l) {
+        const double t0 = ThreadCpuSeconds();
+        run_loop(l);
+        cpu[l] += ThreadCpuSeconds() - t0;
+      }
+      ++chunks;
+    }
+    // every loop runs env_chunk env steps (raw: as many physics steps) per chunk
+    for (size_t l = 0; l < loops; ++l) rates[l].push_back(chunks * raw_chunk / cpu[l]);
+  }
+  armenv::SetCollisionPrefilter(true);
+  // (loop a, loop b) => median over the repeats of rate a / rate b
+  auto median_ratio = [&](size_t a, size_t b) {
+    std::vector<double> q;
+    for (int r = 0; r < repeats; ++r) q.push_back(rates[a][r] / rates[b][r]);
+    return Median(q);
+  };
+  const double raw_rate = Median(rates[0]);
+  std::vector<double> variant_rate(variants.size());
+  for (size_t i = 0; i < variants.size(); ++i) variant_rate[i] = Median(rates[1 + i]);
+  const double env_rate = variant_rate.front();
+  const size_t floor_loop = loops - 1;
+
+  // batches on wall time (their point is parallelism), interleaved repeats, best of each
+  double b1 = 0, bt = 0;
   const long long batch_units = static_cast<long long>(batch_chunk) * envs;
   for (int r = 0; r < repeats; ++r) {
-    raw_rate = std::max(raw_rate, Rate(ThreadCpuSeconds, seconds, raw_chunk, raw_run));
-    for (size_t i = 0; i < variants.size(); ++i) {
-      variant_rate[i] = std::max(variant_rate[i], Rate(ThreadCpuSeconds, seconds, env_chunk, [&] {
-                                                    variant_run(&variants[i]);
-                                                  }) * arm->substeps());
-    }
     b1 = std::max(b1, Rate(WallSeconds, seconds, batch_units, [&] { batch_run(&batch1); }));
     bt = std::max(bt, Rate(WallSeconds, seconds, batch_units, [&] { batch_run(&batch_t); }));
   }
-  const double env_rate = variant_rate.front();
 
   // the breakdown: MuJoCo's timers on (a steady clock through the process-global mjcb_time,
   // set only here and cleared after), every variant from the same reset and the same actions,
@@ -295,6 +337,7 @@ int RunBench(int argc, char** argv, int first) {
     }
   }
   mjcb_time = nullptr;
+  armenv::SetCollisionPrefilter(true);
 
   nlohmann::ordered_json out;
   out["model"] = model_path;
@@ -304,30 +347,35 @@ int RunBench(int argc, char** argv, int first) {
   out["threads"] = threads;
   out["env_physics_steps_per_s"] = env_rate;
   out["raw_physics_steps_per_s"] = raw_rate;
-  out["env_over_raw"] = env_rate / raw_rate;
+  out["env_over_raw"] = median_ratio(1, 0);
   out["batch_env_steps_per_s_1thread"] = b1;
   out["batch_env_steps_per_s_" + std::to_string(threads) + "threads"] = bt;
   out["batch_speedup"] = bt / b1;
   out["policy"] = policy;
-  const double floor_rate = variant_rate.back();
-  out["env_physics_steps_per_s_contacts_disabled"] = floor_rate;
-  out["env_step_time_over_contacts_disabled"] = floor_rate / env_rate;
-  if (!compare_path.empty()) {
-    out["compare"] = compare_path;
-    out["compare_env_physics_steps_per_s"] = variant_rate[1];
-    out["compare_step_time_over_contacts_disabled"] = floor_rate / variant_rate[1];
-    out["compare_step_time_over_model"] = env_rate / variant_rate[1];
+  out["env_physics_steps_per_s_contacts_disabled"] = variant_rate.back();
+  out["env_step_time_over_contacts_disabled"] = median_ratio(floor_loop, 1);
+  std::vector<double> per_repeat;
+  for (int r = 0; r < repeats; ++r) per_repeat.push_back(rates[floor_loop][r] / rates[1][r]);
+  out["env_step_time_over_contacts_disabled_per_repeat"] = per_repeat;
+  for (size_t i = 1; i + 1 < variants.size(); ++i) {
+    const std::string& name = variants[i].name;
+    if (name == "compare") out["compare"] = compare_path;
+    out[name + "_env_physics_steps_per_s"] = variant_rate[i];
+    out[name + "_step_time_over_contacts_disabled"] = median_ratio(floor_loop, 1 + i);
+    out[name + "_step_time_over_model"] = median_ratio(1, 1 + i);
   }
   nlohmann::ordered_json bd;
   for (size_t i = 0; i < variants.size(); ++i) {
     bd[variants[i].name] = BreakdownJson(breakdown[i], 1e6 / variant_rate[i]);
+    bd[variants[i].name]["collision_prefilter"] = variants[i].prefilter;
     if (i > 0) bd[variants[i].name]["final_qpos_max_difference"] = final_qpos_difference[i];
   }
   out["breakdown_us_per_physics_step"] = bd;
   out["breakdown_env_steps"] = breakdown_steps;
   out["clock"] =
-      "env/raw: thread CPU time; batches: wall time; breakdown: per-env-step medians of "
-      "MuJoCo's timers (steady clock via mjcb_time) as shares, scaled to the CPU-time step cost";
+      "single-env loops: thread CPU time, interleaved chunk by chunk, medians of the repeats; "
+      "batches: wall time, best of the repeats; breakdown: per-env-step medians of MuJoCo's "
+      "timers (steady clock via mjcb_time) as shares, scaled to the CPU-time step cost";
   if (json) {
     std::printf("%s\n", out.dump().c_str());
   } else {

@@ -144,4 +144,22 @@ TEST(SimCli, BenchBreaksAStepDownBesideTheContactFreeFloor) {
   EXPECT_EQ(Armenv("bench --model " + kArm + " --policy wander --json").code, 2);
 }
 
+TEST(SimCli, BenchMeasuresThePrefilterOffBesideItAndTheTrajectoryIsTheSame) {
+  const std::string models = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/";
+  const CliRun r = Armenv("bench --model " + models + "paper_arm5.xml --controllers " + models +
+                          "paper_arm5_controllers.yaml --without-prefilter --policy random "
+                          "--seconds 0.01 --repeats 3 --envs 1 --breakdown-steps 60 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["without_prefilter_env_physics_steps_per_s"].get<double>(), 0.0);
+  EXPECT_GT(j["without_prefilter_step_time_over_contacts_disabled"].get<double>(), 0.0);
+  EXPECT_GT(j["without_prefilter_step_time_over_model"].get<double>(), 0.0);
+  EXPECT_EQ(j["env_step_time_over_contacts_disabled_per_repeat"].size(), 3u);
+  const auto& b = j["breakdown_us_per_physics_step"];
+  EXPECT_EQ(b["model"]["collision_prefilter"], true);
+  EXPECT_EQ(b["without_prefilter"]["collision_prefilter"], false);
+  // the prefilter changes no contact: the same actions give the same trajectory, to the bit
+  EXPECT_EQ(b["without_prefilter"]["final_qpos_max_difference"], 0.0);
+}
+
 }  // namespace

@@ -271,21 +271,27 @@ int RunBench(int argc, char** argv, int first) {
   // ratios medians of the per-repeat ratios. Loop 0 is the raw loop, loop 1 + i variant i.
   const size_t loops = 1 + variants.size();
   std::vector<std::vector<double>> rates(loops);  // physics steps per second, per repeat
+  // the prefilter is set before the clock starts, the chunk alone is timed
+  auto prepare_loop = [&](size_t l) {
+    armenv::SetCollisionPrefilter(l == 0 || variants[l - 1].prefilter);
+  };
   auto run_loop = [&](size_t l) {
     if (l == 0) {
-      armenv::SetCollisionPrefilter(true);
       raw_run();
     } else {
-      armenv::SetCollisionPrefilter(variants[l - 1].prefilter);
       variant_run(&variants[l - 1]);
     }
   };
-  for (size_t l = 0; l < loops; ++l) run_loop(l);  // warm up
+  for (size_t l = 0; l < loops; ++l) {  // warm up
+    prepare_loop(l);
+    run_loop(l);
+  }
   for (int r = 0; r < repeats; ++r) {
     std::vector<double> cpu(loops, 0.0);
     long long chunks = 0;
     while (*std::min_element(cpu.begin(), cpu.end()) < seconds) {
       for (size_t l = 0; l < loops; ++l) {
+        prepare_loop(l);
         const double t0 = ThreadCpuSeconds();
         run_loop(l);
         cpu[l] += ThreadCpuSeconds() - t0;

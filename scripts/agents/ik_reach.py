@@ -14,111 +14,15 @@ episodes` like `ppo_reach.py --eval`.
 """
 import os
 import sys
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
 import _common
+from arm_chain import Chain, cartesian_targets, cylindrical_error, cylindrical_move
 
 if os.environ.get("ARMENV_GYMNASIUM_PATH"):
     sys.path.insert(0, os.environ["ARMENV_GYMNASIUM_PATH"])
 from armenv_client import VectorArmEnv  # noqa: E402
-
-
-def _quat_matrix(w, x, y, z):
-    n = np.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / n, x / n, y / n, z / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
-def _axis_angle(axis, angle):
-    a = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
-
-
-class Chain:
-    """Forward kinematics of the serial chain from the world to one site of an MJCF whose
-    bodies use pos/quat frames and whose joints are hinges at the body origin (what urdf2mjcf
-    writes; anything else is refused)."""
-
-    def __init__(self, mjcf, site, joint_names):
-        root = ET.parse(mjcf).getroot()
-        path = self._find(root.find("worldbody"), site, [])
-        if path is None:
-            raise SystemExit("ik_reach: %s has no site %r" % (mjcf, site))
-        self.links = []  # (offset, rotation, joint index or None, axis)
-        for body in path[:-1]:
-            for attr in ("euler", "axisangle", "xyaxes", "zaxis"):
-                if attr in body.attrib:
-                    raise SystemExit("ik_reach: body %s uses %s (only pos/quat supported)"
-                                     % (body.get("name"), attr))
-            pos = np.array([float(v) for v in body.get("pos", "0 0 0").split()])
-            rot = _quat_matrix(*[float(v) for v in body.get("quat", "1 0 0 0").split()])
-            joint = body.find("joint")
-            index, axis = None, None
-            if joint is not None:
-                if joint.get("type", "hinge") != "hinge" or joint.get("pos") is not None:
-                    raise SystemExit("ik_reach: joint %s is not a hinge at its body's origin"
-                                     % joint.get("name"))
-                index = list(joint_names).index(joint.get("name"))
-                axis = [float(v) for v in joint.get("axis", "0 0 1").split()]
-            self.links.append((pos, rot, index, axis))
-        s = path[-1]
-        self.site_pos = np.array([float(v) for v in s.get("pos", "0 0 0").split()])
-
-    def _find(self, elem, site, path):
-        for s in elem.findall("site"):
-            if s.get("name") == site:
-                return path + [s]
-        for b in elem.findall("body"):
-            r = self._find(b, site, path + [b])
-            if r is not None:
-                return r
-        return None
-
-    def fk(self, q):
-        p, r = np.zeros(3), np.eye(3)
-        for pos, rot, index, axis in self.links:
-            p = p + r @ pos
-            r = r @ rot
-            if index is not None:
-                r = r @ _axis_angle(axis, q[index])
-        return p + r @ self.site_pos
-
-    def ik(self, q0, target, low, high, iters=30, damping=0.05, eps=1e-4):
-        """Damped least squares from q0 towards target within [low, high]."""
-        q = np.array(q0, dtype=float)
-        for _ in range(iters):
-            e = target - self.fk(q)
-            if np.linalg.norm(e) < 1e-4:
-                break
-            jac = np.zeros((3, len(q)))
-            for j in range(len(q)):
-                d = np.zeros(len(q))
-                d[j] = eps
-                jac[:, j] = (self.fk(q + d) - self.fk(q - d)) / (2 * eps)
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + damping ** 2 * np.eye(3), e)
-            q = np.clip(q + dq, low, high)
-        return q
-
-    def plan(self, q_now, target, low, high, starts, tol=1e-3):
-        """A goal pose for a new target: the local solution from q_now when it reaches the target,
-        else the best of the solutions from every start pose (a local method stalls at a joint
-        limit, e.g. the base yaw at +pi for a target the other way round); among reaching
-        solutions, the one nearest q_now (largest joint move smallest)."""
-        best, best_key = None, None
-        for q0 in [q_now] + list(starts):
-            q = self.ik(q0, target, low, high, iters=100)
-            err = float(np.linalg.norm(self.fk(q) - target))
-            key = (max(err, tol), float(np.max(np.abs(q - q_now))))
-            if best_key is None or key < best_key:
-                best, best_key = q, key
-            if q0 is q_now and err < tol:
-                break
-        return best
 
 
 def main():
@@ -128,7 +32,21 @@ def main():
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--starts", type=int, default=16,
                    help="start poses of the global IK for each new target (0: local IK only)")
+    p.add_argument("--cartesian", type=float, default=None, metavar="SCALE",
+                   help="instead of the IK: the best policy of ppo_reach.py's cartesian action "
+                   "space, a tool move toward the target of at most SCALE m per decision (the "
+                   "whole error when it is shorter), one damped least-squares step")
+    p.add_argument("--cylindrical", type=float, nargs=2, default=None, metavar=("M", "RAD"),
+                   help="instead of the IK: the best policy of ppo_reach.py's cylindrical action "
+                   "space, at most M m of radius and height and RAD rad of turn per decision")
+    p.add_argument("--turn-first", type=float, default=None, metavar="RAD",
+                   help="--cylindrical: while the azimuth error exceeds RAD, do not lower the "
+                   "tool or pull it in (turn clear of the base first)")
+    p.add_argument("--show-misses", action="store_true",
+                   help="print each missed episode's target, final tool position and joints")
     args = p.parse_args()
+    if args.cartesian is not None and not args.cartesian > 0:
+        p.error("--cartesian must be > 0")
     if args.episodes < 1:
         p.error("--episodes must be >= 1")
     env = VectorArmEnv(args.server, num_envs=min(args.envs or 16, args.episodes),
@@ -157,7 +75,20 @@ def main():
         for i in range(n):
             q = spec.field(raw[i], "qpos")[:n_act]
             target = spec.field(raw[i], "target")
-            if args.starts == 0:
+            if args.cylindrical is not None:
+                tool = spec.field(raw[i], "ee_pos")[None]
+                err = cylindrical_error(tool, target[None])
+                act = err / np.array([args.cylindrical[0], args.cylindrical[1],
+                                      args.cylindrical[0]])
+                if args.turn_first is not None and abs(err[0, 1]) > args.turn_first:
+                    act[0, 0], act[0, 2] = max(act[0, 0], 0.0), max(act[0, 2], 0.0)
+                move = cylindrical_move(tool, act, args.cylindrical[0], args.cylindrical[1])
+                qt = cartesian_targets(chain, q[None], move, low, high)[0]
+            elif args.cartesian is not None:
+                err = target - spec.field(raw[i], "ee_pos")
+                move = err * min(1.0, args.cartesian / max(np.linalg.norm(err), 1e-12))
+                qt = cartesian_targets(chain, q[None], move[None], low, high)[0]
+            elif args.starts == 0:
                 qt = chain.ik(q, target, low, high)
             else:
                 # plan once per target, then refine from the plan (not from q: a local step from
@@ -175,6 +106,10 @@ def main():
                 done_eps[i] += 1
                 successes += bool(term[i])
                 steps.append(ep_len[i])
+                if args.show_misses and not term[i]:
+                    print("miss: target %s tool %s q %s" % tuple(
+                        np.array2string(spec.field(raw[i], f)[:n_act], precision=2)
+                        for f in ("target", "ee_pos", "qpos")))
                 finals.append(float(np.linalg.norm(spec.field(raw[i], "target") -
                                                    spec.field(raw[i], "ee_pos"))))
             ep_len[i] = 0

@@ -3,8 +3,9 @@
 
 Trains a Gaussian MLP policy with the clipped surrogate objective, GAE(lambda) and a separate
 value network through the vector env of armenv_client (N envs of one `armenv serve`, normalised
-[-1, 1] position targets: normalized_position; the policy's action is by default a bounded
-joint-target offset around the observed pose, --policy delta), saves a checkpoint, a CSV and a
+[-1, 1] position targets: normalized_position; the policy's action is by default a bounded tool
+move in cylindrical coordinates about the base's axis, turned into joint targets by one damped
+least-squares step on the arm's Jacobian, --policy cylindrical), saves a checkpoint, a CSV and a
 PNG learning curve (episodic return and success rate against env steps), and with --eval CHECKPOINT runs the deterministic policy
 (the Gaussian's mean) on fresh targets and prints `success rate X over N episodes`.
 
@@ -26,6 +27,7 @@ import time
 import numpy as np
 
 import _common
+import arm_chain
 
 try:
     import torch
@@ -40,7 +42,13 @@ if os.environ.get("ARMENV_GYMNASIUM_PATH"):
 from armenv_client import VectorArmEnv  # noqa: E402
 from armenv_client.env import HAVE_GYMNASIUM  # noqa: E402
 
-CHECKPOINT_VERSION = 2
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CHECKPOINT_VERSION = 3
+READABLE_VERSIONS = (2, 3)  # version 2: no chain (not --policy cartesian)
+POLICIES = ("cylindrical", "cartesian", "delta", "residual", "absolute")
+DEFAULT_SCALE = {"cylindrical": 0.2, "cartesian": 0.2, "delta": 0.25, "residual": 0.25,
+                 "absolute": 0.25}
+TOOL_MOVES = ("cylindrical", "cartesian")  # policies whose action is a tool move (3 values)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -55,6 +63,7 @@ class Layout:
         _, self.low, self.high = spec.modes["position"]
         self.action_dim = spec.action_dim
         self.obs_dim = spec.obs_dim
+        self.chain = None  # --policy cartesian: the arm's kinematic chain (arm_chain.Chain)
 
     def field(self, obs, name):
         return self.spec.field(obs, name)
@@ -75,49 +84,83 @@ def make_env(args, num_envs):
     return env, lay
 
 
+def check_chain(chain, lay, obs, source):
+    """The chain must be the server's arm: its forward kinematics at the observed joint
+    positions is the observed ee_pos (else one error line naming where the chain came from)."""
+    tool, _ = chain.fk_jacobian(lay.field(obs, "qpos")[:, :lay.action_dim])
+    err = float(np.max(np.linalg.norm(tool - lay.field(obs, "ee_pos"), axis=1)))
+    if not err < 1e-6:
+        raise SystemExit("ppo_reach: the kinematic chain of %s is not the server's arm (tool "
+                         "position off by %.3g m): pass the served MJCF as --model" % (source, err))
+
+
 # ---------------------------------------------------------------------------------------------
 # features, normalisation, networks
 
-def hold_action(lay, obs, residual):
-    """(env, obs (N, obs_dim)) => the normalised action that targets the current joint
-    positions (N, action_dim), the base of a residual policy; zeros for an absolute one."""
-    if not residual:
-        return np.zeros((obs.shape[0], lay.action_dim), dtype=np.float32)
+def hold_action(lay, obs, policy):
+    """(env, obs (N, obs_dim), policy) => the base the network's output is added to: for a
+    residual policy the normalised action that targets the current joint positions (N,
+    action_dim); zeros (N, policy_dim) for the others."""
+    if policy != "residual":
+        return np.zeros((obs.shape[0], policy_dim(lay, policy)), dtype=np.float32)
     q = lay.field(obs, "qpos")[:, :lay.action_dim]
     return np.clip(2.0 * (q - lay.low) / (lay.high - lay.low) - 1.0, -1.0, 1.0).astype(
         np.float32)
 
 
+def policy_dim(lay, policy):
+    """The policy's action size: a tool move (3) for cartesian, a value per joint otherwise."""
+    return 3 if policy in TOOL_MOVES else lay.action_dim
+
+
 def env_action(lay, obs, a, policy, delta_scale):
-    """(env, obs (N, obs_dim), the policy's sample a (N, action_dim)) => the normalised
+    """(env, obs (N, obs_dim), the policy's sample a (N, policy_dim)) => the normalised
     position action sent. absolute/residual: a itself (the client clips it to [-1, 1]).
     delta: the joint target q + delta_scale * clip(a, -1, 1) rad, clipped to the joint range,
-    normalised; a = 0 holds the current pose."""
-    if policy != "delta":
+    normalised; a = 0 holds the current pose. cartesian: a tool move of delta_scale *
+    clip(a, -1, 1) m from the observed pose, turned into joint targets by one damped
+    least-squares step on the arm's Jacobian (arm_chain.cartesian_targets, joints at a limit
+    held there); a = 0 holds the current pose."""
+    if policy not in ("delta",) + TOOL_MOVES:
         return a
     q = lay.field(obs, "qpos")[:, :lay.action_dim]
-    target = np.clip(q + delta_scale * np.clip(a, -1.0, 1.0), lay.low, lay.high)
+    step = delta_scale * np.clip(a, -1.0, 1.0)
+    if policy == "cylindrical":
+        move = arm_chain.cylindrical_move(lay.field(obs, "ee_pos"), a, delta_scale, delta_scale)
+        target = arm_chain.cartesian_targets(lay.chain, q, move, lay.low, lay.high)
+    elif policy == "cartesian":
+        target = arm_chain.cartesian_targets(lay.chain, q, step, lay.low, lay.high)
+    else:
+        target = np.clip(q + step, lay.low, lay.high)
     return np.clip(2.0 * (target - lay.low) / (lay.high - lay.low) - 1.0, -1.0, 1.0).astype(
         np.float32)
 
 
-FEATURES = ("obs+delta", "obs+delta+sincos")
+FEATURES = ("obs+delta", "obs+delta+sincos", "obs+delta+sincos+cyl")
+CYL_UNIT = 0.2  # m and rad: the unit of the clipped cylindrical offset feature
 
 
 def features(lay, obs, kind="obs+delta"):
     """(env, obs (N, obs_dim), kind) => the policy's input: the observation and target -
     ee_pos; obs+delta+sincos adds sin and cos of the joint angles (continuous in the angle
-    where the raw angle of a full-turn joint jumps)."""
-    delta = lay.field(obs, "target") - lay.field(obs, "ee_pos")
-    parts = [obs, delta]
-    if kind == "obs+delta+sincos":
+    where the raw angle of a full-turn joint jumps); +cyl adds the target's offset from the tool
+    in cylindrical coordinates about the world's z axis (radius m, azimuth rad, height m), raw and
+    in units of CYL_UNIT clipped to [-1, 1] (near the target the raw offset is a small fraction of
+    its spread over the workspace, which the observation normalisation divides by)."""
+    tool, target = lay.field(obs, "ee_pos"), lay.field(obs, "target")
+    parts = [obs, target - tool]
+    if kind.startswith("obs+delta+sincos"):
         q = lay.field(obs, "qpos")[:, :lay.action_dim]
         parts += [np.sin(q), np.cos(q)]
+    if kind.endswith("+cyl"):
+        cyl = arm_chain.cylindrical_error(tool, target)
+        parts += [cyl, np.clip(cyl / CYL_UNIT, -1.0, 1.0)]
     return np.concatenate(parts, axis=1)
 
 
 def feature_dim(obs_dim, action_dim, kind):
-    return obs_dim + 3 + (2 * action_dim if kind == "obs+delta+sincos" else 0)
+    return (obs_dim + 3 + (2 * action_dim if kind.startswith("obs+delta+sincos") else 0) +
+            (6 if kind.endswith("+cyl") else 0))
 
 
 class RunningMeanStd:
@@ -264,7 +307,9 @@ class Curve:
 def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
     torch.save({"version": CHECKPOINT_VERSION, "model": net.state_dict(),
                 "obs_rms": obs_norm.rms.state(), "obs_dim": lay.obs_dim,
-                "action_dim": lay.action_dim, "hidden": args.hidden,
+                "action_dim": lay.action_dim, "policy_dim": policy_dim(lay, args.policy),
+                "hidden": args.hidden,
+                "chain": lay.chain.state() if lay.chain is not None else None,
                 "joint_names": list(lay.spec.joint_names), "action_low": lay.low,
                 "action_high": lay.high, "train_seed": args.seed,
                 "train_envs": getattr(args, "train_envs", None), "policy": args.policy,
@@ -281,7 +326,8 @@ def train(args):
     args.train_envs = env.num_envs
     n, t_len = env.num_envs, args.num_steps
     obs_dim = feature_dim(lay.obs_dim, lay.action_dim, args.features)
-    net = ActorCritic(obs_dim, lay.action_dim, args.hidden, args.log_std_init)
+    act_dim = policy_dim(lay, args.policy)
+    net = ActorCritic(obs_dim, act_dim, args.hidden, args.log_std_init)
     opt = torch.optim.Adam(net.parameters(), lr=args.lr, eps=1e-5)
     obs_norm = ObsNormalizer(obs_dim)
     rew_scale = RewardScaler(n, args.gamma)
@@ -294,12 +340,16 @@ def train(args):
     print("ppo_reach: %s" % ("gymnasium %s VectorEnv" % sys.modules["gymnasium"].__version__
                              if HAVE_GYMNASIUM else "no gymnasium: the client's own VectorEnv API"))
     print("ppo_reach: server %s, %d envs x %d steps = %d per update, %d updates (%d env steps), "
-          "obs %d, actions %d" % (lay.spec.server_name, n, t_len, batch, updates,
-                                  updates * batch, lay.obs_dim, lay.action_dim), flush=True)
+          "obs %d, actions %d (policy %s, %d)" % (lay.spec.server_name, n, t_len, batch, updates,
+                                                  updates * batch, lay.obs_dim, lay.action_dim,
+                                                  args.policy, act_dim), flush=True)
 
     raw, _ = env.reset(seed=args.seed)
+    if args.policy in TOOL_MOVES:
+        lay.chain = arm_chain.Chain(args.model, args.site, lay.spec.joint_names[:lay.action_dim])
+        check_chain(lay.chain, lay, raw, args.model)
     x = obs_norm(features(lay, raw, args.features), update=True)
-    base = hold_action(lay, raw, args.policy == "residual")
+    base = hold_action(lay, raw, args.policy)
     prev_done = np.zeros(n, dtype=bool)  # the next step is a reset step (NEXT_STEP)
     ep_ret = np.zeros(n)
     targets = list(lay.field(raw, "target").copy())
@@ -307,8 +357,8 @@ def train(args):
     start = time.monotonic()
     env_time = 0.0
     buf_x = np.zeros((t_len, n, obs_dim), dtype=np.float32)
-    buf_a = np.zeros((t_len, n, lay.action_dim), dtype=np.float32)
-    buf_base = np.zeros((t_len, n, lay.action_dim), dtype=np.float32)
+    buf_a = np.zeros((t_len, n, act_dim), dtype=np.float32)
+    buf_base = np.zeros((t_len, n, act_dim), dtype=np.float32)
     buf_logp = np.zeros((t_len, n), dtype=np.float32)
     buf_r = np.zeros((t_len, n))
     buf_v = np.zeros((t_len, n))
@@ -332,6 +382,8 @@ def train(args):
             buf_a[t] = a.numpy()
             buf_valid[t] = ~prev_done
             t0 = time.monotonic()
+            dist_before = np.linalg.norm(lay.field(raw, "target") - lay.field(raw, "ee_pos"),
+                                         axis=1)
             sent = env_action(lay, raw, a.numpy(), args.policy, args.delta_scale)
             raw, reward, term, trunc, info = env.step(sent)
             env_time += time.monotonic() - t0
@@ -345,13 +397,17 @@ def train(args):
                 ep_ret[i] = 0.0
             for i in np.nonzero(prev_done)[0]:
                 targets.append(lay.field(raw[i], "target").copy())
-            # the learner's reward: the env's plus a bonus on success (terminated)
-            shaped = np.where(valid, reward + args.success_bonus * term, 0.0)
+            # the learner's reward: the env's plus a bonus on success (terminated) plus
+            # PROGRESS per metre the tool came closer to the target in this step
+            progress = dist_before - np.linalg.norm(lay.field(raw, "target") -
+                                                    lay.field(raw, "ee_pos"), axis=1)
+            shaped = np.where(valid, args.env_reward_weight * reward + args.success_bonus * term +
+                              args.progress_reward * progress, 0.0)
             buf_r[t] = np.where(valid, rew_scale(shaped, done & valid), 0)
             buf_term[t] = term & valid
             buf_done[t] = done & valid
             x = obs_norm(features(lay, raw, args.features), update=True)
-            base = hold_action(lay, raw, args.policy == "residual")
+            base = hold_action(lay, raw, args.policy)
             prev_done = done & valid
         # V(obs after step t) is the value the next step computed (under NEXT_STEP the
         # observation after a last step is the episode's final one, the reset step's input)
@@ -362,8 +418,8 @@ def train(args):
         ret = adv + buf_v
         mask = buf_valid.reshape(-1)
         bx = torch.as_tensor(buf_x.reshape(-1, obs_dim)[mask])
-        ba = torch.as_tensor(buf_a.reshape(-1, lay.action_dim)[mask])
-        bbase = torch.as_tensor(buf_base.reshape(-1, lay.action_dim)[mask])
+        ba = torch.as_tensor(buf_a.reshape(-1, act_dim)[mask])
+        bbase = torch.as_tensor(buf_base.reshape(-1, act_dim)[mask])
         blogp = torch.as_tensor(buf_logp.reshape(-1)[mask])
         badv = torch.as_tensor(adv.reshape(-1)[mask], dtype=torch.float32)
         bret = torch.as_tensor(ret.reshape(-1)[mask], dtype=torch.float32)
@@ -425,15 +481,20 @@ def load_policy(path):
         c = torch.load(path)
     except Exception as e:  # a truncated or foreign file
         raise SystemExit("ppo_reach: checkpoint %s: cannot be read: %s" % (path, e))
-    if not isinstance(c, dict) or c.get("version") != CHECKPOINT_VERSION:
-        raise SystemExit("ppo_reach: checkpoint %s: not a ppo_reach checkpoint of version %d"
-                         % (path, CHECKPOINT_VERSION))
+    if not isinstance(c, dict) or c.get("version") not in READABLE_VERSIONS:
+        raise SystemExit("ppo_reach: checkpoint %s: not a ppo_reach checkpoint of version %s"
+                         % (path, " or ".join(str(v) for v in READABLE_VERSIONS)))
     dim = feature_dim(c["obs_dim"], c["action_dim"], c["features"])
-    net = ActorCritic(dim, c["action_dim"], c["hidden"], 0.0)
+    net = ActorCritic(dim, c.get("policy_dim", c["action_dim"]), c["hidden"], 0.0)
     net.load_state_dict(c["model"])
     norm = ObsNormalizer(dim)
     norm.rms.load(c["obs_rms"])
     return net, norm, c
+
+
+def chain_of(c):
+    """The checkpoint's kinematic chain (--policy cartesian), or None."""
+    return arm_chain.Chain.from_state(c["chain"]) if c.get("chain") else None
 
 
 class _HandshakeLayout:
@@ -446,6 +507,7 @@ class _HandshakeLayout:
         self.high = np.asarray(hello["position_high"], dtype=np.float64)
         self.action_dim = int(hello["action_size"])
         self.obs_dim = int(hello["observation_size"])
+        self.chain = None
 
     def field(self, obs, name):
         offset, size = self.fields[name]
@@ -468,11 +530,16 @@ def rollout_policy(hello):
     if "target" not in lay.fields or lay.fields["target"][1] != 3:
         raise SystemExit("ppo_reach: the rollout's task is %r, not reach (--task reach)"
                          % hello.get("task"))
+    lay.chain = chain_of(c)
+    checked = []
 
     def policy(obs, episodes, steps):
         obs = np.asarray(obs, dtype=np.float64)
+        if lay.chain is not None and not checked:
+            check_chain(lay.chain, lay, obs, "checkpoint %s" % hello["arg"])
+            checked.append(True)
         x = obs_norm(features(lay, obs, c["features"]), update=False)
-        base = hold_action(lay, obs, c["policy"] == "residual")
+        base = hold_action(lay, obs, c["policy"])
         with torch.no_grad():
             a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
         n = np.clip(env_action(lay, obs, a.numpy(), c["policy"], c["delta_scale"]), -1.0, 1.0)
@@ -499,6 +566,7 @@ def evaluate(args):
                          "checkpoint's (joints %s, obs %d)" % (lay.spec.joint_names, lay.obs_dim,
                                                               c["joint_names"], c["obs_dim"]))
     n = env.num_envs
+    lay.chain = chain_of(c)
     # env k of a vector env seeded s runs seed s + k (DeriveEnvSeed), so nearby seeds share
     # streams: the evaluation's seeds must all differ from the training envs' seeds
     t, tn = c["train_seed"], c.get("train_envs") or 1
@@ -515,11 +583,13 @@ def evaluate(args):
     done_eps = np.zeros(n, dtype=int)
     successes, finals, targets = 0, [], []
     raw, _ = env.reset(seed=args.seed)
+    if lay.chain is not None:
+        check_chain(lay.chain, lay, raw, "checkpoint %s" % args.eval)
     targets.extend(lay.field(raw, "target"))
     prev_done = np.zeros(n, dtype=bool)
     while np.any(done_eps < quota):
         x = obs_norm(features(lay, raw, c["features"]), update=False)
-        base = hold_action(lay, raw, c["policy"] == "residual")
+        base = hold_action(lay, raw, c["policy"])
         with torch.no_grad():
             a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
             a = env_action(lay, raw, a.numpy(), c["policy"], c["delta_scale"])
@@ -561,7 +631,7 @@ def main():
     p.add_argument("--episodes", type=int, default=100, help="--eval: episodes")
     p.add_argument("--out", default="ppo_reach_out", help="folder for checkpoint and curve")
     p.add_argument("--total-steps", type=int, default=1_000_000, help="env steps to train")
-    p.add_argument("--num-steps", type=int, default=128, help="steps per env per update")
+    p.add_argument("--num-steps", type=int, default=64, help="steps per env per update")
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--minibatches", type=int, default=8)
     p.add_argument("--lr", type=float, default=1e-3)
@@ -572,17 +642,41 @@ def main():
     p.add_argument("--vf-coef", type=float, default=0.5)
     p.add_argument("--max-grad-norm", type=float, default=0.5)
     p.add_argument("--hidden", type=int, default=64)
-    p.add_argument("--policy", choices=("delta", "residual", "absolute"), default="delta",
-                   help="delta = joint targets q + DELTA_SCALE * clip(a, -1, 1) rad; residual = "
-                   "the mean is the normalised action holding the current joint positions + the "
-                   "network's output; absolute = the mean is the normalised target itself")
-    p.add_argument("--delta-scale", type=float, default=0.25,
-                   help="--policy delta: rad of joint target offset per unit action")
-    p.add_argument("--features", choices=FEATURES, default="obs+delta+sincos",
+    p.add_argument("--policy", choices=POLICIES, default="cylindrical",
+                   help="cylindrical = a tool move about the base's vertical axis (3 values: "
+                   "DELTA_SCALE m of radius, DELTA_SCALE rad of turn, DELTA_SCALE m of height per "
+                   "unit of clip(a, -1, 1)) turned into joint targets by a damped least-squares "
+                   "step on the arm's Jacobian; "
+                   "cartesian = a tool move of DELTA_SCALE * clip(a, -1, 1) m (3 values) "
+                   "turned into joint targets by a damped least-squares step on the arm's "
+                   "Jacobian; delta = joint targets q + DELTA_SCALE * clip(a, -1, 1) rad; "
+                   "residual = the mean is the normalised action holding the current joint "
+                   "positions + the network's output; absolute = the mean is the normalised "
+                   "target itself")
+    p.add_argument("--delta-scale", type=float, default=None,
+                   help="--policy cylindrical: m (radius, height) and rad (turn) of tool move "
+                   "per unit action (default %.2f); cartesian: m of tool move per unit action "
+                   "(default %.2f); delta: rad of joint target offset per unit action (default "
+                   "%.2f)" % (DEFAULT_SCALE["cylindrical"], DEFAULT_SCALE["cartesian"],
+                              DEFAULT_SCALE["delta"]))
+    p.add_argument("--model", default=os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"),
+                   help="--policy cartesian: the MJCF the server runs (its chain gives the "
+                   "Jacobian; checked against the server's ee_pos)")
+    p.add_argument("--site", default="tool", help="--policy cartesian: the end-effector site")
+    p.add_argument("--features", choices=FEATURES, default="obs+delta+sincos+cyl",
                    help="the policy's input")
     p.add_argument("--success-bonus", type=float, default=10.0,
                    help="added to the env's reward on a successful (terminated) step")
-    p.add_argument("--log-std-init", type=float, default=-2.0)
+    p.add_argument("--env-reward-weight", type=float, default=1.0,
+                   help="the env's own reward (-distance - control cost) counts this much in the "
+                   "learner's reward")
+    p.add_argument("--progress-reward", type=float, default=0.0,
+                   help="added to the env's reward per metre the tool came closer to the target "
+                   "in the step (negative when it moved away)")
+    p.add_argument("--log-std-init", type=float, default=None,
+                   help="initial log standard deviation of the Gaussian policy (default 0 for "
+                   "the tool-move policies, whose actions must reach +-1; -2 for the joint "
+                   "policies, where 0.14 rad of noise already moves the tool by decimetres)")
     p.add_argument("--window", type=int, default=100, help="episodes per curve point")
     p.add_argument("--log-every", type=int, default=5, help="updates between log lines")
     p.add_argument("--save-every", type=int, default=20, help="updates between checkpoints")
@@ -594,6 +688,10 @@ def main():
             p.error("--%s must be >= 1" % name.replace("_", "-"))
     if args.envs is not None and args.envs < 1:
         p.error("--envs must be >= 1")
+    if args.log_std_init is None:
+        args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
+    if args.delta_scale is None:
+        args.delta_scale = DEFAULT_SCALE[args.policy]
     if not args.delta_scale > 0:
         p.error("--delta-scale must be > 0")
     if args.eval:

@@ -18,6 +18,7 @@ torch = pytest.importorskip("torch", reason="python3-torch not installed (apt-ge
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 AGENTS = os.path.join(ROOT, "scripts", "agents")
 sys.path.insert(0, AGENTS)
+import arm_chain  # noqa: E402
 import ppo_reach  # noqa: E402
 
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -99,15 +100,28 @@ def test_features_add_the_tool_error_and_sin_cos_of_the_angles():
     np.testing.assert_allclose(f[0, 11:13], np.sin(obs[0, :2]))
     np.testing.assert_allclose(f[0, 13:15], np.cos(obs[0, :2]))
     assert ppo_reach.features(lay, obs).shape == (1, ppo_reach.feature_dim(8, 2, "obs+delta"))
+    # +cyl: the target's cylindrical offset from the tool, raw and in CYL_UNIT clipped to +-1
+    f = ppo_reach.features(lay, obs, "obs+delta+sincos+cyl")
+    assert f.shape == (1, ppo_reach.feature_dim(8, 2, "obs+delta+sincos+cyl")) == (1, 21)
+    cyl = arm_chain.cylindrical_error(obs[:, 2:5], obs[:, 5:8])
+    np.testing.assert_allclose(f[0, 15:18], cyl[0])
+    np.testing.assert_allclose(f[0, 18:21], np.clip(cyl[0] / ppo_reach.CYL_UNIT, -1, 1))
+
+
+PAPER_JOINTS = ["base_link_link_01", "link_01_link_02", "link_02_link_03", "link_03_link_04",
+                "link_04_link_05"]
+PAPER_LOW = np.array([-math.pi, -0.25, -2.6, -2.6, -math.pi])
+PAPER_HIGH = np.array([math.pi, 3.39, 2.6, 2.6, math.pi])
+
+
+def paper_chain():
+    model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
+    assert os.path.exists(model), "%s is committed: missing means a broken checkout" % model
+    return arm_chain.Chain(model, "tool", PAPER_JOINTS)
 
 
 def test_ik_chain_of_the_paper_arm():
-    import ik_reach
-    model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
-    assert os.path.exists(model), "%s is committed: missing means a broken checkout" % model
-    names = ["base_link_link_01", "link_01_link_02", "link_02_link_03", "link_03_link_04",
-             "link_04_link_05"]
-    chain = ik_reach.Chain(model, "tool", names)
+    chain = paper_chain()
     # q = 0: the arm lies along +x at the shoulder's height, 0.8 + 0.8 + 1.05 m out
     np.testing.assert_allclose(chain.fk(np.zeros(5)), [2.65, 0.0, 1.2], atol=1e-12)
     # joint 1 turns the whole arm about z; joint 5 turns the tool about its own axis only
@@ -130,6 +144,117 @@ def test_ik_chain_of_the_paper_arm():
     q = chain.plan(q_now, goal, low, high, starts)
     assert np.linalg.norm(chain.fk(q) - goal) < 1e-3
     assert np.all(q >= low) and np.all(q <= high)
+
+
+# the batched Jacobian against central differences of the scalar forward kinematics, m/rad
+JACOBIAN_TOL = 1e-7
+
+
+def test_batched_kinematics_match_the_scalar_chain_and_its_finite_differences():
+    chain = paper_chain()
+    q = np.random.default_rng(3).uniform(PAPER_LOW, PAPER_HIGH, size=(20, 5))
+    tool, jac = chain.fk_jacobian(q)
+    np.testing.assert_allclose(tool, [chain.fk(x) for x in q], atol=1e-12)
+    eps = 1e-6
+    for k in range(len(q)):
+        for j in range(5):
+            d = np.zeros(5)
+            d[j] = eps
+            fd = (chain.fk(q[k] + d) - chain.fk(q[k] - d)) / (2 * eps)
+            np.testing.assert_allclose(jac[k, :, j], fd, atol=JACOBIAN_TOL)
+    # joint 5 turns the tool about its own axis: it does not move the tool point
+    np.testing.assert_allclose(jac[:, :, 4], 0.0, atol=1e-12)
+    # the state round trip (what a checkpoint keeps) is the same chain
+    again = arm_chain.Chain.from_state(chain.state())
+    np.testing.assert_allclose(again.fk_jacobian(q)[1], jac, atol=0)
+
+
+def test_cartesian_targets_move_the_tool_as_asked_and_respect_the_ranges():
+    chain = paper_chain()
+    rng = np.random.default_rng(4)
+    # poses away from the limits and from stretched-out singularities
+    q = rng.uniform([-2.5, 0.3, -2.0, -2.0, -2.0], [2.5, 2.8, -0.3, 2.0, 2.0], size=(50, 5))
+    move = rng.normal(size=(50, 3))
+    move *= 0.01 / np.linalg.norm(move, axis=1, keepdims=True)  # 1 cm
+    target = arm_chain.cartesian_targets(chain, q, move, PAPER_LOW, PAPER_HIGH)
+    _, jac = chain.fk_jacobian(q)
+    assert np.all((target > PAPER_LOW) & (target < PAPER_HIGH))  # nothing clipped here
+    # damped least squares (0.05): the linearised move is exactly J J^T (J J^T + 0.05^2 I)^-1 move
+    jjt = jac @ np.swapaxes(jac, 1, 2)
+    want = np.einsum("nij,nj->ni", jjt @ np.linalg.inv(jjt + 0.05 ** 2 * np.eye(3)), move)
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", jac, target - q), want, atol=1e-12)
+    # and the tool's real move is the asked one within 2 % in the median (damping near
+    # singular poses and second-order terms of a 1 cm move make the rest)
+    got = chain.fk_jacobian(target)[0] - chain.fk_jacobian(q)[0]
+    assert np.median(np.linalg.norm(got - move, axis=1)) < 0.02 * 0.01
+    # a zero move holds the pose
+    np.testing.assert_allclose(arm_chain.cartesian_targets(chain, q, 0 * move, PAPER_LOW,
+                                                           PAPER_HIGH), q, atol=1e-12)
+    # a joint at its limit, pushed past it by the plain step, is held there and the others
+    # carry the move: closer to the asked move than the clipped plain step
+    q0 = np.array([[0.3, 3.39, -1.0, 0.5, 0.0]])  # shoulder at its upper limit
+    _, jac = chain.fk_jacobian(q0)
+    push = jac[:, :, 1] * 0.02 + 0.01 * np.cross(jac[:, :, 1], [0, 0, 1])  # mostly the shoulder's
+    plain = np.clip(q0 + arm_chain.dls_step(jac, push, 0.05), PAPER_LOW, PAPER_HIGH)
+    held = arm_chain.cartesian_targets(chain, q0, push, PAPER_LOW, PAPER_HIGH)
+    assert held[0, 1] == PAPER_HIGH[1]
+    assert np.all(held >= PAPER_LOW) and np.all(held <= PAPER_HIGH)
+    err = lambda t: np.linalg.norm(np.einsum("nij,nj->ni", jac, t - q0) - push)  # noqa: E731
+    assert err(held) < err(plain)
+
+
+def test_cylindrical_moves_turn_about_the_base_axis_and_their_errors_close_the_gap():
+    rng = np.random.default_rng(5)
+    tool = rng.uniform(-2, 2, size=(60, 3))
+    tool = tool[np.hypot(tool[:, 0], tool[:, 1]) > 0.3][:30]  # a radial step of 0.1 m stays off-axis
+    r = np.hypot(tool[:, 0], tool[:, 1])
+    phi = np.arctan2(tool[:, 1], tool[:, 0])
+    # a turn of 0.3 rad keeps the radius and the height and adds 0.3 to the azimuth (exact chord)
+    moved = tool + arm_chain.cylindrical_move(tool, np.tile([0.0, 0.5, 0.0], (30, 1)), 0.2, 0.6)
+    np.testing.assert_allclose(np.hypot(moved[:, 0], moved[:, 1]), r, atol=1e-12)
+    np.testing.assert_allclose(moved[:, 2], tool[:, 2], atol=1e-12)
+    dphi = (np.arctan2(moved[:, 1], moved[:, 0]) - phi + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(dphi, 0.3, atol=1e-12)
+    # radius and height move by length * a; actions beyond [-1, 1] count as +-1
+    moved = tool + arm_chain.cylindrical_move(tool, np.tile([-0.5, 0.0, 4.0], (30, 1)), 0.2, 0.6)
+    np.testing.assert_allclose(np.hypot(moved[:, 0], moved[:, 1]), r - 0.1, atol=1e-12)
+    np.testing.assert_allclose(moved[:, 2], tool[:, 2] + 0.2, atol=1e-12)
+    # the error to a target is what reaches it: radius, azimuth (the short way) and height
+    target = rng.uniform(-2, 2, size=(30, 3))
+    err = arm_chain.cylindrical_error(tool, target)
+    assert np.all(np.abs(err[:, 1]) <= np.pi)
+    back = np.stack([(r + err[:, 0]) * np.cos(phi + err[:, 1]),
+                     (r + err[:, 0]) * np.sin(phi + err[:, 1]), tool[:, 2] + err[:, 2]], axis=1)
+    np.testing.assert_allclose(back, target, atol=1e-12)
+
+
+def test_cartesian_action_is_a_normalised_joint_target():
+    chain = paper_chain()
+
+    class Lay:
+        low, high, action_dim = PAPER_LOW, PAPER_HIGH, 5
+        fields = {"qpos": (0, 5), "ee_pos": (5, 3), "target": (8, 3)}
+
+        def field(self, obs, name):
+            off, size = self.fields[name]
+            return np.asarray(obs)[..., off:off + size]
+
+    lay = Lay()
+    lay.chain = chain
+    q = np.array([[0.2, 1.0, -1.0, 0.5, 0.3], [-1.0, 2.0, -0.5, 1.0, -0.2]])
+    obs = np.zeros((2, 11))
+    obs[:, :5] = q
+    assert ppo_reach.policy_dim(lay, "cartesian") == 3
+    assert ppo_reach.hold_action(lay, obs, "cartesian").shape == (2, 3)
+    hold = ppo_reach.env_action(lay, obs, np.zeros((2, 3)), "cartesian", 0.2)
+    np.testing.assert_allclose(PAPER_LOW + (hold + 1) / 2 * (PAPER_HIGH - PAPER_LOW), q, atol=1e-6)
+    # a unit action along +z moves the linearised tool 0.2 m up (samples beyond 1 count as 1)
+    a = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 7.0]])
+    sent = ppo_reach.env_action(lay, obs, a, "cartesian", 0.2).astype(float)
+    target = PAPER_LOW + (sent + 1) / 2 * (PAPER_HIGH - PAPER_LOW)
+    _, jac = chain.fk_jacobian(q)
+    lin = np.einsum("nij,nj->ni", jac, target - q)
+    np.testing.assert_allclose(lin, [[0, 0, 0.2], [0, 0, 0.2]], atol=0.01)
 
 
 @pytest.fixture(scope="module")
@@ -226,6 +351,18 @@ def test_smoke_train_then_eval(server, tmp_path):
             assert len(act) > 0 and np.all(np.isfinite(act))
             assert np.all(act >= c["action_low"] - 1e-12) and np.all(act <= c["action_high"] + 1e-12)
             np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0, atol=1e-9)
+
+
+def test_a_chain_that_is_not_the_servers_arm_is_one_clear_error(server, tmp_path):
+    other = os.path.join(ROOT, "tests", "testdata", "env_arm5.xml")  # another 5-joint arm
+    rc, log = run(["--total-steps", "256", "--num-steps", "64", "--out", str(tmp_path / "o"),
+                   "--seed", "3", "--model", other], 300)
+    assert rc != 0 and "Traceback" not in log, log
+    assert re.search(r"arm_chain: joint \S+ of \S+env_arm5.xml is not one of the arm's joints",
+                     log), log
+    rc, log = run(["--total-steps", "256", "--out", str(tmp_path / "o"), "--seed", "3",
+                   "--model", "/dev/zero"], 300)
+    assert rc != 0 and "not a regular file" in log and "Traceback" not in log, log
 
 
 def test_bad_checkpoint_is_one_clear_error(tmp_path):

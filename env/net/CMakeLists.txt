@@ -5,6 +5,7 @@ endif()
 add_library(armenv_net STATIC
   auth.cc
   discovery.cc
+  pool.cc
   client.cc
   protocol.cc
   server.cc

@@ -350,6 +350,161 @@ armenv_msgs::status_reply_t Client::Status() {
   return status_reply_;
 }
 
+void Client::AsyncSend() {
+  Async& a = async_;
+  auto header = [&](auto* r) {
+    r->utime = NowMicros();
+    r->client_id = options_.client_id;
+    r->request_id = next_request_id_++;
+    r->incarnation_id = spec_->incarnation_id;
+    a.bytes = Encode(*r);
+    pending_id_ = r->request_id;
+  };
+  if (a.kind == kKindReset) {
+    header(&a.reset);
+    a.channel = channels_.reset;
+  } else if (a.kind == kKindStep) {
+    header(&a.step);
+    a.channel = channels_.step;
+  } else {
+    header(&a.observe);
+    a.channel = channels_.observe;
+  }
+  options_.auth.Sign(&a.bytes);
+  expect_ = Expect::kBatch;
+  got_ = false;
+  a.sends = 1;
+  ++stats_.sends;
+  if (transport_->Publish(a.channel, a.bytes.data(), static_cast<int>(a.bytes.size())) < 0) {
+    throw std::runtime_error("cannot publish on " + a.channel);
+  }
+  a.deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
+}
+
+void Client::StartReset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>& seeds,
+                        const ResetOptionValues& options) {
+  if (async_.active) throw std::logic_error("a request is already in flight");
+  Spec();
+  auto& r = async_.reset;
+  r = {};
+  r.num_envs = static_cast<int32_t>(env_ids.size());
+  r.env_ids = env_ids;
+  r.num_seeds = static_cast<int32_t>(seeds.size());
+  r.seeds = seeds;
+  r.num_options = static_cast<int32_t>(options.size());
+  for (const auto& [name, value] : options) {
+    r.option_names.push_back(name);
+    r.option_values.push_back(value);
+  }
+  async_.kind = kKindReset;
+  async_.env_ids = env_ids;
+  async_.active = true;
+  async_.rekeyed = false;
+  async_.start = Clock::now();
+  AsyncSend();
+}
+
+void Client::StartStep(const std::vector<int32_t>& env_ids, int8_t mode,
+                       const std::vector<double>& actions) {
+  if (async_.active) throw std::logic_error("a request is already in flight");
+  const int a = Spec().action_dim;
+  if (actions.size() != env_ids.size() * static_cast<size_t>(a)) {
+    throw std::invalid_argument(std::to_string(actions.size()) + " action values for " +
+                                std::to_string(env_ids.size()) + " envs of " + std::to_string(a));
+  }
+  auto& r = async_.step;
+  r.mode = mode;
+  r.num_envs = static_cast<int32_t>(env_ids.size());
+  r.action_dim = a;
+  r.env_ids = env_ids;
+  r.actions.resize(env_ids.size());
+  for (size_t i = 0; i < env_ids.size(); ++i) {
+    r.actions[i].assign(actions.begin() + i * a, actions.begin() + (i + 1) * a);
+  }
+  async_.kind = kKindStep;
+  async_.env_ids = env_ids;
+  async_.active = true;
+  async_.rekeyed = false;
+  async_.start = Clock::now();
+  AsyncSend();
+}
+
+void Client::StartObserve(const std::vector<int32_t>& env_ids) {
+  if (async_.active) throw std::logic_error("a request is already in flight");
+  Spec();
+  auto& r = async_.observe;
+  r.num_envs = static_cast<int32_t>(env_ids.size());
+  r.env_ids = env_ids;
+  async_.kind = kKindObserve;
+  async_.env_ids = env_ids;
+  async_.active = true;
+  async_.rekeyed = false;
+  async_.start = Clock::now();
+  AsyncSend();
+}
+
+bool Client::Poll() {
+  Async& a = async_;
+  if (!a.active) throw std::logic_error("no request in flight");
+  if (got_) {
+    // ABORTED: another sender advanced this session. Sent once, the request cannot have acted:
+    // send it again under a fresh id (as SendActing does). Sent more often, it may have.
+    if (batch_reply_.status == kStatusAborted && a.sends == 1 && !a.rekeyed) {
+      options_.client_id = RandomClientId();
+      next_request_id_ = std::max(next_request_id_, NowMicros());
+      ++stats_.rekeys;
+      a.rekeyed = true;
+      AsyncSend();
+      return false;
+    }
+    if (batch_reply_.status == kStatusAborted && a.sends != 1) {
+      batch_reply_.message += " (after " + std::to_string(a.sends) +
+                              " sends of this request: it may have acted before; another sender "
+                              "uses client_id " +
+                              std::to_string(options_.client_id) + ")";
+    }
+    return true;
+  }
+  if (Clock::now() < a.deadline) return false;
+  if (a.sends >= options_.max_attempts) {
+    a.active = false;
+    expect_ = Expect::kNone;
+    throw TimeoutError("no reply from server '" + options_.server_name + "' on " + a.channel +
+                       " after " + std::to_string(options_.max_attempts) + " attempts of " +
+                       std::to_string(options_.timeout_ms) + " ms");
+  }
+  ++a.sends;
+  ++stats_.sends;
+  ++stats_.retries;
+  if (transport_->Publish(a.channel, a.bytes.data(), static_cast<int>(a.bytes.size())) < 0) {
+    throw std::runtime_error("cannot publish on " + a.channel);
+  }
+  a.deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
+  return false;
+}
+
+int Client::PollDueMs() const {
+  if (!async_.active || got_) return 0;
+  const auto left =
+      std::chrono::duration_cast<std::chrono::milliseconds>(async_.deadline - Clock::now());
+  return static_cast<int>(std::max<int64_t>(0, left.count()));
+}
+
+armenv_msgs::batch_reply_t Client::Finish() {
+  if (!async_.active || !got_) throw std::logic_error("no reply to finish");
+  async_.active = false;
+  expect_ = Expect::kNone;
+  ++stats_.requests;
+  last_round_trip_s_ = std::chrono::duration<double>(Clock::now() - async_.start).count();
+  return TakeBatch(async_.kind, async_.env_ids);
+}
+
+void Client::Abandon() {
+  async_.active = false;
+  expect_ = Expect::kNone;
+  got_ = false;
+}
+
 armenv_msgs::batch_reply_t ConcatReplies(const std::vector<armenv_msgs::batch_reply_t>& parts) {
   armenv_msgs::batch_reply_t out;
   if (parts.empty()) return out;

@@ -15,9 +15,13 @@
 
 #include <armenv_msgs/batch_reply_t.hpp>
 #include <armenv_msgs/image_reply_t.hpp>
+#include <armenv_msgs/observe_request_t.hpp>
+#include <armenv_msgs/reset_request_t.hpp>
 #include <armenv_msgs/spec_reply_t.hpp>
 #include <armenv_msgs/status_reply_t.hpp>
+#include <armenv_msgs/step_request_t.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -112,6 +116,33 @@ class Client {
                                        const std::vector<std::vector<double>>& actions);
   armenv_msgs::batch_reply_t ObserveBatch(const std::vector<int32_t>& env_ids);
 
+  // Asynchronous requests, for a pool that keeps many clients in flight over one transport:
+  // Start* publishes the request (at most one in flight per client; the spec must have been
+  // fetched) and returns at once. The owner pumps the transport (Transport::Handle) and calls
+  // Poll(), which resends the same bytes when an attempt's timeout passed and says whether the
+  // reply is in; Finish() then returns it checked as the blocking calls do. Same exactly-once
+  // rules and errors as the blocking calls (TimeoutError from Poll after max_attempts sends,
+  // RequestError / ProtocolError from Finish); an ABORTED first send is sent again under a
+  // fresh client id inside Poll.
+  // (env ids, one seed per env or none, options) => reset request in flight
+  void StartReset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>& seeds = {},
+                  const ResetOptionValues& options = {});
+  // (env ids, mode, actions (n x action_dim, flat)) => step request in flight
+  void StartStep(const std::vector<int32_t>& env_ids, int8_t mode,
+                 const std::vector<double>& actions);
+  // (env ids) => observe request in flight
+  void StartObserve(const std::vector<int32_t>& env_ids);
+  // true while a Start*ed request has not been Finish()ed
+  bool in_flight() const { return async_.active; }
+  // () => true when the reply is in (call Finish); resends when the attempt's timeout passed
+  bool Poll();
+  // () => milliseconds until Poll next resends (0 when due or the reply is in)
+  int PollDueMs() const;
+  // () => the reply of the request in flight, checked; the client is free again
+  armenv_msgs::batch_reply_t Finish();
+  // () => the request in flight forgotten unanswered (its server is given up)
+  void Abandon();
+
   int64_t client_id() const { return options_.client_id; }
   const ClientStats& stats() const { return stats_; }
   // wall time of the last completed request, first send to reply, seconds
@@ -138,6 +169,25 @@ class Client {
   armenv_msgs::batch_reply_t TakeBatch(int8_t kind, const std::vector<int32_t>& env_ids);
   void CheckSpec(const armenv_msgs::spec_reply_t& s) const;
   [[noreturn]] void Fail(const std::string& what) const;
+  // the request in flight: (re)encoded with the current client id and sent
+  void AsyncSend();
+
+  // the asynchronous request in flight (Start*, Poll, Finish)
+  struct Async {
+    bool active = false;
+    int8_t kind = 0;  // kKindReset, kKindStep or kKindObserve
+    std::vector<int32_t> env_ids;
+    armenv_msgs::reset_request_t reset;
+    armenv_msgs::step_request_t step;
+    armenv_msgs::observe_request_t observe;
+    std::string channel;
+    std::vector<uint8_t> bytes;  // the encoded request, resent as it is
+    int sends = 0;               // of the current bytes
+    bool rekeyed = false;        // sent again under a fresh client id after an ABORTED
+    std::chrono::steady_clock::time_point start;
+    std::chrono::steady_clock::time_point deadline;  // of the current attempt
+  };
+  Async async_;
 
   Transport* transport_;
   ClientOptions options_;

@@ -8,6 +8,7 @@
 #include "env/net/client.h"
 #include "env/net/discovery.h"
 #include "env/net/flat_msgs.h"
+#include "env/net/pool.h"
 #include "env/net/protocol.h"
 #include "env/net/server.h"
 #include "env/net/transport.h"

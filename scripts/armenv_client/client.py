@@ -202,6 +202,7 @@ class Client:
         self.rekeys = 0
         self.last_round_trip_s = 0.0
         self._spec = None
+        self._async = None  # the asynchronous request in flight (start / poll / finish)
         self._want = None  # (kind, request_id)
         self._got = None
         self._tokens = [
@@ -348,6 +349,10 @@ class Client:
     def _batch(self, channel, msg, kind):
         env_ids = list(msg.env_ids)
         reply = self._acting(channel, msg, "batch")
+        return self._check_batch(reply, env_ids, kind)
+
+    def _check_batch(self, reply, env_ids, kind):
+        """(batch reply, the request's env ids, kind) => Batch, checked against both."""
         self._check_identity(reply, "the reply")
         if reply.kind != kind:
             self._fail("reply of kind %d to a request of kind %d" % (reply.kind, kind))
@@ -370,6 +375,78 @@ class Client:
                 np.any(b.step_type > 2) or np.any(b.episode_step < 0):
             self._fail("flags, step type or episode step out of range")
         return b
+
+    # asynchronous requests (one in flight per client), for a pool of clients on one Lcm: the
+    # owner pumps the Lcm (handle_timeout) and calls poll(), which resends the same bytes when an
+    # attempt's timeout passed; finish() returns the checked Batch. Same exactly-once rules.
+    def start(self, channel, msg, kind):
+        """(channel "RESET"/"STEP"/"OBSERVE", request without header, batch kind) => sent."""
+        if self._want is not None:
+            raise RuntimeError("a request is already in flight")
+        self.spec()
+        self._header(msg)
+        data = msg.encode()
+        if self.auth_key is not None:
+            data += hmac.new(self.auth_key, data, hashlib.sha256).digest()
+        self._async = {"channel": channel, "msg": msg, "kind": kind, "data": data, "sends": 1,
+                       "env_ids": list(msg.env_ids), "start": time.monotonic(),
+                       "deadline": time.monotonic() + self.timeout_ms / 1000.0,
+                       "rekeyed": False}
+        self._want = ("batch", msg.request_id)
+        self._got = None
+        self.lcm.publish(self.prefix + channel, data)
+
+    def in_flight(self):
+        return self._want is not None and getattr(self, "_async", None) is not None
+
+    def due_s(self):
+        """() => seconds until poll() resends (0 when due or the reply is in)."""
+        if self._got is not None:
+            return 0.0
+        return max(0.0, self._async["deadline"] - time.monotonic())
+
+    def poll(self):
+        """() => True when the reply is in (call finish()); resends when due; TimeoutError_
+        after every attempt."""
+        a = self._async
+        if self._got is not None:
+            if self._got.status == STATUS_ABORTED and a["sends"] == 1 and not a["rekeyed"]:
+                self.client_id = random.SystemRandom().randrange(1, 2 ** 63)
+                self.next_id = max(self.next_id, int(time.time() * 1e6))
+                self.rekeys += 1
+                self._want = None
+                msg = a["msg"]
+                self.start(a["channel"], msg, a["kind"])
+                self._async["rekeyed"] = True
+                return False
+            return True
+        if time.monotonic() < a["deadline"]:
+            return False
+        if a["sends"] >= self.attempts:
+            self._want = None
+            self._async = None
+            raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms"
+                                % (self.server, a["channel"], self.attempts, self.timeout_ms))
+        a["sends"] += 1
+        self.retries += 1
+        self.lcm.publish(self.prefix + a["channel"], a["data"])
+        a["deadline"] = time.monotonic() + self.timeout_ms / 1000.0
+        return False
+
+    def finish(self):
+        """() => the Batch of the request in flight, checked; the client is free again."""
+        a, reply = self._async, self._got
+        self._want = None
+        self._got = None
+        self._async = None
+        self.last_round_trip_s = time.monotonic() - a["start"]
+        return self._check_batch(reply, a["env_ids"], a["kind"])
+
+    def abandon(self):
+        """() => the request in flight forgotten (its server is given up)."""
+        self._want = None
+        self._got = None
+        self._async = None
 
     def reset(self, env_ids, seeds=None, options=None):
         """(env ids, seeds (one per env) or None, {name: value}) => Batch of first observations."""

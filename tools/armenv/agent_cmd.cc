@@ -9,6 +9,7 @@
 
 #include "env/net/client.h"
 #include "env/net/discovery.h"
+#include "env/net/pool.h"
 #include "env/render/image.h"
 #include "env/sim/env.h"
 #include "env/sim/policy.h"
@@ -28,15 +29,135 @@ double Quantile(const std::vector<double>& sorted, double q) {
   return sorted[k];
 }
 
+// (text "a,b,c") => the names, empty parts dropped
+std::vector<std::string> SplitNames(const std::string& text) {
+  std::vector<std::string> out;
+  size_t b = 0;
+  while (b <= text.size()) {
+    const size_t e = std::min(text.find(',', b), text.size());
+    if (e > b) out.push_back(text.substr(b, e - b));
+    b = e + 1;
+  }
+  return out;
+}
+
+// armenv agent --pool: the envs over every server heard (or --servers), each step scattered to
+// all at once; with --batch-size B < N, asynchronous (send / recv B envs at a time). Prints the
+// per-server envs, requests, env steps (the pool's and the server's own count), round trips.
+int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
+            net::PoolOptions options, int steps, uint64_t seed, const std::string& url) {
+  net::LcmTransport lcm(url);
+  net::Pool pool(&lcm, options);
+  const auto& spec = pool.spec();
+  const int8_t mode = armenv::sim::BuiltinPolicyMode(builtin) == armenv::sim::ActionMode::kPosition
+                          ? net::kModePosition
+                          : net::kModeTorque;
+  int mode_index = -1;
+  for (int m = 0; m < spec.num_modes; ++m) {
+    if (spec.mode_ids[m] == mode) mode_index = m;
+  }
+  if (mode_index < 0) {
+    std::fprintf(stderr, "armenv agent: the pool's servers have no %s mode\n",
+                 mode == net::kModePosition ? "position" : "torque");
+    return kExitInvalidInput;
+  }
+  const int n = pool.num_envs(), a = spec.action_dim;
+  std::vector<armenv::sim::BuiltinActor> actors;
+  for (int i = 0; i < n; ++i) {
+    actors.emplace_back(builtin, spec.action_low[mode_index].data(),
+                        spec.action_high[mode_index].data(), a);
+    actors.back().Seed(armenv::sim::DeriveEnvSeed(seed ^ armenv::sim::kPolicySeedSalt, i));
+  }
+  pool.ResetAll(seed);
+  std::vector<int> t(n, 0);  // steps sent per env
+  std::vector<double> episode_return(n, 0.0);
+  std::vector<double> finished;
+  int64_t cut = 0;
+  auto act = [&](const std::vector<int32_t>& ids) {
+    std::vector<std::vector<double>> out(ids.size(), std::vector<double>(a, 0.0));
+    for (size_t i = 0; i < ids.size(); ++i) actors[ids[i]].Act(t[ids[i]]++, nullptr, out[i].data());
+    return out;
+  };
+  auto take = [&](const net::PoolBatch& b) {
+    for (int i = 0; i < b.reply.num_envs; ++i) {
+      const int32_t k = b.reply.env_ids[i];
+      if (!b.lost[i].empty()) {
+        ++cut;
+        std::printf("env %d: episode cut: %s\n", k, b.lost[i].c_str());
+      }
+      if (b.reply.step_type[i] == net::kStepFirst) continue;
+      episode_return[k] += b.reply.reward[i];
+      if (b.reply.step_type[i] == net::kStepLast) {
+        finished.push_back(episode_return[k]);
+        episode_return[k] = 0;
+      }
+    }
+  };
+  std::vector<int32_t> all(n);
+  for (int k = 0; k < n; ++k) all[k] = k;
+  const auto t0 = std::chrono::steady_clock::now();
+  int64_t env_steps = 0;
+  if (options.batch_size == 0 || options.batch_size >= n) {
+    for (int k = 0; k < steps; ++k) {
+      take(pool.Step(all, mode, act(all)));
+      env_steps += n;
+    }
+  } else {
+    pool.Send(all, mode, act(all));
+    while (pool.in_flight() > 0) {
+      const net::PoolBatch b = pool.Recv();
+      take(b);
+      env_steps += b.reply.num_envs;
+      std::vector<int32_t> again;
+      for (int32_t k : b.reply.env_ids) {
+        if (t[k] < steps) again.push_back(k);
+      }
+      if (!again.empty()) pool.Send(again, mode, act(again));
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double mean_return = 0;
+  for (double v : finished) mean_return += v;
+  if (!finished.empty()) mean_return /= finished.size();
+  std::printf(
+      "armenv agent: pool of %d env(s) over %zu server(s), policy %s%s: steps %lld, episodes %zu, "
+      "mean return %s, env steps/s %.0f, cut episodes %lld\n",
+      n, pool.servers().size(), policy.c_str(),
+      options.batch_size > 0 && options.batch_size < n
+          ? (", async batch " + std::to_string(options.batch_size)).c_str()
+          : "",
+      static_cast<long long>(env_steps), finished.size(),
+      finished.empty() ? "n/a" : std::to_string(mean_return).c_str(), env_steps / wall,
+      static_cast<long long>(cut));
+  for (size_t s = 0; s < pool.servers().size(); ++s) {
+    const net::PoolServer& srv = pool.servers()[s];
+    std::string counted = "n/a";
+    if (srv.alive) counted = std::to_string(pool.ServerStatus(static_cast<int>(s)).env_steps);
+    std::printf(
+        "armenv agent: pool server %s: %s, envs %d, requests %lld, round trip mean %.1f us, "
+        "retries %lld, env steps %lld (server counted %s), resets %lld\n",
+        srv.name.c_str(), srv.alive ? "alive" : ("lost: " + srv.lost_reason).c_str(), srv.envs,
+        static_cast<long long>(srv.requests),
+        srv.requests ? 1e6 * srv.round_trip_s / srv.requests : 0.0,
+        static_cast<long long>(pool.retries(static_cast<int>(s))),
+        static_cast<long long>(srv.env_steps), counted.c_str(),
+        static_cast<long long>(srv.env_resets));
+  }
+  return kExitOk;
+}
+
 int RunAgent(int argc, char** argv, int first) {
   std::string policy = "random", url, name, save_image, auth_key_file;
-  bool images = false;
-  int envs = 1, steps = 100, timeout_ms = 200, attempts = 25;
+  std::string servers;
+  bool images = false, use_pool = false;
+  int envs = 1, steps = 100, timeout_ms = 200, attempts = 25, batch_size = 0;
+  double heartbeat_timeout = 3.0;
   long long seed = 0;
   armenv::cli::FlagParser flags("armenv agent",
                                 "armenv agent --policy random|zero|pid-steps --envs N --steps K "
                                 "[--lcm-url URL] [--name NAME] [--images] [--save-image PNG] "
-                                "[--auth-key-file FILE]");
+                                "[--auth-key-file FILE] [--pool [--servers A,B,...] "
+                                "[--batch-size B] [--heartbeat-timeout S]]");
   flags.AddString("policy", &policy,
                   "random (torques uniform in the bounds), zero (zero torques), pid-steps "
                   "(position targets switching every 50 steps); default random");
@@ -53,6 +174,14 @@ int RunAgent(int argc, char** argv, int first) {
                   "write env 0's camera image after the last step to this PNG file");
   flags.AddString("auth-key-file", &auth_key_file,
                   "the server's shared key: requests are signed, unsigned replies ignored");
+  flags.AddBool("pool", &use_pool,
+                "spread the envs over every server heard on ARMENV_ANNOUNCE (or --servers) by "
+                "their announced capacity; each step goes to all at once");
+  flags.AddString("servers", &servers, "with --pool: the servers' names, comma-separated");
+  flags.AddInt("batch-size", &batch_size,
+               "with --pool: asynchronous stepping, B envs received at a time (default N: sync)");
+  flags.AddDouble("heartbeat-timeout", &heartbeat_timeout,
+                  "with --pool: drop a server silent this many seconds, default 3 (0 = never)");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   armenv::sim::BuiltinPolicy builtin;
@@ -66,6 +195,33 @@ int RunAgent(int argc, char** argv, int first) {
       client_options.auth = net::AuthKey::FromFile(auth_key_file);
     } catch (const std::invalid_argument& e) {
       return flags.UsageError(e.what());
+    }
+  }
+  if (!use_pool && (!servers.empty() || batch_size != 0)) {
+    return flags.UsageError("--servers and --batch-size need --pool");
+  }
+  if (use_pool) {
+    if (!name.empty() || images || !save_image.empty()) {
+      return flags.UsageError("--pool takes --servers, not --name, --images or --save-image");
+    }
+    if (batch_size < 0 || batch_size > envs) {
+      return flags.UsageError("--batch-size must be in 1..--envs");
+    }
+    if (!(heartbeat_timeout >= 0)) return flags.UsageError("--heartbeat-timeout must be >= 0");
+    net::PoolOptions pool_options;
+    pool_options.num_envs = envs;
+    pool_options.servers = SplitNames(servers);
+    pool_options.discover_ms = 3000;
+    pool_options.timeout_ms = timeout_ms;
+    pool_options.max_attempts = attempts;
+    pool_options.auth = client_options.auth;
+    pool_options.heartbeat_timeout_s = heartbeat_timeout;
+    pool_options.batch_size = batch_size;
+    try {
+      return RunPool(builtin, policy, pool_options, steps, static_cast<uint64_t>(seed), url);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "armenv agent: %s\n", e.what());
+      return kExitInvalidInput;
     }
   }
 

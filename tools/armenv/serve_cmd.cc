@@ -1,12 +1,14 @@
 // armenv serve: host N envs of one arm model behind the LCM protocol until SIGINT/SIGTERM.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "env/net/server.h"
 #include "env/net/sim_backend.h"
@@ -44,7 +46,8 @@ int RunServe(int argc, char** argv, int first) {
   armenv::cli::EnvFlags env;
   std::string url, name, camera_size, auth_key_file;
   std::string camera = armenv::render::kCameraReach;
-  int envs = 1, threads = 1, max_clients = 1024;
+  // the batch's worker threads; 0 = the machine's cores (at most --envs)
+  int envs = 1, threads = 0, max_clients = 1024;
   double retry_horizon = 60, listen = -1;
   double publish_rate = -1;
   long long seed = 0;
@@ -56,7 +59,8 @@ int RunServe(int argc, char** argv, int first) {
       "[--max-clients N] [--retry-horizon S] [--listen S]");
   armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "envs hosted, default 1");
-  flags.AddInt("threads", &threads, "worker threads of the batch, default 1");
+  flags.AddInt("threads", &threads,
+               "worker threads of the batch, default the machine's cores (at most --envs)");
   flags.AddInt64("seed", &seed,
                  "base seed of the envs' RNG streams (env i starts from seed + i until a reset "
                  "seeds it), default 0");
@@ -86,6 +90,9 @@ int RunServe(int argc, char** argv, int first) {
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (env.model.empty()) return flags.UsageError("--model is required");
+  if (threads == 0) {
+    threads = std::min(envs, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  }
   if (envs < 1 || threads < 1) return flags.UsageError("--envs and --threads must be >= 1");
   if (max_clients < 1) return flags.UsageError("--max-clients must be >= 1");
   if (!(retry_horizon >= 0) || !std::isfinite(retry_horizon)) {

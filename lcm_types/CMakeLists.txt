@@ -47,3 +47,33 @@ add_dependencies(armenv_lcm_types armenv_lcm_gen)
 target_include_directories(armenv_lcm_types SYSTEM INTERFACE
   $<BUILD_INTERFACE:${LCM_CPP_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armenv>)
 target_link_libraries(armenv_lcm_types INTERFACE PkgConfig::LCM)
+
+# Java classes of the types and a jar (build/lcm_types/armenv_msgs.jar) for lcm-spy
+# (scripts/lcm-spy.sh), only when a JDK and LCM's lcm.jar (Debian: liblcm-java) are present; the
+# build never needs Java
+find_package(Java COMPONENTS Development QUIET)
+find_file(ARMENV_LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java NO_DEFAULT_PATH)
+if(Java_JAVAC_EXECUTABLE AND Java_JAR_EXECUTABLE AND ARMENV_LCM_JAR)
+  set(LCM_JAVA_DIR ${CMAKE_CURRENT_BINARY_DIR}/java)
+  set(ARMENV_MSGS_JAR ${CMAKE_CURRENT_BINARY_DIR}/armenv_msgs.jar)
+  set(java_sources)
+  foreach(type_file ${ARMENV_LCM_TYPES})
+    get_filename_component(type_name ${type_file} NAME_WE)
+    list(APPEND java_sources ${LCM_JAVA_DIR}/armenv_msgs/${type_name}.java)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${ARMENV_MSGS_JAR}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${LCM_JAVA_DIR}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${LCM_JAVA_DIR}/classes
+    COMMAND ${LCM_GEN} --java --jpath ${LCM_JAVA_DIR} ${lcm_inputs}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${ARMENV_LCM_JAR} -d ${LCM_JAVA_DIR}/classes
+            ${java_sources}
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${ARMENV_MSGS_JAR} -C ${LCM_JAVA_DIR}/classes .
+    DEPENDS ${lcm_inputs}
+    COMMENT "lcm-gen --java armenv_msgs and armenv_msgs.jar"
+    VERBATIM)
+  add_custom_target(armenv_lcm_java ALL DEPENDS ${ARMENV_MSGS_JAR})
+  message(STATUS "armenv: Java classes of the LCM types (armenv_msgs.jar, for lcm-spy)")
+else()
+  message(STATUS "armenv: no JDK or lcm.jar (liblcm-java): armenv_msgs.jar not built")
+endif()

@@ -13,6 +13,7 @@ VectorArmEnv a gymnasium.vector.VectorEnv, and armenv/Reach-v0, armenv/Track-v0 
 from .lcm_ctypes import Lcm
 from .client import Client, RequestError, TimeoutError_, Spec, Box, derive_env_seed
 from .env import HAVE_GYMNASIUM, ArmEnv, AutoresetMode, VectorArmEnv, discover_servers
+from .pool import Pool
 
 if HAVE_GYMNASIUM:
     from .registration import register as _register
@@ -20,4 +21,4 @@ if HAVE_GYMNASIUM:
 
 __all__ = ["Lcm", "Client", "RequestError", "TimeoutError_", "Spec", "Box", "ArmEnv",
            "VectorArmEnv", "AutoresetMode", "HAVE_GYMNASIUM", "derive_env_seed",
-           "discover_servers"]
+           "discover_servers", "Pool"]

@@ -27,6 +27,7 @@ import numpy as np
 from . import _msgs as m
 from .client import Box, Client, derive_env_seed
 from .lcm_ctypes import Lcm
+from .pool import Pool
 
 try:
     import gymnasium
@@ -135,6 +136,10 @@ def _step_info(b, i):
     info = {"diverged": bool(b.diverged[i]), "episode_step": int(b.episode_step[i])}
     if getattr(b, "action_clipped", None) is not None:
         info["action_clipped"] = bool(b.action_clipped[i])
+    # a pool's env whose server was lost: its episode was cut (truncated), and why
+    lost = getattr(b, "lost", None)
+    if lost is not None and lost[i]:
+        info["lost"] = lost[i]
     return info
 
 
@@ -181,13 +186,7 @@ class _Connection:
                            % ("" if task is None else " with the %r task" % task))
 
     def check_render_mode(self, render_mode):
-        if render_mode is None:
-            return
-        if render_mode != "rgb_array":
-            raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
-        if not self.metadata["render_modes"]:
-            raise ValueError("server %r has no camera (start it with --camera-size WxH)"
-                             % self.client.server)
+        _check_render_mode(self, render_mode)
 
     def close(self):
         client = getattr(self, "client", None)
@@ -199,12 +198,68 @@ class _Connection:
         self.lcm = None
 
 
+class _PoolConnection:
+    """A pool over many servers (pool.Pool) in the place of one server's client: servers is a
+    list of names, or True for every server heard on ARMENV_ANNOUNCE."""
+
+    def __init__(self, servers, num_envs, mode, task, url, lcm, timeout_ms, attempts):
+        if not num_envs:
+            raise ValueError("a pool over servers needs num_envs")
+        self.own_lcm = lcm is None
+        self.lcm = lcm or Lcm(url)
+        try:
+            names = None if servers is True else list(servers)
+            self.client = Pool(self.lcm, num_envs, names, timeout_ms=timeout_ms,
+                               attempts=attempts)
+            self.spec = self.client.spec()
+            if task is not None and self.spec.task != task:
+                raise ValueError("the pool's servers serve the %r task, not %r"
+                                 % (self.spec.task, task))
+            if mode is None:
+                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
+            if mode not in self.spec.modes:
+                raise ValueError("the pool's servers have no %r mode (have %s)"
+                                 % (mode, sorted(self.spec.modes)))
+        except BaseException:
+            self.close()
+            raise
+        self.mode_name = mode
+        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
+        self.metadata = {"render_modes": ["rgb_array"] if self.spec.image_shape else [],
+                         "render_fps": 1.0 / self.spec.control_timestep}
+
+    def check_render_mode(self, render_mode):
+        _check_render_mode(self, render_mode)
+
+    def close(self):
+        client = getattr(self, "client", None)
+        if client is not None:
+            client.close()
+            self.client = None
+        if self.own_lcm and self.lcm is not None:
+            self.lcm.close()
+        self.lcm = None
+
+
+def _check_render_mode(conn, render_mode):
+    if render_mode is None:
+        return
+    if render_mode != "rgb_array":
+        raise ValueError("render_mode must be None or 'rgb_array', got %r" % (render_mode,))
+    if not conn.metadata["render_modes"]:
+        raise ValueError("server %r has no camera (start it with --camera-size WxH)"
+                         % conn.client.server)
+
+
 class VectorArmEnv(_VectorEnvBase):
     """N envs of one server. reset(seed=None, options=None) -> (obs (N, obs_dim), info);
     step(actions (N, action_dim)) -> (obs, reward, terminated, truncated, info).
 
     server: its name (None: the first announced server with `task`); num_envs or env_ids: which
-    of its envs (default all); mode: a mode name of the server's spec (default the first of
+    of its envs (default all); servers: a list of server names (or True: every server heard on
+    ARMENV_ANNOUNCE) to pool num_envs envs over, placed by the servers' capacity, each step sent
+    to all at once (pool.Pool; env k's seed stays derive_env_seed(s, k) whatever server runs it,
+    and an env whose server was lost ends its episode truncated with info["lost"] saying why); mode: a mode name of the server's spec (default the first of
     MODE_PREFERENCE it has); task: "reach" / "track" to insist on it; autoreset_mode: NEXT_STEP
     (the server's) or SAME_STEP; url or lcm: the LCM to use (an Lcm made from `url` is owned
     and closed by close())."""
@@ -213,12 +268,18 @@ class VectorArmEnv(_VectorEnvBase):
 
     def __init__(self, server=None, num_envs=None, mode=None, url=None, lcm=None, env_ids=None,
                  timeout_ms=200, attempts=25, task=None, render_mode=None,
-                 autoreset_mode=AutoresetMode.NEXT_STEP):
+                 autoreset_mode=AutoresetMode.NEXT_STEP, servers=None):
         autoreset_mode = AutoresetMode(autoreset_mode)
         if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP, got %s"
                              % autoreset_mode)
-        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts)
+        if servers is not None:
+            if server is not None or env_ids is not None:
+                raise ValueError("servers= pools envs 0..num_envs-1; give no server or env_ids")
+            self._conn = _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
+                                         attempts)
+        else:
+            self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts)
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -282,6 +343,8 @@ class VectorArmEnv(_VectorEnvBase):
             if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
                 raise ValueError("reset_mask must be (%d,) bools" % self.num_envs)
             rows = [r for r in rows if mask[r]]
+        if isinstance(seed, (int, np.integer)) and isinstance(self.client, Pool):
+            self.client.seed = int(seed)  # the seeds of envs moved off a lost server
         self._reset_rows(rows, seeds, options)
         if isinstance(seed, (int, np.integer)):
             self.action_space.seed(int(seed))

@@ -1,0 +1,99 @@
+#!/bin/sh
+# Several hosts on one private LAN (DESIGN.md, "Many servers, many hosts"): network namespaces
+# h1 h2 h3 (one `armenv serve` each) and hp (the pool) joined by veth pairs to a bridge, link-local
+# addresses, multicast routed over the bridge, LCM ttl=1. The pool (`armenv agent --pool`) runs
+# over the three servers, h2's server is killed mid-run, and the counts are checked: the lost
+# server's envs moved, every step of a surviving env acted exactly once (each server's own
+# env_steps counter equals the pool's count, and the steps add up). Then the Python pool's tests
+# (scripts/tests/test_pool.py) run on host hp. Traffic stays inside these namespaces: the outer one
+# is private (unshare -n), and so is its mount namespace (for `ip netns`).
+# Skips, saying why, when the namespaces cannot be made (not root, no unshare or no ip).
+set -eu
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+BUILD="${ARMENV_BUILD_DIR:-$ROOT/build}"
+for tool in unshare ip; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    echo "hosts: skipped: $tool not installed (util-linux, iproute2)"
+    exit 0
+  fi
+done
+if ! unshare -m -n true 2>/dev/null; then
+  echo "hosts: skipped: cannot create network and mount namespaces (needs root or CAP_SYS_ADMIN)"
+  exit 0
+fi
+# lcm-spy's view of our types: with the jar built (a JDK and liblcm-java present), every type
+# is a class on scripts/lcm-spy.sh's classpath
+if CP="$(ARMENV_BUILD_DIR="$BUILD" sh "$ROOT/scripts/lcm-spy.sh" --print-classpath 2>/dev/null)" &&
+  command -v javap > /dev/null 2>&1; then
+  for f in "$ROOT"/lcm_types/*.lcm; do
+    t="$(basename "$f" .lcm)"
+    javap -cp "$CP" "armenv_msgs.$t" | grep -q "LCM_FINGERPRINT" ||
+      { echo "hosts: armenv_msgs.$t not in the lcm-spy classpath"; exit 1; }
+  done
+  echo "hosts: lcm-spy.sh classpath holds every armenv type"
+else
+  echo "hosts: lcm-spy check skipped: no JDK, lcm.jar or armenv_msgs.jar"
+fi
+MODEL="$ROOT/mjcf/models/paper_arm5.xml"
+WORK="$(mktemp -d)"
+trap 'rm -rf "$WORK"' EXIT
+export ROOT BUILD MODEL WORK
+exec unshare -m -n sh -eu -c '
+  mount --make-rprivate /
+  mkdir -p /run/netns
+  mount -t tmpfs hosts-netns /run/netns
+  # the LAN: a bridge flooding multicast (no IGMP querier here), one veth pair per host
+  ip link set lo up
+  ip link add lan type bridge mcast_snooping 0
+  ip link set lan up
+  i=1
+  for h in h1 h2 h3 hp; do
+    ip netns add $h
+    ip link add "v$h" type veth peer name eth0 netns $h
+    ip link set "v$h" master lan up
+    ip -n $h link set lo up
+    ip -n $h addr add 169.254.10.$i/16 dev eth0
+    ip -n $h link set eth0 up multicast on
+    ip -n $h route add 224.0.0.0/4 dev eth0
+    i=$((i + 1))
+  done
+  export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=1"
+  A="$BUILD/bin/armenv"
+  trap "kill \$(jobs -p) 2>/dev/null || true" EXIT
+  for h in h1 h2 h3; do
+    ip netns exec $h "$A" serve --model "$MODEL" --envs 4 --threads 1 --task reach \
+      --max-episode-steps 50 --name "server_$h" > "$WORK/$h.out" 2> "$WORK/$h.err" &
+    eval "PID_$h=\$!"
+  done
+  # the pool on its own host: 6 envs over the three servers (2 each), h2 killed mid-run
+  ip netns exec hp timeout 120 "$A" agent --pool --servers server_h1,server_h2,server_h3 \
+    --envs 6 --steps 4000 --policy random --timeout-ms 50 --attempts 10 \
+    --heartbeat-timeout 1.5 > "$WORK/pool.out" 2> "$WORK/pool.err" &
+  POOL=$!
+  # kill h2 once the pool is stepping (its first steps show in the server counters on exit; a
+  # bounded wait for the pool to have started)
+  for _ in $(seq 100); do
+    grep -q "serving" "$WORK/h2.out" 2>/dev/null && break
+    sleep 0.1
+  done
+  sleep 2
+  kill -KILL $PID_h2
+  wait $POOL || { echo "hosts: the pool failed"; cat "$WORK/pool.err" "$WORK/pool.out" | tail -20; exit 1; }
+  grep "pool of\|pool server" "$WORK/pool.out"
+  grep -q "steps 24000, " "$WORK/pool.out" || { echo "hosts: not every requested step came back"; exit 1; }
+  grep -q "cut episodes 2$" "$WORK/pool.out" || { echo "hosts: expected the 2 envs of h2 cut"; exit 1; }
+  grep -q "pool server server_h2: lost: " "$WORK/pool.out" || { echo "hosts: h2 not dropped"; exit 1; }
+  # each survivor: its own count equals the pool count, and the 6 envs ended on the survivors
+  for h in h1 h3; do
+    line=$(grep "pool server server_$h: alive" "$WORK/pool.out") || { echo "hosts: $h not alive"; exit 1; }
+    pool_steps=$(echo "$line" | sed -n "s/.*env steps \([0-9]*\) (server counted \([0-9]*\)).*/\1 \2/p")
+    set -- $pool_steps
+    [ "$#" = 2 ] && [ "$1" = "$2" ] || { echo "hosts: $h counts differ: $line"; exit 1; }
+  done
+  envs=$(grep -o "alive, envs [0-9]*" "$WORK/pool.out" | awk "{s += \$3} END {print s}")
+  [ "$envs" = 6 ] || { echo "hosts: $envs envs on the survivors, expected 6"; exit 1; }
+  echo "hosts: h2 killed mid-run; its envs moved; survivors acted every step exactly once"
+  # the Python pool on host hp (its own servers there), with Gymnasium when found
+  cd "$ROOT/scripts/tests" && ip netns exec hp timeout 300 /usr/bin/python3 -m pytest -q \
+    -p no:cacheprovider -rs test_pool.py
+'

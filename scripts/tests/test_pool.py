@@ -1,0 +1,204 @@
+"""The Python pool (armenv_client.pool.Pool, VectorArmEnv(num_envs=N, servers=[...])) against
+real `armenv serve` processes started here over LCM_DEFAULT_URL (scripts/tests.d/45-hosts.sh
+runs this inside a private network namespace): the same observations over one, two and three
+servers as over one server directly, SAME_STEP autoreset through the pool, Gymnasium's vector
+checks where they apply (spaces, a vector wrapper), and failover when a server is killed: its
+envs' episodes end truncated with info["lost"], they move and start anew, and the survivors'
+own step counters equal the pool's (exactly once).
+"""
+import os
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+import armenv_client  # noqa: E402
+from armenv_client import AutoresetMode, Client, Lcm, Pool, VectorArmEnv  # noqa: E402
+
+BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
+TAG = os.getpid()
+NAMES = ["pool%da" % TAG, "pool%db" % TAG, "pool%dc" % TAG]
+NUM_ENVS = 6
+MAX_STEPS = 12  # episodes cross autoresets within the run
+STEPS = 30
+SEED = 4242
+
+
+def start(name, envs):
+    return subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
+                             os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"),
+                             "--max-episode-steps", str(MAX_STEPS), "--task", "reach",
+                             "--threads", "1", "--envs", str(envs), "--name", name, "--listen",
+                             "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_ready(lcm, name, proc):
+    c = Client(lcm, name, timeout_ms=200, attempts=50)
+    try:
+        c.spec()
+    except Exception:
+        if proc.poll() is not None:
+            raise RuntimeError("armenv serve %s exited: %s" % (name, proc.stderr.read()))
+        raise
+    finally:
+        c.close()
+
+
+@pytest.fixture(scope="module")
+def lcm():
+    if "udpm" not in os.environ.get("LCM_DEFAULT_URL", ""):
+        pytest.skip("needs LCM_DEFAULT_URL=udpm://... inside a private network namespace "
+                    "(scripts/tests.d/45-hosts.sh sets it up)")
+    procs = [start(n, NUM_ENVS) for n in NAMES]
+    lcm = Lcm()
+    try:
+        for n, p in zip(NAMES, procs):
+            wait_ready(lcm, n, p)
+    except BaseException:
+        for p in procs:
+            p.kill()
+            p.communicate(timeout=10)
+        raise
+    yield lcm
+    lcm.close()
+    for p in procs:
+        p.terminate()
+        p.communicate(timeout=10)
+
+
+def actions(t, n, dim):
+    """A fixed action per (step, env), inside [-1, 1]."""
+    rng = np.random.default_rng(1000 + t)
+    return rng.uniform(-0.5, 0.5, size=(n, dim))
+
+
+def run(env, autoreset=False):
+    obs, _ = env.reset(seed=SEED)
+    out = [obs]
+    firsts = 0
+    for t in range(STEPS):
+        obs, reward, terminated, truncated, info = env.step(
+            actions(t, env.num_envs, env.single_action_space.shape[0]))
+        out.append(obs)
+        firsts += int(np.sum(reward == 0.0))
+    env.close()
+    return np.array(out)
+
+
+def test_same_observations_over_one_two_three_servers(lcm):
+    direct = run(VectorArmEnv(NAMES[0], num_envs=NUM_ENVS, lcm=lcm))
+    for k in (1, 2, 3):
+        env = VectorArmEnv(num_envs=NUM_ENVS, servers=NAMES[:k], lcm=lcm)
+        counts = [s.envs for s in env.client.servers]
+        assert sum(counts) == NUM_ENVS and len(counts) == k
+        assert max(counts) - min(counts) <= 1  # equal capacities: an even spread
+        pooled = run(env)
+        np.testing.assert_array_equal(pooled, direct)  # bit for bit
+
+
+def test_same_step_autoreset_through_the_pool(lcm):
+    def episode_ends(env):
+        env.reset(seed=SEED)
+        ends = []
+        for t in range(STEPS):
+            _, _, terminated, truncated, info = env.step(
+                actions(t, env.num_envs, env.single_action_space.shape[0]))
+            if "final_obs" in info:
+                ends.append(np.stack([o for o in info["final_obs"] if o is not None]))
+        env.close()
+        return ends
+    one = episode_ends(VectorArmEnv(NAMES[0], num_envs=4, lcm=lcm,
+                                    autoreset_mode=AutoresetMode.SAME_STEP))
+    three = episode_ends(VectorArmEnv(num_envs=4, servers=NAMES, lcm=lcm,
+                                      autoreset_mode=AutoresetMode.SAME_STEP))
+    assert len(one) >= 2 and len(one) == len(three)
+    for a, b in zip(one, three):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_gymnasium_vector_checks(lcm):
+    if not armenv_client.HAVE_GYMNASIUM:
+        pytest.skip("Gymnasium not found (set ARMENV_GYMNASIUM_PATH or put it in "
+                    "../shared/peers/python)")
+    import gymnasium
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+    env = VectorArmEnv(num_envs=NUM_ENVS, servers=NAMES[:2], lcm=lcm)
+    assert isinstance(env, gymnasium.vector.VectorEnv)
+    wrapped = RecordEpisodeStatistics(env)
+    obs, info = wrapped.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    episodes = 0
+    for _ in range(2 * MAX_STEPS + 2):
+        a = env.action_space.sample()
+        assert env.action_space.contains(a)
+        obs, reward, terminated, truncated, info = wrapped.step(a)
+        assert obs.shape == env.observation_space.shape and obs.dtype == np.float64
+        assert np.all(np.isfinite(obs))
+        assert reward.shape == (NUM_ENVS,) and terminated.dtype == np.bool_
+        if "episode" in info:
+            episodes += int(np.sum(info["_episode"]))
+    assert episodes >= NUM_ENVS
+    wrapped.close()
+
+
+def test_pool_rejects_bad_input(lcm):
+    with pytest.raises(ValueError, match="host"):
+        Pool(lcm, 3 * NUM_ENVS + 1, NAMES, discover_s=0)
+    with pytest.raises(ValueError, match="twice"):
+        Pool(lcm, 2, [NAMES[0], NAMES[0]], discover_s=0)
+    p = Pool(lcm, 2, NAMES[:2], discover_s=0)
+    try:
+        p.reset_all(1)
+        with pytest.raises(ValueError, match="non-finite"):
+            p.step_batch([0, 1], np.full((2, p.spec().action_dim), np.nan), 2)
+        with pytest.raises(ValueError, match="distinct"):
+            p.step_batch([0, 0], np.zeros((2, p.spec().action_dim)), 2)
+    finally:
+        p.close()
+
+
+def test_failover_when_a_server_is_killed(lcm):
+    names = ["fail%da" % TAG, "fail%db" % TAG]
+    procs = [start(n, 4) for n in names]
+    try:
+        for n, p in zip(names, procs):
+            wait_ready(lcm, n, p)
+        env = VectorArmEnv(num_envs=4, servers=names, lcm=lcm, timeout_ms=50, attempts=4,
+                           mode="torque")
+        pool = env.client
+        assert [s.envs for s in pool.servers] == [2, 2]
+        env.reset(seed=SEED)
+        zero = np.zeros((4, env.single_action_space.shape[0]))
+        for _ in range(3):
+            env.step(zero)
+        procs[1].send_signal(signal.SIGKILL)
+        procs[1].communicate(timeout=10)
+        obs, reward, terminated, truncated, info = env.step(zero)
+        assert not pool.servers[1].alive
+        assert list(truncated) == [False, False, True, True]
+        assert list(terminated) == [False, False, False, False]
+        assert "lost" in info and list(info["_lost"]) == [False, False, True, True]
+        assert names[1] in info["lost"][2]
+        assert [pool.placement[k][0] for k in range(4)] == [0, 0, 0, 0]
+        # the moved envs start anew on the survivor: that step does not act on them
+        obs, reward, terminated, truncated, info = env.step(zero)
+        assert reward[2] == 0.0 and reward[3] == 0.0 and "lost" not in info
+        for _ in range(4):
+            env.step(zero)
+        status = pool.status(0)
+        assert status.env_steps == pool.servers[0].env_steps == 2 * 9 + 2 * 4
+        assert status.env_resets == pool.servers[0].env_resets == 2 + 2
+        env.close()
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.terminate()
+                p.communicate(timeout=10)
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))

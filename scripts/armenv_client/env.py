@@ -252,14 +252,16 @@ def _check_render_mode(conn, render_mode):
 
 
 class VectorArmEnv(_VectorEnvBase):
-    """N envs of one server. reset(seed=None, options=None) -> (obs (N, obs_dim), info);
+    """N envs of one server (or of a pool over many). reset(seed=None, options=None) ->
+    (obs (N, obs_dim), info);
     step(actions (N, action_dim)) -> (obs, reward, terminated, truncated, info).
 
     server: its name (None: the first announced server with `task`); num_envs or env_ids: which
     of its envs (default all); servers: a list of server names (or True: every server heard on
     ARMENV_ANNOUNCE) to pool num_envs envs over, placed by the servers' capacity, each step sent
     to all at once (pool.Pool; env k's seed stays derive_env_seed(s, k) whatever server runs it,
-    and an env whose server was lost ends its episode truncated with info["lost"] saying why); mode: a mode name of the server's spec (default the first of
+    and an env whose server was lost ends its episode truncated with info["lost"] saying why);
+    mode: a mode name of the server's spec (default the first of
     MODE_PREFERENCE it has); task: "reach" / "track" to insist on it; autoreset_mode: NEXT_STEP
     (the server's) or SAME_STEP; url or lcm: the LCM to use (an Lcm made from `url` is owned
     and closed by close())."""

@@ -24,8 +24,7 @@ import time
 import numpy as np
 
 from . import _msgs as m
-from .client import (Batch, Client, ProtocolError, RequestError, TimeoutError_,
-                     STATUS_NAMES, _wire_seed)
+from .client import Batch, Client, ProtocolError, RequestError, TimeoutError_, _wire_seed
 
 STEP_FIRST = m.batch_reply_t.STEP_FIRST
 STEP_LAST = m.batch_reply_t.STEP_LAST

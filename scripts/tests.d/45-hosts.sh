@@ -90,6 +90,12 @@ exec unshare -m -n sh -eu -c '
     set -- $pool_steps
     [ "$#" = 2 ] && [ "$1" = "$2" ] || { echo "hosts: $h counts differ: $line"; exit 1; }
   done
+  # the steps add up: 4 envs stayed on h1 and h3 for all 4000 steps; the 2 moved envs acted on
+  # every step after the one that cut them and the next (their new episode start)
+  lost=$(sed -n "s/.*pool server server_h2: lost: .* env steps \([0-9]*\) .*/\1/p" "$WORK/pool.out")
+  survived=$(grep "alive, envs" "$WORK/pool.out" | sed -n "s/.* env steps \([0-9]*\) .*/\1/p" | awk "{s += \$1} END {print s}")
+  expected=$((4 * 4000 + 2 * (4000 - lost / 2 - 2)))
+  [ "$survived" = "$expected" ] || { echo "hosts: survivors stepped $survived env steps, expected $expected"; exit 1; }
   envs=$(grep -o "alive, envs [0-9]*" "$WORK/pool.out" | awk "{s += \$3} END {print s}")
   [ "$envs" = 6 ] || { echo "hosts: $envs envs on the survivors, expected 6"; exit 1; }
   echo "hosts: h2 killed mid-run; its envs moved; survivors acted every step exactly once"

@@ -76,15 +76,13 @@ def actions(t, n, dim):
     return rng.uniform(-0.5, 0.5, size=(n, dim))
 
 
-def run(env, autoreset=False):
+def run(env):
+    """(env) => its observations over a seeded run of fixed actions, (STEPS + 1, n, obs_dim)."""
     obs, _ = env.reset(seed=SEED)
     out = [obs]
-    firsts = 0
     for t in range(STEPS):
-        obs, reward, terminated, truncated, info = env.step(
-            actions(t, env.num_envs, env.single_action_space.shape[0]))
+        obs, _, _, _, _ = env.step(actions(t, env.num_envs, env.single_action_space.shape[0]))
         out.append(obs)
-        firsts += int(np.sum(reward == 0.0))
     env.close()
     return np.array(out)
 
@@ -105,7 +103,7 @@ def test_same_step_autoreset_through_the_pool(lcm):
         env.reset(seed=SEED)
         ends = []
         for t in range(STEPS):
-            _, _, terminated, truncated, info = env.step(
+            _, _, _, _, info = env.step(
                 actions(t, env.num_envs, env.single_action_space.shape[0]))
             if "final_obs" in info:
                 ends.append(np.stack([o for o in info["final_obs"] if o is not None]))

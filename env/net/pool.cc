@@ -18,6 +18,9 @@ using Clock = std::chrono::steady_clock;
 
 // longest single wait on the transport, so heartbeats are checked on time
 constexpr int kPumpSliceMs = 50;
+// messages handled at most before a call checks heartbeats (those queued while the caller was
+// busy elsewhere: a learner's pause must not look like a silent server)
+constexpr int kDrainMessages = 10000;
 
 double Seconds() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
@@ -388,6 +391,12 @@ void Pool::PumpOnce(int wait_ms) {
   HandleFailures();
 }
 
+void Pool::Drain() {
+  // messages that arrived while the caller was busy (heartbeats above all), bounded
+  for (int i = 0; i < kDrainMessages && transport_->Handle(0) > 0; ++i) {
+  }
+}
+
 void Pool::CheckHeartbeats() {
   for (int s : restarted_) {
     if (servers_[s].alive) {
@@ -658,6 +667,7 @@ PoolBatch Pool::Reset(const std::vector<int32_t>& env_ids, const std::vector<int
     throw std::invalid_argument(std::to_string(seeds.size()) + " seeds for " +
                                 std::to_string(env_ids.size()) + " envs");
   }
+  Drain();
   CheckHeartbeats();
   HandleFailures();
   Scatter(Op::kReset, env_ids, seeds, options, 0, {}, options_.num_envs);
@@ -709,6 +719,7 @@ void Pool::Send(const std::vector<int32_t>& env_ids, int8_t mode,
     }
     if (!was_reset_[env_ids[i]]) throw std::invalid_argument(env + "stepped before its reset");
   }
+  Drain();
   CheckHeartbeats();
   HandleFailures();
   Scatter(Op::kStep, env_ids, {}, {}, mode, actions, chunk);

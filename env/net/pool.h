@@ -204,6 +204,8 @@ class Pool {
   void OnAnnounce(const uint8_t* data, int size);
   // restarted servers and silent heartbeats => failed_
   void CheckHeartbeats();
+  // the transport's queued messages handled (a bounded number), without waiting
+  void Drain();
 
   Transport* transport_;
   PoolOptions options_;

@@ -328,6 +328,13 @@ class Pool:
             raise error
         return self._batch([done[k] for k in ids], ids)
 
+    def _drain(self):
+        """Handles the messages queued while the caller was busy (heartbeats above all: a
+        learner's pause must not look like a silent server), a bounded number, without waiting."""
+        for _ in range(10000):
+            if self.lcm.handle_timeout(0) <= 0:
+                break
+
     def _check_heartbeats(self, failed):
         for i in self._restarted:
             if self.servers[i].alive:
@@ -449,6 +456,7 @@ class Pool:
         if seeds is not None and len(seeds) != len(ids):
             raise ValueError("%d seeds for %d envs" % (len(seeds), len(ids)))
         failed = []
+        self._drain()
         self._check_heartbeats(failed)
         self._handle_failures(failed, set(), {})
         done, lanes, failed = self._scatter("RESET", ids, seeds, options, None, 0)
@@ -469,6 +477,7 @@ class Pool:
         if not np.all(np.isfinite(a)):
             raise ValueError("non-finite action")
         failed = []
+        self._drain()
         self._check_heartbeats(failed)
         self._handle_failures(failed, set(), {})
         done, lanes, failed = self._scatter("STEP", ids, None, None, a, mode)

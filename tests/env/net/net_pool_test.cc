@@ -5,8 +5,10 @@
 // on the survivors, and bad input.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <random>
+#include <thread>
 
 #include "env/net/client.h"
 #include "env/net/pool.h"
@@ -235,6 +237,40 @@ TEST(NetPool, FailoverMovesTheEnvsOfASilentServer) {
   // 2 envs x 10 steps, 2 moved envs x 4 acting steps (steps 6..9)
   EXPECT_EQ(status.env_steps, 2 * 10 + 2 * 4);
   EXPECT_EQ(status.env_resets, 2 + 2);
+}
+
+// heartbeats: a pause of the learner (heartbeats queued meanwhile) drops nobody; a server whose
+// heartbeat stops is dropped with that reason
+TEST(NetPool, HeartbeatLossDropsAServerAPauseDoesNot) {
+  Bus bus({2, 2});
+  auto tick = [&](int s, double t) { bus.servers[s]->Tick(t); };
+  tick(0, 0.0);
+  tick(1, 0.0);
+  PoolOptions o = Options(bus.names(), 2);
+  o.discover_ms = 200;  // hears both heartbeats
+  o.heartbeat_timeout_s = 0.15;
+  Pool pool(&bus.lcm, o);
+  pool.ResetAll(kSeed);
+  // the learner pauses 0.3 s; both servers announce meanwhile (ServerOptions' period is 1 s)
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  tick(0, 1.0);
+  tick(1, 1.0);
+  PoolBatch b = pool.Step(kModeTorque, Actions(AllIds(2), 0, pool.spec()));
+  EXPECT_TRUE(pool.servers()[0].alive && pool.servers()[1].alive);
+  EXPECT_EQ(b.lost, std::vector<std::string>(2, ""));
+  // s1 stops announcing
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  tick(0, 2.0);
+  b = pool.Step(kModeTorque, Actions(AllIds(2), 1, pool.spec()));
+  EXPECT_TRUE(pool.servers()[0].alive);
+  EXPECT_FALSE(pool.servers()[1].alive);
+  EXPECT_NE(pool.servers()[1].lost_reason.find("sent no heartbeat"), std::string::npos)
+      << pool.servers()[1].lost_reason;
+  EXPECT_EQ(b.lost[0], "");
+  EXPECT_EQ(b.reply.step_type[1], kStepLast);
+  EXPECT_EQ(b.reply.truncated[1], 1);
+  EXPECT_NE(b.lost[1], "");
+  EXPECT_EQ(pool.placement()[1].server, 0);
 }
 
 // a server restarted under its name (a new incarnation) is not taken for the old one: its old

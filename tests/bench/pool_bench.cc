@@ -1,13 +1,15 @@
 // Pool benchmarks (README, "Pool over many servers"), in one run so the ratios compare. Every
 // server runs Server::Run on a thread of its own with its own LCM socket, one batch thread each
 // (as `armenv serve --threads 1`), so servers use the cores as separate processes would:
-//   PairedRatios           the three below interleaved per iteration: medians of the ratios
+//   PairedRatios           direct, pool over one, pool over two, interleaved per iteration:
+//                          medians of the ratios (and each server's mean round trip)
 //   DirectClient           Client::StepBatch of 16 envs on one server
 //   PoolSync/S             Pool::Step of 16 envs over S servers (16/S envs each)
 //   PoolAsync/S            Pool Send/Recv of 16 envs over S servers, batch size 8 (the learner
 //                          sends each received half straight back)
 // Ratios: PoolSync/2 / PoolSync/1 env steps/s (target >= 1.7 on 2 cores), PoolSync/1 /
-// DirectClient (target >= 0.95), PoolAsync/S / PoolSync/S (reported).
+// DirectClient (target >= 0.95), PoolAsync/S / PoolSync/S (reported; async cannot be
+// interleaved with sync per iteration: its servers would go on working while sync is timed).
 // Needs udpm (threads do not share memq://): run inside a network namespace with
 // ARMENV_BENCH_URL=udpm://239.255.76.67:7667?ttl=0 (README gives the command).
 #include <benchmark/benchmark.h>
@@ -203,6 +205,12 @@ void PairedRatios(benchmark::State& state) {
   state.counters["pool2_us"] = Median(two_us);
   state.counters["pool1_vs_direct"] = Median(pool_vs_direct);
   state.counters["pool2_vs_pool1"] = Median(two_vs_one);
+  // mean round trip of each server's requests (s0 of the pool over two finishes first or not)
+  for (int s = 0; s < 2; ++s) {
+    const net::PoolServer& srv = pool_two.servers()[s];
+    state.counters["pool2_s" + std::to_string(s) + "_rtt_us"] =
+        srv.requests ? 1e6 * srv.round_trip_s / srv.requests : 0.0;
+  }
   state.SetItemsProcessed(state.iterations() * kEnvs * 3);
 }
 

@@ -3,6 +3,8 @@
     gymnasium.make("armenv/Reach-v0", server="demo", mode="normalized_position")
     gymnasium.make_vec("armenv/Reach-v0", num_envs=8, vectorization_mode="vector_entry_point",
                        server="demo")
+    gymnasium.make_vec("armenv/Reach-v0", num_envs=32, vectorization_mode="vector_entry_point",
+                       servers=["arm0", "arm1"])   # a pool over two servers
 
 Each id is ArmEnv / VectorArmEnv with its task fixed; kwargs are theirs (server: the server's
 name, None for the first announced server with that task; mode: a mode of the server's spec,

@@ -141,6 +141,13 @@ def test_gymnasium_vector_checks(lcm):
             episodes += int(np.sum(info["_episode"]))
     assert episodes >= NUM_ENVS
     wrapped.close()
+    # the registered id's vector entry point takes servers= too
+    venv = gymnasium.make_vec("armenv/Reach-v0", num_envs=4,
+                              vectorization_mode="vector_entry_point", servers=NAMES, lcm=lcm)
+    assert [s.envs for s in venv.unwrapped.client.servers] == [2, 1, 1]
+    obs, _ = venv.reset(seed=SEED)
+    assert venv.observation_space.contains(obs)
+    venv.close()
 
 
 def test_pool_rejects_bad_input(lcm):

@@ -37,6 +37,17 @@ fi
 MODEL="$ROOT/mjcf/models/paper_arm5.xml"
 WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
+# bad pool flags: one line, exit 2, before any LCM is opened
+usage() {
+  rc=0
+  "$BUILD/bin/armenv" agent "$@" > /dev/null 2> "$WORK/usage.err" || rc=$?
+  [ "$rc" = 2 ] && grep -q "$EXPECT" "$WORK/usage.err" ||
+    { echo "hosts: armenv agent $*: exit $rc"; cat "$WORK/usage.err"; exit 1; }
+}
+EXPECT="need --pool" usage --batch-size 2
+EXPECT="batch-size must be" usage --pool --envs 4 --batch-size 5
+EXPECT="not --name" usage --pool --name a
+EXPECT="heartbeat-timeout" usage --pool --heartbeat-timeout -1
 export ROOT BUILD MODEL WORK
 exec unshare -m -n sh -eu -c '
   mount --make-rprivate /
@@ -61,22 +72,22 @@ exec unshare -m -n sh -eu -c '
   A="$BUILD/bin/armenv"
   trap "kill \$(jobs -p) 2>/dev/null || true" EXIT
   for h in h1 h2 h3; do
-    ip netns exec $h "$A" serve --model "$MODEL" --envs 4 --threads 1 --task reach \
+    ip netns exec $h "$A" serve --model "$MODEL" --envs 6 --threads 1 --task reach \
       --max-episode-steps 50 --name "server_$h" > "$WORK/$h.out" 2> "$WORK/$h.err" &
     eval "PID_$h=\$!"
   done
   # the pool on its own host: 6 envs over the three servers (2 each), h2 killed mid-run
   ip netns exec hp timeout 120 "$A" agent --pool --servers server_h1,server_h2,server_h3 \
-    --envs 6 --steps 4000 --policy random --timeout-ms 50 --attempts 10 \
-    --heartbeat-timeout 1.5 > "$WORK/pool.out" 2> "$WORK/pool.err" &
+    --envs 6 --steps 4000 --policy random --timeout-ms 100 --attempts 25 \
+    --heartbeat-timeout 5 > "$WORK/pool.out" 2> "$WORK/pool.err" &
   POOL=$!
-  # kill h2 once the pool is stepping (its first steps show in the server counters on exit; a
-  # bounded wait for the pool to have started)
-  for _ in $(seq 100); do
-    grep -q "serving" "$WORK/h2.out" 2>/dev/null && break
+  # kill h2 once the pool is stepping (a bounded wait for its placement line, then 1 s of steps)
+  for _ in $(seq 600); do
+    grep -q "placed: " "$WORK/pool.out" 2>/dev/null && break
     sleep 0.1
   done
-  sleep 2
+  grep "placed: " "$WORK/pool.out" || { echo "hosts: the pool did not start"; cat "$WORK/pool.err"; exit 1; }
+  sleep 1
   kill -KILL $PID_h2
   wait $POOL || { echo "hosts: the pool failed"; cat "$WORK/pool.err" "$WORK/pool.out" | tail -20; exit 1; }
   grep "pool of\|pool server" "$WORK/pool.out"
@@ -99,6 +110,12 @@ exec unshare -m -n sh -eu -c '
   envs=$(grep -o "alive, envs [0-9]*" "$WORK/pool.out" | awk "{s += \$3} END {print s}")
   [ "$envs" = 6 ] || { echo "hosts: $envs envs on the survivors, expected 6"; exit 1; }
   echo "hosts: h2 killed mid-run; its envs moved; survivors acted every step exactly once"
+  # a pool over a server nobody runs: one clear error, exit 1
+  rc=0
+  ip netns exec hp timeout 60 "$A" agent --pool --servers nobody --envs 1 --steps 1 \
+    --timeout-ms 20 --attempts 3 > /dev/null 2> "$WORK/nobody.err" || rc=$?
+  [ "$rc" = 1 ] && grep -q "no reply from server .nobody." "$WORK/nobody.err" ||
+    { echo "hosts: pool over no server: exit $rc"; cat "$WORK/nobody.err"; exit 1; }
   # the Python pool on host hp (its own servers there), with Gymnasium when found
   cd "$ROOT/scripts/tests" && ip netns exec hp timeout 300 /usr/bin/python3 -m pytest -q \
     -p no:cacheprovider -rs test_pool.py

@@ -69,6 +69,13 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
     actors.back().Seed(armenv::sim::DeriveEnvSeed(seed ^ armenv::sim::kPolicySeedSalt, i));
   }
   pool.ResetAll(seed);
+  // where the envs are, before the first step (flushed: a script may wait for this line)
+  std::string placed;
+  for (const net::PoolServer& srv : pool.servers()) {
+    placed += (placed.empty() ? "" : ", ") + srv.name + " " + std::to_string(srv.envs);
+  }
+  std::printf("armenv agent: pool of %d env(s) placed: %s\n", n, placed.c_str());
+  std::fflush(stdout);
   std::vector<int> t(n, 0);  // steps sent per env
   std::vector<double> episode_return(n, 0.0);
   std::vector<double> finished;
@@ -97,23 +104,29 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
   for (int k = 0; k < n; ++k) all[k] = k;
   const auto t0 = std::chrono::steady_clock::now();
   int64_t env_steps = 0;
-  if (options.batch_size == 0 || options.batch_size >= n) {
-    for (int k = 0; k < steps; ++k) {
-      take(pool.Step(all, mode, act(all)));
-      env_steps += n;
-    }
-  } else {
-    pool.Send(all, mode, act(all));
-    while (pool.in_flight() > 0) {
-      const net::PoolBatch b = pool.Recv();
-      take(b);
-      env_steps += b.reply.num_envs;
-      std::vector<int32_t> again;
-      for (int32_t k : b.reply.env_ids) {
-        if (t[k] < steps) again.push_back(k);
+  std::string failure;  // why the pool stopped early ("" = it did not)
+  try {
+    if (options.batch_size == 0 || options.batch_size >= n) {
+      for (int k = 0; k < steps; ++k) {
+        take(pool.Step(all, mode, act(all)));
+        env_steps += n;
       }
-      if (!again.empty()) pool.Send(again, mode, act(again));
+    } else {
+      pool.Send(all, mode, act(all));
+      while (pool.in_flight() > 0) {
+        const net::PoolBatch b = pool.Recv();
+        take(b);
+        env_steps += b.reply.num_envs;
+        std::vector<int32_t> again;
+        for (int32_t k : b.reply.env_ids) {
+          if (t[k] < steps) again.push_back(k);
+        }
+        if (!again.empty()) pool.Send(again, mode, act(again));
+      }
     }
+  } catch (const std::runtime_error& e) {
+    // e.g. no live server left with room: the summary below still says what each server did
+    failure = e.what();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double mean_return = 0;
@@ -132,7 +145,9 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
   for (size_t s = 0; s < pool.servers().size(); ++s) {
     const net::PoolServer& srv = pool.servers()[s];
     std::string counted = "n/a";
-    if (srv.alive) counted = std::to_string(pool.ServerStatus(static_cast<int>(s)).env_steps);
+    if (srv.alive && failure.empty()) {
+      counted = std::to_string(pool.ServerStatus(static_cast<int>(s)).env_steps);
+    }
     std::printf(
         "armenv agent: pool server %s: %s, envs %d, requests %lld, round trip mean %.1f us, "
         "retries %lld, env steps %lld (server counted %s), resets %lld\n",
@@ -142,6 +157,10 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
         static_cast<long long>(pool.retries(static_cast<int>(s))),
         static_cast<long long>(srv.env_steps), counted.c_str(),
         static_cast<long long>(srv.env_resets));
+  }
+  if (!failure.empty()) {
+    std::fprintf(stderr, "armenv agent: the pool stopped: %s\n", failure.c_str());
+    return kExitInvalidInput;
   }
   return kExitOk;
 }

@@ -484,12 +484,18 @@ class Pool:
         return self._gather("STEP", ids, done, lanes, failed)
 
     def observe_batch(self, env_ids):
+        """(pool env ids) => their current observations (nothing stepped), one batch request
+        per server, rows in the order asked."""
         ids = self._check_ids(env_ids)
-        parts = []
+        rows = {}
+        by_server = {}
         for k in ids:
-            i, local, _ = self.placement[k]
-            parts.append(self._free_lane(i).observe([local]))
-        return Batch.concat(parts)
+            by_server.setdefault(self.placement[k][0], []).append(k)
+        for i, ks in by_server.items():
+            b = self._free_lane(i).observe_batch([self.placement[k][1] for k in ks])
+            for r, k in enumerate(ks):
+                rows[k] = self._row(b, r)
+        return self._batch([rows[k] for k in ids], ids)
 
     def image(self, env_id):
         i, local, _ = self.placement[int(env_id)]

@@ -96,6 +96,12 @@ def test_same_observations_over_one_two_three_servers(lcm):
         assert max(counts) - min(counts) <= 1  # equal capacities: an even spread
         pooled = run(env)
         np.testing.assert_array_equal(pooled, direct)  # bit for bit
+    # observe over the pool: the current observations, nothing stepped
+    env = VectorArmEnv(num_envs=NUM_ENVS, servers=NAMES, lcm=lcm)
+    obs, _ = env.reset(seed=SEED)
+    np.testing.assert_array_equal(env.observe(), obs)
+    np.testing.assert_array_equal(env.client.observe_batch([5, 0]).observation, obs[[5, 0]])
+    env.close()
 
 
 def test_same_step_autoreset_through_the_pool(lcm):

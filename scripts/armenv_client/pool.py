@@ -213,7 +213,7 @@ class Pool:
         return c
 
     # ---- scatter / gather ----
-    def _scatter(self, op, ids, seeds, options, actions, mode):
+    def _scatter(self, op, ids, seeds, options, actions, mode, chunk=None):
         """=> {pool id: row dict} for rows already known (moved envs), lanes in flight."""
         done = {}
         per_server = {}
@@ -227,6 +227,8 @@ class Pool:
         failed = []
         for i, rows in per_server.items():
             per = self.servers[i].spec.max_envs_per_request
+            if chunk is not None:
+                per = max(1, min(per, chunk))
             for b in range(0, len(rows), per):
                 part = rows[b:b + per]
                 pool_ids = [ids[r] for r in part]
@@ -482,6 +484,88 @@ class Pool:
         self._handle_failures(failed, set(), {})
         done, lanes, failed = self._scatter("STEP", ids, None, None, a, mode)
         return self._gather("STEP", ids, done, lanes, failed)
+
+    # ---- asynchronous stepping (EnvPool's send / recv, as C++ Pool::Send / Recv) ----
+    def send(self, env_ids, actions, mode, batch_size=None):
+        """(pool env ids not in flight, actions (n, action_dim), mode, batch size) => their steps
+        in flight, split into requests of at most batch_size envs (default: the recv size set
+        by the first send, else all)."""
+        if not hasattr(self, "_a_lanes"):
+            self._a_lanes, self._a_done, self._a_order, self._a_flight = [], {}, [], set()
+            self.batch_size = batch_size or self.num_envs
+        ids = self._check_ids(env_ids)
+        if any(k in self._a_flight for k in ids):
+            raise ValueError("pool env(s) %s in flight (recv them)"
+                             % sorted(set(ids) & self._a_flight))
+        a = np.asarray(actions, dtype=np.float64)
+        if a.ndim != 2 or a.shape != (len(ids), self._spec.action_dim):
+            raise ValueError("actions must be (%d, %d), got %s"
+                             % (len(ids), self._spec.action_dim, a.shape))
+        if not np.all(np.isfinite(a)):
+            raise ValueError("non-finite action")
+        self._a_flight |= set(ids)
+        done, lanes, failed = self._scatter("STEP", ids, None, None, a, mode, self.batch_size)
+        for k, row in done.items():
+            self._a_done[k] = row
+            self._a_order.append(k)
+        self._a_lanes += lanes
+        self._a_fail(failed)
+
+    def _a_fail(self, failed):
+        """(failed servers) => their in-flight envs cut, their envs moved (async state)."""
+        self._check_heartbeats(failed)
+        if not failed:
+            return
+        ids = {i for i, _ in failed}
+        reasons = dict(failed)
+        for i, c, pool_ids in [x for x in self._a_lanes if x[0] in ids]:
+            if c is not None:
+                c.abandon()
+            for k in pool_ids:
+                self._a_done[k] = self._cut_row(k, reasons[i])
+                self._a_order.append(k)
+        self._a_lanes = [x for x in self._a_lanes if x[0] not in ids]
+        self._handle_failures(failed, set(), self._a_done)
+
+    def recv(self):
+        """() => a Batch of batch_size envs (fewer when fewer are in flight), those that
+        finished first, in the order they finished; per-env results are those of step_batch."""
+        want = min(self.batch_size, len(self._a_flight))
+        if want == 0:
+            raise RuntimeError("recv with no env in flight")
+        while len(self._a_order) < want:
+            pending = [x for x in self._a_lanes if x[1] is not None]
+            if pending:
+                wait = min(0.05, min(c.due_s() for _, c, _ in pending))
+                self.lcm.handle_timeout(max(1, int(wait * 1000)))
+            failed, still = [], []
+            for i, c, pool_ids in self._a_lanes:
+                try:
+                    if c is None or not c.poll():
+                        still.append((i, c, pool_ids))
+                        continue
+                    b = c.finish()
+                except (TimeoutError_, ProtocolError) as e:
+                    failed.append((i, str(e)))
+                    still.append((i, c, pool_ids))
+                    continue
+                s = self.servers[i]
+                s.requests += 1
+                s.round_trip_s += c.last_round_trip_s
+                s.env_steps += len(pool_ids)
+                for r, k in enumerate(pool_ids):
+                    self._a_done[k] = self._row(b, r)
+                    self._last_obs[k] = b.observation[r]
+                    self._a_order.append(k)
+            self._a_lanes = still
+            self._a_fail(failed)
+        ids, self._a_order = self._a_order[:want], self._a_order[want:]
+        self._a_flight -= set(ids)
+        return self._batch([self._a_done.pop(k) for k in ids], ids)
+
+    def in_flight(self):
+        """() => how many envs are sent and not yet received."""
+        return len(getattr(self, "_a_flight", ()))
 
     def observe_batch(self, env_ids):
         """(pool env ids) => their current observations (nothing stepped), one batch request

@@ -104,6 +104,36 @@ def test_same_observations_over_one_two_three_servers(lcm):
     env.close()
 
 
+def test_async_send_recv_equals_sync(lcm):
+    sync = run(VectorArmEnv(NAMES[0], num_envs=NUM_ENVS, lcm=lcm, mode="normalized_torque"))
+    pool = Pool(lcm, NUM_ENVS, NAMES[:2], discover_s=0)
+    try:
+        mode = pool.spec().modes["normalized_torque"][0]
+        obs = pool.reset_all(SEED).observation
+        np.testing.assert_array_equal(obs, sync[0])
+        t = [0] * NUM_ENVS
+        dim = pool.spec().action_dim
+        pool.send(range(NUM_ENVS), actions(0, NUM_ENVS, dim), mode, batch_size=NUM_ENVS // 2)
+        received = 0
+        while received < NUM_ENVS * STEPS:
+            b = pool.recv()
+            assert len(b.env_ids) == NUM_ENVS // 2
+            again = []
+            for r, k in enumerate(b.env_ids):
+                t[k] += 1
+                received += 1
+                np.testing.assert_array_equal(b.observation[r], sync[t[k]][k])
+                if t[k] < STEPS:
+                    again.append(int(k))
+            if again:
+                # env k's action at step t[k] is row k of actions(t[k], ...), as run() sends
+                pool.send(again, np.stack([actions(t[k], NUM_ENVS, dim)[k] for k in again]),
+                          mode)
+        assert pool.in_flight() == 0
+    finally:
+        pool.close()
+
+
 def test_same_step_autoreset_through_the_pool(lcm):
     def episode_ends(env):
         env.reset(seed=SEED)

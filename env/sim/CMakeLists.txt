@@ -7,6 +7,7 @@ add_library(armenv_sim STATIC
   env.cc
   env_config.cc
   pid.cc
+  randomize.cc
   policy.cc
   task.cc
   task_none.cc

@@ -234,6 +234,7 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   // the controller's defaults: gains from the controllers YAML, else MJCF numerics, else none
   LoadGains(controllers_yaml, controllers_name);
   controller_.gravity_compensation = config.gravity_compensation;
+  ResolveActuators(config.actuators);
 
   // reach radius: the site's chain of body offsets, joint-axis offsets and slide travel
   double reach = Norm3(m->site_pos + 3 * site_id);
@@ -255,6 +256,33 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   task_ = make_task(config.task, physics_);
   if (!task_) throw std::invalid_argument("ArmModel: the task factory made no task");
   DeclareSpec();
+
+  // the randomisation plan and its drawn values' fields, after every other field
+  randomize_plan_ = RandomizePlan(config.randomize, physics_, has_gains(), obs_spec_);
+  for (const FieldDecl& f : randomize_plan_.fields()) obs_spec_.Append(f);
+}
+
+void ArmModel::ResolveActuators(const ActuatorConfig& a) {
+  const auto& joints = physics_.joints;
+  // (values, key) => one value per actuated joint; an unknown joint name is an error
+  auto resolve = [&](const JointValues& v, const char* key) {
+    std::vector<double> out;
+    if (!v.given) return out;
+    for (const auto& [name, unused] : v.joints) {
+      bool known = false;
+      for (const auto& j : joints) known |= j.name == name;
+      if (!known) {
+        throw std::invalid_argument(std::string("config: actuators.") + key + ": joint '" + name +
+                                    "' is not an actuated joint of the model");
+      }
+    }
+    for (const auto& j : joints) out.push_back(v.For(j.name));
+    return out;
+  };
+  controller_.actuator_lag = resolve(a.lag, "lag");
+  controller_.no_load_speed = resolve(a.no_load_speed, "no_load_speed");
+  controller_.action_delay = a.action_delay;
+  CheckControllerParams(physics_, controller_, "config: actuators");
 }
 
 void ArmModel::LoadGains(const std::string& controllers_yaml, const std::string& controllers_name) {

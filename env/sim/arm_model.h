@@ -31,6 +31,7 @@
 #include "env/sim/controller.h"
 #include "env/sim/env_config.h"
 #include "env/sim/pid.h"
+#include "env/sim/randomize.h"
 #include "env/sim/spec.h"
 #include "env/sim/task.h"
 
@@ -146,6 +147,10 @@ class ArmModel {
   // non-fatal findings while loading (e.g. the controllers YAML's PD warning)
   const std::vector<std::string>& warnings() const { return warnings_; }
 
+  // the randomisation plan of config().randomize (empty: off); its drawn values are the
+  // observation's last fields
+  const RandomizePlan& randomize_plan() const { return randomize_plan_; }
+
   // the task's joint reference (nu) at `time` s since reset, given the episode's initial
   // actuated-joint positions `q0` (nu): the track task's reference, `q0` for a task without
   // one. Allocation-free.
@@ -157,12 +162,14 @@ class ArmModel {
              const std::string& controllers_name, const EnvConfig& config,
              const std::string& hash_input, const TaskFactory& make_task);
   void LoadGains(const std::string& controllers_yaml, const std::string& controllers_name);
+  void ResolveActuators(const ActuatorConfig& actuators);
   void DeclareSpec();
 
   ArmPhysics physics_;
   ControllerParams controller_;
   std::unique_ptr<const Task> task_;
   EnvConfig config_;
+  RandomizePlan randomize_plan_;
   std::string gains_source_ = "none";
   ObservationSpec obs_spec_;
   ActionSpec torque_spec_;

@@ -43,16 +43,26 @@ const ArmModel& NonNull(const std::shared_ptr<const ArmModel>& model) {
 Env::Env(std::shared_ptr<const ArmModel> model)
     : model_(std::move(model)),
       controller_(NonNull(model_).physics(), NonNull(model_).controller()) {
-  data_ = MakeData(model_->mj());
+  mj_ = model_->mj();
+  if (!model_->randomize_plan().empty()) {
+    rand_ = std::make_unique<Randomizer>(&model_->randomize_plan(), model_->physics(),
+                                         model_->observation_spec().size);
+    mj_ = rand_->model(model_->physics());
+    controller_.SetParams(model_->physics(),
+                          rand_->Prepare(model_->physics(), model_->controller()));
+    obs_noise_.assign(model_->observation_spec().size, 0.0);
+  }
+  data_ = MakeData(mj_);
   const int nu = model_->nu();
   effort_.assign(nu, 0.0);
   pid_error_.assign(nu, 0.0);
   command_.assign(nu, 0.0);
   target_.assign(model_->target_size(), 0.0);
   q0_.assign(nu, 0.0);
+  ResizeDelayLine();
   Seed(0);
   // site positions of qpos0, so Observe before Reset is meaningful
-  mj_kinematics(model_->mj(), data_.get());
+  mj_kinematics(mj_, data_.get());
 }
 
 void Env::ValidateResetOptions(const ResetOptions& options) const {
@@ -94,16 +104,17 @@ void Env::ResetValidated(const uint64_t* seed, const ResetOptions& options) {
 void Env::Seed(uint64_t seed) { rng_.seed(SplitMix64(seed)); }
 
 void Env::BeginEpisode(const ResetOptions* options) {
-  const mjModel* m = model_->mj();
+  const mjModel* m = mj_;
   mjData* d = data_.get();
   const EnvConfig& config = model_->config();
   const Task& task = model_->task();
   const int nu = model_->nu();
 
-  // the task's start (reach: a target drawn with the data as scratch) before the state's reset
+  // the task's start (reach: a target drawn with the data as scratch) before the state's reset;
+  // with randomisation after the draws (the target comes from the drawn region)
   const bool target_given = options && !options->target.empty();
-  task.InitialiseEpisode(model_->physics(), d, &rng_,
-                         target_given ? options->target.data() : nullptr, target_.data());
+  const double* given = target_given ? options->target.data() : nullptr;
+  if (!rand_) task.InitialiseEpisode(model_->physics(), d, &rng_, given, target_.data());
 
   // the full state: every field of mjData, then the initial state
   mj_resetData(m, d);
@@ -117,6 +128,12 @@ void Env::BeginEpisode(const ResetOptions* options) {
       d->qpos[adr] = q;
     }
   }
+  // the episode's draws, right after the reset noise (randomize.h), then the target
+  if (rand_) {
+    rand_->Draw(model_->physics(), &controller_, &rng_);
+    task.InitialiseEpisodeIn(model_->physics(), rand_->scratch(), &rng_, given,
+                             rand_->target_region(), target_.data());
+  }
   if (options && !options->qvel.empty()) {
     std::copy(options->qvel.begin(), options->qvel.end(), d->qvel);
   }
@@ -129,7 +146,10 @@ void Env::BeginEpisode(const ResetOptions* options) {
   std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   for (int k = 0; k < nu; ++k) q0_[k] = d->qpos[model_->joints()[k].qpos_adr];
   task.UpdateTarget(0.0, q0_.data(), target_.data());
-  last_mode_ = ActionMode::kPosition;  // PID states are fresh: no restart on the first step
+  last_position_ = true;  // PID states are fresh: no restart on the first step
+  delay_primed_ = false;  // the delay line refills at the first step
+  if (rand_ && rand_->has_observation_noise())
+    rand_->DrawObservationNoise(&rng_, obs_noise_.data());
   started_ = true;
   episode_over_ = false;
   episode_step_ = 0;
@@ -179,7 +199,7 @@ void Env::ValidateAction(ActionMode mode, const double* action, int action_lengt
 }
 
 void Env::RefreshKinematics() const {
-  mj_kinematics(model_->mj(), data_.get());
+  mj_kinematics(mj_, data_.get());
   kinematics_stale_ = false;
 }
 
@@ -197,7 +217,7 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
 
 void Env::StepValidated(ActionMode mode, const double* action, StepResult* result) {
   assert(started_ && IsKnownActionMode(mode) && (action || model_->nu() == 0));
-  const mjModel* m = model_->mj();
+  const mjModel* m = mj_;
   mjData* d = data_.get();
   const EnvConfig& config = model_->config();
   const Task& task = model_->task();
@@ -223,15 +243,38 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
                       ? physical.low[k] + 0.5 * (a + 1.0) * (physical.high[k] - physical.low[k])
                       : a;
   }
-  // switching to position mode restarts the controllers (JointPositionController::starting)
-  if (IsPositionMode(mode) && !IsPositionMode(last_mode_)) controller_.Restart();
-  if (!IsPositionMode(mode)) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
-  last_mode_ = mode;
+  // randomised action noise on the command (within the physical bounds)
+  if (rand_ && rand_->has_action_noise()) {
+    rand_->AddActionNoise(&rng_, physical.low.data(), physical.high.data(), command_.data());
+  }
+  // the action delay: this step applies the command given action_delay steps ago; the line
+  // starts full of the rest command in the first step's mode (hold q0, or zero torque)
+  bool position = IsPositionMode(mode);
+  if (const int delay = controller_.params().action_delay; delay > 0) {
+    if (!delay_primed_) {
+      for (int slot = 0; slot < delay; ++slot) {
+        delay_position_[slot] = position;
+        for (int k = 0; k < nu; ++k) delay_commands_[slot * nu + k] = position ? q0_[k] : 0.0;
+      }
+      delay_head_ = 0;
+      delay_primed_ = true;
+    }
+    double* slot = delay_commands_.data() + delay_head_ * nu;
+    for (int k = 0; k < nu; ++k) std::swap(slot[k], command_[k]);
+    const bool given = position;
+    position = delay_position_[delay_head_] != 0;
+    delay_position_[delay_head_] = given;
+    delay_head_ = (delay_head_ + 1) % delay;
+  }
+  // switching to position mode restarts the controllers (JointPositionController::starting);
+  // the actuators keep their state
+  if (position && !last_position_) controller_.RestartPid();
+  if (!position) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
+  last_position_ = position;
 
   // substeps: mj_step1 -> controller writes ctrl -> mj_step2
   for (int w = 0; w < kNumDivergenceWarnings; ++w)
     warnings_before_[w] = d->warning[kDivergenceWarnings[w]].number;
-  const bool position = IsPositionMode(mode);
   bool diverged = false;
   for (int s = 0; s < model_->substeps() && !diverged; ++s) {
     mj_step1(m, d);
@@ -273,6 +316,8 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
     r.truncated = !r.terminated && episode_step_ >= config.max_episode_steps;
   }
   if (r.terminated || r.truncated) r.step_type = StepType::kLast;
+  if (rand_ && rand_->has_observation_noise())
+    rand_->DrawObservationNoise(&rng_, obs_noise_.data());
   r.discount = r.terminated ? 0.0 : 1.0;
   episode_over_ = r.step_type == StepType::kLast;
   *result = r;
@@ -285,12 +330,33 @@ StepResult Env::Step(ActionMode mode, const std::vector<double>& action) {
 }
 
 void Env::SetController(ControllerParams params) {
+  if (rand_) {
+    CheckControllerParams(model_->physics(), params, "controller");
+    params = rand_->Prepare(model_->physics(), std::move(params));
+  }
   controller_.SetParams(model_->physics(), std::move(params));
+  ResizeDelayLine();
+}
+
+void Env::ResizeDelayLine() {
+  const int delay = controller_.params().action_delay;
+  delay_commands_.assign(static_cast<size_t>(delay) * model_->nu(), 0.0);
+  delay_position_.assign(delay, 0);
+  delay_head_ = 0;
+  delay_primed_ = false;
+}
+
+void Env::StartActuators(const std::vector<double>& effort) {
+  if (static_cast<int>(effort.size()) != model_->nu()) {
+    throw std::invalid_argument("actuators: expected " + std::to_string(model_->nu()) +
+                                " efforts, got " + std::to_string(effort.size()));
+  }
+  controller_.StartActuators(effort.data());
 }
 
 void Env::Observe(double* out) const {
   EnsureKinematics();
-  const mjModel* m = model_->mj();
+  const mjModel* m = mj_;
   const mjData* d = data_.get();
   const int nu = model_->nu();
   // the layout of ObservationSpec: qpos, qvel, effort, pid_error, ee_pos, the task's target,
@@ -305,6 +371,13 @@ void Env::Observe(double* out) const {
   o = std::copy(target_.begin(), target_.end(), o);
   *o++ = d->time;
   *o++ = episode_step_;
+  if (rand_) {
+    // the drawn values, then this step's observation noise on the noisy fields
+    o = std::copy(rand_->drawn().begin(), rand_->drawn().end(), o);
+    if (rand_->has_observation_noise()) {
+      for (size_t i = 0; i < obs_noise_.size(); ++i) out[i] += obs_noise_[i];
+    }
+  }
 }
 
 std::vector<double> Env::Observe() const {

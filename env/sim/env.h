@@ -52,6 +52,7 @@
 #include "base/vocab/status.h"
 #include "env/sim/arm_model.h"
 #include "env/sim/controller.h"
+#include "env/sim/randomize.h"
 
 namespace armenv::sim {
 
@@ -103,6 +104,11 @@ class Env {
   Env& operator=(Env&&) = default;
 
   const ArmModel& model() const { return *model_; }
+  // the mjModel this env steps: the shared one, or its private copy holding this episode's
+  // randomised masses, inertias, damping, ... (randomize.h)
+  const mjModel* mj() const { return mj_; }
+  // the randomised state (null when the config randomises nothing)
+  const Randomizer* randomizer() const { return rand_.get(); }
   // the env's data, with positions-derived quantities (xpos, site_xpos, ...) current
   const mjData* data() const {
     EnsureKinematics();
@@ -143,6 +149,10 @@ class Env {
   // states restart. A model without gains keeps refusing position modes.
   void SetController(ControllerParams params);
   const ControllerParams& controller() const { return controller_.params(); }
+  // (effort (nu)) => the actuator lags continue from `effort` instead of starting at their
+  // first input (call after Reset: `armenv tune`'s open loop starts them at the hold torque).
+  // Throws std::invalid_argument for a wrong count.
+  void StartActuators(const std::vector<double>& effort);
 
   // (out (observation_size)) => the current observation
   void Observe(double* out) const;
@@ -180,6 +190,9 @@ class Env {
   bool WarningCountersRose() const;
 
   std::shared_ptr<const ArmModel> model_;
+  std::unique_ptr<Randomizer> rand_;  // per-episode draws and the private model, or null
+  const mjModel* mj_ = nullptr;       // the model stepped: model_->mj() or rand_'s copy
+  std::vector<double> obs_noise_;     // (observation_size) this step's observation noise
   DataPtr data_;
   std::mt19937_64 rng_;
   Controller controller_;          // gains, PID and lag states
@@ -189,7 +202,13 @@ class Env {
   std::vector<double> target_;     // (target_size) current task target
   std::vector<double> q0_;         // (nu) actuated-joint positions at the episode start
   int warnings_before_[kNumDivergenceWarnings] = {0, 0, 0, 0};
-  ActionMode last_mode_ = ActionMode::kTorque;
+  // () => the delay line sized for the controller's action_delay (emptied)
+  void ResizeDelayLine();
+  std::vector<double> delay_commands_;   // (action_delay x nu) commands waiting, a ring
+  std::vector<uint8_t> delay_position_;  // (action_delay) whether each was a position command
+  int delay_head_ = 0;                   // the oldest slot
+  bool delay_primed_ = false;            // the line holds this episode's commands
+  bool last_position_ = false;           // the last step applied a position command
   bool started_ = false;
   // the last Step's final qpos has not been through mj_kinematics yet
   mutable bool kinematics_stale_ = false;

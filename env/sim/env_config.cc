@@ -85,6 +85,56 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
   }
 }
 
+// (node, key) => a number for every joint, or a map {all: v, JOINT: v, ...}
+void ReadJointValues(const std::string& source, const YAML::Node& node, const std::string& key,
+                     JointValues* out) {
+  out->given = true;
+  out->all = 0;
+  out->joints.clear();
+  if (node.IsScalar()) {
+    out->all = Number(source, node, key);
+    return;
+  }
+  if (!node.IsMap()) Fail(source, node, key + " must be a number or a map {all: v, JOINT: v}");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const double v = Number(source, it->second, key + "." + name);
+    if (name == "all") {
+      out->all = v;
+      continue;
+    }
+    for (const auto& [other, unused] : out->joints) {
+      if (other == name) Fail(source, it->first, key + ": joint '" + name + "' given twice");
+    }
+    out->joints.emplace_back(name, v);
+  }
+}
+
+void ReadActuators(const std::string& source, const YAML::Node& node, ActuatorConfig* a) {
+  if (!node.IsMap()) Fail(source, node, "actuators must be a map");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node v = it->second;
+    if (key == "lag") {
+      ReadJointValues(source, v, "actuators.lag", &a->lag);
+    } else if (key == "no_load_speed") {
+      ReadJointValues(source, v, "actuators.no_load_speed", &a->no_load_speed);
+    } else if (key == "action_delay") {
+      a->action_delay = Integer(source, v, "actuators.action_delay");
+    } else {
+      Fail(source, it->first, "unknown key 'actuators." + key + "'");
+    }
+  }
+}
+
+// (values, key) => "key: v" or "key: {all: v, J: v}" lines, indented by two
+std::string WriteJointValues(const JointValues& v, const std::string& key) {
+  if (v.joints.empty()) return "  " + key + ": " + FormatDouble(v.all) + "\n";
+  std::string out = "  " + key + ": {all: " + FormatDouble(v.all);
+  for (const auto& [name, x] : v.joints) out += ", \"" + name + "\": " + FormatDouble(x);
+  return out + "}\n";
+}
+
 // (text) => a YAML double-quoted scalar
 std::string Quoted(const std::string& text) {
   std::string out = "\"";
@@ -181,6 +231,10 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       c.divergence_reward = Number(source, v, key);
     } else if (key == "gravity_compensation") {
       c.gravity_compensation = Bool(source, v, key);
+    } else if (key == "actuators") {
+      ReadActuators(source, v, &c.actuators);
+    } else if (key == "randomize") {
+      ReadRandomizeYaml(source, v, &c.randomize);
     } else if (key == "task") {
       ReadTask(source, v, &c.task);
     } else {
@@ -210,6 +264,17 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
   // written only when on, so the config text (and the hashes over it) of existing setups stay
   if (c.gravity_compensation) out += "gravity_compensation: true\n";
+  if (c.actuators.any()) {
+    out += "actuators:\n";
+    if (c.actuators.lag.given) out += WriteJointValues(c.actuators.lag, "lag");
+    if (c.actuators.no_load_speed.given) {
+      out += WriteJointValues(c.actuators.no_load_speed, "no_load_speed");
+    }
+    if (c.actuators.action_delay != 0) {
+      out += "  action_delay: " + std::to_string(c.actuators.action_delay) + "\n";
+    }
+  }
+  out += WriteRandomizeYaml(c.randomize);
   out += "task:\n";
   out += std::string("  kind: ") + TaskKindName(c.task.kind) + "\n";
   out += "  control_cost_weight: " + FormatDouble(c.task.control_cost_weight) + "\n";

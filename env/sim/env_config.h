@@ -13,6 +13,11 @@
 //   reset_noise: 0             # uniform qpos noise at reset, +- rad (or m)
 //   divergence_reward: 0       # reward of a step that diverged
 //   gravity_compensation: false  # position mode: PID + MuJoCo's bias force (qfrc_bias)
+//   actuators:                 # the actuator model (controller.h); each a number for every
+//     lag: 0.02                #   joint or a map {all: v, JOINT: v}: lag τ, s
+//     no_load_speed: {all: 3}  #   torque-speed limit ω0, rad/s or m/s
+//     action_delay: 1          #   control steps
+//   randomize: {...}           # per-episode draws (randomize.h, README "Randomisation")
 //   task:
 //     kind: reach              # none | reach | track
 //     control_cost_weight: 0.001
@@ -25,7 +30,10 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "env/sim/randomize.h"
 
 namespace armenv::sim {
 
@@ -69,6 +77,29 @@ struct TaskConfig {
   std::string trajectory_file;
 };
 
+// a value per actuated joint, as the config gives it: `all` for every joint, then overrides by
+// joint name (resolved against the model's joints by ArmModel, which names an unknown one)
+struct JointValues {
+  bool given = false;
+  double all = 0;
+  std::vector<std::pair<std::string, double>> joints;  // (name, value), in the file's order
+  // (joint name) => its value: the override, else `all`
+  double For(const std::string& joint) const {
+    for (const auto& [name, v] : joints) {
+      if (name == joint) return v;
+    }
+    return all;
+  }
+};
+
+// the actuator model of every joint (controller.h): off by default
+struct ActuatorConfig {
+  JointValues lag;            // s, first-order lag time constant τ (0 = none)
+  JointValues no_load_speed;  // rad/s or m/s, torque-speed limit ω0 (0 = none)
+  int action_delay = 0;       // control steps between an action and its application
+  bool any() const { return lag.given || no_load_speed.given || action_delay != 0; }
+};
+
 struct EnvConfig {
   double timestep = 0.001;       // physics timestep, s (replaces the MJCF's option timestep)
   double control_period = 0.02;  // env step, s; the paper's 50 Hz
@@ -83,7 +114,10 @@ struct EnvConfig {
   // to the effort limits, so a PD holds a pose without the gravity sag p x error = g(q). Off
   // by default: the paper's controllers (PD under ROS) had no feed-forward.
   bool gravity_compensation = false;
+  ActuatorConfig actuators;
   TaskConfig task;
+  // per-episode draws (randomize.h); empty = off, exactly the results without the section
+  RandomizeConfig randomize;
 };
 
 // (kind) => "none" | "reach" | "track"

@@ -58,6 +58,16 @@ class Task {
                                  const double* given_target, double* target) const {
     (void)physics, (void)scratch, (void)rng, (void)given_target, (void)target;
   }
+  // the same with randomisation (randomize.h): `region` in [0, 1] is the episode's drawn
+  // target_region, the fraction of each joint's range around qpos0 that a reach target's joint
+  // configuration is drawn from (1 = the whole range, exactly InitialiseEpisode); tasks without
+  // a region ignore it
+  virtual void InitialiseEpisodeIn(const ArmPhysics& physics, mjData* scratch, std::mt19937_64* rng,
+                                   const double* given_target, double region,
+                                   double* target) const {
+    (void)region;
+    InitialiseEpisode(physics, scratch, rng, given_target, target);
+  }
   // (time since reset s, q0 (nu) the episode's initial actuated-joint positions) => target
   // (target_size) at that time; after the reset (time 0) and after every step
   virtual void UpdateTarget(double time, const double* q0, double* target) const {

@@ -33,6 +33,12 @@ class ReachTask : public Task {
 
   void InitialiseEpisode(const ArmPhysics& physics, mjData* d, std::mt19937_64* rng,
                          const double* given_target, double* target) const override {
+    InitialiseEpisodeIn(physics, d, rng, given_target, 1.0, target);
+  }
+
+  void InitialiseEpisodeIn(const ArmPhysics& physics, mjData* d, std::mt19937_64* rng,
+                           const double* given_target, double region,
+                           double* target) const override {
     if (given_target) {
       std::copy(given_target, given_target + 3, target);
       return;
@@ -44,10 +50,16 @@ class ReachTask : public Task {
       mj_resetData(m, d);
       for (int j = 0; j < m->njnt; ++j) {
         const int adr = m->jnt_qposadr[j];
+        // the whole range (region 1), or the fraction `region` of it around qpos0
+        const double q0 = m->qpos0[adr];
         if (m->jnt_limited[j]) {
-          d->qpos[adr] = Uniform(rng, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
+          const double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
+          d->qpos[adr] = region == 1.0
+                             ? Uniform(rng, lo, hi)
+                             : Uniform(rng, q0 + region * (lo - q0), q0 + region * (hi - q0));
         } else if (m->jnt_type[j] == mjJNT_HINGE) {
-          d->qpos[adr] = Uniform(rng, -M_PI, M_PI);
+          d->qpos[adr] = region == 1.0 ? Uniform(rng, -M_PI, M_PI)
+                                       : Uniform(rng, q0 - region * M_PI, q0 + region * M_PI);
         }
       }
       if (!config_.collision_free_targets) {

@@ -6,6 +6,7 @@ add_library(armenv_tune STATIC
   linear_plant.cc
   reaction_curve.cc
   refine.cc
+  samples.cc
   step_metrics.cc
   tuner.cc
   ultimate.cc

@@ -23,12 +23,10 @@ sim::EnvConfig ExperimentConfig(const sim::EnvConfig& in) {
   c.torque_policy = sim::TorquePolicy::kClip;
   c.reset_noise = 0;
   c.task = sim::TaskConfig{};
+  // an action delay is counted in control steps: the same time at one physics step per step
+  c.actuators.action_delay *= static_cast<int>(std::llround(in.control_period / in.timestep));
   return c;
 }
-
-// (physics timestep, lag time constant) => the exact discrete first-order lag's factor for an
-// input held over one step
-double LagFactor(double dt, double tau) { return -std::expm1(-dt / tau); }
 
 }  // namespace
 
@@ -146,7 +144,7 @@ Response ArmPlant::ClosedLoopStep(const LoopGains& gains, double amplitude, doub
   env.SetController(std::move(controller));
   sim::ResetOptions reset;
   reset.qpos = qpos_op_;
-  env.Reset(0, reset);
+  env.Reset(options_.reset_seed, reset);
   const auto& joints = base_->joints();
   const int nu = base_->nu();
   std::vector<double> target(nu);
@@ -199,10 +197,18 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
                                 ": open-loop step needs a finite step and a positive "
                                 "duration");
   }
+  // the tested joint's actuator lag is the env's (sim::Controller), started at the hold torque
   sim::Env env(base_);
+  if (options_.actuator_lag > 0) {
+    sim::ControllerParams controller = base_->controller();
+    controller.actuator_lag.assign(base_->nu(), 0.0);
+    controller.actuator_lag[index_] = options_.actuator_lag;
+    env.SetController(std::move(controller));
+  }
   sim::ResetOptions reset;
   reset.qpos = qpos_op_;
-  env.Reset(0, reset);
+  env.Reset(options_.reset_seed, reset);
+  env.StartActuators(hold_);
   const auto& joints = base_->joints();
   const auto& gains = base_->controller().gains;
   const int nu = base_->nu();
@@ -212,9 +218,6 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
   std::vector<double> u(nu);
   const sim::ActuatedJoint& j = joints[index_];
   const double q_op = qpos_op_[j.qpos_adr];
-  // 1: no lag
-  const double alpha = options_.actuator_lag > 0 ? LagFactor(dt, options_.actuator_lag) : 1;
-  double lagged_effort = hold_[index_];  // the filter starts at rest, at the hold torque
 
   Response r;
   sim::StepResult step;
@@ -239,15 +242,8 @@ Response ArmPlant::OpenLoopStep(double du, double duration) {
       const double qa = d->qpos[ja.qpos_adr];
       const double target = qpos_op_[ja.qpos_adr];
       if (a == index_) {
-        const double wanted = hold_[a] + du - options_.inner_damping * d->qvel[ja.dof_adr];
-        if (alpha < 1) {
-          // through the actuator's lag (after the clamp the env would apply)
-          lagged_effort +=
-              alpha * (std::clamp(wanted, ja.effort_low, ja.effort_high) - lagged_effort);
-          u[a] = lagged_effort;
-        } else {
-          u[a] = wanted;
-        }
+        // through the env's actuator lag when there is one (after the env's clamp)
+        u[a] = hold_[a] + du - options_.inner_damping * d->qvel[ja.dof_adr];
       } else {
         const double error =
             !ja.slide && !ja.limited ? sim::ShortestAngularDistance(qa, target) : target - qa;

@@ -37,6 +37,7 @@
 // ωu = √(b / (J τ)) (README "tune"; tests/env/tune_lag_test.cc).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -53,6 +54,9 @@ struct ArmPlantOptions {
   double inner_damping = 0;             // N·m·s/rad on the tested joint in the open-loop test
   double max_excursion = 1.0;           // rad (m): an open-loop record stops beyond this
   double actuator_lag = 0;              // s, time constant τ of the tested joint's actuator
+  // the seed of every experiment's env reset: with a randomize section in the config it picks
+  // the drawn arm (samples.h), otherwise it changes nothing
+  uint64_t reset_seed = 0;
 };
 
 class ArmPlant : public LoopPlant {
@@ -75,6 +79,8 @@ class ArmPlant : public LoopPlant {
   // the starting model (the controllers as given)
   const sim::ArmModel& arm() const { return *base_; }
   int joint_index() const { return index_; }
+  // (seed) => the experiments from now on reset with it (the drawn arm of a randomised config)
+  void set_reset_seed(uint64_t seed) { options_.reset_seed = seed; }
   // the starting gains of the tested joint
   const PidGains& start_gains() const;
   // (gains of the tested joint) => the controllers with those gains for it

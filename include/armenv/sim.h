@@ -12,5 +12,6 @@
 #include "env/sim/pid.h"
 #include "env/sim/policy.h"
 #include "env/sim/random.h"
+#include "env/sim/randomize.h"
 #include "env/sim/spec.h"
 #include "env/sim/task.h"

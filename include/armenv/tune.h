@@ -9,6 +9,7 @@
 #include "env/tune/loop_plant.h"
 #include "env/tune/reaction_curve.h"
 #include "env/tune/refine.h"
+#include "env/tune/samples.h"
 #include "env/tune/step_metrics.h"
 #include "env/tune/tuner.h"
 #include "env/tune/ultimate.h"

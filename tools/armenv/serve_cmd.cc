@@ -42,7 +42,7 @@ extern "C" void OnStopSignal(int) { g_stop.store(true); }
 
 int RunServe(int argc, char** argv, int first) {
   armenv::cli::EnvFlags env;
-  std::string url, name, camera_size, auth_key_file;
+  std::string url, name, camera_size, auth_key_file, randomize;
   std::string camera = armenv::render::kCameraReach;
   int envs = 1, threads = 1, max_clients = 1024;
   double retry_horizon = 60, listen = -1;
@@ -53,7 +53,7 @@ int RunServe(int argc, char** argv, int first) {
       "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
       "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
       "[--publish-rate HZ] [--camera-size WxH [--camera NAME]] [--auth-key-file FILE] "
-      "[--max-clients N] [--retry-horizon S] [--listen S]");
+      "[--max-clients N] [--retry-horizon S] [--listen S] [--randomize FILE]");
   armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "envs hosted, default 1");
   flags.AddInt("threads", &threads, "worker threads of the batch, default 1");
@@ -83,6 +83,9 @@ int RunServe(int argc, char** argv, int first) {
   flags.AddString("camera", &camera,
                   "camera of the images: reach (fixed view of the workspace, default), pose "
                   "(frames the arm as it moves) or a camera of the MJCF");
+  flags.AddString("randomize", &randomize,
+                  "randomisation file (the env config's randomize section, README "
+                  "\"Randomisation\"); replaces the config's section");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (env.model.empty()) return flags.UsageError("--model is required");
@@ -115,6 +118,14 @@ int RunServe(int argc, char** argv, int first) {
   sim::EnvConfig config;
   if (std::string e = armenv::cli::ResolveEnvConfig(env, &config); !e.empty()) {
     return flags.UsageError(e);
+  }
+  if (!randomize.empty()) {
+    try {
+      config.randomize = sim::LoadRandomizeFile(randomize);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "armenv serve: %s\n", e.what());
+      return armenv::cli::kExitInvalidInput;
+    }
   }
   auto arm = sim::ArmModel::Load(env.model, env.controllers, config);
   for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -3,13 +3,16 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "env/sim/randomize.h"
 #include "env/tune/arm_plant.h"
+#include "env/tune/samples.h"
 #include "env/tune/tuner.h"
 #include "mjcf/controllers/ros_controllers.h"
 #include "tools/common/command.h"
@@ -38,6 +41,9 @@ int RunTune(int argc, char** argv, int first) {
   std::vector<double> operating_point;
   double amplitude = 0.5, duration = 4, inner_damping = NAN, actuator_lag = NAN, timestep = 0.001;
   tune::RefineTargets targets;
+  std::string randomize;
+  int samples = 16;
+  long long sample_seed = 0;
   armenv::cli::FlagParser flags(
       "armenv tune",
       "armenv tune --model MJCF [--controllers YAML] --joint NAME|all "
@@ -74,8 +80,18 @@ int RunTune(int argc, char** argv, int first) {
                   "refine target: 5 % settling time, s (default 1.5)");
   flags.AddDouble("static-error", &targets.static_error,
                   "refine target: static error, fraction of the step (default 0.01)");
+  flags.AddString("randomize", &randomize,
+                  "randomisation file (the env config's randomize section): judge the start "
+                  "and tuned gains over --samples drawn arms; refine targets the worst of them");
+  flags.AddInt("samples", &samples, "drawn arms with --randomize (default 16)");
+  flags.AddInt64("seed", &sample_seed,
+                 "base seed of the drawn arms: arm i is the env reset with seed + i (default 0)");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (flags.Given("samples") && randomize.empty()) {
+    return flags.UsageError("--samples needs --randomize");
+  }
+  if (samples < 1) return flags.UsageError("--samples must be >= 1");
   if (model_path.empty()) return flags.UsageError("--model is required");
   if (out.empty()) return flags.UsageError("--out is required");
   if (method.empty()) return flags.UsageError("--method is required");
@@ -116,6 +132,21 @@ int RunTune(int argc, char** argv, int first) {
   for (const auto& w : start.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   armenv::sim::EnvConfig config;
   config.timestep = timestep;
+  armenv::sim::EnvConfig drawn_config = config;
+  if (!randomize.empty()) {
+    try {
+      drawn_config.randomize = armenv::sim::LoadRandomizeFile(randomize);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "armenv tune: %s\n", e.what());
+      return kExitInvalidInput;
+    }
+    if (drawn_config.randomize.empty()) {
+      std::fprintf(stderr, "armenv tune: %s: randomises nothing\n", randomize.c_str());
+      return kExitInvalidInput;
+    }
+  }
+  std::vector<tune::SampleSummary> start_samples, tuned_samples;
+  std::vector<std::string> sampled_joints;
   std::vector<std::string> joints;
   for (const auto& c : start.position_controllers) {
     if (joint == "all" || c.joint == joint) joints.push_back(c.joint);
@@ -146,9 +177,24 @@ int RunTune(int argc, char** argv, int first) {
     o.ultimate.kp_max = std::max(1.0, start_gains.p) * 1e5;
     o.ultimate.duration = 4;
     o.ultimate.max_duration = 16;
+    // with --randomize: the drawn arms (refine runs on their worst case)
+    std::unique_ptr<tune::SampledArmPlant> sampled;
+    if (!randomize.empty()) {
+      sampled = std::make_unique<tune::SampledArmPlant>(
+          xml, model_path, start, drawn_config, name, po, samples,
+          static_cast<uint64_t>(sample_seed), targets);
+    }
+    tune::LoopPlant& tuned_on = sampled && options.method == tune::TuneMethod::kRefine
+                                    ? static_cast<tune::LoopPlant&>(*sampled)
+                                    : static_cast<tune::LoopPlant&>(plant);
     try {
-      tune::JointTuning t = tune::TuneJoint(plant, start_gains, o);
+      tune::JointTuning t = tune::TuneJoint(tuned_on, start_gains, o);
       t.joint = name;
+      if (sampled) {
+        sampled_joints.push_back(name);
+        start_samples.push_back(sampled->Evaluate(start_gains, amplitude, duration));
+        tuned_samples.push_back(sampled->Evaluate(t.tuned, amplitude, duration));
+      }
       for (auto& c : result.position_controllers) {
         if (c.joint == name) c.pid = tune::ToPidGains(t.tuned);
       }
@@ -179,8 +225,17 @@ int RunTune(int argc, char** argv, int first) {
     std::fprintf(stderr, "armenv tune: %s: cannot write the file\n", out.c_str());
     return kExitInvalidInput;
   }
-  const std::string md =
+  std::string md =
       tune::TuningReportMarkdown(tunings, controllers_path.empty() ? "start" : "given");
+  if (!randomize.empty()) {
+    md += "\nOver " + std::to_string(samples) + " arms drawn by " + randomize + " (seed " +
+          std::to_string(sample_seed) + "; " +
+          (options.method == tune::TuneMethod::kRefine ? "refined on the worst of them"
+                                                       : "tuned on the nominal arm") +
+          "):\n\n";
+    md += tune::SampleReportMarkdown(sampled_joints, start_samples, tuned_samples,
+                                     controllers_path.empty() ? "start" : "given", method);
+  }
   std::fputs(md.c_str(), stdout);
   if (!report.empty()) {
     std::ofstream r(report, std::ios::binary);

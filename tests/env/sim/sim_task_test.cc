@@ -203,5 +203,39 @@ TEST(SimTask, StepAndBatchStepDoNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
+TEST(SimTask, RandomisedStepDelayAndAutoresetDoNotAllocate) {
+  // every kind of draw, the action delay and the torque-speed limit, autoresets in the loop
+  EnvConfig c = ParseEnvConfigYaml(R"(randomize:
+  mass: {scale: {uniform: [0.8, 1.2]}}
+  com: {offset: {normal: [0, 0.01]}}
+  damping: {scale: {log_uniform: [0.5, 2]}}
+  frictionloss: {value: {uniform: [0, 0.1]}}
+  pid_d: {scale: {uniform: [0.9, 1.1]}}
+  effort_limit: {scale: {uniform: [0.8, 1]}}
+  gravity: {offset: {uniform: [-0.1, 0.1]}}
+  actuator_lag: {value: {uniform: [0.001, 0.01]}}
+  no_load_speed: {value: {uniform: [5, 10]}}
+  target_region: {scale: {uniform: [0.5, 1]}}
+  action_noise: {value: {uniform: [0, 0.01]}}
+  observation_noise: {qvel: {uniform: [0, 0.01]}}
+actuators: {action_delay: 2}
+task: {kind: reach}
+max_episode_steps: 5
+)");
+  auto arm = testing::TestArm(c);
+  Env env(arm);
+  env.Reset(1);
+  std::vector<double> action = {0.1, 0.2, 0.3, 0.4, 0.5}, obs(env.observation_size());
+  StepResult r;
+  env.Step(ActionMode::kPosition, action.data(), 5, &r);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 30; ++k) {
+    env.Step(k % 3 ? ActionMode::kTorque : ActionMode::kPosition, action.data(), 5, &r);
+    env.Observe(obs.data());
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GE(env.episodes(), 5);
+}
+
 }  // namespace
 }  // namespace armenv::sim

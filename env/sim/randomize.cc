@@ -1,0 +1,737 @@
+#include "env/sim/randomize.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "base/io/input_file.h"
+#include "base/io/text_io.h"
+#include "env/sim/arm_physics.h"
+#include "env/sim/controller.h"
+#include "env/sim/random.h"
+
+namespace armenv::sim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct TargetInfo {
+  RandTarget target;
+  const char* key;
+  const char* unit;
+  enum Elements { kBodies, kJoints, kOne, kField } elements;
+  bool scale, offset, value;  // the operations allowed
+  bool non_negative;          // results clamped at 0
+};
+
+constexpr TargetInfo kTargets[] = {
+    {RandTarget::kMass, "mass", "kg", TargetInfo::kBodies, true, true, true, true},
+    {RandTarget::kCom, "com", "m", TargetInfo::kBodies, false, true, false, false},
+    {RandTarget::kDamping, "damping", "N·m·s/rad|N·s/m", TargetInfo::kJoints, true, true, true,
+     true},
+    {RandTarget::kFrictionloss, "frictionloss", "N·m|N", TargetInfo::kJoints, true, true, true,
+     true},
+    {RandTarget::kArmature, "armature", "kg·m²|kg", TargetInfo::kJoints, true, true, true, true},
+    {RandTarget::kPidP, "pid_p", "N·m/rad|N/m", TargetInfo::kJoints, true, true, true, true},
+    {RandTarget::kPidI, "pid_i", "N·m/(rad·s)|N/(m·s)", TargetInfo::kJoints, true, true, true,
+     true},
+    {RandTarget::kPidD, "pid_d", "N·m·s/rad|N·s/m", TargetInfo::kJoints, true, true, true, true},
+    {RandTarget::kEffortLimit, "effort_limit", "N·m|N", TargetInfo::kJoints, true, true, true,
+     true},
+    {RandTarget::kGravity, "gravity", "m/s²", TargetInfo::kOne, true, true, true, false},
+    {RandTarget::kActuatorLag, "actuator_lag", "s", TargetInfo::kJoints, true, true, true, true},
+    {RandTarget::kNoLoadSpeed, "no_load_speed", "rad/s|m/s", TargetInfo::kJoints, true, true, true,
+     true},
+    {RandTarget::kTargetRegion, "target_region", "1", TargetInfo::kOne, true, false, true, true},
+    {RandTarget::kActionNoise, "action_noise", "1", TargetInfo::kJoints, false, false, true, true},
+    {RandTarget::kObservationNoise, "observation_noise", "field", TargetInfo::kField, false, false,
+     true, true},
+};
+
+const TargetInfo& Info(RandTarget t) {
+  for (const auto& i : kTargets) {
+    if (i.target == t) return i;
+  }
+  return kTargets[0];
+}
+
+[[noreturn]] void Fail(const std::string& source, const YAML::Node& node,
+                       const std::string& message) {
+  throw std::invalid_argument(source + ":" + std::to_string(node.Mark().line + 1) + ": " + message);
+}
+
+double Number(const std::string& source, const YAML::Node& node, const std::string& key) {
+  double v = 0;
+  if (!node.IsScalar() || !ParseDouble(node.Scalar(), &v) || !std::isfinite(v)) {
+    Fail(source, node, key + " must be a finite number");
+  }
+  return v;
+}
+
+// [a, b] of two finite numbers
+void Pair(const std::string& source, const YAML::Node& node, const std::string& key, double* a,
+          double* b) {
+  if (!node.IsSequence() || node.size() != 2) Fail(source, node, key + " must be [a, b]");
+  *a = Number(source, node[0], key);
+  *b = Number(source, node[1], key);
+}
+
+Distribution ReadDistribution(const std::string& source, const YAML::Node& node,
+                              const std::string& key) {
+  if (!node.IsMap()) {
+    Fail(source, node,
+         key +
+             " must be a distribution: {uniform: [low, high]}, {log_uniform: [low, high]} or "
+             "{normal: [mean, std], clip: [low, high]}");
+  }
+  Distribution d;
+  bool kind = false, clip = false;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string k = it->first.Scalar();
+    const std::string where = key + "." + k;
+    if (k == "uniform" || k == "log_uniform" || k == "normal") {
+      if (kind) Fail(source, it->first, key + ": exactly one of uniform, log_uniform, normal");
+      kind = true;
+      d.kind = k == "uniform"  ? DistKind::kUniform
+               : k == "normal" ? DistKind::kNormal
+                               : DistKind::kLogUniform;
+      Pair(source, it->second, where, &d.a, &d.b);
+      if (d.kind == DistKind::kNormal) {
+        if (!(d.b > 0)) Fail(source, it->second, where + ": the standard deviation must be > 0");
+      } else if (!(d.a <= d.b)) {
+        Fail(source, it->second, where + ": low must be <= high");
+      }
+      if (d.kind == DistKind::kLogUniform && !(d.a > 0)) {
+        Fail(source, it->second, where + ": low must be > 0");
+      }
+    } else if (k == "clip") {
+      clip = true;
+      Pair(source, it->second, where, &d.clip_low, &d.clip_high);
+      if (!(d.clip_low <= d.clip_high)) Fail(source, it->second, where + ": low must be <= high");
+    } else {
+      Fail(source, it->first, "unknown key '" + where + "'");
+    }
+  }
+  if (!kind) Fail(source, node, key + ": needs one of uniform, log_uniform, normal");
+  if (clip && d.kind != DistKind::kNormal) {
+    Fail(source, node, key + ": clip is for the normal distribution");
+  }
+  return d;
+}
+
+bool ParseTarget(const std::string& key, RandTarget* t) {
+  for (const auto& i : kTargets) {
+    if (key == i.key) {
+      *t = i.target;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string WriteDistribution(const Distribution& d) {
+  const char* kind = d.kind == DistKind::kUniform  ? "uniform"
+                     : d.kind == DistKind::kNormal ? "normal"
+                                                   : "log_uniform";
+  std::string out =
+      std::string("{") + kind + ": [" + FormatDouble(d.a) + ", " + FormatDouble(d.b) + "]";
+  if (d.kind == DistKind::kNormal && (std::isfinite(d.clip_low) || std::isfinite(d.clip_high))) {
+    out += ", clip: [" + FormatDouble(d.clip_low) + ", " + FormatDouble(d.clip_high) + "]";
+  }
+  return out + "}";
+}
+
+const char* OpName(RandOp op) {
+  return op == RandOp::kScale ? "scale" : op == RandOp::kOffset ? "offset" : "value";
+}
+
+// (op, nominal, draw) => the drawn quantity
+double Apply(RandOp op, double nominal, double draw) {
+  switch (op) {
+    case RandOp::kScale:
+      return nominal * draw;
+    case RandOp::kOffset:
+      return nominal + draw;
+    default:
+      return draw;
+  }
+}
+
+}  // namespace
+
+double StandardNormal(std::mt19937_64* rng) {
+  const double u1 = 1.0 - Uniform01(rng);  // (0, 1]
+  const double u2 = Uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+double Draw(const Distribution& d, std::mt19937_64* rng) {
+  switch (d.kind) {
+    case DistKind::kUniform:
+      return Uniform(rng, d.a, d.b);
+    case DistKind::kLogUniform:
+      return std::exp(Uniform(rng, std::log(d.a), std::log(d.b)));
+    default:
+      return std::clamp(d.a + d.b * StandardNormal(rng), d.clip_low, d.clip_high);
+  }
+}
+
+double DistributionCdf(const Distribution& d, double x) {
+  switch (d.kind) {
+    case DistKind::kUniform:
+      if (d.b == d.a) return x < d.a ? 0 : 1;
+      return std::clamp((x - d.a) / (d.b - d.a), 0.0, 1.0);
+    case DistKind::kLogUniform:
+      if (x <= 0) return 0;
+      if (d.b == d.a) return x < d.a ? 0 : 1;
+      return std::clamp((std::log(x) - std::log(d.a)) / (std::log(d.b) - std::log(d.a)), 0.0, 1.0);
+    default:
+      if (x < d.clip_low) return 0;
+      if (x >= d.clip_high) return 1;
+      return 0.5 * std::erfc(-(x - d.a) / (d.b * M_SQRT2));
+  }
+}
+
+double DistributionLow(const Distribution& d) {
+  return d.kind == DistKind::kNormal ? d.clip_low : d.a;
+}
+double DistributionHigh(const Distribution& d) {
+  return d.kind == DistKind::kNormal ? d.clip_high : d.b;
+}
+
+const char* RandTargetName(RandTarget target) { return Info(target).key; }
+
+void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, RandomizeConfig* out) {
+  out->source = source;
+  out->entries.clear();
+  if (!node.IsMap()) Fail(source, node, "randomize must be a map");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const std::string where = "randomize." + key;
+    RandTarget target;
+    if (!ParseTarget(key, &target)) {
+      std::string known;
+      for (const auto& i : kTargets) known += std::string(known.empty() ? "" : ", ") + i.key;
+      Fail(source, it->first, "unknown key '" + where + "' (known: " + known + ")");
+    }
+    const TargetInfo& info = Info(target);
+    const YAML::Node v = it->second;
+    if (!v.IsMap()) Fail(source, v, where + " must be a map");
+    if (target == RandTarget::kObservationNoise) {
+      // one distribution of the noise's standard deviation per observation field
+      for (auto f = v.begin(); f != v.end(); ++f) {
+        RandEntry e;
+        e.target = target;
+        e.op = RandOp::kValue;
+        e.field = f->first.Scalar();
+        e.dist = ReadDistribution(source, f->second, where + "." + e.field);
+        e.line = f->first.Mark().line + 1;
+        for (const auto& other : out->entries) {
+          if (other.target == target && other.field == e.field) {
+            Fail(source, f->first, where + ": field '" + e.field + "' given twice");
+          }
+        }
+        out->entries.push_back(e);
+      }
+      continue;
+    }
+    RandEntry e;
+    e.target = target;
+    e.line = it->first.Mark().line + 1;
+    int ops = 0;
+    for (auto k = v.begin(); k != v.end(); ++k) {
+      const std::string sub = k->first.Scalar();
+      const std::string at = where + "." + sub;
+      if (sub == "scale" || sub == "offset" || sub == "value") {
+        ++ops;
+        e.op = sub == "scale" ? RandOp::kScale : sub == "offset" ? RandOp::kOffset : RandOp::kValue;
+        const bool allowed = (e.op == RandOp::kScale && info.scale) ||
+                             (e.op == RandOp::kOffset && info.offset) ||
+                             (e.op == RandOp::kValue && info.value);
+        if (!allowed) {
+          std::string ok;
+          if (info.scale) ok += " scale";
+          if (info.offset) ok += " offset";
+          if (info.value) ok += " value";
+          Fail(source, k->first, at + ": not an operation of " + key + " (it takes" + ok + ")");
+        }
+        e.dist = ReadDistribution(source, k->second, at);
+      } else if (sub == "bodies" || sub == "joints") {
+        const bool bodies = info.elements == TargetInfo::kBodies;
+        const bool joints = info.elements == TargetInfo::kJoints;
+        if ((sub == "bodies" && !bodies) || (sub == "joints" && !joints)) {
+          Fail(source, k->first, "unknown key '" + at + "'");
+        }
+        if (!k->second.IsSequence() || k->second.size() == 0) {
+          Fail(source, k->second, at + " must be a non-empty list of names");
+        }
+        for (const auto& n : k->second) {
+          if (!n.IsScalar()) Fail(source, n, at + " must be a list of names");
+          if (std::find(e.names.begin(), e.names.end(), n.Scalar()) != e.names.end()) {
+            Fail(source, n, at + ": '" + n.Scalar() + "' given twice");
+          }
+          e.names.push_back(n.Scalar());
+        }
+      } else if (sub == "shared") {
+        const std::string s = k->second.IsScalar() ? k->second.Scalar() : "";
+        if (s != "true" && s != "false") Fail(source, k->second, at + " must be true or false");
+        e.shared = s == "true";
+      } else {
+        Fail(source, k->first, "unknown key '" + at + "'");
+      }
+    }
+    if (ops != 1) Fail(source, v, where + ": exactly one of scale, offset, value");
+    out->entries.push_back(e);
+  }
+  // the draw order: by target (stable: observation noise fields in the file's order)
+  std::stable_sort(out->entries.begin(), out->entries.end(),
+                   [](const RandEntry& x, const RandEntry& y) { return x.target < y.target; });
+}
+
+RandomizeConfig LoadRandomizeFile(const std::string& path) {
+  std::string text;
+  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+    throw std::invalid_argument(path + ": cannot read the randomisation file: " + e);
+  }
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(path + ":" + std::to_string(e.mark.line + 1) +
+                                ": YAML syntax error: " + e.msg);
+  }
+  RandomizeConfig c;
+  c.source = path;
+  if (!root || root.IsNull()) return c;
+  if (root.IsMap() && root.size() == 1 && root["randomize"]) {
+    ReadRandomizeYaml(path, root["randomize"], &c);
+  } else {
+    ReadRandomizeYaml(path, root, &c);
+  }
+  return c;
+}
+
+std::string WriteRandomizeYaml(const RandomizeConfig& c) {
+  if (c.empty()) return "";
+  std::string out = "randomize:\n";
+  bool noise_open = false;
+  for (const RandEntry& e : c.entries) {
+    if (e.target == RandTarget::kObservationNoise) {
+      if (!noise_open) out += "  observation_noise:\n";
+      noise_open = true;
+      out += "    \"" + e.field + "\": " + WriteDistribution(e.dist) + "\n";
+      continue;
+    }
+    out += std::string("  ") + RandTargetName(e.target) + ": {" + OpName(e.op) + ": " +
+           WriteDistribution(e.dist);
+    if (!e.names.empty()) {
+      out += std::string(", ") +
+             (Info(e.target).elements == TargetInfo::kBodies ? "bodies" : "joints") + ": [";
+      for (size_t k = 0; k < e.names.size(); ++k) {
+        out += (k ? ", \"" : "\"") + e.names[k] + "\"";
+      }
+      out += "]";
+    }
+    if (e.shared) out += ", shared: true";
+    out += "}\n";
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// the plan
+
+namespace {
+
+std::string EntryWhere(const RandomizeConfig& c, const RandEntry& e) {
+  std::string key = std::string("randomize.") + RandTargetName(e.target);
+  if (!e.field.empty()) key += "." + e.field;
+  return c.source + ":" + std::to_string(e.line) + ": " + key;
+}
+
+// (nominal bounds lo..hi of the quantity, op, distribution, non-negative) => the drawn values'
+// bounds
+void DrawnBounds(RandOp op, double nominal, const Distribution& d, bool non_negative, double* lo,
+                 double* hi) {
+  const double a = DistributionLow(d), b = DistributionHigh(d);
+  double x = Apply(op, nominal, a), y = Apply(op, nominal, b);
+  if (op == RandOp::kScale && nominal == 0) x = y = 0;
+  if (std::isnan(x)) x = -kInf;
+  if (std::isnan(y)) y = kInf;
+  *lo = std::min(x, y);
+  *hi = std::max(x, y);
+  if (non_negative) {
+    *lo = std::max(*lo, 0.0);
+    *hi = std::max(*hi, 0.0);
+  }
+}
+
+}  // namespace
+
+RandomizePlan::RandomizePlan(const RandomizeConfig& config, const ArmPhysics& physics,
+                             bool has_gains, const ObservationSpec& spec) {
+  const mjModel* m = physics.mj();
+  const auto& joints = physics.joints;
+  const int nu = static_cast<int>(joints.size());
+  for (const RandEntry& e : config.entries) {
+    const TargetInfo& info = Info(e.target);
+    const std::string where = EntryWhere(config, e);
+    Item item;
+    item.entry = e;
+    FieldDecl field;
+    field.name = std::string("dr_") + info.key;
+    field.unit = info.unit;
+    switch (info.elements) {
+      case TargetInfo::kBodies: {
+        if (e.names.empty()) {
+          for (int b = 1; b < m->nbody; ++b) {
+            if (m->body_mass[b] > 0) item.ids.push_back(b);
+          }
+        } else {
+          for (const std::string& n : e.names) {
+            const int b = mj_name2id(m, mjOBJ_BODY, n.c_str());
+            if (b <= 0) throw std::invalid_argument(where + ": unknown body '" + n + "'");
+            if (!(m->body_mass[b] > 0)) {
+              throw std::invalid_argument(where + ": body '" + n + "' has no mass");
+            }
+            item.ids.push_back(b);
+          }
+        }
+        break;
+      }
+      case TargetInfo::kJoints: {
+        if (e.names.empty()) {
+          for (int k = 0; k < nu; ++k) item.ids.push_back(k);
+        } else {
+          for (const std::string& n : e.names) {
+            int found = -1;
+            for (int k = 0; k < nu; ++k) {
+              if (joints[k].name == n) found = k;
+            }
+            if (found < 0)
+              throw std::invalid_argument(where + ": unknown actuated joint '" + n + "'");
+            item.ids.push_back(found);
+          }
+        }
+        break;
+      }
+      case TargetInfo::kOne:
+        break;
+      case TargetInfo::kField: {
+        const ObservationField* f = nullptr;
+        for (const auto& of : spec.fields) {
+          if (of.name == e.field) f = &of;
+        }
+        if (!f)
+          throw std::invalid_argument(where + ": unknown observation field '" + e.field + "'");
+        item.obs_offset = f->offset;
+        item.obs_size = f->size;
+        field.name = "dr_observation_noise_" + e.field;
+        field.unit = f->unit;
+        break;
+      }
+    }
+    // the drawn field's values and bounds
+    auto add = [&field](double lo, double hi) {
+      field.low.push_back(lo);
+      field.high.push_back(hi);
+    };
+    double lo = 0, hi = 0;
+    switch (e.target) {
+      case RandTarget::kMass:
+        for (int b : item.ids) {
+          DrawnBounds(e.op, m->body_mass[b], e.dist, true, &lo, &hi);
+          add(lo, hi);
+        }
+        changes_model_ = true;
+        break;
+      case RandTarget::kCom:
+        for (int b : item.ids) {
+          for (int a = 0; a < 3; ++a) {
+            DrawnBounds(e.op, m->body_ipos[3 * b + a], e.dist, false, &lo, &hi);
+            add(lo, hi);
+          }
+        }
+        changes_model_ = true;
+        break;
+      case RandTarget::kDamping:
+      case RandTarget::kFrictionloss:
+      case RandTarget::kArmature: {
+        const mjtNum* nominal = e.target == RandTarget::kDamping        ? m->dof_damping
+                                : e.target == RandTarget::kFrictionloss ? m->dof_frictionloss
+                                                                        : m->dof_armature;
+        for (int k : item.ids) {
+          DrawnBounds(e.op, nominal[joints[k].dof_adr], e.dist, true, &lo, &hi);
+          add(lo, hi);
+        }
+        changes_model_ = true;
+        break;
+      }
+      case RandTarget::kPidP:
+      case RandTarget::kPidI:
+      case RandTarget::kPidD:
+        if (!has_gains) throw std::invalid_argument(where + ": the model has no PID gains");
+        for (size_t k = 0; k < item.ids.size(); ++k) add(-kInf, kInf);  // gains known per env
+        break;
+      case RandTarget::kEffortLimit:
+        for (int k : item.ids) {
+          const ActuatedJoint& j = joints[k];
+          if (!std::isfinite(j.effort_low) || !std::isfinite(j.effort_high)) {
+            throw std::invalid_argument(where + ": joint '" + j.name +
+                                        "' has no finite effort limit to randomise");
+          }
+          DrawnBounds(e.op, j.effort_high, e.dist, true, &lo, &hi);
+          add(lo, hi);
+        }
+        changes_model_ = true;  // MuJoCo's ctrlrange follows the drawn limit
+        break;
+      case RandTarget::kGravity:
+        for (int a = 0; a < 3; ++a) {
+          DrawnBounds(e.op, m->opt.gravity[a], e.dist, false, &lo, &hi);
+          add(lo, hi);
+        }
+        changes_model_ = true;
+        break;
+      case RandTarget::kActuatorLag:
+      case RandTarget::kNoLoadSpeed:
+        for (size_t k = 0; k < item.ids.size(); ++k) add(0, kInf);
+        if (e.target == RandTarget::kNoLoadSpeed) {
+          for (int k : item.ids) {
+            if (!std::isfinite(joints[k].effort_low) || !std::isfinite(joints[k].effort_high)) {
+              throw std::invalid_argument(where + ": joint '" + joints[k].name +
+                                          "': a torque-speed limit needs finite effort limits");
+            }
+          }
+        }
+        break;
+      case RandTarget::kTargetRegion:
+        DrawnBounds(e.op, 1.0, e.dist, true, &lo, &hi);
+        if (hi > 1) throw std::invalid_argument(where + ": the region is a fraction, at most 1");
+        add(lo, hi);
+        break;
+      case RandTarget::kActionNoise:
+        for (size_t k = 0; k < item.ids.size(); ++k) {
+          DrawnBounds(e.op, 0, e.dist, true, &lo, &hi);
+          add(lo, hi);
+        }
+        break;
+      case RandTarget::kObservationNoise:
+        if (e.field.rfind("dr_", 0) == 0) {
+          throw std::invalid_argument(where + ": the drawn values themselves carry no noise");
+        }
+        DrawnBounds(e.op, 0, e.dist, true, &lo, &hi);
+        add(lo, hi);
+        break;
+    }
+    item.size = static_cast<int>(field.low.size());
+    drawn_size_ += item.size;
+    fields_.push_back(std::move(field));
+    items_.push_back(std::move(item));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// one env's state
+
+Randomizer::Randomizer(const RandomizePlan* plan, const ArmPhysics& physics, int observation_size)
+    : plan_(plan) {
+  const int nu = physics.nu();
+  drawn_.assign(plan->drawn_size(), 0.0);
+  obs_sigma_.assign(observation_size, 0.0);
+  action_sigma_.assign(nu, 0.0);
+  effort_low_.assign(nu, 0.0);
+  effort_high_.assign(nu, 0.0);
+  if (plan->changes_model()) {
+    model_.reset(mj_copyModel(nullptr, physics.mj()));
+    if (!model_) throw std::runtime_error("randomize: cannot copy the model");
+  }
+  scratch_ = MakeData(model(physics));
+  for (const auto& item : plan->items()) {
+    has_obs_noise_ |= item.entry.target == RandTarget::kObservationNoise;
+    has_action_noise_ |= item.entry.target == RandTarget::kActionNoise;
+  }
+}
+
+ControllerParams Randomizer::Prepare(const ArmPhysics& physics, ControllerParams params) {
+  const size_t nu = physics.joints.size();
+  for (const auto& item : plan_->items()) {
+    if (item.entry.target == RandTarget::kActuatorLag && params.actuator_lag.empty()) {
+      params.actuator_lag.assign(nu, 0.0);
+    }
+    if (item.entry.target == RandTarget::kNoLoadSpeed && params.no_load_speed.empty()) {
+      params.no_load_speed.assign(nu, 0.0);
+    }
+  }
+  nominal_ = params;
+  return params;
+}
+
+const mjModel* Randomizer::model(const ArmPhysics& physics) const {
+  return model_ ? model_.get() : physics.mj();
+}
+
+void Randomizer::Draw(const ArmPhysics& physics, Controller* controller, std::mt19937_64* rng) {
+  const mjModel* m0 = physics.mj();
+  mjModel* m = model_.get();
+  const auto& joints = physics.joints;
+  ControllerParams& params = controller->mutable_params();
+  bool body_changed = false, actuators_changed = false;
+  std::fill(obs_sigma_.begin(), obs_sigma_.end(), 0.0);
+  std::fill(action_sigma_.begin(), action_sigma_.end(), 0.0);
+  target_region_ = 1;
+  for (int k = 0; k < physics.nu(); ++k) {
+    effort_low_[k] = joints[k].effort_low;
+    effort_high_[k] = joints[k].effort_high;
+  }
+  double* out = drawn_.data();
+  for (const RandomizePlan::Item& item : plan_->items()) {
+    const RandEntry& e = item.entry;
+    const bool non_negative = Info(e.target).non_negative;
+    double shared_draw[3] = {0, 0, 0};
+    if (e.shared) {
+      for (double& s : shared_draw) s = sim::Draw(e.dist, rng);
+    }
+    // (axis) => this element's draw: the shared one or a new one
+    auto next = [&](int axis) { return e.shared ? shared_draw[axis] : sim::Draw(e.dist, rng); };
+    auto result = [&](double nominal, double draw) {
+      const double v = Apply(e.op, nominal, draw);
+      return non_negative ? std::max(v, 0.0) : v;
+    };
+    switch (e.target) {
+      case RandTarget::kMass:
+        for (int b : item.ids) {
+          // a density scale: mass and the inertia about the CoM together
+          const double mass = result(m0->body_mass[b], next(0));
+          const double ratio = mass / m0->body_mass[b];
+          m->body_mass[b] = mass;
+          for (int a = 0; a < 3; ++a)
+            m->body_inertia[3 * b + a] = m0->body_inertia[3 * b + a] * ratio;
+          *out++ = mass;
+        }
+        body_changed = true;
+        break;
+      case RandTarget::kCom:
+        for (int b : item.ids) {
+          for (int a = 0; a < 3; ++a) {
+            m->body_ipos[3 * b + a] = result(m0->body_ipos[3 * b + a], next(a));
+            *out++ = m->body_ipos[3 * b + a];
+          }
+        }
+        body_changed = true;
+        break;
+      case RandTarget::kDamping:
+      case RandTarget::kFrictionloss:
+      case RandTarget::kArmature: {
+        const mjtNum* nominal = e.target == RandTarget::kDamping        ? m0->dof_damping
+                                : e.target == RandTarget::kFrictionloss ? m0->dof_frictionloss
+                                                                        : m0->dof_armature;
+        mjtNum* field = e.target == RandTarget::kDamping        ? m->dof_damping
+                        : e.target == RandTarget::kFrictionloss ? m->dof_frictionloss
+                                                                : m->dof_armature;
+        for (int k : item.ids) {
+          const int dof = joints[k].dof_adr;
+          field[dof] = result(nominal[dof], next(0));
+          *out++ = field[dof];
+        }
+        // armature enters the mass matrix's constants
+        body_changed |= e.target == RandTarget::kArmature;
+        break;
+      }
+      case RandTarget::kPidP:
+      case RandTarget::kPidI:
+      case RandTarget::kPidD:
+        for (int k : item.ids) {
+          const PidGains& g0 = nominal_.gains[k];
+          PidGains& g = params.gains[k];
+          const double nominal = e.target == RandTarget::kPidP   ? g0.p
+                                 : e.target == RandTarget::kPidI ? g0.i
+                                                                 : g0.d;
+          double& gain = e.target == RandTarget::kPidP   ? g.p
+                         : e.target == RandTarget::kPidI ? g.i
+                                                         : g.d;
+          gain = result(nominal, next(0));
+          *out++ = gain;
+        }
+        break;
+      case RandTarget::kEffortLimit:
+        for (int k : item.ids) {
+          const ActuatedJoint& j = joints[k];
+          const double high = result(j.effort_high, next(0));
+          const double ratio = j.effort_high != 0 ? high / j.effort_high : 0;
+          effort_high_[k] = high;
+          effort_low_[k] = j.effort_low * ratio;
+          const int a = j.actuator_id;
+          for (int s = 0; s < 2; ++s) {
+            m->actuator_ctrlrange[2 * a + s] = m0->actuator_ctrlrange[2 * a + s] * ratio;
+            m->actuator_forcerange[2 * a + s] = m0->actuator_forcerange[2 * a + s] * ratio;
+          }
+          *out++ = high;
+        }
+        break;
+      case RandTarget::kGravity:
+        if (e.op == RandOp::kScale) {
+          const double s = sim::Draw(e.dist, rng);
+          for (int a = 0; a < 3; ++a) m->opt.gravity[a] = m0->opt.gravity[a] * s;
+        } else {
+          for (int a = 0; a < 3; ++a) m->opt.gravity[a] = result(m0->opt.gravity[a], next(a));
+        }
+        for (int a = 0; a < 3; ++a) *out++ = m->opt.gravity[a];
+        break;
+      case RandTarget::kActuatorLag:
+      case RandTarget::kNoLoadSpeed: {
+        const bool lag = e.target == RandTarget::kActuatorLag;
+        std::vector<double>& v = lag ? params.actuator_lag : params.no_load_speed;
+        const std::vector<double>& v0 = lag ? nominal_.actuator_lag : nominal_.no_load_speed;
+        for (int k : item.ids) {
+          v[k] = result(v0[k], next(0));
+          *out++ = v[k];
+        }
+        actuators_changed = true;
+        break;
+      }
+      case RandTarget::kTargetRegion:
+        target_region_ = std::min(result(1.0, next(0)), 1.0);
+        *out++ = target_region_;
+        break;
+      case RandTarget::kActionNoise:
+        for (int k : item.ids) {
+          action_sigma_[k] = result(0.0, next(0));
+          *out++ = action_sigma_[k];
+        }
+        break;
+      case RandTarget::kObservationNoise: {
+        const double sigma = result(0.0, next(0));
+        std::fill(obs_sigma_.begin() + item.obs_offset,
+                  obs_sigma_.begin() + item.obs_offset + item.obs_size, sigma);
+        *out++ = sigma;
+        break;
+      }
+    }
+  }
+  controller->SetEffortLimits(effort_low_.data(), effort_high_.data());
+  if (actuators_changed) controller->Refresh(physics);
+  // the constants MuJoCo derives from masses, inertias and armature (qpos0's mass matrix,
+  // invweights, subtree masses)
+  if (body_changed) mj_setConst(m, scratch_.get());
+}
+
+void Randomizer::DrawObservationNoise(std::mt19937_64* rng, double* out) const {
+  for (size_t i = 0; i < obs_sigma_.size(); ++i) {
+    out[i] = obs_sigma_[i] > 0 ? obs_sigma_[i] * StandardNormal(rng) : 0.0;
+  }
+}
+
+void Randomizer::AddActionNoise(std::mt19937_64* rng, const double* low, const double* high,
+                                double* command) const {
+  for (size_t k = 0; k < action_sigma_.size(); ++k) {
+    if (!(action_sigma_[k] > 0)) continue;
+    const double half = 0.5 * (high[k] - low[k]);
+    command[k] =
+        std::clamp(command[k] + action_sigma_[k] * half * StandardNormal(rng), low[k], high[k]);
+  }
+}
+
+}  // namespace armenv::sim

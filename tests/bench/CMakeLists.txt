@@ -5,3 +5,4 @@ armenv_add_benchmark(convert_bench SOURCES convert_bench.cc LIBS armenv_convert 
 find_package(orocos_kdl REQUIRED)
 armenv_add_benchmark(dynamics_bench SOURCES dynamics_bench.cc
   LIBS armenv_dynamics_urdf armenv_core armenv_urdfdom ${orocos_kdl_LIBRARIES})
+armenv_add_benchmark(sim_bench SOURCES sim_bench.cc LIBS armenv_sim)  # issue 16, randomisation costs

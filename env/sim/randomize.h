@@ -43,32 +43,21 @@
 #include "base/mujoco/mujoco_handles.h"
 #include "env/sim/controller.h"
 #include "env/sim/spec.h"
-
-namespace YAML {
-class Node;
-}
+#include "mjcf/model/distribution.h"
 
 namespace armenv::sim {
 
-enum class DistKind { kUniform, kLogUniform, kNormal };
-
-struct Distribution {
-  DistKind kind = DistKind::kUniform;
-  double a = 0, b = 0;  // uniform, log-uniform: [low, high]; normal: mean, standard deviation
-  double clip_low = -std::numeric_limits<double>::infinity();  // normal: clamp the draw into
-  double clip_high = std::numeric_limits<double>::infinity();  // [clip_low, clip_high]
-};
-
-// (distribution, rng) => one draw (uniform: Uniform(low, high); log-uniform: exp of a uniform in
-// [ln low, ln high); normal: Box-Muller on two uniforms, then clamped). Platform-independent.
-double Draw(const Distribution& dist, std::mt19937_64* rng);
-// (rng) => a standard normal draw (Box-Muller, the cosine branch; two uniforms)
-double StandardNormal(std::mt19937_64* rng);
-// (distribution, x) => P(draw <= x) (the clipped normal has atoms at its clip bounds)
-double DistributionCdf(const Distribution& dist, double x);
-// (distribution) => the support's bounds (+-inf for an unclipped normal)
-double DistributionLow(const Distribution& dist);
-double DistributionHigh(const Distribution& dist);
+// the distributions are the model layer's (mjcf/model/distribution.h), shared with the
+// spec-level draws of `armenv model draw`
+using model::DistKind;
+using model::Distribution;
+using model::DistributionCdf;
+using model::DistributionHigh;
+using model::DistributionLow;
+using model::Draw;
+using model::ReadDistribution;
+using model::StandardNormal;
+using model::WriteDistribution;
 
 // what an entry randomises, in draw order
 enum class RandTarget {

@@ -3,7 +3,9 @@
 // armenv" lists every library and its header.
 #pragma once
 
+#include "mjcf/model/distribution.h"
 #include "mjcf/model/inertia.h"
 #include "mjcf/model/spec.h"
+#include "mjcf/model/spec_draw.h"
 #include "mjcf/model/table.h"
 #include "mjcf/model/urdf_writer.h"

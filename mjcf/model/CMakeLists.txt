@@ -1,7 +1,9 @@
 # armenv_model: robot spec (YAML) -> mass properties -> URDF text
 add_library(armenv_model STATIC
+  distribution.cc
   inertia.cc
   spec.cc
+  spec_draw.cc
   table.cc
   urdf_writer.cc
 )

@@ -24,13 +24,15 @@ const std::string kGains =
 EnvConfig Config(int kind) {
   std::string yaml = "task: {kind: reach}\n";
   if (kind >= 1) {
-    yaml += "randomize:\n  damping: {scale: {uniform: [0.5, 1.5]}}\n"
-            "  pid_p: {scale: {uniform: [0.9, 1.1]}}\n"
-            "  actuator_lag: {value: {uniform: [0.001, 0.02]}}\n";
+    yaml +=
+        "randomize:\n  damping: {scale: {uniform: [0.5, 1.5]}}\n"
+        "  pid_p: {scale: {uniform: [0.9, 1.1]}}\n"
+        "  actuator_lag: {value: {uniform: [0.001, 0.02]}}\n";
   }
   if (kind >= 2) {
-    yaml += "  mass: {scale: {uniform: [0.8, 1.2]}}\n"
-            "  com: {offset: {normal: [0, 0.01]}}\n";
+    yaml +=
+        "  mass: {scale: {uniform: [0.8, 1.2]}}\n"
+        "  com: {offset: {normal: [0, 0.01]}}\n";
   }
   return ParseEnvConfigYaml(yaml);
 }

@@ -9,6 +9,7 @@
 #include "base/io/text_io.h"
 #include "base/kinematics/dh.h"
 #include "mjcf/model/spec.h"
+#include "mjcf/model/spec_draw.h"
 #include "mjcf/model/table.h"
 #include "mjcf/model/urdf_writer.h"
 #include "tools/common/command.h"
@@ -59,6 +60,59 @@ int RunUrdf(int argc, char** argv, int first) {
   out.close();
   if (!out) {
     std::fprintf(stderr, "armenv model urdf: %s: cannot write\n", out_path.c_str());
+    return kExitInvalidInput;
+  }
+  return kExitOk;
+}
+
+// armenv model draw: one arm drawn from a spec (spec_draw.h) through the same pipeline
+int RunDraw(int argc, char** argv, int first) {
+  std::string spec_path, draws_path, out_path;
+  long long seed = 0;
+  armenv::cli::FlagParser flags("armenv model draw",
+                                "armenv model draw SPEC --draws FILE [--seed S] -o OUT.urdf");
+  flags.AddPositional("SPEC", &spec_path, "robot spec YAML");
+  flags.AddString("draws", &draws_path,
+                  "distributions on DH lengths, shape sizes and densities (README \"armenv model "
+                  "draw\")");
+  flags.AddInt64("seed", &seed, "seed of the draws (default 0): the same seed, the same arm");
+  flags.AddString("out", &out_path, "(-o) output URDF file ('-' for stdout)");
+  int rc = 0;
+  if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (out_path.empty()) return flags.UsageError("missing -o OUT.urdf");
+  if (draws_path.empty()) return flags.UsageError("missing --draws FILE");
+  armenv::model::RobotSpec drawn;
+  std::vector<armenv::model::DrawnValue> values;
+  try {
+    const armenv::model::RobotSpec spec = armenv::model::LoadSpecFile(spec_path);
+    const armenv::model::SpecDraws draws = armenv::model::LoadSpecDrawsFile(draws_path);
+    drawn = armenv::model::DrawSpec(spec, draws, static_cast<uint64_t>(seed), &values);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "armenv model draw: %s\n", e.what());
+    return kExitInvalidInput;
+  }
+  armenv::model::UrdfOptions options;
+  options.source_name =
+      BaseName(spec_path) + " drawn by " + BaseName(draws_path) + " seed " + std::to_string(seed);
+  const std::string urdf = armenv::model::SpecToUrdf(drawn, options);
+  // the drawn values and the links' resulting masses on stderr, the URDF where asked
+  for (const auto& [what, v] : values) {
+    std::fprintf(stderr, "%s %s\n", what.c_str(), armenv::FormatDouble(v).c_str());
+  }
+  for (const auto& link : drawn.links) {
+    if (link.shapes.empty()) continue;
+    const armenv::model::MassProperties mp = armenv::model::LinkMassProperties(link);
+    std::fprintf(stderr, "%s mass %s\n", link.name.c_str(), armenv::FormatDouble(mp.mass).c_str());
+  }
+  if (out_path == "-") {
+    std::fwrite(urdf.data(), 1, urdf.size(), stdout);
+    return kExitOk;
+  }
+  std::ofstream out(out_path, std::ios::binary);
+  out << urdf;
+  out.close();
+  if (!out) {
+    std::fprintf(stderr, "armenv model draw: %s: cannot write\n", out_path.c_str());
     return kExitInvalidInput;
   }
   return kExitOk;
@@ -275,5 +329,6 @@ int RunTable(int argc, char** argv, int first) {
 }  // namespace
 
 ARMENV_COMMAND("model urdf", "write the URDF of a robot spec", RunUrdf);
+ARMENV_COMMAND("model draw", "write the URDF of an arm drawn from a spec's distributions", RunDraw);
 ARMENV_COMMAND("model table", "print a spec's DH table, transforms, link inertias and checks",
                RunTable);

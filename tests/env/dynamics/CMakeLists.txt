@@ -15,3 +15,6 @@ armenv_add_test(dynamics_noalloc_test
   LIBS Eigen3::Eigen armenv_urdf_log tinyxml2::tinyxml2 armenv_textio)
 target_compile_definitions(dynamics_noalloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(dynamics_noalloc_test PRIVATE -UNDEBUG)
+# issue 16: arms drawn from the spec through the whole pipeline
+armenv_add_test(dynamics_drawn_test SOURCES dynamics_drawn_test.cc
+  LIBS armenv_dynamics_urdf armenv_core armenv_convert armenv_model)

@@ -18,8 +18,8 @@ namespace {
 
 // drawn arms per experiment: enough to spread, few enough to keep the test at a second or two
 constexpr int kSamples = 5;
-constexpr double kStep = 0.3;     // rad
-constexpr double kRecord = 1.5;   // s
+constexpr double kStep = 0.3;    // rad
+constexpr double kRecord = 1.5;  // s
 const std::string kTestArm = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5.xml";
 const char* kJoint = "joint2";
 
@@ -40,13 +40,14 @@ sim::EnvConfig DrawnConfig() {
 SampledArmPlant Plant(uint64_t seed) {
   ArmPlantOptions o;
   o.settle_time = 0.3;
-  return SampledArmPlant(Read(kTestArm), kTestArm, StartingControllers(kTestArm, ""),
-                         DrawnConfig(), kJoint, o, kSamples, seed, RefineTargets{});
+  return SampledArmPlant(Read(kTestArm), kTestArm, StartingControllers(kTestArm, ""), DrawnConfig(),
+                         kJoint, o, kSamples, seed, RefineTargets{});
 }
 
 TEST(TuneSamples, TheRecordIsTheWorstSampleAndDrawsAreReproducible) {
   SampledArmPlant plant = Plant(7);
-  const LoopGains start = ToLoopGains(StartingControllers(kTestArm, "").position_controllers[1].pid);
+  const LoopGains start =
+      ToLoopGains(StartingControllers(kTestArm, "").position_controllers[1].pid);
   const Response worst = plant.ClosedLoopStep(start, kStep, kRecord);
   ASSERT_EQ(static_cast<int>(plant.last_metrics().size()), kSamples);
   const double worst_cost = TargetViolation(ClosedLoopMetrics(worst), RefineTargets{});
@@ -64,7 +65,7 @@ TEST(TuneSamples, TheRecordIsTheWorstSampleAndDrawsAreReproducible) {
     EXPECT_GE(f->worst, f->median);
   }
   // the same seed draws the same arms, another seed others
-  SampledArmPlant again = Plant(7), other = Plant(8);
+  SampledArmPlant again = Plant(7), other = Plant(100);  // arms 100.. share none with 7..11
   const SampleSummary s2 = again.Evaluate(start, kStep, kRecord);
   EXPECT_EQ(s2.static_error.worst, s.static_error.worst);
   EXPECT_EQ(s2.overshoot.median, s.overshoot.median);
@@ -77,7 +78,8 @@ TEST(TuneSamples, TheRecordIsTheWorstSampleAndDrawsAreReproducible) {
 
 TEST(TuneSamples, RefiningTheWorstCaseDoesNotWorsenIt) {
   SampledArmPlant plant = Plant(3);
-  const LoopGains start = ToLoopGains(StartingControllers(kTestArm, "").position_controllers[1].pid);
+  const LoopGains start =
+      ToLoopGains(StartingControllers(kTestArm, "").position_controllers[1].pid);
   RefineOptions ro;
   ro.amplitude = kStep;
   ro.duration = kRecord;

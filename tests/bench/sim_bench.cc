@@ -41,6 +41,9 @@ void BM_Reset(benchmark::State& state) {
   Env env(ArmModel::Load(kArm, kGains, Config(static_cast<int>(state.range(0)))));
   uint64_t seed = 0;
   for (auto _ : state) env.Reset(++seed);
+  // the env's model: the shared one, or its private copy (bytes of one mjModel)
+  state.counters["private_model_bytes"] =
+      env.mj() == env.model().mj() ? 0.0 : static_cast<double>(mj_sizeModel(env.mj()));
 }
 BENCHMARK(BM_Reset)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 

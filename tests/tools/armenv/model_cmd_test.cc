@@ -202,4 +202,27 @@ TEST(ModelCmdTest, ALongChainIsTabulated) {
   std::remove(chain.c_str());
 }
 
+TEST(ModelCmdTest, DrawWritesAReproducibleDrawnArm) {
+  const std::string draws = TempPath("draws.yaml");
+  std::ofstream(draws) << "dh_a: {scale: {uniform: [0.9, 1.1]}}\n"
+                          "density: {scale: {log_uniform: [0.8, 1.25]}}\n";
+  const std::string a = TempPath("a.urdf"), b = TempPath("b.urdf"), c = TempPath("c.urdf");
+  const Result ra = RunArmenv("model draw '" + kSpec + "' --draws " + draws + " --seed 4 -o " + a);
+  ASSERT_EQ(ra.code, 0) << ra.out;
+  EXPECT_NE(ra.out.find("joints[1].dh.a "), std::string::npos) << ra.out;
+  EXPECT_NE(ra.out.find("link_02 mass "), std::string::npos) << ra.out;
+  ASSERT_EQ(RunArmenv("model draw '" + kSpec + "' --draws " + draws + " --seed 4 -o " + b).code, 0);
+  ASSERT_EQ(RunArmenv("model draw '" + kSpec + "' --draws " + draws + " --seed 5 -o " + c).code, 0);
+  EXPECT_EQ(ReadFile(a), ReadFile(b));
+  EXPECT_NE(ReadFile(a), ReadFile(c));
+  EXPECT_NE(ReadFile(a), RunArmenv("model urdf '" + kSpec + "' -o -", false).out);
+  // a bad draws file: one line naming it, exit 1; no --draws: usage, exit 2
+  std::ofstream(draws) << "dh_b: {scale: {uniform: [1, 2]}}\n";
+  const Result bad = RunArmenv("model draw '" + kSpec + "' --draws " + draws + " -o " + a);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("draws.yaml:1: unknown key 'dh_b'"), std::string::npos) << bad.out;
+  EXPECT_EQ(RunArmenv("model draw '" + kSpec + "' -o " + a).code, 2);
+  for (const auto& f : {draws, a, b, c}) std::remove(f.c_str());
+}
+
 }  // namespace

@@ -6,3 +6,4 @@ armenv_add_test(net_sim_test SOURCES net_sim_test.cc LIBS armenv_net_sim)
 armenv_add_test(net_image_test SOURCES net_image_test.cc LIBS armenv_net_sim)
 armenv_add_test(net_trust_test SOURCES net_trust_test.cc LIBS armenv_net)
 armenv_add_test(net_discovery_test SOURCES net_discovery_test.cc LIBS armenv_net)
+armenv_add_test(net_randomize_test SOURCES net_randomize_test.cc LIBS armenv_net_sim)  # issue 16

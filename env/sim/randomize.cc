@@ -196,8 +196,9 @@ RandomizeConfig LoadRandomizeFile(const std::string& path) {
   RandomizeConfig c;
   c.source = path;
   if (!root || root.IsNull()) return c;
-  if (root.IsMap() && root.size() == 1 && root["randomize"]) {
-    ReadRandomizeYaml(path, root["randomize"], &c);
+  const YAML::Node& top = root;
+  if (top.IsMap() && top.size() == 1 && top["randomize"]) {
+    ReadRandomizeYaml(path, top["randomize"], &c);
   } else {
     ReadRandomizeYaml(path, root, &c);
   }

@@ -222,8 +222,9 @@ def layer(n_in, n_out, gain=math.sqrt(2)):
 
 
 class ActorCritic(nn.Module):
-    def __init__(self, obs_dim, action_dim, hidden, log_std_init):
+    def __init__(self, obs_dim, action_dim, hidden, log_std_init, log_std_min=None):
         super().__init__()
+        self.log_std_min = log_std_min  # exploration floor (training only; None: none)
         self.actor = nn.Sequential(layer(obs_dim, hidden), nn.Tanh(), layer(hidden, hidden),
                                    nn.Tanh(), layer(hidden, action_dim, 0.01))
         self.critic = nn.Sequential(layer(obs_dim, hidden), nn.Tanh(), layer(hidden, hidden),
@@ -237,7 +238,10 @@ class ActorCritic(nn.Module):
         # the mean is relative to `base`: the normalised action that holds the current pose
         # (residual policy) or zeros (absolute policy)
         mean = base + self.actor(x)
-        return torch.distributions.Normal(mean, self.log_std.exp().expand_as(mean))
+        log_std = self.log_std
+        if self.log_std_min is not None:
+            log_std = log_std.clamp(min=self.log_std_min)
+        return torch.distributions.Normal(mean, log_std.exp().expand_as(mean))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -327,7 +331,7 @@ def train(args):
     n, t_len = env.num_envs, args.num_steps
     obs_dim = feature_dim(lay.obs_dim, lay.action_dim, args.features)
     act_dim = policy_dim(lay, args.policy)
-    net = ActorCritic(obs_dim, act_dim, args.hidden, args.log_std_init)
+    net = ActorCritic(obs_dim, act_dim, args.hidden, args.log_std_init, args.log_std_min)
     opt = torch.optim.Adam(net.parameters(), lr=args.lr, eps=1e-5)
     obs_norm = ObsNormalizer(obs_dim)
     rew_scale = RewardScaler(n, args.gamma)
@@ -673,6 +677,11 @@ def main():
     p.add_argument("--progress-reward", type=float, default=0.0,
                    help="added to the env's reward per metre the tool came closer to the target "
                    "in the step (negative when it moved away)")
+    p.add_argument("--log-std-min", type=float, default=None,
+                   help="a floor on the log standard deviation while training, so it keeps "
+                   "exploring (default -1.2 for the tool-move policies: without it the std fell "
+                   "to 0.07 and success stalled near 0.8; none for the joint policies); "
+                   "evaluation runs the mean either way")
     p.add_argument("--log-std-init", type=float, default=None,
                    help="initial log standard deviation of the Gaussian policy (default 0 for "
                    "the tool-move policies, whose actions must reach +-1; -2 for the joint "
@@ -688,6 +697,8 @@ def main():
             p.error("--%s must be >= 1" % name.replace("_", "-"))
     if args.envs is not None and args.envs < 1:
         p.error("--envs must be >= 1")
+    if args.log_std_min is None and args.policy in TOOL_MOVES:
+        args.log_std_min = -1.2
     if args.log_std_init is None:
         args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
     if args.delta_scale is None:

@@ -48,6 +48,20 @@ def test_gae_masks_reset_steps_and_bootstraps_only_truncation():
     assert ppo_reach.gae(r2, v, nv, term, done, gamma, lam)[:2, 0] == pytest.approx(adv[:2])
 
 
+def test_the_log_std_floor_holds_the_exploration_and_nothing_else():
+    net = ppo_reach.ActorCritic(4, 3, 8, -3.0, log_std_min=-1.2)
+    x = torch.zeros((2, 4))
+    d = net.dist(x, torch.zeros((2, 3)))
+    np.testing.assert_allclose(d.stddev.detach().numpy(), math.exp(-1.2), rtol=1e-6)
+    free = ppo_reach.ActorCritic(4, 3, 8, -3.0)
+    free.load_state_dict(net.state_dict())
+    np.testing.assert_allclose(free.dist(x, torch.zeros((2, 3))).stddev.detach().numpy(),
+                               math.exp(-3.0), rtol=1e-6)
+    # the mean is the same network's either way (evaluation runs the mean)
+    np.testing.assert_allclose(d.mean.detach().numpy(),
+                               free.dist(x, torch.zeros((2, 3))).mean.detach().numpy())
+
+
 def test_running_mean_std_matches_numpy():
     rng = np.random.default_rng(1)
     x = rng.normal(3.0, 2.0, size=(1000, 4))

@@ -160,6 +160,11 @@ def test_ik_chain_of_the_paper_arm():
     assert np.all(q >= low) and np.all(q <= high)
 
 
+# the actor runs in float32 and the rollout calls it with its envs' batch, the test with a whole
+# episode: BLAS may sum in another order for another batch size, so the same observation's
+# target can differ in its last float32 bits (9.7e-9 rad seen with Debian's reference BLAS in a
+# minbase chroot); a wrong mapping is off by far more, rad
+FLOAT32_ACTION_TOL = 1e-6
 # the batched Jacobian against central differences of the scalar forward kinematics, m/rad
 JACOBIAN_TOL = 1e-7
 
@@ -364,7 +369,8 @@ def test_smoke_train_then_eval(server, tmp_path):
             obs, act = f[k]["observations"][:], f[k]["actions"][:]
             assert len(act) > 0 and np.all(np.isfinite(act))
             assert np.all(act >= c["action_low"] - 1e-12) and np.all(act <= c["action_high"] + 1e-12)
-            np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0, atol=1e-9)
+            np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
+                                       atol=FLOAT32_ACTION_TOL)
 
 
 def test_a_chain_that_is_not_the_servers_arm_is_one_clear_error(server, tmp_path):

@@ -3,7 +3,8 @@
 # rules): armenv serve + armenv agent, the Python client's pytest (with Gymnasium's checkers
 # when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python), lcm-logger recording a
 # session that then decodes with our types, SIGTERM shutdown, a second server under a taken
-# name refusing to start, the shared key (--auth-key-file), and kernel socket drops counted.
+# name refusing to start, the shared key (--auth-key-file), kernel socket drops counted, and a
+# short run of scripts/bench_pool.sh.
 # Skips, saying why, when a network namespace cannot be made (not root, or no unshare).
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -85,6 +86,10 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   kill -TERM $DROPS; wait $DROPS
   grep -o "socket_drops=[0-9]*" "$WORK/drops.out" | grep -qv "socket_drops=0" || { echo "net: no socket drops in the stop line"; cat "$WORK/drops.out"; exit 1; }
   grep -o "socket_drops=[0-9]*" "$WORK/drops.out"
+  # the two-servers benchmark script runs (a few steps; its figures are not checked)
+  timeout 120 sh "$ROOT/scripts/bench_pool.sh" --envs 4 --steps 50 --repeats 1 > "$WORK/bench_pool.out" 2>&1 || { echo "net: bench_pool.sh failed"; cat "$WORK/bench_pool.out"; exit 1; }
+  grep -q "two one-thread servers / one: median" "$WORK/bench_pool.out" || { echo "net: bench_pool.sh printed no median"; cat "$WORK/bench_pool.out"; exit 1; }
+  tail -1 "$WORK/bench_pool.out"
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py

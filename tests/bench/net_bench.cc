@@ -157,8 +157,8 @@ void PairedOverhead(benchmark::State& state) {
 }
 
 BENCHMARK(RawPingPong)->Arg(1)->Arg(64)->UseRealTime();
-BENCHMARK(InProcessStep)->Arg(1)->Arg(16)->Arg(64)->UseRealTime();
-BENCHMARK(ProtocolStep)->Arg(1)->Arg(16)->Arg(64)->UseRealTime();
+BENCHMARK(InProcessStep)->Arg(1)->Arg(8)->Arg(16)->Arg(64)->UseRealTime();
+BENCHMARK(ProtocolStep)->Arg(1)->Arg(8)->Arg(16)->Arg(64)->UseRealTime();
 BENCHMARK(PairedOverhead)->UseRealTime();
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Pool benchmarks (README, "Pool over many servers"), in one run so the ratios compare. Every
 // server runs Server::Run on a thread of its own with its own LCM socket, one batch thread each
 // (as `armenv serve --threads 1`), so servers use the cores as separate processes would:
-//   PairedRatios           direct, pool over one, pool over two, interleaved per iteration:
+//   PairedRatios/N         N envs: direct, pool over one, pool over two, interleaved per iteration:
 //                          medians of the ratios (and each server's mean round trip)
 //   DirectClient           Client::StepBatch of 16 envs on one server
 //   PoolSync/S             Pool::Step of 16 envs over S servers (16/S envs each)
@@ -97,9 +97,9 @@ bool NeedsUdpm(benchmark::State& state) {
   return false;
 }
 
-net::PoolOptions Options(const Servers& servers, int batch) {
+net::PoolOptions Options(const Servers& servers, int batch, int envs = kEnvs) {
   net::PoolOptions o;
-  o.num_envs = kEnvs;
+  o.num_envs = envs;
   o.servers = servers.names();
   o.discover_ms = 0;
   o.timeout_ms = 1000;
@@ -109,9 +109,9 @@ net::PoolOptions Options(const Servers& servers, int batch) {
   return o;
 }
 
-std::vector<int32_t> AllIds() {
-  std::vector<int32_t> ids(kEnvs);
-  for (int i = 0; i < kEnvs; ++i) ids[i] = i;
+std::vector<int32_t> AllIds(int envs = kEnvs) {
+  std::vector<int32_t> ids(envs);
+  for (int i = 0; i < envs; ++i) ids[i] = i;
   return ids;
 }
 
@@ -172,18 +172,19 @@ double Median(std::vector<double> v) {
 void PairedRatios(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   if (!NeedsUdpm(state)) return;
-  Servers one(1, kEnvs);
+  const int envs = static_cast<int>(state.range(0));
+  Servers one(1, envs);
   net::LcmTransport lcm_direct(Url()), lcm_one(Url()), lcm_two(Url());
   net::Client client(&lcm_direct, net::ClientOptions{one.names()[0], 1000, 5});
-  net::Pool pool_one(&lcm_one, Options(one, 0));
-  Servers two(2, kEnvs / 2);
+  net::Pool pool_one(&lcm_one, Options(one, 0, envs));
+  Servers two(2, envs / 2);
   // the second set's names must differ from the first's
-  net::Pool pool_two(&lcm_two, Options(two, 0));
-  const std::vector<int32_t> ids = AllIds();
+  net::Pool pool_two(&lcm_two, Options(two, 0, envs));
+  const std::vector<int32_t> ids = AllIds(envs);
   client.ResetBatch(ids);
   pool_one.ResetAll(1);
   pool_two.ResetAll(1);
-  const std::vector<std::vector<double>> actions(kEnvs, std::vector<double>(Arm()->nu(), 0.0));
+  const std::vector<std::vector<double>> actions(envs, std::vector<double>(Arm()->nu(), 0.0));
   std::vector<double> pool_vs_direct, two_vs_one, direct_us, one_us, two_us;
   auto us = [](Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); };
   for (auto _ : state) {
@@ -211,10 +212,10 @@ void PairedRatios(benchmark::State& state) {
     state.counters["pool2_s" + std::to_string(s) + "_rtt_us"] =
         srv.requests ? 1e6 * srv.round_trip_s / srv.requests : 0.0;
   }
-  state.SetItemsProcessed(state.iterations() * kEnvs * 3);
+  state.SetItemsProcessed(state.iterations() * envs * 3);
 }
 
-BENCHMARK(PairedRatios)->UseRealTime();
+BENCHMARK(PairedRatios)->Arg(16)->Arg(64)->UseRealTime();
 BENCHMARK(DirectClient)->UseRealTime();
 BENCHMARK(PoolSync)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(PoolAsync)->Arg(1)->Arg(2)->UseRealTime();

@@ -307,6 +307,7 @@ int RunAgent(int argc, char** argv, int first) {
   std::vector<double> episode_return(envs, 0.0);
   std::vector<double> finished_returns;
   std::vector<std::vector<double>> actions(envs, std::vector<double>(a, 0.0));
+  const auto loop_start = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
     // pid-steps without a reference: the policy's own step sequence
     for (int i = 0; i < envs; ++i) actors[i].Act(k, nullptr, actions[i].data());
@@ -335,6 +336,9 @@ int RunAgent(int argc, char** argv, int first) {
       }
     }
   }
+  // env steps/s over the whole loop (policy, images and printing included), as the pool's line
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   std::sort(round_trips.begin(), round_trips.end());
   std::sort(image_trips.begin(), image_trips.end());
   if (images) {
@@ -360,10 +364,11 @@ int RunAgent(int argc, char** argv, int first) {
   const auto status = client.Status();
   std::printf(
       "armenv agent: server %s, policy %s, %d env(s): steps %lld, episodes %zu, mean return "
-      "%s, round trip p50 %.1f us p99 %.1f us, retries %lld\n",
+      "%s, env steps/s %.0f, round trip p50 %.1f us p99 %.1f us, retries %lld\n",
       name.c_str(), policy.c_str(), envs, static_cast<long long>(steps) * envs,
       finished_returns.size(),
       finished_returns.empty() ? "n/a" : std::to_string(mean_return).c_str(),
+      wall > 0 ? static_cast<double>(steps) * envs / wall : 0.0,
       Quantile(round_trips, 0.5), Quantile(round_trips, 0.99),
       static_cast<long long>(client.stats().retries));
   std::printf(

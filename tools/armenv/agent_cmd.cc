@@ -368,9 +368,8 @@ int RunAgent(int argc, char** argv, int first) {
       name.c_str(), policy.c_str(), envs, static_cast<long long>(steps) * envs,
       finished_returns.size(),
       finished_returns.empty() ? "n/a" : std::to_string(mean_return).c_str(),
-      wall > 0 ? static_cast<double>(steps) * envs / wall : 0.0,
-      Quantile(round_trips, 0.5), Quantile(round_trips, 0.99),
-      static_cast<long long>(client.stats().retries));
+      wall > 0 ? static_cast<double>(steps) * envs / wall : 0.0, Quantile(round_trips, 0.5),
+      Quantile(round_trips, 0.99), static_cast<long long>(client.stats().retries));
   std::printf(
       "armenv agent: server counters: requests %lld errors %lld dropped %lld duplicates "
       "%lld env_steps %lld\n",

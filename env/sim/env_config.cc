@@ -9,27 +9,18 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "mjcf/model/distribution.h"
 
 namespace armenv::sim {
 
 namespace {
 
-[[noreturn]] void Fail(const std::string& source, const YAML::Node& node,
-                       const std::string& message) {
-  throw std::invalid_argument(source + ":" + std::to_string(node.Mark().line + 1) + ": " + message);
-}
-
-double Number(const std::string& source, const YAML::Node& node, const std::string& key) {
-  double v = 0;
-  if (!node.IsScalar() || !ParseDouble(node.Scalar(), &v) || !std::isfinite(v)) {
-    Fail(source, node, key + " must be a finite number");
-  }
-  return v;
-}
+using model::YamlFail;
+using model::YamlNumber;
 
 int Integer(const std::string& source, const YAML::Node& node, const std::string& key) {
-  const double v = Number(source, node, key);
-  if (v != std::floor(v) || std::abs(v) > 1e9) Fail(source, node, key + " must be an integer");
+  const double v = YamlNumber(source, node, key);
+  if (v != std::floor(v) || std::abs(v) > 1e9) YamlFail(source, node, key + " must be an integer");
   return static_cast<int>(v);
 }
 
@@ -39,28 +30,28 @@ bool Bool(const std::string& source, const YAML::Node& node, const std::string& 
     if (s == "true" || s == "True" || s == "1") return true;
     if (s == "false" || s == "False" || s == "0") return false;
   }
-  Fail(source, node, key + " must be true or false");
+  YamlFail(source, node, key + " must be true or false");
 }
 
 std::string Text(const std::string& source, const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) Fail(source, node, key + " must be a string");
+  if (!node.IsScalar()) YamlFail(source, node, key + " must be a string");
   return node.Scalar();
 }
 
 void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* task) {
-  if (!node.IsMap()) Fail(source, node, "task must be a map");
+  if (!node.IsMap()) YamlFail(source, node, "task must be a map");
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.Scalar();
     const YAML::Node v = it->second;
     if (key == "kind") {
       const std::string kind = Text(source, v, "task.kind");
       if (!ParseTaskKind(kind, &task->kind)) {
-        Fail(source, v, "task.kind must be none, reach or track, got '" + kind + "'");
+        YamlFail(source, v, "task.kind must be none, reach or track, got '" + kind + "'");
       }
     } else if (key == "control_cost_weight") {
-      task->control_cost_weight = Number(source, v, "task." + key);
+      task->control_cost_weight = YamlNumber(source, v, "task." + key);
     } else if (key == "success_threshold") {
-      task->success_threshold = Number(source, v, "task." + key);
+      task->success_threshold = YamlNumber(source, v, "task." + key);
     } else if (key == "terminate_on_success") {
       task->terminate_on_success = Bool(source, v, "task." + key);
     } else if (key == "collision_free_targets") {
@@ -68,19 +59,19 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
     } else if (key == "trajectory_file") {
       task->trajectory_file = Text(source, v, "task." + key);
     } else if (key == "steps") {
-      if (!v.IsSequence()) Fail(source, v, "task.steps must be a list of {time, q}");
+      if (!v.IsSequence()) YamlFail(source, v, "task.steps must be a list of {time, q}");
       task->steps.clear();
       for (const auto& s : v) {
         if (!s.IsMap() || !s["time"] || !s["q"] || !s["q"].IsSequence()) {
-          Fail(source, s, "task.steps entries are {time: T, q: [q1, ...]}");
+          YamlFail(source, s, "task.steps entries are {time: T, q: [q1, ...]}");
         }
         TrackStep step;
-        step.time = Number(source, s["time"], "task.steps.time");
-        for (const auto& q : s["q"]) step.q.push_back(Number(source, q, "task.steps.q"));
+        step.time = YamlNumber(source, s["time"], "task.steps.time");
+        for (const auto& q : s["q"]) step.q.push_back(YamlNumber(source, q, "task.steps.q"));
         task->steps.push_back(step);
       }
     } else {
-      Fail(source, it->first, "unknown key 'task." + key + "'");
+      YamlFail(source, it->first, "unknown key 'task." + key + "'");
     }
   }
 }
@@ -92,26 +83,26 @@ void ReadJointValues(const std::string& source, const YAML::Node& node, const st
   out->all = 0;
   out->joints.clear();
   if (node.IsScalar()) {
-    out->all = Number(source, node, key);
+    out->all = YamlNumber(source, node, key);
     return;
   }
-  if (!node.IsMap()) Fail(source, node, key + " must be a number or a map {all: v, JOINT: v}");
+  if (!node.IsMap()) YamlFail(source, node, key + " must be a number or a map {all: v, JOINT: v}");
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string name = it->first.Scalar();
-    const double v = Number(source, it->second, key + "." + name);
+    const double v = YamlNumber(source, it->second, key + "." + name);
     if (name == "all") {
       out->all = v;
       continue;
     }
     for (const auto& [other, unused] : out->joints) {
-      if (other == name) Fail(source, it->first, key + ": joint '" + name + "' given twice");
+      if (other == name) YamlFail(source, it->first, key + ": joint '" + name + "' given twice");
     }
     out->joints.emplace_back(name, v);
   }
 }
 
 void ReadActuators(const std::string& source, const YAML::Node& node, ActuatorConfig* a) {
-  if (!node.IsMap()) Fail(source, node, "actuators must be a map");
+  if (!node.IsMap()) YamlFail(source, node, "actuators must be a map");
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.Scalar();
     const YAML::Node v = it->second;
@@ -122,7 +113,7 @@ void ReadActuators(const std::string& source, const YAML::Node& node, ActuatorCo
     } else if (key == "action_delay") {
       a->action_delay = Integer(source, v, "actuators.action_delay");
     } else {
-      Fail(source, it->first, "unknown key 'actuators." + key + "'");
+      YamlFail(source, it->first, "unknown key 'actuators." + key + "'");
     }
   }
 }
@@ -195,14 +186,14 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
                                 ": YAML syntax error: " + e.msg);
   }
   if (!root || root.IsNull()) return c;
-  if (!root.IsMap()) Fail(source, root, "expected a map of settings");
+  if (!root.IsMap()) YamlFail(source, root, "expected a map of settings");
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();
     const YAML::Node v = it->second;
     if (key == "timestep") {
-      c.timestep = Number(source, v, key);
+      c.timestep = YamlNumber(source, v, key);
     } else if (key == "control_period") {
-      c.control_period = Number(source, v, key);
+      c.control_period = YamlNumber(source, v, key);
     } else if (key == "max_episode_steps") {
       c.max_episode_steps = Integer(source, v, key);
     } else if (key == "torque_policy") {
@@ -212,7 +203,7 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       } else if (p == "reject") {
         c.torque_policy = TorquePolicy::kReject;
       } else {
-        Fail(source, v, "torque_policy must be clip or reject, got '" + p + "'");
+        YamlFail(source, v, "torque_policy must be clip or reject, got '" + p + "'");
       }
     } else if (key == "position_policy") {
       const std::string p = Text(source, v, key);
@@ -221,14 +212,14 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       } else if (p == "reject") {
         c.position_policy = PositionPolicy::kReject;
       } else {
-        Fail(source, v, "position_policy must be clip or reject, got '" + p + "'");
+        YamlFail(source, v, "position_policy must be clip or reject, got '" + p + "'");
       }
     } else if (key == "site") {
       c.site = Text(source, v, key);
     } else if (key == "reset_noise") {
-      c.reset_noise = Number(source, v, key);
+      c.reset_noise = YamlNumber(source, v, key);
     } else if (key == "divergence_reward") {
-      c.divergence_reward = Number(source, v, key);
+      c.divergence_reward = YamlNumber(source, v, key);
     } else if (key == "gravity_compensation") {
       c.gravity_compensation = Bool(source, v, key);
     } else if (key == "actuators") {
@@ -238,7 +229,7 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
     } else if (key == "task") {
       ReadTask(source, v, &c.task);
     } else {
-      Fail(source, it->first, "unknown key '" + key + "'");
+      YamlFail(source, it->first, "unknown key '" + key + "'");
     }
   }
   return c;

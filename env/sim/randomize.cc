@@ -58,11 +58,6 @@ const TargetInfo& Info(RandTarget t) {
   return kTargets[0];
 }
 
-[[noreturn]] void Fail(const std::string& source, const YAML::Node& node,
-                       const std::string& message) {
-  throw std::invalid_argument(source + ":" + std::to_string(node.Mark().line + 1) + ": " + message);
-}
-
 bool ParseTarget(const std::string& key, RandTarget* t) {
   for (const auto& i : kTargets) {
     if (key == i.key) {
@@ -73,22 +68,6 @@ bool ParseTarget(const std::string& key, RandTarget* t) {
   return false;
 }
 
-const char* OpName(RandOp op) {
-  return op == RandOp::kScale ? "scale" : op == RandOp::kOffset ? "offset" : "value";
-}
-
-// (op, nominal, draw) => the drawn quantity
-double Apply(RandOp op, double nominal, double draw) {
-  switch (op) {
-    case RandOp::kScale:
-      return nominal * draw;
-    case RandOp::kOffset:
-      return nominal + draw;
-    default:
-      return draw;
-  }
-}
-
 }  // namespace
 
 const char* RandTargetName(RandTarget target) { return Info(target).key; }
@@ -96,7 +75,7 @@ const char* RandTargetName(RandTarget target) { return Info(target).key; }
 void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, RandomizeConfig* out) {
   out->source = source;
   out->entries.clear();
-  if (!node.IsMap()) Fail(source, node, "randomize must be a map");
+  if (!node.IsMap()) model::YamlFail(source, node, "randomize must be a map");
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.Scalar();
     const std::string where = "randomize." + key;
@@ -104,11 +83,11 @@ void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, Random
     if (!ParseTarget(key, &target)) {
       std::string known;
       for (const auto& i : kTargets) known += std::string(known.empty() ? "" : ", ") + i.key;
-      Fail(source, it->first, "unknown key '" + where + "' (known: " + known + ")");
+      model::YamlFail(source, it->first, "unknown key '" + where + "' (known: " + known + ")");
     }
     const TargetInfo& info = Info(target);
     const YAML::Node v = it->second;
-    if (!v.IsMap()) Fail(source, v, where + " must be a map");
+    if (!v.IsMap()) model::YamlFail(source, v, where + " must be a map");
     if (target == RandTarget::kObservationNoise) {
       // one distribution of the noise's standard deviation per observation field
       for (auto f = v.begin(); f != v.end(); ++f) {
@@ -120,7 +99,7 @@ void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, Random
         e.line = f->first.Mark().line + 1;
         for (const auto& other : out->entries) {
           if (other.target == target && other.field == e.field) {
-            Fail(source, f->first, where + ": field '" + e.field + "' given twice");
+            model::YamlFail(source, f->first, where + ": field '" + e.field + "' given twice");
           }
         }
         out->entries.push_back(e);
@@ -130,50 +109,15 @@ void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, Random
     RandEntry e;
     e.target = target;
     e.line = it->first.Mark().line + 1;
-    int ops = 0;
-    for (auto k = v.begin(); k != v.end(); ++k) {
-      const std::string sub = k->first.Scalar();
-      const std::string at = where + "." + sub;
-      if (sub == "scale" || sub == "offset" || sub == "value") {
-        ++ops;
-        e.op = sub == "scale" ? RandOp::kScale : sub == "offset" ? RandOp::kOffset : RandOp::kValue;
-        const bool allowed = (e.op == RandOp::kScale && info.scale) ||
-                             (e.op == RandOp::kOffset && info.offset) ||
-                             (e.op == RandOp::kValue && info.value);
-        if (!allowed) {
-          std::string ok;
-          if (info.scale) ok += " scale";
-          if (info.offset) ok += " offset";
-          if (info.value) ok += " value";
-          Fail(source, k->first, at + ": not an operation of " + key + " (it takes" + ok + ")");
-        }
-        e.dist = ReadDistribution(source, k->second, at);
-      } else if (sub == "bodies" || sub == "joints") {
-        const bool bodies = info.elements == TargetInfo::kBodies;
-        const bool joints = info.elements == TargetInfo::kJoints;
-        if ((sub == "bodies" && !bodies) || (sub == "joints" && !joints)) {
-          Fail(source, k->first, "unknown key '" + at + "'");
-        }
-        if (!k->second.IsSequence() || k->second.size() == 0) {
-          Fail(source, k->second, at + " must be a non-empty list of names");
-        }
-        const YAML::Node list = k->second;
-        for (const auto& n : list) {
-          if (!n.IsScalar()) Fail(source, n, at + " must be a list of names");
-          if (std::find(e.names.begin(), e.names.end(), n.Scalar()) != e.names.end()) {
-            Fail(source, n, at + ": '" + n.Scalar() + "' given twice");
-          }
-          e.names.push_back(n.Scalar());
-        }
-      } else if (sub == "shared") {
-        const std::string s = k->second.IsScalar() ? k->second.Scalar() : "";
-        if (s != "true" && s != "false") Fail(source, k->second, at + " must be true or false");
-        e.shared = s == "true";
-      } else {
-        Fail(source, k->first, "unknown key '" + at + "'");
-      }
-    }
-    if (ops != 1) Fail(source, v, where + ": exactly one of scale, offset, value");
+    const std::string names_key = info.elements == TargetInfo::kBodies   ? "bodies"
+                                  : info.elements == TargetInfo::kJoints ? "joints"
+                                                                         : "";
+    const model::DrawEntryBody body = model::ReadDrawEntry(
+        source, v, where, names_key, {info.scale, info.offset, info.value}, key);
+    e.op = body.op;
+    e.dist = body.dist;
+    e.names = body.names;
+    e.shared = body.shared;
     out->entries.push_back(e);
   }
   // the draw order: by target (stable: observation noise fields in the file's order)
@@ -216,7 +160,7 @@ std::string WriteRandomizeYaml(const RandomizeConfig& c) {
       out += "    \"" + e.field + "\": " + WriteDistribution(e.dist) + "\n";
       continue;
     }
-    out += std::string("  ") + RandTargetName(e.target) + ": {" + OpName(e.op) + ": " +
+    out += std::string("  ") + RandTargetName(e.target) + ": {" + model::DrawOpName(e.op) + ": " +
            WriteDistribution(e.dist);
     if (!e.names.empty()) {
       out += std::string(", ") +
@@ -248,7 +192,7 @@ std::string EntryWhere(const RandomizeConfig& c, const RandEntry& e) {
 void DrawnBounds(RandOp op, double nominal, const Distribution& d, bool non_negative, double* lo,
                  double* hi) {
   const double a = DistributionLow(d), b = DistributionHigh(d);
-  double x = Apply(op, nominal, a), y = Apply(op, nominal, b);
+  double x = model::ApplyDraw(op, nominal, a), y = model::ApplyDraw(op, nominal, b);
   if (op == RandOp::kScale && nominal == 0) x = y = 0;
   if (std::isnan(x)) x = -kInf;
   if (std::isnan(y)) y = kInf;
@@ -488,7 +432,7 @@ void Randomizer::Draw(const ArmPhysics& physics, Controller* controller, std::mt
     // (axis) => this element's draw: the shared one or a new one
     auto next = [&](int axis) { return e.shared ? shared_draw[axis] : model::Draw(e.dist, rng); };
     auto result = [&](double nominal, double draw) {
-      const double v = Apply(e.op, nominal, draw);
+      const double v = model::ApplyDraw(e.op, nominal, draw);
       return non_negative ? std::max(v, 0.0) : v;
     };
     switch (e.target) {

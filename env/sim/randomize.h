@@ -77,7 +77,7 @@ enum class RandTarget {
   kActionNoise,
   kObservationNoise,
 };
-enum class RandOp { kScale, kOffset, kValue };
+using RandOp = model::DrawOp;  // scale, offset or value (the spec draws' too)
 
 struct RandEntry {
   RandTarget target = RandTarget::kMass;

@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace YAML {
 class Node;
@@ -46,5 +47,39 @@ Distribution ReadDistribution(const std::string& source, const YAML::Node& node,
                               const std::string& key);
 // (distribution) => its YAML flow form, read back to the same numbers
 std::string WriteDistribution(const Distribution& dist);
+
+// How a draw changes a nominal value: scale (nominal * draw), offset (nominal + draw) or value
+// (the draw itself). The env's randomize entries and the spec draws both use it.
+enum class DrawOp { kScale, kOffset, kValue };
+// (op) => "scale", "offset" or "value"
+const char* DrawOpName(DrawOp op);
+// (op, nominal, draw) => the drawn quantity
+double ApplyDraw(DrawOp op, double nominal, double draw);
+
+// One draw entry's body, as both files write it:
+//   {scale|offset|value: DISTRIBUTION, NAMES_KEY: [name, ...], shared: true|false}
+struct DrawEntryBody {
+  DrawOp op = DrawOp::kScale;
+  Distribution dist;
+  std::vector<std::string> names;  // empty = all elements
+  bool shared = false;             // one draw for every element
+};
+// (source, the entry's node, its key path for messages ("randomize.mass"), the key of its name
+// list ("bodies", "joints", "links"; "" = none), which ops it takes, the entry's own key for the
+// op message) => the body; throws std::invalid_argument "source:line: where...: message" on a
+// key that is unknown, an op it does not take, no op or two, a bad distribution, an empty list,
+// a name given twice, or a shared flag that is not true or false
+struct DrawOpsAllowed {
+  bool scale = true, offset = true, value = true;
+};
+DrawEntryBody ReadDrawEntry(const std::string& source, const YAML::Node& node,
+                            const std::string& where, const std::string& names_key,
+                            DrawOpsAllowed allowed, const std::string& owner);
+
+// YAML field readers with the one error form "source:line: message" (std::invalid_argument)
+[[noreturn]] void YamlFail(const std::string& source, const YAML::Node& node,
+                           const std::string& message);
+// (source, node, key) => a finite number, else "KEY must be a finite number"
+double YamlNumber(const std::string& source, const YAML::Node& node, const std::string& key);
 
 }  // namespace armenv::model

@@ -11,11 +11,6 @@
 namespace armenv::model {
 namespace {
 
-[[noreturn]] void Fail(const std::string& source, const YAML::Node& node,
-                       const std::string& message) {
-  throw std::invalid_argument(source + ":" + std::to_string(node.Mark().line + 1) + ": " + message);
-}
-
 struct TargetKey {
   SpecDrawTarget target;
   const char* key;
@@ -35,12 +30,6 @@ const TargetKey& Key(SpecDrawTarget t) {
   return kKeys[0];
 }
 
-double Apply(SpecDrawOp op, double nominal, double draw) {
-  return op == SpecDrawOp::kScale    ? nominal * draw
-         : op == SpecDrawOp::kOffset ? nominal + draw
-                                     : draw;
-}
-
 bool HasSize(const ShapeSpec& s) { return s.kind != ShapeKind::kInertial; }
 
 }  // namespace
@@ -57,7 +46,7 @@ SpecDraws ParseSpecDraws(const std::string& text, const std::string& source) {
   out.source = source;
   if (!root || root.IsNull()) return out;
   if (!root.IsMap())
-    Fail(source, root, "expected a map of draws (dh_a, dh_d, shape_size, density)");
+    YamlFail(source, root, "expected a map of draws (dh_a, dh_d, shape_size, density)");
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();
     const TargetKey* tk = nullptr;
@@ -65,40 +54,16 @@ SpecDraws ParseSpecDraws(const std::string& text, const std::string& source) {
       if (key == k.key) tk = &k;
     }
     if (!tk)
-      Fail(source, it->first, "unknown key '" + key + "' (known: dh_a, dh_d, shape_size, density)");
-    const YAML::Node v = it->second;
-    if (!v.IsMap()) Fail(source, v, key + " must be a map");
+      YamlFail(source, it->first,
+               "unknown key '" + key + "' (known: dh_a, dh_d, shape_size, density)");
     SpecDrawEntry e;
     e.target = tk->target;
     e.line = it->first.Mark().line + 1;
-    int ops = 0;
-    for (auto k = v.begin(); k != v.end(); ++k) {
-      const std::string sub = k->first.Scalar();
-      const std::string at = key + "." + sub;
-      if (sub == "scale" || sub == "offset" || sub == "value") {
-        ++ops;
-        e.op = sub == "scale"    ? SpecDrawOp::kScale
-               : sub == "offset" ? SpecDrawOp::kOffset
-                                 : SpecDrawOp::kValue;
-        e.dist = ReadDistribution(source, k->second, at);
-      } else if (sub == tk->elements) {
-        if (!k->second.IsSequence() || k->second.size() == 0) {
-          Fail(source, k->second, at + " must be a non-empty list of names");
-        }
-        const YAML::Node list = k->second;
-        for (const auto& n : list) {
-          if (!n.IsScalar()) Fail(source, n, at + " must be a list of names");
-          e.names.push_back(n.Scalar());
-        }
-      } else if (sub == "shared") {
-        const std::string s = k->second.IsScalar() ? k->second.Scalar() : "";
-        if (s != "true" && s != "false") Fail(source, k->second, at + " must be true or false");
-        e.shared = s == "true";
-      } else {
-        Fail(source, k->first, "unknown key '" + at + "'");
-      }
-    }
-    if (ops != 1) Fail(source, v, key + ": exactly one of scale, offset, value");
+    const DrawEntryBody body = ReadDrawEntry(source, it->second, key, tk->elements, {}, key);
+    e.op = body.op;
+    e.dist = body.dist;
+    e.names = body.names;
+    e.shared = body.shared;
     out.entries.push_back(e);
   }
   std::stable_sort(
@@ -167,7 +132,7 @@ RobotSpec DrawSpec(const RobotSpec& spec, const SpecDraws& draws, uint64_t seed,
                                  (e.target == SpecDrawTarget::kDhA ? "a" : "d");
         double& v = e.target == SpecDrawTarget::kDhA ? dh.a : dh.d;
         const double nominal = v;
-        v = Apply(e.op, nominal, x);
+        v = ApplyDraw(e.op, nominal, x);
         // a length may be negative in DH (a direction); only a nominal zero stays zero-able
         if (!std::isfinite(v)) throw std::invalid_argument(where + ": " + what + " not finite");
         (void)nominal;
@@ -181,7 +146,7 @@ RobotSpec DrawSpec(const RobotSpec& spec, const SpecDraws& draws, uint64_t seed,
         const std::string what =
             "links[" + std::to_string(i) + "].shapes[" + std::to_string(s) + "]";
         if (e.target == SpecDrawTarget::kShapeSize) {
-          const double k = positive(Apply(e.op, 1.0, x), 1.0, what + ".size_scale");
+          const double k = positive(ApplyDraw(e.op, 1.0, x), 1.0, what + ".size_scale");
           shape.radius *= k;
           shape.height *= k;
           shape.size *= k;
@@ -189,10 +154,10 @@ RobotSpec DrawSpec(const RobotSpec& spec, const SpecDraws& draws, uint64_t seed,
           if (drawn) drawn->emplace_back(what + ".size_scale", k);
         } else if (shape.density) {
           shape.density =
-              positive(Apply(e.op, *shape.density, x), *shape.density, what + ".density");
+              positive(ApplyDraw(e.op, *shape.density, x), *shape.density, what + ".density");
           if (drawn) drawn->emplace_back(what + ".density", *shape.density);
         } else if (shape.mass) {
-          shape.mass = positive(Apply(e.op, *shape.mass, x), *shape.mass, what + ".mass");
+          shape.mass = positive(ApplyDraw(e.op, *shape.mass, x), *shape.mass, what + ".mass");
           if (drawn) drawn->emplace_back(what + ".mass", *shape.mass);
         }
       }

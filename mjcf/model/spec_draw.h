@@ -29,7 +29,7 @@
 namespace armenv::model {
 
 enum class SpecDrawTarget { kDhA, kDhD, kShapeSize, kDensity };
-enum class SpecDrawOp { kScale, kOffset, kValue };
+using SpecDrawOp = DrawOp;  // scale, offset or value (distribution.h)
 
 struct SpecDrawEntry {
   SpecDrawTarget target = SpecDrawTarget::kDhA;

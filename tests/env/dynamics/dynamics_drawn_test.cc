@@ -152,6 +152,22 @@ TEST(DynamicsDrawn, BadDrawsNameTheirLine) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("must be > 0"), std::string::npos) << e.what();
   }
+  // the entry body is the env's randomize reader (model::ReadDrawEntry): the same messages
+  auto expect_error = [](const std::string& yaml, const std::string& needle) {
+    try {
+      (void)model::ParseSpecDraws(yaml, "d.yaml");
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error("dh_a: {scale: {uniform: [1, 2]}, joints: [j1, j1]}\n",
+               "d.yaml:1: dh_a.joints: 'j1' given twice");
+  expect_error("density: {scale: {uniform: [1, 2]}, joints: [j1]}\n",
+               "unknown key 'density.joints'");
+  expect_error("dh_d: {joints: [j1]}\n", "d.yaml:1: dh_d: exactly one of scale, offset, value");
+  expect_error("shape_size: {scale: {uniform: [1, 2]}, links: []}\n",
+               "shape_size.links must be a non-empty list of names");
 }
 
 }  // namespace

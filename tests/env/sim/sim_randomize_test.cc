@@ -340,6 +340,12 @@ TEST(SimRandomize, TheSectionRoundTripsAndBadEntriesNameTheirLine) {
                "unknown observation field 'qpoz'");
   expect_error("randomize:\n  mass: {scale: {uniform: [1, 2]}, value: {uniform: [1, 2]}}\n",
                "exactly one of scale, offset, value");
+  expect_error("randomize:\n  mass: {scale: {uniform: [1, 2]}, bodies: [link2, link2]}\n",
+               "randomize.yaml:2: randomize.mass.bodies: 'link2' given twice");
+  expect_error("randomize:\n  mass: {scale: {uniform: [1, 2]}, joints: [j1]}\n",
+               "unknown key 'randomize.mass.joints'");
+  expect_error("randomize:\n  gravity: {offset: {uniform: [0, 1]}, shared: maybe}\n",
+               "randomize.gravity.shared must be true or false");
 }
 
 }  // namespace

@@ -24,26 +24,14 @@
 #include "env/net/server.h"
 #include "env/net/sim_backend.h"
 #include "env/net/wire.h"
+#include "tests/bench/net_bench_common.h"
 
 namespace {
 
 using namespace armenv;
-
-std::string Url() {
-  const char* u = std::getenv("ARMENV_BENCH_URL");
-  return u ? u : "memq://";
-}
-
-std::shared_ptr<const sim::ArmModel> Arm() {
-  static auto arm = [] {
-    std::string path = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
-    if (std::getenv("ARMENV_BENCH_MODEL")) path = std::getenv("ARMENV_BENCH_MODEL");
-    sim::EnvConfig config;
-    config.max_episode_steps = 1 << 30;
-    return sim::ArmModel::Load(path, "", config);
-  }();
-  return arm;
-}
+using bench::Arm;
+using bench::Median;
+using bench::Url;
 
 // a raw LCM ping of an n-env step request's size answered by a pong of its reply's size, on
 // one transport (which the protocol may share)
@@ -107,12 +95,6 @@ void ProtocolStep(benchmark::State& state) {
     benchmark::DoNotOptimize(client.Step(ids, net::kModeTorque, actions));
   }
   state.SetItemsProcessed(state.iterations() * n);
-}
-
-// (samples) => their median
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
 }
 
 void PairedOverhead(benchmark::State& state) {

@@ -27,29 +27,17 @@
 #include "env/net/pool.h"
 #include "env/net/server.h"
 #include "env/net/sim_backend.h"
+#include "tests/bench/net_bench_common.h"
 
 namespace {
 
 using namespace armenv;
+using bench::Arm;
+using bench::Median;
+using bench::Url;
 
 constexpr int kEnvs = 16;
 constexpr int kBatch = kEnvs / 2;
-
-std::string Url() {
-  const char* u = std::getenv("ARMENV_BENCH_URL");
-  return u ? u : "memq://";
-}
-
-std::shared_ptr<const sim::ArmModel> Arm() {
-  static auto arm = [] {
-    std::string path = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
-    if (std::getenv("ARMENV_BENCH_MODEL")) path = std::getenv("ARMENV_BENCH_MODEL");
-    sim::EnvConfig config;
-    config.max_episode_steps = 1 << 30;
-    return sim::ArmModel::Load(path, "", config);
-  }();
-  return arm;
-}
 
 // `count` servers of `envs` each, named benchN, each serving on its own thread and socket
 class Servers {
@@ -157,12 +145,6 @@ void PoolAsync(benchmark::State& state) {
   }
   while (pool.in_flight() > 0) pool.Recv();
   state.SetItemsProcessed(state.iterations() * kBatch);
-}
-
-// (samples) => their median
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
 }
 
 // the three set-ups side by side, interleaved in every iteration (the same machine state for

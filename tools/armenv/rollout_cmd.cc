@@ -69,7 +69,8 @@ int RunRollout(int argc, char** argv, int first) {
   long long seed = 0;
   armenv::cli::FlagParser flags(
       "armenv rollout",
-      "armenv rollout --model MJCF [--controllers YAML] [--config ENV.yaml] --envs N "
+      "armenv rollout --model MJCF [--controllers YAML] [--config ENV.yaml] [--randomize FILE] "
+      "--envs N "
       "--episodes E --threads T --policy random|zero|pid-steps|actions:FILE|python:TARGET|"
       "ppo:CKPT --seed S --out FILE.h5|DIR [--format armenv|robomimic|minari] [--camera WxH] "
       "[--compression gzip[:L]|none] [--shard I/N] [--quiet]\n"

@@ -44,7 +44,7 @@ extern "C" void OnStopSignal(int) { g_stop.store(true); }
 
 int RunServe(int argc, char** argv, int first) {
   armenv::cli::EnvFlags env;
-  std::string url, name, camera_size, auth_key_file, randomize;
+  std::string url, name, camera_size, auth_key_file;
   std::string camera = armenv::render::kCameraReach;
   // the batch's worker threads; 0 = the machine's cores (at most --envs)
   int envs = 1, threads = 0, max_clients = 1024;
@@ -87,9 +87,6 @@ int RunServe(int argc, char** argv, int first) {
   flags.AddString("camera", &camera,
                   "camera of the images: reach (fixed view of the workspace, default), pose "
                   "(frames the arm as it moves) or a camera of the MJCF");
-  flags.AddString("randomize", &randomize,
-                  "randomisation file (the env config's randomize section, README "
-                  "\"Randomisation\"); replaces the config's section");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (env.model.empty()) return flags.UsageError("--model is required");
@@ -125,14 +122,6 @@ int RunServe(int argc, char** argv, int first) {
   sim::EnvConfig config;
   if (std::string e = armenv::cli::ResolveEnvConfig(env, &config); !e.empty()) {
     return flags.UsageError(e);
-  }
-  if (!randomize.empty()) {
-    try {
-      config.randomize = sim::LoadRandomizeFile(randomize);
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "armenv serve: %s\n", e.what());
-      return armenv::cli::kExitInvalidInput;
-    }
   }
   auto arm = sim::ArmModel::Load(env.model, env.controllers, config);
   for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -1,5 +1,6 @@
 // The flags every command that builds envs shares (armenv rollout, armenv serve): the model,
-// its gains, the env config file and the command-line overrides of that config.
+// its gains, the env config file and the command-line overrides of that config (task, episode
+// length, the randomisation file).
 //
 //   EnvFlags env;
 //   AddEnvFlags(&flags, &env);
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "env/sim/env_config.h"
+#include "env/sim/randomize.h"
 #include "tools/common/flags.h"
 
 namespace armenv::cli {
@@ -21,10 +23,12 @@ struct EnvFlags {
   std::string config;              // env config YAML, "" = defaults
   std::string task;                // "" = the config's
   int max_episode_steps = kUnset;  // kUnset = the config's; given, it must be > 0
+  std::string randomize;           // randomisation file, "" = the config's randomize section
   static constexpr int kUnset = -2147483647 - 1;
 };
 
-// (parser, destination) => --model, --controllers, --config, --task, --max-episode-steps added
+// (parser, destination) => --model, --controllers, --config, --task, --max-episode-steps,
+// --randomize added
 inline void AddEnvFlags(FlagParser* flags, EnvFlags* env) {
   flags->AddString("model", &env->model, "MJCF file (required)");
   flags->AddString(
@@ -34,11 +38,15 @@ inline void AddEnvFlags(FlagParser* flags, EnvFlags* env) {
   flags->AddString("task", &env->task, "override the config's task: none | reach | track");
   flags->AddInt("max-episode-steps", &env->max_episode_steps,
                 "override the config's max_episode_steps (> 0)");
+  flags->AddString("randomize", &env->randomize,
+                   "randomisation file (the env config's randomize section, README "
+                   "\"Randomisation\"); replaces the config's section");
 }
 
 // (parsed flags) => *config loaded from --config with the overrides applied; returns "" or the
-// usage error to report (--model missing, unknown --task). A bad config file throws as
-// sim::LoadEnvConfigFile does (an input error naming the file, line and field).
+// usage error to report (--model missing, unknown --task). A bad config or randomisation file
+// throws as sim::LoadEnvConfigFile / sim::LoadRandomizeFile do (std::invalid_argument naming the
+// file, line and field: an input error).
 inline std::string ResolveEnvConfig(const EnvFlags& env, sim::EnvConfig* config) {
   if (env.model.empty()) return "--model is required";
   *config = env.config.empty() ? sim::EnvConfig() : sim::LoadEnvConfigFile(env.config);
@@ -52,6 +60,7 @@ inline std::string ResolveEnvConfig(const EnvFlags& env, sim::EnvConfig* config)
     }
     config->max_episode_steps = env.max_episode_steps;
   }
+  if (!env.randomize.empty()) config->randomize = sim::LoadRandomizeFile(env.randomize);
   return "";
 }
 

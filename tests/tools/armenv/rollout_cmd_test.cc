@@ -1,6 +1,7 @@
 // `armenv rollout` end to end: --shard and `rollout merge` give the file of one process (every
 // dataset byte for byte), the progress line on stderr when it is not a terminal and none with
-// --quiet, and exit code 2 with one line for each bad flag.
+// --quiet, --randomize FILE gives the file of a config with that randomize section, and exit
+// code 2 with one line for each bad flag (1 for a bad input file).
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sys/wait.h>
@@ -106,6 +107,43 @@ TEST(RolloutCommand, ProgressLinesUnlessQuiet) {
   r = RunCommand(kRollout + " --quiet --out " + TempPath("q.h5"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("armenv rollout:"), std::string::npos) << r.err;
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+TEST(RolloutCommand, RandomizeFileEqualsTheConfigSection) {
+  const std::string draws =
+      "mass: {scale: {uniform: [0.8, 1.2]}, bodies: [link2]}\n"
+      "damping: {scale: {log_uniform: [0.5, 2]}}\n";
+  const std::string file = TempPath("draws.yaml"), config = TempPath("draws_config.yaml");
+  WriteText(file, draws);
+  WriteText(config,
+            "randomize:\n  mass: {scale: {uniform: [0.8, 1.2]}, bodies: [link2]}\n"
+            "  damping: {scale: {log_uniform: [0.5, 2]}}\n");
+  const std::string by_flag = TempPath("by_flag.h5"), by_config = TempPath("by_config.h5"),
+                    nominal = TempPath("nominal.h5");
+  Result r = RunCommand(kRollout + " --quiet --randomize " + file + " --out " + by_flag);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCommand(kRollout + " --quiet --config " + config + " --out " + by_config);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCommand(kRollout + " --quiet --out " + nominal);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto flag_sets = Datasets(by_flag), config_sets = Datasets(by_config);
+  ASSERT_FALSE(flag_sets.empty());
+  EXPECT_EQ(flag_sets, config_sets);
+  // and the draws acted: the trajectories differ from the nominal arm's
+  EXPECT_NE(flag_sets, Datasets(nominal));
+  // a bad file: one line naming it and its line, exit 1
+  WriteText(file, "mass: {scale: {uniform: [0.8, 1.2]}}\nmas: {scale: {uniform: [1, 2]}}\n");
+  r = RunCommand(kRollout + " --quiet --randomize " + file + " --out " + TempPath("bad.h5"));
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find(file + ":2: unknown key 'randomize.mas'"), std::string::npos) << r.err;
+  r = RunCommand(kRollout + " --quiet --randomize /nonexistent.yaml --out " + TempPath("bad.h5"));
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent.yaml"), std::string::npos) << r.err;
 }
 
 TEST(RolloutCommand, BadFlagsExitTwoWithOneLine) {

@@ -89,6 +89,13 @@ add_test(NAME vocabulary_py
 set_tests_properties(vocabulary_py PROPERTIES
   LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
+# scripts/agents/plot_curves.py (several runs' learning curves in one PNG; skips without
+# python3-matplotlib)
+add_test(NAME plot_curves_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_plot_curves.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_curves_py PROPERTIES LABELS unit)
+
 # the subfolders come last: they use every helper defined above
 foreach(area base mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

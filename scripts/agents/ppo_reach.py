@@ -49,6 +49,10 @@ POLICIES = ("cylindrical", "cartesian", "delta", "residual", "absolute")
 DEFAULT_SCALE = {"cylindrical": 0.2, "cartesian": 0.2, "delta": 0.25, "residual": 0.25,
                  "absolute": 0.25}
 TOOL_MOVES = ("cylindrical", "cartesian")  # policies whose action is a tool move (3 values)
+# the training flags a checkpoint records
+TRAIN_SETTINGS = ("total_steps", "num_steps", "epochs", "minibatches", "lr", "gamma", "lam",
+                  "clip", "ent_coef", "vf_coef", "max_grad_norm", "success_bonus",
+                  "env_reward_weight", "progress_reward", "log_std_min", "log_std_init")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -318,6 +322,8 @@ def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
                 "action_high": lay.high, "train_seed": args.seed,
                 "train_envs": getattr(args, "train_envs", None), "policy": args.policy,
                 "delta_scale": args.delta_scale, "features": args.features, "env_steps": steps,
+                # how it was trained (for the record; evaluation needs none of it)
+                "train_settings": {k: getattr(args, k) for k in TRAIN_SETTINGS},
                 "train_targets": np.asarray(targets, dtype=np.float64).reshape(-1, 3)},
                path + ".tmp")
     os.replace(path + ".tmp", path)
@@ -674,9 +680,11 @@ def main():
     p.add_argument("--env-reward-weight", type=float, default=1.0,
                    help="the env's own reward (-distance - control cost) counts this much in the "
                    "learner's reward")
-    p.add_argument("--progress-reward", type=float, default=0.0,
+    p.add_argument("--progress-reward", type=float, default=None,
                    help="added to the env's reward per metre the tool came closer to the target "
-                   "in the step (negative when it moved away)")
+                   "in the step (negative when it moved away); default 20 for the tool-move "
+                   "policies (without it seeds 2 and 3 reached 0.43 and 0.48 after 1M steps), "
+                   "0 for the joint policies")
     p.add_argument("--log-std-min", type=float, default=None,
                    help="a floor on the log standard deviation while training, so it keeps "
                    "exploring (default -1.2 for the tool-move policies: without it the std fell "
@@ -701,6 +709,8 @@ def main():
         args.log_std_min = -1.2
     if args.log_std_init is None:
         args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
+    if args.progress_reward is None:
+        args.progress_reward = 20.0 if args.policy in TOOL_MOVES else 0.0
     if args.delta_scale is None:
         args.delta_scale = DEFAULT_SCALE[args.policy]
     if not args.delta_scale > 0:

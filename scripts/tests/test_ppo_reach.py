@@ -355,6 +355,10 @@ def test_smoke_train_then_eval(server, tmp_path):
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     c = torch.load(ckpt)
+    # the checkpoint records how it was trained: the defaults of the tool-move policy
+    t = c["train_settings"]
+    assert t["progress_reward"] == 20.0 and t["log_std_min"] == -1.2, t
+    assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 10.0, t
     with h5py.File(data, "r") as f:
         fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
         hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}

@@ -682,9 +682,9 @@ def main():
                    "learner's reward")
     p.add_argument("--progress-reward", type=float, default=None,
                    help="added to the env's reward per metre the tool came closer to the target "
-                   "in the step (negative when it moved away); default 40 for the tool-move "
-                   "policies (without it seeds 2 and 3 reached 0.43 and 0.48 after 1M steps, "
-                   "at 20 seed 4 reached 0.79), 0 for the joint policies")
+                   "in the step (negative when it moved away); default 20 for the tool-move "
+                   "policies (without it seeds 2 and 3 reached 0.43 and 0.48 after 1M steps; 40 "
+                   "did better on 7 seeds, README), 0 for the joint policies")
     p.add_argument("--log-std-min", type=float, default=None,
                    help="a floor on the log standard deviation while training, so it keeps "
                    "exploring (default -1.2 for the tool-move policies: without it the std fell "
@@ -710,7 +710,7 @@ def main():
     if args.log_std_init is None:
         args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
     if args.progress_reward is None:
-        args.progress_reward = 40.0 if args.policy in TOOL_MOVES else 0.0
+        args.progress_reward = 20.0 if args.policy in TOOL_MOVES else 0.0
     if args.delta_scale is None:
         args.delta_scale = DEFAULT_SCALE[args.policy]
     if not args.delta_scale > 0:

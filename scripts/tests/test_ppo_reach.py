@@ -357,7 +357,7 @@ def test_smoke_train_then_eval(server, tmp_path):
     c = torch.load(ckpt)
     # the checkpoint records how it was trained: the defaults of the tool-move policy
     t = c["train_settings"]
-    assert t["progress_reward"] == 40.0 and t["log_std_min"] == -1.2, t
+    assert t["progress_reward"] == 20.0 and t["log_std_min"] == -1.2, t
     assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 10.0, t
     with h5py.File(data, "r") as f:
         fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]

@@ -41,6 +41,21 @@ std::vector<std::string> SplitNames(const std::string& text) {
   return out;
 }
 
+// (built-in policy) => the wire mode its actions are in (position targets or torques)
+int8_t WireMode(armenv::sim::BuiltinPolicy builtin) {
+  return armenv::sim::BuiltinPolicyMode(builtin) == armenv::sim::ActionMode::kPosition
+             ? net::kModePosition
+             : net::kModeTorque;
+}
+
+// (server spec, wire mode) => the mode's index in the spec's mode lists, or -1 if not served
+int ModeIndex(const armenv_msgs::spec_reply_t& spec, int8_t mode) {
+  for (int m = 0; m < spec.num_modes; ++m) {
+    if (spec.mode_ids[m] == mode) return m;
+  }
+  return -1;
+}
+
 // armenv agent --pool: the envs over every server heard (or --servers), each step scattered to
 // all at once; with --batch-size B < N, asynchronous (send / recv B envs at a time). Prints the
 // per-server envs, requests, env steps (the pool's and the server's own count), round trips.
@@ -49,13 +64,8 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
   net::LcmTransport lcm(url);
   net::Pool pool(&lcm, options);
   const auto& spec = pool.spec();
-  const int8_t mode = armenv::sim::BuiltinPolicyMode(builtin) == armenv::sim::ActionMode::kPosition
-                          ? net::kModePosition
-                          : net::kModeTorque;
-  int mode_index = -1;
-  for (int m = 0; m < spec.num_modes; ++m) {
-    if (spec.mode_ids[m] == mode) mode_index = m;
-  }
+  const int8_t mode = WireMode(builtin);
+  const int mode_index = ModeIndex(spec, mode);
   if (mode_index < 0) {
     std::fprintf(stderr, "armenv agent: the pool's servers have no %s mode\n",
                  mode == net::kModePosition ? "position" : "torque");
@@ -267,13 +277,8 @@ int RunAgent(int argc, char** argv, int first) {
     return kExitInvalidInput;
   }
   // the policy's mode and bounds
-  const int8_t mode = armenv::sim::BuiltinPolicyMode(builtin) == armenv::sim::ActionMode::kPosition
-                          ? net::kModePosition
-                          : net::kModeTorque;
-  int mode_index = -1;
-  for (int m = 0; m < spec.num_modes; ++m) {
-    if (spec.mode_ids[m] == mode) mode_index = m;
-  }
+  const int8_t mode = WireMode(builtin);
+  const int mode_index = ModeIndex(spec, mode);
   if ((images || !save_image.empty()) && spec.image_width == 0) {
     std::fprintf(stderr,
                  "armenv agent: server '%s' has no camera (start it with --camera-size WxH)\n",

@@ -62,7 +62,7 @@ if /usr/bin/python3 -c "import torch" 2>/dev/null; then
   /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \
     --total-steps "${ARMENV_DEMO_PPO_STEPS:-65536}" --log-every 4 --out "$OUT/ppo" --seed 1
   /usr/bin/python3 "$ROOT/scripts/agents/ppo_reach.py" --server ppodemo \
-    --eval "$OUT/ppo/ppo_reach.pt" --episodes 32 --seed 1000
+    --eval "$OUT/ppo/ppo_reach.npz" --episodes 32 --seed 1000
   echo "demo: learning curve $OUT/ppo/ppo_reach_curve.png"
   kill -TERM $SERVER
   wait $SERVER

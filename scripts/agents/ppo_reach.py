@@ -16,13 +16,15 @@ whose action is ignored; those steps are masked out of the training data.
         --controllers scripts/agents/ppo_reach_controllers.yaml \\
         --envs 16 --task reach --name reach &
     ppo_reach.py --server reach --total-steps 1000000 --out build/ppo
-    ppo_reach.py --server reach --eval build/ppo/ppo_reach.pt --episodes 100 --seed 7
+    ppo_reach.py --server reach --eval build/ppo/ppo_reach.npz --episodes 100 --seed 7
 """
 import csv
+import json
 import math
 import os
 import sys
 import time
+import zipfile
 
 import numpy as np
 
@@ -43,8 +45,17 @@ from armenv_client import VectorArmEnv  # noqa: E402
 from armenv_client.env import HAVE_GYMNASIUM  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CHECKPOINT_VERSION = 3
-READABLE_VERSIONS = (2, 3)  # version 2: no chain (not --policy cartesian)
+# version 4: a NumPy .npz archive (arrays only, read with allow_pickle=False) holding the
+# networks' tensors, the observation statistics and the arrays below, and one JSON document
+# with the rest: a format that cannot hold code. Versions 2 and 3 were torch.save pickles, which
+# run code on load (torch 1.13's weights_only unpickler is not a boundary to rely on), and are
+# refused.
+CHECKPOINT_VERSION = 4
+READABLE_VERSIONS = (4,)
+# the checkpoint's keys that hold arrays (float64 arrays in the archive)
+ARRAY_KEYS = ("action_low", "action_high", "train_targets")
+# the most a checkpoint's archive may unpack to, bytes (the networks are a few MB)
+CHECKPOINT_MAX_BYTES = 256 << 20
 POLICIES = ("cylindrical", "cartesian", "delta", "residual", "absolute")
 DEFAULT_SCALE = {"cylindrical": 0.2, "cartesian": 0.2, "delta": 0.25, "residual": 0.25,
                  "absolute": 0.25}
@@ -313,19 +324,27 @@ class Curve:
 
 
 def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
-    torch.save({"version": CHECKPOINT_VERSION, "model": net.state_dict(),
-                "obs_rms": obs_norm.rms.state(), "obs_dim": lay.obs_dim,
-                "action_dim": lay.action_dim, "policy_dim": policy_dim(lay, args.policy),
-                "hidden": args.hidden,
-                "chain": lay.chain.state() if lay.chain is not None else None,
-                "joint_names": list(lay.spec.joint_names), "action_low": lay.low,
-                "action_high": lay.high, "train_seed": args.seed,
-                "train_envs": getattr(args, "train_envs", None), "policy": args.policy,
-                "delta_scale": args.delta_scale, "features": args.features, "env_steps": steps,
-                # how it was trained (for the record; evaluation needs none of it)
-                "train_settings": {k: getattr(args, k) for k in TRAIN_SETTINGS},
-                "train_targets": np.asarray(targets, dtype=np.float64).reshape(-1, 3)},
-               path + ".tmp")
+    """(...) => `path` written atomically: an .npz of arrays (model/NAME: the state dict,
+    obs_rms/mean and /var, ARRAY_KEYS) plus meta.json (a uint8 array) with everything else."""
+    meta = {"version": CHECKPOINT_VERSION, "obs_dim": lay.obs_dim,
+            "action_dim": lay.action_dim, "policy_dim": policy_dim(lay, args.policy),
+            "hidden": args.hidden,
+            "chain": lay.chain.state() if lay.chain is not None else None,
+            "joint_names": list(lay.spec.joint_names), "train_seed": args.seed,
+            "train_envs": getattr(args, "train_envs", None), "policy": args.policy,
+            "delta_scale": args.delta_scale, "features": args.features, "env_steps": steps,
+            "obs_rms_count": float(obs_norm.rms.count),
+            # how it was trained (for the record; evaluation needs none of it)
+            "train_settings": {k: getattr(args, k) for k in TRAIN_SETTINGS}}
+    arrays = {"model/" + k: v.detach().cpu().numpy() for k, v in net.state_dict().items()}
+    arrays["obs_rms/mean"] = np.asarray(obs_norm.rms.mean, dtype=np.float64)
+    arrays["obs_rms/var"] = np.asarray(obs_norm.rms.var, dtype=np.float64)
+    arrays["action_low"] = np.asarray(lay.low, dtype=np.float64)
+    arrays["action_high"] = np.asarray(lay.high, dtype=np.float64)
+    arrays["train_targets"] = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
+    arrays["meta.json"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    with open(path + ".tmp", "wb") as f:
+        np.savez(f, **arrays)
     os.replace(path + ".tmp", path)
 
 
@@ -343,7 +362,7 @@ def train(args):
     rew_scale = RewardScaler(n, args.gamma)
     curve = Curve(args.window)
     os.makedirs(args.out, exist_ok=True)
-    ckpt = os.path.join(args.out, "ppo_reach.pt")
+    ckpt = os.path.join(args.out, "ppo_reach.npz")
     batch = n * t_len
     updates = max(1, args.total_steps // batch)
     mb_size = max(1, batch // args.minibatches)
@@ -484,21 +503,65 @@ def train(args):
 # ---------------------------------------------------------------------------------------------
 # evaluation
 
-def load_policy(path):
+def read_checkpoint(path, what="ppo_reach"):
+    """(path) => the checkpoint as a dict: meta.json's entries, "model" (the state dict as
+    tensors), "obs_rms" (mean, var, count) and ARRAY_KEYS as numpy arrays. Nothing but arrays of
+    numbers and one JSON text is read (np.load with allow_pickle=False): a pickle, such as one
+    whose __reduce__ calls exec, or a torch.save file is refused with one line, and never run."""
+    def fail(why):
+        raise SystemExit("%s: checkpoint %s: %s" % (what, path, why))
     if not os.path.isfile(path):
-        raise SystemExit("ppo_reach: checkpoint %s: no such file" % path)
+        fail("no such file" if not os.path.exists(path) else "not a regular file")
+    if not zipfile.is_zipfile(path):
+        fail("cannot be read: not a version-%d checkpoint (an .npz archive); a pickle or "
+             "torch.save file is refused, since loading one can run code: retrain it"
+             % CHECKPOINT_VERSION)
     try:
-        c = torch.load(path)
-    except Exception as e:  # a truncated or foreign file
-        raise SystemExit("ppo_reach: checkpoint %s: cannot be read: %s" % (path, e))
-    if not isinstance(c, dict) or c.get("version") not in READABLE_VERSIONS:
-        raise SystemExit("ppo_reach: checkpoint %s: not a ppo_reach checkpoint of version %s"
-                         % (path, " or ".join(str(v) for v in READABLE_VERSIONS)))
-    dim = feature_dim(c["obs_dim"], c["action_dim"], c["features"])
-    net = ActorCritic(dim, c.get("policy_dim", c["action_dim"]), c["hidden"], 0.0)
-    net.load_state_dict(c["model"])
-    norm = ObsNormalizer(dim)
-    norm.rms.load(c["obs_rms"])
+        with zipfile.ZipFile(path) as z:
+            total = sum(i.file_size for i in z.infolist())
+        if total > CHECKPOINT_MAX_BYTES:
+            fail("unpacks to %d bytes, more than the limit of %d" % (total, CHECKPOINT_MAX_BYTES))
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        meta = json.loads(bytes(arrays.pop("meta.json")).decode())
+    except SystemExit:
+        raise
+    except KeyError:
+        fail("not a ppo_reach checkpoint (no meta.json)")
+    except Exception as e:  # a truncated or foreign archive, an object array, bad JSON
+        text = str(e).strip().splitlines()
+        fail("cannot be read: %s" % (text[-1] if text else type(e).__name__))
+    if not isinstance(meta, dict) or meta.get("version") not in READABLE_VERSIONS:
+        fail("not a ppo_reach checkpoint of version %s"
+             % " or ".join(str(v) for v in READABLE_VERSIONS))
+    c = dict(meta)
+    try:
+        c["model"] = {k[len("model/"):]: torch.from_numpy(v.copy())
+                      for k, v in arrays.items() if k.startswith("model/")}
+        c["obs_rms"] = {"mean": arrays["obs_rms/mean"], "var": arrays["obs_rms/var"],
+                        "count": meta["obs_rms_count"]}
+        for k in ARRAY_KEYS:
+            c[k] = arrays[k]
+    except (KeyError, TypeError) as e:
+        fail("not a ppo_reach checkpoint (missing %s)" % e)
+    return c
+
+
+def load_policy(path):
+    c = read_checkpoint(path)
+    try:
+        dim = feature_dim(c["obs_dim"], c["action_dim"], c["features"])
+        net = ActorCritic(dim, c.get("policy_dim", c["action_dim"]), c["hidden"], 0.0)
+        net.load_state_dict(c["model"])
+        norm = ObsNormalizer(dim)
+        norm.rms.load(c["obs_rms"])
+        if norm.rms.mean.shape != (dim,) or norm.rms.var.shape != (dim,):
+            raise ValueError("observation statistics of shape %s, expected (%d,)"
+                             % (norm.rms.mean.shape, dim))
+    except (KeyError, TypeError, ValueError, RuntimeError) as e:
+        text = str(e).strip().splitlines()
+        raise SystemExit("ppo_reach: checkpoint %s: inconsistent: %s"
+                         % (path, text[0] if text else type(e).__name__))
     return net, norm, c
 
 

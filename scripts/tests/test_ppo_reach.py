@@ -322,7 +322,7 @@ def test_smoke_train_then_eval(server, tmp_path):
     assert len(losses) == 12, log  # 3072 / (4 envs x 64 steps) updates, one line each
     assert all(math.isfinite(x) for x in losses), log
     assert "trained 3072 env steps" in log, log
-    for name in ("ppo_reach.pt", "ppo_reach_curve.csv"):
+    for name in ("ppo_reach.npz", "ppo_reach_curve.csv"):
         assert os.path.getsize(os.path.join(out, name)) > 0, name
     # the curve: one row per update once an episode has ended, steps increasing
     rows = open(os.path.join(out, "ppo_reach_curve.csv")).read().split()
@@ -330,7 +330,7 @@ def test_smoke_train_then_eval(server, tmp_path):
     steps = [int(r.split(",")[0]) for r in rows[1:]]
     assert steps == sorted(steps) and steps[-1] == 3072
     # the checkpoint reloads and drives the env on targets of another seed
-    ckpt = os.path.join(out, "ppo_reach.pt")
+    ckpt = os.path.join(out, "ppo_reach.npz")
     rc, log = run(["--eval", ckpt, "--episodes", "6", "--seed", "11"], 300)
     assert rc == 0, log
     m = re.search(r"^success rate (\d\.\d+) over 6 episodes$", log, re.M)
@@ -354,7 +354,7 @@ def test_smoke_train_then_eval(server, tmp_path):
                         "--policy", "ppo:" + ckpt, "--seed", "5", "--out", data, "--quiet"],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
-    c = torch.load(ckpt)
+    c = ppo_reach.read_checkpoint(ckpt)
     # the checkpoint records how it was trained: the defaults of the tool-move policy
     t = c["train_settings"]
     assert t["progress_reward"] == 20.0 and t["log_std_min"] == -1.2, t
@@ -412,3 +412,90 @@ def test_scripted_ik_matches_the_servers_kinematics_and_reaches(server):
     assert m and float(m.group(1)) < 1e-9, log  # the MJCF chain is the server's arm
     m = re.search(r"^success rate (\d\.\d+) over 4 episodes$", log, re.M)
     assert m and 0.0 <= float(m.group(1)) <= 1.0, log
+
+
+def _fake_layout(obs_dim=21, action_dim=5):
+    from types import SimpleNamespace
+    return SimpleNamespace(obs_dim=obs_dim, action_dim=action_dim, chain=None,
+                           spec=SimpleNamespace(joint_names=["j%d" % k for k in range(action_dim)]),
+                           low=-np.arange(1.0, action_dim + 1), high=np.arange(1.0, action_dim + 1))
+
+
+def _fake_args(**kw):
+    from types import SimpleNamespace
+    a = {k: 0.5 for k in ppo_reach.TRAIN_SETTINGS}
+    a.update(seed=3, hidden=8, policy="delta", delta_scale=0.25, features="obs", train_envs=4)
+    a.update(kw)
+    return SimpleNamespace(**a)
+
+
+def test_checkpoint_round_trip_without_pickle(tmp_path):
+    # (issue 29.1) a checkpoint is an .npz of numbers plus JSON: saved and read back equal
+    lay, args = _fake_layout(), _fake_args()
+    dim = ppo_reach.feature_dim(lay.obs_dim, lay.action_dim, args.features)
+    net = ppo_reach.ActorCritic(dim, lay.action_dim, args.hidden, -0.5)
+    norm = ppo_reach.ObsNormalizer(dim)
+    norm.rms.mean = np.linspace(-1, 1, dim)
+    path = str(tmp_path / "c.npz")
+    ppo_reach.save_checkpoint(path, net, norm, lay, args, [[0.1, 0.2, 0.3]], 1234)
+    net2, norm2, c = ppo_reach.load_policy(path)
+    assert c["version"] == ppo_reach.CHECKPOINT_VERSION and c["env_steps"] == 1234
+    np.testing.assert_array_equal(norm2.rms.mean, norm.rms.mean)
+    np.testing.assert_array_equal(c["action_low"], lay.low)
+    np.testing.assert_array_equal(c["train_targets"], [[0.1, 0.2, 0.3]])
+    for k, v in net.state_dict().items():
+        assert torch.equal(v, net2.state_dict()[k]), k
+    # every member of the archive is a plain array: nothing needs the unpickler
+    with np.load(path, allow_pickle=False) as z:
+        assert all(z[k].dtype != object for k in z.files)
+
+
+class _Payload:
+    """A pickle that runs code on load (its __reduce__ calls exec): what issue 29.1 reproduced."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (exec, ("open(%r, 'w').write('ran')" % self.marker,))
+
+
+def test_checkpoint_that_runs_code_is_refused_and_never_run(tmp_path):
+    import pickle
+    marker = str(tmp_path / "ran")
+    payloads = {}
+    with open(tmp_path / "raw.pkl", "wb") as f:
+        pickle.dump(_Payload(marker), f)
+    payloads["raw pickle"] = str(tmp_path / "raw.pkl")
+    torch.save({"version": 4, "model": _Payload(marker)}, str(tmp_path / "zip.pt"))
+    payloads["torch.save zip"] = str(tmp_path / "zip.pt")
+    np.savez(str(tmp_path / "obj.npz"), **{"meta.json": np.array([_Payload(marker)],
+                                                                  dtype=object)})
+    payloads["npz object array"] = str(tmp_path / "obj.npz")
+    for what, path in payloads.items():
+        with pytest.raises(SystemExit) as e:
+            ppo_reach.load_policy(path)
+        msg = str(e.value)
+        assert path in msg and "\n" not in msg, (what, msg)
+        assert not os.path.exists(marker), "%s ran its payload" % what
+    # the same through the command line (--eval reads the checkpoint before any server)
+    p = subprocess.run(PPO + ["--eval", payloads["torch.save zip"], "--episodes", "1"],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0 and "checkpoint" in p.stderr + p.stdout, p.stdout + p.stderr
+    assert not os.path.exists(marker)
+
+
+def test_checkpoint_with_inconsistent_arrays_is_one_line(tmp_path):
+    lay, args = _fake_layout(), _fake_args()
+    dim = ppo_reach.feature_dim(lay.obs_dim, lay.action_dim, args.features)
+    net = ppo_reach.ActorCritic(dim, lay.action_dim, args.hidden, -0.5)
+    path = str(tmp_path / "c.npz")
+    ppo_reach.save_checkpoint(path, net, ppo_reach.ObsNormalizer(dim), lay, args, [], 1)
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["obs_rms/mean"] = np.zeros(3)
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
+    with pytest.raises(SystemExit) as e:
+        ppo_reach.load_policy(path)
+    assert "inconsistent" in str(e.value), str(e.value)

@@ -18,12 +18,14 @@
 
 namespace armenv::net {
 
-// one action mode the backend offers and its per-joint bounds
+// one action mode the backend offers, its length and bounds
 struct ModeSpec {
   int8_t id = 0;             // base/vocab's ActionMode as on the wire (step_request_t::MODE_*)
-  std::string name;          // "torque", "position", "normalized_torque", "normalized_position"
-  std::vector<double> low;   // lower bound (action_dim)
-  std::vector<double> high;  // upper bound (action_dim)
+  std::string name;          // "torque", "position", ..., "ee_delta_pos", ...
+  std::vector<double> low;   // lower bound (the mode's length: num_joints, 3 or 6)
+  std::vector<double> high;  // upper bound (the mode's length)
+  std::string unit;          // what a value means ("rad|m", "1 = ee_step m", ...)
+  int size() const { return static_cast<int>(low.size()); }
 };
 
 // everything spec_reply_t carries about the env (the server adds its name, hash and limits);
@@ -42,7 +44,19 @@ struct EnvSpec {
   std::vector<double> velocity_limit;    // rad/s or m/s, 0 = none (num_joints)
   std::vector<double> effort_limit;      // N·m or N (num_joints)
   std::vector<ModeSpec> modes;
-  int action_dim = 0;
+  int action_dim = 0;  // the joint modes' length (num_joints); each mode's is ModeSpec::size
+  // the Cartesian modes' scales: m and rad per env step at |a| = 1, the ee_pos box (m)
+  double ee_step = 0;
+  double ee_rot_step = 0;
+  double workspace_low[3] = {0, 0, 0};
+  double workspace_high[3] = {0, 0, 0};
+  // (wire mode) => its spec, or nullptr when the backend does not offer it
+  const ModeSpec* FindMode(int8_t id) const {
+    for (const ModeSpec& m : modes) {
+      if (m.id == id) return &m;
+    }
+    return nullptr;
+  }
   int obs_dim = 0;                         // observation.size
   sim::ObservationSpec observation;        // fields with offsets, sizes, bounds (obs_dim in all)
   std::vector<std::string> reset_options;  // option names Reset accepts
@@ -77,7 +91,7 @@ class Backend {
   // Before each call the server has checked only the wire: at least one and at most
   // max_envs_per_request env ids, one seed per env (or none), option names in
   // spec().reset_options, each once, with finite values inside their ranges
-  // (reset_option_low/high), actions of length action_dim. The backend is the validating layer
+  // (reset_option_low/high), actions of their mode's length. The backend is the validating layer
   // for the rest (SimBackend: sim::Batch and sim::Env): env ids in range and distinct, a mode
   // it offers, finite actions, step only on envs that were reset; it throws StatusError with
   // the code the reply carries (std::invalid_argument counts as INVALID_ARGUMENT) and then has

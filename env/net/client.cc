@@ -207,8 +207,22 @@ void Client::CheckSpec(const armenv_msgs::spec_reply_t& r) const {
            std::isfinite(r.control_timestep) && r.control_timestep >= r.physics_timestep,
        "timesteps " + std::to_string(r.physics_timestep) + " / " +
            std::to_string(r.control_timestep));
-  need(r.num_modes >= 1 && r.action_dim >= 1 && r.obs_dim >= 1,
-       "modes, action_dim or obs_dim below 1");
+  need(r.num_modes >= 1 && r.obs_dim >= 1, "modes or obs_dim below 1");
+  // every mode has a length >= 1, and the bounds are theirs concatenated, finite and ordered
+  int64_t bounds = 0;
+  for (int m = 0; m < r.num_modes; ++m) {
+    need(r.mode_action_dims[m] >= 1 && r.mode_action_dims[m] <= kMaxMessageBytes / 8,
+         "mode '" + r.mode_names[m] + "' of length " + std::to_string(r.mode_action_dims[m]));
+    bounds += r.mode_action_dims[m];
+  }
+  need(bounds == r.num_action_bounds, std::to_string(r.num_action_bounds) +
+                                          " action bounds for modes of " + std::to_string(bounds) +
+                                          " values");
+  for (int k = 0; k < r.num_action_bounds; ++k) {
+    need(std::isfinite(r.action_low[k]) && std::isfinite(r.action_high[k]) &&
+             r.action_low[k] <= r.action_high[k],
+         "action bound " + std::to_string(k) + " not finite or not ordered");
+  }
   need(r.max_episode_steps >= 0, "negative max_episode_steps");
   for (int k = 0; k < r.num_obs_fields; ++k) {
     const int64_t end = static_cast<int64_t>(r.obs_field_offsets[k]) + r.obs_field_sizes[k];
@@ -407,7 +421,12 @@ void Client::StartReset(const std::vector<int32_t>& env_ids, const std::vector<i
 void Client::StartStep(const std::vector<int32_t>& env_ids, int8_t mode,
                        const std::vector<double>& actions) {
   if (async_.active) throw std::logic_error("a request is already in flight");
-  const int a = Spec().action_dim;
+  // the mode's length; for a mode the spec does not list, whatever the rows hold (the server
+  // names the mode in its refusal)
+  const SpecMode served = FindSpecMode(Spec(), mode);
+  const int a = served.index >= 0 ? served.size
+                : env_ids.empty() ? 0
+                                  : static_cast<int>(actions.size() / env_ids.size());
   if (actions.size() != env_ids.size() * static_cast<size_t>(a)) {
     throw std::invalid_argument(std::to_string(actions.size()) + " action values for " +
                                 std::to_string(env_ids.size()) + " envs of " + std::to_string(a));

@@ -257,7 +257,7 @@ Pool::Lane* Pool::FreeLane(int server) {
 void Pool::Scatter(Op op, const std::vector<int32_t>& pool_ids, const std::vector<int64_t>& seeds,
                    const ResetOptionValues& options, int8_t mode,
                    const std::vector<std::vector<double>>& actions, int chunk) {
-  const int a = spec_.action_dim;
+  const int a = op == Op::kStep ? FindSpecMode(spec_, mode).size : 0;
   // per server, in the order asked: (pool ids, their rows in the call)
   std::vector<std::vector<size_t>> rows(servers_.size());
   for (size_t i = 0; i < pool_ids.size(); ++i) {
@@ -708,11 +708,12 @@ void Pool::Send(const std::vector<int32_t>& env_ids, int8_t mode,
     throw std::invalid_argument("action mode " + std::to_string(mode) +
                                 " is not one the servers offer");
   }
+  const int dim = FindSpecMode(spec_, mode).size;
   for (size_t i = 0; i < actions.size(); ++i) {
     const std::string env = "pool env " + std::to_string(env_ids[i]) + ": ";
-    if (static_cast<int>(actions[i].size()) != spec_.action_dim) {
+    if (static_cast<int>(actions[i].size()) != dim) {
       throw std::invalid_argument(env + std::to_string(actions[i].size()) +
-                                  " action values, expected " + std::to_string(spec_.action_dim));
+                                  " action values, expected " + std::to_string(dim));
     }
     for (double v : actions[i]) {
       if (!std::isfinite(v)) throw std::invalid_argument(env + "non-finite action");

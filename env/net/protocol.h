@@ -2,6 +2,7 @@
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/spec_reply_t.hpp>
 #include <armenv_msgs/step_request_t.hpp>
 
 #include <cstdint>
@@ -52,12 +53,48 @@ inline constexpr int8_t kModeTorque = static_cast<int8_t>(ActionMode::kTorque);
 inline constexpr int8_t kModeNormalizedPosition =
     static_cast<int8_t>(ActionMode::kNormalizedPosition);
 inline constexpr int8_t kModeNormalizedTorque = static_cast<int8_t>(ActionMode::kNormalizedTorque);
+inline constexpr int8_t kModeEeDeltaPos = static_cast<int8_t>(ActionMode::kEeDeltaPos);
+inline constexpr int8_t kModeEePos = static_cast<int8_t>(ActionMode::kEePos);
+inline constexpr int8_t kModeEeDeltaPose = static_cast<int8_t>(ActionMode::kEeDeltaPose);
+inline constexpr int8_t kModeEeDeltaCyl = static_cast<int8_t>(ActionMode::kEeDeltaCyl);
+inline constexpr int8_t kModeOscPos = static_cast<int8_t>(ActionMode::kOscPos);
+inline constexpr int8_t kModeOscPose = static_cast<int8_t>(ActionMode::kOscPose);
 static_assert(kModePosition == armenv_msgs::step_request_t::MODE_POSITION &&
                   kModeTorque == armenv_msgs::step_request_t::MODE_TORQUE &&
                   kModeNormalizedPosition ==
                       armenv_msgs::step_request_t::MODE_NORMALIZED_POSITION &&
-                  kModeNormalizedTorque == armenv_msgs::step_request_t::MODE_NORMALIZED_TORQUE,
+                  kModeNormalizedTorque == armenv_msgs::step_request_t::MODE_NORMALIZED_TORQUE &&
+                  kModeEeDeltaPos == armenv_msgs::step_request_t::MODE_EE_DELTA_POS &&
+                  kModeEePos == armenv_msgs::step_request_t::MODE_EE_POS &&
+                  kModeEeDeltaPose == armenv_msgs::step_request_t::MODE_EE_DELTA_POSE &&
+                  kModeEeDeltaCyl == armenv_msgs::step_request_t::MODE_EE_DELTA_CYL &&
+                  kModeOscPos == armenv_msgs::step_request_t::MODE_OSC_POS &&
+                  kModeOscPose == armenv_msgs::step_request_t::MODE_OSC_POSE &&
+                  armenv_msgs::step_request_t::MODE_OSC_POSE == kMaxActionMode,
               "base/vocab/action_mode.h and step_request_t.lcm disagree");
+
+// a spec reply's action modes: each with its own length, its bounds a run of the concatenated
+// action_low / action_high
+struct SpecMode {
+  int index = -1;  // in the spec's mode lists; -1 when the spec does not list the mode
+  int size = 0;    // values per env (mode_action_dims)
+  int offset = 0;  // its first bound in action_low / action_high
+};
+// (spec, wire mode) => where the mode is in the spec (index -1 when it is not served)
+inline SpecMode FindSpecMode(const armenv_msgs::spec_reply_t& spec, int8_t mode) {
+  SpecMode out;
+  int offset = 0;
+  for (int m = 0; m < spec.num_modes; ++m) {
+    if (spec.mode_ids[m] == mode) {
+      out.index = m;
+      out.size = spec.mode_action_dims[m];
+      out.offset = offset;
+      return out;
+    }
+    offset += spec.mode_action_dims[m];
+  }
+  return out;
+}
 
 // (status code) => StatusCodeName's "OK", "INVALID_ARGUMENT", ... ("UNKNOWN(n)" otherwise)
 std::string StatusName(int8_t status);

@@ -96,7 +96,9 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
   if (spec.modes.empty()) throw std::invalid_argument("the backend has no action mode");
   // how many envs one request may carry so that request and reply stay under 64 KB
   const int per_reply = 8 * spec.obs_dim + 29;
-  const int per_step = 4 + 8 * spec.action_dim;
+  int longest = 0;  // the longest action of any mode
+  for (const ModeSpec& m : spec.modes) longest = std::max(longest, m.size());
+  const int per_step = 4 + 8 * longest;
   max_envs_per_request_ =
       std::min({spec.num_envs, (kMaxMessageBytes - kReplyOverheadBytes) / per_reply,
                 (kMaxMessageBytes - kReplyOverheadBytes) / per_step});
@@ -382,8 +384,10 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
     r.spec_hash = spec_hash_;
     r.num_envs = r.max_envs_per_request = r.max_episode_steps = 0;
     r.physics_timestep = r.control_timestep = 0;
-    r.num_joints = r.num_modes = r.action_dim = r.obs_dim = r.num_obs_fields = r.num_reset_options =
-        0;
+    r.num_joints = r.num_modes = r.num_action_bounds = r.obs_dim = r.num_obs_fields =
+        r.num_reset_options = 0;
+    r.ee_step = r.ee_rot_step = 0;
+    for (int i = 0; i < 3; ++i) r.workspace_low[i] = r.workspace_high[i] = 0;
     r.image_width = r.image_height = 0;
     r.incarnation_id = incarnation_id_;
     return Encode(r);
@@ -505,10 +509,14 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
       reset_options_.emplace_back(name, value);
     }
   } else if (kind == Kind::kStep) {
-    // the wire's actions array must have the spec's row length to reach the backend
-    if (step_.action_dim != spec.action_dim) {
+    // the wire's actions array must have its mode's row length to reach the backend (a mode
+    // the spec does not list is the backend's to name)
+    const ModeSpec* m = spec.FindMode(step_.mode);
+    const int expected = m ? m->size() : spec.action_dim;
+    if (step_.action_dim != expected) {
       return fail(kStatusInvalidArgument, "action length " + std::to_string(step_.action_dim) +
-                                              ", expected " + std::to_string(spec.action_dim));
+                                              ", expected " + std::to_string(expected) +
+                                              (m ? " for mode " + m->name : std::string()));
     }
   }
 

@@ -32,18 +32,29 @@ void Server::BuildSpecReply() {
   r.position_upper = spec.position_upper;
   r.velocity_limit = spec.velocity_limit;
   r.effort_limit = spec.effort_limit;
+  // every mode with its own length, bounds and unit; the bounds concatenated in mode order
   r.num_modes = static_cast<int32_t>(spec.modes.size());
   r.mode_ids.clear();
   r.mode_names.clear();
+  r.mode_action_dims.clear();
+  r.mode_units.clear();
   r.action_low.clear();
   r.action_high.clear();
   for (const ModeSpec& m : spec.modes) {
     r.mode_ids.push_back(m.id);
     r.mode_names.push_back(m.name);
-    r.action_low.push_back(m.low);
-    r.action_high.push_back(m.high);
+    r.mode_action_dims.push_back(m.size());
+    r.mode_units.push_back(m.unit);
+    r.action_low.insert(r.action_low.end(), m.low.begin(), m.low.end());
+    r.action_high.insert(r.action_high.end(), m.high.begin(), m.high.end());
   }
-  r.action_dim = spec.action_dim;
+  r.num_action_bounds = static_cast<int32_t>(r.action_low.size());
+  r.ee_step = spec.ee_step;
+  r.ee_rot_step = spec.ee_rot_step;
+  for (int i = 0; i < 3; ++i) {
+    r.workspace_low[i] = spec.workspace_low[i];
+    r.workspace_high[i] = spec.workspace_high[i];
+  }
   // the declared observation fields, as they are
   const sim::ObservationSpec& obs = spec.observation;
   r.obs_dim = spec.obs_dim;
@@ -84,8 +95,9 @@ void Server::BuildSpecReply() {
   check(r.velocity_limit.size(), r.num_joints, "velocity_limit");
   check(r.effort_limit.size(), r.num_joints, "effort_limit");
   for (const ModeSpec& m : spec.modes) {
-    check(m.low.size(), r.action_dim, "an action mode's low bound");
-    check(m.high.size(), r.action_dim, "an action mode's high bound");
+    check(m.high.size(), m.size(), "an action mode's high bound");
+    if (m.size() < 1)
+      throw std::invalid_argument("backend spec: mode " + m.name + " has no values");
   }
   check(static_cast<size_t>(obs.size), r.obs_dim, "the observation's fields");
   check(r.obs_low.size(), r.obs_dim, "obs_low");

@@ -46,9 +46,16 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
   // the modes the model offers (the wire's mode number is the ActionMode)
   for (ActionMode mode : model_->offered_modes()) {
     const sim::ActionSpec& a = model_->action_spec(mode);
-    spec_.modes.push_back({static_cast<int8_t>(mode), ActionModeName(mode), a.low, a.high});
+    spec_.modes.push_back({static_cast<int8_t>(mode), ActionModeName(mode), a.low, a.high, a.unit});
   }
   spec_.action_dim = model_->nu();
+  const sim::CartesianConstants& c = model_->cartesian();
+  spec_.ee_step = c.ee_step;
+  spec_.ee_rot_step = c.ee_rot_step;
+  for (int i = 0; i < 3; ++i) {
+    spec_.workspace_low[i] = c.workspace_low[i];
+    spec_.workspace_high[i] = c.workspace_high[i];
+  }
   // the observation as the model declares it
   spec_.observation = model_->observation_spec();
   spec_.obs_dim = spec_.observation.size;

@@ -1,6 +1,7 @@
 # the environment: PID (control_toolbox rules), arm model (shared, constant), env (per-env data),
 # tasks, and the batch on a worker pool.
 add_library(armenv_sim STATIC
+  action_modes.cc
   arm_model.cc
   batch.cc
   controller.cc

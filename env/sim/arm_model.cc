@@ -451,67 +451,27 @@ FieldDecl Declare(const ArmFieldRule& rule, const ArmPhysics& p, const EnvConfig
   return f;
 }
 
-// one row of the declared action modes: the mode, what it needs of the model to be offered,
-// and the rule for one joint's bounds
-struct ActionModeRule {
-  ActionMode mode;
-  bool needs_gains;          // a position mode: the PID needs gains
-  bool needs_effort_limits;  // normalized torque: a finite effort limit on every joint
-  void (*bounds)(const ArmPhysics& p, const ActuatedJoint& j, double* low, double* high);
-};
-
-// torque: the effort limits (+-inf when unlimited)
-void TorqueBounds(const ArmPhysics&, const ActuatedJoint& j, double* low, double* high) {
-  *low = j.effort_low;
-  *high = j.effort_high;
-}
-
-// position: the joint range; unlimited, one turn for a hinge and the reach radius for a slide
-void PositionBounds(const ArmPhysics& p, const ActuatedJoint& j, double* low, double* high) {
-  const double half = j.slide ? p.reach_radius : M_PI;
-  *low = j.limited ? j.range[0] : -half;
-  *high = j.limited ? j.range[1] : half;
-}
-
-// normalized modes: [-1, 1], mapped onto the torque or position bounds by the env
-void UnitBounds(const ArmPhysics&, const ActuatedJoint&, double* low, double* high) {
-  *low = -1.0;
-  *high = 1.0;
-}
-
-// the modes in the spec's (and the wire's mode list) order
-constexpr ActionModeRule kActionModes[] = {
-    {ActionMode::kTorque, false, false, TorqueBounds},
-    {ActionMode::kPosition, true, false, PositionBounds},
-    {ActionMode::kNormalizedTorque, false, true, UnitBounds},
-    {ActionMode::kNormalizedPosition, true, false, UnitBounds},
-};
-
 }  // namespace
 
+const std::string& ArmModel::mode_unavailable(ActionMode mode) const {
+  const int id = static_cast<int>(mode);
+  return mode_unavailable_[id >= 0 && id <= kMaxActionMode ? id : 0];
+}
+
 void ArmModel::DeclareSpec() {
-  // the action modes, each with its bounds, in the spec's order; a mode is offered when its
-  // controller can run on this model
-  for (const ActionModeRule& rule : kActionModes) {
-    ActionSpec* spec = rule.mode == ActionMode::kPosition             ? &position_spec_
-                       : rule.mode == ActionMode::kNormalizedTorque   ? &normalized_torque_spec_
-                       : rule.mode == ActionMode::kNormalizedPosition ? &normalized_position_spec_
-                                                                      : &torque_spec_;
-    spec->mode = rule.mode;
-    spec->size = nu();
-    spec->names.clear();
-    spec->low.assign(nu(), 0.0);
-    spec->high.assign(nu(), 0.0);
-    for (int k = 0; k < nu(); ++k) {
-      spec->names.push_back(physics_.joints[k].name);
-      rule.bounds(physics_, physics_.joints[k], &spec->low[k], &spec->high[k]);
-    }
-  }
+  // the action modes of the registry, each with its spec; a mode is offered when it can run
+  // on this model
+  cartesian_ = ResolveCartesian(config_.cartesian, config_, physics_);
   offered_modes_.clear();
-  for (const ActionModeRule& rule : kActionModes) {
-    if ((!rule.needs_gains || has_gains()) && (!rule.needs_effort_limits || effort_limited())) {
-      offered_modes_.push_back(rule.mode);
-    }
+  for (int id = 0; id <= kMaxActionMode; ++id) {
+    mode_specs_[id] = ActionSpec();
+    mode_unavailable_[id] = "unknown action mode " + std::to_string(id);
+  }
+  for (const ActionModeDef* def : ActionModeRegistry()) {
+    const int id = static_cast<int>(def->id());
+    mode_specs_[id] = def->Declare(physics_);
+    mode_unavailable_[id] = def->Unavailable(physics_, has_gains());
+    if (mode_unavailable_[id].empty()) offered_modes_.push_back(def->id());
   }
 
   // observation: the arm's fields, the task's, the episode's

@@ -27,6 +27,7 @@
 
 #include "base/mujoco/mujoco_handles.h"
 #include "base/vocab/action_mode.h"
+#include "env/sim/action_modes.h"
 #include "env/sim/arm_physics.h"
 #include "env/sim/controller.h"
 #include "env/sim/env_config.h"
@@ -51,18 +52,8 @@ using armenv::IsPositionMode;
 //   point; track: nu, the joint reference at the current time; none: 0), time (1, s since
 //   reset), episode_step (1, steps since reset)
 
-// action layout for one mode: `size` values, one per actuator, with bounds
-struct ActionSpec {
-  ActionMode mode = ActionMode::kTorque;
-  int size = 0;
-  std::vector<std::string> names;  // (size) joint names
-  // (size) torque: the effort limits (+-inf when unlimited); position: the joint range, for an
-  // unlimited hinge [-pi, pi] (every angle has an equivalent target there: its PID error is the
-  // shortest angle), for an unlimited slide +-reach_radius; normalized modes: [-1, 1]. Values
-  // outside are clipped (action_clipped) or rejected, as torque_policy / position_policy say.
-  std::vector<double> low;
-  std::vector<double> high;  // (size)
-};
+// a mode's action layout (ActionSpec) and definition (ActionModeDef) are the mode registry's
+// (action_modes.h)
 
 // slack added around joint ranges in the qpos/pid_error bounds: MuJoCo's joint limits are soft
 // constraints, so qpos can pass the range under large efforts (random full-range torques on the
@@ -121,21 +112,22 @@ class ArmModel {
   // where the gains came from: "controllers YAML FILE", "MJCF numerics", or "none"
   const std::string& gains_source() const { return gains_source_; }
   const ObservationSpec& observation_spec() const { return obs_spec_; }
+  // (mode) => its declared spec: length, names, bounds, unit (the torque spec for a number
+  // that is no mode)
   const ActionSpec& action_spec(ActionMode mode) const {
-    switch (mode) {
-      case ActionMode::kPosition:
-        return position_spec_;
-      case ActionMode::kNormalizedTorque:
-        return normalized_torque_spec_;
-      case ActionMode::kNormalizedPosition:
-        return normalized_position_spec_;
-      default:
-        return torque_spec_;
-    }
+    const int id = static_cast<int>(mode);
+    return id >= 1 && id <= kMaxActionMode && IsKnownActionMode(mode)
+               ? mode_specs_[id]
+               : mode_specs_[static_cast<int>(ActionMode::kTorque)];
   }
-  // the modes this model offers, in the spec's order: torque; position when it has gains;
-  // normalized_torque when every effort limit is finite; normalized_position when it has gains
+  // the modes this model offers, in the registry's order: each whose ActionModeDef::Unavailable
+  // is empty (torque always; position modes and IK modes with gains; normalized_torque and the
+  // OSC modes with finite effort limits; the 6-value modes with >= 6 joints)
   const std::vector<ActionMode>& offered_modes() const { return offered_modes_; }
+  // (mode) => "" when offered, else why not (the error a step in it gets)
+  const std::string& mode_unavailable(ActionMode mode) const;
+  // the Cartesian modes' constants (workspace box, steps, damping, OSC gains)
+  const CartesianConstants& cartesian() const { return cartesian_; }
   // whether every actuated joint has finite effort limits (normalized_torque is possible)
   bool effort_limited() const { return physics_.effort_limited; }
   // size of the task target (reach 3, track nu, none 0)
@@ -172,11 +164,10 @@ class ArmModel {
   RandomizePlan randomize_plan_;
   std::string gains_source_ = "none";
   ObservationSpec obs_spec_;
-  ActionSpec torque_spec_;
-  ActionSpec position_spec_;
-  ActionSpec normalized_torque_spec_;
-  ActionSpec normalized_position_spec_;
+  ActionSpec mode_specs_[kMaxActionMode + 1];         // by ActionMode number
+  std::string mode_unavailable_[kMaxActionMode + 1];  // "" = offered
   std::vector<ActionMode> offered_modes_;
+  CartesianConstants cartesian_;
   std::string model_hash_;
   std::vector<std::string> warnings_;
 };

@@ -186,7 +186,8 @@ void Batch::ResetAll(uint64_t seed, double* obs_out) {
 void Batch::Step(const int* env_ids, int n, ActionMode mode, const double* actions,
                  int actions_length, StepResult* results, double* obs_out) {
   CheckIds(env_ids, n);
-  const int nu = action_size();
+  // each env's action has its mode's length (an unknown mode is named by ValidateAction)
+  const int nu = model_->action_spec(mode).size;
   if (actions_length != n * nu) {
     Invalid("actions: expected " + std::to_string(n) + " x " + std::to_string(nu) + " = " +
             std::to_string(n * nu) + " values, got " + std::to_string(actions_length));
@@ -210,7 +211,8 @@ void Batch::Step(const int* env_ids, int n, ActionMode mode, const double* actio
 }
 
 void Batch::StepAll(ActionMode mode, const double* actions, StepResult* results, double* obs_out) {
-  Step(all_ids_.data(), num_envs(), mode, actions, num_envs() * action_size(), results, obs_out);
+  Step(all_ids_.data(), num_envs(), mode, actions, num_envs() * model_->action_spec(mode).size,
+       results, obs_out);
 }
 
 void Batch::Observe(const int* env_ids, int n, double* obs_out) const {

@@ -43,6 +43,7 @@ class Batch {
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int num_threads() const { return num_threads_; }
   int observation_size() const { return model_->observation_spec().size; }
+  // the length of a joint mode's action (nu); a mode's own is model().action_spec(mode).size
   int action_size() const { return model_->nu(); }
   const ArmModel& model() const { return *model_; }
   const std::shared_ptr<const ArmModel>& model_ptr() const { return model_; }

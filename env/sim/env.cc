@@ -57,6 +57,8 @@ Env::Env(std::shared_ptr<const ArmModel> model)
   effort_.assign(nu, 0.0);
   pid_error_.assign(nu, 0.0);
   command_.assign(nu, 0.0);
+  action_.assign(std::max(nu, 6), 0.0);
+  mode_state_.Resize(mj_, nu);
   target_.assign(model_->target_size(), 0.0);
   q0_.assign(nu, 0.0);
   ResizeDelayLine();
@@ -146,8 +148,9 @@ void Env::BeginEpisode(const ResetOptions* options) {
   std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   for (int k = 0; k < nu; ++k) q0_[k] = d->qpos[model_->joints()[k].qpos_adr];
   task.UpdateTarget(0.0, q0_.data(), target_.data());
-  last_position_ = true;  // PID states are fresh: no restart on the first step
-  delay_primed_ = false;  // the delay line refills at the first step
+  last_position_ = true;           // PID states are fresh: no restart on the first step
+  mode_state_.goal_valid = false;  // a Cartesian goal starts at the tool
+  delay_primed_ = false;           // the delay line refills at the first step
   if (rand_ && rand_->has_observation_noise())
     rand_->DrawObservationNoise(&rng_, obs_noise_.data());
   started_ = true;
@@ -160,40 +163,37 @@ void Env::ValidateAction(ActionMode mode, const double* action, int action_lengt
   if (!started_) {
     throw StatusError(StatusCode::kFailedPrecondition, "step before the first reset");
   }
-  if (!IsKnownActionMode(mode)) {
+  const ActionModeDef* def = FindActionMode(mode);
+  if (!def) {
     Invalid("unknown action mode " + std::to_string(static_cast<int>(mode)) +
-            " (known: position=1, torque=2, normalized_position=3, normalized_torque=4)");
+            " (known: " + KnownActionModes() + ")");
   }
-  if (IsPositionMode(mode) && !model_->has_gains()) {
+  if (const std::string& why = model_->mode_unavailable(mode); !why.empty()) {
+    throw StatusError(StatusCode::kFailedPrecondition, why);
+  }
+  if (def->command() == CommandKind::kToolGoal && controller_.params().action_delay > 0) {
     throw StatusError(StatusCode::kFailedPrecondition,
-                      std::string(ActionModeName(mode)) +
-                          " mode needs PID gains: give a controllers YAML or an MJCF with "
-                          "armenv_pid_* numerics");
+                      std::string(def->name()) +
+                          " mode does not run with actuators.action_delay > 0 (the delay line "
+                          "holds joint commands)");
   }
-  if (mode == ActionMode::kNormalizedTorque && !model_->effort_limited()) {
-    throw StatusError(StatusCode::kFailedPrecondition,
-                      "normalized_torque mode needs a finite effort limit on every actuator");
-  }
-  const int nu = model_->nu();
-  if (action_length != nu) {
-    Invalid("action: expected " + std::to_string(nu) + " values, got " +
-            std::to_string(action_length));
-  }
-  if (nu > 0 && !action) Invalid("action: null");
-  const auto& joints = model_->joints();
   const ActionSpec& spec = model_->action_spec(mode);
-  const bool reject = IsPositionMode(mode)
-                          ? model_->config().position_policy == PositionPolicy::kReject
-                          : model_->config().torque_policy == TorquePolicy::kReject;
-  for (int k = 0; k < nu; ++k) {
+  if (action_length != spec.size) {
+    Invalid("action: expected " + std::to_string(spec.size) + " values, got " +
+            std::to_string(action_length) +
+            (IsJointMode(mode) ? "" : " (" + std::string(def->name()) + ")"));
+  }
+  if (spec.size > 0 && !action) Invalid("action: null");
+  const bool reject = def->Rejects(model_->config());
+  for (int k = 0; k < spec.size; ++k) {
     if (!std::isfinite(action[k])) {
-      Invalid("action[" + std::to_string(k) + "] (" + joints[k].name + ") is not finite");
+      Invalid("action[" + std::to_string(k) + "] (" + spec.names[k] + ") is not finite");
     }
     if (reject && (action[k] < spec.low[k] || action[k] > spec.high[k])) {
-      Invalid("action[" + std::to_string(k) + "] (" + joints[k].name +
-              ") = " + std::to_string(action[k]) + " outside the " + ActionModeName(mode) +
-              " bounds [" + std::to_string(spec.low[k]) + ", " + std::to_string(spec.high[k]) +
-              "] (" + (IsPositionMode(mode) ? "position" : "torque") + "_policy reject)");
+      Invalid("action[" + std::to_string(k) + "] (" + spec.names[k] +
+              ") = " + std::to_string(action[k]) + " outside the " + def->name() + " bounds [" +
+              std::to_string(spec.low[k]) + ", " + std::to_string(spec.high[k]) + "] (" +
+              def->policy_name() + (mode == ActionMode::kEePos ? ")" : " reject)"));
     }
   }
 }
@@ -216,7 +216,7 @@ void Env::Step(ActionMode mode, const double* action, int action_length, StepRes
 }
 
 void Env::StepValidated(ActionMode mode, const double* action, StepResult* result) {
-  assert(started_ && IsKnownActionMode(mode) && (action || model_->nu() == 0));
+  assert(started_ && FindActionMode(mode) && (action || model_->action_spec(mode).size == 0));
   const mjModel* m = mj_;
   mjData* d = data_.get();
   const EnvConfig& config = model_->config();
@@ -230,26 +230,43 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
     return;
   }
 
-  // the commands: the action clipped to its bounds, normalized values mapped onto the torque
-  // or position bounds (-1 -> low, 1 -> high)
+  // stage 1, the action mode: the action clipped to its bounds, then the mode's command
+  const ActionModeDef& def = *FindActionMode(mode);
   const ActionSpec& spec = model_->action_spec(mode);
-  const ActionSpec& physical =
-      model_->action_spec(IsPositionMode(mode) ? ActionMode::kPosition : ActionMode::kTorque);
   bool clipped = false;
-  for (int k = 0; k < nu; ++k) {
+  for (int k = 0; k < spec.size; ++k) {
     const double a = std::clamp(action[k], spec.low[k], spec.high[k]);
     clipped |= a != action[k];
-    command_[k] = IsNormalizedMode(mode)
-                      ? physical.low[k] + 0.5 * (a + 1.0) * (physical.high[k] - physical.low[k])
-                      : a;
+    action_[k] = a;
   }
-  // randomised action noise on the command (within the physical bounds)
-  if (rand_ && rand_->has_action_noise()) {
+  ModeInputs in;
+  in.physics = &model_->physics();
+  in.position = &model_->action_spec(ActionMode::kPosition);
+  in.torque = &model_->action_spec(ActionMode::kTorque);
+  in.cartesian = &model_->cartesian();
+  in.m = m;
+  in.d = d;
+  const bool cartesian = !IsJointMode(mode);
+  if (def.needs_jacobian()) {
+    // the tool's pose and Jacobian at this state (mj_step1 recomputes the same quantities)
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    kinematics_stale_ = false;
+  }
+  // a Cartesian goal starts at the tool after a reset or a joint-mode step
+  if (cartesian && (!last_cartesian_ || !mode_state_.goal_valid)) StartGoalAtTool(in, &mode_state_);
+  last_cartesian_ = cartesian;
+  def.Command(in, action_.data(), &mode_state_, command_.data());
+  const CommandKind kind = def.command();
+  const ActionSpec& physical = model_->action_spec(
+      kind == CommandKind::kJointTarget ? ActionMode::kPosition : ActionMode::kTorque);
+  // randomised action noise on the joint command (within the physical bounds)
+  if (rand_ && rand_->has_action_noise() && kind != CommandKind::kToolGoal) {
     rand_->AddActionNoise(&rng_, physical.low.data(), physical.high.data(), command_.data());
   }
   // the action delay: this step applies the command given action_delay steps ago; the line
   // starts full of the rest command in the first step's mode (hold q0, or zero torque)
-  bool position = IsPositionMode(mode);
+  bool position = kind == CommandKind::kJointTarget;
   if (const int delay = controller_.params().action_delay; delay > 0) {
     if (!delay_primed_) {
       for (int slot = 0; slot < delay; ++slot) {
@@ -272,12 +289,26 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
   if (!position) std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   last_position_ = position;
 
+  // the potential of the state before the step (the progress term; off when its weight is 0)
+  const double progress_weight = config.task.progress_weight;
+  double potential_before = 0;
+  if (progress_weight != 0) {
+    EnsureKinematics();
+    potential_before = task.Potential(model_->physics(), d, target_.data());
+  }
+
   // substeps: mj_step1 -> controller writes ctrl -> mj_step2
   for (int w = 0; w < kNumDivergenceWarnings; ++w)
     warnings_before_[w] = d->warning[kDivergenceWarnings[w]].number;
   bool diverged = false;
   for (int s = 0; s < model_->substeps() && !diverged; ++s) {
     mj_step1(m, d);
+    if (kind == CommandKind::kToolGoal) {
+      // stage 2 for the OSC modes: the operational-space efforts of this substep, then the
+      // same clamp and actuator model as torque commands
+      OscEffort(model_->physics(), model_->cartesian(), d, mode == ActionMode::kOscPose, q0_.data(),
+                &mode_state_, command_.data());
+    }
     controller_.Substep(model_->physics(), d, position, command_.data(), effort_.data(),
                         pid_error_.data());
     mj_step2(m, d);
@@ -314,6 +345,13 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
     r.success = outcome.success;
     r.terminated = outcome.terminated;
     r.truncated = !r.terminated && episode_step_ >= config.max_episode_steps;
+    if (progress_weight != 0) {
+      // potential-based: w (gamma phi(s') - phi(s)), phi = 0 after a terminal step
+      EnsureKinematics();
+      const double after =
+          r.terminated ? 0.0 : task.Potential(model_->physics(), d, target_.data());
+      r.reward += progress_weight * (config.task.progress_gamma * after - potential_before);
+    }
   }
   if (r.terminated || r.truncated) r.step_type = StepType::kLast;
   if (rand_ && rand_->has_observation_noise())

@@ -20,10 +20,14 @@
 //   - Seeding: every env has one RNG stream. Reset(seed) restarts it from `seed`; ResetUnseeded
 //     and autoresets draw from it where it left off, so Reset(s) then ResetUnseeded() is
 //     reproducible. Before any Reset(seed) the stream is Seed()'s (the constructor seeds 0).
-//   - Actions: each mode's ActionSpec bounds are finite for every joint. A value outside them is
-//     clipped (torque_policy / position_policy clip; StepResult::action_clipped says so) or
-//     rejected (reject). Normalized modes map [-1, 1] linearly onto the torque or position
-//     bounds, after that clip or rejection.
+//   - Actions go through the stage chain (action_modes.h): the mode (its ActionModeDef in the
+//     registry) turns the action into a command (joint targets, efforts or a tool goal), the
+//     Controller into efforts, the actuator model into ctrl. Each mode's ActionSpec bounds are
+//     finite. A value outside them is clipped (the mode's policy, torque_policy or
+//     position_policy, is clip; StepResult::action_clipped says so) or rejected (reject; ee_pos
+//     always). Normalized modes map [-1, 1] linearly onto the torque or position bounds, after
+//     that clip or rejection; the Cartesian modes move a per-env tool goal that starts at the
+//     tool at every reset and at the first Cartesian step after a joint-mode step.
 //   - Divergence: when MuJoCo's warning counters mjWARN_BADQPOS/BADQVEL/BADQACC (or BADCTRL, a ctrl
 //     beyond mjMAXVAL = 1e10 that MuJoCo zeroes) rise during a step
 //     (or qpos/qvel stop being finite), the step reports diverged = true, truncated = true, the
@@ -115,6 +119,7 @@ class Env {
     return data_.get();
   }
   int observation_size() const { return model_->observation_spec().size; }
+  // the length of a joint mode's action (nu); each mode's is model().action_spec(mode).size
   int action_size() const { return model_->nu(); }
 
   // (seed, options) => new episode; the RNG is seeded with `seed`; the reach target and the
@@ -130,10 +135,11 @@ class Env {
   // ResetUnseeded or autoreset draws from)
   void Seed(uint64_t seed);
 
-  // (mode, action (action_size), result) => one env step. Throws StatusError, state unchanged:
-  // kInvalidArgument for a wrong length, NaN/inf, or (kReject) a value outside the mode's
-  // bounds; kFailedPrecondition before the first Reset, for a position mode on a model without
-  // gains, or normalized_torque on a model without finite effort limits.
+  // (mode, action (the mode's length), result) => one env step. Throws StatusError, state
+  // unchanged: kInvalidArgument for an unknown mode, a wrong length, NaN/inf, or (kReject) a
+  // value outside the mode's bounds; kFailedPrecondition before the first Reset, or for a mode
+  // the model cannot serve (ArmModel::mode_unavailable says why: a position or IK mode without
+  // gains, normalized_torque or OSC without finite effort limits, a pose mode on < 6 joints).
   void Step(ActionMode mode, const double* action, int action_length, StepResult* result);
   StepResult Step(ActionMode mode, const std::vector<double>& action);
 
@@ -175,7 +181,7 @@ class Env {
   // Batch validates every env of a request (ValidateAction, ValidateResetOptions) before it
   // touches any, then calls these, which do not check again (debug builds assert)
   friend class Batch;
-  // (mode, action (action_size), result) => Step after ValidateAction passed
+  // (mode, action (the mode's length), result) => Step after ValidateAction passed
   void StepValidated(ActionMode mode, const double* action, StepResult* result);
   // (seed or null: unseeded, options) => Reset / ResetUnseeded after ValidateResetOptions passed
   void ResetValidated(const uint64_t* seed, const ResetOptions& options);
@@ -198,7 +204,10 @@ class Env {
   Controller controller_;          // gains, PID and lag states
   std::vector<double> effort_;     // (nu) applied ctrl at the last substep
   std::vector<double> pid_error_;  // (nu) PID error at the last substep
-  std::vector<double> command_;    // (nu) scratch: clipped torques or clamped targets
+  std::vector<double> command_;    // (nu) the mode's command: targets or efforts
+  std::vector<double> action_;     // (6 or nu) scratch: the action clipped to its bounds
+  ModeState mode_state_;           // the Cartesian modes' tool goal and solver scratch
+  bool last_cartesian_ = false;    // the last step was in a Cartesian mode (its goal holds)
   std::vector<double> target_;     // (target_size) current task target
   std::vector<double> q0_;         // (nu) actuated-joint positions at the episode start
   int warnings_before_[kNumDivergenceWarnings] = {0, 0, 0, 0};
@@ -209,6 +218,7 @@ class Env {
   int delay_head_ = 0;                   // the oldest slot
   bool delay_primed_ = false;            // the line holds this episode's commands
   bool last_position_ = false;           // the last step applied a position command
+  CommandKind last_kind_ = CommandKind::kJointTarget;  // the kind the controller ran last
   bool started_ = false;
   // the last Step's final qpos has not been through mj_kinematics yet
   mutable bool kinematics_stale_ = false;

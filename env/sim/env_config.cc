@@ -56,6 +56,18 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
       task->terminate_on_success = Bool(source, v, "task." + key);
     } else if (key == "collision_free_targets") {
       task->collision_free_targets = Bool(source, v, "task." + key);
+    } else if (key == "progress_weight") {
+      task->progress_weight = YamlNumber(source, v, "task." + key);
+      if (!std::isfinite(task->progress_weight)) {
+        YamlFail(source, v, "task.progress_weight must be finite");
+      }
+    } else if (key == "progress_gamma") {
+      task->progress_gamma = YamlNumber(source, v, "task." + key);
+      if (!(task->progress_gamma >= 0 && task->progress_gamma <= 1)) {
+        YamlFail(
+            source, v,
+            "task.progress_gamma must be in [0, 1], got " + FormatDouble(task->progress_gamma));
+      }
     } else if (key == "trajectory_file") {
       task->trajectory_file = Text(source, v, "task." + key);
     } else if (key == "steps") {
@@ -114,6 +126,62 @@ void ReadActuators(const std::string& source, const YAML::Node& node, ActuatorCo
       a->action_delay = Integer(source, v, "actuators.action_delay");
     } else {
       YamlFail(source, it->first, "unknown key 'actuators." + key + "'");
+    }
+  }
+}
+
+// (node, key, out) => three numbers
+void ReadPoint(const std::string& source, const YAML::Node& node, const std::string& key,
+               std::vector<double>* out) {
+  if (!node.IsSequence() || node.size() != 3) {
+    YamlFail(source, node, key + " must be a list of three numbers (x, y, z), m");
+  }
+  out->clear();
+  for (const auto& x : node) out->push_back(YamlNumber(source, x, key));
+}
+
+void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianConfig* c) {
+  if (!node.IsMap()) YamlFail(source, node, "cartesian must be a map");
+  c->given = true;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node v = it->second;
+    const std::string full = "cartesian." + key;
+    // the positive scalars
+    double* scalar = key == "ee_step"        ? &c->ee_step
+                     : key == "ee_rot_step"  ? &c->ee_rot_step
+                     : key == "ik_damping"   ? &c->ik_damping
+                     : key == "max_lead"     ? &c->max_lead
+                     : key == "max_rot_lead" ? &c->max_rot_lead
+                     : key == "osc_kp"       ? &c->osc_kp
+                     : key == "osc_kd"       ? &c->osc_kd
+                     : key == "osc_kp_rot"   ? &c->osc_kp_rot
+                     : key == "osc_kd_rot"   ? &c->osc_kd_rot
+                     : key == "null_kp"      ? &c->null_kp
+                     : key == "null_kd"      ? &c->null_kd
+                                             : nullptr;
+    if (scalar) {
+      *scalar = YamlNumber(source, v, full);
+      const bool damping = key == "osc_kd" || key == "osc_kd_rot" || key == "null_kd";
+      const bool zero_ok = damping || key == "null_kp" || key == "osc_kp_rot";
+      if (!std::isfinite(*scalar) || *scalar < 0 || (!zero_ok && *scalar == 0)) {
+        YamlFail(
+            source, v,
+            full + " must be " + (zero_ok ? ">= 0" : "> 0") + ", got " + FormatDouble(*scalar));
+      }
+    } else if (key == "workspace") {
+      if (!v.IsMap() || !v["low"] || !v["high"] || v.size() != 2) {
+        YamlFail(source, v, "cartesian.workspace must be {low: [x, y, z], high: [x, y, z]}");
+      }
+      ReadPoint(source, v["low"], "cartesian.workspace.low", &c->workspace_low);
+      ReadPoint(source, v["high"], "cartesian.workspace.high", &c->workspace_high);
+      for (int i = 0; i < 3; ++i) {
+        if (!(c->workspace_low[i] < c->workspace_high[i])) {
+          YamlFail(source, v, "cartesian.workspace: low must be below high on every axis");
+        }
+      }
+    } else {
+      YamlFail(source, it->first, "unknown key '" + full + "'");
     }
   }
 }
@@ -226,6 +294,8 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       ReadActuators(source, v, &c.actuators);
     } else if (key == "randomize") {
       ReadRandomizeYaml(source, v, &c.randomize);
+    } else if (key == "cartesian") {
+      ReadCartesian(source, v, &c.cartesian);
     } else if (key == "task") {
       ReadTask(source, v, &c.task);
     } else {
@@ -266,6 +336,33 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
     }
   }
   out += WriteRandomizeYaml(c.randomize);
+  if (c.cartesian.given) {
+    const CartesianConfig& k = c.cartesian;
+    out += "cartesian:\n";
+    const CartesianConfig defaults;
+    const std::pair<const char*, double CartesianConfig::*> scalars[] = {
+        {"ee_step", &CartesianConfig::ee_step},
+        {"ee_rot_step", &CartesianConfig::ee_rot_step},
+        {"ik_damping", &CartesianConfig::ik_damping},
+        {"max_lead", &CartesianConfig::max_lead},
+        {"max_rot_lead", &CartesianConfig::max_rot_lead},
+        {"osc_kp", &CartesianConfig::osc_kp},
+        {"osc_kd", &CartesianConfig::osc_kd},
+        {"osc_kp_rot", &CartesianConfig::osc_kp_rot},
+        {"osc_kd_rot", &CartesianConfig::osc_kd_rot},
+        {"null_kp", &CartesianConfig::null_kp},
+        {"null_kd", &CartesianConfig::null_kd}};
+    // the values that differ from the defaults (which read back the same when left out)
+    for (const auto& [name, field] : scalars) {
+      if (k.*field != defaults.*field) {
+        out += std::string("  ") + name + ": " + FormatDouble(k.*field) + "\n";
+      }
+    }
+    if (!k.workspace_low.empty()) {
+      out += "  workspace: {low: [" + FormatDoubles(k.workspace_low, ", ") + "], high: [" +
+             FormatDoubles(k.workspace_high, ", ") + "]}\n";
+    }
+  }
   out += "task:\n";
   out += std::string("  kind: ") + TaskKindName(c.task.kind) + "\n";
   out += "  control_cost_weight: " + FormatDouble(c.task.control_cost_weight) + "\n";
@@ -273,6 +370,10 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += std::string("  terminate_on_success: ") +
          (c.task.terminate_on_success ? "true" : "false") + "\n";
   if (c.task.collision_free_targets) out += "  collision_free_targets: true\n";
+  if (c.task.progress_weight != 0) {
+    out += "  progress_weight: " + FormatDouble(c.task.progress_weight) + "\n";
+    out += "  progress_gamma: " + FormatDouble(c.task.progress_gamma) + "\n";
+  }
   if (!c.task.trajectory_file.empty()) {
     out += "  trajectory_file: " + Quoted(c.task.trajectory_file) + "\n";
   }

@@ -18,12 +18,21 @@
 //     no_load_speed: {all: 3}  #   torque-speed limit ω0, rad/s or m/s
 //     action_delay: 1          #   control steps
 //   randomize: {...}           # per-episode draws (randomize.h, README "Randomisation")
+//   cartesian:                 # the Cartesian action modes (action_modes.h)
+//     ee_step: 0.025           #   m per step at |a| = 1 (default 1.25 m/s x control_period)
+//     ee_rot_step: 0.05        #   rad per step (default 2.5 rad/s x control_period)
+//     ik_damping: 0.05         #   damped least squares' lambda, m
+//     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
+//     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
+//     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
 //   task:
 //     kind: reach              # none | reach | track
 //     control_cost_weight: 0.001
 //     success_threshold: 0.05  # reach, m
 //     terminate_on_success: true
 //     collision_free_targets: false  # reach: only targets of contact-free arm configurations
+//     progress_weight: 0       # reach: potential-based progress term (0 = off)
+//     progress_gamma: 0.99     # reach: its discount
 //     steps:                   # track: piecewise-constant joint reference
 //       - {time: 0.5, q: [0, 0, 0, 0.5, 0]}
 //     trajectory_file: ref.csv # track: "t,q1,...,qn" rows, linearly interpolated
@@ -75,6 +84,27 @@ struct TaskConfig {
   // track: a step sequence (sorted by time) or a trajectory file; exactly one of the two
   std::vector<TrackStep> steps;
   std::string trajectory_file;
+  // reach: weight w of the potential-based progress term w * (gamma * phi(s') - phi(s)) with
+  // phi = -distance to the target (Ng, Harada and Russell 1999: it leaves the optimal policies
+  // unchanged); 0 = off. progress_gamma is the gamma of that term (the learner's discount).
+  double progress_weight = 0;
+  double progress_gamma = 0.99;
+};
+
+// the Cartesian action modes (action_modes.h); 0 = the default named
+struct CartesianConfig {
+  double ee_step = 0;        // m per control step at |a| = 1; 0 = 1.25 m/s x control_period
+  double ee_rot_step = 0;    // rad per control step; 0 = 2.5 rad/s x control_period
+  double ik_damping = 0.05;  // the damped least squares' lambda, m
+  double max_lead = 0;       // m the goal may be ahead of the tool; 0 = 4 x ee_step
+  double max_rot_lead = 0;   // rad; 0 = 4 x ee_rot_step
+  // m, world frame: ee_pos's box and the goal's bounds; empty = +-the reach radius
+  std::vector<double> workspace_low, workspace_high;  // (3) each
+  // operational-space gains, 1/s^2 and 1/s (accelerations: the mass matrix scales them);
+  // a damping < 0 means critical, 2 sqrt(kp)
+  double osc_kp = 150, osc_kd = -1, osc_kp_rot = 150, osc_kd_rot = -1;
+  double null_kp = 10, null_kd = -1;  // the null-space posture term toward the episode's q0
+  bool given = false;                 // the section was in the config (written back then)
 };
 
 // a value per actuated joint, as the config gives it: `all` for every joint, then overrides by
@@ -115,6 +145,7 @@ struct EnvConfig {
   // by default: the paper's controllers (PD under ROS) had no feed-forward.
   bool gravity_compensation = false;
   ActuatorConfig actuators;
+  CartesianConfig cartesian;
   TaskConfig task;
   // per-episode draws (randomize.h); empty = off, exactly the results without the section
   RandomizeConfig randomize;

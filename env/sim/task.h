@@ -81,6 +81,14 @@ class Task {
   }
   // whether Evaluate reads positions-derived quantities (site_xpos): the env refreshes them
   virtual bool reads_kinematics() const { return false; }
+  // (physics, data with kinematics current, target) => the potential phi of the state for the
+  // potential-based progress term w * (gamma * phi(s') - phi(s)) the env adds to the reward
+  // when TaskConfig::progress_weight is not 0 (phi = 0 after a terminal step); 0 for a task
+  // without one. reach: -distance from the tool to the target.
+  virtual double Potential(const ArmPhysics& physics, const mjData* d, const double* target) const {
+    (void)physics, (void)d, (void)target;
+    return 0;
+  }
   // (physics, data after the step, applied effort (nu), target (target_size)) => outcome
   virtual TaskOutcome Evaluate(const ArmPhysics& physics, const mjData* d, const double* effort,
                                const double* target) const = 0;

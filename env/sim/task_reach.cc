@@ -73,6 +73,14 @@ class ReachTask : public Task {
     std::copy(site, site + 3, target);
   }
 
+  double Potential(const ArmPhysics& physics, const mjData* d,
+                   const double* target) const override {
+    const double* p = d->site_xpos + 3 * physics.site_id;
+    double distance = 0;
+    for (int i = 0; i < 3; ++i) distance += (p[i] - target[i]) * (p[i] - target[i]);
+    return -std::sqrt(distance);
+  }
+
   TaskOutcome Evaluate(const ArmPhysics& physics, const mjData* d, const double* effort,
                        const double* target) const override {
     const double cost = ControlCost(physics, effort);

@@ -122,12 +122,28 @@ class Spec:
         self.control_timestep = r.control_timestep
         self.max_episode_steps = r.max_episode_steps
         self.task = r.task
-        self.action_dim = r.action_dim
+        # the joint modes' length (one value per actuated joint); each mode has its own length
+        # (mode_dims), the Cartesian ones 3 or 6
+        self.action_dim = r.num_joints
         self.obs_dim = r.obs_dim
+        # name => (wire id, low, high): every mode's bounds, a run of the concatenated arrays
         self.modes = {}
+        self.mode_dims = {}   # name => length
+        self.mode_units = {}  # name => what a value means
+        offset = 0
         for k in range(r.num_modes):
-            self.modes[r.mode_names[k]] = (r.mode_ids[k], np.array(r.action_low[k]),
-                                           np.array(r.action_high[k]))
+            n = r.mode_action_dims[k]
+            self.modes[r.mode_names[k]] = (r.mode_ids[k],
+                                           np.array(r.action_low[offset:offset + n]),
+                                           np.array(r.action_high[offset:offset + n]))
+            self.mode_dims[r.mode_names[k]] = n
+            self.mode_units[r.mode_names[k]] = r.mode_units[k]
+            offset += n
+        # the Cartesian modes' scales: m and rad per step at |a| = 1, ee_pos's box (m)
+        self.ee_step = r.ee_step
+        self.ee_rot_step = r.ee_rot_step
+        self.workspace_low = np.array(r.workspace_low, dtype=np.float64)
+        self.workspace_high = np.array(r.workspace_high, dtype=np.float64)
         self.obs_low = np.array(r.obs_low, dtype=np.float64)
         self.obs_high = np.array(r.obs_high, dtype=np.float64)
         self.obs_fields = {r.obs_field_names[k]: (r.obs_field_offsets[k], r.obs_field_sizes[k])
@@ -141,6 +157,14 @@ class Spec:
         self.camera = r.camera
         self.image_shape = ((r.image_height, r.image_width, 3)
                             if r.image_width > 0 and r.image_height > 0 else None)
+
+    def mode_dim(self, mode):
+        """(wire mode id or name) => its action length; ValueError for a mode not served."""
+        for name, (ident, low, _) in self.modes.items():
+            if mode == name or (not isinstance(mode, str) and int(mode) == ident):
+                return len(low)
+        raise ValueError("action mode %r is not one the server offers (offers %s)"
+                         % (mode, ", ".join(sorted(self.modes))))
 
     def field(self, obs, name):
         """(observation(s) (..., obs_dim), field name) => that field's slice."""
@@ -304,8 +328,14 @@ class Client:
         need(math.isfinite(r.physics_timestep) and r.physics_timestep > 0 and
              math.isfinite(r.control_timestep) and r.control_timestep >= r.physics_timestep,
              "timesteps")
-        need(r.num_modes >= 1 and r.action_dim >= 1 and r.obs_dim >= 1,
-             "modes, action_dim or obs_dim below 1")
+        need(r.num_modes >= 1 and r.obs_dim >= 1, "modes or obs_dim below 1")
+        need(all(d >= 1 for d in r.mode_action_dims) and
+             sum(r.mode_action_dims) == r.num_action_bounds,
+             "mode lengths %s for %d action bounds" % (list(r.mode_action_dims),
+                                                       r.num_action_bounds))
+        need(all(math.isfinite(lo) and math.isfinite(hi) and lo <= hi
+                 for lo, hi in zip(r.action_low, r.action_high)),
+             "action bounds not finite or not ordered")
         for k in range(r.num_obs_fields):
             need(r.obs_field_offsets[k] >= 0 and r.obs_field_sizes[k] >= 0 and
                  r.obs_field_offsets[k] + r.obs_field_sizes[k] <= r.obs_dim,

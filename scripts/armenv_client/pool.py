@@ -473,9 +473,9 @@ class Pool:
     def step_batch(self, env_ids, actions, mode):
         ids = self._check_ids(env_ids)
         a = np.asarray(actions, dtype=np.float64)
-        if a.ndim != 2 or a.shape != (len(ids), self._spec.action_dim):
-            raise ValueError("actions must be (%d, %d), got %s"
-                             % (len(ids), self._spec.action_dim, a.shape))
+        dim = self._spec.mode_dim(mode)  # refuses a mode the servers do not offer
+        if a.ndim != 2 or a.shape != (len(ids), dim):
+            raise ValueError("actions must be (%d, %d), got %s" % (len(ids), dim, a.shape))
         if not np.all(np.isfinite(a)):
             raise ValueError("non-finite action")
         failed = []
@@ -498,9 +498,9 @@ class Pool:
             raise ValueError("pool env(s) %s in flight (recv them)"
                              % sorted(set(ids) & self._a_flight))
         a = np.asarray(actions, dtype=np.float64)
-        if a.ndim != 2 or a.shape != (len(ids), self._spec.action_dim):
-            raise ValueError("actions must be (%d, %d), got %s"
-                             % (len(ids), self._spec.action_dim, a.shape))
+        dim = self._spec.mode_dim(mode)  # refuses a mode the servers do not offer
+        if a.ndim != 2 or a.shape != (len(ids), dim):
+            raise ValueError("actions must be (%d, %d), got %s" % (len(ids), dim, a.shape))
         if not np.all(np.isfinite(a)):
             raise ValueError("non-finite action")
         self._a_flight |= set(ids)

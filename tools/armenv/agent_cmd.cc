@@ -48,14 +48,6 @@ int8_t WireMode(armenv::sim::BuiltinPolicy builtin) {
              : net::kModeTorque;
 }
 
-// (server spec, wire mode) => the mode's index in the spec's mode lists, or -1 if not served
-int ModeIndex(const armenv_msgs::spec_reply_t& spec, int8_t mode) {
-  for (int m = 0; m < spec.num_modes; ++m) {
-    if (spec.mode_ids[m] == mode) return m;
-  }
-  return -1;
-}
-
 // armenv agent --pool: the envs over every server heard (or --servers), each step scattered to
 // all at once; with --batch-size B < N, asynchronous (send / recv B envs at a time). Prints the
 // per-server envs, requests, env steps (the pool's and the server's own count), round trips.
@@ -65,17 +57,17 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
   net::Pool pool(&lcm, options);
   const auto& spec = pool.spec();
   const int8_t mode = WireMode(builtin);
-  const int mode_index = ModeIndex(spec, mode);
-  if (mode_index < 0) {
+  const net::SpecMode served = net::FindSpecMode(spec, mode);
+  if (served.index < 0) {
     std::fprintf(stderr, "armenv agent: the pool's servers have no %s mode\n",
                  mode == net::kModePosition ? "position" : "torque");
     return kExitInvalidInput;
   }
-  const int n = pool.num_envs(), a = spec.action_dim;
+  const int n = pool.num_envs(), a = served.size;
   std::vector<armenv::sim::BuiltinActor> actors;
   for (int i = 0; i < n; ++i) {
-    actors.emplace_back(builtin, spec.action_low[mode_index].data(),
-                        spec.action_high[mode_index].data(), a);
+    actors.emplace_back(builtin, spec.action_low.data() + served.offset,
+                        spec.action_high.data() + served.offset, a);
     actors.back().Seed(armenv::sim::DeriveEnvSeed(seed ^ armenv::sim::kPolicySeedSalt, i));
   }
   pool.ResetAll(seed);
@@ -278,24 +270,24 @@ int RunAgent(int argc, char** argv, int first) {
   }
   // the policy's mode and bounds
   const int8_t mode = WireMode(builtin);
-  const int mode_index = ModeIndex(spec, mode);
+  const net::SpecMode served = net::FindSpecMode(spec, mode);
   if ((images || !save_image.empty()) && spec.image_width == 0) {
     std::fprintf(stderr,
                  "armenv agent: server '%s' has no camera (start it with --camera-size WxH)\n",
                  name.c_str());
     return kExitInvalidInput;
   }
-  if (mode_index < 0) {
+  if (served.index < 0) {
     std::fprintf(stderr, "armenv agent: server '%s' has no %s mode\n", name.c_str(),
                  mode == net::kModePosition ? "position" : "torque");
     return kExitInvalidInput;
   }
   // one actor per env, in the bounds of the policy's mode (unbounded: +-1), each on its own RNG
-  const int a = spec.action_dim;
+  const int a = served.size;
   std::vector<armenv::sim::BuiltinActor> actors;
   for (int i = 0; i < envs; ++i) {
-    actors.emplace_back(builtin, spec.action_low[mode_index].data(),
-                        spec.action_high[mode_index].data(), a);
+    actors.emplace_back(builtin, spec.action_low.data() + served.offset,
+                        spec.action_high.data() + served.offset, a);
     actors.back().Seed(
         armenv::sim::DeriveEnvSeed(static_cast<uint64_t>(seed) ^ armenv::sim::kPolicySeedSalt, i));
   }

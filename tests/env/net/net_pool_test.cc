@@ -69,12 +69,12 @@ PoolOptions Options(const std::vector<std::string>& names, int envs = kEnvs) {
 
 // env k's torque at step t: a fixed function of (k, t) inside the bounds
 std::vector<double> Action(int k, int t, const armenv_msgs::spec_reply_t& spec) {
-  int m = 0;
-  while (spec.mode_ids[m] != kModeTorque) ++m;
+  const SpecMode m = FindSpecMode(spec, kModeTorque);
   std::mt19937_64 rng(static_cast<uint64_t>(k) * 1000003 + t);
-  std::vector<double> a(spec.action_dim);
-  for (int j = 0; j < spec.action_dim; ++j) {
-    std::uniform_real_distribution<double> u(spec.action_low[m][j], spec.action_high[m][j]);
+  std::vector<double> a(m.size);
+  for (int j = 0; j < m.size; ++j) {
+    std::uniform_real_distribution<double> u(spec.action_low[m.offset + j],
+                                             spec.action_high[m.offset + j]);
     a[j] = 0.2 * u(rng);
   }
   return a;

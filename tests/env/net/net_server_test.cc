@@ -95,11 +95,13 @@ TEST(NetServer, SpecCarriesTheBackendsLayout) {
   EXPECT_EQ(spec.num_envs, 3);
   EXPECT_EQ(spec.num_joints, 4);
   EXPECT_EQ(spec.joint_names, rig.backend.spec().joint_names);
-  EXPECT_EQ(spec.action_dim, 4);
   EXPECT_EQ(spec.obs_dim, 5);
   EXPECT_EQ(spec.num_modes, 2);
   EXPECT_EQ(spec.mode_names[1], "torque");
-  EXPECT_EQ(spec.action_high[1][0], 100);
+  // every mode has its own length; the bounds are theirs concatenated
+  EXPECT_EQ(spec.mode_action_dims, std::vector<int32_t>({4, 4}));
+  EXPECT_EQ(spec.num_action_bounds, 8);
+  EXPECT_EQ(spec.action_high[4], 100);
   EXPECT_EQ(spec.max_envs_per_request, 3);
   EXPECT_EQ(spec.spec_hash, rig.server.spec_hash());
   EXPECT_NE(spec.spec_hash, 0);

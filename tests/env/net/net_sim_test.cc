@@ -42,10 +42,22 @@ TEST(NetSim, SpecMirrorsTheArmModel) {
   EXPECT_EQ(spec.control_timestep, arm->config().control_period);
   EXPECT_EQ(spec.task, "reach");
   for (int j = 0; j < spec.num_joints; ++j) EXPECT_EQ(spec.joint_names[j], arm->joints()[j].name);
-  // torque always, position and normalized_position with gains, normalized_torque with finite
-  // effort limits
-  ASSERT_EQ(spec.num_modes, 1 + (arm->has_gains() ? 2 : 0) + (arm->effort_limited() ? 1 : 0));
-  EXPECT_EQ(spec.action_high[0], arm->action_spec(sim::ActionMode::kTorque).high);
+  // the model's offered modes, each with its own length, bounds and unit (torque first)
+  ASSERT_EQ(spec.num_modes, static_cast<int>(arm->offered_modes().size()));
+  int offset = 0;
+  for (int m = 0; m < spec.num_modes; ++m) {
+    const sim::ActionSpec& a = arm->action_spec(arm->offered_modes()[m]);
+    EXPECT_EQ(spec.mode_ids[m], static_cast<int8_t>(arm->offered_modes()[m]));
+    EXPECT_EQ(spec.mode_action_dims[m], a.size);
+    EXPECT_EQ(spec.mode_units[m], a.unit);
+    EXPECT_EQ(std::vector<double>(spec.action_high.begin() + offset,
+                                  spec.action_high.begin() + offset + a.size),
+              a.high);
+    offset += a.size;
+  }
+  EXPECT_EQ(spec.num_action_bounds, offset);
+  EXPECT_EQ(spec.mode_names[0], "torque");
+  EXPECT_EQ(spec.ee_step, arm->cartesian().ee_step);
 }
 
 // protocol results equal the in-process Batch's, bit for bit, through lost and doubled messages
@@ -187,11 +199,12 @@ TEST(NetSim, StepsAreValidatedOnceByTheEnvLayer) {
        "env 1: action[" + std::to_string(nu - 1) + "] (" + last + ") is not finite"},
       {"unknown mode",
        {0},
-       9,
+       42,
        {zero},
        kStatusInvalidArgument,
-       "env 0: unknown action mode 9 (known: position=1, torque=2, normalized_position=3, "
-       "normalized_torque=4)"},
+       "env 0: unknown action mode 42 (known: torque=2, position=1, normalized_torque=4, "
+       "normalized_position=3, ee_delta_pos=5, ee_pos=6, ee_delta_pose=7, ee_delta_cyl=8, "
+       "osc_pos=9, osc_pose=10)"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);

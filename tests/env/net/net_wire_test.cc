@@ -207,9 +207,17 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.num_modes = g.Len();
       m.mode_ids = g.Is<int8_t>(m.num_modes);
       m.mode_names = g.Ss(m.num_modes);
-      m.action_dim = g.Len();
-      m.action_low = g.D2(m.num_modes, m.action_dim);
-      m.action_high = g.D2(m.num_modes, m.action_dim);
+      m.mode_action_dims = g.Is<int32_t>(m.num_modes);
+      m.mode_units = g.Ss(m.num_modes);
+      m.num_action_bounds = g.Len();
+      m.action_low = g.Ds(m.num_action_bounds);
+      m.action_high = g.Ds(m.num_action_bounds);
+      m.ee_step = g.D();
+      m.ee_rot_step = g.D();
+      for (int i = 0; i < 3; ++i) {
+        m.workspace_low[i] = g.D();
+        m.workspace_high[i] = g.D();
+      }
       m.obs_dim = g.Len();
       m.num_obs_fields = g.Len();
       m.obs_field_names = g.Ss(m.num_obs_fields);

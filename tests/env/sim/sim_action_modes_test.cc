@@ -1,0 +1,387 @@
+// The action stage chain (env/sim/action_modes.h): the joint modes' results pinned bit for bit
+// across the move onto the mode registry, the Cartesian modes' properties (a tool move settles,
+// limits hold, everything stays finite near singular poses), and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "base/vocab/fnv1a.h"
+#include "env/sim/arm_model.h"
+#include "env/sim/env.h"
+#include "tests/env/sim/sim_test_util.h"
+
+namespace armenv::sim {
+namespace {
+
+using testing::SourcePath;
+
+const std::string kPaperArm = SourcePath("mjcf/models/paper_arm5.xml");
+
+// (env, digest) => the digest continued over the observation and the applied effort
+uint64_t Digest(const Env& env, uint64_t h) {
+  const std::vector<double> obs = env.Observe();
+  h = Fnv1a64(reinterpret_cast<const uint8_t*>(obs.data()),
+              static_cast<int64_t>(obs.size() * sizeof(double)), h);
+  return Fnv1a64(reinterpret_cast<const uint8_t*>(env.effort()),
+                 static_cast<int64_t>(env.model().nu() * sizeof(double)), h);
+}
+
+// (model, mode, seed) => the digest of 3 episodes of 40 seeded random actions in the mode's
+// bounds (a delay and a lag so every stage runs)
+uint64_t Trajectory(const std::shared_ptr<const ArmModel>& model, ActionMode mode, uint64_t seed) {
+  Env env(model);
+  std::mt19937_64 rng(seed);
+  const ActionSpec& spec = model->action_spec(mode);
+  uint64_t h = kFnv1aOffset;
+  env.Reset(seed);
+  for (int step = 0; step < 120; ++step) {
+    std::vector<double> a(spec.size);
+    for (int k = 0; k < spec.size; ++k) {
+      const double lo = std::isfinite(spec.low[k]) ? spec.low[k] : -50.0;
+      const double hi = std::isfinite(spec.high[k]) ? spec.high[k] : 50.0;
+      a[k] = lo + (hi - lo) * std::uniform_real_distribution<double>(-0.1, 1.1)(rng);
+    }
+    const StepResult r = env.Step(mode, a);
+    h = Digest(env, h);
+    h ^= static_cast<uint64_t>(r.reward * 1e6) + (r.action_clipped ? 7 : 0);
+    if (step % 40 == 39) env.ResetUnseeded();
+  }
+  return h;
+}
+
+EnvConfig PinnedConfig() {
+  EnvConfig c;
+  c.task.kind = TaskKind::kReach;
+  c.actuators.action_delay = 2;
+  c.gravity_compensation = true;
+  return c;
+}
+
+// The four joint modes give the trajectories they gave before the stage chain (the digests
+// were recorded on commit 20136b4, before env.cc lost its per-mode branches).
+TEST(SimActionModes, JointModesAreBitIdenticalToBeforeTheStageChain) {
+  const auto model = ArmModel::Load(kPaperArm, "", PinnedConfig());
+  const struct {
+    ActionMode mode;
+    uint64_t digest;
+  } kPinned[] = {
+      {ActionMode::kTorque, 0xd00b855696e91a06ull},
+      {ActionMode::kPosition, 0xe10fd18f76141497ull},
+      {ActionMode::kNormalizedTorque, 0xbf00227b379b0229ull},
+      {ActionMode::kNormalizedPosition, 0x421e89127fcfec7eull},
+  };
+  for (const auto& p : kPinned) {
+    const uint64_t got = Trajectory(model, p.mode, 17);
+    EXPECT_EQ(got, p.digest) << ActionModeName(p.mode);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// the Cartesian modes
+
+// the paper arm as the reach learner runs it: the tuned PID gains, gravity compensation
+std::shared_ptr<const ArmModel> PaperArm(EnvConfig c = EnvConfig()) {
+  c.task.kind = TaskKind::kReach;
+  c.gravity_compensation = true;
+  return ArmModel::Load(kPaperArm, SourcePath("scripts/agents/ppo_reach_controllers.yaml"), c);
+}
+
+const double* Tool(const Env& env) { return env.data()->site_xpos + 3 * env.model().site_id(); }
+
+double Distance(const double* a, const double* b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// a pose away from the singular stretched-out qpos0: shoulder raised, elbow and wrist bent
+const std::vector<double> kBentPose = {0.4, 1.0, -1.2, 0.9, 0.0};
+
+// a 1 cm move settles within kSettle m in kSettleSteps control steps at 25 Hz. (How many steps
+// it takes is a benchmark figure, `armenv bench --cartesian`, README "Action modes": the joint
+// PID's gains bound it; this is the property that it settles and stays.)
+constexpr double kSettle = 1e-3;  // m
+constexpr int kSettleSteps = 30;
+constexpr double kRecommendedPeriod = 0.04;  // s
+
+TEST(SimActionModes, EveryModeDeclaresItsLengthAndWhyNot) {
+  const auto arm = PaperArm();
+  const struct {
+    ActionMode mode;
+    int size;
+  } kSizes[] = {{ActionMode::kTorque, 5},           {ActionMode::kPosition, 5},
+                {ActionMode::kNormalizedTorque, 5}, {ActionMode::kNormalizedPosition, 5},
+                {ActionMode::kEeDeltaPos, 3},       {ActionMode::kEePos, 3},
+                {ActionMode::kEeDeltaPose, 6},      {ActionMode::kEeDeltaCyl, 3},
+                {ActionMode::kOscPos, 3},           {ActionMode::kOscPose, 6}};
+  for (const auto& s : kSizes) {
+    EXPECT_EQ(arm->action_spec(s.mode).size, s.size) << ActionModeName(s.mode);
+    EXPECT_EQ(arm->action_spec(s.mode).low.size(), static_cast<size_t>(s.size));
+  }
+  // five joints: no pose modes, and the reason names the mode and the joint count
+  const std::vector<ActionMode>& offered = arm->offered_modes();
+  EXPECT_EQ(std::count(offered.begin(), offered.end(), ActionMode::kEeDeltaPose), 0);
+  EXPECT_EQ(std::count(offered.begin(), offered.end(), ActionMode::kEeDeltaPos), 1);
+  EXPECT_NE(arm->mode_unavailable(ActionMode::kEeDeltaPose)
+                .find("ee_delta_pose mode needs at "
+                      "least 6 actuated joints"),
+            std::string::npos)
+      << arm->mode_unavailable(ActionMode::kEeDeltaPose);
+  // without gains no IK mode (the test arm's MJCF without its armenv_pid numerics)
+  std::string xml = testing::TestArmXml("armenv_pid_", "unused_pid_");
+  const auto bare = ArmModel::FromStrings(xml, "", EnvConfig());
+  EXPECT_NE(bare->mode_unavailable(ActionMode::kEeDeltaPos).find("ee_delta_pos mode needs PID"),
+            std::string::npos);
+}
+
+// (env, mode, action) => the tool's distance from `goal` after each of `steps` steps, the
+// action given at the first step only (zeros after: the goal holds)
+std::vector<double> StepResponse(Env* env, ActionMode mode, const std::vector<double>& first,
+                                 const double* goal, int steps) {
+  std::vector<double> out;
+  std::vector<double> zero(first.size(), 0.0);
+  for (int s = 0; s < steps; ++s) {
+    env->Step(mode, s == 0 ? first : zero);
+    out.push_back(Distance(Tool(*env), goal));
+  }
+  return out;
+}
+
+TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
+  // at the reach task's recommended 25 Hz (Fetch's control rate)
+  EnvConfig cfg;
+  cfg.control_period = kRecommendedPeriod;
+  const auto arm = PaperArm(cfg);
+  const double step = arm->cartesian().ee_step;
+  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      Env env(arm);
+      // a bent, well-conditioned pose (qpos0, the arm stretched out, is singular)
+      ResetOptions o;
+      o.qpos = kBentPose;
+      env.Reset(3, o);
+      // settle the reset pose first (zero moves hold the tool where it is)
+      for (int s = 0; s < 25; ++s) env.Step(mode, std::vector<double>(3, 0.0));
+      const double* tool = Tool(env);
+      double goal[3] = {tool[0], tool[1], tool[2]};
+      std::vector<double> a(3, 0.0);
+      a[axis] = 0.01 / step;
+      if (mode == ActionMode::kEeDeltaCyl) {
+        // radius, arc, height: 1 cm along the radial, tangential or vertical direction
+        const double* base = arm->cartesian().base;
+        const double x = goal[0] - base[0], y = goal[1] - base[1], r = std::hypot(x, y);
+        const double dir[3][3] = {{x / r, y / r, 0}, {-y / r, x / r, 0}, {0, 0, 1}};
+        const double phi = std::atan2(y, x) + (axis == 1 ? 0.01 / r : 0.0);
+        const double rr = r + (axis == 0 ? 0.01 : 0.0);
+        goal[0] = base[0] + rr * std::cos(phi);
+        goal[1] = base[1] + rr * std::sin(phi);
+        goal[2] += axis == 2 ? 0.01 : 0.0;
+        (void)dir;
+      } else {
+        goal[axis] += 0.01;
+      }
+      const std::vector<double> d = StepResponse(&env, mode, a, goal, kSettleSteps + 30);
+      SCOPED_TRACE(std::string(ActionModeName(mode)) + " axis " + std::to_string(axis));
+      // settled: within kSettle from step kSettleSteps on
+      for (size_t s = kSettleSteps - 1; s < d.size(); ++s) {
+        EXPECT_LT(d[s], kSettle) << "step " << s + 1;
+      }
+      std::printf(
+          "%s axis %d: %.2f mm after 1 step, %.3f after 10, %.3f after %d, %.3f after %zu\n",
+          ActionModeName(mode), axis, 1e3 * d[0], 1e3 * d[9], 1e3 * d[kSettleSteps - 1],
+          kSettleSteps, 1e3 * d.back(), d.size());
+    }
+  }
+}
+
+TEST(SimActionModes, AnAbsoluteGoalInTheBoxIsReached) {
+  const auto arm = PaperArm();
+  const CartesianConstants& c = arm->cartesian();
+  Env env(arm);
+  ResetOptions o;
+  o.qpos = kBentPose;
+  env.Reset(5, o);
+  // a goal 10 cm from the start, as a point of the workspace box
+  const double* tool = Tool(env);
+  const double goal[3] = {tool[0] + 0.06, tool[1] - 0.05, tool[2] + 0.06};
+  std::vector<double> a(3);
+  for (int i = 0; i < 3; ++i) {
+    a[i] = 2 * (goal[i] - c.workspace_low[i]) / (c.workspace_high[i] - c.workspace_low[i]) - 1;
+  }
+  double d = 0;
+  for (int s = 0; s < 300; ++s) {
+    env.Step(ActionMode::kEePos, a);
+    d = Distance(Tool(env), goal);
+    if (s % 25 == 24) std::printf("ee_pos: %.3f mm from the goal after %d steps\n", 1e3 * d, s + 1);
+  }
+  EXPECT_LT(d, kSettle);
+}
+
+TEST(SimActionModes, JointLimitsHoldAndTheOthersTakeTheMove) {
+  // the test arm with its YAML gains: push the goal far out for 400 steps; every joint stays
+  // inside its range (with MuJoCo's soft-limit slack), everything finite
+  EnvConfig config;
+  config.position_policy = PositionPolicy::kClip;
+  const auto arm = testing::TestArm(config, true);
+  Env env(arm);
+  env.Reset(1);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int s = 0; s < 400; ++s) {
+    const std::vector<double> a = {u(rng) * 0.2 + 1.0, u(rng), u(rng) * 0.2 + 1.0};
+    env.Step(ActionMode::kEeDeltaPos, a);
+    for (int k = 0; k < arm->nu(); ++k) {
+      const ActuatedJoint& j = arm->joints()[k];
+      if (j.limited) {
+        const double q = env.data()->qpos[j.qpos_adr];
+        EXPECT_GE(q, j.range[0] - kJointRangeSlack) << j.name;
+        EXPECT_LE(q, j.range[1] + kJointRangeSlack) << j.name;
+      }
+    }
+    for (double v : env.Observe()) ASSERT_TRUE(std::isfinite(v));
+  }
+}
+
+TEST(SimActionModes, RandomActionsNearSingularPosesStayFinite) {
+  // the stretched-out arm (qpos0 of every joint at 0 is a singular pose: the elbow straight)
+  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
+                          ActionMode::kOscPos}) {
+    const auto arm = PaperArm();
+    Env env(arm);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    ResetOptions o;
+    o.qpos.assign(arm->nq(), 0.0);
+    env.Reset(2, o);
+    int diverged = 0;
+    for (int s = 0; s < 10000 / 4; ++s) {
+      const std::vector<double> a = {u(rng), u(rng), u(rng)};
+      const StepResult r = env.Step(mode, a);
+      diverged += r.diverged;
+      ASSERT_TRUE(std::isfinite(r.reward));
+      for (double v : env.Observe()) ASSERT_TRUE(std::isfinite(v)) << ActionModeName(mode);
+      for (int k = 0; k < arm->nu(); ++k) ASSERT_TRUE(std::isfinite(env.effort()[k]));
+      if (r.step_type == StepType::kLast) env.Reset(2, o);
+    }
+    EXPECT_EQ(diverged, 0) << ActionModeName(mode);
+  }
+}
+
+TEST(SimActionModes, BadInputNamesTheModeAndChangesNothing) {
+  EnvConfig config;
+  const auto arm = PaperArm(config);
+  Env env(arm);
+  env.Reset(8);
+  env.Step(ActionMode::kEeDeltaPos, {0.1, 0.0, 0.0});
+  const testing::Snapshot before = testing::Snap(env);
+  const struct {
+    const char* what;
+    ActionMode mode;
+    std::vector<double> action;
+    StatusCode code;
+    const char* message;
+  } kCases[] = {
+      {"unknown mode",
+       static_cast<ActionMode>(42),
+       {0, 0, 0},
+       StatusCode::kInvalidArgument,
+       "unknown action mode 42 (known: torque=2, position=1"},
+      {"pose on five joints",
+       ActionMode::kEeDeltaPose,
+       {0, 0, 0, 0, 0, 0},
+       StatusCode::kFailedPrecondition,
+       "ee_delta_pose mode needs at least 6 actuated joints"},
+      {"wrong length",
+       ActionMode::kEeDeltaPos,
+       {0, 0},
+       StatusCode::kInvalidArgument,
+       "action: expected 3 values, got 2 (ee_delta_pos)"},
+      {"joint-length action",
+       ActionMode::kEeDeltaPos,
+       {0, 0, 0, 0, 0},
+       StatusCode::kInvalidArgument,
+       "action: expected 3 values, got 5 (ee_delta_pos)"},
+      {"NaN",
+       ActionMode::kEeDeltaCyl,
+       {0, NAN, 0},
+       StatusCode::kInvalidArgument,
+       "action[1] (darc) is not finite"},
+      {"outside the workspace",
+       ActionMode::kEePos,
+       {0, 1.5, 0},
+       StatusCode::kInvalidArgument,
+       "action[1] (y) = 1.500000 outside the ee_pos bounds [-1.000000, 1.000000]"},
+  };
+  for (const auto& c : kCases) {
+    try {
+      env.Step(c.mode, c.action);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const StatusError& e) {
+      EXPECT_EQ(e.code(), c.code) << c.what;
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos)
+          << c.what << ": " << e.what();
+    }
+    EXPECT_TRUE(testing::Snap(env) == before) << c.what;
+  }
+  // the next valid step succeeds
+  EXPECT_NO_THROW(env.Step(ActionMode::kEeDeltaPos, {0.0, 0.0, 0.0}));
+}
+
+TEST(SimActionModes, CartesianStepsAreDeterministicAcrossEnvs) {
+  const auto arm = PaperArm();
+  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kOscPos, ActionMode::kEePos}) {
+    Env a(arm), b(arm);
+    a.Reset(9);
+    b.Reset(9);
+    std::mt19937_64 rng(2);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int s = 0; s < 80; ++s) {
+      const std::vector<double> x = {u(rng), u(rng), u(rng)};
+      a.Step(mode, x);
+      b.Step(mode, x);
+      ASSERT_TRUE(testing::Snap(a) == testing::Snap(b)) << ActionModeName(mode) << " " << s;
+    }
+  }
+}
+
+TEST(SimActionModes, TheProgressTermIsPotentialBased) {
+  // two envs on models that differ only in progress_weight: the same trajectory, and the
+  // reward differs by w (gamma phi(s') - phi(s)) with phi = -|tool - target| (0 once terminal)
+  EnvConfig plain;
+  plain.task.terminate_on_success = true;
+  EnvConfig shaped = plain;
+  shaped.task.progress_weight = 20;
+  shaped.task.progress_gamma = 0.97;
+  const auto pa = PaperArm(plain), sa = PaperArm(shaped);
+  Env p(pa), s(sa);
+  p.Reset(4);
+  s.Reset(4);
+  const ObservationField* ee = pa->observation_spec().Find("ee_pos");
+  const ObservationField* target = pa->observation_spec().Find("target");
+  auto phi = [&](const std::vector<double>& o) {
+    return -Distance(o.data() + ee->offset, o.data() + target->offset);
+  };
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int checked = 0;
+  for (int step = 0; step < 300; ++step) {
+    const std::vector<double> before = s.Observe();
+    const std::vector<double> a = {u(rng), u(rng), u(rng)};
+    const StepResult rp = p.Step(ActionMode::kEeDeltaPos, a);
+    const StepResult rs = s.Step(ActionMode::kEeDeltaPos, a);
+    ASSERT_EQ(p.Observe(), s.Observe());
+    if (rs.step_type == StepType::kFirst) continue;  // an autoreset step: reward 0 in both
+    const double after = rs.terminated ? 0.0 : phi(s.Observe());
+    EXPECT_NEAR(rs.reward - rp.reward, 20 * (0.97 * after - phi(before)), 1e-12);
+    ++checked;
+  }
+  EXPECT_GT(checked, 250);
+}
+
+}  // namespace
+}  // namespace armenv::sim

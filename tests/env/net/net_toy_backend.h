@@ -42,9 +42,9 @@ class ToyBackend : public Backend {
       spec_.effort_limit.push_back(100);
     }
     spec_.modes = {{kModePosition, "position", std::vector<double>(num_joints, -3),
-                    std::vector<double>(num_joints, 3)},
+                    std::vector<double>(num_joints, 3), "rad|m"},
                    {kModeTorque, "torque", std::vector<double>(num_joints, -100),
-                    std::vector<double>(num_joints, 100)}};
+                    std::vector<double>(num_joints, 100), "N·m|N"}};
     spec_.action_dim = num_joints;
     // observation: qpos, then the episode step, then `extra_obs` zeros (to make big replies)
     auto unbounded = [](const char* name, int size) {

@@ -1,11 +1,11 @@
 # ground floor: what every other layer may use, and which uses nothing of armenv above it.
-#   io/          the one reader of input files, shortest round-trip number text
+#   io/          the one reader of input files, atomic output files, shortest round-trip number text
 #   kinematics/  DH transforms, forward kinematics, geometric Jacobians (Eigen only)
 #   mujoco/      MuJoCo handles, error/warning handlers, version check, the collision prefilter
 #   vocab/       the shared vocabulary: StatusCode/StatusError, ActionMode, JointType, FNV-1a
 #                (header only, numbered as on the wire)
 #   urdf/        urdfdom's parser with its console_bridge log captured (one capture, one mutex)
-add_library(armenv_textio STATIC io/input_file.cc io/text_io.cc)
+add_library(armenv_textio STATIC io/input_file.cc io/output_file.cc io/text_io.cc)
 target_include_directories(armenv_textio PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_textio PRIVATE armenv_warnings)
 

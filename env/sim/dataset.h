@@ -12,7 +12,15 @@
 //
 // Every layout also carries armenv's root attributes (format, model_hash, config, seed, policy,
 // action_mode, observation_fields, episodes, shard_index, shard_count) so shards can be checked
-// and merged. Errors are std::runtime_error naming the file (HDF5) or std::invalid_argument.
+// and merged, and digests: each episode group's `digest` attribute is a 64-bit FNV-1a (16 hex
+// digits) over its datasets (name, type, shape, values) and attributes, the root's over the
+// file's attributes, its other datasets and the episodes' digests, written last (a file without
+// it was never finished). Merge and replay refuse what does not match.
+//
+// Outputs are written to temporaries beside their targets and renamed over them only when
+// complete (base/io/output_file.h): a failure leaves the old dataset as it was and no partial
+// one; a device or FIFO as the output is refused. Errors are std::runtime_error naming the file
+// (HDF5, a full disk) or std::invalid_argument (bad input), each one line.
 #pragma once
 
 #include <cstdint>
@@ -65,6 +73,9 @@ inline constexpr double kMaxImageBufferBytes = 2.0 * (1 << 30);  // all envs' ep
 
 // (format, out) => the HDF5 file a dataset lives in (minari: out/data/main_data.hdf5)
 std::string DatasetHdf5Path(DatasetFormat format, const std::string& out);
+// (format, episode index) => its group in the HDF5 file ("/episode_000003", "/data/demo_3",
+// "/episode_3")
+std::string EpisodeGroup(DatasetFormat format, int index);
 
 class DatasetWriter {
  public:
@@ -80,19 +91,24 @@ class DatasetWriter {
   void Finish();
 
  private:
+  void WriteEpisode(const EpisodeData& episode);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
 // (output path, shard paths) => one dataset holding every shard's episodes (copied), the root
 // metadata of the first shard with shard 0/1 and fresh totals. Throws std::invalid_argument when
-// the shards are of different runs (format, model, config, seed, policy, shard count), a shard is
-// given twice, or the union is not every episode 0..E-1 exactly once.
+// a shard is not a regular file, was never finished or does not match its digests, an episode
+// lacks a dataset of its format or has one of the wrong size, the shards are of different runs
+// (format, model, config, seed, policy, shard count), a shard is given twice, or the union is
+// not every episode 0..E-1 exactly once; OUT is then left as it was.
 // Returns the number of episodes merged.
 int MergeDatasets(const std::string& out, const std::vector<std::string>& shards);
 
 // (dataset path (any format; minari: its directory), episode index) => its actions (T x nu) and
-// the dataset's action mode; throws std::invalid_argument when the episode is missing
+// the dataset's action mode; throws std::invalid_argument when the path is not a regular file,
+// the mode is not position or torque (naming it), the episode is missing or does not match its
+// digest
 std::vector<double> ReadEpisodeActions(const std::string& path, int episode, int nu,
                                        ActionMode* mode);
 

@@ -100,6 +100,11 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   // this shard's episodes: j = shard_index, shard_index + shard_count, ...
   std::vector<int> mine;
   for (int j = o.shard_index; j < o.episodes; j += o.shard_count) mine.push_back(j);
+  if (mine.empty()) {
+    throw std::invalid_argument("rollout: shard " + std::to_string(o.shard_index) + "/" +
+                                std::to_string(o.shard_count) + " runs no episode of " +
+                                std::to_string(o.episodes) + " (shard I runs I, I+N, ...)");
+  }
   const int total = static_cast<int>(mine.size());
   const bool camera = o.camera_width > 0 || o.camera_height > 0;
   if (camera) {

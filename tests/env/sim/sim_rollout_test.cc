@@ -8,9 +8,14 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -389,6 +394,280 @@ TEST(SimRollout, BadShardsAreErrors) {
   o.shard_count = 0;
   EXPECT_THROW((void)RunRollout(arm, o), std::invalid_argument);
   EXPECT_THROW(MergeDatasets(TempPath("m"), {"/nonexistent/s.h5"}), std::invalid_argument);
+  // a shard with no episode of the run is an error, not an empty file
+  o.episodes = 4;
+  o.shard_index = 7;
+  o.shard_count = 10;
+  o.out = TempPath("empty_shard");
+  EXPECT_THROW((void)RunRollout(arm, o), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(o.out));
+}
+
+// ---- damaged shards, failed writers, FIFOs
+
+namespace fs = std::filesystem;
+
+// (dataset path) => a copy of it at `to` (a file, or minari's directory)
+void CopyDataset(const std::string& from, const std::string& to) {
+  fs::remove_all(to);
+  fs::copy(from, to, fs::copy_options::recursive);
+}
+
+// (HDF5 file) => the file offset and size of every contiguous dataset's values
+std::vector<std::pair<haddr_t, hsize_t>> RawRegions(const std::string& path) {
+  std::vector<std::pair<haddr_t, hsize_t>> out;
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(file, 0) << path;
+  auto visit = [](hid_t obj, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    hid_t set = H5Dopen2(obj, name, H5P_DEFAULT);
+    const haddr_t at = H5Dget_offset(set);
+    const hsize_t size = H5Dget_storage_size(set);
+    if (at != HADDR_UNDEF && size > 0) {
+      static_cast<std::vector<std::pair<haddr_t, hsize_t>>*>(data)->push_back({at, size});
+    }
+    H5Dclose(set);
+    return 0;
+  };
+  H5Ovisit2(file, H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC);
+  H5Fclose(file);
+  return out;
+}
+
+// (object, name, value) => the string attribute replaced, as h5py would
+void SetStringAttribute(hid_t obj, const char* name, const std::string& value) {
+  if (H5Aexists(obj, name) > 0) H5Adelete(obj, name);
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t attr = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  const char* text = value.c_str();
+  H5Awrite(attr, type, &text);
+  H5Aclose(attr);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+// the temporaries a writer leaves beside `path` (".NAME.tmp.XXXXXX"), none when it cleaned up
+int TemporariesBeside(const std::string& path) {
+  int n = 0;
+  const fs::path p(path);
+  if (!fs::is_directory(p.parent_path())) return 0;
+  for (const auto& e : fs::directory_iterator(p.parent_path())) {
+    n += e.path().filename().string().rfind("." + p.filename().string() + ".tmp.", 0) == 0;
+  }
+  return n;
+}
+
+// the damage done to the copy of a shard (HDF5 file `file`, episode group `group`)
+void Damage(int kind, const std::string& file, const std::string& group, std::mt19937* rng) {
+  if (kind < 8) {
+    // one byte of one dataset's values flipped (bit rot)
+    const auto regions = RawRegions(file);
+    ASSERT_FALSE(regions.empty());
+    const auto [at, size] = regions[(*rng)() % regions.size()];
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(at + (*rng)() % size));
+    char c = 0;
+    f.read(&c, 1);
+    f.seekp(-1, std::ios::cur);
+    c = static_cast<char>(c ^ (1 + (*rng)() % 255));
+    f.write(&c, 1);
+    return;
+  }
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  hid_t g = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+  if (kind == 8) {
+    // a dataset gone: the observations (robomimic: obs/qpos)
+    const char* name = H5Lexists(g, "obs", H5P_DEFAULT) > 0 ? "obs/qpos" : "observations";
+    EXPECT_GE(H5Ldelete(g, name, H5P_DEFAULT), 0);
+  } else if (kind == 9) {
+    // one action value changed through HDF5 (h5py's `f[...][2, 1] += 0.001`)
+    hid_t set = H5Dopen2(g, "actions", H5P_DEFAULT);
+    hid_t space = H5Dget_space(set);
+    const hsize_t start[2] = {2, 1}, count[2] = {1, 1};
+    H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    hid_t one = H5Screate_simple(2, count, nullptr);
+    double v = 0;
+    H5Dread(set, H5T_NATIVE_DOUBLE, one, space, H5P_DEFAULT, &v);
+    v += 1e-3;
+    EXPECT_GE(H5Dwrite(set, H5T_NATIVE_DOUBLE, one, space, H5P_DEFAULT, &v), 0);
+    H5Sclose(one);
+    H5Sclose(space);
+    H5Dclose(set);
+  } else if (kind == 10) {
+    // a root attribute changed: the policy's name
+    SetStringAttribute(f, "policy", "zero");
+  } else {
+    // never finished: no root digest
+    EXPECT_GE(H5Adelete(f, "digest"), 0);
+  }
+  H5Gclose(g);
+  H5Fclose(f);
+}
+
+TEST(SimRollout, MergeRefusesEveryDamagedShard) {
+  // 12 damaged copies of a shard per format (byte flips in the values, a dataset gone, a value
+  // changed through HDF5, a root attribute changed, an unfinished file): every merge refused
+  // with std::invalid_argument, and no OUT (nor a temporary) left behind
+  auto arm = testing::TestArm(ReachConfig());
+  for (DatasetFormat format :
+       {DatasetFormat::kArmenv, DatasetFormat::kRobomimic, DatasetFormat::kMinari}) {
+    SCOPED_TRACE(DatasetFormatName(format));
+    RolloutOptions o = Options(2, 1, RolloutPolicy::kRandom, "");
+    o.format = format;
+    o.shard_count = 2;
+    std::vector<std::string> shards;
+    for (int i = 0; i < 2; ++i) {
+      o.shard_index = i;
+      o.out = OutPath(format, "dmg_shard" + std::to_string(i));
+      (void)RunRollout(arm, o);
+      shards.push_back(o.out);
+    }
+    const std::string merged = OutPath(format, "dmg_merged");
+    ASSERT_EQ(MergeDatasets(merged, shards), 5) << "the undamaged shards merge";
+    RemoveDataset(merged);
+    std::mt19937 rng(7);
+    int refused = 0;
+    for (int kind = 0; kind < 12; ++kind) {
+      SCOPED_TRACE("damage " + std::to_string(kind));
+      const std::string copy = OutPath(format, "dmg_copy");
+      CopyDataset(shards[1], copy);
+      Damage(kind, DatasetHdf5Path(format, copy), EpisodeGroup(format, 3), &rng);
+      try {
+        (void)MergeDatasets(merged, {shards[0], copy});
+        ADD_FAILURE() << "merged";
+      } catch (const std::invalid_argument& e) {
+        ++refused;
+        const std::string what = e.what();
+        EXPECT_NE(what.find(copy), std::string::npos) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+        if (kind == 8) {
+          EXPECT_NE(what.find("is missing"), std::string::npos) << what;
+        }
+        if (kind == 9) {
+          EXPECT_NE(what.find("does not match its digest"), std::string::npos) << what;
+        }
+      }
+      EXPECT_FALSE(fs::exists(DatasetHdf5Path(format, merged)));
+      EXPECT_EQ(TemporariesBeside(DatasetHdf5Path(format, merged)), 0);
+      RemoveDataset(copy);
+    }
+    EXPECT_EQ(refused, 12);
+    RemoveDataset(merged);
+    for (const auto& p : shards) RemoveDataset(p);
+  }
+}
+
+// an external policy that fails once the run reaches episode `fail_at`
+class FailingPolicy : public ExternalPolicy {
+ public:
+  FailingPolicy(int nu, int fail_at) : nu_(nu), fail_at_(fail_at) {}
+  ActionMode mode() const override { return ActionMode::kTorque; }
+  std::string name() const override { return "failing"; }
+  void Act(int n, const int* episodes, const int*, const double*, double* actions) override {
+    for (int r = 0; r < n; ++r) {
+      if (episodes[r] >= fail_at_) throw std::runtime_error("the policy failed");
+    }
+    std::fill(actions, actions + static_cast<size_t>(n) * nu_, 0.0);
+  }
+
+ private:
+  int nu_, fail_at_;
+};
+
+TEST(SimRollout, AFailedRolloutOrMergeKeepsTheOldOutput) {
+  // the output used to be truncated at once: a run that then failed destroyed the old file and
+  // left a partial one. Now it is written beside and renamed over only on success.
+  auto arm = testing::TestArm(ReachConfig());
+  for (DatasetFormat format : {DatasetFormat::kArmenv, DatasetFormat::kMinari}) {
+    SCOPED_TRACE(DatasetFormatName(format));
+    RolloutOptions o = Options(1, 1, RolloutPolicy::kZero, OutPath(format, "keep"));
+    o.format = format;
+    o.episodes = 3;
+    (void)RunRollout(arm, o);
+    const std::string h5 = DatasetHdf5Path(format, o.out);
+    const auto old = AllDatasets(h5);
+    ASSERT_FALSE(old.empty());
+    // a rollout that fails at its third episode, two already written
+    RolloutOptions failing = o;
+    failing.policy = RolloutPolicy::kExternal;
+    failing.external = std::make_shared<FailingPolicy>(arm->nu(), 2);
+    EXPECT_THROW((void)RunRollout(arm, failing), std::runtime_error);
+    EXPECT_TRUE(AllDatasets(h5) == old) << "the old dataset was changed";
+    EXPECT_EQ(TemporariesBeside(h5), 0);
+    // a merge that fails (one shard damaged) onto the same output
+    RolloutOptions s = o;
+    s.shard_count = 2;
+    std::vector<std::string> shards;
+    for (int i = 0; i < 2; ++i) {
+      s.shard_index = i;
+      s.out = OutPath(format, "keep_shard" + std::to_string(i));
+      (void)RunRollout(arm, s);
+      shards.push_back(s.out);
+    }
+    std::mt19937 rng(1);
+    Damage(9, DatasetHdf5Path(format, shards[1]), EpisodeGroup(format, 1), &rng);
+    EXPECT_THROW((void)MergeDatasets(o.out, shards), std::invalid_argument);
+    EXPECT_TRUE(AllDatasets(h5) == old) << "the old dataset was changed";
+    EXPECT_EQ(TemporariesBeside(h5), 0);
+    // a new output that fails leaves nothing, not even minari's directory
+    failing.out = OutPath(format, "never");
+    EXPECT_THROW((void)RunRollout(arm, failing), std::runtime_error);
+    EXPECT_FALSE(fs::exists(failing.out));
+    for (const auto& p : shards) RemoveDataset(p);
+    RemoveDataset(o.out);
+  }
+}
+
+TEST(SimRollout, FifosAreRefusedNeverOpened) {
+  // an actions file or a shard that is a FIFO used to hang the open (no writer) or the reads.
+  // The FIFO is held open for both ends here, with bytes in it, so that nothing blocks either
+  // way; what is checked is that it is refused as a FIFO.
+  auto arm = testing::TestArm(ReachConfig());
+  const std::string fifo = TempPath("input_fifo");
+  fs::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const int fd = open(fifo.c_str(), O_RDWR | O_NONBLOCK);
+  ASSERT_GE(fd, 0);
+  const std::string junk(4096, 'x');
+  ASSERT_EQ(write(fd, junk.data(), junk.size()), static_cast<ssize_t>(junk.size()));
+  auto refusal = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string e = refusal([&] { ActionFilePolicy p(fifo, arm->nu()); });
+  EXPECT_NE(e.find("is a FIFO, not a regular file"), std::string::npos) << e;
+  e = refusal([&] { (void)MergeDatasets(TempPath("fifo_merged"), {fifo}); });
+  EXPECT_NE(e.find("is a FIFO, not a regular file"), std::string::npos) << e;
+  // as an output: refused, never renamed over
+  RolloutOptions o = Options(1, 1, RolloutPolicy::kZero, fifo);
+  EXPECT_THROW((void)RunRollout(arm, o), std::invalid_argument);
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  close(fd);
+  fs::remove(fifo);
+}
+
+TEST(SimRollout, AnActionsFileOfAnotherModeNamesIt) {
+  auto arm = testing::TestArm(ReachConfig());
+  RolloutOptions o = Options(1, 1, RolloutPolicy::kZero, TempPath("velocity"));
+  (void)RunRollout(arm, o);
+  hid_t f = H5Fopen(o.out.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  SetStringAttribute(f, "action_mode", "velocity");
+  H5Fclose(f);
+  try {
+    ActionFilePolicy p(o.out, arm->nu());
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("action_mode 'velocity'"), std::string::npos) << e.what();
+  }
+  fs::remove(o.out);
 }
 
 }  // namespace

@@ -40,8 +40,10 @@ SampledArmPlant::SampledArmPlant(std::string mjcf_xml, std::string mjcf_name,
                                  const std::string& joint, const ArmPlantOptions& options,
                                  int samples, uint64_t seed, RefineTargets targets)
     : samples_(samples), seed_(seed), targets_(targets) {
-  if (samples < 1)
-    throw std::invalid_argument("samples: expected >= 1, got " + std::to_string(samples));
+  if (samples < 1 || samples > kMaxSamples) {
+    throw std::invalid_argument("samples: expected 1.." + std::to_string(kMaxSamples) + ", got " +
+                                std::to_string(samples));
+  }
   if (config.randomize.empty()) {
     throw std::invalid_argument("samples: the env config randomises nothing");
   }

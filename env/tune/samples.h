@@ -34,12 +34,16 @@ struct SampleSummary {
   double worst_violation = 0;  // TargetViolation of the worst sample
 };
 
+// the most drawn arms a plant takes: every closed-loop step of the tuning runs each of them
+// (about 10 ms of simulation a sample here), so this bounds one step to seconds, not hours
+inline constexpr int kMaxSamples = 1000;
+
 class SampledArmPlant : public LoopPlant {
  public:
   // (MJCF text and name, controllers, env config with its randomize section, joint, options,
-  //  samples >= 1, base seed, the targets that rank the samples) => plant. Throws
-  // std::invalid_argument for samples < 1 or a config without randomisation, and what ArmPlant
-  // throws.
+  //  samples in 1..kMaxSamples, base seed, the targets that rank the samples) => plant. Throws
+  // std::invalid_argument for samples out of range or a config without randomisation, and what
+  // ArmPlant throws.
   SampledArmPlant(std::string mjcf_xml, std::string mjcf_name, ControllersConfig controllers,
                   const sim::EnvConfig& config, const std::string& joint,
                   const ArmPlantOptions& options, int samples, uint64_t seed,

@@ -174,9 +174,10 @@ void SampleConfiguration(const mjModel* m, std::mt19937_64* rng, double* qpos) {
 
 PruneReport PruneCollisions(MjcfModel* model, const PruneOptions& options,
                             const std::string& mesh_directory, const std::string& source) {
-  if (options.samples < 1) {
+  if (options.samples < 1 || options.samples > kMaxPruneSamples) {
     throw ConvertError(source, 0, "",
-                       "--samples: expected at least 1, got " + std::to_string(options.samples));
+                       "--samples: expected 1.." + std::to_string(kMaxPruneSamples) + ", got " +
+                           std::to_string(options.samples));
   }
   // compile the collision geometry alone
   ModelPtr compiled;

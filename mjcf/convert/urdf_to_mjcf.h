@@ -21,10 +21,15 @@ enum class ActuatorPolicy { kMotor, kPosition, kNone };
 // same radius and cylindrical half-length (its caps reach one radius past each end)
 enum class CollisionShapes { kUrdf, kCapsule };
 
+// the most configurations pruning samples (each a collision check of a few microseconds: at
+// most seconds, never hours)
+inline constexpr int kMaxPruneSamples = 1000000;
+
 // self-collision pruning (collision_pass.h), run on the finished model
 struct PruneOptions {
   bool enabled = false;
-  int samples = 10000;  // random configurations within the joint limits, besides qpos0
+  int samples = 10000;  // random configurations within the joint limits, besides qpos0 (at most
+                        // kMaxPruneSamples)
   uint64_t seed = 1;    // the sampler's seed: the same seed gives the same excludes
   // also write every kept pair's geom pairs as explicit <contact><pair>s and set MuJoCo's
   // collision="predefined", so MuJoCo tests only those and skips its broadphase (whose fixed

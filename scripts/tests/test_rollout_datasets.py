@@ -214,6 +214,40 @@ def test_shards_merged_equal_one_process(tmp_path):
     assert r.returncode == 1 and "in no shard" in r.stderr
 
 
+def test_merge_refuses_shards_edited_with_h5py(tmp_path):
+    """A shard changed after it was written (a dataset deleted, one action value changed, as
+    h5py does it) is refused with one line naming it; OUT is not created."""
+    shards = []
+    for i in range(2):
+        shards.append(tmp_path / ("s%d.h5" % i))
+        rollout(shards[-1], "--shard", "%d/2" % i, "--quiet")
+    for k, edit in enumerate(("delete", "change")):
+        bad = tmp_path / ("bad%d.h5" % k)
+        bad.write_bytes(shards[1].read_bytes())
+        with h5py.File(bad, "r+") as f:
+            if edit == "delete":
+                del f["episode_000001/observations"]
+            else:
+                f["episode_000003/actions"][2, 1] += 1e-3
+        out = tmp_path / "merged.h5"
+        r = subprocess.run([ARMENV, "rollout", "merge", str(out), str(shards[0]), str(bad)],
+                           capture_output=True, text=True)
+        assert r.returncode == 1, (edit, r.stderr)
+        assert len(r.stderr.splitlines()) == 1 and str(bad) in r.stderr, r.stderr
+        assert ("is missing" if edit == "delete" else "does not match its digest") in r.stderr
+        assert not out.exists()
+        assert not [p for p in os.listdir(tmp_path) if ".tmp." in p]
+
+
+def test_replay_names_an_unknown_action_mode(tmp_path):
+    a = tmp_path / "a.h5"
+    rollout(a, "--quiet")
+    with h5py.File(a, "r+") as f:
+        f.attrs["action_mode"] = "velocity"
+    r = rollout(tmp_path / "b.h5", "--policy", "actions:%s" % a, "--quiet", check=False)
+    assert r.returncode == 1 and "action_mode 'velocity'" in r.stderr, r.stderr
+
+
 def test_camera_images_in_minari(tmp_path):
     r = rollout(tmp_path / "cam", "--format", "minari", "--camera", "32x24", check=False)
     if r.returncode != 0 and "EGL" in r.stderr:
@@ -236,7 +270,8 @@ def test_progress_and_quiet(tmp_path):
 
 
 def test_bad_flags_are_one_line_errors(tmp_path):
-    for extra in (["--format", "rlds"], ["--shard", "3/3"], ["--camera", "84"],
+    for extra in (["--format", "rlds"], ["--shard", "3/3"], ["--shard", " 1/2"], ["--shard", "+1/2"],
+                  ["--shard", ""], ["--shard", "7/10"], ["--out", "/dev/null"], ["--camera", "84"],
                   ["--camera", "2000x10"], ["--compression", "lzf"], ["--policy", "actions:"]):
         r = rollout(tmp_path / "x.h5", *extra, check=False)
         assert r.returncode == 2, (extra, r.stderr)

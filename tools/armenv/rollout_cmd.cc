@@ -4,10 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "base/io/output_file.h"
 #include "base/io/text_io.h"
 #include "env/render/recorder.h"
 #include "env/sim/dataset.h"
@@ -26,19 +28,22 @@ namespace sim = armenv::sim;
 constexpr double kProgressTtySeconds = 0.5;
 constexpr double kProgressLogSeconds = 5.0;
 
-// ("I/N") => shard index and count, false when malformed
+// (decimal digits only: no sign, no blanks, at most 9 of them) => the number, false otherwise
+bool ParseCount(const std::string& text, int* value) {
+  if (text.empty() || text.size() > 9 ||
+      text.find_first_not_of("0123456789") != std::string::npos) {
+    return false;
+  }
+  *value = std::stoi(text);
+  return true;
+}
+
+// ("I/N", digits only) => shard index and count, false when malformed
 bool ParseShard(const std::string& text, int* index, int* count) {
   const size_t slash = text.find('/');
   if (slash == std::string::npos) return false;
-  try {
-    size_t a = 0, b = 0;
-    *index = std::stoi(text.substr(0, slash), &a);
-    *count = std::stoi(text.substr(slash + 1), &b);
-    return a == slash && b == text.size() - slash - 1 && *count >= 1 && *index >= 0 &&
-           *index < *count;
-  } catch (const std::exception&) {
-    return false;
-  }
+  return ParseCount(text.substr(0, slash), index) && ParseCount(text.substr(slash + 1), count) &&
+         *count >= 1 && *index < *count;
 }
 
 // ("WxH") => width and height, false when malformed
@@ -150,8 +155,23 @@ int RunRollout(int argc, char** argv, int first) {
     return flags.UsageError("--format must be armenv, robomimic or minari, got '" + format_name +
                             "'");
   }
-  if (!shard.empty() && !ParseShard(shard, &options.shard_index, &options.shard_count)) {
+  if (flags.Given("shard") && !ParseShard(shard, &options.shard_index, &options.shard_count)) {
     return flags.UsageError("--shard must be I/N with 0 <= I < N, got '" + shard + "'");
+  }
+  if (options.shard_index >= episodes) {
+    return flags.UsageError("--shard " + shard + " would run no episode of --episodes " +
+                            std::to_string(episodes) + " (shard I runs episodes I, I+N, ...)");
+  }
+  // the dataset replaces --out only when complete, through a temporary beside it: a device or
+  // a FIFO is never renamed over, so it is refused (a minari dataset is a directory)
+  if (options.format == sim::DatasetFormat::kMinari) {
+    std::error_code ec;
+    if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec)) {
+      return flags.UsageError("--out " + out + " is not a directory (a minari dataset is one)");
+    }
+  } else if (std::string e = armenv::CheckReplaceableOutput(out); !e.empty()) {
+    return flags.UsageError("--out " + out + " " + e +
+                            " (a dataset is written beside it and renamed over it)");
   }
   if (!camera.empty()) {
     if (!ParseSize(camera, &options.camera_width, &options.camera_height) ||

@@ -83,7 +83,7 @@ int RunTune(int argc, char** argv, int first) {
   flags.AddString("randomize", &randomize,
                   "randomisation file (the env config's randomize section): judge the start "
                   "and tuned gains over --samples drawn arms; refine targets the worst of them");
-  flags.AddInt("samples", &samples, "drawn arms with --randomize (default 16)");
+  flags.AddInt("samples", &samples, "drawn arms with --randomize, 1..1000 (default 16)");
   flags.AddInt64("seed", &sample_seed,
                  "base seed of the drawn arms: arm i is the env reset with seed + i (default 0)");
   int rc = kExitOk;
@@ -91,7 +91,10 @@ int RunTune(int argc, char** argv, int first) {
   if (flags.Given("samples") && randomize.empty()) {
     return flags.UsageError("--samples needs --randomize");
   }
-  if (samples < 1) return flags.UsageError("--samples must be >= 1");
+  if (samples < 1 || samples > tune::kMaxSamples) {
+    return flags.UsageError("--samples must be 1.." + std::to_string(tune::kMaxSamples) + ", got " +
+                            std::to_string(samples));
+  }
   if (model_path.empty()) return flags.UsageError("--model is required");
   if (out.empty()) return flags.UsageError("--out is required");
   if (method.empty()) return flags.UsageError("--method is required");

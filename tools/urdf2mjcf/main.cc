@@ -192,7 +192,11 @@ int Run(int argc, char** argv) {
       !options.prune.enabled) {
     return flags.UsageError("--samples, --seed and --contact-pairs need --prune-collisions");
   }
-  if (options.prune.samples < 1) return flags.UsageError("--samples: must be positive");
+  if (options.prune.samples < 1 || options.prune.samples > armenv::convert::kMaxPruneSamples) {
+    return flags.UsageError("--samples: must be 1.." +
+                            std::to_string(armenv::convert::kMaxPruneSamples) + ", got " +
+                            std::to_string(options.prune.samples));
+  }
   if (prune_seed < 0) return flags.UsageError("--seed: must not be negative");
   options.prune.seed = static_cast<uint64_t>(prune_seed);
   if (!controllers.empty()) options.controllers = armenv::LoadControllersFile(controllers);

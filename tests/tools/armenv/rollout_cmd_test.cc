@@ -7,9 +7,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -147,9 +149,12 @@ TEST(RolloutCommand, RandomizeFileEqualsTheConfigSection) {
 }
 
 TEST(RolloutCommand, BadFlagsExitTwoWithOneLine) {
+  // a shard must be digits I/N (no blanks, no sign) with an episode of the run (I < 5 here);
+  // --out must be a file that can be replaced (never a device) or, for minari, a directory
   for (const char* flag :
-       {"--format rlds", "--shard 2/2", "--shard x", "--camera 84", "--camera 0x84",
-        "--compression lzf", "--policy actions:", "--policy python"}) {
+       {"--format rlds", "--shard 2/2", "--shard x", "--shard ' 1/2'", "--shard +1/2", "--shard ''",
+        "--shard 7/10", "--out /dev/null", "--format minari --out /dev/null", "--camera 84",
+        "--camera 0x84", "--compression lzf", "--policy actions:", "--policy python"}) {
     Result r = RunCommand(kRollout + " --out " + TempPath("x.h5") + " " + flag);
     EXPECT_EQ(r.code, 2) << flag << ": " << r.err;
     EXPECT_EQ(r.err.rfind("armenv rollout: ", 0), 0u) << flag << ": " << r.err;
@@ -160,6 +165,85 @@ TEST(RolloutCommand, BadFlagsExitTwoWithOneLine) {
   EXPECT_NE(r.err.find("/nonexistent.h5"), std::string::npos) << r.err;
   r = RunCommand(kArmenv + " rollout merge " + TempPath("x.h5"));
   EXPECT_EQ(r.code, 2) << r.err;
+}
+
+// ---- a full disk: one line, exit 1, the old output kept, nothing left beside it
+
+const std::string kLongRollout = kArmenv + " rollout --model " + ARMENV_SOURCE_DIR +
+                                 "/tests/testdata/env_arm5.xml --task reach " +
+                                 "--max-episode-steps 50 --episodes 200 --envs 2 --quiet";
+
+// (how a shell script is run on a full disk, a fresh folder on that disk) => every writer
+// (rollout in three formats, merge) fails with one line naming its output and exit 1; an old
+// output file is kept as it was, and no temporary or new directory is left. The state of the
+// folder is read by the same script (a tmpfs is seen only in its own mount namespace).
+void ExpectFullDiskHandled(const std::function<std::string(const std::string&)>& wrap,
+                           const std::string& dir) {
+  const std::string a = TempPath("full_a.h5"), b = TempPath("full_b.h5");
+  ASSERT_EQ(RunCommand(kLongRollout + " --shard 0/2 --out " + a).code, 0);
+  ASSERT_EQ(RunCommand(kLongRollout + " --shard 1/2 --out " + b).code, 0);
+  struct Case {
+    std::string command, out;
+    bool existing;  // an old output file is there before
+  };
+  const std::vector<Case> cases = {
+      {kLongRollout + " --out " + dir + "/d.h5", dir + "/d.h5", true},
+      {kLongRollout + " --format robomimic --out " + dir + "/r.hdf5", dir + "/r.hdf5", false},
+      {kLongRollout + " --format minari --out " + dir + "/m", dir + "/m", false},
+      {kArmenv + " rollout merge " + dir + "/merged.h5 " + a + " " + b, dir + "/merged.h5", true}};
+  const std::string listing = TempPath("full_listing"), kept = TempPath("full_kept");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.command);
+    const std::string pre = c.existing ? "printf old > " + c.out + "; " : "";
+    const std::string post = "ls -A " + dir + " > " + listing + "; cat " + c.out + " > " + kept +
+                             " 2>/dev/null; rm -rf " + dir + "/*";
+    const Result r = RunCommand(wrap(pre + c.command + "; rc=\\$?; " + post + "; exit \\$rc"));
+    EXPECT_EQ(r.code, 1) << r.err;  // 139 was HDF5's at-exit cleanup crashing
+    EXPECT_EQ(r.err.rfind("armenv rollout", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("cannot write " + c.out), std::string::npos) << r.err;
+    const std::string left = ReadText(listing);
+    const std::string name = c.out.substr(c.out.rfind('/') + 1);
+    EXPECT_EQ(left, c.existing ? name + "\n" : "") << "left in the folder: " << left;
+    if (c.existing) {
+      EXPECT_EQ(ReadText(kept), "old") << "the old output was lost";
+    }
+  }
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+  std::remove(listing.c_str());
+  std::remove(kept.c_str());
+}
+
+TEST(RolloutCommand, AFileSizeLimitIsOneLineAndExitOne) {
+  // RLIMIT_FSIZE (ulimit -f, in 512-byte blocks for sh) makes writes past 100 KB fail with
+  // EFBIG, as a full disk fails them with ENOSPC; SIGXFSZ is ignored so they fail, not kill
+  const std::string dir = TempPath("fsize");
+  ASSERT_EQ(RunCommand("rm -rf '" + dir + "' && mkdir '" + dir + "'").code, 0);
+  ExpectFullDiskHandled(
+      [](const std::string& command) {
+        return "sh -c \"trap '' XFSZ; ulimit -f 200; " + command + "\"";
+      },
+      dir);
+  (void)RunCommand("rm -rf '" + dir + "'");
+}
+
+TEST(RolloutCommand, AFullTmpfsIsOneLineAndExitOne) {
+  // the case as reported: a 1 MB tmpfs, mounted in a private mount namespace (needs root)
+  const std::string dir = TempPath("tmpfs");
+  ASSERT_EQ(RunCommand("rm -rf '" + dir + "' && mkdir '" + dir + "'").code, 0);
+  const std::string mount = "mount -t tmpfs -o size=1m tmpfs '" + dir + "'";
+  if (RunCommand("unshare -m sh -c \"" + mount + "\"").code != 0) {
+    (void)RunCommand("rmdir '" + dir + "'");
+    GTEST_SKIP() << "cannot mount a tmpfs in a private mount namespace here (not root, or no "
+                    "unshare): the file-size-limit test covers the same paths";
+  }
+  ExpectFullDiskHandled(
+      [&](const std::string& command) {
+        return "unshare -m sh -c \"" + mount + " && " + command + "\"";
+      },
+      dir);
+  (void)RunCommand("rm -rf '" + dir + "'");
 }
 
 }  // namespace

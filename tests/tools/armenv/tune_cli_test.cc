@@ -66,6 +66,13 @@ TEST_F(TuneCli, UsageAndInputErrors) {
   EXPECT_NE(err_.find("nope"), std::string::npos) << err_;
   EXPECT_EQ(Run(kArmenv + " tune --model /no/such.xml --method refine --out " + dir_ + "/x"), 1);
   EXPECT_EQ(Run(kArmenv + " curves --model " + kModel), 2);  // no --out
+  // --samples is bounded: 2^31-1 drawn arms per closed-loop step would run for years
+  const std::string draws = dir_ + "/draws.yaml";
+  std::ofstream(draws) << "mass: {scale: {uniform: [0.9, 1.1]}}\n";
+  EXPECT_EQ(Run(kArmenv + " tune --model " + kModel + " --method refine --randomize " + draws +
+                " --samples 2147483647 --out " + dir_ + "/x.yaml"),
+            2);
+  EXPECT_NE(err_.find("--samples must be 1..1000"), std::string::npos) << err_;
 }
 
 TEST_F(TuneCli, RefineWritesYamlWithExplicitClamps) {

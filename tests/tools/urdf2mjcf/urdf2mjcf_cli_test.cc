@@ -107,7 +107,8 @@ TEST(Urdf2MjcfCli, UsageErrorsExitTwo) {
         urdf + " --timestep abc", urdf + " --gravity 1,2", urdf + " --integrator leapfrog",
         urdf + " --kp 5", urdf + " --density 500", urdf + " extra.urdf",
         urdf + " --collision-shapes sphere", urdf + " --samples 100", urdf + " --contact-pairs",
-        urdf + " --prune-collisions --samples 0", urdf + " --prune-collisions --seed -1"}) {
+        urdf + " --prune-collisions --samples 0", urdf + " --prune-collisions --samples 2147483647",
+        urdf + " --prune-collisions --seed -1"}) {
     CliRun r = Urdf2Mjcf(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find("urdf2mjcf: "), std::string::npos) << args;

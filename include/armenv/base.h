@@ -1,10 +1,11 @@
-// <armenv/base.h>, the one public header of armenv::base: the ground floor (input files and
+// <armenv/base.h>, the one public header of armenv::base: the ground floor (input and output files,
 // number text, DH kinematics, MuJoCo handles, the shared vocabulary). Code inside armenv includes
 // the headers below directly; README "Installing and linking armenv" lists every library and its
 // header.
 #pragma once
 
 #include "base/io/input_file.h"
+#include "base/io/output_file.h"
 #include "base/io/text_io.h"
 #include "base/kinematics/dh.h"
 #include "base/mujoco/collision_prefilter.h"

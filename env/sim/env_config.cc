@@ -305,6 +305,21 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
   return c;
 }
 
+EnvConfig RecommendedConfig(TaskKind kind) {
+  EnvConfig c;
+  c.task.kind = kind;
+  if (kind != TaskKind::kReach) return c;
+  c.control_period = 0.04;
+  c.max_episode_steps = 150;
+  c.gravity_compensation = true;
+  c.task.collision_free_targets = true;
+  c.task.terminate_on_success = true;
+  c.task.success_threshold = 0.05;
+  c.task.progress_weight = 1.0;
+  c.task.progress_gamma = 0.99;
+  return c;
+}
+
 EnvConfig LoadEnvConfigFile(const std::string& path) {
   std::string text;
   if (std::string e = ReadInputFile(path, &text); !e.empty()) {

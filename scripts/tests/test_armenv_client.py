@@ -57,7 +57,7 @@ def server():
 def test_spec_and_spaces(server):
     env = ArmEnv(SERVER, lcm=server, mode="torque")
     spec = env.server_spec
-    assert spec.protocol_version == 3
+    assert spec.protocol_version == 4
     assert spec.image_shape == (IMAGE_H, IMAGE_W, 3)
     assert spec.camera == "reach"
     assert spec.num_envs == NUM_ENVS

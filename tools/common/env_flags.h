@@ -53,6 +53,8 @@ inline std::string ResolveEnvConfig(const EnvFlags& env, sim::EnvConfig* config)
   if (!env.task.empty() && !sim::ParseTaskKind(env.task, &config->task.kind)) {
     return "--task must be none, reach or track, got '" + env.task + "'";
   }
+  // no config file: the task's recommended settings (sim::RecommendedConfig)
+  if (env.config.empty()) *config = sim::RecommendedConfig(config->task.kind);
   if (env.max_episode_steps != EnvFlags::kUnset) {
     if (env.max_episode_steps <= 0) {
       return "--max-episode-steps must be > 0 (episodes are always truncated), got " +

@@ -5,6 +5,8 @@
 #include <openssl/hmac.h>
 #include <sys/stat.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -32,7 +34,7 @@ AuthKey::AuthKey(std::string key) : key_(std::move(key)) {
   }
 }
 
-AuthKey AuthKey::FromFile(const std::string& path) {
+AuthKey AuthKey::FromFile(const std::string& path, std::vector<std::string>* warnings) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) {
     throw std::invalid_argument("auth key file '" + path + "' cannot be read");
@@ -43,6 +45,12 @@ AuthKey AuthKey::FromFile(const std::string& path) {
   if (st.st_size > kMaxAuthKeyFileBytes) {
     throw std::invalid_argument("auth key file '" + path + "' is larger than " +
                                 std::to_string(kMaxAuthKeyFileBytes) + " bytes");
+  }
+  if ((st.st_mode & (S_IROTH | S_IWOTH)) != 0 && warnings != nullptr) {
+    char mode[8];
+    std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    warnings->push_back("auth key file '" + path + "' is accessible by others (mode " + mode +
+                        "): anyone who reads it can act on the server; chmod 600 it");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument("auth key file '" + path + "' cannot be opened");
@@ -57,6 +65,21 @@ AuthKey AuthKey::FromFile(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument("auth key file '" + path + "': " + e.what());
   }
+}
+
+void AuthKey::set_window_s(double window_s) {
+  if (!(window_s > 0) || !std::isfinite(window_s)) {
+    throw std::invalid_argument(
+        "the auth acceptance window must be a finite number of seconds > 0");
+  }
+  window_s_ = window_s;
+}
+
+bool AuthKey::Fresh(int64_t utime_us, int64_t now_us) const {
+  if (!enabled()) return true;
+  // in double: no overflow whatever a sender puts in utime
+  const double age_s = (static_cast<double>(now_us) - static_cast<double>(utime_us)) * 1e-6;
+  return std::fabs(age_s) <= window_s_;
 }
 
 void AuthKey::Sign(std::vector<uint8_t>* message) const {

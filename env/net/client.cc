@@ -26,6 +26,15 @@ std::string Hex(int64_t v) {
   return text;
 }
 
+// (the client's key) => why a running server may stay silent: a keyed server drops what is not
+// signed with its key, an unkeyed one what carries a trailer
+std::string NoReplyHint(const AuthKey& auth) {
+  if (auth.enabled()) {
+    return " (is it running? it may require another key than this client's, or none)";
+  }
+  return " (is it running? it may require a key: give the client the server's --auth-key-file)";
+}
+
 bool KnownStatus(int8_t s) { return StatusCodeName(static_cast<StatusCode>(s)) != nullptr; }
 
 bool Finite(const std::vector<double>& v) {
@@ -144,7 +153,7 @@ int Client::Call(const std::string& channel, const std::vector<uint8_t>& request
   expect_ = Expect::kNone;
   throw TimeoutError("no reply from server '" + options_.server_name + "' on " + channel +
                      " after " + std::to_string(options_.max_attempts) + " attempts of " +
-                     std::to_string(options_.timeout_ms) + " ms");
+                     std::to_string(options_.timeout_ms) + " ms" + NoReplyHint(options_.auth));
 }
 
 void Client::Fail(const std::string& what) const {
@@ -471,7 +480,7 @@ bool Client::Poll() {
     expect_ = Expect::kNone;
     throw TimeoutError("no reply from server '" + options_.server_name + "' on " + a.channel +
                        " after " + std::to_string(options_.max_attempts) + " attempts of " +
-                       std::to_string(options_.timeout_ms) + " ms");
+                       std::to_string(options_.timeout_ms) + " ms" + NoReplyHint(options_.auth));
   }
   ++a.sends;
   ++stats_.sends;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -43,21 +44,37 @@ uint64_t MovedEnvSeed(uint64_t seed, uint64_t k, int moves) {
   return SplitMix64(SplitMix64(SplitMix64(seed) ^ k) ^ static_cast<uint64_t>(moves));
 }
 
-int64_t ServedEnvHash(const armenv_msgs::spec_reply_t& spec) {
+namespace {
+
+// (spec) => its encoding without what may differ between servers of one env
+std::vector<uint8_t> ServedEnvBytes(const armenv_msgs::spec_reply_t& spec) {
   armenv_msgs::spec_reply_t s = spec;
   s.utime = s.client_id = s.request_id = s.incarnation_id = s.spec_hash = 0;
   s.message.clear();
   s.server_name.clear();
   s.num_envs = s.max_envs_per_request = 0;
-  const std::vector<uint8_t> bytes = Encode(s);
+  return Encode(s);
+}
+
+}  // namespace
+
+int64_t ServedEnvHash(const armenv_msgs::spec_reply_t& spec) {
+  const std::vector<uint8_t> bytes = ServedEnvBytes(spec);
   return static_cast<int64_t>(Fnv1a64(bytes.data(), static_cast<int64_t>(bytes.size())));
+}
+
+std::string ServedEnvDifferences(const armenv_msgs::spec_reply_t& a,
+                                 const armenv_msgs::spec_reply_t& b) {
+  return DescribeDifferences(SpecReplySchema(), ServedEnvBytes(a), ServedEnvBytes(b));
 }
 
 struct Pool::Slot {
   std::vector<Lane> lanes;
   int max_per_request = 1;
   double last_heartbeat_s = -1;  // -1: never heard
-  std::vector<char> used;        // (capacity) local env ids taken by pool envs
+  // the newest utime heard from this incarnation (its spec reply, its heartbeats), us
+  int64_t newest_utime_us = INT64_MIN;
+  std::vector<char> used;  // (capacity) local env ids taken by pool envs
 };
 
 Pool::Pool(Transport* transport, PoolOptions options)
@@ -106,12 +123,23 @@ void Pool::OnAnnounce(const uint8_t* data, int size) {
       a.protocol_version != kProtocolVersion) {
     return;
   }
+  // under a key a heartbeat may be a recording: it counts only inside the acceptance window,
+  // and for a pool server only when newer than what its incarnation last sent (a replay of an
+  // earlier run's heartbeat is older than the running one's spec reply and heartbeats)
+  const bool keyed = options_.auth.enabled();
+  if (!options_.auth.Fresh(a.utime, NowMicros())) return;
   bool known = false;
   for (size_t s = 0; s < servers_.size(); ++s) {
     if (servers_[s].name != a.server_name) continue;
+    Slot& slot = *slots_[s];
+    if (keyed && a.utime <= slot.newest_utime_us) {
+      known = true;
+      continue;
+    }
     if (servers_[s].incarnation_id == a.incarnation_id) {
       known = true;
-      slots_[s]->last_heartbeat_s = Seconds();
+      slot.last_heartbeat_s = Seconds();
+      slot.newest_utime_us = std::max(slot.newest_utime_us, a.utime);
     } else if (servers_[s].alive) {
       // the name under a new incarnation: the server restarted and its envs' state is gone
       restarted_.push_back(static_cast<int>(s));
@@ -173,9 +201,7 @@ void Pool::AddServer(const std::string& name, int capacity, int64_t incarnation)
     served_hash_ = served;
   } else if (served != served_hash_) {
     throw std::invalid_argument("server '" + name + "' serves another env than server '" +
-                                servers_.front().name + "' (model '" + spec.model_name +
-                                "', task '" + spec.task + "' vs model '" + spec_.model_name +
-                                "', task '" + spec_.task + "')");
+                                servers_.front().name + "': " + ServedEnvDifferences(spec, spec_));
   }
   PoolServer s;
   s.name = name;
@@ -187,6 +213,7 @@ void Pool::AddServer(const std::string& name, int capacity, int64_t incarnation)
   slot->max_per_request = spec.max_envs_per_request;
   slot->used.assign(s.capacity, 0);
   if (incarnation == spec.incarnation_id) slot->last_heartbeat_s = Seconds();
+  slot->newest_utime_us = spec.utime;
   slot->lanes.push_back(std::move(lane));
   heard_.erase(name);
   servers_.push_back(std::move(s));

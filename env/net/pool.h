@@ -93,6 +93,10 @@ uint64_t MovedEnvSeed(uint64_t seed, uint64_t k, int moves);
 // (spec) => the hash of the env it serves: the spec without server name, incarnation, env count
 // and request limit
 int64_t ServedEnvHash(const armenv_msgs::spec_reply_t& spec);
+// (two specs) => "" when they serve one env, else what differs (wire.h's DescribeDifferences of
+// the fields ServedEnvHash covers, e.g. "task: 'reach' vs 'none'")
+std::string ServedEnvDifferences(const armenv_msgs::spec_reply_t& a,
+                                 const armenv_msgs::spec_reply_t& b);
 
 class Pool {
  public:

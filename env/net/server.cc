@@ -68,7 +68,8 @@ std::string FormatCounters(const ServerCounters& c, int64_t socket_drops) {
       << " env_steps=" << c.env_steps << " env_resets=" << c.env_resets << " images=" << c.images
       << " joint_states=" << c.joint_states << " announces=" << c.announces
       << " unauthenticated=" << c.unauthenticated << " sessions_refused=" << c.sessions_refused
-      << " evictions=" << c.evictions << " socket_drops=";
+      << " evictions=" << c.evictions << " expired=" << c.expired
+      << " announces_ignored=" << c.announces_ignored << " socket_drops=";
   if (socket_drops < 0) {
     out << "n/a";
   } else {
@@ -91,6 +92,7 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
     throw std::invalid_argument("retry_horizon_s and tombstones_per_client must be >= 0");
   }
   incarnation_id_ = RandomClientId();
+  start_wall_us_ = WallNowMicros();
   const EnvSpec& spec = backend_->spec();
   if (spec.num_envs < 1) throw std::invalid_argument("the backend hosts no envs");
   if (spec.modes.empty()) throw std::invalid_argument("the backend has no action mode");
@@ -135,12 +137,32 @@ void Server::SubscribeRequests() {
 
 double Server::Now() const { return options_.clock ? options_.clock() : SteadySeconds(); }
 
+int64_t Server::WallNowMicros() const {
+  return options_.wall_clock_us ? options_.wall_clock_us() : NowMicros();
+}
+
+bool Server::OutsideWindow(int64_t newest_utime_us) const {
+  if (!options_.auth.enabled()) return true;
+  // a request of this session is accepted up to window after its utime (a sender's clock may
+  // be ahead of ours by up to the window, so its requests may be dated in our future)
+  return static_cast<double>(WallNowMicros()) - static_cast<double>(newest_utime_us) >
+         options_.auth.window_s() * 1e6;
+}
+
 void Server::OnAnnounce(const uint8_t* data, int size) {
   // only a heartbeat signed with our key counts when we have one (others cannot stop us)
   if (!options_.auth.Verify(data, size)) return;
   armenv_msgs::announce_t a;
   if (SafeDecode(AnnounceSchema(), data, options_.auth.PayloadSize(size), &a) != WireError::kNone ||
       a.server_name != options_.name || a.incarnation_id == incarnation_id_ || !conflict_.empty()) {
+    return;
+  }
+  // under a key a heartbeat may be a recording: only one signed inside the acceptance window
+  // and after this server started can come from a server running now (a replay of an earlier
+  // run's heartbeat is older than our start, whatever the replayer does)
+  if (options_.auth.enabled() &&
+      (!options_.auth.Fresh(a.utime, WallNowMicros()) || a.utime < start_wall_us_)) {
+    ++counters_.announces_ignored;
     return;
   }
   // two servers with one name: the younger one stops (a tie goes by incarnation id); while
@@ -213,16 +235,23 @@ Server::ClientEntry* Server::FindOrAddClient(int64_t client_id, double now_s) {
       if (c->second.last_used_s < oldest->second.last_used_s) oldest = c;
     }
     if (now_s - oldest->second.last_used_s <= options_.retry_horizon_s) return nullptr;
-    // its last request id stays as a tombstone (bounded, oldest forgotten first)
+    // its last request id stays as a tombstone (bounded, oldest forgotten first). Under a key a
+    // session is forgotten only once the acceptance window refuses its every request: a
+    // tombstone inside the window is kept, and a session that can be neither remembered nor
+    // forgotten stays (the newcomer is refused)
     const size_t max_tombstones =
         static_cast<size_t>(options_.max_clients) * options_.tombstones_per_client;
-    if (max_tombstones > 0 && oldest->second.has_request) {
-      if (tombstones_.emplace(oldest->first, oldest->second.last_request_id).second) {
-        tombstone_order_.push_back(oldest->first);
-      }
-      while (tombstone_order_.size() > max_tombstones) {
+    if (oldest->second.has_request) {
+      while (!tombstone_order_.empty() && tombstone_order_.size() >= max_tombstones &&
+             OutsideWindow(tombstones_.at(tombstone_order_.front()).newest_utime_us)) {
         tombstones_.erase(tombstone_order_.front());
         tombstone_order_.pop_front();
+      }
+      if (tombstone_order_.size() < max_tombstones) {
+        const Tombstone t{oldest->second.last_request_id, oldest->second.newest_utime_us};
+        if (tombstones_.emplace(oldest->first, t).second) tombstone_order_.push_back(oldest->first);
+      } else if (!OutsideWindow(oldest->second.newest_utime_us)) {
+        return nullptr;
       }
     }
     clients_.erase(oldest);
@@ -232,7 +261,8 @@ Server::ClientEntry* Server::FindOrAddClient(int64_t client_id, double now_s) {
   // a session evicted earlier continues from its tombstone
   if (auto t = tombstones_.find(client_id); t != tombstones_.end()) {
     entry->has_request = true;
-    entry->last_request_id = t->second;
+    entry->last_request_id = t->second.last_request_id;
+    entry->newest_utime_us = t->second.newest_utime_us;
     tombstones_.erase(t);
     tombstone_order_.erase(std::find(tombstone_order_.begin(), tombstone_order_.end(), client_id));
   }
@@ -254,6 +284,7 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
       spec_protocol_version_ = spec_request.protocol_version;
       request_id = spec_request.request_id;
       request_incarnation_ = spec_request.incarnation_id;
+      request_utime_ = spec_request.utime;
       break;
     case Kind::kReset:
       reset_ = {};
@@ -261,6 +292,7 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
       client_id = reset_.client_id;
       request_id = reset_.request_id;
       request_incarnation_ = reset_.incarnation_id;
+      request_utime_ = reset_.utime;
       break;
     case Kind::kStep:
       step_ = {};
@@ -268,6 +300,7 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
       client_id = step_.client_id;
       request_id = step_.request_id;
       request_incarnation_ = step_.incarnation_id;
+      request_utime_ = step_.utime;
       break;
     case Kind::kObserve:
       observe_ = {};
@@ -275,12 +308,14 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
       client_id = observe_.client_id;
       request_id = observe_.request_id;
       request_incarnation_ = observe_.incarnation_id;
+      request_utime_ = observe_.utime;
       break;
     case Kind::kImage:
       error = SafeDecode(ImageRequestSchema(), data, size, &image_request_);
       client_id = image_request_.client_id;
       request_id = image_request_.request_id;
       request_incarnation_ = image_request_.incarnation_id;
+      request_utime_ = image_request_.utime;
       break;
   }
   if (error != WireError::kNone) {
@@ -307,6 +342,20 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
                   std::string("the request is for server incarnation ") + text +
                       " (it restarted): nothing was done; fetch the spec again");
   }
+  // under a key: a request dated outside the acceptance window may be a recording (or its
+  // sender's clock is off); refused unseen, the cache untouched
+  if (!options_.auth.Fresh(request_utime_, WallNowMicros())) {
+    ++counters_.expired;
+    char text[96];
+    std::snprintf(
+        text, sizeof(text), "%+.1f s from this server's clock, outside the key's window of +-%g s",
+        (static_cast<double>(request_utime_) - static_cast<double>(WallNowMicros())) * 1e-6,
+        options_.auth.window_s());
+    return refuse(kStatusFailedPrecondition,
+                  std::string("the request is dated ") + text +
+                      ": nothing was done (a replay, or the clocks differ: synchronise them, "
+                      "or widen --auth-window on both sides)");
+  }
   // spec requests are read-only: answered afresh, they make no session
   if (kind == Kind::kSpec) {
     bool ok = false;
@@ -329,6 +378,7 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
                       "--max-clients)");
   }
   entry->last_used_s = now;
+  entry->newest_utime_us = std::max(entry->newest_utime_us, request_utime_);
   if (entry->has_request && request_id == entry->last_request_id) {
     if (digest == entry->digest && entry->channel != nullptr) {
       ++counters_.duplicates;

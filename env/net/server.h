@@ -21,6 +21,13 @@
 // Identity: a random incarnation id per server, in every reply and heartbeat; a request
 // addressed to another incarnation gets FAILED_PRECONDITION. A server that hears another
 // announce its name stops (the younger of the two; Run returns and conflict() says why).
+// Under a key (auth.h, freshness): a signed spec, reset, step, observe or image request whose
+// utime is outside the key's acceptance window gets FAILED_PRECONDITION without touching the
+// cache, and a session (or its tombstone) is forgotten only once its newest request is outside
+// the window; until then a newcomer that would need its place gets RESOURCE_EXHAUSTED. So a
+// replayed request meets its session or is too old, whatever the cache held meanwhile. A
+// heartbeat of our name counts only when it is fresh and was signed after this server started
+// (a recording of an earlier run cannot stop it).
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
@@ -32,6 +39,7 @@
 #include <armenv_msgs/step_request_t.hpp>
 
 #include <atomic>
+#include <climits>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -69,6 +77,9 @@ struct ServerOptions {
   AuthKey auth{};  // with a key: requests must carry its HMAC trailer, replies carry one
   // the server's clock (s, steady); null = std::chrono::steady_clock
   std::function<double()> clock{};
+  // the wall clock the key's acceptance window is checked against (us since the Unix epoch);
+  // null = NowMicros
+  std::function<int64_t()> wall_clock_us{};
 };
 
 struct ServerCounters {
@@ -81,11 +92,13 @@ struct ServerCounters {
   int64_t unauthenticated = 0;   // requests dropped for a missing or wrong HMAC trailer
   int64_t sessions_refused = 0;  // new clients refused: every session inside its horizon
   int64_t evictions = 0;         // sessions evicted (idle beyond the retry horizon)
-  int64_t env_steps = 0;         // env steps taken
-  int64_t env_resets = 0;        // env resets done
-  int64_t images = 0;            // camera images sent (re-sent ones not counted)
-  int64_t joint_states = 0;      // joint-state messages published
-  int64_t announces = 0;         // heartbeats published
+  int64_t expired = 0;  // signed requests refused: utime outside the key's acceptance window
+  int64_t announces_ignored = 0;  // signed heartbeats of our name older than our start
+  int64_t env_steps = 0;          // env steps taken
+  int64_t env_resets = 0;         // env resets done
+  int64_t images = 0;             // camera images sent (re-sent ones not counted)
+  int64_t joint_states = 0;       // joint-state messages published
+  int64_t announces = 0;          // heartbeats published
 };
 
 // (counters, the socket's kernel drops or -1) => "requests=… replies=… errors=… dropped=…
@@ -134,6 +147,12 @@ class Server {
     const std::string* channel = nullptr;  // where its reply went
     std::vector<uint8_t> reply;            // the encoded reply
     double last_used_s = 0;                // server clock of the last request
+    int64_t newest_utime_us = INT64_MIN;   // the newest utime its requests carried
+  };
+  // what an evicted session leaves behind
+  struct Tombstone {
+    int64_t last_request_id = 0;
+    int64_t newest_utime_us = INT64_MIN;
   };
   enum class Kind { kSpec, kReset, kStep, kObserve, kImage };
 
@@ -160,6 +179,10 @@ class Server {
   void OnAnnounce(const uint8_t* data, int size);
   void SubscribeRequests();
   double Now() const;
+  int64_t WallNowMicros() const;
+  // (a session's newest utime) => true when a replay of any of its requests would be refused
+  // by the acceptance window (always without a key: then nothing is refused by time)
+  bool OutsideWindow(int64_t newest_utime_us) const;
   void BuildSpecReply();
   void PublishJointStates();
   void PublishAnnounce(double now_s);
@@ -174,8 +197,8 @@ class Server {
   int64_t spec_hash_ = 0;
   int max_envs_per_request_ = 0;
   std::unordered_map<int64_t, ClientEntry> clients_;
-  // evicted sessions: client id => last request id, oldest first in tombstone_order_
-  std::unordered_map<int64_t, int64_t> tombstones_;
+  // evicted sessions: client id => what it left, oldest first in tombstone_order_
+  std::unordered_map<int64_t, Tombstone> tombstones_;
   std::deque<int64_t> tombstone_order_;
   int64_t incarnation_id_ = 0;
   std::string conflict_;
@@ -191,6 +214,8 @@ class Server {
   ResetOptionValues reset_options_;
   int32_t spec_protocol_version_ = 0;  // of the spec request being processed
   int64_t request_incarnation_ = 0;    // incarnation_id of the request being processed
+  int64_t request_utime_ = 0;          // utime of the request being processed
+  int64_t start_wall_us_ = 0;          // wall clock when this server was made
   // stream and heartbeat clocks, s
   double start_s_ = -1;
   double next_joint_state_s_ = 0;

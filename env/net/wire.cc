@@ -13,6 +13,8 @@
 #include <armenv_msgs/status_request_t.hpp>
 #include <armenv_msgs/step_request_t.hpp>
 
+#include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace armenv::net {
@@ -145,6 +147,112 @@ WireError ValidateMessage(const MessageSchema& schema, const uint8_t* data, int6
   }
   if (pos != size) return WireError::kTrailingBytes;
   return WireError::kNone;
+}
+
+namespace {
+
+// one field of a message as text, element by element, and its second dimension (0 for 1-D)
+struct FieldValues {
+  std::vector<std::string> values;
+  int64_t inner = 0;
+};
+
+// (schema, validated bytes) => every field's elements as text
+std::vector<FieldValues> FieldTexts(const MessageSchema& schema, const uint8_t* data,
+                                    int64_t size) {
+  if (ValidateMessage(schema, data, size) != WireError::kNone) {
+    throw std::invalid_argument(std::string("DescribeDifferences: not a valid ") +
+                                schema.type_name);
+  }
+  std::vector<FieldValues> out(schema.fields.size());
+  std::vector<int64_t> scalar(schema.fields.size(), 0);
+  int64_t pos = 8;
+  for (size_t i = 0; i < schema.fields.size(); ++i) {
+    const FieldDesc& f = schema.fields[i];
+    int64_t count = 1;
+    if (f.dim0 >= 0) count *= scalar[f.dim0];
+    if (f.dim1 >= 0) {
+      count *= scalar[f.dim1];
+      out[i].inner = scalar[f.dim1];
+    }
+    for (int64_t k = 0; k < count; ++k) {
+      char text[40];
+      switch (f.kind) {
+        case FieldKind::kString: {
+          const int64_t len = ReadInt32BigEndian(data, pos);
+          out[i].values.push_back(
+              "'" + std::string(reinterpret_cast<const char*>(data + pos + 4), len - 1) + "'");
+          pos += 4 + len;
+          continue;
+        }
+        case FieldKind::kInt8:
+          std::snprintf(text, sizeof(text), "%d", static_cast<int8_t>(data[pos]));
+          break;
+        case FieldKind::kInt16:
+          std::snprintf(text, sizeof(text), "%d",
+                        static_cast<int16_t>((data[pos] << 8) | data[pos + 1]));
+          break;
+        case FieldKind::kInt32:
+          std::snprintf(text, sizeof(text), "%d", ReadInt32BigEndian(data, pos));
+          break;
+        case FieldKind::kInt64:
+          std::snprintf(text, sizeof(text), "%lld",
+                        static_cast<long long>(ReadInt64BigEndian(data, pos)));
+          break;
+        case FieldKind::kFloat: {
+          const uint32_t bits = static_cast<uint32_t>(ReadInt32BigEndian(data, pos));
+          float v = 0;
+          std::memcpy(&v, &bits, sizeof(v));
+          std::snprintf(text, sizeof(text), "%.9g", v);
+          break;
+        }
+        case FieldKind::kDouble: {
+          const uint64_t bits = static_cast<uint64_t>(ReadInt64BigEndian(data, pos));
+          double v = 0;
+          std::memcpy(&v, &bits, sizeof(v));
+          std::snprintf(text, sizeof(text), "%.17g", v);
+          break;
+        }
+      }
+      out[i].values.push_back(text);
+      pos += ElementBytes(f.kind);
+    }
+    if (f.dim0 < 0 && f.kind == FieldKind::kInt32) scalar[i] = ReadInt32BigEndian(data, pos - 4);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string DescribeDifferences(const MessageSchema& schema, const std::vector<uint8_t>& a,
+                                const std::vector<uint8_t>& b, int max_fields) {
+  const std::vector<FieldValues> fa = FieldTexts(schema, a.data(), static_cast<int64_t>(a.size()));
+  const std::vector<FieldValues> fb = FieldTexts(schema, b.data(), static_cast<int64_t>(b.size()));
+  std::string out;
+  int named = 0;
+  for (size_t i = 0; i < schema.fields.size() && named < max_fields; ++i) {
+    const FieldDesc& f = schema.fields[i];
+    const std::vector<std::string>& va = fa[i].values;
+    const std::vector<std::string>& vb = fb[i].values;
+    if (va == vb) continue;
+    std::string what = f.name;
+    if (va.size() != vb.size()) {
+      what += ": " + std::to_string(va.size()) + " values vs " + std::to_string(vb.size());
+    } else {
+      size_t k = 0;
+      while (va[k] == vb[k]) ++k;
+      if (f.dim0 >= 0 && fa[i].inner > 0) {
+        const int64_t inner = fa[i].inner;
+        what += "[" + std::to_string(k / inner) + "][" + std::to_string(k % inner) + "]";
+      } else if (f.dim0 >= 0) {
+        what += "[" + std::to_string(k) + "]";
+      }
+      what += ": " + va[k] + " vs " + vb[k];
+    }
+    out += (out.empty() ? "" : "; ") + what;
+    ++named;
+  }
+  return out;
 }
 
 const MessageSchema& SpecRequestSchema() {

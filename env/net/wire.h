@@ -80,6 +80,14 @@ const char* WireErrorName(WireError error);
 [[nodiscard]] WireError ValidateMessage(const MessageSchema& schema, const uint8_t* data,
                                         int64_t size);
 
+// (schema, two encodings of its type that pass ValidateMessage, most fields to name) => "" when
+// they are equal, else their first differing fields in schema order, "name: A vs B" for a
+// scalar, "name[i]: A vs B" (or "name[i][j]") for the first differing element of an array,
+// "name: N values vs M" for arrays of other lengths, joined by "; ". Throws
+// std::invalid_argument for bytes that fail ValidateMessage.
+std::string DescribeDifferences(const MessageSchema& schema, const std::vector<uint8_t>& a,
+                                const std::vector<uint8_t>& b, int max_fields = 3);
+
 // (bytes) => the big-endian int64 at `offset`; the caller checks the size first
 int64_t ReadInt64BigEndian(const uint8_t* data, int64_t offset);
 

@@ -180,13 +180,14 @@ int RunAgent(int argc, char** argv, int first) {
   std::string servers;
   bool images = false, use_pool = false;
   int envs = 1, steps = 100, timeout_ms = 200, attempts = 25, batch_size = 0;
-  double heartbeat_timeout = 3.0;
+  double heartbeat_timeout = 3.0, auth_window = net::kDefaultAuthWindowS;
   long long seed = 0;
-  armenv::cli::FlagParser flags("armenv agent",
-                                "armenv agent --policy random|zero|pid-steps --envs N --steps K "
-                                "[--lcm-url URL] [--name NAME] [--images] [--save-image PNG] "
-                                "[--auth-key-file FILE] [--pool [--servers A,B,...] "
-                                "[--batch-size B] [--heartbeat-timeout S]]");
+  armenv::cli::FlagParser flags(
+      "armenv agent",
+      "armenv agent --policy random|zero|pid-steps --envs N --steps K "
+      "[--lcm-url URL] [--name NAME] [--images] [--save-image PNG] "
+      "[--auth-key-file FILE [--auth-window S]] [--pool [--servers A,B,...] "
+      "[--batch-size B] [--heartbeat-timeout S]]");
   flags.AddString("policy", &policy,
                   "random (torques uniform in the bounds), zero (zero torques), pid-steps "
                   "(position targets switching every 50 steps); default random");
@@ -201,6 +202,9 @@ int RunAgent(int argc, char** argv, int first) {
                 "after every step also fetch each env's camera image (server: --camera-size)");
   flags.AddString("save-image", &save_image,
                   "write env 0's camera image after the last step to this PNG file");
+  flags.AddDouble("auth-window", &auth_window,
+                  "with --auth-key-file: signed messages dated more than this many seconds off "
+                  "this host's clock are refused (replays; clocks must agree), default 30");
   flags.AddString("auth-key-file", &auth_key_file,
                   "the server's shared key: requests are signed, unsigned replies ignored");
   flags.AddBool("pool", &use_pool,
@@ -221,7 +225,11 @@ int RunAgent(int argc, char** argv, int first) {
   net::ClientOptions client_options{name, timeout_ms, attempts};
   if (!auth_key_file.empty()) {
     try {
-      client_options.auth = net::AuthKey::FromFile(auth_key_file);
+      std::vector<std::string> warnings;
+      client_options.auth = net::AuthKey::FromFile(auth_key_file, &warnings);
+      for (const std::string& w : warnings)
+        std::fprintf(stderr, "armenv agent: warning: %s\n", w.c_str());
+      client_options.auth.set_window_s(auth_window);
     } catch (const std::invalid_argument& e) {
       return flags.UsageError(e.what());
     }

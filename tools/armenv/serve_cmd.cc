@@ -48,14 +48,15 @@ int RunServe(int argc, char** argv, int first) {
   std::string camera = armenv::render::kCameraReach;
   // the batch's worker threads; 0 = the machine's cores (at most --envs)
   int envs = 1, threads = 0, max_clients = 1024;
-  double retry_horizon = 60, listen = -1;
+  double retry_horizon = 60, listen = -1, auth_window = net::kDefaultAuthWindowS;
   double publish_rate = -1;
   long long seed = 0;
   armenv::cli::FlagParser flags(
       "armenv serve",
       "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
       "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
-      "[--publish-rate HZ] [--camera-size WxH [--camera NAME]] [--auth-key-file FILE] "
+      "[--publish-rate HZ] [--camera-size WxH [--camera NAME]] [--auth-key-file FILE "
+      "[--auth-window S]] "
       "[--max-clients N] [--retry-horizon S] [--listen S] [--randomize FILE]");
   armenv::cli::AddEnvFlags(&flags, &env);
   flags.AddInt("envs", &envs, "envs hosted, default 1");
@@ -78,6 +79,9 @@ int RunServe(int argc, char** argv, int first) {
   flags.AddDouble("listen", &listen,
                   "seconds to listen for another server with this name before serving, default "
                   "1.5 heartbeat periods (1.5)");
+  flags.AddDouble("auth-window", &auth_window,
+                  "with --auth-key-file: signed messages dated more than this many seconds off "
+                  "this host's clock are refused (replays; clocks must agree), default 30");
   flags.AddString("auth-key-file", &auth_key_file,
                   "shared key (at least 16 bytes, a final newline ignored): every request must "
                   "carry its HMAC-SHA256, others are dropped and counted; replies are signed");
@@ -104,7 +108,11 @@ int RunServe(int argc, char** argv, int first) {
   net::AuthKey auth;
   if (!auth_key_file.empty()) {
     try {
-      auth = net::AuthKey::FromFile(auth_key_file);
+      std::vector<std::string> warnings;
+      auth = net::AuthKey::FromFile(auth_key_file, &warnings);
+      for (const std::string& w : warnings)
+        std::fprintf(stderr, "armenv serve: warning: %s\n", w.c_str());
+      auth.set_window_s(auth_window);
     } catch (const std::invalid_argument& e) {
       return flags.UsageError(e.what());
     }

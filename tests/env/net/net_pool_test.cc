@@ -343,7 +343,11 @@ TEST(NetPool, DifferentEnvsDoNotPool) {
     Pool pool(&lcm, Options({"reach", "none"}, 2));
     ADD_FAILURE() << "pooled two different envs";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("serves another env"), std::string::npos) << e.what();
+    // it says what differs
+    EXPECT_NE(std::string(e.what()).find("serves another env than server 'reach': task: 'none' vs "
+                                         "'reach'"),
+              std::string::npos)
+        << e.what();
   }
 }
 

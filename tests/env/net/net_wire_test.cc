@@ -410,5 +410,47 @@ TEST(NetWire, RandomBytesNeverPassAsAStepRequest) {
   EXPECT_GT(accepted, 0);
 }
 
+TEST(NetWire, DescribeDifferencesNamesTheFirstDifferingFields) {
+  armenv_msgs::announce_t a{};
+  a.server_name = "s";
+  a.channel_prefix = "ARMENV/s/";
+  a.num_envs = 4;
+  a.load = 0.25;
+  armenv_msgs::announce_t b = a;
+  EXPECT_EQ(DescribeDifferences(AnnounceSchema(), Encode(a), Encode(b)), "");
+  b.num_envs = 5;
+  b.load = 0.5;
+  EXPECT_EQ(DescribeDifferences(AnnounceSchema(), Encode(a), Encode(b)),
+            "num_envs: 4 vs 5; load: 0.25 vs 0.5");
+  // arrays: the first differing element, by index (two indices for a 2-D array), or the lengths
+  armenv_msgs::spec_reply_t s{};
+  s.num_joints = 2;
+  s.joint_names = {"j1", "j2"};
+  s.position_limited = {1, 1};
+  s.position_lower = s.position_upper = s.velocity_limit = s.effort_limit = {0, 0};
+  s.num_modes = 1;
+  s.mode_ids = {1};
+  s.mode_names = {"position"};
+  s.action_dim = 2;
+  s.action_low = s.action_high = {{-1, -1}};
+  armenv_msgs::spec_reply_t t = s;
+  t.joint_names[1] = "elbow";
+  t.action_low[0][1] = -2;
+  EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t)),
+            "joint_names[1]: 'j2' vs 'elbow'; action_low[0][1]: -1 vs -2");
+  EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t), 1),
+            "joint_names[1]: 'j2' vs 'elbow'");
+  t = s;
+  t.num_joints = 1;
+  t.joint_names = {"j1"};
+  t.position_limited = {1};
+  t.position_lower = t.position_upper = t.velocity_limit = t.effort_limit = {0};
+  EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t), 2),
+            "num_joints: 2 vs 1; joint_names: 2 values vs 1");
+  std::vector<uint8_t> broken = Encode(s);
+  broken.pop_back();
+  EXPECT_THROW(DescribeDifferences(SpecReplySchema(), broken, Encode(s)), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace armenv::net

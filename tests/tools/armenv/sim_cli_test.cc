@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -88,6 +89,23 @@ TEST(SimCli, ServeRefusesBadArgumentsBeforeServing) {
   r = Armenv("serve --lcm-url memq:// --model /nonexistent/arm.xml");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent/arm.xml"), std::string::npos) << r.err;
+  // a key file others can read gets a warning (as ssh gives); a window of 0 s is refused
+  const std::string key = ::testing::TempDir() + "/cli_key_" + std::to_string(getpid());
+  std::ofstream(key) << "0123456789abcdef0123\n";
+  std::filesystem::permissions(key, std::filesystem::perms::owner_read |
+                                        std::filesystem::perms::owner_write |
+                                        std::filesystem::perms::others_read);
+  for (const std::string& cmd : {base, std::string("agent --lcm-url memq://")}) {
+    r = Armenv(cmd + " --auth-key-file " + key + " --auth-window 0");
+    EXPECT_EQ(r.code, 2) << cmd;
+    EXPECT_NE(r.err.find("warning: auth key file '" + key + "' is accessible by others"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("acceptance window must be a finite number of seconds > 0"),
+              std::string::npos)
+        << r.err;
+  }
+  std::filesystem::remove(key);
 }
 
 TEST(SimCli, RolloutWritesAFileAndASummary) {

@@ -4,7 +4,9 @@ server's reply cache makes every step happen exactly once.
 Every reply is checked against its request and the spec (the server's incarnation id and spec
 hash, env ids, sizes, finite values, known codes); a mismatch raises ProtocolError. With a
 shared key (auth_key / auth_key_file, the server's --auth-key-file) requests carry an
-HMAC-SHA256 trailer and replies without a valid one are ignored."""
+HMAC-SHA256 trailer and replies without a valid one are ignored; a signed request (or heartbeat)
+is accepted only inside the key's acceptance window, |receiver's clock - utime| <= 30 s
+(AUTH_WINDOW_S, armenv serve --auth-window), so clocks of keyed hosts must agree."""
 import hashlib
 import hmac
 import math
@@ -13,6 +15,7 @@ import random
 import stat
 import struct
 import time
+import warnings
 
 import numpy as np
 
@@ -22,6 +25,8 @@ PROTOCOL_VERSION = m.spec_reply_t.PROTOCOL_VERSION
 AUTH_TAG_BYTES = 32
 MIN_AUTH_KEY_BYTES = 16
 MAX_AUTH_KEY_FILE_BYTES = 4096
+# the default acceptance window of signed messages, seconds either side (C++ kDefaultAuthWindowS)
+AUTH_WINDOW_S = 30.0
 MODE_POSITION = m.step_request_t.MODE_POSITION
 MODE_TORQUE = m.step_request_t.MODE_TORQUE
 # the status and mode vocabulary, taken from the .lcm constants (batch_reply_t STATUS_*,
@@ -39,6 +44,10 @@ def load_auth_key(path):
     st = os.stat(path)
     if not stat.S_ISREG(st.st_mode):
         raise ValueError("auth key file %r is not a regular file" % path)
+    if st.st_mode & (stat.S_IROTH | stat.S_IWOTH):
+        warnings.warn("auth key file %r is accessible by others (mode %04o): anyone who reads it "
+                      "can act on the server; chmod 600 it" % (path, st.st_mode & 0o7777),
+                      stacklevel=2)
     if st.st_size > MAX_AUTH_KEY_FILE_BYTES:
         raise ValueError("auth key file %r is larger than %d bytes" % (path,
                                                                       MAX_AUTH_KEY_FILE_BYTES))
@@ -48,6 +57,39 @@ def load_auth_key(path):
         raise ValueError("auth key file %r: the key has %d bytes; at least %d are needed"
                          % (path, len(key), MIN_AUTH_KEY_BYTES))
     return key
+
+
+def check_auth_key(auth_key=None, auth_key_file=None):
+    """(key bytes or None, key file or None) => the key bytes or None; ValueError when short."""
+    if auth_key_file is not None:
+        auth_key = load_auth_key(auth_key_file)
+    if auth_key is not None:
+        auth_key = bytes(auth_key)
+        if len(auth_key) < MIN_AUTH_KEY_BYTES:
+            raise ValueError("the auth key has %d bytes; at least %d are needed"
+                             % (len(auth_key), MIN_AUTH_KEY_BYTES))
+    return auth_key
+
+
+def verify_signed(auth_key, data):
+    """(key or None, bytes) => the bytes without their HMAC trailer when it is valid (the bytes
+    as they are without a key), None when it is missing or wrong."""
+    if auth_key is None:
+        return data
+    if len(data) < AUTH_TAG_BYTES:
+        return None
+    body, tag = data[:-AUTH_TAG_BYTES], data[-AUTH_TAG_BYTES:]
+    if not hmac.compare_digest(hmac.new(auth_key, body, hashlib.sha256).digest(), tag):
+        return None
+    return body
+
+
+def no_reply_hint(auth_key):
+    """(the client's key or None) => why a running server may stay silent."""
+    if auth_key is not None:
+        return " (is it running? it may require another key than this client's, or none)"
+    return (" (is it running? it may require a key: give the client the server's "
+            "--auth-key-file, auth_key_file=)")
 
 
 def derive_env_seed(seed, index):
@@ -190,12 +232,7 @@ class Client:
         # request ids start at the wall clock (us): a client restarted with the same id
         # continues above the ids of its earlier run
         self.next_id = max(1, int(time.time() * 1e6))
-        if auth_key_file is not None:
-            auth_key = load_auth_key(auth_key_file)
-        if auth_key is not None and len(auth_key) < MIN_AUTH_KEY_BYTES:
-            raise ValueError("the auth key has %d bytes; at least %d are needed"
-                             % (len(auth_key), MIN_AUTH_KEY_BYTES))
-        self.auth_key = auth_key
+        self.auth_key = check_auth_key(auth_key, auth_key_file)
         self.retries = 0
         self.ignored = 0
         self.unauthenticated = 0
@@ -227,13 +264,10 @@ class Client:
         if cid != self.client_id or rid != self._want[1]:
             self.ignored += 1
             return
-        if self.auth_key is not None:
-            body, tag = data[:-AUTH_TAG_BYTES], data[-AUTH_TAG_BYTES:]
-            want = hmac.new(self.auth_key, body, hashlib.sha256).digest()
-            if len(data) < AUTH_TAG_BYTES or not hmac.compare_digest(want, tag):
-                self.unauthenticated += 1
-                return
-            data = body
+        data = verify_signed(self.auth_key, data)
+        if data is None:
+            self.unauthenticated += 1
+            return
         cls = {"spec": m.spec_reply_t, "batch": m.batch_reply_t, "status": m.status_reply_t,
                "image": m.image_reply_t}[kind]
         try:
@@ -266,8 +300,9 @@ class Client:
                     return self._got, attempt + 1
         finally:
             self._want = None
-        raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms"
-                            % (self.server, channel, self.attempts, self.timeout_ms))
+        raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms%s"
+                            % (self.server, channel, self.attempts, self.timeout_ms,
+                               no_reply_hint(self.auth_key)))
 
     def _header(self, msg):
         msg.utime = int(time.time() * 1e6)
@@ -425,8 +460,9 @@ class Client:
         if a["sends"] >= self.attempts:
             self._want = None
             self._async = None
-            raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms"
-                                % (self.server, a["channel"], self.attempts, self.timeout_ms))
+            raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms%s"
+                                % (self.server, a["channel"], self.attempts, self.timeout_ms,
+                                   no_reply_hint(self.auth_key)))
         a["sends"] += 1
         self.retries += 1
         self.lcm.publish(self.prefix + a["channel"], a["data"])

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from . import _msgs as m
-from .client import Box, Client, derive_env_seed
+from .client import Box, Client, check_auth_key, derive_env_seed, verify_signed
 from .lcm_ctypes import Lcm
 from .pool import Pool
 
@@ -105,11 +105,15 @@ STEP_FIRST = m.batch_reply_t.STEP_FIRST
 MODE_PREFERENCE = ("normalized_position", "normalized_torque", "position", "torque")
 
 
-def discover_servers(lcm, wait_s=2.0):
-    """(Lcm, seconds) => {server name: announce_t} heard on ARMENV_ANNOUNCE."""
+def discover_servers(lcm, wait_s=2.0, auth_key=None):
+    """(Lcm, seconds, key or None) => {server name: announce_t} heard on ARMENV_ANNOUNCE (with a
+    key, only heartbeats signed with it)."""
     found = {}
 
     def on(channel, data):
+        data = verify_signed(auth_key, data)
+        if data is None:
+            return
         try:
             a = m.announce_t.decode(data)
             found[a.server_name] = a
@@ -147,13 +151,15 @@ class _Connection:
     """The client of one server: finds it (by name, or the first announced one with the
     requested task), checks the task and the mode, owns the Lcm it made."""
 
-    def __init__(self, server, mode, task, url, lcm, timeout_ms, attempts):
+    def __init__(self, server, mode, task, url, lcm, timeout_ms, attempts, auth_key=None):
         self.own_lcm = lcm is None
         self.lcm = lcm or Lcm(url)
+        self.auth_key = auth_key
         try:
             if server is None:
                 server = self._find(task, timeout_ms, attempts)
-            self.client = Client(self.lcm, server, timeout_ms=timeout_ms, attempts=attempts)
+            self.client = Client(self.lcm, server, timeout_ms=timeout_ms, attempts=attempts,
+                                 auth_key=auth_key)
             self.spec = self.client.spec()
             if task is not None and self.spec.task != task:
                 raise ValueError("server %r serves the %r task, not %r" % (server, self.spec.task,
@@ -172,11 +178,12 @@ class _Connection:
                          "render_fps": 1.0 / self.spec.control_timestep}
 
     def _find(self, task, timeout_ms, attempts):
-        servers = discover_servers(self.lcm)
+        servers = discover_servers(self.lcm, auth_key=self.auth_key)
         for name in sorted(servers):
             if task is None:
                 return name
-            c = Client(self.lcm, name, timeout_ms=timeout_ms, attempts=attempts)
+            c = Client(self.lcm, name, timeout_ms=timeout_ms, attempts=attempts,
+                       auth_key=self.auth_key)
             try:
                 if c.spec().task == task:
                     return name
@@ -202,7 +209,8 @@ class _PoolConnection:
     """A pool over many servers (pool.Pool) in the place of one server's client: servers is a
     list of names, or True for every server heard on ARMENV_ANNOUNCE."""
 
-    def __init__(self, servers, num_envs, mode, task, url, lcm, timeout_ms, attempts):
+    def __init__(self, servers, num_envs, mode, task, url, lcm, timeout_ms, attempts,
+                 auth_key=None):
         if not num_envs:
             raise ValueError("a pool over servers needs num_envs")
         self.own_lcm = lcm is None
@@ -210,7 +218,7 @@ class _PoolConnection:
         try:
             names = None if servers is True else list(servers)
             self.client = Pool(self.lcm, num_envs, names, timeout_ms=timeout_ms,
-                               attempts=attempts)
+                               attempts=attempts, auth_key=auth_key)
             self.spec = self.client.spec()
             if task is not None and self.spec.task != task:
                 raise ValueError("the pool's servers serve the %r task, not %r"
@@ -264,14 +272,17 @@ class VectorArmEnv(_VectorEnvBase):
     mode: a mode name of the server's spec (default the first of
     MODE_PREFERENCE it has); task: "reach" / "track" to insist on it; autoreset_mode: NEXT_STEP
     (the server's) or SAME_STEP; url or lcm: the LCM to use (an Lcm made from `url` is owned
-    and closed by close())."""
+    and closed by close()); auth_key (bytes) or auth_key_file: the key of servers started with
+    --auth-key-file (requests signed, unsigned replies and heartbeats ignored)."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, server=None, num_envs=None, mode=None, url=None, lcm=None, env_ids=None,
                  timeout_ms=200, attempts=25, task=None, render_mode=None,
-                 autoreset_mode=AutoresetMode.NEXT_STEP, servers=None):
+                 autoreset_mode=AutoresetMode.NEXT_STEP, servers=None, auth_key=None,
+                 auth_key_file=None):
         autoreset_mode = AutoresetMode(autoreset_mode)
+        auth_key = check_auth_key(auth_key, auth_key_file)
         if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP, got %s"
                              % autoreset_mode)
@@ -279,9 +290,10 @@ class VectorArmEnv(_VectorEnvBase):
             if server is not None or env_ids is not None:
                 raise ValueError("servers= pools envs 0..num_envs-1; give no server or env_ids")
             self._conn = _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
-                                         attempts)
+                                         attempts, auth_key)
         else:
-            self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts)
+            self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
+                                     auth_key)
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -417,8 +429,9 @@ class ArmEnv(_EnvBase):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, server=None, env_id=0, mode=None, url=None, lcm=None, render_mode=None,
-                 timeout_ms=200, attempts=25, task=None):
-        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts)
+                 timeout_ms=200, attempts=25, task=None, auth_key=None, auth_key_file=None):
+        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
+                                 check_auth_key(auth_key, auth_key_file))
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:

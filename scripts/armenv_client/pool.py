@@ -18,13 +18,19 @@ episodes end in that call as truncated (reward 0, the last observation seen) wit
 Batch.lost; they are placed on live servers with room and reset there (seed
 moved_env_seed(seed, k, moves)), and their next step returns that reset's observation (step type
 FIRST) without acting, as the server's autoreset does. Surviving servers are never asked twice.
+
+With a key (auth_key / auth_key_file) only heartbeats signed with it count, and only inside the
+key's acceptance window (auth_window_s) and newer than what the server's incarnation last sent
+(its spec reply, its heartbeats): a forged or replayed heartbeat of a new incarnation never
+drops a live server (the C++ pool's rule).
 """
 import time
 
 import numpy as np
 
 from . import _msgs as m
-from .client import Batch, Client, ProtocolError, RequestError, TimeoutError_, _wire_seed
+from .client import (AUTH_WINDOW_S, Batch, Client, ProtocolError, RequestError, TimeoutError_,
+                     _wire_seed, check_auth_key, verify_signed)
 
 STEP_FIRST = m.batch_reply_t.STEP_FIRST
 STEP_LAST = m.batch_reply_t.STEP_LAST
@@ -45,15 +51,47 @@ def moved_env_seed(seed, k, moves):
     return _splitmix64(_splitmix64(_splitmix64(int(seed) & _MASK) ^ int(k)) ^ int(moves))
 
 
-def served_env_key(spec):
-    """(Spec) => bytes naming the env a server serves: its spec_reply_t without name,
-    incarnation, env count, request limit and per-request fields."""
+def _served_env(spec):
+    """(Spec) => a copy of its spec_reply_t without name, incarnation, env count, request limit
+    and per-request fields."""
     r = m.spec_reply_t.decode(spec.raw.encode())
     r.utime = r.client_id = r.request_id = r.incarnation_id = r.spec_hash = 0
     r.message = ""
     r.server_name = ""
     r.num_envs = r.max_envs_per_request = 0
-    return r.encode()
+    return r
+
+
+def served_env_key(spec):
+    """(Spec) => bytes naming the env a server serves: its spec_reply_t without name,
+    incarnation, env count, request limit and per-request fields."""
+    return _served_env(spec).encode()
+
+
+def served_env_differences(a, b, max_fields=3):
+    """(Spec, Spec) => "" when they serve one env, else their first differing fields in the
+    message's order, "name: A vs B" or "name[i]: A vs B" (the C++ pool's ServedEnvDifferences)."""
+    ra, rb = _served_env(a), _served_env(b)
+    out = []
+    for name in m.spec_reply_t.__slots__:
+        va, vb = getattr(ra, name), getattr(rb, name)
+        if va == vb:
+            continue
+        if isinstance(va, (list, tuple)):
+            fa = [x for row in va for x in (row if isinstance(row, (list, tuple)) else [row])]
+            fb = [x for row in vb for x in (row if isinstance(row, (list, tuple)) else [row])]
+            if len(fa) != len(fb):
+                out.append("%s: %d values vs %d" % (name, len(fa), len(fb)))
+            else:
+                k = next(i for i in range(len(fa)) if fa[i] != fb[i])
+                inner = len(va[0]) if va and isinstance(va[0], (list, tuple)) else 0
+                where = "[%d][%d]" % (k // inner, k % inner) if inner else "[%d]" % k
+                out.append("%s%s: %r vs %r" % (name, where, fa[k], fb[k]))
+        else:
+            out.append("%s: %r vs %r" % (name, va, vb))
+        if len(out) >= max_fields:
+            break
+    return "; ".join(out)
 
 
 class _Server:
@@ -68,6 +106,8 @@ class _Server:
         self.used = [False] * capacity
         self.envs = 0
         self.last_heartbeat = None
+        # the newest utime heard from this incarnation (its spec reply, its heartbeats), us
+        self.newest_utime = spec.raw.utime
         # the pool's own counts of what the server acted on
         self.requests = 0
         self.env_steps = 0
@@ -81,7 +121,8 @@ class Pool:
     env ids, so VectorArmEnv drives it like one server."""
 
     def __init__(self, lcm, num_envs, servers=None, discover_s=2.0, timeout_ms=200, attempts=25,
-                 heartbeat_timeout_s=3.0, auth_key=None):
+                 heartbeat_timeout_s=3.0, auth_key=None, auth_key_file=None,
+                 auth_window_s=AUTH_WINDOW_S):
         if num_envs < 1:
             raise ValueError("a pool needs at least one env")
         self.lcm = lcm
@@ -89,7 +130,8 @@ class Pool:
         self.timeout_ms = timeout_ms
         self.attempts = attempts
         self.heartbeat_timeout_s = heartbeat_timeout_s
-        self.auth_key = auth_key
+        self.auth_key = check_auth_key(auth_key, auth_key_file)
+        self.auth_window_s = float(auth_window_s)
         self.server = "pool"
         self.seed = 0
         self._heard = {}  # name => (incarnation, capacity) not (yet) in the pool
@@ -109,17 +151,28 @@ class Pool:
 
     # ---- servers ----
     def _on_announce(self, channel, data):
+        data = verify_signed(self.auth_key, data)
+        if data is None:
+            return
         try:
             a = m.announce_t.decode(data)
         except Exception:
+            return
+        keyed = self.auth_key is not None
+        # under a key a heartbeat may be a recording: inside the window, newer than the last
+        if keyed and abs(time.time() - a.utime * 1e-6) > self.auth_window_s:
             return
         known = False
         for i, s in enumerate(self.servers):
             if s.name != a.server_name:
                 continue
+            if keyed and a.utime <= s.newest_utime:
+                known = True
+                continue
             if s.incarnation_id == a.incarnation_id:
                 known = True
                 s.last_heartbeat = time.monotonic()
+                s.newest_utime = max(s.newest_utime, a.utime)
             elif s.alive:
                 self._restarted.append(i)
         if not known:
@@ -163,8 +216,9 @@ class Pool:
             self._key = key
         elif key != self._key:
             c.close()
-            raise ValueError("server %r serves another env than server %r (task %r vs %r)"
-                             % (name, self.servers[0].name, spec.task, self._spec.task))
+            raise ValueError("server %r serves another env than server %r: %s"
+                             % (name, self.servers[0].name,
+                                served_env_differences(spec, self._spec)))
         announced = incarnation == spec.incarnation_id and capacity > 0
         s = _Server(name, min(capacity, spec.num_envs) if announced else spec.num_envs,
                     spec.incarnation_id, spec)

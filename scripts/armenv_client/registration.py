@@ -9,7 +9,7 @@
 Each id is ArmEnv / VectorArmEnv with its task fixed; kwargs are theirs (server: the server's
 name, None for the first announced server with that task; mode: a mode of the server's spec,
 default the first of normalized_position, normalized_torque, position, torque; url / lcm;
-env_id). Episode length is the server's (--max-episode-steps), so no TimeLimit is added.
+env_id; auth_key / auth_key_file for a server started with --auth-key-file). Episode length is the server's (--max-episode-steps), so no TimeLimit is added.
 """
 import gymnasium
 

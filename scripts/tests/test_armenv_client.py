@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from armenv_client import ArmEnv, Client, Lcm, RequestError, VectorArmEnv  # noq
 from armenv_client import derive_env_seed  # noqa: E402
 from armenv_client import _msgs as msgs  # noqa: E402
 from armenv_client.client import ProtocolError, TimeoutError_  # noqa: E402
-from armenv_client.client import MODE_TORQUE  # noqa: E402
+from armenv_client.client import MODE_TORQUE, load_auth_key  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -250,6 +251,7 @@ def test_auth_key(server, tmp_path):
     and counts, the others."""
     key_file = tmp_path / "key"
     key_file.write_bytes(b"correct horse battery staple\n")
+    key_file.chmod(0o600)
     name = SERVER + "k"
     proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
                              model_path(), "--envs", "2", "--name", name, "--auth-key-file",
@@ -259,18 +261,46 @@ def test_auth_key(server, tmp_path):
         keyed = Client(server, name, timeout_ms=200, attempts=50, auth_key_file=str(key_file))
         keyed.reset([0, 1], seeds=[1, 2])
         keyed.step([0, 1], np.zeros((2, keyed.spec().action_dim)), MODE_TORQUE)
+        # without the key, or with another, the client says the server may require one
         plain = Client(server, name, timeout_ms=100, attempts=3)
-        with pytest.raises(TimeoutError_):
+        with pytest.raises(TimeoutError_, match="it may require a key"):
             plain.spec()
         wrong = Client(server, name, timeout_ms=100, attempts=2, auth_key=b"x" * 32)
-        with pytest.raises(TimeoutError_):
+        with pytest.raises(TimeoutError_, match="it may require another key"):
             wrong.spec()
         st = keyed.status()
         assert st.unauthenticated == 5 and st.env_steps == 2, st.unauthenticated
         for c in (keyed, plain, wrong):
             c.close()
+        # Gymnasium's envs take the key too (issue 29: a keyed server was unusable from them)
+        env = ArmEnv(name, lcm=server, mode="torque", auth_key_file=str(key_file))
+        obs, _ = env.reset(seed=3)
+        obs, _, _, _, info = env.step(np.zeros(env.action_space.shape))
+        assert obs.shape == env.observation_space.shape
+        env.close()
+        venv = VectorArmEnv(name, lcm=server, mode="torque", auth_key=key_file.read_bytes().strip())
+        venv.reset(seed=3)
+        venv.step(np.zeros(venv.action_space.shape))
+        venv.close()
+        with pytest.raises(TimeoutError_, match="it may require a key"):
+            ArmEnv(name, lcm=server, timeout_ms=100, attempts=2)
+        st = Client(server, name, auth_key_file=str(key_file)).status()
+        assert st.env_steps == 2 + 1 + 2 and st.env_resets == 2 + 1 + 2, (st.env_steps,
+                                                                          st.env_resets)
     finally:
         proc.terminate()
         out, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
-    assert "unauthenticated=5" in out, out
+    assert "unauthenticated=7" in out, out
+
+
+def test_a_key_file_others_can_read_gets_a_warning(tmp_path):
+    key_file = tmp_path / "key"
+    key_file.write_bytes(b"correct horse battery staple\n")
+    key_file.chmod(0o600)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert load_auth_key(str(key_file)) == b"correct horse battery staple"
+    key_file.chmod(0o644)
+    with pytest.warns(UserWarning, match="accessible by others .mode 0644.*chmod 600"):
+        assert load_auth_key(str(key_file)) == b"correct horse battery staple"

@@ -6,6 +6,8 @@ checks where they apply (spaces, a vector wrapper), and failover when a server i
 envs' episodes end truncated with info["lost"], they move and start anew, and the survivors'
 own step counters equal the pool's (exactly once).
 """
+import hashlib
+import hmac
 import os
 import signal
 import subprocess
@@ -28,16 +30,17 @@ STEPS = 30
 SEED = 4242
 
 
-def start(name, envs):
+def start(name, envs, *extra, max_steps=MAX_STEPS):
     return subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
                              os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"),
-                             "--max-episode-steps", str(MAX_STEPS), "--task", "reach",
+                             "--max-episode-steps", str(max_steps), "--task", "reach",
                              "--threads", "1", "--envs", str(envs), "--name", name, "--listen",
-                             "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "0"] + list(extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
 
 
-def wait_ready(lcm, name, proc):
-    c = Client(lcm, name, timeout_ms=200, attempts=50)
+def wait_ready(lcm, name, proc, auth_key=None):
+    c = Client(lcm, name, timeout_ms=200, attempts=50, auth_key=auth_key)
     try:
         c.spec()
     except Exception:
@@ -239,6 +242,62 @@ def test_failover_when_a_server_is_killed(lcm):
             if p.poll() is None:
                 p.terminate()
                 p.communicate(timeout=10)
+
+
+def test_a_keyed_pool_keeps_a_live_server_on_forged_or_replayed_heartbeats(lcm, tmp_path):
+    """Issue 29: one unsigned forged heartbeat of a new incarnation dropped a live keyed server
+    (the Python pool ignored the key); a signed one dated before the running incarnation's spec
+    (what a recording of an earlier run is) must not either."""
+    key = b"k" * 32
+    key_file = tmp_path / "key"
+    key_file.write_bytes(key)
+    key_file.chmod(0o600)
+    name = "keyed%d" % TAG
+    proc = start(name, 2, "--auth-key-file", str(key_file))
+    try:
+        wait_ready(lcm, name, proc, auth_key=key)
+        pool = Pool(lcm, 2, [name], auth_key_file=str(key_file), discover_s=0)
+        pool.reset_all(SEED)
+        spec_utime = pool.servers[0].spec.raw.utime
+
+        def announce(utime, incarnation):
+            a = armenv_client._msgs.announce_t()
+            a.utime = utime
+            a.server_name = name
+            a.channel_prefix = "ARMENV/%s/" % name
+            a.protocol_version = armenv_client.client.PROTOCOL_VERSION
+            a.num_envs = 2
+            a.incarnation_id = incarnation
+            return a.encode()
+        forged = announce(spec_utime + 10 ** 6, 4242)
+        recorded = announce(spec_utime - 10 ** 6, 4343)
+        recorded += hmac.new(key, recorded, hashlib.sha256).digest()
+        for data in (forged, recorded):
+            lcm.publish("ARMENV_ANNOUNCE", data)
+        b = pool.step_batch([0, 1], np.zeros((2, pool.spec().action_dim)), 2)
+        assert pool.servers[0].alive, pool.servers[0].lost_reason
+        assert len(pool.servers) == 1 and b.lost == ["", ""]
+        assert pool.status(0).env_steps == 2
+        pool.close()
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=10)
+
+
+def test_pools_of_different_envs_say_what_differs(lcm):
+    names = ["diff%da" % TAG, "diff%db" % TAG]
+    procs = [start(names[0], 1), start(names[1], 1, max_steps=7)]
+    try:
+        for n, p in zip(names, procs):
+            wait_ready(lcm, n, p)
+        with pytest.raises(ValueError) as e:
+            Pool(lcm, 2, names, discover_s=0)
+        assert "serves another env than server %r: max_episode_steps: 7 vs %d" \
+            % (names[0], MAX_STEPS) in str(e.value), str(e.value)
+    finally:
+        for p in procs:
+            p.terminate()
+            p.communicate(timeout=10)
 
 
 if __name__ == "__main__":

@@ -294,6 +294,55 @@ def test_auth_key(server, tmp_path):
     assert "unauthenticated=7" in out, out
 
 
+def test_a_replayed_heartbeat_stops_no_keyed_server(server, tmp_path):
+    """Issue 29: a keyed server's signed heartbeat, recorded from an earlier run and replayed,
+    made the restarted server exit ("another server announces the name"), while it listened and
+    after it served. Now it ignores the recording and serves on."""
+    key_file = tmp_path / "key"
+    key_file.write_bytes(b"correct horse battery staple\n")
+    key_file.chmod(0o600)
+    name = SERVER + "r"
+
+    def serve():
+        return subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
+                                 model_path(), "--envs", "1", "--name", name, "--listen", "1",
+                                 "--auth-key-file", str(key_file)], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+    recorded = []
+    token = server.subscribe("ARMENV_ANNOUNCE", lambda c, d: recorded.append(d)
+                             if msgs.announce_t.decode(d).server_name == name else None)
+    earlier = serve()
+    try:
+        for _ in range(200):  # bounded: the first heartbeat comes after the 1 s of listening
+            server.handle_timeout(50)
+            if recorded:
+                break
+    finally:
+        server.unsubscribe(token)
+        earlier.terminate()
+        earlier.communicate(timeout=10)
+    assert recorded, "no heartbeat of %s heard" % name
+    restarted = serve()
+    try:
+        # replayed through its listening second and on while it serves
+        keyed = Client(server, name, timeout_ms=100, attempts=60, auth_key_file=str(key_file))
+        for _ in range(15):
+            server.publish("ARMENV_ANNOUNCE", recorded[0])
+            time.sleep(0.1)
+        keyed.reset([0])
+        for _ in range(15):
+            server.publish("ARMENV_ANNOUNCE", recorded[0])
+            time.sleep(0.1)
+        keyed.step([0], np.zeros((1, keyed.spec().action_dim)), MODE_TORQUE)
+        assert restarted.poll() is None, restarted.stderr.read()
+        keyed.close()
+    finally:
+        restarted.terminate()
+        out, err = restarted.communicate(timeout=10)
+    assert "another server" not in err, err
+    assert "announces_ignored=" in out and "announces_ignored=0 " not in out, out
+
+
 def test_a_key_file_others_can_read_gets_a_warning(tmp_path):
     key_file = tmp_path / "key"
     key_file.write_bytes(b"correct horse battery staple\n")

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "env/net/discovery.h"
 #include "env/net/protocol.h"
 #include "env/net/wire.h"
 
@@ -117,8 +118,7 @@ Pool::~Pool() { transport_->Unsubscribe(announce_token_); }
 
 void Pool::OnAnnounce(const uint8_t* data, int size) {
   armenv_msgs::announce_t a;
-  if (!options_.auth.Verify(data, size) ||
-      SafeDecode(AnnounceSchema(), data, options_.auth.PayloadSize(size), &a) != WireError::kNone ||
+  if (!options_.auth.Verify(data, size) || !DecodeAnnounce(options_.auth, data, size, &a) ||
       !ValidServerName(a.server_name) || a.incarnation_id == 0 ||
       a.protocol_version != kProtocolVersion) {
     return;

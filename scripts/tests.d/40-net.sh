@@ -68,12 +68,15 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   # the shared key: the agent with it drives the server, one without it gets no answer, and
   # the server counts what it dropped
   head -c 32 /dev/urandom | od -An -tx1 | tr -d " \\n" > "$WORK/key"
+  chmod 600 "$WORK/key"
   "$A" serve --model "$MODEL" --envs 2 --name keyed --auth-key-file "$WORK/key" > "$WORK/keyed.out" 2>&1 &
   KEYED=$!
   timeout 60 "$A" agent --policy zero --envs 2 --steps 20 --name keyed --auth-key-file "$WORK/key" > "$WORK/keyed_agent.out" || { echo "net: keyed agent failed"; cat "$WORK/keyed.out"; exit 1; }
-  if timeout 30 "$A" agent --policy zero --envs 1 --steps 1 --name keyed --timeout-ms 50 --attempts 3 > /dev/null 2>&1; then
+  if timeout 30 "$A" agent --policy zero --envs 1 --steps 1 --name keyed --timeout-ms 50 --attempts 3 > /dev/null 2> "$WORK/keyless.err"; then
     echo "net: an agent without the key was served"; exit 1
   fi
+  grep -q "it may require a key" "$WORK/keyless.err" || { echo "net: the keyless agent does not say the server may require a key"; cat "$WORK/keyless.err"; exit 1; }
+  tail -1 "$WORK/keyless.err"
   kill -TERM $KEYED; wait $KEYED
   grep -o "unauthenticated=[0-9]*" "$WORK/keyed.out"
   grep -q "unauthenticated=3 " "$WORK/keyed.out" || { echo "net: unauthenticated requests not counted"; cat "$WORK/keyed.out"; exit 1; }

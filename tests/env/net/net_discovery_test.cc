@@ -109,9 +109,14 @@ TEST(Discovery, WithAKeyOnlySignedHeartbeatsCount) {
   Announce(&t, Heartbeat("forged", AuthKey(std::string("another-key-of-16-bytes+"))));
   Announce(&t, Heartbeat("signed", kKey));
   EXPECT_EQ(DiscoverServer(&t, kWaitMs, kKey), "signed");
-  // and without a key a signed heartbeat (its trailer) is malformed
+  // without a key a signed heartbeat (its trailer) still names a server (issue 29: a client
+  // without the key then learns from its timeout that the server may require one, instead of
+  // hearing of no server at all); other trailing bytes stay malformed
+  std::vector<uint8_t> padded = Heartbeat("padded");
+  padded.resize(padded.size() + kAuthTagBytes - 1, 0);
+  Announce(&t, padded);
   Announce(&t, Heartbeat("signed", kKey));
-  EXPECT_EQ(DiscoverServer(&t, kShortWaitMs, kNoKey), "");
+  EXPECT_EQ(DiscoverServer(&t, kWaitMs, kNoKey), "signed");
 }
 
 TEST(Discovery, NobodyAnnouncesTheWaitRunsOut) {

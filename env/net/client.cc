@@ -26,9 +26,11 @@ std::string Hex(int64_t v) {
   return text;
 }
 
-// (the client's key) => why a running server may stay silent: a keyed server drops what is not
-// signed with its key, an unkeyed one what carries a trailer
-std::string NoReplyHint(const AuthKey& auth) {
+// (the client's key, whether the server ever answered it) => why a running server may stay
+// silent: a keyed server drops what is not signed with its key, an unkeyed one what carries a
+// trailer ("" once it answered: then the key was right)
+std::string NoReplyHint(const AuthKey& auth, bool answered_before) {
+  if (answered_before) return "";
   if (auth.enabled()) {
     return " (is it running? it may require another key than this client's, or none)";
   }
@@ -153,7 +155,8 @@ int Client::Call(const std::string& channel, const std::vector<uint8_t>& request
   expect_ = Expect::kNone;
   throw TimeoutError("no reply from server '" + options_.server_name + "' on " + channel +
                      " after " + std::to_string(options_.max_attempts) + " attempts of " +
-                     std::to_string(options_.timeout_ms) + " ms" + NoReplyHint(options_.auth));
+                     std::to_string(options_.timeout_ms) + " ms" +
+                     NoReplyHint(options_.auth, spec_.has_value()));
 }
 
 void Client::Fail(const std::string& what) const {
@@ -480,7 +483,8 @@ bool Client::Poll() {
     expect_ = Expect::kNone;
     throw TimeoutError("no reply from server '" + options_.server_name + "' on " + a.channel +
                        " after " + std::to_string(options_.max_attempts) + " attempts of " +
-                       std::to_string(options_.timeout_ms) + " ms" + NoReplyHint(options_.auth));
+                       std::to_string(options_.timeout_ms) + " ms" +
+                       NoReplyHint(options_.auth, spec_.has_value()));
   }
   ++a.sends;
   ++stats_.sends;

@@ -84,8 +84,11 @@ def verify_signed(auth_key, data):
     return body
 
 
-def no_reply_hint(auth_key):
-    """(the client's key or None) => why a running server may stay silent."""
+def no_reply_hint(auth_key, answered_before=False):
+    """(the client's key or None, whether the server answered this client before) => why a
+    running server may stay silent ("" once it answered: then the key was right)."""
+    if answered_before:
+        return ""
     if auth_key is not None:
         return " (is it running? it may require another key than this client's, or none)"
     return (" (is it running? it may require a key: give the client the server's "
@@ -302,7 +305,7 @@ class Client:
             self._want = None
         raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms%s"
                             % (self.server, channel, self.attempts, self.timeout_ms,
-                               no_reply_hint(self.auth_key)))
+                               no_reply_hint(self.auth_key, self._spec is not None)))
 
     def _header(self, msg):
         msg.utime = int(time.time() * 1e6)
@@ -462,7 +465,7 @@ class Client:
             self._async = None
             raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms%s"
                                 % (self.server, a["channel"], self.attempts, self.timeout_ms,
-                                   no_reply_hint(self.auth_key)))
+                                   no_reply_hint(self.auth_key, self._spec is not None)))
         a["sends"] += 1
         self.retries += 1
         self.lcm.publish(self.prefix + a["channel"], a["data"])

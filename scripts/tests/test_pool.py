@@ -227,6 +227,7 @@ def test_failover_when_a_server_is_killed(lcm):
         assert list(terminated) == [False, False, False, False]
         assert "lost" in info and list(info["_lost"]) == [False, False, True, True]
         assert names[1] in info["lost"][2]
+        assert "key" not in info["lost"][2], info["lost"][2]  # it answered before: no key talk
         assert [pool.placement[k][0] for k in range(4)] == [0, 0, 0, 0]
         # the moved envs start anew on the survivor: that step does not act on them
         obs, reward, terminated, truncated, info = env.step(zero)

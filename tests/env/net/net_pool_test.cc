@@ -206,6 +206,9 @@ TEST(NetPool, FailoverMovesTheEnvsOfASilentServer) {
   EXPECT_FALSE(pool.servers()[1].alive);
   EXPECT_NE(pool.servers()[1].lost_reason.find("no reply from server 's1'"), std::string::npos)
       << pool.servers()[1].lost_reason;
+  // it answered before: no talk of keys
+  EXPECT_EQ(pool.servers()[1].lost_reason.find("key"), std::string::npos)
+      << pool.servers()[1].lost_reason;
   for (int k = 0; k < 4; ++k) {
     if (k < 2) {
       EXPECT_EQ(cut.lost[k], "");

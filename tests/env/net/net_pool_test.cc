@@ -206,6 +206,9 @@ TEST(NetPool, FailoverMovesTheEnvsOfASilentServer) {
   EXPECT_FALSE(pool.servers()[1].alive);
   EXPECT_NE(pool.servers()[1].lost_reason.find("no reply from server 's1'"), std::string::npos)
       << pool.servers()[1].lost_reason;
+  // it answered before: no talk of keys
+  EXPECT_EQ(pool.servers()[1].lost_reason.find("key"), std::string::npos)
+      << pool.servers()[1].lost_reason;
   for (int k = 0; k < 4; ++k) {
     if (k < 2) {
       EXPECT_EQ(cut.lost[k], "");
@@ -343,7 +346,11 @@ TEST(NetPool, DifferentEnvsDoNotPool) {
     Pool pool(&lcm, Options({"reach", "none"}, 2));
     ADD_FAILURE() << "pooled two different envs";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("serves another env"), std::string::npos) << e.what();
+    // it says what differs
+    EXPECT_NE(std::string(e.what()).find("serves another env than server 'reach': task: 'none' vs "
+                                         "'reach'"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -439,13 +439,15 @@ TEST(NetWire, DescribeDifferencesNamesTheFirstDifferingFields) {
   s.num_modes = 1;
   s.mode_ids = {1};
   s.mode_names = {"position"};
-  s.action_dim = 2;
-  s.action_low = s.action_high = {{-1, -1}};
+  s.mode_action_dims = {2};
+  s.mode_units = {"rad|m"};
+  s.num_action_bounds = 2;
+  s.action_low = s.action_high = {-1, -1};
   armenv_msgs::spec_reply_t t = s;
   t.joint_names[1] = "elbow";
-  t.action_low[0][1] = -2;
+  t.action_low[1] = -2;
   EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t)),
-            "joint_names[1]: 'j2' vs 'elbow'; action_low[0][1]: -1 vs -2");
+            "joint_names[1]: 'j2' vs 'elbow'; action_low[1]: -1 vs -2");
   EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t), 1),
             "joint_names[1]: 'j2' vs 'elbow'");
   t = s;

@@ -122,16 +122,20 @@ TEST(RolloutCommand, RandomizeFileEqualsTheConfigSection) {
       "damping: {scale: {log_uniform: [0.5, 2]}}\n";
   const std::string file = TempPath("draws.yaml"), config = TempPath("draws_config.yaml");
   WriteText(file, draws);
+  // both on the same base config (without one, --task reach takes its recommended settings)
+  const std::string base = TempPath("draws_base.yaml");
+  WriteText(base, "max_episode_steps: 500\n");
   WriteText(config,
-            "randomize:\n  mass: {scale: {uniform: [0.8, 1.2]}, bodies: [link2]}\n"
+            "max_episode_steps: 500\nrandomize:\n  mass: {scale: {uniform: [0.8, 1.2]}, bodies: [link2]}\n"
             "  damping: {scale: {log_uniform: [0.5, 2]}}\n");
   const std::string by_flag = TempPath("by_flag.h5"), by_config = TempPath("by_config.h5"),
                     nominal = TempPath("nominal.h5");
-  Result r = RunCommand(kRollout + " --quiet --randomize " + file + " --out " + by_flag);
+  Result r = RunCommand(kRollout + " --quiet --config " + base + " --randomize " + file +
+                        " --out " + by_flag);
   ASSERT_EQ(r.code, 0) << r.err;
   r = RunCommand(kRollout + " --quiet --config " + config + " --out " + by_config);
   ASSERT_EQ(r.code, 0) << r.err;
-  r = RunCommand(kRollout + " --quiet --out " + nominal);
+  r = RunCommand(kRollout + " --quiet --config " + base + " --out " + nominal);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto flag_sets = Datasets(by_flag), config_sets = Datasets(by_config);
   ASSERT_FALSE(flag_sets.empty());

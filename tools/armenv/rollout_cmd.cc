@@ -89,6 +89,10 @@ int RunRollout(int argc, char** argv, int first) {
   std::string policy_arg, format_name = "armenv", dataset_id, camera, compression = "gzip:4", shard;
   bool quiet = false;
   flags.AddString("policy-arg", &policy_arg, "argument handed to a python: policy's factory");
+  double policy_timeout = sim::kDefaultPolicyTimeout;
+  flags.AddDouble("policy-timeout", &policy_timeout,
+                  "seconds a python: or ppo: policy process may take to answer (its factory, "
+                  "each batch of actions) before it is killed and the rollout ends, default 60");
   flags.AddString("format", &format_name,
                   "dataset layout: armenv (default), robomimic, minari (--out is then the "
                   "dataset directory)");
@@ -128,6 +132,9 @@ int RunRollout(int argc, char** argv, int first) {
   if (out.empty()) return flags.UsageError("--out is required");
   if (envs < 1 || episodes < 1 || threads < 1) {
     return flags.UsageError("--envs, --episodes and --threads must be >= 1");
+  }
+  if (!(policy_timeout > 0 && policy_timeout <= sim::kMaxPolicyTimeout)) {
+    return flags.UsageError("--policy-timeout must be in (0, 86400] seconds");
   }
   sim::RolloutOptions options;
   auto starts = [&](const char* prefix) { return policy.rfind(prefix, 0) == 0; };
@@ -200,12 +207,12 @@ int RunRollout(int argc, char** argv, int first) {
       if (kind == "actions") {
         options.external = std::make_shared<sim::ActionFilePolicy>(rest, arm->nu());
       } else if (kind == "python") {
-        options.external = std::make_shared<sim::PolicyProcess>(rest, policy_arg, *arm,
-                                                                static_cast<uint64_t>(seed));
+        options.external = std::make_shared<sim::PolicyProcess>(
+            rest, policy_arg, *arm, static_cast<uint64_t>(seed), policy_timeout);
       } else {
         options.external = std::make_shared<sim::PolicyProcess>(
             sim::ArmenvScriptsDir() + "/agents/rollout_policies.py:ppo", rest, *arm,
-            static_cast<uint64_t>(seed));
+            static_cast<uint64_t>(seed), policy_timeout);
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "armenv rollout: --policy %s: %s\n", policy.c_str(), e.what());

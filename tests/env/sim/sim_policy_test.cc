@@ -1,13 +1,19 @@
 // The built-in policies (env/sim/policy.h): names, modes, bounds, determinism per seed, the step
-// sequence of pid-steps, and the rollouts acting through them.
+// sequence of pid-steps, and the rollouts acting through them. Then the policy process
+// (env/sim/policy_process.h) facing misbehaving policies: hung factories and calls end with one
+// error within the timeout, stray bytes in the socket and broken frames are errors, never
+// shifted actions.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "env/sim/policy.h"
+#include "env/sim/policy_process.h"
 #include "env/sim/rollout.h"
 #include "tests/env/sim/sim_test_util.h"
 
@@ -141,6 +147,117 @@ TEST(BuiltinPolicy, RolloutsActThroughTheActors) {
         EXPECT_EQ(efforts[j][k * arm->nu() + i], action[i]) << "episode " << j << " step " << k;
       }
     }
+  }
+}
+
+// the policy process needs Debian's python3 with numpy
+bool HavePython() { return std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0; }
+
+// seconds a misbehaving test policy gets before it is killed (they sleep an hour)
+constexpr double kShortTimeout = 0.5;
+const std::string kMisbehaving =
+    testing::SourcePath("tests/testdata/policies/misbehaving_policies.py");
+
+// (policy process, n) => actions for n rows of zero observations, episode r at step 0
+std::vector<double> ActOnce(PolicyProcess& p, const ArmModel& arm, int n) {
+  std::vector<int> episodes(n), steps(n, 0);
+  for (int r = 0; r < n; ++r) episodes[r] = r;
+  std::vector<double> obs(static_cast<size_t>(n) * arm.observation_spec().size, 0.0);
+  std::vector<double> actions(static_cast<size_t>(n) * arm.nu(), 1.0);
+  p.Act(n, episodes.data(), steps.data(), obs.data(), actions.data());
+  return actions;
+}
+
+// (callable) => the text of the std::runtime_error it throws ("" when it throws none)
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PolicyProcess, AHungFactoryOrCallEndsWithinTheTimeout) {
+  if (!HavePython()) GTEST_SKIP() << "/usr/bin/python3 with numpy missing";
+  auto arm = testing::TestArm();
+  std::string e =
+      ErrorOf([&] { PolicyProcess p(kMisbehaving + ":slow_factory", "", *arm, 0, kShortTimeout); });
+  EXPECT_NE(e.find("no answer within 0.5 s to the handshake"), std::string::npos) << e;
+  EXPECT_NE(e.find("--policy-timeout"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  PolicyProcess slow(kMisbehaving + ":slow_call", "", *arm, 0, kShortTimeout);
+  e = ErrorOf([&] { ActOnce(slow, *arm, 2); });
+  EXPECT_NE(e.find("no answer within 0.5 s"), std::string::npos) << e;
+  EXPECT_NE(e.find("policy call did not return"), std::string::npos) << e;
+  // a bad timeout is refused before anything starts
+  EXPECT_THROW(PolicyProcess(kMisbehaving + ":zeros", "", *arm, 0, 0), std::invalid_argument);
+  EXPECT_THROW(PolicyProcess(kMisbehaving + ":zeros", "", *arm, 0, -1), std::invalid_argument);
+  EXPECT_THROW(PolicyProcess(kMisbehaving + ":zeros", "", *arm, 0, std::nan("")),
+               std::invalid_argument);
+}
+
+TEST(PolicyProcess, StrayBytesInTheSocketAreAnErrorNotShiftedActions) {
+  if (!HavePython()) GTEST_SKIP() << "/usr/bin/python3 with numpy missing";
+  auto arm = testing::TestArm();
+  PolicyProcess good(kMisbehaving + ":zeros", "", *arm, 0);
+  for (int k = 0; k < 3; ++k) {
+    for (double a : ActOnce(good, *arm, 3)) EXPECT_EQ(a, 0.0);
+  }
+  // the policy writes 8 bytes into the socket during its call: the reply is refused
+  PolicyProcess stray(kMisbehaving + ":stray_bytes", "", *arm, 0);
+  const std::string e = ErrorOf([&] { ActOnce(stray, *arm, 2); });
+  EXPECT_NE(e.find("malformed reply to request 1"), std::string::npos) << e;
+}
+
+TEST(PolicyProcess, AnExceptionInThePolicyIsOneLine) {
+  if (!HavePython()) GTEST_SKIP() << "/usr/bin/python3 with numpy missing";
+  auto arm = testing::TestArm();
+  PolicyProcess p(kMisbehaving + ":raises", "", *arm, 0);
+  const std::string e = ErrorOf([&] { ActOnce(p, *arm, 2); });
+  EXPECT_NE(e.find("the policy failed: ValueError: no action for you (at misbehaving_policies.py:"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
+
+// a host that breaks the framing itself (tests/testdata/policies/fake_policy_host.py)
+class FakeHost {
+ public:
+  FakeHost() {
+    setenv("ARMENV_POLICY_HOST",
+           testing::SourcePath("tests/testdata/policies/fake_policy_host.py").c_str(), 1);
+  }
+  ~FakeHost() { unsetenv("ARMENV_POLICY_HOST"); }
+};
+
+TEST(PolicyProcess, BrokenFramesAreErrors) {
+  if (!HavePython()) GTEST_SKIP() << "/usr/bin/python3 with numpy missing";
+  auto arm = testing::TestArm();
+  FakeHost fake;
+  {
+    PolicyProcess good("good", "", *arm, 0);
+    for (int k = 0; k < 2; ++k) {
+      for (double a : ActOnce(good, *arm, 2)) EXPECT_EQ(a, 0.0);
+    }
+  }
+  {
+    // bytes after a good reply: the next request finds them waiting
+    PolicyProcess trailing("trailing", "", *arm, 0);
+    for (double a : ActOnce(trailing, *arm, 2)) EXPECT_EQ(a, 0.0);
+    const std::string e = ErrorOf([&] { ActOnce(trailing, *arm, 2); });
+    EXPECT_NE(e.find("3 bytes arrived after it ('xyz')"), std::string::npos) << e;
+  }
+  {
+    PolicyProcess wrong("wrong_sequence", "", *arm, 0);
+    const std::string e = ErrorOf([&] { ActOnce(wrong, *arm, 2); });
+    EXPECT_NE(e.find("it answers request 7"), std::string::npos) << e;
+  }
+  {
+    PolicyProcess crc("bad_crc", "", *arm, 0);
+    const std::string e = ErrorOf([&] { ActOnce(crc, *arm, 2); });
+    EXPECT_NE(e.find("CRC-32 does not match"), std::string::npos) << e;
   }
 }
 

@@ -70,7 +70,7 @@ if(LCM_FOUND AND LCM_GEN AND OpenSSL_FOUND)
   set(ARMENV_HAVE_NET ON)
 endif()
 # the libraries built, as armenv::NAME (cmake/armenvConfig.cmake.in finds what each one needs)
-set(ARMENV_LIBRARIES base textio kinematics core vocab urdf_log controllers model convert dynamics
+set(ARMENV_LIBRARIES base textio yaml kinematics core vocab urdf_log controllers model convert dynamics
   dynamics_urdf dynamics_load sim tune)
 set(ARMENV_MISSING "")
 if(ARMENV_HAVE_RENDER)

@@ -1,5 +1,6 @@
 # ground floor: what every other layer may use, and which uses nothing of armenv above it.
-#   io/          the one reader of input files, shortest round-trip number text
+#   io/          the one reader of input files, shortest round-trip number text, and the one
+#                YAML loader (duplicate keys refused, size/nodes/depth bounded; armenv_yaml)
 #   kinematics/  DH transforms, forward kinematics, geometric Jacobians (Eigen only)
 #   mujoco/      MuJoCo handles, error/warning handlers, version check, the collision prefilter
 #   vocab/       the shared vocabulary: StatusCode/StatusError, ActionMode, JointType, FNV-1a
@@ -8,6 +9,10 @@
 add_library(armenv_textio STATIC io/input_file.cc io/text_io.cc)
 target_include_directories(armenv_textio PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_textio PRIVATE armenv_warnings)
+
+add_library(armenv_yaml STATIC io/yaml_input.cc)
+target_include_directories(armenv_yaml PUBLIC ${ARMENV_INCLUDES})
+target_link_libraries(armenv_yaml PUBLIC yaml-cpp PRIVATE armenv_warnings)
 
 add_library(armenv_kinematics STATIC kinematics/dh.cc)
 target_include_directories(armenv_kinematics PUBLIC ${ARMENV_INCLUDES})
@@ -28,4 +33,5 @@ target_link_libraries(armenv_urdf_log
 
 # the whole ground floor as one target (armenv::base; public header <armenv/base.h>)
 add_library(armenv_base INTERFACE)
-target_link_libraries(armenv_base INTERFACE armenv_textio armenv_kinematics armenv_core armenv_vocab)
+target_link_libraries(armenv_base
+  INTERFACE armenv_textio armenv_yaml armenv_kinematics armenv_core armenv_vocab)

@@ -17,7 +17,7 @@ add_library(armenv_sim STATIC
 target_include_directories(armenv_sim PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_sim
   PUBLIC armenv_core armenv_controllers armenv_model armenv_textio Threads::Threads
-  PRIVATE yaml-cpp armenv_warnings)
+  PRIVATE armenv_yaml yaml-cpp armenv_warnings)
 
 # headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5, and
 # the one part of env/sim that renders (camera images in the datasets)

@@ -7,6 +7,7 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/io/yaml_input.h"
 #include "base/vocab/fnv1a.h"
 #include "mjcf/controllers/ros_controllers.h"
 
@@ -18,11 +19,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // relative tolerance for "control_period is a whole number of timesteps"
 constexpr double kSubstepTolerance = 1e-9;
 
-// (path) => file bytes (a regular file within the input limit); throws std::invalid_argument
-// naming the file
-std::string ReadFile(const std::string& path, const char* what) {
+// (path, what it is, byte limit) => file bytes (a regular file within the limit); throws
+// std::invalid_argument naming the file
+std::string ReadFile(const std::string& path, const char* what,
+                     uint64_t limit = kMaxInputFileBytes) {
   std::string text;
-  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+  if (std::string e = ReadInputFile(path, &text, limit); !e.empty()) {
     throw std::invalid_argument(path + ": cannot read the " + what + ": " + e);
   }
   return text;
@@ -99,7 +101,7 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
   ModelPtr model = LoadModelFile(mjcf_path);
   std::string yaml;
   if (!controllers_path.empty()) {
-    yaml = ReadFile(controllers_path, "controllers file");
+    yaml = ReadFile(controllers_path, "controllers file", kMaxConfigFileBytes);
     // an empty file is a mistake, never "no gains given" (that is leaving the flag out)
     if (yaml.empty()) {
       throw ControllersError(controllers_path +

@@ -9,6 +9,7 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/io/yaml_input.h"
 #include "mjcf/model/distribution.h"
 
 namespace armenv::sim {
@@ -180,10 +181,9 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
   EnvConfig c;
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ":" + std::to_string(e.mark.line + 1) +
-                                ": YAML syntax error: " + e.msg);
+    root = LoadYaml(text, source);
+  } catch (const YamlError& e) {
+    throw std::invalid_argument(e.what());
   }
   if (!root || root.IsNull()) return c;
   if (!root.IsMap()) YamlFail(source, root, "expected a map of settings");
@@ -237,7 +237,7 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
 
 EnvConfig LoadEnvConfigFile(const std::string& path) {
   std::string text;
-  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+  if (std::string e = ReadInputFile(path, &text, kMaxConfigFileBytes); !e.empty()) {
     throw std::invalid_argument(path + ": cannot read the env config: " + e);
   }
   return ParseEnvConfigYaml(text, path);

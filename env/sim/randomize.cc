@@ -8,6 +8,7 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/io/yaml_input.h"
 #include "env/sim/arm_physics.h"
 #include "env/sim/controller.h"
 #include "env/sim/random.h"
@@ -127,15 +128,14 @@ void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, Random
 
 RandomizeConfig LoadRandomizeFile(const std::string& path) {
   std::string text;
-  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+  if (std::string e = ReadInputFile(path, &text, kMaxConfigFileBytes); !e.empty()) {
     throw std::invalid_argument(path + ": cannot read the randomisation file: " + e);
   }
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(path + ":" + std::to_string(e.mark.line + 1) +
-                                ": YAML syntax error: " + e.msg);
+    root = LoadYaml(text, path);
+  } catch (const YamlError& e) {
+    throw std::invalid_argument(e.what());
   }
   RandomizeConfig c;
   c.source = path;
@@ -343,8 +343,12 @@ RandomizePlan::RandomizePlan(const RandomizeConfig& config, const ArmPhysics& ph
         }
         break;
       case RandTarget::kTargetRegion:
-        DrawnBounds(e.op, 1.0, e.dist, true, &lo, &hi);
-        if (hi > 1) throw std::invalid_argument(where + ": the region is a fraction, at most 1");
+        // the raw bounds: a negative region is refused like one above 1, never clamped to 0
+        DrawnBounds(e.op, 1.0, e.dist, false, &lo, &hi);
+        if (lo < 0 || hi > 1) {
+          throw std::invalid_argument(where + ": the region is a fraction in [0, 1], drawn in [" +
+                                      FormatDouble(lo) + ", " + FormatDouble(hi) + "]");
+        }
         add(lo, hi);
         break;
       case RandTarget::kActionNoise:

@@ -9,6 +9,7 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/io/yaml_input.h"
 
 namespace armenv {
 
@@ -190,9 +191,9 @@ ControllersConfig ParseControllersYaml(const std::string& text, const std::strin
   config.source = source;
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ControllersError(Where(source, e.mark) + "YAML syntax error: " + e.msg);
+    root = LoadYaml(text, source);
+  } catch (const YamlError& e) {
+    throw ControllersError(e.what());
   }
   if (!root || root.IsNull()) throw ControllersError(source + ":1: empty controllers file");
   if (!root.IsMap()) Fail(source, root, "expected a map of controllers at the top level");
@@ -210,7 +211,7 @@ ControllersConfig ParseControllersYaml(const std::string& text, const std::strin
 
 ControllersConfig LoadControllersFile(const std::string& path) {
   std::string text;
-  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+  if (std::string e = ReadInputFile(path, &text, kMaxConfigFileBytes); !e.empty()) {
     throw ControllersError(path + ": cannot read the controllers file: " + e);
   }
   return ParseControllersYaml(text, path);

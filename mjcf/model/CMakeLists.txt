@@ -10,4 +10,4 @@ add_library(armenv_model STATIC
 target_include_directories(armenv_model PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_model
   PUBLIC Eigen3::Eigen armenv_textio armenv_kinematics
-  PRIVATE yaml-cpp tinyxml2::tinyxml2 armenv_warnings)
+  PRIVATE armenv_yaml yaml-cpp tinyxml2::tinyxml2 armenv_warnings)

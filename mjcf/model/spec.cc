@@ -9,6 +9,7 @@
 
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
+#include "base/io/yaml_input.h"
 
 namespace armenv::model {
 
@@ -549,9 +550,9 @@ RobotSpec ParseSpec(const std::string& text, const std::string& file) {
   Reader reader(file);
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw SpecError(file, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax: " + e.msg);
+    root = LoadYaml(text, file);
+  } catch (const YamlError& e) {
+    throw SpecError(file, e.line(), e.column(), "", e.message());
   }
   try {
     return ParseRoot(reader, root);
@@ -563,7 +564,7 @@ RobotSpec ParseSpec(const std::string& text, const std::string& file) {
 
 RobotSpec LoadSpecFile(const std::string& path) {
   std::string text;
-  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+  if (std::string e = ReadInputFile(path, &text, kMaxConfigFileBytes); !e.empty()) {
     throw SpecError(path, 0, 0, "", "cannot read the spec file: " + e);
   }
   return ParseSpec(text, path);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "base/io/input_file.h"
+#include "base/io/yaml_input.h"
 
 namespace armenv::model {
 namespace {
@@ -37,10 +38,9 @@ bool HasSize(const ShapeSpec& s) { return s.kind != ShapeKind::kInertial; }
 SpecDraws ParseSpecDraws(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ":" + std::to_string(e.mark.line + 1) +
-                                ": YAML syntax error: " + e.msg);
+    root = LoadYaml(text, source);
+  } catch (const YamlError& e) {
+    throw std::invalid_argument(e.what());
   }
   SpecDraws out;
   out.source = source;
@@ -74,7 +74,7 @@ SpecDraws ParseSpecDraws(const std::string& text, const std::string& source) {
 
 SpecDraws LoadSpecDrawsFile(const std::string& path) {
   std::string text;
-  if (std::string e = ReadInputFile(path, &text); !e.empty()) {
+  if (std::string e = ReadInputFile(path, &text, kMaxConfigFileBytes); !e.empty()) {
     throw std::invalid_argument(path + ": cannot read the draws file: " + e);
   }
   return ParseSpecDraws(text, path);

@@ -136,6 +136,14 @@ TEST(DynamicsDrawn, BadDrawsNameTheirLine) {
   const model::RobotSpec spec = model::LoadSpecFile(kSpec);
   EXPECT_THROW((void)model::ParseSpecDraws("dh_q: {scale: {uniform: [1, 2]}}\n", "d.yaml"),
                std::invalid_argument);
+  // a key given twice is refused, not "the last one wins"
+  try {
+    (void)model::ParseSpecDraws(
+        "dh_a: {scale: {uniform: [1, 2]}}\ndh_a: {scale: {uniform: [3, 4]}}\n", "d.yaml");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "d.yaml:2: duplicate key 'dh_a' (first at line 1)");
+  }
   try {
     (void)model::DrawSpec(
         spec,

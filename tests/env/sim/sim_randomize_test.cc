@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <random>
 #include <stdexcept>
 
+#include "base/io/yaml_input.h"
 #include "env/sim/batch.h"
 #include "env/sim/env.h"
 #include "env/sim/random.h"
@@ -315,6 +317,31 @@ TEST(SimRandomize, AnEmptySectionIsNoRandomisation) {
   EXPECT_EQ(env.mj(), empty->mj());
 }
 
+// the randomisation file itself (--randomize): a duplicate key, and a file over the config-file
+// limit, each refused naming the file
+TEST(SimRandomize, TheFileRefusesDuplicateKeysAndHugeFiles) {
+  const std::string path = ::testing::TempDir() + "/sim_randomize_dup.yaml";
+  auto refusal = [&](const std::string& text) {
+    { std::ofstream(path) << text; }
+    try {
+      (void)LoadRandomizeFile(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal("randomize:\n  mass: {scale: {uniform: [0.5, 0.6]}}\n"
+                    "  damping: {scale: {uniform: [1, 2]}}\n"
+                    "  mass: {scale: {uniform: [1.5, 1.6]}}\n"),
+            path + ":4: duplicate key 'mass' in randomize (first at line 2)");
+  EXPECT_EQ(refusal("mass: {scale: {uniform: [0.5, 0.6]}}\n"), "");
+  const std::string huge = "# " + std::string(kMaxConfigFileBytes, 'x') + "\n";
+  EXPECT_EQ(refusal(huge), path + ": cannot read the randomisation file: is " +
+                               std::to_string(huge.size()) +
+                               " bytes, over the 1048576-byte (1 MiB) input limit");
+  std::remove(path.c_str());
+}
+
 TEST(SimRandomize, TheSectionRoundTripsAndBadEntriesNameTheirLine) {
   const EnvConfig c = ParseEnvConfigYaml(kRandomizeYaml, "r.yaml");
   const std::string text = WriteEnvConfigYaml(c);
@@ -346,6 +373,23 @@ TEST(SimRandomize, TheSectionRoundTripsAndBadEntriesNameTheirLine) {
                "unknown key 'randomize.mass.joints'");
   expect_error("randomize:\n  gravity: {offset: {uniform: [0, 1]}, shared: maybe}\n",
                "randomize.gravity.shared must be true or false");
+  // the target region is a fraction: below 0 is refused like above 1
+  expect_error("randomize:\n  target_region: {value: {uniform: [-1, -0.5]}}\n",
+               "randomize.yaml:2: randomize.target_region: the region is a fraction in [0, 1], "
+               "drawn in [-1, -0.5]");
+  expect_error("randomize:\n  target_region: {scale: {uniform: [-0.5, 1]}}\n",
+               "the region is a fraction in [0, 1], drawn in [-0.5, 1]");
+  expect_error("randomize:\n  target_region: {value: {uniform: [0.5, 1.5]}}\n",
+               "the region is a fraction in [0, 1], drawn in [0.5, 1.5]");
+  // a key given twice is an error naming both lines, never "the last one wins"
+  expect_error(
+      "randomize:\n  mass: {scale: {uniform: [1, 2]}}\n  mass: {scale: {uniform: [3, "
+      "4]}}\n",
+      "randomize.yaml:3: duplicate key 'mass' in randomize (first at line 2)");
+  expect_error("randomize:\n  mass: {scale: {uniform: [1, 2]}, scale: {uniform: [3, 4]}}\n",
+               "randomize.yaml:2: duplicate key 'scale' in randomize.mass (first at line 2)");
+  expect_error("max_episode_steps: 10\nmax_episode_steps: 20\n",
+               "randomize.yaml:2: duplicate key 'max_episode_steps' (first at line 1)");
 }
 
 }  // namespace

@@ -150,6 +150,14 @@ TEST(Controllers, ErrorsNameTheLine) {
       "a: {type: effort_controllers/JointPositionController, joint: j, pid: {p: 1}}\n"
       "b: {type: effort_controllers/JointPositionController, joint: j, pid: {p: 2}}\n");
   EXPECT_TRUE(Contains(e, "test.yaml:2: b: joint 'j' is already driven by 'a' (line 1)")) << e;
+  // a key given twice is refused with both lines, at any depth
+  e = ErrorOf(
+      "a:\n  type: effort_controllers/JointPositionController\n  joint: j\n  pid: {p: 1, p: 2}\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:4: duplicate key 'p' in a.pid (first at line 4)")) << e;
+  e = ErrorOf(
+      "a: {type: effort_controllers/JointPositionController, joint: j, pid: {p: 1}}\n"
+      "a: {type: effort_controllers/JointPositionController, joint: k, pid: {p: 2}}\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:2: duplicate key 'a' (first at line 1)")) << e;
   // YAML syntax errors carry the line too
   e = ErrorOf("a:\n  type: [unclosed\n  joint: j\n");
   EXPECT_TRUE(Contains(e, "YAML syntax error")) << e;

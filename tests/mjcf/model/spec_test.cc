@@ -192,6 +192,10 @@ const BadCase kBadCases[] = {
     {"colour out of range", 18, "    color: [1, 0, 2, 1]", 18, "links[1].color[2]", "[0, 1]"},
     {"yaml syntax", 5, "    dh: {a: 0.5, alpha: [pi/2, d: 0.1, theta_offset: 0}", 5, "",
      "YAML syntax"},
+    // a key given twice is refused, not "the last one wins"
+    {"duplicate key", 5, "    dh: {a: 0.5, alpha: pi/2, d: 0.1, theta_offset: 0, a: 0.7}", 5, "",
+     "duplicate key 'a' in joints[0].dh (first at line 5)"},
+    {"duplicate top key", 0, "name: a\nname: b\n", 2, "", "duplicate key 'name' (first at line 1)"},
 };
 
 INSTANTIATE_TEST_SUITE_P(All, BadSpecTest, ::testing::ValuesIn(kBadCases),

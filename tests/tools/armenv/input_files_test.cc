@@ -65,19 +65,22 @@ class InputFilesTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // (the hostile inputs, each with the reason it must be refused for)
-  std::vector<std::pair<std::string, std::string>> Hostile() const {
+  // (the hostile inputs, each with the reason it must be refused for; a YAML config file has the
+  // smaller config-file limit, base/io/yaml_input.h)
+  std::vector<std::pair<std::string, std::string>> Hostile(bool config = false) const {
     return {{"/dev/zero", "is a character device, not a regular file"},
             {"/dev/urandom", "is a character device, not a regular file"},
             {fifo_, "is a FIFO, not a regular file"},
             {zero_link_, "is a character device, not a regular file"},
             {dir_.string(), "is a directory, not a regular file"},
-            {sparse_, "is 2147483648 bytes, over the 67108864-byte (64 MiB) input limit"}};
+            {sparse_, config ? "is 2147483648 bytes, over the 1048576-byte (1 MiB) input limit"
+                             : "is 2147483648 bytes, over the 67108864-byte (64 MiB) input limit"}};
   }
 
-  // (command with {} for the file) => every hostile file refused in one line, exit 1
-  void ExpectRefused(const std::string& command) const {
-    for (const auto& [file, reason] : Hostile()) {
+  // (command with {} for the file, whether it is a YAML config file) => every hostile file
+  // refused in one line, exit 1
+  void ExpectRefused(const std::string& command, bool config = false) const {
+    for (const auto& [file, reason] : Hostile(config)) {
       std::string args = command;
       args.replace(args.find("{}"), 2, "'" + file + "'");
       const Result r = RunArmenv(args);
@@ -93,21 +96,25 @@ class InputFilesTest : public ::testing::Test {
 };
 
 TEST_F(InputFilesTest, SpecAndUrdfInputs) {
-  ExpectRefused("model table {} --gravity-samples 0");
-  ExpectRefused("model urdf {} -o -");
+  ExpectRefused("model table {} --gravity-samples 0", true);
+  ExpectRefused("model urdf {} -o -", true);
   ExpectRefused("model dynamics {} --q 0 --qd 0 --qdd 0");
 }
 
 TEST_F(InputFilesTest, MjcfAndControllersInputs) {
   ExpectRefused("rollout --model {} --out '" + (dir_ / "r.h5").string() + "'");
-  ExpectRefused("rollout --model '" + kMjcf + "' --controllers {} --out '" +
-                (dir_ / "r.h5").string() + "'");
+  ExpectRefused(
+      "rollout --model '" + kMjcf + "' --controllers {} --out '" + (dir_ / "r.h5").string() + "'",
+      true);
   ExpectRefused("tune --model {} --method zn-step --out '" + (dir_ / "t.yaml").string() + "'");
 }
 
 TEST_F(InputFilesTest, EnvConfigAndTrajectoryInputs) {
-  ExpectRefused("rollout --model '" + kMjcf + "' --config {} --out '" + (dir_ / "r.h5").string() +
-                "'");
+  ExpectRefused(
+      "rollout --model '" + kMjcf + "' --config {} --out '" + (dir_ / "r.h5").string() + "'", true);
+  ExpectRefused(
+      "rollout --model '" + kMjcf + "' --randomize {} --out '" + (dir_ / "r.h5").string() + "'",
+      true);
   // a config whose track task reads a trajectory file
   for (const auto& [file, reason] : Hostile()) {
     const std::string config = (dir_ / "track.yaml").string();

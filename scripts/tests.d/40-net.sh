@@ -5,29 +5,39 @@
 # session that then decodes with our types, SIGTERM shutdown, a second server under a taken
 # name refusing to start, the shared key (--auth-key-file), kernel socket drops counted, and a
 # short run of scripts/bench_pool.sh.
-# Skips, saying why, when a network namespace cannot be made (not root, or no unshare).
+# Skips (exit 77), saying why, when a network namespace cannot be made (not root, or no unshare).
+# Stops every process it started, also when a check fails.
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="${ARMENV_BUILD_DIR:-$ROOT/build}"
-if ! command -v unshare >/dev/null 2>&1; then
-  echo "net: skipped: unshare not installed (util-linux)"
-  exit 0
-fi
-if ! unshare -n true 2>/dev/null; then
-  echo "net: skipped: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-  exit 0
-fi
+# (reason) => skipped: the reason printed and left for scripts/tests/run_stages.sh, exit 77
+skip() {
+  echo "net: skipped: $1"
+  [ -z "${ARMENV_STAGE_SKIP_FILE:-}" ] || echo "$1" > "$ARMENV_STAGE_SKIP_FILE"
+  exit 77
+}
+command -v unshare >/dev/null 2>&1 || skip "unshare not installed (util-linux)"
+unshare -n true 2>/dev/null ||
+  skip "cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
 MODEL="$ROOT/mjcf/models/paper_arm5.xml"
 [ -f "$MODEL" ] || MODEL="$ROOT/tests/testdata/env_arm5.xml"
 WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
 export ROOT BUILD MODEL WORK
-exec unshare -n sh -eu -c '
+# not exec: the trap above removes $WORK once the namespace is done
+rc=0
+unshare -n sh -eu -c '
   ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
   export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
   A="$BUILD/bin/armenv"
-  # a failed check must not leave servers running in the namespace
-  trap "kill \$(jobs -p) 2>/dev/null || true" EXIT
+  # a failed check must not leave processes running in the namespace: on any exit, stop every
+  # job and wait for it (dash lists no jobs inside $(jobs -p), so they go through a file)
+  stop_jobs() {
+    jobs -p > "$WORK/jobs" 2>/dev/null || true
+    for p in $(cat "$WORK/jobs"); do kill "$p" 2>/dev/null || true; done
+    for p in $(cat "$WORK/jobs"); do wait "$p" 2>/dev/null || true; done
+  }
+  trap stop_jobs EXIT
   # every wait below is bounded
   lcm-logger --quiet "$WORK/session.lcmlog" > /dev/null 2>&1 &
   LOGGER=$!
@@ -95,4 +105,5 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
     test_gymnasium.py
   # the PPO learner: a smoke run, its checkpoint reloaded (skips, saying why, without torch)
   timeout 600 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py
-'
+' || rc=$?
+exit $rc

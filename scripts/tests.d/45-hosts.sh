@@ -7,20 +7,23 @@
 # env_steps counter equals the pool's count, and the steps add up). Then the Python pool's tests
 # (scripts/tests/test_pool.py) run on host hp. Traffic stays inside these namespaces: the outer one
 # is private (unshare -n), and so is its mount namespace (for `ip netns`).
-# Skips, saying why, when the namespaces cannot be made (not root, no unshare or no ip).
+# Skips (exit 77), saying why, when the namespaces cannot be made (not root, no unshare or no ip;
+# a minbase debootstrap chroot has no mount namespace). Stops every process it started (the
+# servers in h1 h3, also when a check fails) before its namespaces go away.
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="${ARMENV_BUILD_DIR:-$ROOT/build}"
+# (reason) => skipped: the reason printed and left for scripts/tests/run_stages.sh, exit 77
+skip() {
+  echo "hosts: skipped: $1"
+  [ -z "${ARMENV_STAGE_SKIP_FILE:-}" ] || echo "$1" > "$ARMENV_STAGE_SKIP_FILE"
+  exit 77
+}
 for tool in unshare ip; do
-  if ! command -v "$tool" >/dev/null 2>&1; then
-    echo "hosts: skipped: $tool not installed (util-linux, iproute2)"
-    exit 0
-  fi
+  command -v "$tool" >/dev/null 2>&1 || skip "$tool not installed (util-linux, iproute2)"
 done
-if ! unshare -m -n true 2>/dev/null; then
-  echo "hosts: skipped: cannot create network and mount namespaces (needs root or CAP_SYS_ADMIN)"
-  exit 0
-fi
+unshare -m -n true 2>/dev/null ||
+  skip "cannot create network and mount namespaces (needs root or CAP_SYS_ADMIN)"
 # lcm-spy's view of our types: with the jar built (a JDK and liblcm-java present), every type
 # is a class on scripts/lcm-spy.sh's classpath
 if CP="$(ARMENV_BUILD_DIR="$BUILD" sh "$ROOT/scripts/lcm-spy.sh" --print-classpath 2>/dev/null)" &&
@@ -49,7 +52,9 @@ EXPECT="batch-size must be" usage --pool --envs 4 --batch-size 5
 EXPECT="not --name" usage --pool --name a
 EXPECT="heartbeat-timeout" usage --pool --heartbeat-timeout -1
 export ROOT BUILD MODEL WORK
-exec unshare -m -n sh -eu -c '
+# not exec: the trap above removes $WORK once the namespaces are done
+rc=0
+unshare -m -n sh -eu -c '
   mount --make-rprivate /
   mkdir -p /run/netns
   mount -t tmpfs hosts-netns /run/netns
@@ -70,7 +75,14 @@ exec unshare -m -n sh -eu -c '
   done
   export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=1"
   A="$BUILD/bin/armenv"
-  trap "kill \$(jobs -p) 2>/dev/null || true" EXIT
+  # a failed check must not leave processes running in the namespace: on any exit, stop every
+  # job and wait for it (dash lists no jobs inside $(jobs -p), so they go through a file)
+  stop_jobs() {
+    jobs -p > "$WORK/jobs" 2>/dev/null || true
+    for p in $(cat "$WORK/jobs"); do kill "$p" 2>/dev/null || true; done
+    for p in $(cat "$WORK/jobs"); do wait "$p" 2>/dev/null || true; done
+  }
+  trap stop_jobs EXIT
   for h in h1 h2 h3; do
     ip netns exec $h "$A" serve --model "$MODEL" --envs 6 --threads 1 --task reach \
       --max-episode-steps 50 --name "server_$h" > "$WORK/$h.out" 2> "$WORK/$h.err" &
@@ -116,7 +128,13 @@ exec unshare -m -n sh -eu -c '
     --timeout-ms 20 --attempts 3 > /dev/null 2> "$WORK/nobody.err" || rc=$?
   [ "$rc" = 1 ] && grep -q "no reply from server .nobody." "$WORK/nobody.err" ||
     { echo "hosts: pool over no server: exit $rc"; cat "$WORK/nobody.err"; exit 1; }
+  # the surviving servers stop on SIGTERM, cleanly, before their namespaces go away
+  kill -TERM $PID_h1 $PID_h3
+  for h in h1 h3; do
+    eval "wait \$PID_$h" || { echo "hosts: server_$h exited non-zero on SIGTERM"; cat "$WORK/$h.err"; exit 1; }
+  done
   # the Python pool on host hp (its own servers there), with Gymnasium when found
   cd "$ROOT/scripts/tests" && ip netns exec hp timeout 300 /usr/bin/python3 -m pytest -q \
     -p no:cacheprovider -rs test_pool.py
-'
+' || rc=$?
+exit $rc

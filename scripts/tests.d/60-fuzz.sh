@@ -1,15 +1,18 @@
 #!/bin/sh
 # Bounded libFuzzer runs under ASan+UBSan (clang 14). Each target runs for the seconds its
 # armenv_add_fuzzer() call names; ARMENV_FUZZ_SCALE multiplies them (e.g. 60 for a long run by
-# hand). Skips, saying why, when clang is absent.
+# hand). Skips (exit 77), saying why, when clang is absent.
 set -eu
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 FUZZ_BUILD="${ARMENV_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 SCALE="${ARMENV_FUZZ_SCALE:-1}"
-if ! command -v clang++ >/dev/null 2>&1; then
-  echo "fuzz: skipped: clang++ not installed (apt-get install clang)"
-  exit 0
-fi
+# (reason) => skipped: the reason printed and left for scripts/tests/run_stages.sh, exit 77
+skip() {
+  echo "fuzz: skipped: $1"
+  [ -z "${ARMENV_STAGE_SKIP_FILE:-}" ] || echo "$1" > "$ARMENV_STAGE_SKIP_FILE"
+  exit 77
+}
+command -v clang++ >/dev/null 2>&1 || skip "clang++ not installed (apt-get install clang)"
 if [ ! -f "$ROOT/tests/fuzz/CMakeLists.txt" ]; then
   echo "fuzz: FAILED: tests/fuzz is committed but missing (a broken checkout)"
   exit 1

@@ -11,3 +11,10 @@ add_test(NAME fuzz_seeds_self_test
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/regen_fuzz_seeds.py --self-test)
 set_tests_properties(test_layout_test test_layout_self_test fuzz_seeds_test fuzz_seeds_self_test
   PROPERTIES LABELS unit)
+
+# scripts/tests/run_stages.sh, the stage runner of scripts/test.sh (skips reported and failing
+# under CI, stages that leave processes running failing), and the stages' own skips (exit 77)
+add_test(NAME run_stages_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_run_stages.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(run_stages_py PROPERTIES LABELS unit)

@@ -18,7 +18,7 @@ import tempfile
 
 # (folder, level, what it is): README "Layout" shows the same picture
 LEVELS = [
-    ("base/io", 0, "the one input-file reader, shortest round-trip number text"),
+    ("base/io", 0, "the one input-file reader and YAML loader, shortest round-trip number text"),
     ("base/kinematics", 0, "DH transforms, FK, Jacobians (Eigen only)"),
     ("base/vocab", 0, "the shared vocabulary: StatusCode, ActionMode, JointType, FNV-1a"),
     ("base/urdf", 0, "urdfdom parsing with its console_bridge log captured (one mutex)"),

@@ -33,7 +33,9 @@ def stages(tmp_path, **bodies):
     return d
 
 
-SKIP = 'echo "$1: skipped: no namespaces here"; echo "no namespaces here" > "$ARMENV_STAGE_SKIP_FILE"; exit 77\n'
+SKIP = ('echo "$1: skipped: no namespaces here"\n'
+        'echo "no namespaces here" > "$ARMENV_STAGE_SKIP_FILE"\n'
+        'exit 77\n')
 
 
 def test_passing_stages_print_all_tests_passed(tmp_path):
@@ -81,7 +83,8 @@ def test_a_stage_that_leaves_a_process_running_fails_and_the_process_is_killed(t
     try:
         assert r.returncode == 1, r.stdout + r.stderr
         last = r.stdout.splitlines()[-1]
-        assert last.startswith("test.sh: s45-hosts left processes running (%d sleep 3600" % pid), last
+        expected = "test.sh: s45-hosts left processes running (%d sleep 3600" % pid
+        assert last.startswith(expected), last
         assert "c ran" not in r.stdout
         # killed: gone (or a zombie of whoever adopted it) within a bounded wait
         for _ in range(100):

@@ -7,3 +7,4 @@ find_package(orocos_kdl REQUIRED)
 armenv_add_benchmark(dynamics_bench SOURCES dynamics_bench.cc
   LIBS armenv_dynamics_urdf armenv_core armenv_urdfdom ${orocos_kdl_LIBRARIES})
 armenv_add_benchmark(sim_bench SOURCES sim_bench.cc LIBS armenv_sim)  # issue 16, randomisation costs
+armenv_add_benchmark(cartesian_bench SOURCES cartesian_bench.cc LIBS armenv_sim)  # issue 24, Cartesian modes

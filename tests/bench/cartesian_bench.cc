@@ -1,0 +1,121 @@
+// The Cartesian action modes (README "Action modes"): the env step of the paper arm in each mode
+// side by side (the IK's and the OSC's cost on top of the physics), and, before the timings,
+// the step-response figures: a 1 cm move along each axis from a bent pose at the recommended
+// 25 Hz, the distance left after 1, 5, 10 and 20 steps. Run by hand:
+//   build/bin/cartesian_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "env/sim/env.h"
+
+namespace {
+
+using armenv::sim::ActionMode;
+using armenv::sim::ArmModel;
+using armenv::sim::Env;
+using armenv::sim::EnvConfig;
+using armenv::sim::ResetOptions;
+using armenv::sim::TaskKind;
+
+const std::string kArm = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
+const std::string kTuned =
+    std::string(ARMENV_SOURCE_DIR) + "/scripts/agents/ppo_reach_controllers.yaml";
+const std::vector<double> kBentPose = {0.4, 1.0, -1.2, 0.9, 0.0};
+
+std::shared_ptr<const ArmModel> Arm(const std::string& gains) {
+  EnvConfig c = armenv::sim::RecommendedConfig(TaskKind::kReach);
+  c.max_episode_steps = 1 << 30;
+  return ArmModel::Load(kArm, gains, c);
+}
+
+const ActionMode kModes[] = {ActionMode::kNormalizedPosition, ActionMode::kEeDeltaPos,
+                             ActionMode::kEePos,               ActionMode::kEeDeltaCyl,
+                             ActionMode::kOscPos};
+
+// arg: index into kModes
+void BM_EnvStep(benchmark::State& state) {
+  static const auto arm = Arm(kTuned);
+  const ActionMode mode = kModes[state.range(0)];
+  Env env(arm);
+  ResetOptions o;
+  o.qpos = kBentPose;
+  env.Reset(1, o);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  std::vector<std::vector<double>> actions(64);
+  for (auto& a : actions) {
+    for (int k = 0; k < arm->action_spec(mode).size; ++k) a.push_back(u(rng));
+  }
+  size_t t = 0;
+  armenv::sim::StepResult r;
+  for (auto _ : state) {
+    const auto& a = actions[t++ % actions.size()];
+    env.Step(mode, a.data(), static_cast<int>(a.size()), &r);
+    if (t % 200 == 0) env.Reset(1, o);
+  }
+  state.SetLabel(armenv::sim::ActionModeName(mode));
+}
+BENCHMARK(BM_EnvStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+// the step responses, printed once before the timings
+void PrintStepResponses(const char* gains_name, const std::string& gains) {
+  const auto arm = Arm(gains);
+  const double step = arm->cartesian().ee_step;
+  std::printf("step responses (%s gains, %.0f Hz, ee_step %.3f m): mm from the goal after a "
+              "1 cm move\n", gains_name, 1 / arm->config().control_period, step);
+  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      Env env(arm);
+      ResetOptions o;
+      o.qpos = kBentPose;
+      env.Reset(3, o);
+      const std::vector<double> zero(3, 0.0);
+      for (int s = 0; s < 25; ++s) env.Step(mode, zero);
+      const double* tool = env.data()->site_xpos + 3 * arm->site_id();
+      double goal[3] = {tool[0], tool[1], tool[2]};
+      std::vector<double> a(3, 0.0);
+      a[axis] = 0.01 / step;
+      if (mode == ActionMode::kEeDeltaCyl) {
+        const double* base = arm->cartesian().base;
+        const double x = goal[0] - base[0], y = goal[1] - base[1], r = std::hypot(x, y);
+        const double phi = std::atan2(y, x) + (axis == 1 ? 0.01 / r : 0.0);
+        const double rr = r + (axis == 0 ? 0.01 : 0.0);
+        goal[0] = base[0] + rr * std::cos(phi);
+        goal[1] = base[1] + rr * std::sin(phi);
+        goal[2] += axis == 2 ? 0.01 : 0.0;
+      } else {
+        goal[axis] += 0.01;
+      }
+      static const char* const kCyl[] = {"dr", "darc", "dz"};
+      static const char* const kXyz[] = {"dx", "dy", "dz"};
+      std::printf("  %-13s %-4s:", armenv::sim::ActionModeName(mode),
+                  mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis]);
+      for (int s = 1; s <= 20; ++s) {
+        env.Step(mode, s == 1 ? a : zero);
+        const double* p = env.data()->site_xpos + 3 * arm->site_id();
+        const double d = std::sqrt((p[0] - goal[0]) * (p[0] - goal[0]) +
+                                   (p[1] - goal[1]) * (p[1] - goal[1]) +
+                                   (p[2] - goal[2]) * (p[2] - goal[2]));
+        if (s == 1 || s == 5 || s == 10 || s == 20) std::printf("  %2d: %6.3f", s, 1e3 * d);
+      }
+      std::printf("\n");
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  PrintStepResponses("tuned (scripts/agents/ppo_reach_controllers.yaml)", kTuned);
+  PrintStepResponses("the MJCF's (the paper's Table 6)", "");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -166,16 +166,6 @@ void ActuatedJacobian(const ModeInputs& in, int rows, ModeState* s) {
   }
 }
 
-// (goal, tool, limit) => the goal moved onto the ball of radius `limit` about the tool when it
-// is farther (a blocked arm does not wind the goal up)
-void LimitLead(const double* tool, double limit, double* goal) {
-  double e[3] = {goal[0] - tool[0], goal[1] - tool[1], goal[2] - tool[2]};
-  const double n = mju_norm3(e);
-  if (n > limit && n > 0) {
-    for (int i = 0; i < 3; ++i) goal[i] = tool[i] + e[i] * (limit / n);
-  }
-}
-
 void ClampToWorkspace(const CartesianConstants& c, double* goal) {
   for (int i = 0; i < 3; ++i)
     goal[i] = std::clamp(goal[i], c.workspace_low[i], c.workspace_high[i]);
@@ -306,34 +296,28 @@ void SolveTowardPose(const ModeInputs& in, ModeState* s, double* command) {
   SolveIk(in, 6, e, s, command);
 }
 
-// (inputs, move (3) m, state) => the goal moved, kept in the workspace and near the tool
+// (inputs, move (3) m, state) => the goal: the tool's position now plus the move, inside the
+// workspace box (the convention of Fetch, robosuite and ManiSkill: a delta is relative to the
+// measured pose, so the same action from the same observation always asks for the same goal)
 void MoveGoal(const ModeInputs& in, const double* move, ModeState* s) {
-  for (int i = 0; i < 3; ++i) s->goal_pos[i] += move[i];
+  const double* tool = ToolPos(in);
+  for (int i = 0; i < 3; ++i) s->goal_pos[i] = tool[i] + move[i];
   ClampToWorkspace(*in.cartesian, s->goal_pos);
-  LimitLead(ToolPos(in), in.cartesian->max_lead, s->goal_pos);
 }
 
-// (inputs, turn (3) world-frame axis-angle rad, state) => the goal orientation turned, kept
-// within max_rot_lead of the tool's
+// (inputs, turn (3) world-frame axis-angle rad, state) => the goal orientation: the tool's now,
+// turned
 void TurnGoal(const ModeInputs& in, const double* turn, ModeState* s) {
+  double tool[4];
+  ToolQuat(in.d, in.physics->site_id, tool);
   const double angle = mju_norm3(turn);
   if (angle > 0) {
-    double axis[3] = {turn[0] / angle, turn[1] / angle, turn[2] / angle}, q[4], out[4];
+    double axis[3] = {turn[0] / angle, turn[1] / angle, turn[2] / angle}, q[4];
     mju_axisAngle2Quat(q, axis, angle);
-    mju_mulQuat(out, q, s->goal_quat);
-    mju_normalize4(out);
-    mju_copy4(s->goal_quat, out);
-  }
-  // the lead: slerp back toward the tool's orientation when the goal is too far ahead
-  double tool[4], e[3];
-  ToolQuat(in.d, in.physics->site_id, tool);
-  RotationError(s->goal_quat, tool, e);
-  const double lead = mju_norm3(e);
-  if (lead > in.cartesian->max_rot_lead && lead > 0) {
-    double axis[3] = {e[0] / lead, e[1] / lead, e[2] / lead}, q[4];
-    mju_axisAngle2Quat(q, axis, in.cartesian->max_rot_lead);
     mju_mulQuat(s->goal_quat, q, tool);
     mju_normalize4(s->goal_quat);
+  } else {
+    mju_copy4(s->goal_quat, tool);
   }
 }
 
@@ -413,14 +397,14 @@ class EeDeltaCylMode final : public IkMode {
   void Command(const ModeInputs& in, const double* a, ModeState* s,
                double* command) const override {
     const CartesianConstants& c = *in.cartesian;
-    const double x = s->goal_pos[0] - c.base[0], y = s->goal_pos[1] - c.base[1];
+    const double* tool = ToolPos(in);
+    const double x = tool[0] - c.base[0], y = tool[1] - c.base[1];
     const double r = std::hypot(x, y);
     const double phi = std::atan2(y, x);
     const double r_new = std::max(0.0, r + c.ee_step * a[0]);
     const double phi_new = phi + c.ee_step * a[1] / std::max(r, c.ee_step);
-    const double move[3] = {c.base[0] + r_new * std::cos(phi_new) - s->goal_pos[0],
-                            c.base[1] + r_new * std::sin(phi_new) - s->goal_pos[1],
-                            c.ee_step * a[2]};
+    const double move[3] = {c.base[0] + r_new * std::cos(phi_new) - tool[0],
+                            c.base[1] + r_new * std::sin(phi_new) - tool[1], c.ee_step * a[2]};
     MoveGoal(in, move, s);
     SolveTowardGoal(in, s, command);
   }
@@ -557,9 +541,12 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
     throw std::invalid_argument("config: cartesian." + what);
   };
   CartesianConstants c;
-  // the defaults move the tool at Fetch's and panda-gym's top speed, 0.05 m per 0.04 s step
-  // (1.25 m/s), whatever the control period
-  c.ee_step = config.ee_step > 0 ? config.ee_step : 1.25 * env.control_period;
+  // the default moves the tool as fast for its arm as Fetch's does for Fetch: 0.05 m per
+  // 0.04 s step on an arm of about 1 m reach is 1.25 reach radii per second; so 1.25 x the
+  // reach radius x the control period (the paper arm, 2.7 m: 0.135 m per 25 Hz step), whatever
+  // the control period. The turn: 2.5 rad/s.
+  c.ee_step = config.ee_step > 0 ? config.ee_step
+                                 : 1.25 * physics.reach_radius * env.control_period;
   c.ee_rot_step = config.ee_rot_step > 0 ? config.ee_rot_step : 2.5 * env.control_period;
   if (!(config.ee_step >= 0) || !std::isfinite(config.ee_step)) bad("ee_step must be > 0");
   if (!(config.ee_rot_step >= 0) || !std::isfinite(config.ee_rot_step)) {

@@ -10,20 +10,22 @@
 // registration line each) that declares its name, wire id, length, bounds, units, what it needs
 // of the model and how it makes its command; Env::Step has no per-mode branches.
 //
-// The Cartesian modes work on the tool site (EnvConfig::site) and keep a per-env tool goal
-// (ModeState): at an episode's start, and at the first Cartesian step after a joint-mode step,
-// the goal is the tool's current pose. Each step then:
-//   ee_delta_pos  (3)  goal += ee_step * a (m, world axes);
+// The Cartesian modes work on the tool site (EnvConfig::site). The delta modes' goal is the
+// tool's measured pose at the start of the step plus the move (Fetch's, robosuite's and
+// ManiSkill's convention: the same action from the same observation asks for the same goal,
+// and a zero action holds the tool where it is). Each step:
+//   ee_delta_pos  (3)  goal = tool + ee_step * a (m, world axes);
 //   ee_pos        (3)  goal = the point of the workspace box that a maps onto (-1 -> low,
 //                      1 -> high); values outside [-1, 1] are refused whatever the policy;
-//   ee_delta_cyl  (3)  about the base's vertical axis: radius += ee_step * a0, arc length
-//                      ee_step * a1 (azimuth += ee_step * a1 / max(radius, ee_step)),
-//                      height += ee_step * a2;
-//   ee_delta_pose (6)  goal position += ee_step * a[0:3], goal orientation turned by the
+//   ee_delta_cyl  (3)  about the base's vertical axis, from the tool: radius + ee_step * a0,
+//                      arc length ee_step * a1 (azimuth + ee_step * a1 / max(radius, ee_step)),
+//                      height + ee_step * a2;
+//   ee_delta_pose (6)  position as ee_delta_pos, orientation the tool's turned by the
 //                      world-frame axis-angle ee_rot_step * a[3:6] (needs >= 6 actuated joints);
 //   osc_pos / osc_pose: the same goals as ee_delta_pos / ee_delta_pose, reached by torques.
-// The goal stays inside the workspace box and within max_lead m (max_rot_lead rad) of the tool,
-// so a blocked arm does not wind it up. The IK modes then run one damped least-squares step
+// Every goal stays inside the workspace box; each IK step moves the joint targets toward it by
+// at most max_lead m (max_rot_lead rad) of tool motion. The IK modes run one damped
+// least-squares step
 // on MuJoCo's site Jacobian at the current state (mj_jacSite over the actuated joints' dofs):
 //   dq = J^T (J J^T + damping^2 I)^-1 e,  e = goal - tool (and the rotation error),
 // with joint limits held: a joint whose target would leave its range is put at the limit and
@@ -75,6 +77,7 @@ enum class CommandKind : int8_t {
 };
 
 // the Cartesian modes' constants, resolved once from EnvConfig::cartesian and the physics
+// (ResolveCartesian: ee_step defaults to 1.25/s x the reach radius x the control period)
 struct CartesianConstants {
   double ee_step = 0;                    // m per control step at |a| = 1
   double ee_rot_step = 0;                // rad per control step at |a| = 1

@@ -19,7 +19,7 @@
 //     action_delay: 1          #   control steps
 //   randomize: {...}           # per-episode draws (randomize.h, README "Randomisation")
 //   cartesian:                 # the Cartesian action modes (action_modes.h)
-//     ee_step: 0.025           #   m per step at |a| = 1 (default 1.25 m/s x control_period)
+//     ee_step: 0.05            #   m per step at |a| = 1 (default 1.25/s x reach x period)
 //     ee_rot_step: 0.05        #   rad per step (default 2.5 rad/s x control_period)
 //     ik_damping: 0.05         #   damped least squares' lambda, m
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
@@ -93,7 +93,9 @@ struct TaskConfig {
 
 // the Cartesian action modes (action_modes.h); 0 = the default named
 struct CartesianConfig {
-  double ee_step = 0;        // m per control step at |a| = 1; 0 = 1.25 m/s x control_period
+  // m per control step at |a| = 1; 0 = 1.25/s x the reach radius x control_period (Fetch's
+  // 0.05 m per 0.04 s on its ~1 m arm, scaled to the arm)
+  double ee_step = 0;
   double ee_rot_step = 0;    // rad per control step; 0 = 2.5 rad/s x control_period
   double ik_damping = 0.05;  // the damped least squares' lambda, m
   double max_lead = 0;       // m the goal may be ahead of the tool; 0 = 4 x ee_step

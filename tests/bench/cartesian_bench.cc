@@ -5,6 +5,7 @@
 //   build/bin/cartesian_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -78,8 +79,6 @@ void PrintStepResponses(const char* gains_name, const std::string& gains) {
       for (int s = 0; s < 25; ++s) env.Step(mode, zero);
       const double* tool = env.data()->site_xpos + 3 * arm->site_id();
       double goal[3] = {tool[0], tool[1], tool[2]};
-      std::vector<double> a(3, 0.0);
-      a[axis] = 0.01 / step;
       if (mode == ActionMode::kEeDeltaCyl) {
         const double* base = arm->cartesian().base;
         const double x = goal[0] - base[0], y = goal[1] - base[1], r = std::hypot(x, y);
@@ -95,8 +94,21 @@ void PrintStepResponses(const char* gains_name, const std::string& gains) {
       static const char* const kXyz[] = {"dx", "dy", "dz"};
       std::printf("  %-13s %-4s:", armenv::sim::ActionModeName(mode),
                   mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis]);
+      const armenv::sim::CartesianConstants& c = arm->cartesian();
       for (int s = 1; s <= 20; ++s) {
-        env.Step(mode, s == 1 ? a : zero);
+        // ask for the remaining move, in the mode's coordinates
+        const double* t = env.data()->site_xpos + 3 * arm->site_id();
+        double e[3] = {goal[0] - t[0], goal[1] - t[1], goal[2] - t[2]};
+        if (mode == ActionMode::kEeDeltaCyl) {
+          const double x = t[0] - c.base[0], y = t[1] - c.base[1], r = std::hypot(x, y);
+          const double gx = goal[0] - c.base[0], gy = goal[1] - c.base[1];
+          e[0] = std::hypot(gx, gy) - r;
+          e[1] = std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI) *
+                 std::max(r, c.ee_step);
+        }
+        std::vector<double> a(3);
+        for (int i = 0; i < 3; ++i) a[i] = std::clamp(e[i] / c.ee_step, -1.0, 1.0);
+        env.Step(mode, a);
         const double* p = env.data()->site_xpos + 3 * arm->site_id();
         const double d = std::sqrt((p[0] - goal[0]) * (p[0] - goal[0]) +
                                    (p[1] - goal[1]) * (p[1] - goal[1]) +

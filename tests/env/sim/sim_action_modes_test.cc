@@ -139,14 +139,24 @@ TEST(SimActionModes, EveryModeDeclaresItsLengthAndWhyNot) {
             std::string::npos);
 }
 
-// (env, mode, action) => the tool's distance from `goal` after each of `steps` steps, the
-// action given at the first step only (zeros after: the goal holds)
-std::vector<double> StepResponse(Env* env, ActionMode mode, const std::vector<double>& first,
-                                 const double* goal, int steps) {
+// (env, mode, goal) => the tool's distance from `goal` after each of `steps` steps, each step
+// asking for the remaining move (a = error / ee_step, clipped: in the mode's coordinates)
+std::vector<double> StepResponse(Env* env, ActionMode mode, const double* goal, int steps) {
+  const CartesianConstants& c = env->model().cartesian();
   std::vector<double> out;
-  std::vector<double> zero(first.size(), 0.0);
   for (int s = 0; s < steps; ++s) {
-    env->Step(mode, s == 0 ? first : zero);
+    const double* tool = Tool(*env);
+    double e[3] = {goal[0] - tool[0], goal[1] - tool[1], goal[2] - tool[2]};
+    if (mode == ActionMode::kEeDeltaCyl) {
+      const double x = tool[0] - c.base[0], y = tool[1] - c.base[1], r = std::hypot(x, y);
+      const double gx = goal[0] - c.base[0], gy = goal[1] - c.base[1];
+      const double dphi = std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI);
+      e[0] = std::hypot(gx, gy) - r;
+      e[1] = dphi * std::max(r, c.ee_step);
+    }
+    std::vector<double> a(3);
+    for (int i = 0; i < 3; ++i) a[i] = std::clamp(e[i] / c.ee_step, -1.0, 1.0);
+    env->Step(mode, a);
     out.push_back(Distance(Tool(*env), goal));
   }
   return out;
@@ -157,7 +167,6 @@ TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
   EnvConfig cfg;
   cfg.control_period = kRecommendedPeriod;
   const auto arm = PaperArm(cfg);
-  const double step = arm->cartesian().ee_step;
   for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
     for (int axis = 0; axis < 3; ++axis) {
       Env env(arm);
@@ -169,8 +178,6 @@ TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
       for (int s = 0; s < 25; ++s) env.Step(mode, std::vector<double>(3, 0.0));
       const double* tool = Tool(env);
       double goal[3] = {tool[0], tool[1], tool[2]};
-      std::vector<double> a(3, 0.0);
-      a[axis] = 0.01 / step;
       if (mode == ActionMode::kEeDeltaCyl) {
         // radius, arc, height: 1 cm along the radial, tangential or vertical direction
         const double* base = arm->cartesian().base;
@@ -185,7 +192,7 @@ TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
       } else {
         goal[axis] += 0.01;
       }
-      const std::vector<double> d = StepResponse(&env, mode, a, goal, kSettleSteps + 30);
+      const std::vector<double> d = StepResponse(&env, mode, goal, kSettleSteps + 30);
       SCOPED_TRACE(std::string(ActionModeName(mode)) + " axis " + std::to_string(axis));
       // settled: within kSettle from step kSettleSteps on
       for (size_t s = kSettleSteps - 1; s < d.size(); ++s) {

@@ -65,7 +65,12 @@ def test_spec_and_spaces(server):
     assert env.action_space.shape == (spec.action_dim,)
     assert env.observation_space.shape == (spec.obs_dim,)
     assert "qpos" in spec.obs_fields and "target" in spec.obs_fields
-    assert set(spec.modes) == {"torque", "position", "normalized_torque", "normalized_position"}
+    # the joint modes (one value per joint) and the Cartesian ones the five-joint arm can serve
+    # (no 6-value pose modes), each with its own length
+    assert set(spec.modes) == {"torque", "position", "normalized_torque", "normalized_position",
+                               "ee_delta_pos", "ee_pos", "ee_delta_cyl", "osc_pos"}
+    assert spec.mode_dims["torque"] == spec.action_dim and spec.mode_dims["ee_pos"] == 3
+    assert spec.ee_step > 0 and np.all(spec.workspace_low < spec.workspace_high)
     env.close()
 
 

@@ -361,3 +361,35 @@ print("ok")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=60)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_cartesian_modes_pass_check_env_and_have_their_own_lengths(lcm):
+    # (issue 24) the env's own Cartesian modes: three values in [-1, 1], Gymnasium's checker
+    # finds nothing to remark (not even the normalisation advice), through make and make_vec
+    for mode in ("ee_delta_pos", "ee_pos", "ee_delta_cyl", "osc_pos"):
+        env = ArmEnv(SERVER, env_id=1, lcm=lcm, mode=mode)
+        assert env.action_space.shape == (3,), mode
+        assert np.all(env.action_space.low == -1) and np.all(env.action_space.high == 1)
+        assert env.server_spec.mode_dims[mode] == 3
+        gym_warnings(lambda: check_env(env), allowed=(NO_SPEC,))
+        env.close()
+    # a pose mode on the five-joint arm is not offered: the error names the mode and the list
+    with pytest.raises(ValueError, match="no 'ee_delta_pose' mode"):
+        ArmEnv(SERVER, env_id=1, lcm=lcm, mode="ee_delta_pose")
+    vec = gymnasium.make_vec("armenv/Reach-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                             server=SERVER, mode="ee_delta_pos")
+    assert vec.action_space.shape == (2, 3)
+    obs, _ = vec.reset(seed=5)
+    spec = vec.unwrapped.server_spec
+    before = spec.field(obs, "ee_pos").copy()
+    # a move of +z at full scale: the tool goes up (the goal is ee_step above it; from the
+    # stretched-out reset pose the shoulder lifts the whole arm, so slowly) and not sideways
+    for _ in range(3):
+        obs, reward, term, trunc, info = vec.step(np.tile([0.0, 0.0, 1.0], (2, 1)))
+    assert np.all(np.isfinite(obs)) and np.all(np.isfinite(reward))
+    moved = spec.field(obs, "ee_pos") - before
+    assert np.all(moved[:, 2] > 0.005) and np.all(np.abs(moved[:, 1]) < 0.002), moved
+    # wrong lengths are refused before anything is sent
+    with pytest.raises(Exception):
+        vec.step(np.zeros((2, 5)))
+    vec.close()

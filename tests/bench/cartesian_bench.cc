@@ -1,8 +1,11 @@
-// The Cartesian action modes (README "Action modes"): the env step of the paper arm in each mode
+// The Cartesian action modes (docs/action_modes.md): the env step of the paper arm in each mode
 // side by side (the IK's and the OSC's cost on top of the physics), and, before the timings,
-// the step-response figures: a 1 cm move along each axis from a bent pose at the recommended
-// 25 Hz, the distance left after 1, 5, 10 and 20 steps. Run by hand:
+// the tracking figures of each Cartesian mode at the recommended 25 Hz: a 1 cm move along each
+// axis from a bent pose (the distance left after 1, 5, 10 and 20 steps) and a 10 cm circle (the
+// RMS error over its second period). Run by hand:
 //   build/bin/cartesian_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/bin/cartesian_bench --arm OTHER.xml[:GAINS.yaml] ...   (more arms:
+//   scripts/bench_cartesian.sh)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -35,8 +38,7 @@ std::shared_ptr<const ArmModel> Arm(const std::string& gains) {
 }
 
 const ActionMode kModes[] = {ActionMode::kNormalizedPosition, ActionMode::kEeDeltaPos,
-                             ActionMode::kEePos,               ActionMode::kEeDeltaCyl,
-                             ActionMode::kOscPos};
+                             ActionMode::kEePos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos};
 
 // arg: index into kModes
 void BM_EnvStep(benchmark::State& state) {
@@ -63,17 +65,92 @@ void BM_EnvStep(benchmark::State& state) {
 }
 BENCHMARK(BM_EnvStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
+// (arm, mode, env, goal) => one step asking for the remaining move toward `goal`
+void StepToward(const ArmModel& arm, ActionMode mode, Env* env, const double* goal) {
+  const armenv::sim::CartesianConstants& c = arm.cartesian();
+  const double* t = env->data()->site_xpos + 3 * arm.site_id();
+  double e[3] = {goal[0] - t[0], goal[1] - t[1], goal[2] - t[2]};
+  if (mode == ActionMode::kEeDeltaCyl) {
+    const double x = t[0] - c.base[0], y = t[1] - c.base[1], r = std::hypot(x, y);
+    const double gx = goal[0] - c.base[0], gy = goal[1] - c.base[1];
+    e[0] = std::hypot(gx, gy) - r;
+    e[1] = std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI) * std::max(r, c.ee_step);
+  }
+  std::vector<double> a(3);
+  for (int i = 0; i < 3; ++i) a[i] = std::clamp(e[i] / c.ee_step, -1.0, 1.0);
+  if (mode == ActionMode::kEePos) {
+    for (int i = 0; i < 3; ++i) {
+      a[i] = std::clamp(
+          2 * (goal[i] - c.workspace_low[i]) / (c.workspace_high[i] - c.workspace_low[i]) - 1, -1.0,
+          1.0);
+    }
+  }
+  env->Step(mode, a);
+}
+
+// (arm) => a bent start pose: the paper arm's, or alternating 0.6 rad bends inside the ranges
+std::vector<double> BentPose(const ArmModel& arm) {
+  if (arm.nu() == static_cast<int>(kBentPose.size())) return kBentPose;
+  std::vector<double> q(arm.nq(), 0.0);
+  for (int k = 0; k < arm.nu(); ++k) {
+    const armenv::sim::ActuatedJoint& j = arm.joints()[k];
+    double v = (k % 2 ? -0.6 : 0.6);
+    if (j.limited) v = std::clamp(v, j.range[0], j.range[1]);
+    q[j.qpos_adr] = v;
+  }
+  return q;
+}
+
+// a 10 cm circle in the vertical plane through the tool, one turn per 4 s, tracked by asking
+// for the remaining move toward the moving point every step: the RMS error over the second turn
+void PrintCircles(const std::shared_ptr<const ArmModel>& arm) {
+  std::printf("10 cm circle, 4 s a turn:");
+  const double period = 4.0, radius = 0.1, dt = arm->config().control_period;
+  const int steps = static_cast<int>(std::lround(period / dt));
+  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
+                          ActionMode::kOscPos}) {
+    if (!arm->mode_unavailable(mode).empty()) continue;
+    Env env(arm);
+    ResetOptions o;
+    o.qpos = BentPose(*arm);
+    env.Reset(3, o);
+    for (int s = 0; s < 25; ++s)
+      env.Step(mode == ActionMode::kEePos ? ActionMode::kEeDeltaPos : mode, {0.0, 0.0, 0.0});
+    const double* t0 = env.data()->site_xpos + 3 * arm->site_id();
+    const double centre[3] = {t0[0], t0[1] - radius, t0[2]};
+    double sum = 0;
+    for (int s = 1; s <= 2 * steps; ++s) {
+      const double w = 2 * M_PI * s * dt / period;
+      const double goal[3] = {centre[0], centre[1] + radius * std::cos(w),
+                              centre[2] + radius * std::sin(w)};
+      StepToward(*arm, mode, &env, goal);
+      if (s > steps) {
+        const double* p = env.data()->site_xpos + 3 * arm->site_id();
+        sum += (p[0] - goal[0]) * (p[0] - goal[0]) + (p[1] - goal[1]) * (p[1] - goal[1]) +
+               (p[2] - goal[2]) * (p[2] - goal[2]);
+      }
+    }
+    std::printf("  %s RMS %.2f mm", armenv::sim::ActionModeName(mode),
+                1e3 * std::sqrt(sum / steps));
+  }
+  std::printf("\n");
+}
+
 // the step responses, printed once before the timings
-void PrintStepResponses(const char* gains_name, const std::string& gains) {
-  const auto arm = Arm(gains);
+void PrintStepResponses(const char* gains_name, const std::string& model,
+                        const std::string& gains) {
+  EnvConfig cfg = armenv::sim::RecommendedConfig(TaskKind::kReach);
+  cfg.max_episode_steps = 1 << 30;
+  const auto arm = ArmModel::Load(model, gains, cfg);
   const double step = arm->cartesian().ee_step;
-  std::printf("step responses (%s gains, %.0f Hz, ee_step %.3f m): mm from the goal after a "
-              "1 cm move\n", gains_name, 1 / arm->config().control_period, step);
+  std::printf("%s, %s gains, %.0f Hz, ee_step %.3f m: mm from the goal after a 1 cm move\n",
+              model.substr(model.find_last_of('/') + 1).c_str(), gains_name,
+              1 / arm->config().control_period, step);
   for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
     for (int axis = 0; axis < 3; ++axis) {
       Env env(arm);
       ResetOptions o;
-      o.qpos = kBentPose;
+      o.qpos = BentPose(*arm);
       env.Reset(3, o);
       const std::vector<double> zero(3, 0.0);
       for (int s = 0; s < 25; ++s) env.Step(mode, zero);
@@ -94,25 +171,12 @@ void PrintStepResponses(const char* gains_name, const std::string& gains) {
       static const char* const kXyz[] = {"dx", "dy", "dz"};
       std::printf("  %-13s %-4s:", armenv::sim::ActionModeName(mode),
                   mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis]);
-      const armenv::sim::CartesianConstants& c = arm->cartesian();
       for (int s = 1; s <= 20; ++s) {
-        // ask for the remaining move, in the mode's coordinates
-        const double* t = env.data()->site_xpos + 3 * arm->site_id();
-        double e[3] = {goal[0] - t[0], goal[1] - t[1], goal[2] - t[2]};
-        if (mode == ActionMode::kEeDeltaCyl) {
-          const double x = t[0] - c.base[0], y = t[1] - c.base[1], r = std::hypot(x, y);
-          const double gx = goal[0] - c.base[0], gy = goal[1] - c.base[1];
-          e[0] = std::hypot(gx, gy) - r;
-          e[1] = std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI) *
-                 std::max(r, c.ee_step);
-        }
-        std::vector<double> a(3);
-        for (int i = 0; i < 3; ++i) a[i] = std::clamp(e[i] / c.ee_step, -1.0, 1.0);
-        env.Step(mode, a);
+        StepToward(*arm, mode, &env, goal);
         const double* p = env.data()->site_xpos + 3 * arm->site_id();
-        const double d = std::sqrt((p[0] - goal[0]) * (p[0] - goal[0]) +
-                                   (p[1] - goal[1]) * (p[1] - goal[1]) +
-                                   (p[2] - goal[2]) * (p[2] - goal[2]));
+        const double d =
+            std::sqrt((p[0] - goal[0]) * (p[0] - goal[0]) + (p[1] - goal[1]) * (p[1] - goal[1]) +
+                      (p[2] - goal[2]) * (p[2] - goal[2]));
         if (s == 1 || s == 5 || s == 10 || s == 20) std::printf("  %2d: %6.3f", s, 1e3 * d);
       }
       std::printf("\n");
@@ -123,8 +187,36 @@ void PrintStepResponses(const char* gains_name, const std::string& gains) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  PrintStepResponses("tuned (scripts/agents/ppo_reach_controllers.yaml)", kTuned);
-  PrintStepResponses("the MJCF's (the paper's Table 6)", "");
+  // --arm MJCF[:GAINS] (repeatable): more arms for the tracking figures
+  std::vector<std::pair<std::string, std::string>> arms;
+  std::vector<char*> rest = {argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--arm" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      const size_t colon = v.find(':');
+      arms.emplace_back(v.substr(0, colon), colon == std::string::npos ? "" : v.substr(colon + 1));
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  PrintStepResponses("tuned (scripts/agents/ppo_reach_controllers.yaml)", kArm, kTuned);
+  PrintCircles(Arm(kTuned));
+  PrintStepResponses("the MJCF's (the paper's Table 6)", kArm, "");
+  PrintCircles(Arm(""));
+  for (const auto& [model, gains] : arms) {
+    try {
+      PrintStepResponses(gains.empty() ? "the MJCF's" : gains.c_str(), model, gains);
+      EnvConfig cfg = armenv::sim::RecommendedConfig(TaskKind::kReach);
+      cfg.max_episode_steps = 1 << 30;
+      PrintCircles(ArmModel::Load(model, gains, cfg));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "cartesian_bench: %s: %s\n", model.c_str(), e.what());
+      return 1;
+    }
+  }
+  argc = static_cast<int>(rest.size());
+  argv = rest.data();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

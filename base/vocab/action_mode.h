@@ -79,6 +79,15 @@ inline bool ParseActionMode(const char* name, ActionMode* mode) {
 inline bool IsJointMode(ActionMode mode) {
   return static_cast<int>(mode) >= 1 && static_cast<int>(mode) <= 4;
 }
+// (mode, actuated joints) => the length of one action in that mode: the joints for the joint
+// modes, 6 for the pose modes, 3 for the other Cartesian ones (the registry's ActionSpecs agree;
+// SimActionModes.EveryModeDeclaresItsLengthAndWhyNot checks it); 0 for a number that is no mode
+inline int ActionModeLength(ActionMode mode, int joints) {
+  if (IsJointMode(mode)) return joints;
+  if (mode == ActionMode::kEeDeltaPose || mode == ActionMode::kOscPose) return 6;
+  return IsKnownActionMode(mode) ? 3 : 0;
+}
+
 // (mode) => whether the action drives the position PID directly (position, normalized_position)
 inline bool IsPositionMode(ActionMode mode) {
   return mode == ActionMode::kPosition || mode == ActionMode::kNormalizedPosition;

@@ -545,8 +545,8 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
   // 0.04 s step on an arm of about 1 m reach is 1.25 reach radii per second; so 1.25 x the
   // reach radius x the control period (the paper arm, 2.7 m: 0.135 m per 25 Hz step), whatever
   // the control period. The turn: 2.5 rad/s.
-  c.ee_step = config.ee_step > 0 ? config.ee_step
-                                 : 1.25 * physics.reach_radius * env.control_period;
+  c.ee_step =
+      config.ee_step > 0 ? config.ee_step : 1.25 * physics.reach_radius * env.control_period;
   c.ee_rot_step = config.ee_rot_step > 0 ? config.ee_rot_step : 2.5 * env.control_period;
   if (!(config.ee_step >= 0) || !std::isfinite(config.ee_step)) bad("ee_step must be > 0");
   if (!(config.ee_rot_step >= 0) || !std::isfinite(config.ee_rot_step)) {

@@ -965,7 +965,8 @@ void DatasetWriter::Write(const EpisodeData& e) {
 void DatasetWriter::WriteEpisode(const EpisodeData& e) {
   Impl& w = *impl_;
   const ArmModel& arm = *w.arm;
-  const int obs_size = arm.observation_spec().size, nu = arm.nu();
+  // the actions have the rollout mode's length
+  const int obs_size = arm.observation_spec().size, nu = arm.action_spec(w.info.action_mode).size;
   const hsize_t t = static_cast<hsize_t>(e.steps());
   const hid_t f64 = H5T_IEEE_F64LE, u8 = H5T_STD_U8LE;
   const std::string group = EpisodeGroup(w.info.format, e.index);
@@ -1331,16 +1332,15 @@ std::vector<double> ReadEpisodeActions(const std::string& path, int episode, int
     throw std::invalid_argument("actions: " + file + " has an unknown format '" + name + "'");
   }
   const std::string mode_name = ReadStringAttribute(id, "action_mode");
-  if (mode_name == ActionModeName(ActionMode::kPosition)) {
-    *mode = ActionMode::kPosition;
-  } else if (mode_name == ActionModeName(ActionMode::kTorque)) {
-    *mode = ActionMode::kTorque;
-  } else if (H5Aexists(id, "action_mode") <= 0) {
+  if (H5Aexists(id, "action_mode") <= 0) {
     throw std::invalid_argument("actions: " + file + " has no action_mode attribute");
-  } else {
-    throw std::invalid_argument("actions: " + file + " has action_mode '" + mode_name +
-                                "': replay takes 'position' or 'torque'");
   }
+  if (!ParseActionMode(mode_name.c_str(), mode)) {
+    throw std::invalid_argument("actions: " + file + " has action_mode '" + mode_name +
+                                "', which is no action mode");
+  }
+  // the mode's length: the joints for the joint modes, 3 or 6 for the Cartesian ones
+  nu = ActionModeLength(*mode, nu);
   const std::string set = EpisodeGroup(format, episode) + "/actions";
   if (H5Lexists(id, EpisodeGroup(format, episode).c_str(), H5P_DEFAULT) <= 0) {
     throw std::invalid_argument("actions: " + file + " has no episode " + std::to_string(episode));

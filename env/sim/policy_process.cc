@@ -99,8 +99,10 @@ ActionFilePolicy::ActionFilePolicy(const std::string& path, int nu) : path_(path
   } catch (const std::invalid_argument& e) {
     if (std::string(e.what()).find("has no episode") == std::string::npos) throw;
   }
-  // read the mode from any episode: ReadEpisodeActions sets it before looking for the episode
+  // read the mode from any episode: ReadEpisodeActions sets it before looking for the episode;
+  // the rows then have that mode's length
   mode_ = mode;
+  nu_ = ActionModeLength(mode, nu);
 }
 
 void ActionFilePolicy::Act(int n, const int* episodes, const int* steps, const double*,
@@ -177,7 +179,11 @@ PolicyProcess::PolicyProcess(const std::string& target, const std::string& arg, 
   }
   const ActionSpec& torque = arm.action_spec(ActionMode::kTorque);
   const ActionSpec& position = arm.action_spec(ActionMode::kPosition);
+  // every mode the arm offers with its length (the policy's answer names one)
+  nlohmann::json modes = nlohmann::json::object();
+  for (ActionMode m : arm.offered_modes()) modes[ActionModeName(m)] = arm.action_spec(m).size;
   const nlohmann::json hello = {
+      {"modes", modes},
       {"protocol", kProtocol},
       {"observation_size", obs_size_},
       {"action_size", nu_},
@@ -209,13 +215,14 @@ PolicyProcess::PolicyProcess(const std::string& target, const std::string& arg, 
                                reply.value("protocol", "") + "', expected " + kProtocol);
     }
     const std::string mode = reply.value("action_mode", "torque");
-    if (mode == ActionModeName(ActionMode::kPosition)) {
-      mode_ = ActionMode::kPosition;
-    } else if (mode == ActionModeName(ActionMode::kTorque)) {
-      mode_ = ActionMode::kTorque;
-    } else {
+    if (!ParseActionMode(mode.c_str(), &mode_)) {
       throw std::runtime_error("policy process " + target + ": unknown action_mode '" + mode + "'");
     }
+    if (const std::string& why = arm.mode_unavailable(mode_); !why.empty()) {
+      throw std::runtime_error("policy process " + target + ": " + why);
+    }
+    // its actions have the mode's length (ee_delta_pos: 3, the joint modes: nu)
+    nu_ = arm.action_spec(mode_).size;
     name_ = "python:" + target + (arg.empty() ? "" : " " + arg);
     if (reply.contains("name") && reply["name"].is_string()) {
       name_ += " (" + reply["name"].get<std::string>() + ")";

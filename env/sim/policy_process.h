@@ -4,19 +4,21 @@
 // Policy-process protocol "armenv-policy/2" (README.md "Policy processes"), over one socket that
 // is the child's stdin and stdout (the host moves Python's own stdout to stderr and its stdin to
 // /dev/null):
-//   1. armenv writes one line of JSON: {"protocol", "observation_size", "action_size",
+//   1. armenv writes one line of JSON: {"protocol", "modes" ({name: length} of every mode the
+//      arm offers), "observation_size", "action_size" (the joints),
 //      "observation_fields": [{"name", "offset", "size"}], "action_names",
 //      "torque_low"/"torque_high", "position_low"/"position_high" (null = unbounded),
 //      "control_period", "max_episode_steps", "task", "seed", "arg"}.
-//   2. the child answers one line of JSON: {"protocol": "armenv-policy/2", "action_mode":
-//      "torque" | "position", "name": "..."} or {"error": "..."}.
+//   2. the child answers one line of JSON: {"protocol": "armenv-policy/2", "action_mode": any
+//      offered mode ("torque", "position", "ee_delta_cyl", ...), "name": "..."} or
+//      {"error": "..."}; its actions then have that mode's length.
 //   3. then framed messages, little-endian: a 16-byte header (4-byte magic, uint32 sequence
 //      number, int32 n, uint32 payload bytes), the payload, and the CRC-32 (zlib's) of header
 //      and payload (uint32). Per batch step armenv sends a request ("APQ2", sequence 1, 2, ...;
 //      payload n int64 episode indices, n int32 episode steps, n x observation_size float64);
 //      the child answers with the same sequence number either actions ("APA2", payload
-//      n x action_size float64, row-major) or an error ("APE2", payload UTF-8 text, after which
-//      it exits). A request with n = 0 and no payload asks the child to exit.
+//      n x the mode's length float64, row-major) or an error ("APE2", payload UTF-8 text, after
+//      which it exits). A request with n = 0 and no payload asks the child to exit.
 //   Any other byte is an error: a bad magic, sequence number, size or CRC, or bytes arriving
 //   before they were asked for end the rollout with one line, never shift the actions. Every
 //   answer (the handshake and each reply) must come within the timeout, else the child is

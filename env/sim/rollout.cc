@@ -135,7 +135,9 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   RolloutSummary summary;
   const int envs = std::max(1, std::min(o.envs, total));
   Batch batch(arm, envs, o.threads);
-  const int nu = batch.action_size();
+  // the action length of the rollout's mode (the joints for the joint modes, 3 or 6 for the
+  // Cartesian ones)
+  const int nu = arm->action_spec(mode).size;
   const int obs_size = batch.observation_size();
   const int nq = arm->nq(), nv = arm->mj()->nv;
   const ObservationField* target_field = arm->observation_spec().Find("target");

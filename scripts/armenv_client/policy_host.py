@@ -10,8 +10,10 @@ a callable
     policy(obs, episodes, steps) -> actions
 
 with obs (n, observation_size) float64, episodes (n,) int64 episode indices, steps (n,) int32
-steps into each episode (0 = the reset observation), and actions array-like (n, action_size).
-The policy's optional attributes `action_mode` ("torque", the default, or "position") and
+steps into each episode (0 = the reset observation), and actions array-like (n, the mode's
+length).
+The policy's optional attributes `action_mode` ("torque", the default, "position" or any mode the
+arm offers, listed with their lengths in the handshake's "modes", e.g. "ee_delta_cyl") and
 `name` go into the dataset. Anything the policy prints goes to stderr, never into the protocol,
 and its stdin is /dev/null. After the handshake every message is a frame (env/sim/policy_process.h):
 a 16-byte header (magic, sequence number, n, payload bytes), the payload and a CRC-32 of both, so
@@ -157,7 +159,9 @@ def main():
         return 1
     write_all(fd_out, (json.dumps({"protocol": PROTOCOL, "action_mode": mode, "name": name}) +
                        "\n").encode())
-    obs_size, nu = int(spec["observation_size"]), int(spec["action_size"])
+    # the actions have the declared mode's length (the joints, or 3 / 6 for a Cartesian mode)
+    obs_size = int(spec["observation_size"])
+    nu = int(spec.get("modes", {}).get(mode, spec["action_size"]))
     sequence = 0
     while True:
         sequence += 1

@@ -122,7 +122,10 @@ TEST(SimActionModes, EveryModeDeclaresItsLengthAndWhyNot) {
   for (const auto& s : kSizes) {
     EXPECT_EQ(arm->action_spec(s.mode).size, s.size) << ActionModeName(s.mode);
     EXPECT_EQ(arm->action_spec(s.mode).low.size(), static_cast<size_t>(s.size));
+    // the vocabulary's length (what a dataset's replay uses) is the registry's
+    EXPECT_EQ(ActionModeLength(s.mode, arm->nu()), s.size) << ActionModeName(s.mode);
   }
+  EXPECT_EQ(ActionModeRegistry().size(), std::size(kSizes));
   // five joints: no pose modes, and the reason names the mode and the joint count
   const std::vector<ActionMode>& offered = arm->offered_modes();
   EXPECT_EQ(std::count(offered.begin(), offered.end(), ActionMode::kEeDeltaPose), 0);

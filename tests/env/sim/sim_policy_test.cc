@@ -4,10 +4,12 @@
 // error within the timeout, stray bytes in the socket and broken frames are errors, never
 // shifted actions.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -259,6 +261,44 @@ TEST(PolicyProcess, BrokenFramesAreErrors) {
     const std::string e = ErrorOf([&] { ActOnce(crc, *arm, 2); });
     EXPECT_NE(e.find("CRC-32 does not match"), std::string::npos) << e;
   }
+}
+
+// (issue 24) a policy process in a Cartesian mode: its actions have that mode's length, the
+// dataset stores them so, and replaying the file gives the same trajectory bit for bit
+TEST(PolicyProcess, ACartesianPolicyRollsOutAndReplays) {
+  if (!HavePython()) GTEST_SKIP() << "/usr/bin/python3 with numpy missing";
+  const std::string policies = testing::SourcePath("tests/testdata/policies/cartesian_policies.py");
+  EnvConfig config;
+  config.task.kind = TaskKind::kReach;
+  config.max_episode_steps = 15;
+  auto arm = testing::TestArm(config, true);
+  auto process = std::make_shared<PolicyProcess>(policies + ":toward_target", "", *arm, 0);
+  EXPECT_EQ(process->mode(), ActionMode::kEeDeltaPos);
+  RolloutOptions o;
+  o.episodes = 3;
+  o.envs = 2;
+  o.seed = 5;
+  o.policy = RolloutPolicy::kExternal;
+  o.external = process;
+  o.out = ::testing::TempDir() + "/cartesian_" + std::to_string(getpid()) + ".h5";
+  const RolloutSummary first = RunRollout(arm, o);
+  EXPECT_EQ(first.episodes, 3);
+  // replayed from the file: the same observations
+  RolloutOptions replay = o;
+  replay.external = std::make_shared<ActionFilePolicy>(o.out, arm->nu());
+  EXPECT_EQ(replay.external->mode(), ActionMode::kEeDeltaPos);
+  replay.out = ::testing::TempDir() + "/cartesian_replay_" + std::to_string(getpid()) + ".h5";
+  RunRollout(arm, replay);
+  for (int e = 0; e < 3; ++e) {
+    ActionMode mode;
+    const std::vector<double> a = ReadEpisodeActions(o.out, e, arm->nu(), &mode);
+    EXPECT_EQ(mode, ActionMode::kEeDeltaPos);
+    EXPECT_EQ(a.size() % 3, 0u);
+    EXPECT_EQ(a, ReadEpisodeActions(replay.out, e, arm->nu(), &mode)) << "episode " << e;
+  }
+  // a mode the arm does not offer is one error naming it
+  const std::string e = ErrorOf([&] { PolicyProcess p(policies + ":unknown_mode", "", *arm, 0); });
+  EXPECT_NE(e.find("ee_delta_pose mode needs at least 6 actuated joints"), std::string::npos) << e;
 }
 
 }  // namespace

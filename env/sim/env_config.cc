@@ -62,6 +62,11 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
       if (!std::isfinite(task->progress_weight)) {
         YamlFail(source, v, "task.progress_weight must be finite");
       }
+    } else if (key == "success_reward") {
+      task->success_reward = YamlNumber(source, v, "task." + key);
+      if (!std::isfinite(task->success_reward)) {
+        YamlFail(source, v, "task.success_reward must be finite");
+      }
     } else if (key == "progress_gamma") {
       task->progress_gamma = YamlNumber(source, v, "task." + key);
       if (!(task->progress_gamma >= 0 && task->progress_gamma <= 1)) {
@@ -385,6 +390,9 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += std::string("  terminate_on_success: ") +
          (c.task.terminate_on_success ? "true" : "false") + "\n";
   if (c.task.collision_free_targets) out += "  collision_free_targets: true\n";
+  if (c.task.success_reward != 0) {
+    out += "  success_reward: " + FormatDouble(c.task.success_reward) + "\n";
+  }
   if (c.task.progress_weight != 0) {
     out += "  progress_weight: " + FormatDouble(c.task.progress_weight) + "\n";
     out += "  progress_gamma: " + FormatDouble(c.task.progress_gamma) + "\n";

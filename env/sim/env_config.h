@@ -33,6 +33,7 @@
 //     collision_free_targets: false  # reach: only targets of contact-free arm configurations
 //     progress_weight: 0       # reach: potential-based progress term (0 = off)
 //     progress_gamma: 0.99     # reach: its discount
+//     success_reward: 0        # reach: added on the successful step
 //     steps:                   # track: piecewise-constant joint reference
 //       - {time: 0.5, q: [0, 0, 0, 0.5, 0]}
 //     trajectory_file: ref.csv # track: "t,q1,...,qn" rows, linearly interpolated
@@ -89,6 +90,8 @@ struct TaskConfig {
   // unchanged); 0 = off. progress_gamma is the gamma of that term (the learner's discount).
   double progress_weight = 0;
   double progress_gamma = 0.99;
+  // reach: added to the reward of the step that succeeds (0 = none)
+  double success_reward = 0;
 };
 
 // the Cartesian action modes (action_modes.h); 0 = the default named

@@ -90,7 +90,8 @@ class ReachTask : public Task {
     distance = std::sqrt(distance);
     TaskOutcome out;
     out.success = distance < config_.success_threshold;
-    out.reward = -distance - config_.control_cost_weight * cost;
+    out.reward = -distance - config_.control_cost_weight * cost +
+                 (out.success ? config_.success_reward : 0.0);
     out.terminated = out.success && config_.terminate_on_success;
     return out;
   }

@@ -56,10 +56,16 @@ READABLE_VERSIONS = (4,)
 ARRAY_KEYS = ("action_low", "action_high", "train_targets")
 # the most a checkpoint's archive may unpack to, bytes (the networks are a few MB)
 CHECKPOINT_MAX_BYTES = 256 << 20
-POLICIES = ("cylindrical", "cartesian", "delta", "residual", "absolute")
+POLICIES = ("env-cylindrical", "env-cartesian", "cylindrical", "cartesian", "delta",
+            "residual", "absolute")
 DEFAULT_SCALE = {"cylindrical": 0.2, "cartesian": 0.2, "delta": 0.25, "residual": 0.25,
-                 "absolute": 0.25}
-TOOL_MOVES = ("cylindrical", "cartesian")  # policies whose action is a tool move (3 values)
+                 "absolute": 0.25, "env-cylindrical": 1.0, "env-cartesian": 1.0}
+# the policies whose action is one of the env's own Cartesian modes (the env's IK turns it into
+# joint targets; nothing of the arm's kinematics on this side)
+ENV_MODES = {"env-cylindrical": "ee_delta_cyl", "env-cartesian": "ee_delta_pos"}
+# the policies whose action is a tool move (3 values)
+TOOL_MOVES = ("cylindrical", "cartesian") + tuple(ENV_MODES)
+CLIENT_IK = ("cylindrical", "cartesian")  # tool moves turned into joint targets here
 # the training flags a checkpoint records
 TRAIN_SETTINGS = ("total_steps", "num_steps", "epochs", "minibatches", "lr", "gamma", "lam",
                   "clip", "ent_coef", "vf_coef", "max_grad_norm", "success_bonus",
@@ -88,8 +94,9 @@ def make_env(args, num_envs):
     """(args, envs) => (gymnasium VectorEnv of the server's reach envs in normalized_position
     mode, NEXT_STEP autoreset; its Layout)."""
     try:
-        env = VectorArmEnv(args.server, num_envs=num_envs, mode="normalized_position",
-                           url=args.url, task="reach")
+        env = VectorArmEnv(args.server, num_envs=num_envs,
+                           mode=ENV_MODES.get(args.policy, "normalized_position"), url=args.url,
+                           task="reach")
     except (ValueError, RuntimeError) as e:
         raise SystemExit("ppo_reach: %s" % e)
     lay = Layout(env.server_spec)
@@ -136,6 +143,8 @@ def env_action(lay, obs, a, policy, delta_scale):
     clip(a, -1, 1) m from the observed pose, turned into joint targets by one damped
     least-squares step on the arm's Jacobian (arm_chain.cartesian_targets, joints at a limit
     held there); a = 0 holds the current pose."""
+    if policy in ENV_MODES:
+        return np.clip(a, -1.0, 1.0)  # the env's Cartesian mode takes it as it is
     if policy not in ("delta",) + TOOL_MOVES:
         return a
     q = lay.field(obs, "qpos")[:, :lay.action_dim]
@@ -374,7 +383,7 @@ def train(args):
                                                   args.policy, act_dim), flush=True)
 
     raw, _ = env.reset(seed=args.seed)
-    if args.policy in TOOL_MOVES:
+    if args.policy in CLIENT_IK:
         lay.chain = arm_chain.Chain(args.model, args.site, lay.spec.joint_names[:lay.action_dim])
         check_chain(lay.chain, lay, raw, args.model)
     x = obs_norm(features(lay, raw, args.features), update=True)
@@ -589,9 +598,11 @@ class _HandshakeLayout:
 
 def rollout_policy(hello):
     """`armenv rollout --policy ppo:CKPT`: (policy-process handshake, arg = the checkpoint) =>
-    the checkpoint's deterministic actor as a position-mode policy(obs, episodes, steps) ->
-    joint targets (n, nu) in rad or m. Run the rollout with the env config and gains the
-    learner trained on (scripts/agents/ppo_reach_env.yaml, ppo_reach_controllers.yaml)."""
+    the checkpoint's deterministic actor as a policy(obs, episodes, steps): for the env-mode
+    policies the actor's clipped output in the env's Cartesian mode (n, 3), for the others
+    position-mode joint targets (n, nu) in rad or m. Run the rollout with the env config and
+    gains the learner trained on (scripts/agents/ppo_reach_env.yaml,
+    ppo_reach_controllers.yaml)."""
     net, obs_norm, c = load_policy(hello["arg"])
     lay = _HandshakeLayout(hello)
     if lay.obs_dim != c["obs_dim"] or lay.action_dim != c["action_dim"]:
@@ -616,10 +627,15 @@ def rollout_policy(hello):
         with torch.no_grad():
             a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
         n = np.clip(env_action(lay, obs, a.numpy(), c["policy"], c["delta_scale"]), -1.0, 1.0)
+        if c["policy"] in ENV_MODES:
+            return n.astype(np.float64)  # the env's mode takes the actor's output itself
         # the normalised target back to the joint range: -1 -> low, 1 -> high
         return lay.low + (n.astype(np.float64) + 1.0) * 0.5 * (lay.high - lay.low)
 
-    policy.action_mode = "position"
+    policy.action_mode = ENV_MODES.get(c["policy"], "position")
+    if policy.action_mode not in hello.get("modes", {"position": 0}):
+        raise SystemExit("ppo_reach: the rollout's arm has no %s mode (a checkpoint of --policy "
+                         "%s needs it)" % (policy.action_mode, c["policy"]))
     policy.name = "ppo_reach %s" % os.path.basename(hello["arg"])
     return policy
 
@@ -715,8 +731,12 @@ def main():
     p.add_argument("--vf-coef", type=float, default=0.5)
     p.add_argument("--max-grad-norm", type=float, default=0.5)
     p.add_argument("--hidden", type=int, default=64)
-    p.add_argument("--policy", choices=POLICIES, default="cylindrical",
-                   help="cylindrical = a tool move about the base's vertical axis (3 values: "
+    p.add_argument("--policy", choices=POLICIES, default="env-cylindrical",
+                   help="env-cylindrical = the env's ee_delta_cyl mode (3 values: a tool move "
+                   "in radius, arc and height about the base's axis, ee_step m each; the "
+                   "env's IK does the rest; the default); env-cartesian = the env's "
+                   "ee_delta_pos; "
+                   "cylindrical = a tool move about the base's vertical axis (3 values: "
                    "DELTA_SCALE m of radius, DELTA_SCALE rad of turn, DELTA_SCALE m of height per "
                    "unit of clip(a, -1, 1)) turned into joint targets by a damped least-squares "
                    "step on the arm's Jacobian; "
@@ -738,16 +758,16 @@ def main():
     p.add_argument("--site", default="tool", help="--policy cartesian: the end-effector site")
     p.add_argument("--features", choices=FEATURES, default="obs+delta+sincos+cyl",
                    help="the policy's input")
-    p.add_argument("--success-bonus", type=float, default=10.0,
-                   help="added to the env's reward on a successful (terminated) step")
+    p.add_argument("--success-bonus", type=float, default=0.0,
+                   help="added to the env's reward on a successful (terminated) step (0: the "
+                   "env serves it, task.success_reward in ppo_reach_env.yaml)")
     p.add_argument("--env-reward-weight", type=float, default=1.0,
                    help="the env's own reward (-distance - control cost) counts this much in the "
                    "learner's reward")
-    p.add_argument("--progress-reward", type=float, default=None,
+    p.add_argument("--progress-reward", type=float, default=0.0,
                    help="added to the env's reward per metre the tool came closer to the target "
-                   "in the step (negative when it moved away); default 20 for the tool-move "
-                   "policies (without it seeds 2 and 3 reached 0.43 and 0.48 after 1M steps; 40 "
-                   "did better on 7 seeds, README), 0 for the joint policies")
+                   "in the step (negative when it moved away); default 0: the env serves a "
+                   "potential-based progress term (task.progress_weight in ppo_reach_env.yaml)")
     p.add_argument("--log-std-min", type=float, default=None,
                    help="a floor on the log standard deviation while training, so it keeps "
                    "exploring (default -1.2 for the tool-move policies: without it the std fell "
@@ -772,8 +792,6 @@ def main():
         args.log_std_min = -1.2
     if args.log_std_init is None:
         args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
-    if args.progress_reward is None:
-        args.progress_reward = 20.0 if args.policy in TOOL_MOVES else 0.0
     if args.delta_scale is None:
         args.delta_scale = DEFAULT_SCALE[args.policy]
     if not args.delta_scale > 0:

@@ -357,35 +357,41 @@ def test_smoke_train_then_eval(server, tmp_path):
     c = ppo_reach.read_checkpoint(ckpt)
     # the checkpoint records how it was trained: the defaults of the tool-move policy
     t = c["train_settings"]
-    assert t["progress_reward"] == 20.0 and t["log_std_min"] == -1.2, t
-    assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 10.0, t
+    assert t["progress_reward"] == 0.0 and t["log_std_min"] == -1.2, t
+    assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 0.0, t
     with h5py.File(data, "r") as f:
         fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
         hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
                                         for n, o, z in fields],
                  "position_low": list(c["action_low"]), "position_high": list(c["action_high"]),
                  "action_size": c["action_dim"], "observation_size": c["obs_dim"],
-                 "arg": ckpt, "task": "reach"}
+                 "arg": ckpt, "task": "reach",
+                 "modes": {"ee_delta_cyl": 3, "ee_delta_pos": 3, "position": c["action_dim"]}}
         policy = ppo_reach.rollout_policy(hello)
         episodes = [k for k in f.keys() if k.startswith("episode_")]
         assert len(episodes) == 2
         for k in episodes:
             obs, act = f[k]["observations"][:], f[k]["actions"][:]
             assert len(act) > 0 and np.all(np.isfinite(act))
-            assert np.all(act >= c["action_low"] - 1e-12) and np.all(act <= c["action_high"] + 1e-12)
+            # the default policy acts in the env's ee_delta_cyl mode: three values in [-1, 1],
+            # the actor's own (no client-side IK, whose held joint limits made the old
+            # position-mode comparison discontinuous: README "An agent for reach")
+            assert f.attrs["action_mode"] == "ee_delta_cyl" and act.shape[1] == 3
+            assert np.all(np.abs(act) <= 1.0)
             np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
                                        atol=FLOAT32_ACTION_TOL)
 
 
 def test_a_chain_that_is_not_the_servers_arm_is_one_clear_error(server, tmp_path):
     other = os.path.join(ROOT, "tests", "testdata", "env_arm5.xml")  # another 5-joint arm
+    # (the client-side IK policies read the chain; the env-mode ones need none)
     rc, log = run(["--total-steps", "256", "--num-steps", "64", "--out", str(tmp_path / "o"),
-                   "--seed", "3", "--model", other], 300)
+                   "--seed", "3", "--model", other, "--policy", "cylindrical"], 300)
     assert rc != 0 and "Traceback" not in log, log
     assert re.search(r"arm_chain: joint \S+ of \S+env_arm5.xml is not one of the arm's joints",
                      log), log
     rc, log = run(["--total-steps", "256", "--out", str(tmp_path / "o"), "--seed", "3",
-                   "--model", "/dev/zero"], 300)
+                   "--model", "/dev/zero", "--policy", "cylindrical"], 300)
     assert rc != 0 and "not a regular file" in log and "Traceback" not in log, log
 
 

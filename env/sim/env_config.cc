@@ -315,13 +315,14 @@ EnvConfig RecommendedConfig(TaskKind kind) {
   c.task.kind = kind;
   if (kind != TaskKind::kReach) return c;
   c.control_period = 0.04;
-  c.max_episode_steps = 150;
+  c.max_episode_steps = 250;
   c.gravity_compensation = true;
   c.task.collision_free_targets = true;
   c.task.terminate_on_success = true;
   c.task.success_threshold = 0.05;
-  c.task.progress_weight = 1.0;
+  c.task.progress_weight = 20.0;
   c.task.progress_gamma = 0.99;
+  c.task.success_reward = 10.0;
   return c;
 }
 

@@ -164,11 +164,11 @@ const char* TorquePolicyName(TorquePolicy policy);
 const char* PositionPolicyName(PositionPolicy policy);
 
 // (task) => the config a learner gets when it gives none (`armenv serve --task reach` with no
-// --config; README "Action modes"): for reach, 25 Hz control (Fetch's and panda-gym's rate),
-// 150-step episodes (6 s), gravity compensation under the position PID (a target is where the
+// --config; docs/action_modes.md): for reach, 25 Hz control (Fetch's and panda-gym's rate),
+// 250-step episodes (10 s), gravity compensation under the position PID (a target is where the
 // arm goes, not g(q)/p below it), targets with a contact-free configuration, success (0.05 m)
-// ending the episode, and the potential-based progress term at weight 1 (gamma 0.99, the
-// learners' discount). Other tasks: the defaults with that task.
+// ending the episode with a reward of 10, and the potential-based progress term at weight 20
+// (gamma 0.99, the learners' discount). Other tasks: the defaults with that task.
 [[nodiscard]] EnvConfig RecommendedConfig(TaskKind kind);
 
 // (YAML text, source name) => config; keys absent from the text keep their defaults.

@@ -646,6 +646,7 @@ def evaluate(args):
     if args.seed == c["train_seed"]:
         raise SystemExit("ppo_reach: --seed %d is the training seed: pick another so the "
                          "targets are new" % args.seed)
+    args.policy = c["policy"]  # the env's mode is the checkpoint's (env-mode policies)
     env, lay = make_env(args, args.envs)
     if env.num_envs > args.episodes:  # no env without an episode to run
         env.close()
@@ -731,11 +732,11 @@ def main():
     p.add_argument("--vf-coef", type=float, default=0.5)
     p.add_argument("--max-grad-norm", type=float, default=0.5)
     p.add_argument("--hidden", type=int, default=64)
-    p.add_argument("--policy", choices=POLICIES, default="env-cylindrical",
+    p.add_argument("--policy", choices=POLICIES, default="cylindrical",
                    help="env-cylindrical = the env's ee_delta_cyl mode (3 values: a tool move "
                    "in radius, arc and height about the base's axis, ee_step m each; the "
-                   "env's IK does the rest; the default); env-cartesian = the env's "
-                   "ee_delta_pos; "
+                   "env's IK does the rest; serve with ppo_reach_env_modes.yaml); "
+                   "env-cartesian = the env's ee_delta_pos; "
                    "cylindrical = a tool move about the base's vertical axis (3 values: "
                    "DELTA_SCALE m of radius, DELTA_SCALE rad of turn, DELTA_SCALE m of height per "
                    "unit of clip(a, -1, 1)) turned into joint targets by a damped least-squares "
@@ -758,16 +759,20 @@ def main():
     p.add_argument("--site", default="tool", help="--policy cartesian: the end-effector site")
     p.add_argument("--features", choices=FEATURES, default="obs+delta+sincos+cyl",
                    help="the policy's input")
-    p.add_argument("--success-bonus", type=float, default=0.0,
-                   help="added to the env's reward on a successful (terminated) step (0: the "
-                   "env serves it, task.success_reward in ppo_reach_env.yaml)")
+    p.add_argument("--success-bonus", type=float, default=None,
+                   help="added to the env's reward on a successful (terminated) step (default "
+                   "10 for the client-side policies, 0 for the env-mode ones, whose server "
+                   "serves it: task.success_reward in ppo_reach_env_modes.yaml)")
     p.add_argument("--env-reward-weight", type=float, default=1.0,
                    help="the env's own reward (-distance - control cost) counts this much in the "
                    "learner's reward")
-    p.add_argument("--progress-reward", type=float, default=0.0,
+    p.add_argument("--progress-reward", type=float, default=None,
                    help="added to the env's reward per metre the tool came closer to the target "
-                   "in the step (negative when it moved away); default 0: the env serves a "
-                   "potential-based progress term (task.progress_weight in ppo_reach_env.yaml)")
+                   "in the step (negative when it moved away); default 20 for the client-side "
+                   "tool-move policies (without it seeds 2 and 3 reached 0.43 and 0.48 after 1M "
+                   "steps; 40 did better on 7 seeds, README), 0 for the joint policies and the "
+                   "env-mode ones (their server serves a potential-based term: "
+                   "task.progress_weight in ppo_reach_env_modes.yaml)")
     p.add_argument("--log-std-min", type=float, default=None,
                    help="a floor on the log standard deviation while training, so it keeps "
                    "exploring (default -1.2 for the tool-move policies: without it the std fell "
@@ -792,6 +797,10 @@ def main():
         args.log_std_min = -1.2
     if args.log_std_init is None:
         args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
+    if args.progress_reward is None:
+        args.progress_reward = 20.0 if args.policy in CLIENT_IK else 0.0
+    if args.success_bonus is None:
+        args.success_bonus = 0.0 if args.policy in ENV_MODES else 10.0
     if args.delta_scale is None:
         args.delta_scale = DEFAULT_SCALE[args.policy]
     if not args.delta_scale > 0:

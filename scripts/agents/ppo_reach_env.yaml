@@ -9,9 +9,3 @@ task:
   terminate_on_success: true    # success ends the episode (discount 0)
   collision_free_targets: true  # no targets that only a self-colliding pose reaches
   control_cost_weight: 0.001
-  # the shaping the learner used to add on its side, now the task's (every learner sees it):
-  progress_weight: 20           # potential-based: 20 (0.99 phi(s') - phi(s)), phi = -distance
-  progress_gamma: 0.99          # the learner's discount
-  success_reward: 10            # on the step that succeeds
-cartesian:
-  ee_step: 0.2                  # m per step at |a| = 1 (the scale the learner's tool moves had)

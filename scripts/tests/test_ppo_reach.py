@@ -357,8 +357,8 @@ def test_smoke_train_then_eval(server, tmp_path):
     c = ppo_reach.read_checkpoint(ckpt)
     # the checkpoint records how it was trained: the defaults of the tool-move policy
     t = c["train_settings"]
-    assert t["progress_reward"] == 0.0 and t["log_std_min"] == -1.2, t
-    assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 0.0, t
+    assert t["progress_reward"] == 20.0 and t["log_std_min"] == -1.2, t
+    assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 10.0, t
     with h5py.File(data, "r") as f:
         fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
         hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
@@ -373,11 +373,50 @@ def test_smoke_train_then_eval(server, tmp_path):
         for k in episodes:
             obs, act = f[k]["observations"][:], f[k]["actions"][:]
             assert len(act) > 0 and np.all(np.isfinite(act))
-            # the default policy acts in the env's ee_delta_cyl mode: three values in [-1, 1],
-            # the actor's own (no client-side IK, whose held joint limits made the old
-            # position-mode comparison discontinuous: README "An agent for reach")
-            assert f.attrs["action_mode"] == "ee_delta_cyl" and act.shape[1] == 3
-            assert np.all(np.abs(act) <= 1.0)
+            assert f.attrs["action_mode"] == "position" and act.shape[1] == c["action_dim"]
+            assert np.all(act >= c["action_low"] - 1e-12) and np.all(act <= c["action_high"] + 1e-12)
+            np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
+                                       atol=FLOAT32_ACTION_TOL)
+
+
+def test_an_env_mode_policy_trains_and_rolls_out_in_the_envs_mode(server, tmp_path):
+    # --policy env-cylindrical: the actor's three values go to the env's ee_delta_cyl mode as
+    # they are, in training, --eval and `armenv rollout --policy ppo:CKPT` alike
+    h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")
+    out = str(tmp_path / "envmode")
+    rc, log = run(["--policy", "env-cylindrical", "--total-steps", "1024", "--num-steps", "64",
+                   "--epochs", "1", "--minibatches", "2", "--out", out, "--seed", "3"], 300)
+    assert rc == 0 and "policy env-cylindrical, 3" in log, log
+    ckpt = os.path.join(out, "ppo_reach.npz")
+    c = ppo_reach.read_checkpoint(ckpt)
+    assert c["policy"] == "env-cylindrical" and c["chain"] is None  # no kinematics on this side
+    assert c["train_settings"]["progress_reward"] == 0.0
+    assert c["train_settings"]["success_bonus"] == 0.0
+    rc, log = run(["--eval", ckpt, "--episodes", "4", "--seed", "11"], 300)
+    assert rc == 0 and re.search(r"^success rate \S+ over 4 episodes$", log, re.M), log
+    data = str(tmp_path / "envmode.h5")
+    p = subprocess.run([os.path.join(BUILD, "bin", "armenv"), "rollout", "--model",
+                        os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"), "--config",
+                        os.path.join(AGENTS, "ppo_reach_env_modes.yaml"), "--controllers",
+                        os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
+                        "--max-episode-steps", "20", "--envs", "2", "--episodes", "2",
+                        "--policy", "ppo:" + ckpt, "--seed", "5", "--out", data, "--quiet"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    with h5py.File(data, "r") as f:
+        assert f.attrs["action_mode"] == "ee_delta_cyl"
+        fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
+        hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
+                                        for n, o, z in fields],
+                 "position_low": list(c["action_low"]), "position_high": list(c["action_high"]),
+                 "action_size": c["action_dim"], "observation_size": c["obs_dim"],
+                 "arg": ckpt, "task": "reach", "modes": {"ee_delta_cyl": 3}}
+        policy = ppo_reach.rollout_policy(hello)
+        assert policy.action_mode == "ee_delta_cyl"
+        for k in [k for k in f.keys() if k.startswith("episode_")]:
+            obs, act = f[k]["observations"][:], f[k]["actions"][:]
+            # the actor's own values (a continuous function: no client-side IK in between)
+            assert act.shape[1] == 3 and np.all(np.abs(act) <= 1.0)
             np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
                                        atol=FLOAT32_ACTION_TOL)
 

@@ -19,14 +19,16 @@ def read_curve(path):
             rows = list(csv.reader(f))
     except OSError as e:
         raise SystemExit("plot_curves: %s: %s" % (path, e.strerror or e))
+    # ppo_reach.py's curve, or ppo_standard.py's (the same columns without the episode count)
     header = ["env_steps", "mean_return", "success_rate", "episodes"]
-    if not rows or rows[0] != header:
+    if not rows or rows[0] not in (header, header[:3]):
         raise SystemExit("plot_curves: %s:1: not a ppo_reach curve (expected the header %s)"
                          % (path, ",".join(header)))
+    width = len(rows[0])
     steps, returns, successes = [], [], []
     for i, r in enumerate(rows[1:], start=2):
         try:
-            if len(r) != 4:
+            if len(r) != width:
                 raise ValueError("%d fields" % len(r))
             steps.append(int(r[0]))
             returns.append(float(r[1]))

@@ -255,7 +255,8 @@ def train(args):
             save(ckpt, agent, envs, args, steps)
             with open(curve_path, "w", newline="") as f:
                 w = csv.writer(f)
-                w.writerow(["env_steps", "mean_return_100", "success_100"])
+                # the columns of ppo_reach.py's curve (scripts/agents/plot_curves.py reads both)
+                w.writerow(["env_steps", "mean_return", "success_rate"])
                 w.writerows(rows)
     save(ckpt, agent, envs, args, steps)
     envs.close()

@@ -137,6 +137,9 @@ void PrintCircles(const std::shared_ptr<const ArmModel>& arm) {
 }
 
 // the step responses, printed once before the timings
+// rows "arm,gains,mode,axis,step,mm" of every step response, when --csv FILE is given
+FILE* g_csv = nullptr;
+
 void PrintStepResponses(const char* gains_name, const std::string& model,
                         const std::string& gains) {
   EnvConfig cfg = armenv::sim::RecommendedConfig(TaskKind::kReach);
@@ -178,6 +181,12 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
             std::sqrt((p[0] - goal[0]) * (p[0] - goal[0]) + (p[1] - goal[1]) * (p[1] - goal[1]) +
                       (p[2] - goal[2]) * (p[2] - goal[2]));
         if (s == 1 || s == 5 || s == 10 || s == 20) std::printf("  %2d: %6.3f", s, 1e3 * d);
+        if (g_csv) {
+          std::fprintf(g_csv, "%s,%s,%s,%s,%d,%.6f\n",
+                       model.substr(model.find_last_of('/') + 1).c_str(),
+                       gains.empty() ? "mjcf" : "tuned", armenv::sim::ActionModeName(mode),
+                       mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis], s, 1e3 * d);
+        }
       }
       std::printf("\n");
     }
@@ -192,7 +201,14 @@ int main(int argc, char** argv) {
   std::vector<char*> rest = {argv[0]};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--arm" && i + 1 < argc) {
+    if (a == "--csv" && i + 1 < argc) {
+      g_csv = std::fopen(argv[++i], "w");
+      if (!g_csv) {
+        std::fprintf(stderr, "cartesian_bench: cannot write %s\n", argv[i]);
+        return 1;
+      }
+      std::fprintf(g_csv, "arm,gains,mode,axis,step,mm\n");
+    } else if (a == "--arm" && i + 1 < argc) {
       const std::string v = argv[++i];
       const size_t colon = v.find(':');
       arms.emplace_back(v.substr(0, colon), colon == std::string::npos ? "" : v.substr(colon + 1));
@@ -215,6 +231,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  if (g_csv) std::fclose(g_csv);
   argc = static_cast<int>(rest.size());
   argv = rest.data();
   benchmark::Initialize(&argc, argv);

@@ -46,3 +46,36 @@ def test_bad_input_is_one_error_naming_file_and_line(tmp_path):
     rc, log = run("--out", out, "no-equals-sign")
     assert rc == 2 and "LABEL=CSV" in log, log
     assert not os.path.exists(out)
+
+
+def test_ppo_standards_curve_without_episode_counts_plots(tmp_path):
+    # scripts/agents/ppo_standard.py writes the same columns without the episode count
+    a = write(tmp_path / "s.csv", "env_steps,mean_return,success_rate\n2048,-500,0.0\n"
+              "4096,-100,0.5\n")
+    out = str(tmp_path / "s.png")
+    rc, log = run("--out", out, "seed 1=" + a)
+    assert rc == 0 and "wrote %s (1 runs)" % out in log, log
+    rc, log = run("--out", out, "a=" + write(tmp_path / "t.csv",
+                                             "env_steps,mean_return,success_rate\n2048,-5\n"))
+    assert rc != 0 and "t.csv:2: bad row (2 fields)" in log and "Traceback" not in log, log
+
+
+STEP_SCRIPT = os.path.join(os.path.dirname(HERE), "plot_step_responses.py")
+
+
+def test_step_responses_plot_and_bad_input_is_one_line(tmp_path):
+    rows = ["arm,gains,mode,axis,step,mm"]
+    for gains in ("tuned", "mjcf"):
+        for s in range(1, 6):
+            rows.append("paper_arm5.xml,%s,ee_delta_pos,dx,%d,%.3f" % (gains, s, 10.0 / s))
+    good = write(tmp_path / "r.csv", "\n".join(rows) + "\n")
+    out = str(tmp_path / "r.png")
+    p = subprocess.run([sys.executable, STEP_SCRIPT, good, "--out", out], capture_output=True,
+                       text=True, timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
+    with open(out, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    bad = write(tmp_path / "b.csv", "arm,gains,mode,axis,step,mm\npaper_arm5.xml,tuned,x\n")
+    p = subprocess.run([sys.executable, STEP_SCRIPT, bad, "--out", out], capture_output=True,
+                       text=True, timeout=120)
+    assert p.returncode != 0 and "b.csv:2: 3 fields, expected 6" in p.stderr, p.stderr

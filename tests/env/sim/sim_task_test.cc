@@ -203,6 +203,31 @@ TEST(SimTask, StepAndBatchStepDoNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
+TEST(SimTask, CartesianStepsDoNotAllocate) {
+  // the IK and the OSC (Eigen at fixed maximum sizes, MuJoCo's Jacobian into preallocated
+  // buffers), switching between them and a joint mode, autoresets in the loop
+  EnvConfig c;
+  c.task.kind = TaskKind::kReach;
+  c.max_episode_steps = 10;
+  auto arm = testing::TestArm(c, true);
+  Env env(arm);
+  env.Reset(1);
+  const std::vector<double> move = {0.3, -0.2, 0.4}, joints = {0.1, 0.2, 0.3, 0.4, 0.5};
+  StepResult r;
+  const ActionMode modes[] = {ActionMode::kEeDeltaPos, ActionMode::kEePos,
+                              ActionMode::kEeDeltaCyl, ActionMode::kOscPos};
+  for (ActionMode m : modes) env.Step(m, move.data(), 3, &r);  // warm up
+  const long before = g_allocations.load();
+  for (int k = 0; k < 40; ++k) {
+    if (k % 5 == 4) {
+      env.Step(ActionMode::kPosition, joints.data(), 5, &r);
+    } else {
+      env.Step(modes[k % 4], move.data(), 3, &r);
+    }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 TEST(SimTask, RandomisedStepDelayAndAutoresetDoNotAllocate) {
   // every kind of draw, the action delay and the torque-speed limit, autoresets in the loop
   EnvConfig c = ParseEnvConfigYaml(R"(randomize:

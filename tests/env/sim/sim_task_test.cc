@@ -214,8 +214,8 @@ TEST(SimTask, CartesianStepsDoNotAllocate) {
   env.Reset(1);
   const std::vector<double> move = {0.3, -0.2, 0.4}, joints = {0.1, 0.2, 0.3, 0.4, 0.5};
   StepResult r;
-  const ActionMode modes[] = {ActionMode::kEeDeltaPos, ActionMode::kEePos,
-                              ActionMode::kEeDeltaCyl, ActionMode::kOscPos};
+  const ActionMode modes[] = {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
+                              ActionMode::kOscPos};
   for (ActionMode m : modes) env.Step(m, move.data(), 3, &r);  // warm up
   const long before = g_allocations.load();
   for (int k = 0; k < 40; ++k) {

@@ -126,7 +126,8 @@ TEST(RolloutCommand, RandomizeFileEqualsTheConfigSection) {
   const std::string base = TempPath("draws_base.yaml");
   WriteText(base, "max_episode_steps: 500\n");
   WriteText(config,
-            "max_episode_steps: 500\nrandomize:\n  mass: {scale: {uniform: [0.8, 1.2]}, bodies: [link2]}\n"
+            "max_episode_steps: 500\nrandomize:\n  mass: {scale: {uniform: [0.8, 1.2]}, bodies: "
+            "[link2]}\n"
             "  damping: {scale: {log_uniform: [0.5, 2]}}\n");
   const std::string by_flag = TempPath("by_flag.h5"), by_config = TempPath("by_config.h5"),
                     nominal = TempPath("nominal.h5");

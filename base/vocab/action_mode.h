@@ -20,7 +20,7 @@ enum class ActionMode : int8_t {
   kEeDeltaPos = 5,   // (3) a move of the tool goal, up to ee_step m per axis
   kEePos = 6,        // (3) an absolute tool goal in the announced workspace box
   kEeDeltaPose = 7,  // (6) a move and an axis-angle turn of the tool goal (>= 6 joints)
-  kEeDeltaCyl = 8,   // (3) a move in radius, arc and height about the base's vertical axis
+  kEeDeltaCyl = 8,   // (3) a move in radius, turn and height about the base's vertical axis
   kOscPos = 9,       // (3) ee_delta_pos's goal, reached by operational-space torques
   kOscPose = 10,     // (6) ee_delta_pose's goal, reached by operational-space torques
 };

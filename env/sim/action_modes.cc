@@ -386,13 +386,14 @@ class EePosMode final : public IkMode {
 };
 
 // ---------------------------------------------------------------------------------------------
-// ee_delta_cyl: a move in radius, arc and height about the base's vertical axis
+// ee_delta_cyl: a move in radius, turn and height about the base's vertical axis
 
 class EeDeltaCylMode final : public IkMode {
  public:
   ActionMode id() const override { return ActionMode::kEeDeltaCyl; }
   ActionSpec Declare(const ArmPhysics&) const override {
-    return UnitSpec(id(), {"dr", "darc", "dz"}, "1 = ee_step m (radius, arc length, height)");
+    return UnitSpec(id(), {"dr", "dphi", "dz"},
+                    "1 = ee_step m (radius, height), ee_rot_step rad (turn about the base)");
   }
   void Command(const ModeInputs& in, const double* a, ModeState* s,
                double* command) const override {
@@ -402,7 +403,7 @@ class EeDeltaCylMode final : public IkMode {
     const double r = std::hypot(x, y);
     const double phi = std::atan2(y, x);
     const double r_new = std::max(0.0, r + c.ee_step * a[0]);
-    const double phi_new = phi + c.ee_step * a[1] / std::max(r, c.ee_step);
+    const double phi_new = phi + c.ee_rot_step * a[1];
     const double move[3] = {c.base[0] + r_new * std::cos(phi_new) - tool[0],
                             c.base[1] + r_new * std::sin(phi_new) - tool[1], c.ee_step * a[2]};
     MoveGoal(in, move, s);

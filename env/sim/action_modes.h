@@ -18,8 +18,9 @@
 //   ee_pos        (3)  goal = the point of the workspace box that a maps onto (-1 -> low,
 //                      1 -> high); values outside [-1, 1] are refused whatever the policy;
 //   ee_delta_cyl  (3)  about the base's vertical axis, from the tool: radius + ee_step * a0,
-//                      arc length ee_step * a1 (azimuth + ee_step * a1 / max(radius, ee_step)),
-//                      height + ee_step * a2;
+//                      azimuth + ee_rot_step * a1 (a turn, the same angle at any radius: the
+//                      form ppo_reach.py's client-side policy learned in; an arc length made
+//                      both learners fail), height + ee_step * a2;
 //   ee_delta_pose (6)  position as ee_delta_pos, orientation the tool's turned by the
 //                      world-frame axis-angle ee_rot_step * a[3:6] (needs >= 6 actuated joints);
 //   osc_pos / osc_pose: the same goals as ee_delta_pos / ee_delta_pose, reached by torques.

@@ -3,7 +3,7 @@
 
 Each step it asks for the whole remaining tool move, clipped to one step of the mode: in
 ee_delta_pos the Cartesian error (target - tool) / ee_step, in ee_delta_cyl the same error in
-cylindrical coordinates about the base's vertical axis (radius, arc length at the tool's
+cylindrical coordinates about the base's vertical axis (radius / ee_step, turn / ee_rot_step,
 radius, height), which goes round the base instead of through it. It needs no model of the arm:
 the env's IK does the rest. Prints `success rate X over N episodes` (an episode succeeds when it
 ends terminated: reach ends an episode on success) like the learners' --eval.
@@ -33,8 +33,8 @@ def action(spec, mode, tool, target, base):
     dphi = np.arctan2(rel_g[:, 1], rel_g[:, 0]) - np.arctan2(rel_t[:, 1], rel_t[:, 0])
     dphi = (dphi + np.pi) % (2 * np.pi) - np.pi
     dr = np.hypot(rel_g[:, 0], rel_g[:, 1]) - r
-    arc = dphi * np.maximum(r, spec.ee_step)
-    return np.clip(np.stack([dr, arc, e[:, 2]], axis=1) / spec.ee_step, -1.0, 1.0)
+    return np.clip(np.stack([dr / spec.ee_step, dphi / spec.ee_rot_step, e[:, 2] / spec.ee_step],
+                            axis=1), -1.0, 1.0)
 
 
 def main():

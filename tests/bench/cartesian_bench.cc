@@ -74,7 +74,9 @@ void StepToward(const ArmModel& arm, ActionMode mode, Env* env, const double* go
     const double x = t[0] - c.base[0], y = t[1] - c.base[1], r = std::hypot(x, y);
     const double gx = goal[0] - c.base[0], gy = goal[1] - c.base[1];
     e[0] = std::hypot(gx, gy) - r;
-    e[1] = std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI) * std::max(r, c.ee_step);
+    // the turn in units of ee_rot_step, expressed here in units of ee_step (divided below)
+    e[1] =
+        std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI) * c.ee_step / c.ee_rot_step;
   }
   std::vector<double> a(3);
   for (int i = 0; i < 3; ++i) a[i] = std::clamp(e[i] / c.ee_step, -1.0, 1.0);
@@ -170,7 +172,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
       } else {
         goal[axis] += 0.01;
       }
-      static const char* const kCyl[] = {"dr", "darc", "dz"};
+      static const char* const kCyl[] = {"dr", "dphi", "dz"};
       static const char* const kXyz[] = {"dx", "dy", "dz"};
       std::printf("  %-13s %-4s:", armenv::sim::ActionModeName(mode),
                   mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis]);

@@ -155,7 +155,7 @@ std::vector<double> StepResponse(Env* env, ActionMode mode, const double* goal, 
       const double gx = goal[0] - c.base[0], gy = goal[1] - c.base[1];
       const double dphi = std::remainder(std::atan2(gy, gx) - std::atan2(y, x), 2 * M_PI);
       e[0] = std::hypot(gx, gy) - r;
-      e[1] = dphi * std::max(r, c.ee_step);
+      e[1] = dphi * c.ee_step / c.ee_rot_step;  // a turn, in units of ee_rot_step below
     }
     std::vector<double> a(3);
     for (int i = 0; i < 3; ++i) a[i] = std::clamp(e[i] / c.ee_step, -1.0, 1.0);
@@ -182,7 +182,7 @@ TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
       const double* tool = Tool(env);
       double goal[3] = {tool[0], tool[1], tool[2]};
       if (mode == ActionMode::kEeDeltaCyl) {
-        // radius, arc, height: 1 cm along the radial, tangential or vertical direction
+        // radius, turn, height: 1 cm along the radial, tangential or vertical direction
         const double* base = arm->cartesian().base;
         const double x = goal[0] - base[0], y = goal[1] - base[1], r = std::hypot(x, y);
         const double dir[3][3] = {{x / r, y / r, 0}, {-y / r, x / r, 0}, {0, 0, 1}};
@@ -320,7 +320,7 @@ TEST(SimActionModes, BadInputNamesTheModeAndChangesNothing) {
        ActionMode::kEeDeltaCyl,
        {0, NAN, 0},
        StatusCode::kInvalidArgument,
-       "action[1] (darc) is not finite"},
+       "action[1] (dphi) is not finite"},
       {"outside the workspace",
        ActionMode::kEePos,
        {0, 1.5, 0},

@@ -15,4 +15,5 @@ task:
   progress_gamma: 0.99          # the learner's discount
   success_reward: 10            # on the step that succeeds
 cartesian:
-  ee_step: 0.2                  # m per step at |a| = 1 (the scale of the client-side tool moves)
+  ee_step: 0.2                  # m per step at |a| = 1 (radius, height), the client-side scale
+  ee_rot_step: 0.2              # rad per step at |a| = 1 (the turn), the client-side scale

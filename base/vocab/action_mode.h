@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 
 namespace armenv {
 
@@ -63,11 +64,7 @@ inline bool IsKnownActionMode(ActionMode mode) { return ActionModeName(mode) != 
 inline bool ParseActionMode(const char* name, ActionMode* mode) {
   for (int id = 1; id <= kMaxActionMode; ++id) {
     const char* n = ActionModeName(static_cast<ActionMode>(id));
-    if (!n) continue;
-    const char* a = n;
-    const char* b = name;
-    while (*a && *a == *b) ++a, ++b;
-    if (*a == 0 && *b == 0) {
+    if (n && std::strcmp(n, name) == 0) {
       *mode = static_cast<ActionMode>(id);
       return true;
     }

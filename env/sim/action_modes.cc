@@ -525,15 +525,6 @@ void ModeState::Resize(const mjModel* m, int nu) {
   free.assign(nu, 1);
   minv_jt.assign(6 * static_cast<size_t>(nv), 0.0);
   scratch.assign(8 * static_cast<size_t>(std::max(nv, 6)), 0.0);
-  goal_valid = false;
-}
-
-void StartGoalAtTool(const ModeInputs& in, ModeState* state) {
-  const double* tool = ToolPos(in);
-  mju_copy3(state->goal_pos, tool);
-  ToolQuat(in.d, in.physics->site_id, state->goal_quat);
-  state->goal_valid = true;
-  state->target_valid = false;
 }
 
 CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConfig& env,

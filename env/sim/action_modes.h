@@ -101,7 +101,6 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
 struct ModeState {
   double goal_pos[3] = {0, 0, 0};      // m, world frame
   double goal_quat[4] = {1, 0, 0, 0};  // world frame
-  bool goal_valid = false;             // false: the next Cartesian step starts from the tool
   // the IK modes' joint targets (nu): each step moves them by one damped least-squares step
   // toward the goal from where they are (not from the measured joints, so a PID's lag or sag
   // does not move the target), the tool's pose at the targets computed in `ik`
@@ -158,9 +157,6 @@ const std::vector<const ActionModeDef*>& ActionModeRegistry();
 const ActionModeDef* FindActionMode(ActionMode mode);
 // () => "position=1, torque=2, ..." (for the unknown-mode error)
 std::string KnownActionModes();
-
-// (inputs, data, state, pose: also the orientation) => the tool goal set to the tool's pose
-void StartGoalAtTool(const ModeInputs& in, ModeState* state);
 
 // (inputs, data after mj_step1 of a substep, state with the goal, pose?, q0 (nu) posture,
 // effort (nu)) => the operational-space efforts of this substep (before the effort clamp)

@@ -148,9 +148,9 @@ void Env::BeginEpisode(const ResetOptions* options) {
   std::fill(pid_error_.begin(), pid_error_.end(), 0.0);
   for (int k = 0; k < nu; ++k) q0_[k] = d->qpos[model_->joints()[k].qpos_adr];
   task.UpdateTarget(0.0, q0_.data(), target_.data());
-  last_position_ = true;           // PID states are fresh: no restart on the first step
-  mode_state_.goal_valid = false;  // a Cartesian goal starts at the tool
-  delay_primed_ = false;           // the delay line refills at the first step
+  last_position_ = true;             // PID states are fresh: no restart on the first step
+  mode_state_.target_valid = false;  // the IK targets start from the measured joints
+  delay_primed_ = false;             // the delay line refills at the first step
   if (rand_ && rand_->has_observation_noise())
     rand_->DrawObservationNoise(&rng_, obs_noise_.data());
   started_ = true;
@@ -254,7 +254,8 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
     kinematics_stale_ = false;
   }
   // a Cartesian goal starts at the tool after a reset or a joint-mode step
-  if (cartesian && (!last_cartesian_ || !mode_state_.goal_valid)) StartGoalAtTool(in, &mode_state_);
+  // the IK targets restart from the measured joints after a joint-mode step
+  if (cartesian && !last_cartesian_) mode_state_.target_valid = false;
   last_cartesian_ = cartesian;
   def.Command(in, action_.data(), &mode_state_, command_.data());
   const CommandKind kind = def.command();

@@ -26,8 +26,9 @@
 //     finite. A value outside them is clipped (the mode's policy, torque_policy or
 //     position_policy, is clip; StepResult::action_clipped says so) or rejected (reject; ee_pos
 //     always). Normalized modes map [-1, 1] linearly onto the torque or position bounds, after
-//     that clip or rejection; the Cartesian modes move a per-env tool goal that starts at the
-//     tool at every reset and at the first Cartesian step after a joint-mode step.
+//     that clip or rejection; the Cartesian modes' goal is the measured tool pose plus the
+//     move, and their IK targets restart from the measured joints at every reset and at the
+//     first Cartesian step after a joint-mode step.
 //   - Divergence: when MuJoCo's warning counters mjWARN_BADQPOS/BADQVEL/BADQACC (or BADCTRL, a ctrl
 //     beyond mjMAXVAL = 1e10 that MuJoCo zeroes) rise during a step
 //     (or qpos/qvel stop being finite), the step reports diverged = true, truncated = true, the
@@ -218,7 +219,6 @@ class Env {
   int delay_head_ = 0;                   // the oldest slot
   bool delay_primed_ = false;            // the line holds this episode's commands
   bool last_position_ = false;           // the last step applied a position command
-  CommandKind last_kind_ = CommandKind::kJointTarget;  // the kind the controller ran last
   bool started_ = false;
   // the last Step's final qpos has not been through mj_kinematics yet
   mutable bool kinematics_stale_ = false;

@@ -185,13 +185,11 @@ TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
         // radius, turn, height: 1 cm along the radial, tangential or vertical direction
         const double* base = arm->cartesian().base;
         const double x = goal[0] - base[0], y = goal[1] - base[1], r = std::hypot(x, y);
-        const double dir[3][3] = {{x / r, y / r, 0}, {-y / r, x / r, 0}, {0, 0, 1}};
         const double phi = std::atan2(y, x) + (axis == 1 ? 0.01 / r : 0.0);
         const double rr = r + (axis == 0 ? 0.01 : 0.0);
         goal[0] = base[0] + rr * std::cos(phi);
         goal[1] = base[1] + rr * std::sin(phi);
         goal[2] += axis == 2 ? 0.01 : 0.0;
-        (void)dir;
       } else {
         goal[axis] += 0.01;
       }

@@ -210,21 +210,35 @@ void SolveIk(const ModeInputs& in, int rows, const double* error, ModeState* s, 
   for (int r = 0; r < rows; ++r) e[r] = error[r];
   std::fill(s->free.begin(), s->free.end(), 1);
   std::fill(s->dq.begin(), s->dq.end(), 0.0);
+  // the posture term z: min |J dq - e|^2 + lambda^2 |dq - z|^2, z = ik_posture x (the middle of
+  // a limited joint's range - its target) x min(1, |e| / ee_step)^2, 0 for unlimited joints;
+  // solved as dq = z + J^T (J J^T + lambda^2)^-1 (e - J z), so z acts where J leaves dq free
+  // (the null space) and, damped, barely anywhere else. It scales with the move: a tool that
+  // holds still (or settles the last millimetres) keeps its joints, since the PIDs' unequal lags
+  // turn any null-space motion of the targets into a small motion of the tool.
+  const double size = std::min(1.0, mju_norm3(error) / in.cartesian->ee_step);
+  const double posture = in.cartesian->ik_posture * size * size;
   // each pass fixes at least one joint at its limit, so nu + 1 passes end it
   for (int pass = 0; pass <= nu; ++pass) {
     Mat6 a = Mat6::Identity(rows, rows) * lambda2;
+    Vec6 rhs = e;
     for (int k = 0; k < nu; ++k) {
       if (!s->free[k]) continue;
+      const ActuatedJoint& j = p.joints[k];
+      const double z =
+          j.limited ? posture * (0.5 * (j.range[0] + j.range[1]) - s->q_target[k]) : 0.0;
+      s->dq[k] = z;
       for (int r = 0; r < rows; ++r) {
+        rhs[r] -= s->jac[r * nu + k] * z;
         for (int c = 0; c < rows; ++c) a(r, c) += s->jac[r * nu + k] * s->jac[c * nu + k];
       }
     }
-    const Vec6 y = a.ldlt().solve(e);
+    const Vec6 y = a.ldlt().solve(rhs);
     for (int k = 0; k < nu; ++k) {
       if (!s->free[k]) continue;
       double v = 0;
       for (int r = 0; r < rows; ++r) v += s->jac[r * nu + k] * y[r];
-      s->dq[k] = v;
+      s->dq[k] += v;
     }
     // a joint the move would take out of its range stops at the limit; the others take the rest
     bool fixed = false;
@@ -546,6 +560,8 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
   }
   c.ik_damping = config.ik_damping;
   if (!(c.ik_damping > 0) || !std::isfinite(c.ik_damping)) bad("ik_damping must be > 0");
+  c.ik_posture = config.ik_posture;
+  if (!(c.ik_posture >= 0 && c.ik_posture <= 1)) bad("ik_posture must be in [0, 1]");
   c.max_lead = config.max_lead > 0 ? config.max_lead : 4 * c.ee_step;
   c.max_rot_lead = config.max_rot_lead > 0 ? config.max_rot_lead : 4 * c.ee_rot_step;
   if (!(config.max_lead >= 0) || !std::isfinite(config.max_lead)) bad("max_lead must be > 0");

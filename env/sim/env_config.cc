@@ -157,6 +157,7 @@ void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianC
     double* scalar = key == "ee_step"        ? &c->ee_step
                      : key == "ee_rot_step"  ? &c->ee_rot_step
                      : key == "ik_damping"   ? &c->ik_damping
+                     : key == "ik_posture"   ? &c->ik_posture
                      : key == "max_lead"     ? &c->max_lead
                      : key == "max_rot_lead" ? &c->max_rot_lead
                      : key == "osc_kp"       ? &c->osc_kp
@@ -169,11 +170,15 @@ void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianC
     if (scalar) {
       *scalar = YamlNumber(source, v, full);
       const bool damping = key == "osc_kd" || key == "osc_kd_rot" || key == "null_kd";
-      const bool zero_ok = damping || key == "null_kp" || key == "osc_kp_rot";
+      const bool zero_ok =
+          damping || key == "null_kp" || key == "osc_kp_rot" || key == "ik_posture";
       if (!std::isfinite(*scalar) || *scalar < 0 || (!zero_ok && *scalar == 0)) {
         YamlFail(
             source, v,
             full + " must be " + (zero_ok ? ">= 0" : "> 0") + ", got " + FormatDouble(*scalar));
+      }
+      if (key == "ik_posture" && *scalar > 1) {
+        YamlFail(source, v, full + " must be in [0, 1], got " + FormatDouble(*scalar));
       }
     } else if (key == "workspace") {
       if (!v.IsMap() || !v["low"] || !v["high"] || v.size() != 2) {
@@ -365,6 +370,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
         {"ee_step", &CartesianConfig::ee_step},
         {"ee_rot_step", &CartesianConfig::ee_rot_step},
         {"ik_damping", &CartesianConfig::ik_damping},
+        {"ik_posture", &CartesianConfig::ik_posture},
         {"max_lead", &CartesianConfig::max_lead},
         {"max_rot_lead", &CartesianConfig::max_rot_lead},
         {"osc_kp", &CartesianConfig::osc_kp},

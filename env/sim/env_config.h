@@ -22,6 +22,7 @@
 //     ee_step: 0.05            #   m per step at |a| = 1 (default 1.25/s x reach x period)
 //     ee_rot_step: 0.05        #   rad per step (default 2.5 rad/s x control_period)
 //     ik_damping: 0.05         #   damped least squares' lambda, m
+//     ik_posture: 0.1          #   null-space pull toward the middle of the joint ranges
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
 //     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
@@ -101,8 +102,11 @@ struct CartesianConfig {
   double ee_step = 0;
   double ee_rot_step = 0;    // rad per control step; 0 = 2.5 rad/s x control_period
   double ik_damping = 0.05;  // the damped least squares' lambda, m
-  double max_lead = 0;       // m the goal may be ahead of the tool; 0 = 4 x ee_step
-  double max_rot_lead = 0;   // rad; 0 = 4 x ee_rot_step
+  // the IK's posture term: each step draws the targets by this fraction of their distance to
+  // the middle of each limited joint's range, in the Jacobian's null space (0 = off)
+  double ik_posture = 0.1;
+  double max_lead = 0;      // m the goal may be ahead of the tool; 0 = 4 x ee_step
+  double max_rot_lead = 0;  // rad; 0 = 4 x ee_rot_step
   // m, world frame: ee_pos's box and the goal's bounds; empty = +-the reach radius
   std::vector<double> workspace_low, workspace_high;  // (3) each
   // operational-space gains, 1/s^2 and 1/s (accelerations: the mass matrix scales them);

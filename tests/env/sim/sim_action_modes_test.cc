@@ -230,6 +230,131 @@ TEST(SimActionModes, AnAbsoluteGoalInTheBoxIsReached) {
   EXPECT_LT(d, kSettle);
 }
 
+// (env) => whether any contact involves body `body` (by name)
+bool InContact(const Env& env, const char* body) {
+  const mjModel* m = env.model().mj();
+  const int b = mj_name2id(m, mjOBJ_BODY, body);
+  for (int c = 0; c < env.data()->ncon; ++c) {
+    const mjContact& con = env.data()->contact[c];
+    if (m->geom_bodyid[con.geom1] == b || m->geom_bodyid[con.geom2] == b) return true;
+  }
+  return false;
+}
+
+TEST(SimActionModes, TheIkPostureKeepsTheUpperArmOffTheBase) {
+  // the reach task as served with no YAML, from qpos0 (the upper arm level, just above the
+  // base's box) toward a point lower and to the side. Without the posture term the straight
+  // line's IK lowers the shoulder onto the base's top; the contact's friction then holds the
+  // base joint (its PID's effort stays under the friction torque) and the tool stalls about
+  // 1.7 m away: the scripted reach's failures at ik_posture 0 (0.64 success, docs/action_modes.md).
+  // With the term the elbow takes the descent and the shoulder stays up.
+  const double target[3] = {1.8, -1.7, 1.87};
+  constexpr double kReached = 0.05;  // m, the recommended success threshold
+  constexpr int kSteps = 150;
+  double final_distance[2] = {0, 0};
+  int contact_steps[2] = {0, 0};
+  for (int with_posture = 0; with_posture < 2; ++with_posture) {
+    EnvConfig c = RecommendedConfig(TaskKind::kReach);
+    if (!with_posture) c.cartesian.ik_posture = 0;
+    const auto arm = ArmModel::Load(kPaperArm, "", c);
+    const CartesianConstants& k = arm->cartesian();
+    Env env(arm);
+    ResetOptions o;
+    o.target.assign(target, target + 3);
+    env.Reset(1, o);
+    for (int s = 0; s < kSteps; ++s) {
+      const double* tool = Tool(env);
+      std::vector<double> a(3);
+      for (int i = 0; i < 3; ++i) a[i] = std::clamp((target[i] - tool[i]) / k.ee_step, -1., 1.);
+      env.Step(ActionMode::kEeDeltaPos, a);
+      contact_steps[with_posture] += InContact(env, "link_02") ? 1 : 0;
+      if (Distance(Tool(env), target) < kReached) break;
+    }
+    final_distance[with_posture] = Distance(Tool(env), target);
+    std::printf("ik_posture %s: %.3f m from the target, %d steps with link_02 in contact\n",
+                with_posture ? "default" : "0", final_distance[with_posture],
+                contact_steps[with_posture]);
+  }
+  EXPECT_LT(final_distance[1], kReached);
+  EXPECT_EQ(contact_steps[1], 0);
+  // the failure the term removes, so this test shows why it exists
+  EXPECT_GT(final_distance[0], 1.0);
+  EXPECT_GT(contact_steps[0], 0);
+}
+
+// (env, targets out) => the tool where the env's joint targets (qpos + pid_error) would put it
+std::vector<double> ToolAtTargets(const Env& env, std::vector<double>* targets) {
+  const ArmModel& arm = env.model();
+  const std::vector<double> obs = env.Observe();
+  const int nu = arm.nu();
+  // the observation's layout: qpos (nu), qvel (nu), effort (nu), pid_error (nu), ...
+  targets->assign(nu, 0.0);
+  mjData* d = mj_makeData(arm.mj());
+  mju_copy(d->qpos, env.data()->qpos, arm.nq());
+  for (int k = 0; k < nu; ++k) {
+    (*targets)[k] = obs[k] + obs[3 * nu + k];
+    d->qpos[arm.joints()[k].qpos_adr] = (*targets)[k];
+  }
+  mj_kinematics(arm.mj(), d);
+  std::vector<double> tool(d->site_xpos + 3 * arm.site_id(), d->site_xpos + 3 * arm.site_id() + 3);
+  mj_deleteData(d);
+  return tool;
+}
+
+TEST(SimActionModes, TheIkPostureMovesTheTargetsInTheNullSpaceOnly) {
+  // one move from the same settled pose with the posture term off and at its default: the
+  // targets put the tool at the same place (to the damping's leak and second order), while the
+  // limited joints' targets end nearer the middles of their ranges with the term.
+  // The move is (ee_step, 0, -ee_step), 0.27 m; the term may shift the targets' tool by 1 % of
+  // it (measured 0.8 %: 2.1 mm)
+  constexpr double kLeakFraction = 0.01;
+  double move = 0;
+  std::vector<double> tool[2], q[2];
+  double off_middle[2] = {0, 0};  // |q - middle| over the limited joints, rad
+  for (int on = 0; on < 2; ++on) {
+    EnvConfig c = RecommendedConfig(TaskKind::kReach);
+    if (!on) c.cartesian.ik_posture = 0;
+    const auto arm = ArmModel::Load(kPaperArm, "", c);
+    move = std::sqrt(2.0) * arm->cartesian().ee_step;
+    Env env(arm);
+    ResetOptions o;
+    o.qpos = kBentPose;
+    env.Reset(2, o);
+    for (int s = 0; s < 25; ++s) env.Step(ActionMode::kEeDeltaPos, std::vector<double>(3, 0.0));
+    env.Step(ActionMode::kEeDeltaPos, {1.0, 0.0, -1.0});
+    tool[on] = ToolAtTargets(env, &q[on]);
+    for (int k = 0; k < arm->nu(); ++k) {
+      const ActuatedJoint& j = arm->joints()[k];
+      if (!j.limited) continue;
+      const double e = q[on][k] - 0.5 * (j.range[0] + j.range[1]);
+      off_middle[on] += e * e;
+    }
+    off_middle[on] = std::sqrt(off_middle[on]);
+  }
+  const double d = Distance(tool[0].data(), tool[1].data());
+  std::printf(
+      "posture: the targets' tool %.3f mm apart; off the middles %.4f rad (off), %.4f "
+      "(on)\n",
+      1e3 * d, off_middle[0], off_middle[1]);
+  EXPECT_LT(d, kLeakFraction * move);
+  EXPECT_LT(off_middle[1], off_middle[0] - 0.01);
+}
+
+TEST(SimActionModes, ABadPostureGainNamesTheKeyAndLine) {
+  for (const char* value : {"1.5", "-0.1", ".nan"}) {
+    const std::string text =
+        std::string("control_period: 0.04\ncartesian:\n  ik_posture: ") + value + "\n";
+    try {
+      (void)ParseEnvConfigYaml(text, "c.yaml");
+      ADD_FAILURE() << value << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("c.yaml:3"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cartesian.ik_posture"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(ParseEnvConfigYaml("cartesian: {ik_posture: 0}\n", "c.yaml").cartesian.ik_posture, 0);
+}
+
 TEST(SimActionModes, JointLimitsHoldAndTheOthersTakeTheMove) {
   // the test arm with its YAML gains: push the goal far out for 400 steps; every joint stays
   // inside its range (with MuJoCo's soft-limit slack), everything finite

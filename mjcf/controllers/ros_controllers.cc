@@ -102,6 +102,63 @@ PidGains ReadPid(const std::string& source, const std::string& controller, const
   return g;
 }
 
+// (gripper action controller's name, its map) => its config (ROS 1 gripper_action_controller
+// with the effort interface: gains under gains/JOINT, the PID's effort clamped to max_effort)
+JointPositionControllerConfig ReadGripper(const std::string& source, const std::string& name,
+                                          const YAML::Node& key, const YAML::Node& body,
+                                          ControllersConfig* config) {
+  JointPositionControllerConfig c;
+  c.name = name;
+  c.line = key.Mark().line + 1;
+  c.gripper = true;
+  if (!body["joint"]) Fail(source, key, name + ": missing 'joint'");
+  c.joint = ReadString(source, body["joint"], name + ": joint");
+  const YAML::Node gains = body["gains"];
+  if (!gains || !gains.IsMap() || !gains[c.joint]) {
+    Fail(source, gains ? gains : key,
+         name + ": missing gains ('gains: {" + c.joint + ": {p: ..., i: ..., d: ...}}')");
+  }
+  for (auto it = gains.begin(); it != gains.end(); ++it) {
+    if (it->first.Scalar() != c.joint) {
+      Fail(source, it->first,
+           name + ": gains for joint '" + it->first.Scalar() +
+               "', but the controller's joint is '" + c.joint + "'");
+    }
+  }
+  c.pid = ReadPid(source, name, gains[c.joint], &config->warnings);
+  // parameters: max_effort required (ROS's 0 would mean no limit), the others ROS's defaults
+  if (!body["max_effort"]) Fail(source, key, name + ": missing 'max_effort' (N, > 0)");
+  for (auto it = body.begin(); it != body.end(); ++it) {
+    const std::string k = it->first.Scalar();
+    const std::string what = name + ": " + k;
+    double* target = k == "max_effort"                 ? &c.max_effort
+                     : k == "goal_tolerance"           ? &c.goal_tolerance
+                     : k == "stall_velocity_threshold" ? &c.stall_velocity_threshold
+                     : k == "stall_timeout"            ? &c.stall_timeout
+                                                       : nullptr;
+    if (target) {
+      *target = ReadNumber(source, it->second, what);
+      if (!(*target > 0)) Fail(source, it->second, what + " must be > 0");
+    } else if (k == "action_monitor_rate") {
+      if (!(ReadNumber(source, it->second, what) > 0)) {
+        Fail(source, it->second, what + " must be > 0");
+      }
+    } else if (k != "type" && k != "joint" && k != "gains") {
+      config->warnings.push_back(Where(source, it->first.Mark()) + name + ": unknown key '" + k +
+                                 "' ignored (known: joint, gains, max_effort, goal_tolerance, " +
+                                 "stall_velocity_threshold, stall_timeout, action_monitor_rate)");
+    }
+  }
+  for (const auto& other : config->position_controllers) {
+    if (other.joint == c.joint) {
+      Fail(source, key,
+           name + ": joint '" + c.joint + "' is already driven by '" + other.name + "' (line " +
+               std::to_string(other.line) + ")");
+    }
+  }
+  return c;
+}
+
 // (controller name, its map) => appended to config
 void ReadController(const std::string& source, const std::string& name, const YAML::Node& key,
                     const YAML::Node& body, ControllersConfig* config) {
@@ -132,10 +189,13 @@ void ReadController(const std::string& source, const std::string& name, const YA
       }
     }
     config->position_controllers.push_back(c);
+  } else if (type == kGripperActionControllerType) {
+    config->position_controllers.push_back(ReadGripper(source, name, key, body, config));
   } else {
     Fail(source, body["type"],
-         name + ": unknown controller type '" + type + "' (supported: " +
-             kJointStateControllerType + ", " + kJointPositionControllerType + ")");
+         name + ": unknown controller type '" + type +
+             "' (supported: " + kJointStateControllerType + ", " + kJointPositionControllerType +
+             ", " + kGripperActionControllerType + ")");
   }
 }
 
@@ -247,10 +307,19 @@ std::string WriteControllersYaml(const ControllersConfig& config, const std::str
   for (const auto& c : config.position_controllers) {
     const PidGains& g = c.pid;
     out += YamlName(c.name) + ":\n";
-    out += std::string("  type: ") + kJointPositionControllerType + "\n";
+    out += std::string("  type: ") +
+           (c.gripper ? kGripperActionControllerType : kJointPositionControllerType) + "\n";
     out += "  joint: " + YamlName(c.joint) + "\n";
-    out += "  pid: {p: " + FormatDouble(g.p) + ", i: " + FormatDouble(g.i) +
-           ", d: " + FormatDouble(g.d);
+    if (c.gripper) {
+      out += "  max_effort: " + FormatDouble(c.max_effort) + "\n";
+      out += "  goal_tolerance: " + FormatDouble(c.goal_tolerance) + "\n";
+      out += "  stall_velocity_threshold: " + FormatDouble(c.stall_velocity_threshold) + "\n";
+      out += "  stall_timeout: " + FormatDouble(c.stall_timeout) + "\n";
+      out += "  gains:\n    " + YamlName(c.joint) + ":";
+    } else {
+      out += "  pid:";
+    }
+    out += " {p: " + FormatDouble(g.p) + ", i: " + FormatDouble(g.i) + ", d: " + FormatDouble(g.d);
     if (-g.i_clamp_min == g.i_clamp_max) {
       out += ", i_clamp: " + FormatDouble(g.i_clamp_max);
     } else {

@@ -4,6 +4,16 @@
 //   joint_state_controller/JointStateController     publish_rate (Hz, required, > 0)
 //   effort_controllers/JointPositionController      joint (required), pid: {p (required), i, d,
 //                                                   i_clamp, i_clamp_min, i_clamp_max, antiwindup}
+//   effort_controllers/GripperActionController      joint (required), gains: {JOINT: {the pid
+//                                                   keys above}} (required), max_effort (N, > 0,
+//                                                   required here: ROS's default 0 means
+//                                                   "unlimited"), goal_tolerance (m, default
+//                                                   0.01), stall_velocity_threshold (m/s, 0.001),
+//                                                   stall_timeout (s, 1), action_monitor_rate (Hz)
+// A gripper action controller is a position PID on its one joint whose effort is clamped to
+// max_effort (ROS 1 gripper_action_controller's effort adapter); armenv simulates it as a
+// position controller (it is listed among position_controllers, with `gripper` set) and the
+// converter takes max_effort as the finger actuator's effort limit when it is the lower.
 //
 // Gains follow control_toolbox::Pid::init (ROS 1): `p` is required, `i` and `d` default to 0,
 // `i_clamp` defaults to 0 and sets [i_clamp_min, i_clamp_max] = [-|i_clamp|, |i_clamp|];
@@ -29,6 +39,7 @@ class ControllersError : public std::runtime_error {
 
 inline constexpr char kJointStateControllerType[] = "joint_state_controller/JointStateController";
 inline constexpr char kJointPositionControllerType[] = "effort_controllers/JointPositionController";
+inline constexpr char kGripperActionControllerType[] = "effort_controllers/GripperActionController";
 
 // PID gains of one joint, with control_toolbox's meaning. Units for a hinge joint: p in N·m/rad,
 // i in N·m/(rad·s), d in N·m·s/rad, clamps in N·m (they bound the integral term, not the error).
@@ -54,12 +65,20 @@ struct JointPositionControllerConfig {
   std::string joint;  // joint name in the URDF/MJCF
   PidGains pid;
   int line = 0;  // 1-based line of the key in the source, 0 when built in code
+  // an effort_controllers/GripperActionController (ROS 1 gripper_action_controller), whose
+  // parameters follow; `pid` is its gains/JOINT entry
+  bool gripper = false;
+  double max_effort = 0;                    // N (or N·m), > 0: the PID's output is clamped to it
+  double goal_tolerance = 0.01;             // m: a goal within it has been reached
+  double stall_velocity_threshold = 0.001;  // m/s: slower than this counts as stalled
+  double stall_timeout = 1.0;               // s: stalled this long (on an object) ends the goal
 };
 
 struct ControllersConfig {
   std::string source;  // file name used in messages
   std::vector<JointStateControllerConfig> joint_state_controllers;
-  std::vector<JointPositionControllerConfig> position_controllers;  // in file order
+  // in file order, gripper action controllers among them
+  std::vector<JointPositionControllerConfig> position_controllers;
   // non-fatal findings ("SOURCE:LINE: ..."), e.g. a non-zero `i` without an integral clamp
   std::vector<std::string> warnings;
 

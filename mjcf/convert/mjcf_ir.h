@@ -105,6 +105,10 @@ struct JointEquality {
   std::string joint2;
   double offset = 0;
   double multiplier = 1;
+  double timeconst = 0;  // solref's time constant, s (damping ratio 1); 0 = MuJoCo's default
+  // solimp's impedance at zero and at `width` of violation (its width 0.001 m, MuJoCo's
+  // default); 0 = MuJoCo's default (0.9, 0.95)
+  double impedance0 = 0, impedance_width = 0;
 };
 
 enum class SensorKind { kJointPos, kJointVel, kActuatorFrc };

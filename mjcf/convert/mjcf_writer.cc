@@ -248,6 +248,14 @@ std::string WriteMjcf(const MjcfModel& model) {
       e->SetAttribute("joint2", q.joint2.c_str());
       const double poly[5] = {q.offset, q.multiplier, 0, 0, 0};
       e->SetAttribute("polycoef", FormatDoubles(poly, 5).c_str());
+      if (q.timeconst > 0) {
+        const double solref[2] = {q.timeconst, 1};
+        e->SetAttribute("solref", FormatDoubles(solref, 2).c_str());
+      }
+      if (q.impedance0 > 0) {
+        const double solimp[3] = {q.impedance0, q.impedance_width, 0.001};
+        e->SetAttribute("solimp", FormatDoubles(solimp, 3).c_str());
+      }
     }
   }
 

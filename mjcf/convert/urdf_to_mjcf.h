@@ -64,6 +64,12 @@ struct ConvertOptions {
   bool floating_base = false;              // a free joint on the root link
   std::string name_prefix;                 // prepended to every MJCF name
   bool exclude_adjacent_contacts = false;  // <exclude> for each parent/child body pair
+  // time constant of the mimic joints' equality constraints (MJCF solref, damping ratio 1), s;
+  // 0 = twice sim.timestep, the stiffest MuJoCo's refsafe allows, with a harder solimp (0.98,
+  // 0.99): a gripper's mimic finger then lags its driven finger by at most 3e-5 m under the full
+  // grip force, against 2 mm with MuJoCo's defaults (the shipped gripper models,
+  // gripper_mjcf_test); < 0 = MuJoCo's defaults (no solref or solimp written)
+  double mimic_timeconst = 0;
   // ros_control gains, recorded as custom numerics `armenv_pid_JOINT` (p i d i_clamp_min
   // i_clamp_max antiwindup) and `armenv_publish_rate`; every controller's joint must be an
   // actuated joint of the URDF

@@ -5,6 +5,14 @@
 
 namespace armenv::convert::builder {
 
+namespace {
+// the mimic equalities' impedance (MJCF solimp d0, dwidth): harder than MuJoCo's (0.9, 0.95),
+// so the steady violation under a force, (1 - d)/d of the unconstrained acceleration times the
+// time constant squared, is about a fifth of the default's
+constexpr double kMimicImpedance0 = 0.98;
+constexpr double kMimicImpedanceWidth = 0.99;
+}  // namespace
+
 void Builder::AddActuatorsAndSensors() {
   // MJCF joints by name, found once (the last of a name wins, as a scan would)
   std::map<std::string, const Joint*> by_name;
@@ -25,7 +33,14 @@ void Builder::AddActuatorsAndSensors() {
       Actuator a;
       a.name = mjcf_joint;
       a.joint = mjcf_joint;
-      const double effort = joint->effort;
+      // a gripper action controller's max_effort limits its joint's effort when it is lower
+      double effort = joint->effort;
+      if (options_.controllers) {
+        const JointPositionControllerConfig* pc = options_.controllers->FindJoint(j->name);
+        if (pc && pc->gripper && (!(effort > 0) || pc->max_effort < effort)) {
+          effort = pc->max_effort;
+        }
+      }
       if (options_.actuators == ActuatorPolicy::kMotor) {
         a.kind = ActuatorKind::kMotor;
         if (effort > 0) {
@@ -68,6 +83,12 @@ void Builder::AddEqualities() {
     q.joint2 = Name(j->mimic->joint_name);
     q.offset = j->mimic->offset;
     q.multiplier = j->mimic->multiplier;
+    q.timeconst = options_.mimic_timeconst == 0 ? 2 * out_.options.timestep
+                                                : std::max(0.0, options_.mimic_timeconst);
+    if (options_.mimic_timeconst >= 0) {
+      q.impedance0 = kMimicImpedance0;
+      q.impedance_width = kMimicImpedanceWidth;
+    }
     out_.equalities.push_back(q);
   }
 }

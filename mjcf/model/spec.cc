@@ -420,9 +420,95 @@ LinkSpec ParseLink(const Reader& r, const YAML::Node& node, const std::string& f
   return l;
 }
 
+// (a box's `{size: [x, y, z]}`) => its edges, each > 0
+Eigen::Vector3d ParseBoxSize(const Reader& r, const YAML::Node& node, const std::string& field) {
+  r.CheckKeys(node, field, {"size"});
+  const YAML::Node size = r.Require(node, "size", field);
+  const Eigen::Vector3d v = r.Vector3(size, field + ".size");
+  for (int i = 0; i < 3; ++i) {
+    if (!(v(i) > 0)) {
+      r.Fail(size[i], field + ".size[" + std::to_string(i) + "]",
+             "must be > 0, got " + FormatDouble(v(i)));
+    }
+  }
+  return v;
+}
+
+// (end_effector map, names already taken by links, joints and the tool) => the gripper
+GripperSpec ParseGripper(const Reader& r, const YAML::Node& node, const std::string& field,
+                         const std::set<std::string>& names) {
+  r.CheckKeys(node, field,
+              {"type", "name", "stroke", "closed_gap", "finger", "pad", "density", "limits",
+               "dynamics", "color"});
+  GripperSpec g;
+  g.line = node.Mark().line + 1;
+  const YAML::Node type = r.Require(node, "type", field);
+  if (const std::string t = r.String(type, field + ".type"); t != "parallel_jaw") {
+    r.Fail(type, field + ".type", "unknown end effector type '" + t + "' (expected parallel_jaw)");
+  }
+  if (node["name"].IsDefined()) g.name = r.String(node["name"], field + ".name");
+  const YAML::Node stroke = r.Require(node, "stroke", field);
+  g.stroke = r.Positive(stroke, field + ".stroke");
+  if (node["closed_gap"].IsDefined()) {
+    g.closed_gap = r.NonNegative(node["closed_gap"], field + ".closed_gap");
+  }
+  g.finger = ParseBoxSize(r, r.Require(node, "finger", field), field + ".finger");
+  const YAML::Node pad = r.Require(node, "pad", field);
+  g.pad = ParseBoxSize(r, pad, field + ".pad");
+  g.density = r.Positive(r.Require(node, "density", field), field + ".density");
+
+  // limits of the finger joints: effort is the grip force limit
+  const std::string f_lim = field + ".limits";
+  const YAML::Node lim = r.Require(node, "limits", field);
+  r.CheckKeys(lim, f_lim, {"velocity", "effort"});
+  g.velocity = r.Positive(r.Require(lim, "velocity", f_lim), f_lim + ".velocity");
+  g.effort = r.Positive(r.Require(lim, "effort", f_lim), f_lim + ".effort");
+  if (YAML::Node dyn = node["dynamics"]; dyn.IsDefined()) {
+    r.CheckKeys(dyn, field + ".dynamics", {"damping"});
+    if (dyn["damping"].IsDefined()) {
+      g.damping = r.NonNegative(dyn["damping"], field + ".dynamics.damping");
+    }
+  }
+  if (YAML::Node c = node["color"]; c.IsDefined()) {
+    auto v = r.Numbers(c, field + ".color", 4);
+    for (int i = 0; i < 4; ++i) {
+      if (v[i] < 0 || v[i] > 1) {
+        r.Fail(c[i], field + ".color[" + std::to_string(i) + "]",
+               "colour components are in [0, 1], got " + FormatDouble(v[i]));
+      }
+    }
+    g.rgba = Eigen::Vector4d(v[0], v[1], v[2], v[3]);
+  }
+
+  // geometry that cannot be built: a pad off its finger, a jaw wider than the gap it opens to
+  const char* axes = "xyz";
+  for (int i : {0, 2}) {
+    if (g.pad(i) > g.finger(i)) {
+      r.Fail(pad, field + ".pad.size[" + std::to_string(i) + "]",
+             std::string("the pad is larger than its finger along ") + axes[i] + " (" +
+                 FormatDouble(g.pad(i)) + " > " + FormatDouble(g.finger(i)) + " m)");
+    }
+  }
+  if (g.closed_gap >= g.stroke) {
+    r.Fail(node["closed_gap"], field + ".closed_gap",
+           "the closed gripper (gap " + FormatDouble(g.closed_gap) +
+               " m between the pads) is as wide as or wider than its stroke " +
+               FormatDouble(g.stroke) + " m: the fingers would not move");
+  }
+
+  // its link and joint names must be new
+  for (const std::string& n : {g.left_joint(), g.right_joint(), g.left_link(), g.right_link()}) {
+    if (names.count(n)) {
+      r.Fail(node["name"].IsDefined() ? node["name"] : node, field + ".name",
+             "the gripper's link or joint name '" + n + "' is already taken");
+    }
+  }
+  return g;
+}
+
 RobotSpec ParseRoot(const Reader& r, const YAML::Node& root) {
   if (!root.IsDefined() || root.IsNull()) r.Fail(root, "", "the spec is empty");
-  r.CheckKeys(root, "", {"name", "joints", "links", "tool", "gravity"});
+  r.CheckKeys(root, "", {"name", "joints", "links", "tool", "gravity", "end_effector"});
   RobotSpec spec;
   spec.file = r.file();
   spec.name = r.String(r.Require(root, "name", ""), "name");
@@ -496,6 +582,15 @@ RobotSpec ParseRoot(const Reader& r, const YAML::Node& root) {
     }
     if (t["xyz"].IsDefined()) tool.xyz = r.Vector3(t["xyz"], "tool.xyz");
     spec.tool = tool;
+    names.insert(tool.name);
+  }
+
+  // the end effector, mounted on the tool point
+  if (YAML::Node ee = root["end_effector"]; ee.IsDefined()) {
+    if (!spec.tool) {
+      r.Fail(ee, "end_effector", "an end effector mounts on the tool point: give 'tool' too");
+    }
+    spec.gripper = ParseGripper(r, ee, "end_effector", names);
   }
   return spec;
 }
@@ -534,6 +629,33 @@ MassProperties LinkMassProperties(const LinkSpec& link) {
   MassProperties total;
   for (const auto& s : link.shapes) total = Combine(total, ShapeMassProperties(s));
   return total;
+}
+
+LinkSpec GripperFingerLink(const RobotSpec& spec, bool left) {
+  const GripperSpec& g = *spec.gripper;
+  const double side = left ? 1 : -1;
+  LinkSpec link;
+  link.name = left ? g.left_link() : g.right_link();
+  link.rgba = g.rgba;
+  link.line = g.line;
+  // the finger outside its pad, from the tool point out along the approach
+  ShapeSpec finger;
+  finger.kind = ShapeKind::kBox;
+  finger.size = g.finger;
+  finger.density = g.density;
+  const double face = g.closed_gap / 2;  // the pad's inner face at q = 0
+  finger.xyz = Eigen::Vector3d(0, side * (face + g.pad.y() + g.finger.y() / 2), g.finger.z() / 2);
+  // the pad on the finger's inner face, at its tip
+  ShapeSpec pad = finger;
+  pad.size = g.pad;
+  pad.xyz = Eigen::Vector3d(0, side * (face + g.pad.y() / 2), g.finger.z() - g.pad.z() / 2);
+  for (ShapeSpec* s : {&finger, &pad}) {
+    s->line = g.line;
+    s->pose = Eigen::Isometry3d::Identity();
+    s->pose.translation() = s->xyz;
+    link.shapes.push_back(*s);
+  }
+  return link;
 }
 
 kinematics::DhChain ChainFromSpec(const RobotSpec& spec) {

@@ -107,12 +107,44 @@ struct ToolSpec {
   int line = 0;
 };
 
+// a parallel-jaw gripper on the tool point (README "Robot spec format", end_effector). In the
+// tool link's DH frame at the tool point, +z is the approach direction and the fingers open along
+// ±y: finger joint q ∈ [0, travel()] moves each finger q away from its closed place, so the gap
+// between the pads is closed_gap + 2q (closed_gap 0: the closed pads touch). The left finger's
+// joint is actuated, the right finger's is a URDF <mimic> of it (multiplier 1, offset 0). The tool
+// frame moves to the grip point, between the pads' centres.
+struct GripperSpec {
+  std::string name = "gripper";  // prefix of its links and joints
+  double stroke = 0;             // widest gap between the pads, m (> closed_gap)
+  double closed_gap = 0;         // gap between the pads when closed, m (>= 0)
+  // boxes, edges in m along x (across the jaw), y (the opening axis), z (the approach)
+  Eigen::Vector3d finger = Eigen::Vector3d::Zero();  // from the tool point out along +z
+  Eigen::Vector3d pad = Eigen::Vector3d::Zero();     // on the finger's inner face, at its tip
+  double density = 0;                                // fingers and pads, kg/m³ (> 0)
+  double velocity = 0;                               // finger speed limit, m/s (> 0)
+  double effort = 0;                                 // grip force limit per finger, N (> 0)
+  double damping = 0;                                // finger joints, N·s/m (>= 0)
+  Eigen::Vector4d rgba = Eigen::Vector4d(0.2, 0.2, 0.22, 1.0);
+  int line = 0;
+
+  std::string left_joint() const { return name + "_left_finger_joint"; }    // actuated
+  std::string right_joint() const { return name + "_right_finger_joint"; }  // the mimic
+  std::string left_link() const { return name + "_left_finger"; }
+  std::string right_link() const { return name + "_right_finger"; }
+  // each finger's travel from closed to open, m: the finger joints' upper limit (lower 0)
+  double travel() const { return (stroke - closed_gap) / 2; }
+  // (gripper) => the grip point's depth along the approach from the tool point, m: the pads'
+  // centre
+  double grip_depth() const { return finger.z() - pad.z() / 2; }
+};
+
 struct RobotSpec {
   std::string name;
   std::string file;               // where it was loaded from ("" for text)
   std::vector<JointSpec> joints;  // n joints; joint i connects links[i] -> links[i+1]
   std::vector<LinkSpec> links;    // n + 1 links, links[0] is the base
   std::optional<ToolSpec> tool;
+  std::optional<GripperSpec> gripper;  // `end_effector:`; needs the tool point it mounts on
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);  // m/s², in the base frame
 };
 
@@ -127,6 +159,11 @@ MassProperties ShapeMassProperties(const ShapeSpec& shape);
 
 // (link) => mass properties of the whole link in its DH frame (all shapes combined).
 MassProperties LinkMassProperties(const LinkSpec& link);
+
+// (spec with a gripper, left or right finger) => the finger's link: its finger and pad boxes
+// (density of the gripper) placed in the finger joint's frame (the tool point at q = 0, DH axes
+// of the tool link), named left_link()/right_link()
+LinkSpec GripperFingerLink(const RobotSpec& spec, bool left);
 
 // (spec) => its DH chain for base/kinematics (prismatic joints add q to d)
 kinematics::DhChain ChainFromSpec(const RobotSpec& spec);

@@ -67,9 +67,8 @@ void PushGeometry(tinyxml2::XMLPrinter* p, const ShapeSpec& s) {
   p->CloseElement();
 }
 
-void PushLink(tinyxml2::XMLPrinter* p, const RobotSpec& spec, int index) {
-  const LinkSpec& link = spec.links[index];
-  const Eigen::Isometry3d dh_in_urdf = DhFrameInUrdfLink(spec, index);
+// (link, pose of the frame its shapes are placed in, in its URDF frame) => <link>
+void PushLink(tinyxml2::XMLPrinter* p, const LinkSpec& link, const Eigen::Isometry3d& dh_in_urdf) {
   p->OpenElement("link");
   p->PushAttribute("name", link.name.c_str());
 
@@ -153,7 +152,61 @@ void PushJoint(tinyxml2::XMLPrinter* p, const RobotSpec& spec, int j) {
   p->CloseElement();  // joint
 }
 
+// the gripper: two prismatic fingers on the tool link at the tool point, the right a mimic
+void PushGripper(tinyxml2::XMLPrinter* p, const RobotSpec& spec) {
+  const GripperSpec& g = *spec.gripper;
+  const std::string& parent = spec.links[spec.tool->link_index].name;
+  for (bool left : {true, false}) {
+    p->OpenElement("joint");
+    p->PushAttribute("name", (left ? g.left_joint() : g.right_joint()).c_str());
+    p->PushAttribute("type", "prismatic");
+    PushOrigin(p, UrdfGripperOrigin(spec));
+    p->OpenElement("parent");
+    p->PushAttribute("link", parent.c_str());
+    p->CloseElement();
+    p->OpenElement("child");
+    p->PushAttribute("link", (left ? g.left_link() : g.right_link()).c_str());
+    p->CloseElement();
+    p->OpenElement("axis");
+    p->PushAttribute("xyz", left ? "0 1 0" : "0 -1 0");
+    p->CloseElement();
+    p->OpenElement("limit");
+    p->PushAttribute("lower", "0");
+    p->PushAttribute("upper", FormatDouble(g.travel()).c_str());
+    p->PushAttribute("effort", FormatDouble(g.effort).c_str());
+    p->PushAttribute("velocity", FormatDouble(g.velocity).c_str());
+    p->CloseElement();
+    p->OpenElement("dynamics");
+    p->PushAttribute("damping", FormatDouble(g.damping).c_str());
+    p->PushAttribute("friction", "0");
+    p->CloseElement();
+    if (!left) {
+      p->OpenElement("mimic");
+      p->PushAttribute("joint", g.left_joint().c_str());
+      p->PushAttribute("multiplier", "1");
+      p->PushAttribute("offset", "0");
+      p->CloseElement();
+    }
+    p->CloseElement();  // joint
+    PushLink(p, GripperFingerLink(spec, left), Eigen::Isometry3d::Identity());
+  }
+}
+
 }  // namespace
+
+Eigen::Isometry3d UrdfGripperOrigin(const RobotSpec& spec) {
+  Eigen::Isometry3d at = DhFrameInUrdfLink(spec, spec.tool->link_index);
+  at.translation() = at * spec.tool->xyz;
+  return at;
+}
+
+Eigen::Isometry3d UrdfToolOrigin(const RobotSpec& spec) {
+  Eigen::Isometry3d at = DhFrameInUrdfLink(spec, spec.tool->link_index);
+  Eigen::Vector3d xyz = spec.tool->xyz;
+  if (spec.gripper) xyz.z() += spec.gripper->grip_depth();
+  at.translation() = at * xyz;
+  return at;
+}
 
 Eigen::Isometry3d DhFrameInUrdfLink(const RobotSpec& spec, int link) {
   Eigen::Isometry3d s = Eigen::Isometry3d::Identity();
@@ -181,11 +234,12 @@ std::string SpecToUrdf(const RobotSpec& spec, const UrdfOptions& options) {
   p.PushAttribute("name", spec.name.c_str());
 
   // links and joints in chain order: base, joint 1, link 1, ...
-  PushLink(&p, spec, 0);
+  PushLink(&p, spec.links[0], DhFrameInUrdfLink(spec, 0));
   for (size_t j = 0; j < spec.joints.size(); ++j) {
     PushJoint(&p, spec, static_cast<int>(j));
-    PushLink(&p, spec, static_cast<int>(j + 1));
+    PushLink(&p, spec.links[j + 1], DhFrameInUrdfLink(spec, static_cast<int>(j + 1)));
   }
+  if (spec.gripper) PushGripper(&p, spec);
 
   // the tool point: a massless frame on its link, fixed
   if (spec.tool) {
@@ -194,9 +248,7 @@ std::string SpecToUrdf(const RobotSpec& spec, const UrdfOptions& options) {
     p.OpenElement("joint");
     p.PushAttribute("name", (parent + "_" + tool.name).c_str());
     p.PushAttribute("type", "fixed");
-    Eigen::Isometry3d at = DhFrameInUrdfLink(spec, tool.link_index);
-    at.translation() = at * tool.xyz;
-    PushOrigin(&p, at);
+    PushOrigin(&p, UrdfToolOrigin(spec));
     p.OpenElement("parent");
     p.PushAttribute("link", parent.c_str());
     p.CloseElement();

@@ -5,7 +5,10 @@
 // URDF frame is DH frame 0. Joint i's <origin> is therefore S_(i-1) · Rz(θoffset_i) · Tz(d_i) with
 // <axis xyz="0 0 1"/>. Inertials are about the link's centre of mass in U_i's axes (full tensor);
 // visuals and collisions repeat each primitive shape. A tool point becomes a massless link joined
-// to its link by a fixed joint named "<link>_<tool>".
+// to its link by a fixed joint named "<link>_<tool>". A gripper (spec `end_effector`) adds its two
+// finger links on the tool link, joined at the tool point by prismatic joints along ±y of the
+// tool link's DH axes (the right one a <mimic> of the left), and its tool frame moves to the grip
+// point between the pads.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -25,6 +28,14 @@ Eigen::Isometry3d DhFrameInUrdfLink(const RobotSpec& spec, int link);
 
 // (spec, joint index j, 0-based, joint j joins links j and j+1) => the joint's URDF <origin>
 Eigen::Isometry3d UrdfJointOrigin(const RobotSpec& spec, int joint);
+
+// (spec with a tool) => the tool frame's <origin> in its link's URDF frame: the tool point in the
+// link's DH axes, moved along the approach (+z) to the grip point when there is a gripper
+Eigen::Isometry3d UrdfToolOrigin(const RobotSpec& spec);
+
+// (spec with a tool and a gripper) => both finger joints' <origin> in the tool link's URDF frame:
+// the tool point in the link's DH axes
+Eigen::Isometry3d UrdfGripperOrigin(const RobotSpec& spec);
 
 // (spec, options) => URDF document text (UTF-8, "\n" line ends, numbers via FormatDouble)
 std::string SpecToUrdf(const RobotSpec& spec, const UrdfOptions& options = {});

@@ -20,6 +20,9 @@ armenv_add_test(convert_corpus_test SOURCES convert/convert_corpus_test.cc
 armenv_add_test(paper_arm5_mjcf_test SOURCES convert/paper_arm5_mjcf_test.cc
   LIBS armenv_convert armenv_convert_testing armenv_controllers)
 add_dependencies(paper_arm5_mjcf_test urdf2mjcf)
+armenv_add_test(gripper_mjcf_test SOURCES convert/gripper_mjcf_test.cc
+  LIBS armenv_convert armenv_convert_testing armenv_controllers armenv_model)
+add_dependencies(gripper_mjcf_test urdf2mjcf)
 armenv_add_test(convert_limits_test SOURCES convert/convert_limits_test.cc
   LIBS armenv_convert armenv_convert_testing)
 armenv_add_test(collision_pass_test SOURCES convert/collision_pass_test.cc

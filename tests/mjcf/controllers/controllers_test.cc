@@ -231,5 +231,78 @@ TEST(Controllers, WriteThenParseGivesTheSameValues) {
   EXPECT_EQ(again.position_controllers[1].pid.i_clamp_max, 0.0);
 }
 
+// ROS 1 gripper_action_controller, effort interface: gains under gains/JOINT, a max effort
+const char* const kGripper = R"(gripper_controller:
+  type: effort_controllers/GripperActionController
+  joint: finger
+  gains:
+    finger: {p: 1000.0, i: 0, d: 15.0}
+  max_effort: 20
+  goal_tolerance: 0.001
+  action_monitor_rate: 20
+)";
+
+TEST(Controllers, GripperActionControllerIsAPositionPidWithAMaxEffort) {
+  const ControllersConfig c = ParseControllersYaml(kGripper, "test.yaml");
+  ASSERT_EQ(c.position_controllers.size(), 1u);
+  const JointPositionControllerConfig& g = c.position_controllers[0];
+  EXPECT_TRUE(g.gripper);
+  EXPECT_EQ(g.name, "gripper_controller");
+  EXPECT_EQ(g.joint, "finger");
+  EXPECT_EQ(g.line, 1);
+  EXPECT_EQ(g.pid.p, 1000.0);
+  EXPECT_EQ(g.pid.d, 15.0);
+  EXPECT_EQ(g.max_effort, 20.0);
+  EXPECT_EQ(g.goal_tolerance, 0.001);
+  // ROS's defaults where not given
+  EXPECT_EQ(g.stall_velocity_threshold, 0.001);
+  EXPECT_EQ(g.stall_timeout, 1.0);
+  EXPECT_EQ(c.FindJoint("finger"), &g);
+  EXPECT_TRUE(c.warnings.empty());
+  // written and read back: the same values, still a gripper controller
+  const ControllersConfig r = ParseControllersYaml(WriteControllersYaml(c), "written.yaml");
+  ASSERT_EQ(r.position_controllers.size(), 1u);
+  const JointPositionControllerConfig& w = r.position_controllers[0];
+  EXPECT_TRUE(w.gripper);
+  EXPECT_EQ(w.joint, g.joint);
+  EXPECT_EQ(w.pid.p, g.pid.p);
+  EXPECT_EQ(w.pid.d, g.pid.d);
+  EXPECT_EQ(w.max_effort, g.max_effort);
+  EXPECT_EQ(w.goal_tolerance, g.goal_tolerance);
+  EXPECT_EQ(w.stall_velocity_threshold, g.stall_velocity_threshold);
+  EXPECT_EQ(w.stall_timeout, g.stall_timeout);
+}
+
+TEST(Controllers, GripperErrorsNameTheLine) {
+  const std::string head =
+      "gripper_controller:\n  type: effort_controllers/GripperActionController\n";
+  std::string e = ErrorOf(head + "  joint: finger\n  max_effort: 20\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:1: gripper_controller: missing gains")) << e;
+  e = ErrorOf(head + "  joint: finger\n  gains:\n    other: {p: 1}\n  max_effort: 20\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:5: gripper_controller: missing gains")) << e;
+  e = ErrorOf(head +
+              "  joint: finger\n  gains:\n    finger: {p: 1}\n    other: {p: 1}\n"
+              "  max_effort: 20\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:6: gripper_controller: gains for joint 'other'")) << e;
+  e = ErrorOf(head + "  joint: finger\n  gains:\n    finger: {p: 1}\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:1: gripper_controller: missing 'max_effort'")) << e;
+  e = ErrorOf(head + "  joint: finger\n  gains:\n    finger: {p: 1}\n  max_effort: -5\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:6: gripper_controller: max_effort must be > 0")) << e;
+  e = ErrorOf(head + "  joint: finger\n  gains:\n    finger: {i: 1}\n  max_effort: 5\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:5: ")) << e;
+  EXPECT_TRUE(Contains(e, "missing gain 'p'")) << e;
+  e = ErrorOf(head + "  gains:\n    finger: {p: 1}\n  max_effort: 5\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:1: gripper_controller: missing 'joint'")) << e;
+  // one joint, two controllers
+  e = ErrorOf(
+      std::string(kGripper) +
+      "f: {type: effort_controllers/JointPositionController, joint: finger, pid: {p: 1}}\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:9: f: joint 'finger' is already driven by")) << e;
+  // an unknown key is a warning, as for pid keys
+  const ControllersConfig c = ParseControllersYaml(std::string(kGripper) + "  speed: 3\n");
+  ASSERT_EQ(c.warnings.size(), 1u);
+  EXPECT_TRUE(Contains(c.warnings[0], "unknown key 'speed'")) << c.warnings[0];
+}
+
 }  // namespace
 }  // namespace armenv

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <string>
 
+#include "base/kinematics/dh.h"
+
 namespace armenv::model {
 namespace {
 
@@ -200,6 +202,167 @@ const BadCase kBadCases[] = {
 
 INSTANTIATE_TEST_SUITE_P(All, BadSpecTest, ::testing::ValuesIn(kBadCases),
                          [](const ::testing::TestParamInfo<BadCase>& info) {
+                           std::string name = info.param.what;
+                           for (char& ch : name)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return name;
+                         });
+
+// the small spec with a gripper on its tool point; each bad gripper case edits one line of it
+const std::string kGoodGripper = std::string(kGood) + R"(end_effector:
+  type: parallel_jaw
+  stroke: 0.08
+  finger: {size: [0.02, 0.01, 0.05]}
+  pad: {size: [0.02, 0.005, 0.02]}
+  density: 2700
+  limits: {velocity: 0.1, effort: 20}
+)";
+
+TEST(SpecTest, GripperParses) {
+  const RobotSpec spec = ParseSpec(kGoodGripper, "good.yaml");
+  ASSERT_TRUE(spec.gripper);
+  const GripperSpec& g = *spec.gripper;
+  EXPECT_EQ(g.name, "gripper");
+  EXPECT_EQ(g.stroke, 0.08);
+  EXPECT_EQ(g.closed_gap, 0);
+  EXPECT_DOUBLE_EQ(g.travel(), 0.04);
+  EXPECT_EQ(g.finger, Eigen::Vector3d(0.02, 0.01, 0.05));
+  EXPECT_EQ(g.pad, Eigen::Vector3d(0.02, 0.005, 0.02));
+  EXPECT_EQ(g.density, 2700);
+  EXPECT_EQ(g.velocity, 0.1);
+  EXPECT_EQ(g.effort, 20);
+  EXPECT_EQ(g.damping, 0);
+  EXPECT_DOUBLE_EQ(g.grip_depth(), 0.04);
+  EXPECT_EQ(g.line, 30);
+  EXPECT_EQ(g.left_joint(), "gripper_left_finger_joint");
+  EXPECT_EQ(g.right_joint(), "gripper_right_finger_joint");
+  // the finger links: finger and pad boxes of the gripper's density, mirrored in y
+  const LinkSpec left = GripperFingerLink(spec, true), right = GripperFingerLink(spec, false);
+  EXPECT_EQ(left.name, "gripper_left_finger");
+  ASSERT_EQ(left.shapes.size(), 2u);
+  const double mass = 2700 * (0.02 * 0.01 * 0.05 + 0.02 * 0.005 * 0.02);
+  EXPECT_NEAR(LinkMassProperties(left).mass, mass, 1e-15);
+  EXPECT_NEAR(LinkMassProperties(right).mass, mass, 1e-15);
+  const Eigen::Vector3d cl = LinkMassProperties(left).com, cr = LinkMassProperties(right).com;
+  EXPECT_NEAR(cl.y(), -cr.y(), 1e-15);
+  EXPECT_GT(cl.y(), 0);
+  EXPECT_NEAR(cl.z(), cr.z(), 1e-15);
+  // the pads' inner faces on y = 0 when closed (closed_gap 0)
+  EXPECT_NEAR(left.shapes[1].xyz.y() - g.pad.y() / 2, 0, 1e-15);
+  EXPECT_NEAR(left.shapes[1].xyz.z(), g.grip_depth(), 1e-15);
+}
+
+TEST(SpecTest, ShippedGripperSpecsKeepTheirArms) {
+  // paper_arm5_gripper.yaml is the paper arm unchanged, plus the gripper
+  const std::string models = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/";
+  const RobotSpec paper = LoadSpecFile(kPaperSpec);
+  const RobotSpec with = LoadSpecFile(models + "paper_arm5_gripper.yaml");
+  ASSERT_TRUE(with.gripper);
+  ASSERT_EQ(with.joints.size(), paper.joints.size());
+  ASSERT_EQ(with.links.size(), paper.links.size());
+  for (size_t i = 0; i < paper.joints.size(); ++i) {
+    const JointSpec &a = paper.joints[i], &b = with.joints[i];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.type, b.type);
+    EXPECT_EQ(a.dh.a, b.dh.a);
+    EXPECT_EQ(a.dh.alpha, b.dh.alpha);
+    EXPECT_EQ(a.dh.d, b.dh.d);
+    EXPECT_EQ(a.dh.theta_offset, b.dh.theta_offset);
+    EXPECT_EQ(a.lower, b.lower);
+    EXPECT_EQ(a.upper, b.upper);
+    EXPECT_EQ(a.velocity, b.velocity);
+    EXPECT_EQ(a.effort, b.effort);
+    EXPECT_EQ(a.damping, b.damping);
+    EXPECT_EQ(a.friction, b.friction);
+  }
+  for (size_t i = 0; i < paper.links.size(); ++i) {
+    EXPECT_EQ(paper.links[i].name, with.links[i].name);
+    const MassProperties a = LinkMassProperties(paper.links[i]);
+    const MassProperties b = LinkMassProperties(with.links[i]);
+    EXPECT_EQ(a.mass, b.mass);
+    EXPECT_EQ(a.com, b.com);
+    EXPECT_EQ(a.inertia, b.inertia);
+  }
+  EXPECT_EQ(paper.tool->link, with.tool->link);
+  EXPECT_EQ(paper.tool->xyz, with.tool->xyz);
+
+  // the desk arm: 6 joints, a few kg, about 0.8 m from the shoulder to the grip point at q = 0
+  const RobotSpec desk = LoadSpecFile(models + "desk_arm6_gripper.yaml");
+  ASSERT_EQ(desk.joints.size(), 6u);
+  ASSERT_TRUE(desk.gripper);
+  double mass = 2 * LinkMassProperties(GripperFingerLink(desk, true)).mass;
+  for (const LinkSpec& l : desk.links) mass += LinkMassProperties(l).mass;
+  EXPECT_GT(mass, 2);
+  EXPECT_LT(mass, 10);
+  const kinematics::DhChain chain = ChainFromSpec(desk);
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(6);
+  const Eigen::Isometry3d tip = kinematics::EndFrame(chain, q0);
+  const Eigen::Vector3d grip =
+      tip * (desk.tool->xyz + Eigen::Vector3d(0, 0, desk.gripper->grip_depth()));
+  const Eigen::Vector3d shoulder(0, 0, desk.joints[0].dh.d);
+  EXPECT_NEAR((grip - shoulder).norm(), 0.8, 0.05);
+}
+
+struct BadGripperCase {
+  const char* what;
+  int line;             // line of kGoodGripper to replace
+  const char* text;     // the replacement line(s)
+  int error_line;       // expected line in the error
+  const char* field;    // expected field in the error
+  const char* message;  // expected words in the message
+};
+
+class BadGripperTest : public ::testing::TestWithParam<BadGripperCase> {};
+
+TEST_P(BadGripperTest, NamesFieldAndLine) {
+  const BadGripperCase& c = GetParam();
+  const std::string text = ReplaceLine(kGoodGripper, c.line, c.text);
+  try {
+    ParseSpec(text, "bad.yaml");
+    FAIL() << c.what << ": no error for\n" << text;
+  } catch (const SpecError& e) {
+    EXPECT_EQ(e.line(), c.error_line) << e.what();
+    EXPECT_EQ(e.field(), c.field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bad.yaml:" + std::to_string(c.error_line) + ":", 0), 0u)
+        << e.what();
+  }
+}
+
+const BadGripperCase kBadGripperCases[] = {
+    {"closed wider than the stroke", 31, "  stroke: 0.08\n  closed_gap: 0.1", 32,
+     "end_effector.closed_gap", "wider than its stroke"},
+    {"closed as wide as the stroke", 31, "  stroke: 0.08\n  closed_gap: 0.08", 32,
+     "end_effector.closed_gap", "wider than its stroke"},
+    {"zero stroke", 31, "  stroke: 0", 31, "end_effector.stroke", "must be > 0"},
+    {"negative finger", 32, "  finger: {size: [0.02, -0.01, 0.05]}", 32,
+     "end_effector.finger.size[1]", "must be > 0"},
+    {"zero pad", 33, "  pad: {size: [0.02, 0.005, 0]}", 33, "end_effector.pad.size[2]",
+     "must be > 0"},
+    {"pad off its finger", 33, "  pad: {size: [0.03, 0.005, 0.02]}", 33, "end_effector.pad.size[0]",
+     "larger than its finger"},
+    {"pad longer than its finger", 33, "  pad: {size: [0.02, 0.005, 0.06]}", 33,
+     "end_effector.pad.size[2]", "larger than its finger"},
+    {"zero density", 34, "  density: 0", 34, "end_effector.density", "must be > 0"},
+    {"missing density", 34, "", 30, "end_effector.density", "missing required field"},
+    {"missing effort", 35, "  limits: {velocity: 0.1}", 35, "end_effector.limits.effort",
+     "missing required field"},
+    {"negative effort", 35, "  limits: {velocity: 0.1, effort: -20}", 35,
+     "end_effector.limits.effort", "must be > 0"},
+    {"negative damping", 35, "  limits: {velocity: 0.1, effort: 20}\n  dynamics: {damping: -1}", 36,
+     "end_effector.dynamics.damping", ">= 0"},
+    {"unknown key", 35, "  limits: {velocity: 0.1, effort: 20}\n  fingr: 1", 36,
+     "end_effector.fingr", "unknown key"},
+    {"unknown type", 30, "  type: suction", 30, "end_effector.type", "unknown end effector type"},
+    {"no tool to mount on", 28, "", 30, "end_effector", "give 'tool' too"},
+    {"name taken", 28, "tool: {name: gripper_left_finger, link: l2}", 30, "end_effector.name",
+     "already taken"},
+    {"box without size", 32, "  finger: {sise: [0.02, 0.01, 0.05]}", 32, "end_effector.finger.sise",
+     "unknown key"},
+};
+
+INSTANTIATE_TEST_SUITE_P(All, BadGripperTest, ::testing::ValuesIn(kBadGripperCases),
+                         [](const ::testing::TestParamInfo<BadGripperCase>& info) {
                            std::string name = info.param.what;
                            for (char& ch : name)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';

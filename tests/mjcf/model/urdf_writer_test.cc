@@ -163,5 +163,101 @@ TEST(UrdfWriterTest, PassesCheckUrdf) {
   std::remove(out.c_str());
 }
 
+// the models with a gripper (mjcf/models): each committed URDF is what the writer produces
+const char* const kGripperModels[] = {"paper_arm5_gripper", "desk_arm6_gripper"};
+
+std::string ModelPath(const std::string& model, const char* ext) {
+  return std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/" + model + ext;
+}
+
+TEST(UrdfWriterTest, CommittedGripperUrdfsAreFresh) {
+  for (const char* name : kGripperModels) {
+    SCOPED_TRACE(name);
+    UrdfOptions options;
+    options.source_name = std::string(name) + ".yaml";
+    const std::string expected = SpecToUrdf(LoadSpecFile(ModelPath(name, ".yaml")), options);
+    EXPECT_EQ(ReadFile(ModelPath(name, ".urdf")), expected)
+        << "mjcf/models/" << name << ".urdf is stale: run scripts/regen_models.sh";
+  }
+}
+
+TEST(UrdfWriterTest, GripperHasTwoPrismaticFingersTheSecondAMimic) {
+  for (const char* name : kGripperModels) {
+    SCOPED_TRACE(name);
+    const RobotSpec spec = LoadSpecFile(ModelPath(name, ".yaml"));
+    const GripperSpec& g = *spec.gripper;
+    urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(SpecToUrdf(spec));
+    ASSERT_TRUE(model);
+    const std::string& mount = spec.links[spec.tool->link_index].name;
+    urdf::JointConstSharedPtr left = model->getJoint(g.left_joint());
+    urdf::JointConstSharedPtr right = model->getJoint(g.right_joint());
+    ASSERT_TRUE(left && right);
+    for (const auto& j : {left, right}) {
+      EXPECT_EQ(j->type, urdf::Joint::PRISMATIC);
+      EXPECT_EQ(j->parent_link_name, mount);
+      ASSERT_TRUE(j->limits);
+      EXPECT_EQ(j->limits->lower, 0);
+      EXPECT_EQ(j->limits->upper, g.travel());
+      EXPECT_EQ(j->limits->effort, g.effort);
+      EXPECT_EQ(j->limits->velocity, g.velocity);
+      EXPECT_EQ(j->dynamics->damping, g.damping);
+      // opening along ±y of the tool point's frame
+      EXPECT_EQ(std::abs(j->axis.y), 1.0);
+    }
+    EXPECT_EQ(left->axis.y, 1.0);
+    EXPECT_EQ(right->axis.y, -1.0);
+    EXPECT_EQ(left->child_link_name, g.left_link());
+    EXPECT_EQ(right->child_link_name, g.right_link());
+    EXPECT_FALSE(left->mimic);
+    ASSERT_TRUE(right->mimic);
+    EXPECT_EQ(right->mimic->joint_name, g.left_joint());
+    EXPECT_EQ(right->mimic->multiplier, 1.0);
+    EXPECT_EQ(right->mimic->offset, 0.0);
+    // each finger has the finger and the pad as visuals and collisions, and their mass
+    for (const std::string& l : {g.left_link(), g.right_link()}) {
+      urdf::LinkConstSharedPtr link = model->getLink(l);
+      ASSERT_TRUE(link && link->inertial);
+      EXPECT_EQ(link->collision_array.size(), 2u);
+      EXPECT_EQ(link->visual_array.size(), 2u);
+      const double mass = g.density * (g.finger.prod() + g.pad.prod());
+      EXPECT_NEAR(link->inertial->mass, mass, 1e-12 * mass);
+    }
+  }
+}
+
+TEST(UrdfWriterTest, ToolFrameIsBetweenThePads) {
+  for (const char* name : kGripperModels) {
+    SCOPED_TRACE(name);
+    const RobotSpec spec = LoadSpecFile(ModelPath(name, ".yaml"));
+    const GripperSpec& g = *spec.gripper;
+    urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(SpecToUrdf(spec));
+    ASSERT_TRUE(model);
+    urdf::JointConstSharedPtr tool =
+        model->getJoint(spec.links[spec.tool->link_index].name + "_" + spec.tool->name);
+    ASSERT_TRUE(tool);
+    const Eigen::Isometry3d at_tool = ToEigen(tool->parent_to_joint_origin_transform);
+    // at any opening q, the pads' centres in the mount link: the tool frame is their midpoint,
+    // and the opening axis is the tool frame's y
+    for (double q : {0.0, g.travel() / 2, g.travel()}) {
+      Eigen::Vector3d pads[2];
+      int k = 0;
+      for (const std::string& j : {g.left_joint(), g.right_joint()}) {
+        urdf::JointConstSharedPtr joint = model->getJoint(j);
+        const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
+        urdf::LinkConstSharedPtr link = model->getLink(joint->child_link_name);
+        // the pad: the smaller collision box (the second)
+        const urdf::Pose& pad = link->collision_array[1]->origin;
+        const Eigen::Vector3d in_link(pad.position.x, pad.position.y, pad.position.z);
+        pads[k++] = ToEigen(joint->parent_to_joint_origin_transform) * (in_link + q * axis);
+      }
+      EXPECT_LE(((pads[0] + pads[1]) / 2 - at_tool.translation()).norm(), kFrameTol) << q;
+      const Eigen::Vector3d across = at_tool.linear().transpose() * (pads[0] - pads[1]);
+      EXPECT_NEAR(across.y(), g.closed_gap + 2 * q + g.pad.y(), kFrameTol) << q;
+      EXPECT_NEAR(across.x(), 0, kFrameTol);
+      EXPECT_NEAR(across.z(), 0, kFrameTol);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace armenv::model

@@ -38,6 +38,29 @@ ActionSpec UnitSpec(ActionMode mode, std::vector<std::string> names, const char*
   return s;
 }
 
+// (physics, a Cartesian mode's spec) => the spec with the gripper's opening appended when the
+// model has a gripper (Fetch's fourth action: -1 closed .. 1 open)
+ActionSpec WithGripper(const ArmPhysics& p, ActionSpec s) {
+  if (p.gripper < 0) return s;
+  s.names.push_back("gripper");
+  s.low.push_back(-1.0);
+  s.high.push_back(1.0);
+  s.unit += "; gripper -1 closed .. 1 open";
+  ++s.size;
+  return s;
+}
+
+// (inputs, opening in [-1, 1], state, command (nu)) => the gripper's finger target (its range's
+// low end at -1, high end at 1), when the model has a gripper
+void GripperCommand(const ModeInputs& in, double opening, ModeState* s, double* command) {
+  const ArmPhysics& p = *in.physics;
+  if (p.gripper < 0) return;
+  const ActuatedJoint& j = p.joints[p.gripper];
+  const double t = j.range[0] + 0.5 * (opening + 1.0) * (j.range[1] - j.range[0]);
+  s->q_target[p.gripper] = t;
+  command[p.gripper] = t;
+}
+
 std::string NeedsGains(const char* mode) {
   return std::string(mode) +
          " mode needs PID gains: give a controllers YAML or an MJCF with armenv_pid_* numerics";
@@ -159,6 +182,11 @@ void ActuatedJacobian(const ModeInputs& in, int rows, ModeState* s) {
   const int nu = in.physics->nu();
   for (int k = 0; k < nu; ++k) {
     const int dof = in.physics->joints[k].dof_adr;
+    if (k == in.physics->gripper) {
+      // the IK runs over the arm's joints only: the gripper's finger is not one
+      for (int r = 0; r < rows; ++r) s->jac[r * nu + k] = 0;
+      continue;
+    }
     for (int r = 0; r < 3; ++r) s->jac[r * nu + k] = s->jacp[r * m->nv + dof];
     if (rows == 6) {
       for (int r = 0; r < 3; ++r) s->jac[(3 + r) * nu + k] = s->jacr[r * m->nv + dof];
@@ -322,9 +350,11 @@ void TurnGoal(const ModeInputs& in, const double* turn, ModeState* s) {
 }
 
 std::string NeedsJoints(const char* mode, const ArmPhysics& p, int joints) {
-  return p.nu() >= joints ? ""
-                          : std::string(mode) + " mode needs at least " + std::to_string(joints) +
-                                " actuated joints, the model has " + std::to_string(p.nu());
+  // a gripper's finger is no arm joint
+  if (p.arm_joints() >= joints) return "";
+  return std::string(mode) + " mode needs at least " + std::to_string(joints) +
+         " actuated joints, the model has " + std::to_string(p.arm_joints()) +
+         (p.gripper >= 0 ? " besides its gripper" : "");
 }
 
 // the IK modes' base: PID targets, the position policy
@@ -349,8 +379,8 @@ class IkMode : public ActionModeDef {
 class EeDeltaPosMode final : public IkMode {
  public:
   ActionMode id() const override { return ActionMode::kEeDeltaPos; }
-  ActionSpec Declare(const ArmPhysics&) const override {
-    return UnitSpec(id(), {"dx", "dy", "dz"}, "1 = ee_step m");
+  ActionSpec Declare(const ArmPhysics& p) const override {
+    return WithGripper(p, UnitSpec(id(), {"dx", "dy", "dz"}, "1 = ee_step m"));
   }
   void Command(const ModeInputs& in, const double* a, ModeState* s,
                double* command) const override {
@@ -358,6 +388,7 @@ class EeDeltaPosMode final : public IkMode {
     const double move[3] = {step * a[0], step * a[1], step * a[2]};
     MoveGoal(in, move, s);
     SolveTowardGoal(in, s, command);
+    GripperCommand(in, a[3], s, command);
   }
 };
 
@@ -367,8 +398,9 @@ class EeDeltaPosMode final : public IkMode {
 class EePosMode final : public IkMode {
  public:
   ActionMode id() const override { return ActionMode::kEePos; }
-  ActionSpec Declare(const ArmPhysics&) const override {
-    return UnitSpec(id(), {"x", "y", "z"}, "-1..1 = workspace_low..workspace_high m");
+  ActionSpec Declare(const ArmPhysics& p) const override {
+    return WithGripper(p,
+                       UnitSpec(id(), {"x", "y", "z"}, "-1..1 = workspace_low..workspace_high m"));
   }
   // an absolute target outside the box is a bug in the caller, whatever the policy
   bool Rejects(const EnvConfig&) const override { return true; }
@@ -382,6 +414,7 @@ class EePosMode final : public IkMode {
     }
     // the goal itself stays where it was asked; each step moves toward it by at most max_lead
     SolveTowardGoal(in, s, command);
+    GripperCommand(in, a[3], s, command);
   }
 };
 
@@ -391,9 +424,10 @@ class EePosMode final : public IkMode {
 class EeDeltaCylMode final : public IkMode {
  public:
   ActionMode id() const override { return ActionMode::kEeDeltaCyl; }
-  ActionSpec Declare(const ArmPhysics&) const override {
-    return UnitSpec(id(), {"dr", "dphi", "dz"},
-                    "1 = ee_step m (radius, height), ee_rot_step rad (turn about the base)");
+  ActionSpec Declare(const ArmPhysics& p) const override {
+    return WithGripper(
+        p, UnitSpec(id(), {"dr", "dphi", "dz"},
+                    "1 = ee_step m (radius, height), ee_rot_step rad (turn about the base)"));
   }
   void Command(const ModeInputs& in, const double* a, ModeState* s,
                double* command) const override {
@@ -408,6 +442,7 @@ class EeDeltaCylMode final : public IkMode {
                             c.base[1] + r_new * std::sin(phi_new) - tool[1], c.ee_step * a[2]};
     MoveGoal(in, move, s);
     SolveTowardGoal(in, s, command);
+    GripperCommand(in, a[3], s, command);
   }
 };
 
@@ -418,9 +453,10 @@ class EeDeltaPoseMode final : public IkMode {
  public:
   ActionMode id() const override { return ActionMode::kEeDeltaPose; }
   bool pose() const override { return true; }
-  ActionSpec Declare(const ArmPhysics&) const override {
-    return UnitSpec(id(), {"dx", "dy", "dz", "rx", "ry", "rz"},
-                    "1 = ee_step m (dx, dy, dz), ee_rot_step rad (rx, ry, rz: axis-angle)");
+  ActionSpec Declare(const ArmPhysics& p) const override {
+    return WithGripper(
+        p, UnitSpec(id(), {"dx", "dy", "dz", "rx", "ry", "rz"},
+                    "1 = ee_step m (dx, dy, dz), ee_rot_step rad (rx, ry, rz: axis-angle)"));
   }
   void Command(const ModeInputs& in, const double* a, ModeState* s,
                double* command) const override {
@@ -430,6 +466,7 @@ class EeDeltaPoseMode final : public IkMode {
     MoveGoal(in, move, s);
     TurnGoal(in, turn, s);
     SolveTowardPose(in, s, command);
+    GripperCommand(in, a[6], s, command);
   }
 };
 
@@ -445,6 +482,11 @@ class OscMode final : public ActionModeDef {
   std::string Unavailable(const ArmPhysics& p, bool) const override {
     if (!p.effort_limited) {
       return std::string(name()) + " mode needs a finite effort limit on every actuator";
+    }
+    if (p.gripper >= 0) {
+      return std::string(name()) +
+             " mode does not drive a gripper (its torques leave the finger without position "
+             "control): use the ee_delta modes";
     }
     return NeedsJoints(name(), p, pose_ ? 6 : 1);
   }

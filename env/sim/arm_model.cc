@@ -220,6 +220,34 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
     }
     joints.push_back(aj);
   }
+  // the gripper: an actuated slide that an unactuated joint follows by a joint equality; the
+  // follower moves by its constraint alone
+  physics_.gripper = -1;
+  for (int e = 0; e < m->neq; ++e) {
+    if (m->eq_type[e] != mjEQ_JOINT || m->eq_obj2id[e] < 0) continue;
+    const int follower = m->eq_obj1id[e], leader = m->eq_obj2id[e];
+    int k_leader = -1;
+    for (int k = 0; k < static_cast<int>(joints.size()); ++k) {
+      if (joints[k].joint_id == follower) {
+        throw std::invalid_argument("model: joint '" + joints[k].name + "' follows joint '" +
+                                    NameOf(m, mjOBJ_JOINT, leader) +
+                                    "' by an equality and has an actuator too");
+      }
+      if (joints[k].joint_id == leader) k_leader = k;
+    }
+    if (k_leader < 0 || !joints[k_leader].slide) continue;
+    if (physics_.gripper >= 0 && physics_.gripper != k_leader) {
+      throw std::invalid_argument("model: two gripper fingers are driven ('" +
+                                  joints[physics_.gripper].name + "' and '" +
+                                  joints[k_leader].name + "'); armenv drives one gripper");
+    }
+    if (!joints[k_leader].limited) {
+      throw std::invalid_argument("model: gripper joint '" + joints[k_leader].name +
+                                  "' has no range (its opening maps onto the range)");
+    }
+    physics_.gripper = k_leader;
+  }
+
   physics_.effort_limited = true;
   for (const auto& aj : joints) {
     physics_.effort_limited &= std::isfinite(aj.effort_low) && std::isfinite(aj.effort_high);

@@ -49,6 +49,14 @@ struct ArmPhysics {
   double reach_radius = 0;
   // whether every actuated joint has finite effort limits (normalized_torque is possible)
   bool effort_limited = false;
+  // the gripper's driven finger, an index into `joints` (-1: no gripper): the actuated, limited
+  // slide that another, unactuated joint follows by a joint equality (a URDF <mimic> through
+  // urdf2mjcf). The Cartesian modes' IK leaves it out and their last value drives it (-1 closed,
+  // its range's low end, .. 1 open, the high end); the joint modes treat it as any joint.
+  int gripper = -1;
+
+  // the actuated joints that are the arm's (nu, less the gripper's finger)
+  int arm_joints() const { return nu() - (gripper >= 0 ? 1 : 0); }
 
   const mjModel* mj() const { return model.get(); }
   int nu() const { return model->nu; }

@@ -10,6 +10,21 @@ namespace armenv::sim {
 
 namespace {
 
+// (model, data) => qpos of every joint that follows another by an active joint equality set
+// from its leader, MuJoCo's polynomial y - y0 = c0 + c1 (x - x0) + ... + c4 (x - x0)^4 about
+// qpos0 (passes enough for chains of followers)
+void ApplyJointEqualities(const mjModel* m, mjData* d) {
+  for (int pass = 0; pass < m->neq; ++pass) {
+    for (int e = 0; e < m->neq; ++e) {
+      if (m->eq_type[e] != mjEQ_JOINT || !m->eq_active[e] || m->eq_obj2id[e] < 0) continue;
+      const int y = m->jnt_qposadr[m->eq_obj1id[e]], x = m->jnt_qposadr[m->eq_obj2id[e]];
+      const mjtNum* c = m->eq_data + mjNEQDATA * e;
+      const double dx = d->qpos[x] - m->qpos0[x];
+      d->qpos[y] = m->qpos0[y] + c[0] + dx * (c[1] + dx * (c[2] + dx * (c[3] + dx * c[4])));
+    }
+  }
+}
+
 // the warning counters that mean the physics diverged (BADCTRL: MuJoCo refused a ctrl beyond
 // mjMAXVAL and zeroed all ctrl, so the commanded effort could not be applied either)
 constexpr int kDivergenceWarnings[kNumDivergenceWarnings] = {mjWARN_BADQPOS, mjWARN_BADQVEL,
@@ -57,7 +72,7 @@ Env::Env(std::shared_ptr<const ArmModel> model)
   effort_.assign(nu, 0.0);
   pid_error_.assign(nu, 0.0);
   command_.assign(nu, 0.0);
-  action_.assign(std::max(nu, 6), 0.0);
+  action_.assign(std::max(nu, 7), 0.0);  // the longest Cartesian mode: 6 + the gripper
   mode_state_.Resize(mj_, nu);
   target_.assign(model_->target_size(), 0.0);
   q0_.assign(nu, 0.0);
@@ -130,6 +145,9 @@ void Env::BeginEpisode(const ResetOptions* options) {
       d->qpos[adr] = q;
     }
   }
+  // joints that follow others by a joint equality (a gripper's mimic finger) start where their
+  // constraint puts them, whatever the noise or the given qpos did to them
+  ApplyJointEqualities(m, d);
   // the episode's draws, right after the reset noise (randomize.h), then the target
   if (rand_) {
     rand_->Draw(model_->physics(), &controller_, &rng_);

@@ -206,6 +206,15 @@ std::vector<MassProperties> LinkProperties(const RobotSpec& spec) {
   std::vector<MassProperties> out;
   out.reserve(spec.links.size());
   for (const auto& link : spec.links) out.push_back(LinkMassProperties(link));
+  // a gripper's fingers (closed) ride on the tool link, at the tool point in its DH axes
+  if (spec.gripper) {
+    Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+    at.translation() = spec.tool->xyz;
+    MassProperties& carrier = out[spec.tool->link_index];
+    for (bool left : {true, false}) {
+      carrier = Combine(carrier, Transform(at, LinkMassProperties(GripperFingerLink(spec, left))));
+    }
+  }
   return out;
 }
 

@@ -130,5 +130,35 @@ TEST(TableTest, EffortLimitsHoldTheArmAgainstGravity) {
   EXPECT_NEAR(loads[3].worst, 391.4, 0.1);
 }
 
+TEST(TableTest, GripperFingersLoadTheArm) {
+  // the shipped gripper arms hold themselves with their fingers counted
+  for (const char* name : {"paper_arm5_gripper", "desk_arm6_gripper"}) {
+    SCOPED_TRACE(name);
+    RobotSpec spec =
+        LoadSpecFile(std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/" + name + ".yaml");
+    for (const auto& l : WorstGravityLoads(spec, 2000)) {
+      EXPECT_GE(l.effort_limit, kEffortMargin * l.worst) << l.joint;
+    }
+    // at q = 0 the fingers add their weight times their lever about the shoulder (joint 2,
+    // horizontal): the arm is stretched out along x0, the fingers' com beyond the tool point
+    const Eigen::VectorXd q = Eigen::VectorXd::Zero(static_cast<int>(spec.joints.size()));
+    const Eigen::VectorXd with = GravityTorques(spec, q);
+    double mass = 0;
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+    const Eigen::Isometry3d tool_link =
+        kinematics::LinkFrames(ChainFromSpec(spec), q)[spec.tool->link_index];
+    for (bool left : {true, false}) {
+      const MassProperties f = LinkMassProperties(GripperFingerLink(spec, left));
+      mass += f.mass;
+      moment += f.mass * (tool_link * (spec.tool->xyz + f.com));
+    }
+    spec.gripper.reset();
+    const Eigen::VectorXd without = GravityTorques(spec, q);
+    const double lever = moment.x() / mass;  // the shoulder axis passes through x = 0
+    EXPECT_NEAR(std::abs(with(1) - without(1)), mass * 9.81 * lever, 1e-9 * std::abs(with(1)));
+    EXPECT_GT(std::abs(with(1)), std::abs(without(1)));
+  }
+}
+
 }  // namespace
 }  // namespace armenv::model

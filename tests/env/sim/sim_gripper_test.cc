@@ -1,0 +1,171 @@
+// The env on the models with a gripper (mjcf/models/*_gripper.xml): the driven finger is one more
+// actuated joint (the joint modes gain it), the mimic finger is unactuated and follows its
+// equality constraint (also at reset), and the Cartesian modes gain the gripper's opening in
+// [-1, 1] (Fetch's fourth action) while their IK moves the arm's joints only.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "env/sim/arm_model.h"
+#include "env/sim/env.h"
+#include "tests/env/sim/sim_test_util.h"
+
+namespace armenv::sim {
+namespace {
+
+using testing::SourcePath;
+
+// a finger commanded open or closed ends within this of the range's end, m
+constexpr double kFingerTol = 5e-4;
+// the mimic finger follows the driven one to this, m (gripper_mjcf_test measured 3.1e-5 m)
+constexpr double kMimicTol = 1e-4;
+// a zero Cartesian move holds the tool while the gripper works, m
+constexpr double kHoldTol = 5e-3;
+// env steps for a finger to open or close fully (1 s at 50 Hz)
+constexpr int kMoveSteps = 50;
+
+struct Model {
+  const char* name;
+  int arm_joints;
+};
+const Model kModels[] = {{"paper_arm5_gripper", 5}, {"desk_arm6_gripper", 6}};
+
+// (model name, config) => the model with its controllers; gravity compensated (a zero Cartesian
+// move then holds the tool without the PD's sag)
+EnvConfig Compensated() {
+  EnvConfig c;
+  c.gravity_compensation = true;
+  return c;
+}
+std::shared_ptr<const ArmModel> Load(const std::string& name,
+                                     const EnvConfig& config = Compensated()) {
+  return ArmModel::Load(SourcePath("mjcf/models/" + name + ".xml"),
+                        SourcePath("mjcf/models/" + name + "_controllers.yaml"), config);
+}
+
+int JointId(const ArmModel& arm, const char* name) {
+  return mj_name2id(arm.mj(), mjOBJ_JOINT, name);
+}
+double Qpos(const Env& env, int joint) {
+  return env.data()->qpos[env.model().mj()->jnt_qposadr[joint]];
+}
+
+TEST(SimGripper, TheDrivenFingerIsOneMoreActuatedJoint) {
+  for (const Model& model : kModels) {
+    SCOPED_TRACE(model.name);
+    const auto arm = Load(model.name);
+    ASSERT_EQ(arm->nu(), model.arm_joints + 1);
+    const int g = arm->physics().gripper;
+    ASSERT_GE(g, 0);
+    EXPECT_EQ(arm->joints()[g].name, "gripper_left_finger_joint");
+    EXPECT_TRUE(arm->joints()[g].slide);
+    EXPECT_EQ(arm->physics().arm_joints(), model.arm_joints);
+    // the mimic finger has no actuator
+    for (const ActuatedJoint& j : arm->joints()) EXPECT_NE(j.name, "gripper_right_finger_joint");
+    // the joint modes: one value per actuated joint, the finger's bounds its range
+    const ActionSpec& position = arm->action_spec(ActionMode::kPosition);
+    ASSERT_EQ(position.size, model.arm_joints + 1);
+    EXPECT_EQ(position.names[g], "gripper_left_finger_joint");
+    EXPECT_EQ(position.low[g], arm->joints()[g].range[0]);
+    EXPECT_EQ(position.high[g], arm->joints()[g].range[1]);
+    EXPECT_EQ(arm->action_spec(ActionMode::kTorque).size, model.arm_joints + 1);
+    // the Cartesian modes: one more value, the gripper's opening in [-1, 1]
+    for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl}) {
+      const ActionSpec& s = arm->action_spec(mode);
+      ASSERT_EQ(s.size, 4) << ActionModeName(mode);
+      EXPECT_EQ(s.names[3], "gripper");
+      EXPECT_EQ(s.low[3], -1.0);
+      EXPECT_EQ(s.high[3], 1.0);
+      EXPECT_EQ(arm->mode_unavailable(mode), "");
+    }
+    EXPECT_EQ(arm->action_spec(ActionMode::kEeDeltaPose).size, 7);
+    // a pose needs six arm joints: the finger does not count
+    EXPECT_EQ(arm->mode_unavailable(ActionMode::kEeDeltaPose).empty(), model.arm_joints >= 6)
+        << arm->mode_unavailable(ActionMode::kEeDeltaPose);
+    // the OSC modes would leave the finger without position control
+    EXPECT_NE(arm->mode_unavailable(ActionMode::kOscPos).find("gripper"), std::string::npos);
+  }
+  // a model without a gripper is unchanged
+  const auto paper = ArmModel::Load(SourcePath("mjcf/models/paper_arm5.xml"), "", {});
+  EXPECT_EQ(paper->physics().gripper, -1);
+  EXPECT_EQ(paper->action_spec(ActionMode::kEeDeltaPos).size, 3);
+}
+
+TEST(SimGripper, CartesianOpeningDrivesBothFingersAndTheIkHoldsTheTool) {
+  for (const Model& model : kModels) {
+    SCOPED_TRACE(model.name);
+    const auto arm = Load(model.name);
+    const ActuatedJoint& finger = arm->joints()[arm->physics().gripper];
+    const int left = finger.joint_id;
+    const int right = JointId(*arm, "gripper_right_finger_joint");
+    ASSERT_GE(right, 0);
+    Env env(arm);
+    env.Reset(3);
+    // settle the arm where it starts, the gripper closed
+    for (int t = 0; t < kMoveSteps; ++t) (void)env.Step(ActionMode::kEeDeltaPos, {0, 0, 0, -1});
+    const int site = arm->site_id();
+    const std::vector<double> tool(env.data()->site_xpos + 3 * site,
+                                   env.data()->site_xpos + 3 * site + 3);
+    // open: both fingers to the top of the range, the tool held
+    double worst = 0;
+    for (int t = 0; t < kMoveSteps; ++t) {
+      (void)env.Step(ActionMode::kEeDeltaPos, {0, 0, 0, 1});
+      worst = std::max(worst, std::abs(Qpos(env, left) - Qpos(env, right)));
+    }
+    EXPECT_NEAR(Qpos(env, left), finger.range[1], kFingerTol);
+    EXPECT_NEAR(Qpos(env, right), finger.range[1], kFingerTol);
+    double moved = 0;
+    for (int i = 0; i < 3; ++i) moved += std::pow(env.data()->site_xpos[3 * site + i] - tool[i], 2);
+    EXPECT_LE(std::sqrt(moved), kHoldTol);
+    // half open: the middle of the range
+    for (int t = 0; t < kMoveSteps; ++t) (void)env.Step(ActionMode::kEeDeltaPos, {0, 0, 0, 0});
+    EXPECT_NEAR(Qpos(env, left), 0.5 * (finger.range[0] + finger.range[1]), kFingerTol);
+    // closed again
+    for (int t = 0; t < kMoveSteps; ++t) {
+      (void)env.Step(ActionMode::kEeDeltaPos, {0, 0, 0, -1});
+      worst = std::max(worst, std::abs(Qpos(env, left) - Qpos(env, right)));
+    }
+    EXPECT_NEAR(Qpos(env, left), finger.range[0], kFingerTol);
+    EXPECT_NEAR(Qpos(env, right), finger.range[0], kFingerTol);
+    EXPECT_LE(worst, kMimicTol);
+    std::printf("%s: worst mimic error over the env steps %.3g m\n", model.name, worst);
+  }
+}
+
+TEST(SimGripper, TheIkMovesTheArmNotTheFinger) {
+  const auto arm = Load("desk_arm6_gripper");
+  const int g = arm->physics().gripper;
+  Env env(arm);
+  env.Reset(5);
+  const double* tool = env.data()->site_xpos + 3 * arm->site_id();
+  const double z0 = tool[2];
+  // rise with the gripper half open: the arm moves the tool, the finger stays mid-range
+  for (int t = 0; t < 25; ++t) (void)env.Step(ActionMode::kEeDeltaPos, {0, 0, 1, 0});
+  EXPECT_GT(tool[2], z0 + 0.05);
+  const ActuatedJoint& finger = arm->joints()[g];
+  EXPECT_NEAR(Qpos(env, finger.joint_id), 0.5 * (finger.range[0] + finger.range[1]), kFingerTol);
+}
+
+TEST(SimGripper, TheMimicFingerStartsOnItsConstraint) {
+  EnvConfig config = Compensated();
+  config.reset_noise = 0.01;
+  const auto arm = Load("desk_arm6_gripper", config);
+  const int left = arm->joints()[arm->physics().gripper].joint_id;
+  const int right = JointId(*arm, "gripper_right_finger_joint");
+  Env env(arm);
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    env.Reset(seed);
+    EXPECT_EQ(Qpos(env, right), Qpos(env, left)) << seed;
+  }
+  // a given qpos too
+  ResetOptions options;
+  options.qpos.assign(arm->nq(), 0.0);
+  options.qpos[arm->mj()->jnt_qposadr[left]] = 0.02;
+  env.Reset(1, options);
+  EXPECT_EQ(Qpos(env, right), 0.02);
+}
+
+}  // namespace
+}  // namespace armenv::sim

@@ -1,6 +1,7 @@
 // urdf2mjcf IN.urdf [-o OUT.xml] [options]: converts a URDF into a simulation-ready MJCF.
 // Never prompts. Errors are one line on stderr naming the file, the element and the line where
 // known; exit 1 on invalid input, 2 on a usage error.
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -113,6 +114,9 @@ int Run(int argc, char** argv) {
   flags.AddDouble("timestep", &options.sim.timestep, "physics timestep, s (default 0.001)");
   flags.AddString("integrator", &integrator, "Euler (default), RK4 or implicit");
   flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
+  flags.AddDouble("mimic-timeconst", &options.mimic_timeconst,
+                  "time constant of the mimic joints' equality constraints, s (default 0: twice "
+                  "the timestep, with solimp 0.98 0.99; < 0: MuJoCo's defaults)");
   flags.AddInt("nconmax", &options.sim.nconmax,
                "contacts MuJoCo preallocates (default: max(100, 10 per collision geom), at most "
                "500)");
@@ -166,6 +170,9 @@ int Run(int argc, char** argv) {
                             "'");
   }
   if (!(options.sim.timestep > 0)) return flags.UsageError("--timestep: must be positive");
+  if (!std::isfinite(options.mimic_timeconst)) {
+    return flags.UsageError("--mimic-timeconst: must be a finite number");
+  }
   if (flags.Given("nconmax") && options.sim.nconmax <= 0) {
     return flags.UsageError("--nconmax: must be positive");
   }

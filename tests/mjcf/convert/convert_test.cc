@@ -333,6 +333,31 @@ TEST(Convert, MimicJointsBecomeJointEqualities) {
   EXPECT_NEAR(d->qpos[right], 0.001 - d->qpos[left], 1e-3);
 }
 
+TEST(Convert, MimicEqualitiesAreStiffUnlessAsked) {
+  // default: solref's time constant twice the timestep, solimp (0.98, 0.99)
+  ConvertOptions o;
+  o.sim.timestep = 0.002;
+  ModelPtr m = LoadAndRun(Convert("mimic_gripper.urdf", o));
+  const int eq = mj_name2id(m.get(), mjOBJ_EQUALITY, "finger_right_joint_mimic");
+  ASSERT_GE(eq, 0);
+  EXPECT_EQ(m->eq_solref[mjNREF * eq], 0.004);
+  EXPECT_EQ(m->eq_solref[mjNREF * eq + 1], 1);
+  EXPECT_EQ(m->eq_solimp[mjNIMP * eq], 0.98);
+  EXPECT_EQ(m->eq_solimp[mjNIMP * eq + 1], 0.99);
+  // a given time constant
+  o.mimic_timeconst = 0.01;
+  m = LoadAndRun(Convert("mimic_gripper.urdf", o));
+  EXPECT_EQ(m->eq_solref[mjNREF * eq], 0.01);
+  // < 0: MuJoCo's defaults, nothing written
+  o.mimic_timeconst = -1;
+  const std::string xml = Convert("mimic_gripper.urdf", o);
+  EXPECT_EQ(xml.find("solref"), std::string::npos);
+  EXPECT_EQ(xml.find("solimp"), std::string::npos);
+  m = LoadAndRun(xml);
+  EXPECT_EQ(m->eq_solref[mjNREF * eq], 0.02);
+  EXPECT_EQ(m->eq_solimp[mjNIMP * eq], 0.9);
+}
+
 TEST(Convert, MimicCycleAndUnknownMimicAreRejected) {
   const std::string cycle = ConvertError_("mimic_cycle.urdf");
   EXPECT_NE(cycle.find("mimic cycle: a -> c -> b -> a"), std::string::npos) << cycle;

@@ -108,23 +108,23 @@
     </joint>
     <link name="forearm">
         <inertial>
-            <origin xyz="0 -0.15 0" rpy="0 0 0"/>
-            <mass value="0.8"/>
-            <inertia ixx="0.006245" ixy="0" ixz="0" iyy="0.0004900000000000001" iyz="0" izz="0.006245"/>
+            <origin xyz="0 -0.125 0" rpy="0 0 0"/>
+            <mass value="0.7999999999999999"/>
+            <inertia ixx="0.004411666666666666" ixy="0" ixz="0" iyy="0.0004900000000000001" iyz="0" izz="0.004411666666666666"/>
         </inertial>
         <visual>
-            <origin xyz="0 -0.15 0" rpy="1.5707963267948966 0 0"/>
+            <origin xyz="0 -0.125 0" rpy="1.5707963267948966 0 0"/>
             <geometry>
-                <cylinder radius="0.035" length="0.3"/>
+                <cylinder radius="0.035" length="0.25"/>
             </geometry>
             <material name="forearm_color">
                 <color rgba="0.85 0.85 0.88 1"/>
             </material>
         </visual>
         <collision>
-            <origin xyz="0 -0.15 0" rpy="1.5707963267948966 0 0"/>
+            <origin xyz="0 -0.125 0" rpy="1.5707963267948966 0 0"/>
             <geometry>
-                <cylinder radius="0.035" length="0.3"/>
+                <cylinder radius="0.035" length="0.25"/>
             </geometry>
         </collision>
     </link>
@@ -163,28 +163,28 @@
         <parent link="wrist_1"/>
         <child link="wrist_2"/>
         <axis xyz="0 0 1"/>
-        <limit lower="-2.2" upper="2.2" effort="3" velocity="3"/>
+        <limit lower="-2" upper="2" effort="3" velocity="3"/>
         <dynamics damping="0.05" friction="0"/>
     </joint>
     <link name="wrist_2">
         <inertial>
-            <origin xyz="0 -0.03 0" rpy="0 0 0"/>
+            <origin xyz="0 -0.05 0" rpy="0 0 0"/>
             <mass value="0.25"/>
-            <inertia ixx="0.00013125" ixy="0" ixz="0" iyy="0.0001125" iyz="0" izz="0.00013125"/>
+            <inertia ixx="6.458333333333334e-05" ixy="0" ixz="0" iyy="0.0001125" iyz="0" izz="6.458333333333334e-05"/>
         </inertial>
         <visual>
-            <origin xyz="0 -0.03 0" rpy="1.5707963267948966 0 0"/>
+            <origin xyz="0 -0.05 0" rpy="1.5707963267948966 0 0"/>
             <geometry>
-                <cylinder radius="0.03" length="0.06"/>
+                <cylinder radius="0.03" length="0.02"/>
             </geometry>
             <material name="wrist_2_color">
                 <color rgba="0.85 0.85 0.88 1"/>
             </material>
         </visual>
         <collision>
-            <origin xyz="0 -0.03 0" rpy="1.5707963267948966 0 0"/>
+            <origin xyz="0 -0.05 0" rpy="1.5707963267948966 0 0"/>
             <geometry>
-                <cylinder radius="0.03" length="0.06"/>
+                <cylinder radius="0.03" length="0.02"/>
             </geometry>
         </collision>
     </link>

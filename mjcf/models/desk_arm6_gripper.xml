@@ -23,7 +23,7 @@
         <numeric name="armenv_pid_waist" size="6" data="300 0 20 0 0 0"/>
         <numeric name="armenv_pid_shoulder" size="6" data="600 0 30 0 0 0"/>
         <numeric name="armenv_pid_elbow" size="6" data="200 0 8 0 0 0"/>
-        <numeric name="armenv_pid_forearm_roll" size="6" data="5 0 0.05 0 0 0"/>
+        <numeric name="armenv_pid_forearm_roll" size="6" data="20 0 0.1 0 0 0"/>
         <numeric name="armenv_pid_wrist_pitch" size="6" data="20 0 0.35 0 0 0"/>
         <numeric name="armenv_pid_flange_roll" size="6" data="5 0 0.05 0 0 0"/>
         <numeric name="armenv_pid_gripper_left_finger_joint" size="6" data="1000 0 15 0 0 0"/>
@@ -59,19 +59,19 @@
                     <geom name="upper_arm_visual_1" class="visual" type="sphere" size="0.045" pos="0.35 0 0" material="upper_arm_color"/>
                     <body name="forearm" pos="0.35 0 0" quat="0.7071067811865476 0 0 0.7071067811865475">
                         <joint name="elbow" type="hinge" axis="0 0 1" limited="true" range="-2.6 2.6" damping="0.05"/>
-                        <inertial pos="0 -0.15 0" mass="0.8" diaginertia="0.006245 0.0004900000000000001 0.006245"/>
-                        <geom name="forearm_collision_0" class="collision" type="cylinder" size="0.035 0.15" pos="0 -0.15 0" quat="0.7071067811865476 0.7071067811865475 0 0"/>
-                        <geom name="forearm_visual_0" class="visual" type="cylinder" size="0.035 0.15" pos="0 -0.15 0" quat="0.7071067811865476 0.7071067811865475 0 0" material="forearm_color"/>
+                        <inertial pos="0 -0.125 0" mass="0.7999999999999999" diaginertia="0.004411666666666666 0.0004900000000000001 0.004411666666666666"/>
+                        <geom name="forearm_collision_0" class="collision" type="cylinder" size="0.035 0.125" pos="0 -0.125 0" quat="0.7071067811865476 0.7071067811865475 0 0"/>
+                        <geom name="forearm_visual_0" class="visual" type="cylinder" size="0.035 0.125" pos="0 -0.125 0" quat="0.7071067811865476 0.7071067811865475 0 0" material="forearm_color"/>
                         <body name="wrist_1" pos="0 -0.3 0" quat="0.7071067811865476 0.7071067811865475 0 0">
                             <joint name="forearm_roll" type="hinge" axis="0 0 1" limited="true" range="-3.141592653589793 3.141592653589793" damping="0.05"/>
                             <inertial pos="0 0 0" mass="0.3" diaginertia="0.00019199999999999998 0.00019199999999999998 0.00019199999999999998"/>
                             <geom name="wrist_1_collision_0" class="collision" type="sphere" size="0.04" quat="0.7071067811865476 -0.7071067811865475 0 0"/>
                             <geom name="wrist_1_visual_0" class="visual" type="sphere" size="0.04" quat="0.7071067811865476 -0.7071067811865475 0 0" material="wrist_1_color"/>
                             <body name="wrist_2" quat="0.7071067811865476 -0.7071067811865475 0 0">
-                                <joint name="wrist_pitch" type="hinge" axis="0 0 1" limited="true" range="-2.2 2.2" damping="0.05"/>
-                                <inertial pos="0 -0.03 0" mass="0.25" diaginertia="0.00013125 0.0001125 0.00013125"/>
-                                <geom name="wrist_2_collision_0" class="collision" type="cylinder" size="0.03 0.03" pos="0 -0.03 0" quat="0.7071067811865476 0.7071067811865475 0 0"/>
-                                <geom name="wrist_2_visual_0" class="visual" type="cylinder" size="0.03 0.03" pos="0 -0.03 0" quat="0.7071067811865476 0.7071067811865475 0 0" material="wrist_2_color"/>
+                                <joint name="wrist_pitch" type="hinge" axis="0 0 1" limited="true" range="-2 2" damping="0.05"/>
+                                <inertial pos="0 -0.05 0" mass="0.25" diaginertia="6.458333333333334e-05 0.0001125 6.458333333333334e-05"/>
+                                <geom name="wrist_2_collision_0" class="collision" type="cylinder" size="0.03 0.01" pos="0 -0.05 0" quat="0.7071067811865476 0.7071067811865475 0 0"/>
+                                <geom name="wrist_2_visual_0" class="visual" type="cylinder" size="0.03 0.01" pos="0 -0.05 0" quat="0.7071067811865476 0.7071067811865475 0 0" material="wrist_2_color"/>
                                 <body name="flange" pos="0 -0.08 0" quat="0.7071067811865476 0.7071067811865475 0 0">
                                     <joint name="flange_roll" type="hinge" axis="0 0 1" limited="true" range="-3.141592653589793 3.141592653589793" damping="0.05"/>
                                     <inertial pos="0 0 -0.01" mass="0.15" diaginertia="6.5e-05 6.5e-05 0.00012"/>
@@ -111,6 +111,8 @@
         <exclude body1="base" body2="turret"/>
         <!-- base and upper_arm: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
         <exclude body1="base" body2="upper_arm"/>
+        <!-- base and forearm: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
+        <exclude body1="base" body2="forearm"/>
         <!-- turret and upper_arm: adjacent (parent and child, or welded together); MuJoCo's parent filter skips them too -->
         <exclude body1="turret" body2="upper_arm"/>
         <!-- turret and forearm: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
@@ -129,6 +131,14 @@
         <exclude body1="upper_arm" body2="flange"/>
         <!-- forearm and wrist_1: adjacent (parent and child, or welded together); MuJoCo's parent filter skips them too -->
         <exclude body1="forearm" body2="wrist_1"/>
+        <!-- forearm and wrist_2: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
+        <exclude body1="forearm" body2="wrist_2"/>
+        <!-- forearm and flange: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
+        <exclude body1="forearm" body2="flange"/>
+        <!-- forearm and gripper_left_finger: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
+        <exclude body1="forearm" body2="gripper_left_finger"/>
+        <!-- forearm and gripper_right_finger: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
+        <exclude body1="forearm" body2="gripper_right_finger"/>
         <!-- wrist_1 and wrist_2: adjacent (parent and child, or welded together); MuJoCo's parent filter skips them too -->
         <exclude body1="wrist_1" body2="wrist_2"/>
         <!-- wrist_1 and flange: never in contact, in none of 10000 configurations sampled within the joint limits (seed 1) nor at rest -->
@@ -147,15 +157,13 @@
         <exclude body1="flange" body2="gripper_left_finger"/>
         <!-- flange and gripper_right_finger: adjacent (parent and child, or welded together); MuJoCo's parent filter skips them too -->
         <exclude body1="flange" body2="gripper_right_finger"/>
-        <!-- base and forearm: kept, in contact in 52 of 10000 configurations sampled within the joint limits (seed 1) -->
-        <pair geom1="base_collision_0" geom2="forearm_collision_0"/>
         <!-- base and wrist_1: kept, in contact in 78 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="base_collision_0" geom2="wrist_1_collision_0"/>
-        <!-- base and wrist_2: kept, in contact in 76 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- base and wrist_2: kept, in contact in 62 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="base_collision_0" geom2="wrist_2_collision_0"/>
-        <!-- base and flange: kept, in contact in 74 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- base and flange: kept, in contact in 83 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="base_collision_0" geom2="flange_collision_0"/>
-        <!-- base and gripper_left_finger: kept, in contact in 43 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- base and gripper_left_finger: kept, in contact in 51 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="base_collision_0" geom2="gripper_left_finger_collision_0"/>
         <pair geom1="base_collision_0" geom2="gripper_left_finger_collision_1"/>
         <!-- base and gripper_right_finger: kept, in contact in 54 of 10000 configurations sampled within the joint limits (seed 1) -->
@@ -163,32 +171,22 @@
         <pair geom1="base_collision_0" geom2="gripper_right_finger_collision_1"/>
         <!-- turret and flange: kept, in contact in 4 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="turret_collision_0" geom2="flange_collision_0"/>
-        <!-- turret and gripper_left_finger: kept, in contact in 8 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- turret and gripper_left_finger: kept, in contact in 9 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="turret_collision_0" geom2="gripper_left_finger_collision_0"/>
         <pair geom1="turret_collision_0" geom2="gripper_left_finger_collision_1"/>
-        <!-- turret and gripper_right_finger: kept, in contact in 6 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- turret and gripper_right_finger: kept, in contact in 7 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="turret_collision_0" geom2="gripper_right_finger_collision_0"/>
         <pair geom1="turret_collision_0" geom2="gripper_right_finger_collision_1"/>
-        <!-- upper_arm and gripper_left_finger: kept, in contact in 7 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- upper_arm and gripper_left_finger: kept, in contact in 4 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="upper_arm_collision_0" geom2="gripper_left_finger_collision_0"/>
         <pair geom1="upper_arm_collision_0" geom2="gripper_left_finger_collision_1"/>
         <pair geom1="upper_arm_collision_1" geom2="gripper_left_finger_collision_0"/>
         <pair geom1="upper_arm_collision_1" geom2="gripper_left_finger_collision_1"/>
-        <!-- upper_arm and gripper_right_finger: kept, in contact in 9 of 10000 configurations sampled within the joint limits (seed 1) -->
+        <!-- upper_arm and gripper_right_finger: kept, in contact in 7 of 10000 configurations sampled within the joint limits (seed 1) -->
         <pair geom1="upper_arm_collision_0" geom2="gripper_right_finger_collision_0"/>
         <pair geom1="upper_arm_collision_0" geom2="gripper_right_finger_collision_1"/>
         <pair geom1="upper_arm_collision_1" geom2="gripper_right_finger_collision_0"/>
         <pair geom1="upper_arm_collision_1" geom2="gripper_right_finger_collision_1"/>
-        <!-- forearm and wrist_2: kept, in contact in 10000 of 10000 configurations sampled within the joint limits (seed 1) -->
-        <pair geom1="forearm_collision_0" geom2="wrist_2_collision_0"/>
-        <!-- forearm and flange: kept, in contact in 703 of 10000 configurations sampled within the joint limits (seed 1) -->
-        <pair geom1="forearm_collision_0" geom2="flange_collision_0"/>
-        <!-- forearm and gripper_left_finger: kept, in contact in 2 of 10000 configurations sampled within the joint limits (seed 1) -->
-        <pair geom1="forearm_collision_0" geom2="gripper_left_finger_collision_0"/>
-        <pair geom1="forearm_collision_0" geom2="gripper_left_finger_collision_1"/>
-        <!-- forearm and gripper_right_finger: kept, in contact in 2 of 10000 configurations sampled within the joint limits (seed 1) -->
-        <pair geom1="forearm_collision_0" geom2="gripper_right_finger_collision_0"/>
-        <pair geom1="forearm_collision_0" geom2="gripper_right_finger_collision_1"/>
         <!-- gripper_left_finger and gripper_right_finger: kept, in contact in 0 of 10000 configurations sampled within the joint limits (seed 1) and at rest -->
         <pair geom1="gripper_left_finger_collision_0" geom2="gripper_right_finger_collision_0"/>
         <pair geom1="gripper_left_finger_collision_0" geom2="gripper_right_finger_collision_1"/>

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -165,6 +166,67 @@ TEST(SimGripper, TheMimicFingerStartsOnItsConstraint) {
   options.qpos[arm->mj()->jnt_qposadr[left]] = 0.02;
   env.Reset(1, options);
   EXPECT_EQ(Qpos(env, right), 0.02);
+}
+
+}  // namespace
+}  // namespace armenv::sim
+
+namespace armenv::sim {
+namespace {
+
+// the desk arm's PD gains (desk_arm6_gripper_controllers.yaml) hold it: at random poses within
+// 0.8 of each joint's range where the arm touches nothing, started 0.05 rad (5 mm) away, after
+// kSettleSteps the arm is at rest, its error below kPdSag with the PD alone (the sag g(q)/p the
+// YAML's comment aims at) and below kCompensatedError with gravity compensation
+constexpr int kSettleSteps = 150;  // 3 s
+constexpr double kPdSag = 0.03;    // rad
+constexpr double kCompensatedError = 1e-3;
+constexpr double kRestSpeed = 1e-3;  // rad/s or m/s
+
+TEST(SimGripper, DeskArmGainsHoldRandomPoses) {
+  for (bool compensated : {false, true}) {
+    EnvConfig config;
+    config.gravity_compensation = compensated;
+    const auto arm =
+        ArmModel::Load(SourcePath("mjcf/models/desk_arm6_gripper.xml"),
+                       SourcePath("mjcf/models/desk_arm6_gripper_controllers.yaml"), config);
+    std::mt19937 rng(11);
+    double worst_error = 0, worst_speed = 0;
+    DataPtr probe = MakeData(arm->mj());
+    int trials = 0;
+    for (int draw = 0; draw < 100 && trials < 8; ++draw) {
+      std::vector<double> pose(arm->nu());
+      ResetOptions options;
+      options.qpos.assign(arm->nq(), 0.0);
+      for (int k = 0; k < arm->nu(); ++k) {
+        const ActuatedJoint& j = arm->joints()[k];
+        const double mid = 0.5 * (j.range[0] + j.range[1]), half = 0.4 * (j.range[1] - j.range[0]);
+        pose[k] = std::uniform_real_distribution<double>(mid - half, mid + half)(rng);
+        options.qpos[j.qpos_adr] = pose[k] - (j.slide ? 0.005 : 0.05);
+      }
+      // a pose in self-contact is no test of the gains
+      mj_resetData(arm->mj(), probe.get());
+      for (int k = 0; k < arm->nu(); ++k) probe->qpos[arm->joints()[k].qpos_adr] = pose[k];
+      probe->qpos[arm->mj()->jnt_qposadr[JointId(*arm, "gripper_right_finger_joint")]] =
+          pose[arm->physics().gripper];
+      mj_forward(arm->mj(), probe.get());
+      if (probe->ncon > 0) continue;
+      ++trials;
+      Env env(arm);
+      env.Reset(1, options);
+      for (int t = 0; t < kSettleSteps; ++t) (void)env.Step(ActionMode::kPosition, pose);
+      for (int k = 0; k < arm->nu(); ++k) {
+        const ActuatedJoint& j = arm->joints()[k];
+        worst_error = std::max(worst_error, std::abs(env.data()->qpos[j.qpos_adr] - pose[k]));
+        worst_speed = std::max(worst_speed, std::abs(env.data()->qvel[j.dof_adr]));
+      }
+    }
+    std::printf("desk arm, gravity compensation %d: %d poses, worst error %.3g, worst speed %.3g\n",
+                compensated, trials, worst_error, worst_speed);
+    EXPECT_EQ(trials, 8);
+    EXPECT_LE(worst_error, compensated ? kCompensatedError : kPdSag);
+    EXPECT_LE(worst_speed, kRestSpeed);
+  }
 }
 
 }  // namespace

@@ -25,6 +25,9 @@
 #   shoulder 12.1 N·m -> limit 30 (2.5x); elbow 3.8 -> 10 (2.6x); wrist pitch 0.3 -> 3 (10x);
 #   waist, forearm roll and flange roll: none (vertical or rolling axes) -> 20, 3 and 1.
 # Velocity limits 2.5 rad/s (waist, shoulder, elbow) and 3 rad/s (wrist); damping 0.05 N·m·s/rad.
+# The forearm ends 0.05 short of the wrist centre and the wrist pitches ±2.0 rad, so the wrist,
+# flange and fingers never cut into the forearm (SimGripper.DeskArmGainsHoldRandomPoses draws
+# contact-free poses; at ±2.2 with a full-length forearm every pitched pose touched).
 name: desk_arm6_gripper
 
 joints:
@@ -52,7 +55,8 @@ joints:
   - name: wrist_pitch
     type: revolute
     dh: {a: 0, alpha: pi/2, d: 0, theta_offset: 0}
-    limits: {lower: -2.2, upper: 2.2, velocity: 3.0, effort: 3}
+    # ±2.0: the flange's rim clears the forearm's end (at ±2.2 it would cut into it)
+    limits: {lower: -2.0, upper: 2.0, velocity: 3.0, effort: 3}
     dynamics: {damping: 0.05, friction: 0}
   - name: flange_roll
     type: revolute
@@ -87,9 +91,10 @@ links:
   - name: forearm
     color: [0.85, 0.85, 0.88, 1]
     shapes:
-      # from the elbow (z3 = 0) to the wrist (z3 = 0.3)
-      - cylinder: {radius: 0.035, height: 0.3, axis: z}
-        origin: {xyz: [0, 0, 0.15]}
+      # from the elbow (z3 = 0) to 0.05 short of the wrist centre (z3 = 0.3), so the pitching
+      # wrist clears it
+      - cylinder: {radius: 0.035, height: 0.25, axis: z}
+        origin: {xyz: [0, 0, 0.125]}
         mass: 0.8
   - name: wrist_1
     color: [0.95, 0.55, 0.15, 1]
@@ -100,9 +105,9 @@ links:
   - name: wrist_2
     color: [0.85, 0.85, 0.88, 1]
     shapes:
-      # from the wrist centre (z5 = 0) towards the flange (z5 = 0.06)
-      - cylinder: {radius: 0.03, height: 0.06, axis: z}
-        origin: {xyz: [0, 0, 0.03]}
+      # outside the wrist sphere (z5 = 0.04) to the flange (z5 = 0.06)
+      - cylinder: {radius: 0.03, height: 0.02, axis: z}
+        origin: {xyz: [0, 0, 0.05]}
         mass: 0.25
   - name: flange
     color: [0.3, 0.3, 0.33, 1]

@@ -122,8 +122,10 @@ struct GripperSpec {
   Eigen::Vector3d pad = Eigen::Vector3d::Zero();     // on the finger's inner face, at its tip
   double density = 0;                                // fingers and pads, kg/m³ (> 0)
   double velocity = 0;                               // finger speed limit, m/s (> 0)
-  double effort = 0;                                 // grip force limit per finger, N (> 0)
-  double damping = 0;                                // finger joints, N·s/m (>= 0)
+  // the grip force limit: the driven finger's effort limit, N (> 0); closed on an object, each
+  // pad squeezes it with half of it (the constraint carries the other half to the mimic finger)
+  double effort = 0;
+  double damping = 0;  // finger joints, N·s/m (>= 0)
   Eigen::Vector4d rgba = Eigen::Vector4d(0.2, 0.2, 0.22, 1.0);
   int line = 0;
 

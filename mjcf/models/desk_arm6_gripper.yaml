@@ -122,8 +122,9 @@ links:
 tool: {name: tool, link: flange, xyz: [0, 0, 0]}
 
 # a Panda-hand-like gripper: 0.08 m stroke (a 5 cm cube with room to spare), aluminium fingers
-# 0.06 m long, pads 0.025 m long (grip point 0.0475 m out), 20 N a finger (2 x 20 N x friction
-# 0.5 = 20 N holds a 1 kg cube, 9.8 N, twice over), 0.1 m/s a finger (opens fully in 0.4 s)
+# 0.06 m long, pads 0.025 m long (grip point 0.0475 m out), grip force limit 20 N (each pad
+# squeezes with 10 N: with friction 1, 2 x 10 N holds a 1 kg cube, 9.8 N, twice over), 0.1 m/s a
+# finger (opens fully in 0.4 s)
 end_effector:
   type: parallel_jaw
   name: gripper

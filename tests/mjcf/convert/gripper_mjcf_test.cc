@@ -242,5 +242,83 @@ TEST(GripperMjcf, OpensToTheStrokeAndClosesSymmetricallyWithTheToolBetweenThePad
   }
 }
 
+// the squeeze on a held object: the driven finger's effort E goes into the coupled opening, and
+// both pads press the object with E/2 each (the constraint carries half to the mimic finger).
+// Measured to this relative tolerance (soft contacts and constraint, at rest after kSqueezeTime)
+constexpr double kSqueezeRelTol = 0.02;
+constexpr double kSqueezeTime = 1.0;  // s
+constexpr double kApproach = 5e-4;    // m
+// how deep a squeezing pad sinks into the box under MuJoCo's default contact softness, m
+// (measured 0.84 mm on the paper arm's gripper at 100 N a pad and 1.2 mm on the desk arm's at
+// 10 N: the issue's grasp settings, item 4, are to bring it under 1 mm)
+constexpr double kSqueezeDepthTol = 2e-3;
+
+TEST(GripperMjcf, ClosedOnABoxThePadsSqueezeWithHalfTheEffortEach) {
+  for (const std::string name : kGripperModels) {
+    SCOPED_TRACE(name);
+    const Loaded l = Load(name);
+    const model::GripperSpec& g = *l.spec.gripper;
+    // where the grip point is at rest: a fixed box there, half the stroke wide across the jaw
+    mjData* d0 = mj_makeData(l.m.get());
+    mj_forward(l.m.get(), d0);
+    const int site0 = mj_name2id(l.m.get(), mjOBJ_SITE, "tool");
+    double quat[4];
+    mju_mat2Quat(quat, d0->site_xmat + 9 * site0);
+    const double* at = d0->site_xpos + 3 * site0;
+    const double half[3] = {g.pad.x() / 4, g.stroke / 4, g.pad.z() / 4};
+    char body[512];
+    std::snprintf(
+        body, sizeof(body),
+        "<worldbody><body name=\"box\" pos=\"%.17g %.17g %.17g\" quat=\"%.17g %.17g %.17g "
+        "%.17g\"><geom name=\"box\" type=\"box\" size=\"%.17g %.17g %.17g\"/></body>",
+        at[0], at[1], at[2], quat[0], quat[1], quat[2], quat[3], half[0], half[1], half[2]);
+    mj_deleteData(d0);
+    std::string xml = ReadFile(kModels / (name + ".xml"));
+    xml.replace(xml.find("<worldbody>"), 11, body);
+    const std::string pairs = "<contact><pair geom1=\"" + g.left_link() +
+                              "_collision_1\" geom2=\"box\"/><pair geom1=\"" + g.right_link() +
+                              "_collision_1\" geom2=\"box\"/>";
+    xml.replace(xml.find("<contact>"), 9, pairs);
+    ModelPtr model = LoadModelString(xml);
+    mjModel* m = model.get();
+    m->opt.gravity[2] = 0;  // the arm at rest without a controller
+    const int left = mj_name2id(m, mjOBJ_JOINT, g.left_joint().c_str());
+    const int right = mj_name2id(m, mjOBJ_JOINT, g.right_joint().c_str());
+    const int a = mj_name2id(m, mjOBJ_ACTUATOR, g.left_joint().c_str());
+    const int pad_l = mj_name2id(m, mjOBJ_GEOM, (g.left_link() + "_collision_1").c_str());
+    const int pad_r = mj_name2id(m, mjOBJ_GEOM, (g.right_link() + "_collision_1").c_str());
+    // the pads kApproach from the box, then closed with the full effort (from fully open, the
+    // full effort slams the fingers in at metres per second: the desk gripper's pads then
+    // tunnelled through the 4 cm box; MuJoCo does not enforce the URDF velocity limit)
+    const double touch = half[1] - g.closed_gap / 2;
+    DataPtr d = MakeData(m);
+    d->qpos[m->jnt_qposadr[left]] = touch + kApproach;
+    d->qpos[m->jnt_qposadr[right]] = touch + kApproach;
+    d->ctrl[a] = -g.effort;
+    const int steps = static_cast<int>(std::lround(kSqueezeTime / m->opt.timestep));
+    for (int s = 0; s < steps; ++s) mj_step(m, d.get());
+    double squeeze[2] = {0, 0};
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      double f[6];
+      mj_contactForce(m, d.get(), c, f);
+      for (int side = 0; side < 2; ++side) {
+        const int pad = side == 0 ? pad_l : pad_r;
+        if (con.geom1 == pad || con.geom2 == pad) squeeze[side] += f[0];
+      }
+    }
+    std::printf("%s: pads squeeze %.4g N and %.4g N at effort %g N; fingers at %.6g and %.6g m\n",
+                name.c_str(), squeeze[0], squeeze[1], g.effort, d->qpos[m->jnt_qposadr[left]],
+                d->qpos[m->jnt_qposadr[right]]);
+    for (double f : squeeze) EXPECT_NEAR(f, g.effort / 2, kSqueezeRelTol * g.effort / 2);
+    // both fingers stopped on the box, symmetric
+    EXPECT_NEAR(d->qpos[m->jnt_qposadr[left]], d->qpos[m->jnt_qposadr[right]], kMimicTol);
+    const double depth = (2 * half[1] - g.closed_gap - 2 * d->qpos[m->jnt_qposadr[left]]) / 2;
+    std::printf("%s: each pad %.3g mm into the box\n", name.c_str(), 1e3 * depth);
+    EXPECT_GE(depth, 0);
+    EXPECT_LE(depth, kSqueezeDepthTol);
+  }
+}
+
 }  // namespace
 }  // namespace armenv::convert

@@ -11,8 +11,8 @@
 # - fingers 0.08 x 0.03 x 0.25 m and pads 0.08 x 0.02 x 0.08 m at the paper's density 1024
 #   kg/m³: 0.61 + 0.13 = 0.75 kg a finger, so the arm's gravity torques grow by under 2 %
 #   (joint 2: 2 x 0.75 kg x 9.81 x 3.26 m = 48 N·m of 2493) and its effort limits stand;
-# - grip force limit 200 N a finger: holds a 0.2 m cube of density 1000 (8 kg, 78 N) with a
-#   friction coefficient of 0.5 or more (2 x 200 x 0.5 = 200 N > 78 N);
+# - grip force limit 200 N (each pad squeezes with 100 N, gripper_mjcf_test): holds a 0.2 m cube
+#   of density 1000 (8 kg, 78 N) with a friction coefficient of 0.4 or more (2 x 100 x 0.4 = 80 N);
 # - 0.2 m/s a finger: opens fully in 0.6 s.
 name: paper_arm5_gripper
 

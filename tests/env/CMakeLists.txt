@@ -11,6 +11,7 @@ armenv_add_test(sim_rollout_test SOURCES sim/sim_rollout_test.cc LIBS armenv_rol
 target_include_directories(sim_rollout_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 armenv_add_test(sim_task_test SOURCES sim/sim_task_test.cc LIBS armenv_sim)
 armenv_add_test(sim_seams_test SOURCES sim/sim_seams_test.cc LIBS armenv_sim)
+armenv_add_test(sim_task_golden_test SOURCES sim/sim_task_golden_test.cc LIBS armenv_sim)
 armenv_add_test(sim_action_modes_test SOURCES sim/sim_action_modes_test.cc LIBS armenv_sim)
 armenv_add_test(sim_actuator_test SOURCES sim/sim_actuator_test.cc LIBS armenv_sim)
 armenv_add_test(sim_randomize_test SOURCES sim/sim_randomize_test.cc LIBS armenv_sim)

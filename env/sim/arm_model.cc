@@ -56,12 +56,12 @@ void ValidateConfig(const EnvConfig& c) {
   if (c.reset_noise < 0) throw std::invalid_argument("config: reset_noise must be >= 0");
   CheckFinite(c.divergence_reward, "divergence_reward");
   CheckFinite(c.task.control_cost_weight, "task.control_cost_weight");
-  CheckFinite(c.task.success_threshold, "task.success_threshold");
+  CheckFinite(c.task.progress_weight, "task.progress_weight");
+  if (!(c.task.progress_gamma >= 0 && c.task.progress_gamma <= 1)) {
+    throw std::invalid_argument("config: task.progress_gamma must be in [0, 1]");
+  }
   if (c.task.control_cost_weight < 0) {
     throw std::invalid_argument("config: task.control_cost_weight must be >= 0");
-  }
-  if (c.task.success_threshold < 0) {
-    throw std::invalid_argument("config: task.success_threshold must be >= 0");
   }
 }
 

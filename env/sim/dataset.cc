@@ -221,7 +221,7 @@ std::string DefaultDatasetId(const ArmModel& arm, const std::string& policy) {
   for (char c : policy.substr(0, policy.find(':'))) {
     p += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   }
-  return std::string("armenv/") + TaskKindName(arm.config().task.kind) + "/" + p + "-v0";
+  return std::string("armenv/") + arm.config().task.name + "/" + p + "-v0";
 }
 
 // (path, text, the path errors name) => the file written
@@ -937,7 +937,7 @@ DatasetWriter::DatasetWriter(std::shared_ptr<const ArmModel> arm, const DatasetI
     H5Handle data(H5Gcreate2(root, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                   "create group data in " + w.path);
     nlohmann::json env_args = {
-        {"env_name", std::string("armenv-") + TaskKindName(w.arm->config().task.kind)},
+        {"env_name", std::string("armenv-") + w.arm->config().task.name},
         {"type", kRobomimicGymType},
         {"env_kwargs", kwargs}};
     StringAttribute(data.get(), "env_args", env_args.dump());

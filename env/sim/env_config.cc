@@ -10,6 +10,7 @@
 #include "base/io/input_file.h"
 #include "base/io/text_io.h"
 #include "base/io/yaml_input.h"
+#include "env/sim/task.h"
 #include "mjcf/model/distribution.h"
 
 namespace armenv::sim {
@@ -39,34 +40,25 @@ std::string Text(const std::string& source, const YAML::Node& node, const std::s
   return node.Scalar();
 }
 
+// (source, `task:` node, out) => the task's name, the shared keys, and the task's own keys
+// (checked by the task: CheckTaskConfig)
 void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* task) {
   if (!node.IsMap()) YamlFail(source, node, "task must be a map");
+  task->source = source;
+  task->params = TaskParams();
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.Scalar();
     const YAML::Node v = it->second;
     if (key == "kind") {
-      const std::string kind = Text(source, v, "task.kind");
-      if (!ParseTaskKind(kind, &task->kind)) {
-        YamlFail(source, v, "task.kind must be none, reach or track, got '" + kind + "'");
+      task->name = Text(source, v, "task.kind");
+      if (!FindTask(task->name)) {
+        YamlFail(source, v,
+                 "task.kind must be one of " + TaskNames() + ", got '" + task->name + "'");
       }
     } else if (key == "control_cost_weight") {
       task->control_cost_weight = YamlNumber(source, v, "task." + key);
-    } else if (key == "success_threshold") {
-      task->success_threshold = YamlNumber(source, v, "task." + key);
-    } else if (key == "terminate_on_success") {
-      task->terminate_on_success = Bool(source, v, "task." + key);
-    } else if (key == "collision_free_targets") {
-      task->collision_free_targets = Bool(source, v, "task." + key);
     } else if (key == "progress_weight") {
       task->progress_weight = YamlNumber(source, v, "task." + key);
-      if (!std::isfinite(task->progress_weight)) {
-        YamlFail(source, v, "task.progress_weight must be finite");
-      }
-    } else if (key == "success_reward") {
-      task->success_reward = YamlNumber(source, v, "task." + key);
-      if (!std::isfinite(task->success_reward)) {
-        YamlFail(source, v, "task.success_reward must be finite");
-      }
     } else if (key == "progress_gamma") {
       task->progress_gamma = YamlNumber(source, v, "task." + key);
       if (!(task->progress_gamma >= 0 && task->progress_gamma <= 1)) {
@@ -74,24 +66,13 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
             source, v,
             "task.progress_gamma must be in [0, 1], got " + FormatDouble(task->progress_gamma));
       }
-    } else if (key == "trajectory_file") {
-      task->trajectory_file = Text(source, v, "task." + key);
-    } else if (key == "steps") {
-      if (!v.IsSequence()) YamlFail(source, v, "task.steps must be a list of {time, q}");
-      task->steps.clear();
-      for (const auto& s : v) {
-        if (!s.IsMap() || !s["time"] || !s["q"] || !s["q"].IsSequence()) {
-          YamlFail(source, s, "task.steps entries are {time: T, q: [q1, ...]}");
-        }
-        TrackStep step;
-        step.time = YamlNumber(source, s["time"], "task.steps.time");
-        for (const auto& q : s["q"]) step.q.push_back(YamlNumber(source, q, "task.steps.q"));
-        task->steps.push_back(step);
-      }
     } else {
-      YamlFail(source, it->first, "unknown key 'task." + key + "'");
+      // the task's own key: held with its line, checked below once the task is known (kind
+      // may come after it)
+      task->params.SetNode(key, v);
     }
   }
+  CheckTaskConfig(*task);
 }
 
 // (node, key) => a number for every joint, or a map {all: v, JOINT: v, ...}
@@ -200,8 +181,9 @@ std::string WriteJointValues(const JointValues& v, const std::string& key) {
   return out + "}\n";
 }
 
-// (text) => a YAML double-quoted scalar
-std::string Quoted(const std::string& text) {
+}  // namespace
+
+std::string QuotedYaml(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
     if (c == '"' || c == '\\') {
@@ -219,26 +201,41 @@ std::string Quoted(const std::string& text) {
   return out + "\"";
 }
 
-}  // namespace
-
-bool ParseTaskKind(const std::string& name, TaskKind* kind) {
-  for (TaskKind k : {TaskKind::kNone, TaskKind::kReach, TaskKind::kTrack}) {
-    if (name == TaskKindName(k)) {
-      *kind = k;
-      return true;
-    }
+const YAML::Node* TaskParams::Find(const std::string& key) const {
+  for (const auto& [k, v] : entries_) {
+    if (k == key) return &v;
   }
-  return false;
+  return nullptr;
 }
 
-const char* TaskKindName(TaskKind kind) {
-  switch (kind) {
-    case TaskKind::kReach:
-      return "reach";
-    case TaskKind::kTrack:
-      return "track";
-    default:
-      return "none";
+void TaskParams::SetNode(const std::string& key, const YAML::Node& value) {
+  for (auto& [k, v] : entries_) {
+    if (k == key) {
+      v = value;
+      return;
+    }
+  }
+  entries_.emplace_back(key, value);
+}
+
+void TaskParams::Set(const std::string& key, double value) {
+  SetNode(key, YAML::Node(FormatDouble(value)));
+}
+
+void TaskParams::SetBool(const std::string& key, bool value) {
+  SetNode(key, YAML::Node(value ? "true" : "false"));
+}
+
+void TaskParams::SetText(const std::string& key, const std::string& value) {
+  SetNode(key, YAML::Node(value));
+}
+
+void TaskParams::Erase(const std::string& key) {
+  for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+    if (it->first == key) {
+      entries_.erase(it);
+      return;
+    }
   }
 }
 
@@ -310,19 +307,12 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
   return c;
 }
 
-EnvConfig RecommendedConfig(TaskKind kind) {
+EnvConfig RecommendedConfig(const std::string& task) {
+  const TaskDef* def = FindTask(task);
+  if (!def) throw std::invalid_argument("no task '" + task + "' (tasks: " + TaskNames() + ")");
   EnvConfig c;
-  c.task.kind = kind;
-  if (kind != TaskKind::kReach) return c;
-  c.control_period = 0.04;
-  c.max_episode_steps = 250;
-  c.gravity_compensation = true;
-  c.task.collision_free_targets = true;
-  c.task.terminate_on_success = true;
-  c.task.success_threshold = 0.05;
-  c.task.progress_weight = 20.0;
-  c.task.progress_gamma = 0.99;
-  c.task.success_reward = 10.0;
+  c.task.name = task;
+  if (def->recommend) def->recommend(&c);
   return c;
 }
 
@@ -341,7 +331,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "max_episode_steps: " + std::to_string(c.max_episode_steps) + "\n";
   out += std::string("torque_policy: ") + TorquePolicyName(c.torque_policy) + "\n";
   out += std::string("position_policy: ") + PositionPolicyName(c.position_policy) + "\n";
-  out += "site: " + Quoted(c.site) + "\n";
+  out += "site: " + QuotedYaml(c.site) + "\n";
   out += "reset_noise: " + FormatDouble(c.reset_noise) + "\n";
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
   // written only when on, so the config text (and the hashes over it) of existing setups stay
@@ -384,28 +374,17 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
              FormatDoubles(k.workspace_high, ", ") + "]}\n";
     }
   }
+  // the task: its name, the shared weight, its own keys (its TaskDef writes them), then the
+  // progress term when on (the order of before the registry, so reach's text is unchanged)
   out += "task:\n";
-  out += std::string("  kind: ") + TaskKindName(c.task.kind) + "\n";
+  out += "  kind: " + c.task.name + "\n";
   out += "  control_cost_weight: " + FormatDouble(c.task.control_cost_weight) + "\n";
-  out += "  success_threshold: " + FormatDouble(c.task.success_threshold) + "\n";
-  out += std::string("  terminate_on_success: ") +
-         (c.task.terminate_on_success ? "true" : "false") + "\n";
-  if (c.task.collision_free_targets) out += "  collision_free_targets: true\n";
-  if (c.task.success_reward != 0) {
-    out += "  success_reward: " + FormatDouble(c.task.success_reward) + "\n";
-  }
+  const TaskDef* def = FindTask(c.task.name);
+  if (!def) throw std::invalid_argument("config: no task '" + c.task.name + "'");
+  out += def->write(c.task);
   if (c.task.progress_weight != 0) {
     out += "  progress_weight: " + FormatDouble(c.task.progress_weight) + "\n";
     out += "  progress_gamma: " + FormatDouble(c.task.progress_gamma) + "\n";
-  }
-  if (!c.task.trajectory_file.empty()) {
-    out += "  trajectory_file: " + Quoted(c.task.trajectory_file) + "\n";
-  }
-  if (!c.task.steps.empty()) {
-    out += "  steps:\n";
-    for (const auto& s : c.task.steps) {
-      out += "    - {time: " + FormatDouble(s.time) + ", q: [" + FormatDoubles(s.q, ", ") + "]}\n";
-    }
   }
   return out;
 }

@@ -25,29 +25,24 @@
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
 //     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
-//   task:
-//     kind: reach              # none | reach | track
-//     control_cost_weight: 0.001
-//     success_threshold: 0.05  # reach, m
-//     terminate_on_success: true
-//     collision_free_targets: false  # reach: only targets of contact-free arm configurations
-//     progress_weight: 0       # reach: potential-based progress term (0 = off)
-//     progress_gamma: 0.99     # reach: its discount
-//     success_reward: 0        # reach: added on the successful step
-//     steps:                   # track: piecewise-constant joint reference
-//       - {time: 0.5, q: [0, 0, 0, 0.5, 0]}
-//     trajectory_file: ref.csv # track: "t,q1,...,qn" rows, linearly interpolated
+//   task:                      # the task, by name, and its own keys (task.h, README "Tasks")
+//     kind: reach              # a registered task: none | reach | track
+//     control_cost_weight: 0.001  # every task: the weight of its control cost term
+//     progress_weight: 0       # every task: potential-based progress term (0 = off)
+//     progress_gamma: 0.99     #   its discount
+//     success_threshold: 0.05  # the task's own keys (here reach's); a key of another task
+//                              # or an unknown key is an error naming file, line and key
 #pragma once
 
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "env/sim/randomize.h"
 
 namespace armenv::sim {
-
-enum class TaskKind { kNone, kReach, kTrack };
 
 // what happens to a torque action outside the actuator's effort limits
 enum class TorquePolicy {
@@ -63,35 +58,54 @@ enum class PositionPolicy {
 };
 
 // one segment of a piecewise-constant joint reference: from `time` (s since reset) on, the
-// reference is `q` (one value per actuated joint, rad or m), until the next step's time
+// reference is `q` (one value per actuated joint, rad or m), until the next step's time (the
+// track task's `steps`, and armenv tune's step sequences)
 struct TrackStep {
   double time = 0;
   std::vector<double> q;
 };
 
+// a task's own config keys as given: the `task:` section without `kind` and the keys every task
+// shares, in the file's order. The task named by TaskConfig::name reads and validates them
+// (task.h, TaskDef); values set in code are YAML scalars or trees like the file's.
+class TaskParams {
+ public:
+  // (key) => its value, or null when not given
+  const YAML::Node* Find(const std::string& key) const;
+  bool Has(const std::string& key) const { return Find(key) != nullptr; }
+  // (key, value) => given (replacing an earlier value of the key); numbers are written at
+  // round-trip precision, so they read back bit for bit
+  void Set(const std::string& key, double value);
+  void SetBool(const std::string& key, bool value);
+  void SetText(const std::string& key, const std::string& value);
+  // the node is held as it is (parsed nodes carry their line for messages)
+  void SetNode(const std::string& key, const YAML::Node& value);
+  void Erase(const std::string& key);
+  bool empty() const { return entries_.empty(); }
+  const std::vector<std::pair<std::string, YAML::Node>>& entries() const { return entries_; }
+
+ private:
+  std::vector<std::pair<std::string, YAML::Node>> entries_;  // (key, value) in the file's order
+};
+
+// the `task:` section: which task, the keys every task shares, and the task's own
 struct TaskConfig {
-  TaskKind kind = TaskKind::kNone;
-  // reward = -distance - control_cost_weight * sum_k (effort_k / effort_limit_k)^2
+  // the task's registered name (task.h TaskRegistry: "none", "reach", "track"); YAML `kind`
+  std::string name = "none";
+  // where `params` came from, for messages ("config" for values set in code)
+  std::string source = "config";
+  // the weight w of the task's control cost term -w * sum_k (effort_k / effort_limit_k)^2
+  // (reach and track; none has no reward)
   double control_cost_weight = 1e-3;
-  // reach: success when the site is closer than this to the target, m
-  double success_threshold = 0.05;
-  // reach: success ends the episode (terminated, discount 0)
-  bool terminate_on_success = true;
-  // reach: the random joint configuration a target is drawn from is drawn again (up to 100
-  // times) while it has contacts (MuJoCo's collision detection: the arm in itself or its base),
-  // so every target has a contact-free configuration that reaches it. Off by default: targets
-  // as drawn before the option existed.
-  bool collision_free_targets = false;
-  // track: a step sequence (sorted by time) or a trajectory file; exactly one of the two
-  std::vector<TrackStep> steps;
-  std::string trajectory_file;
-  // reach: weight w of the potential-based progress term w * (gamma * phi(s') - phi(s)) with
-  // phi = -distance to the target (Ng, Harada and Russell 1999: it leaves the optimal policies
-  // unchanged); 0 = off. progress_gamma is the gamma of that term (the learner's discount).
+  // weight w of the potential-based progress term w * (gamma * phi(s') - phi(s)) the env adds
+  // to the reward, phi the task's Potential (reach: -distance to the target; Ng, Harada and
+  // Russell 1999: it leaves the optimal policies unchanged); 0 = off. progress_gamma is the
+  // gamma of that term (the learner's discount).
   double progress_weight = 0;
   double progress_gamma = 0.99;
-  // reach: added to the reward of the step that succeeds (0 = none)
-  double success_reward = 0;
+  // the task's own keys (reach: success_threshold, terminate_on_success,
+  // collision_free_targets, success_reward; track: steps, trajectory_file)
+  TaskParams params;
 };
 
 // the Cartesian action modes (action_modes.h); 0 = the default named
@@ -156,23 +170,22 @@ struct EnvConfig {
   RandomizeConfig randomize;
 };
 
-// (kind) => "none" | "reach" | "track"
-const char* TaskKindName(TaskKind kind);
-// ("none" | "reach" | "track") => kind; false (kind untouched) for any other name
-[[nodiscard]] bool ParseTaskKind(const std::string& name, TaskKind* kind);
 const char* TorquePolicyName(TorquePolicy policy);
+// (text) => a YAML double-quoted scalar of it (control characters escaped)
+std::string QuotedYaml(const std::string& text);
 const char* PositionPolicyName(PositionPolicy policy);
 
-// (task) => the config a learner gets when it gives none (`armenv serve --task reach` with no
-// --config; docs/action_modes.md): for reach, 25 Hz control (Fetch's and panda-gym's rate),
-// 250-step episodes (10 s), gravity compensation under the position PID (a target is where the
-// arm goes, not g(q)/p below it), targets with a contact-free configuration, success (0.05 m)
-// ending the episode with a reward of 10, and the potential-based progress term at weight 20
-// (gamma 0.99, the learners' discount). Other tasks: the defaults with that task.
-[[nodiscard]] EnvConfig RecommendedConfig(TaskKind kind);
+// (task name) => the config a learner gets when it gives none (`armenv serve --task reach`
+// with no --config; docs/action_modes.md): the defaults with that task, and the settings the
+// task recommends (its TaskDef::recommend; reach: 25 Hz control, Fetch's and panda-gym's rate,
+// 250-step episodes, gravity compensation under the position PID, contact-free targets,
+// success at 0.05 m ending the episode with a reward of 10, the progress term at weight 20,
+// gamma 0.99). Throws std::invalid_argument for a name no task has.
+[[nodiscard]] EnvConfig RecommendedConfig(const std::string& task);
 
 // (YAML text, source name) => config; keys absent from the text keep their defaults.
-// Throws std::invalid_argument naming source, line and key for unknown keys or bad values.
+// Throws std::invalid_argument naming source, line and key for unknown keys or bad values; the
+// task's own keys are checked by the task (a key of another task names that task).
 [[nodiscard]] EnvConfig ParseEnvConfigYaml(const std::string& text,
                                            const std::string& source = "config");
 [[nodiscard]] EnvConfig LoadEnvConfigFile(const std::string& path);

@@ -88,7 +88,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
                           : o.policy == RolloutPolicy::kPidSteps ? ActionMode::kPosition
                                                                  : ActionMode::kTorque;
   if (o.policy == RolloutPolicy::kPidSteps) {
-    if (arm->config().task.kind != TaskKind::kTrack) {
+    if (arm->config().task.name != "track") {
       throw std::invalid_argument("rollout: policy pid-steps needs the track task");
     }
   }
@@ -142,7 +142,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   const int nq = arm->nq(), nv = arm->mj()->nv;
   const ObservationField* target_field = arm->observation_spec().Find("target");
   const ActionSpec& spec = arm->action_spec(mode);
-  const bool reach = arm->config().task.kind == TaskKind::kReach && arm->target_size() == 3;
+  const bool reach = arm->config().task.name == "reach" && arm->target_size() == 3;
 
   // the camera: the observation view ("reach"), the reach target drawn on it
   std::unique_ptr<render::Camera> renderer;
@@ -156,7 +156,7 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   if (renderer) {
     const double fovy = arm->mj()->vis.global.fovy * 3.14159265358979323846 / 180;
     const double pixel = 2 * renderer->view().distance * std::tan(fovy / 2) / o.camera_height;
-    marker.radius = std::max(arm->config().task.success_threshold, kTargetMarkerPixels * pixel);
+    marker.radius = std::max(arm->task().success_threshold(), kTargetMarkerPixels * pixel);
   }
 
   // the dataset

@@ -1,21 +1,156 @@
-// MakeTask: the built-in tasks by kind, and what they share.
+// The task registry, the checks every task's config section gets, and what tasks share.
 #include "env/sim/task.h"
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <stdexcept>
+
+#include "base/io/text_io.h"
+#include "mjcf/model/distribution.h"
 
 namespace armenv::sim {
 
-std::unique_ptr<const Task> MakeTask(const TaskConfig& config, const ArmPhysics& physics) {
-  switch (config.kind) {
-    case TaskKind::kReach:
-      return MakeReachTask(config, physics);
-    case TaskKind::kTrack:
-      return MakeTrackTask(config, physics);
-    case TaskKind::kNone:
-      break;
+// the task files' definitions
+extern const TaskDef kNoneTaskDef;   // task_none.cc
+extern const TaskDef kReachTaskDef;  // task_reach.cc
+extern const TaskDef kTrackTaskDef;  // task_track.cc
+
+namespace {
+
+// The registry: one line per task. An explicit list rather than static registrars (an object
+// in each task file whose constructor registers the task before main): the tasks live in the
+// static library armenv_sim, and a linker copies an object file out of a static library only
+// when something references it, so a self-registering task_push.o that nothing names would
+// vanish from every binary without a word (unless each one linked with --whole-archive); and a
+// registrar runs in an unspecified order relative to other files' static initialisers, so a
+// static elsewhere that looked a task up could find the registry still empty. This list names
+// every TaskDef (so the linker keeps them), holds only pointers to constant-initialised
+// objects (so it is ready before any code runs), and puts the tasks in one visible order.
+constexpr const TaskDef* kRegistry[] = {
+    &kNoneTaskDef,
+    &kReachTaskDef,
+    &kTrackTaskDef,
+};
+
+// the keys of the `task:` section that are not a task's own: TaskConfig's shared fields
+constexpr const char* kSharedKeys[] = {"kind", "control_cost_weight", "progress_weight",
+                                       "progress_gamma"};
+
+bool HasKey(const TaskDef& def, const std::string& key) {
+  for (const char* const* k = def.keys; k && *k; ++k) {
+    if (key == *k) return true;
   }
-  return MakeNoneTask(config, physics);
+  return false;
+}
+
+// (def) => "a, b, c" (its keys) or "none"
+std::string KeyList(const TaskDef& def) {
+  std::string out;
+  for (const char* const* k = def.keys; k && *k; ++k)
+    out += (out.empty() ? "" : ", ") + std::string(*k);
+  return out.empty() ? "none" : out;
+}
+
+// (source, node or null, message) => throws "SOURCE:LINE: MESSAGE" or "SOURCE: MESSAGE"
+[[noreturn]] void FailNode(const std::string& source, const YAML::Node* node,
+                           const std::string& message) {
+  if (node && node->Mark().line >= 0) model::YamlFail(source, *node, message);
+  throw std::invalid_argument(source + ": " + message);
+}
+
+// (key, message) => "task.KEY MESSAGE", or "task.KEYMESSAGE" for a message that goes on with
+// the key's path ("[2].q: ...")
+std::string KeyMessage(const char* key, const std::string& message) {
+  const bool path = !message.empty() && (message[0] == '[' || message[0] == '.');
+  return "task." + std::string(key) + (path ? "" : " ") + message;
+}
+
+}  // namespace
+
+TaskRegistryView TaskRegistry() { return {std::begin(kRegistry), std::end(kRegistry)}; }
+
+const TaskDef* FindTask(const std::string& name) {
+  for (const TaskDef* def : kRegistry) {
+    if (name == def->name) return def;
+  }
+  return nullptr;
+}
+
+std::string TaskNames() {
+  std::string out;
+  for (const TaskDef* def : kRegistry) out += (out.empty() ? "" : ", ") + std::string(def->name);
+  return out;
+}
+
+void CheckTaskConfig(const TaskConfig& config) {
+  const TaskDef* def = FindTask(config.name);
+  if (!def) {
+    throw std::invalid_argument(config.source + ": task.kind: no task '" + config.name +
+                                "' (tasks: " + TaskNames() + ")");
+  }
+  for (const auto& [key, node] : config.params.entries()) {
+    if (HasKey(*def, key)) continue;
+    const auto shared = std::find(std::begin(kSharedKeys), std::end(kSharedKeys), key);
+    if (shared != std::end(kSharedKeys)) {
+      FailNode(config.source, &node,
+               "task." + key + " is a shared key, not one of task " + def->name + "'s own");
+    }
+    // a key of another task, or of none
+    for (const TaskDef* other : kRegistry) {
+      if (other != def && HasKey(*other, key)) {
+        FailNode(config.source, &node,
+                 "task." + key + " is a key of task " + other->name + ", not of task " + def->name +
+                     " (its keys: " + KeyList(*def) + ")");
+      }
+    }
+    FailNode(config.source, &node,
+             "unknown key 'task." + key + "' (task " + def->name + "'s keys: " + KeyList(*def) +
+                 "; every task's: control_cost_weight, progress_weight, progress_gamma)");
+  }
+  if (def->check) def->check(config);
+}
+
+double TaskParamReader::Number(const char* key, double fallback) const {
+  const YAML::Node* node = Find(key);
+  if (!node) return fallback;
+  double v = 0;
+  if (!node->IsScalar() || !ParseDouble(node->Scalar(), &v) || !std::isfinite(v)) {
+    Fail(key, "must be a finite number");
+  }
+  return v;
+}
+
+bool TaskParamReader::Bool(const char* key, bool fallback) const {
+  const YAML::Node* node = Find(key);
+  if (!node) return fallback;
+  if (node->IsScalar()) {
+    const std::string& s = node->Scalar();
+    if (s == "true" || s == "True" || s == "1") return true;
+    if (s == "false" || s == "False" || s == "0") return false;
+  }
+  Fail(key, "must be true or false");
+}
+
+std::string TaskParamReader::Text(const char* key, const std::string& fallback) const {
+  const YAML::Node* node = Find(key);
+  if (!node) return fallback;
+  if (!node->IsScalar()) Fail(key, "must be a string");
+  return node->Scalar();
+}
+
+void TaskParamReader::Fail(const char* key, const std::string& message) const {
+  FailNode(config_.source, Find(key), KeyMessage(key, message));
+}
+
+void TaskParamReader::FailAt(const YAML::Node& node, const char* key,
+                             const std::string& message) const {
+  FailNode(config_.source, node.Mark().line >= 0 ? &node : Find(key), KeyMessage(key, message));
+}
+
+std::unique_ptr<const Task> MakeTask(const TaskConfig& config, const ArmPhysics& physics) {
+  CheckTaskConfig(config);
+  return FindTask(config.name)->make(config, physics);
 }
 
 double ControlCost(const ArmPhysics& physics, const double* effort) {

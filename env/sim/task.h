@@ -10,10 +10,13 @@
 //   Step:   substeps -> UpdateTarget(time, q0) -> (kinematics refreshed when reads_kinematics())
 //           -> Evaluate (unless the step diverged)
 //
-// The built-in tasks are one file each: task_none.cc, task_reach.cc, task_track.cc; MakeTask
-// picks one by TaskConfig::kind. A new task is one new file with a class implementing Task and
-// a factory passed to ArmModel::FromStringsWithTask (README "Tasks").
-// Every method called from Env::Step allocates nothing.
+// Tasks by name: each task is one file (task_none.cc, task_reach.cc, task_track.cc) that
+// defines a TaskDef (its name, its own config keys, how it reads and checks them, writes them
+// back, the settings it recommends, and its factory) and a class implementing Task (its
+// observation fields, reset options, reward and success); the registry (task.cc) lists every
+// TaskDef, one line each. MakeTask picks the task by TaskConfig::name; a task outside the
+// registry can still be handed to ArmModel::FromStringsWithTask as a TaskFactory (README
+// "Adding a task"). Every method called from Env::Step allocates nothing.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -43,6 +46,9 @@ class Task {
 
   // the task's name in specs and messages ("none", "reach", "track")
   virtual const char* name() const = 0;
+  // the radius of a point target's success region, m (renders draw the target this size);
+  // 0 for tasks without one
+  virtual double success_threshold() const { return 0; }
   // size of the env's target vector (the observation field "target"): reach 3, track nu
   virtual int target_size() const = 0;
   // values of the target a reset may give (ResetOptions::target; reach 3), 0 = not accepted
@@ -98,15 +104,75 @@ class Task {
 using TaskFactory =
     std::function<std::unique_ptr<const Task>(const TaskConfig&, const ArmPhysics&)>;
 
-// the built-in tasks by TaskConfig::kind
+// one registered task: everything the config, the CLI and the server need to know of it.
+// A literal type (pointers only), so the registry is constant-initialised: no static
+// initialisation order to get wrong.
+struct TaskDef {
+  const char* name;     // "reach": TaskConfig::name, the config's task.kind, --task, the spec
+  const char* summary;  // one line for --help and docs
+  // its own config keys under `task:`, null-terminated (a key no task has is unknown; a key
+  // of another task is named as that task's)
+  const char* const* keys;
+  // (config) => nothing; reads and checks the task's keys, throwing std::invalid_argument
+  // "SOURCE:LINE: task.KEY ..." (TaskParamReader::Fail) for a bad value
+  void (*check)(const TaskConfig& config);
+  // (config, physics) => the task (what MakeTask returns)
+  std::unique_ptr<const Task> (*make)(const TaskConfig& config, const ArmPhysics& physics);
+  // (config) => the task's keys as YAML lines "  key: value\n" that read back to the same
+  // values (WriteEnvConfigYaml)
+  std::string (*write)(const TaskConfig& config);
+  // (config) => the task's recommended settings applied (RecommendedConfig); null = none
+  void (*recommend)(EnvConfig* config);
+};
+
+// the registry, in its list's order (task.cc)
+struct TaskRegistryView {
+  const TaskDef* const* begin_;
+  const TaskDef* const* end_;
+  const TaskDef* const* begin() const { return begin_; }
+  const TaskDef* const* end() const { return end_; }
+};
+TaskRegistryView TaskRegistry();
+// (name) => its TaskDef, or null
+const TaskDef* FindTask(const std::string& name);
+// () => "none, reach, track": the registered names, for messages
+std::string TaskNames();
+// (config) => nothing; throws std::invalid_argument naming the source, line and key when the
+// task is not registered, a key of TaskConfig::params is not the task's (naming the task it
+// belongs to, if any), or the task's check refuses a value
+void CheckTaskConfig(const TaskConfig& config);
+
+// reading a task's keys from TaskConfig::params, for TaskDef::check and make; every value
+// read is checked, and messages name source, line and key ("cfg.yaml:7: task.steps ...")
+class TaskParamReader {
+ public:
+  explicit TaskParamReader(const TaskConfig& config) : config_(config) {}
+  const YAML::Node* Find(const char* key) const { return config_.params.Find(key); }
+  // (key, default) => the value given (a finite number / true or false / a string), else the
+  // default
+  double Number(const char* key, double fallback) const;
+  bool Bool(const char* key, bool fallback) const;
+  std::string Text(const char* key, const std::string& fallback) const;
+  // (key, message) => throws "SOURCE:LINE: task.KEY MESSAGE" (the line when the value came
+  // from a file)
+  [[noreturn]] void Fail(const char* key, const std::string& message) const;
+  // (node inside the key's value, key, message) => the same at that node's line
+  [[noreturn]] void FailAt(const YAML::Node& node, const char* key,
+                           const std::string& message) const;
+
+ private:
+  const TaskConfig& config_;
+};
+
+// (config, physics) => the task TaskConfig::name names, after CheckTaskConfig
 [[nodiscard]] std::unique_ptr<const Task> MakeTask(const TaskConfig& config,
                                                    const ArmPhysics& physics);
-[[nodiscard]] std::unique_ptr<const Task> MakeNoneTask(const TaskConfig& config,
-                                                       const ArmPhysics& physics);
-[[nodiscard]] std::unique_ptr<const Task> MakeReachTask(const TaskConfig& config,
-                                                        const ArmPhysics& physics);
-[[nodiscard]] std::unique_ptr<const Task> MakeTrackTask(const TaskConfig& config,
-                                                        const ArmPhysics& physics);
+
+// the track task's `steps` key from and to step sequences (armenv tune and rollout build
+// track configs in code): (steps) => the YAML list [{time: t, q: [...]}, ...]
+YAML::Node StepSequenceNode(const std::vector<TrackStep>& steps);
+// (config) => its track steps; empty when it has none; throws as the track task's check does
+std::vector<TrackStep> StepSequenceOf(const TaskConfig& config);
 
 // (physics, applied effort (nu)) => sum_k (effort_k / limit_k)^2, the effort relative to the
 // limit max(|low|, |high|) when it is finite and > 0, else the effort itself

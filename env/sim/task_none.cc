@@ -1,5 +1,6 @@
 // Task "none": no goal. Reward 0, never terminates, an empty target (the field is still
-// declared, with size 0, so every task has the same observation field names).
+// declared, with size 0, so every task has the same observation field names). No keys of its
+// own.
 #include "env/sim/task.h"
 
 namespace armenv::sim {
@@ -18,10 +19,19 @@ class NoneTask : public Task {
   }
 };
 
-}  // namespace
+constexpr const char* kNoneKeys[] = {nullptr};
 
-std::unique_ptr<const Task> MakeNoneTask(const TaskConfig&, const ArmPhysics&) {
+std::unique_ptr<const Task> MakeNone(const TaskConfig&, const ArmPhysics&) {
   return std::make_unique<NoneTask>();
 }
+
+std::string WriteNone(const TaskConfig&) { return ""; }
+
+}  // namespace
+
+extern const TaskDef kNoneTaskDef;
+const TaskDef kNoneTaskDef = {
+    "none", "no goal: reward 0, never terminates", kNoneKeys, nullptr, MakeNone, WriteNone,
+    nullptr};
 
 }  // namespace armenv::sim

@@ -4,10 +4,15 @@
 // range, unlimited hinges in [-pi, pi), slides at qpos0), so every target is reachable by
 // construction; with collision_free_targets a configuration with contacts is drawn again (at
 // most kMaxTargetDraws times, then the last one is used). A reset may give the target (3
-// values, m). Reward -|site - target| - control_cost_weight * ControlCost; success within
-// success_threshold m, which ends the episode when terminate_on_success.
+// values, m). Reward -|site - target| - control_cost_weight * ControlCost (+ success_reward on
+// the step that succeeds); success within success_threshold m, which ends the episode when
+// terminate_on_success.
+//
+//   task: {kind: reach, success_threshold: 0.05, terminate_on_success: true,
+//          collision_free_targets: false, success_reward: 0}
 #include <cmath>
 
+#include "base/io/text_io.h"
 #include "env/sim/random.h"
 #include "env/sim/task.h"
 
@@ -17,11 +22,43 @@ namespace {
 // collision_free_targets: configurations drawn per target at most (then the last one is used)
 constexpr int kMaxTargetDraws = 100;
 
+// the reach task's own keys, read and checked
+struct ReachSettings {
+  double success_threshold = 0.05;   // m
+  bool terminate_on_success = true;  // success ends the episode (terminated, discount 0)
+  // the random joint configuration a target is drawn from is drawn again (up to
+  // kMaxTargetDraws times) while it has contacts (MuJoCo's collision detection: the arm in
+  // itself or its base), so every target has a contact-free configuration that reaches it; off
+  // by default: targets as drawn before the option existed
+  bool collision_free_targets = false;
+  double success_reward = 0;          // added to the reward of the step that succeeds
+  double control_cost_weight = 1e-3;  // TaskConfig's (shared)
+};
+
+constexpr const char* kReachKeys[] = {"success_threshold", "terminate_on_success",
+                                      "collision_free_targets", "success_reward", nullptr};
+
+// (config) => its reach settings; throws naming source, line and key
+ReachSettings ReadReach(const TaskConfig& config) {
+  const TaskParamReader r(config);
+  ReachSettings s;
+  s.success_threshold = r.Number("success_threshold", s.success_threshold);
+  if (s.success_threshold < 0) {
+    r.Fail("success_threshold", "must be >= 0, got " + FormatDouble(s.success_threshold));
+  }
+  s.terminate_on_success = r.Bool("terminate_on_success", s.terminate_on_success);
+  s.collision_free_targets = r.Bool("collision_free_targets", s.collision_free_targets);
+  s.success_reward = r.Number("success_reward", s.success_reward);
+  s.control_cost_weight = config.control_cost_weight;
+  return s;
+}
+
 class ReachTask : public Task {
  public:
-  explicit ReachTask(const TaskConfig& config) : config_(config) {}
+  explicit ReachTask(const ReachSettings& config) : config_(config) {}
 
   const char* name() const override { return "reach"; }
+  double success_threshold() const override { return config_.success_threshold; }
   int target_size() const override { return 3; }
   int target_option_size() const override { return 3; }
   bool reads_kinematics() const override { return true; }
@@ -97,13 +134,52 @@ class ReachTask : public Task {
   }
 
  private:
-  TaskConfig config_;
+  ReachSettings config_;
 };
+
+void CheckReach(const TaskConfig& config) { (void)ReadReach(config); }
+
+std::unique_ptr<const Task> MakeReach(const TaskConfig& config, const ArmPhysics&) {
+  return std::make_unique<ReachTask>(ReadReach(config));
+}
+
+// the keys as before the registry: the threshold and the termination always, the rest when
+// they differ from the defaults (so the config text of existing setups, and hashes over it,
+// stay)
+std::string WriteReach(const TaskConfig& config) {
+  const ReachSettings s = ReadReach(config);
+  std::string out = "  success_threshold: " + FormatDouble(s.success_threshold) + "\n";
+  out +=
+      std::string("  terminate_on_success: ") + (s.terminate_on_success ? "true" : "false") + "\n";
+  if (s.collision_free_targets) out += "  collision_free_targets: true\n";
+  if (s.success_reward != 0) out += "  success_reward: " + FormatDouble(s.success_reward) + "\n";
+  return out;
+}
+
+// what a learner gets without a config (docs/action_modes.md): 25 Hz control (Fetch's and
+// panda-gym's rate), 250-step episodes (10 s), gravity compensation under the position PID (a
+// target is where the arm goes, not g(q)/p below it), targets with a contact-free
+// configuration, success (0.05 m) ending the episode with a reward of 10, and the
+// potential-based progress term at weight 20 (gamma 0.99, the learners' discount)
+void RecommendReach(EnvConfig* c) {
+  c->control_period = 0.04;
+  c->max_episode_steps = 250;
+  c->gravity_compensation = true;
+  c->task.params.SetBool("collision_free_targets", true);
+  c->task.params.SetBool("terminate_on_success", true);
+  c->task.params.Set("success_threshold", 0.05);
+  c->task.progress_weight = 20.0;
+  c->task.progress_gamma = 0.99;
+  c->task.params.Set("success_reward", 10.0);
+}
 
 }  // namespace
 
-std::unique_ptr<const Task> MakeReachTask(const TaskConfig& config, const ArmPhysics&) {
-  return std::make_unique<ReachTask>(config);
-}
+extern const TaskDef kReachTaskDef;
+const TaskDef kReachTaskDef = {
+    "reach",       "bring the tool site to a target point drawn per episode (reachable)",
+    kReachKeys,    CheckReach,
+    MakeReach,     WriteReach,
+    RecommendReach};
 
 }  // namespace armenv::sim

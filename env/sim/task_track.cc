@@ -6,6 +6,9 @@
 // interpolated, the first row before its time, the last after its time); either way clamped to
 // the joint ranges as the PID clamps its targets. The target is the reference at the current
 // time. Reward -|q - q_ref| - control_cost_weight * ControlCost; never terminates.
+//
+//   task: {kind: track, steps: [{time: 0.5, q: [0, 0, 0, 0.5, 0]}]}   # or
+//   task: {kind: track, trajectory_file: ref.csv}
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -20,20 +23,73 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-void CheckFinite(double v, const std::string& what) {
-  if (!std::isfinite(v)) throw std::invalid_argument("config: " + what + " must be finite");
+constexpr const char* kTrackKeys[] = {"steps", "trajectory_file", nullptr};
+
+// the track task's own keys, read and checked (without the model: sizes are checked by the
+// task, which knows nu)
+struct TrackSettings {
+  std::vector<TrackStep> steps;  // sorted by time, finite
+  std::string trajectory_file;
+  double control_cost_weight = 1e-3;  // TaskConfig's (shared)
+};
+
+// (config) => its steps (empty when not given); throws naming source, line and key
+std::vector<TrackStep> ReadSteps(const TaskParamReader& r) {
+  std::vector<TrackStep> steps;
+  const YAML::Node* node = r.Find("steps");
+  if (!node) return steps;
+  if (!node->IsSequence()) r.Fail("steps", "must be a list of {time, q}");
+  for (size_t i = 0; i < node->size(); ++i) {
+    const YAML::Node s = (*node)[i];
+    const std::string at = "[" + std::to_string(i) + "]";
+    if (!s.IsMap() || !s["time"] || !s["q"] || !s["q"].IsSequence()) {
+      r.FailAt(s, "steps", at + ": entries are {time: T, q: [q1, ...]}");
+    }
+    for (auto it = s.begin(); it != s.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (key != "time" && key != "q")
+        r.FailAt(it->first, "steps", at + ": unknown key '" + key + "'");
+    }
+    TrackStep step;
+    const YAML::Node time = s["time"];
+    if (!time.IsScalar() || !ParseDouble(time.Scalar(), &step.time) || !std::isfinite(step.time)) {
+      r.FailAt(time, "steps", at + ".time: must be a finite number");
+    }
+    for (const auto& q : s["q"]) {
+      double v = 0;
+      if (!q.IsScalar() || !ParseDouble(q.Scalar(), &v) || !std::isfinite(v)) {
+        r.FailAt(q, "steps", at + ".q: values must be finite numbers");
+      }
+      step.q.push_back(v);
+    }
+    if (!steps.empty() && step.time <= steps.back().time) {
+      r.FailAt(time, "steps", at + ".time: times must increase");
+    }
+    steps.push_back(std::move(step));
+  }
+  return steps;
+}
+
+TrackSettings ReadTrack(const TaskConfig& config) {
+  const TaskParamReader r(config);
+  TrackSettings s;
+  s.steps = ReadSteps(r);
+  s.trajectory_file = r.Text("trajectory_file", "");
+  if (s.steps.empty() == s.trajectory_file.empty()) {
+    throw std::invalid_argument(config.source +
+                                ": task track needs exactly one of task.steps and "
+                                "task.trajectory_file");
+  }
+  s.control_cost_weight = config.control_cost_weight;
+  return s;
 }
 
 class TrackTask : public Task {
  public:
-  TrackTask(const TaskConfig& config, const ArmPhysics& physics)
+  TrackTask(const TrackSettings& config, const ArmPhysics& physics)
       : config_(config), nu_(physics.nu()) {
-    if (config.steps.empty() == config.trajectory_file.empty()) {
-      throw std::invalid_argument(
-          "config: task track needs exactly one of task.steps and task.trajectory_file");
-    }
     if (!config.steps.empty()) {
-      ReadSteps();
+      TakeSteps();
     } else {
       ReadFile();
     }
@@ -103,18 +159,14 @@ class TrackTask : public Task {
   }
 
  private:
-  void ReadSteps() {
+  // the steps (finite, increasing: ReadTrack checked) with nu values each
+  void TakeSteps() {
     for (size_t s = 0; s < config_.steps.size(); ++s) {
       const TrackStep& st = config_.steps[s];
-      const std::string what = "config: task.steps[" + std::to_string(s) + "]";
       if (static_cast<int>(st.q.size()) != nu_) {
-        throw std::invalid_argument(what + ".q: expected " + std::to_string(nu_) + " values, got " +
+        throw std::invalid_argument("config: task.steps[" + std::to_string(s) + "].q: expected " +
+                                    std::to_string(nu_) + " values, got " +
                                     std::to_string(st.q.size()));
-      }
-      CheckFinite(st.time, "task.steps[" + std::to_string(s) + "].time");
-      for (double q : st.q) CheckFinite(q, "task.steps[" + std::to_string(s) + "].q");
-      if (!times_.empty() && st.time <= times_.back()) {
-        throw std::invalid_argument(what + ".time: times must increase");
       }
       times_.push_back(st.time);
       values_.insert(values_.end(), st.q.begin(), st.q.end());
@@ -159,7 +211,7 @@ class TrackTask : public Task {
     if (times_.empty()) throw std::invalid_argument(path + ": no trajectory rows");
   }
 
-  TaskConfig config_;
+  TrackSettings config_;
   int nu_ = 0;
   // reference samples: times (n) and values (n x nu); from the config's steps or the file
   std::vector<double> times_;
@@ -167,10 +219,50 @@ class TrackTask : public Task {
   bool interpolate_ = false;  // trajectory file: linear; steps: piecewise constant
 };
 
+void CheckTrack(const TaskConfig& config) { (void)ReadTrack(config); }
+
+std::unique_ptr<const Task> MakeTrack(const TaskConfig& config, const ArmPhysics& physics) {
+  return std::make_unique<TrackTask>(ReadTrack(config), physics);
+}
+
+std::string WriteTrack(const TaskConfig& config) {
+  const TrackSettings s = ReadTrack(config);
+  std::string out;
+  if (!s.trajectory_file.empty())
+    out += "  trajectory_file: " + QuotedYaml(s.trajectory_file) + "\n";
+  if (!s.steps.empty()) {
+    out += "  steps:\n";
+    for (const auto& st : s.steps) {
+      out +=
+          "    - {time: " + FormatDouble(st.time) + ", q: [" + FormatDoubles(st.q, ", ") + "]}\n";
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-std::unique_ptr<const Task> MakeTrackTask(const TaskConfig& config, const ArmPhysics& physics) {
-  return std::make_unique<TrackTask>(config, physics);
+extern const TaskDef kTrackTaskDef;
+const TaskDef kTrackTaskDef = {"track",    "follow a joint reference (steps or a trajectory file)",
+                               kTrackKeys, CheckTrack,
+                               MakeTrack,  WriteTrack,
+                               nullptr};
+
+YAML::Node StepSequenceNode(const std::vector<TrackStep>& steps) {
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const TrackStep& st : steps) {
+    YAML::Node entry(YAML::NodeType::Map);
+    entry["time"] = FormatDouble(st.time);
+    YAML::Node q(YAML::NodeType::Sequence);
+    for (double v : st.q) q.push_back(FormatDouble(v));
+    entry["q"] = q;
+    list.push_back(entry);
+  }
+  return list;
+}
+
+std::vector<TrackStep> StepSequenceOf(const TaskConfig& config) {
+  return ReadSteps(TaskParamReader(config));
 }
 
 }  // namespace armenv::sim

@@ -24,8 +24,8 @@ std::vector<JointCurve> RecordCurves(const std::string& mjcf_xml, const std::str
   c.max_episode_steps = INT_MAX;
   c.reset_noise = 0;
   c.task = sim::TaskConfig{};
-  c.task.kind = sim::TaskKind::kTrack;
-  c.task.steps = steps;
+  c.task.name = "track";
+  c.task.params.SetNode("steps", sim::StepSequenceNode(steps));
   auto arm = sim::ArmModel::FromStrings(mjcf_xml, controllers_yaml, c, mjcf_name, "controllers");
   if (!arm->has_gains()) throw std::invalid_argument(mjcf_name + ": the model has no PID gains");
   sim::Env env(arm);

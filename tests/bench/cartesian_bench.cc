@@ -24,7 +24,6 @@ using armenv::sim::ArmModel;
 using armenv::sim::Env;
 using armenv::sim::EnvConfig;
 using armenv::sim::ResetOptions;
-using armenv::sim::TaskKind;
 
 const std::string kArm = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml";
 const std::string kTuned =
@@ -32,7 +31,7 @@ const std::string kTuned =
 const std::vector<double> kBentPose = {0.4, 1.0, -1.2, 0.9, 0.0};
 
 std::shared_ptr<const ArmModel> Arm(const std::string& gains) {
-  EnvConfig c = armenv::sim::RecommendedConfig(TaskKind::kReach);
+  EnvConfig c = armenv::sim::RecommendedConfig("reach");
   c.max_episode_steps = 1 << 30;
   return ArmModel::Load(kArm, gains, c);
 }
@@ -144,7 +143,7 @@ FILE* g_csv = nullptr;
 
 void PrintStepResponses(const char* gains_name, const std::string& model,
                         const std::string& gains) {
-  EnvConfig cfg = armenv::sim::RecommendedConfig(TaskKind::kReach);
+  EnvConfig cfg = armenv::sim::RecommendedConfig("reach");
   cfg.max_episode_steps = 1 << 30;
   const auto arm = ArmModel::Load(model, gains, cfg);
   const double step = arm->cartesian().ee_step;
@@ -225,7 +224,7 @@ int main(int argc, char** argv) {
   for (const auto& [model, gains] : arms) {
     try {
       PrintStepResponses(gains.empty() ? "the MJCF's" : gains.c_str(), model, gains);
-      EnvConfig cfg = armenv::sim::RecommendedConfig(TaskKind::kReach);
+      EnvConfig cfg = armenv::sim::RecommendedConfig("reach");
       cfg.max_episode_steps = 1 << 30;
       PrintCircles(ArmModel::Load(model, gains, cfg));
     } catch (const std::exception& e) {

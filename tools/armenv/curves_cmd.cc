@@ -54,7 +54,8 @@ int RunCurves(int argc, char** argv, int first) {
   sim::EnvConfig config;
   if (!config_path.empty()) config = sim::LoadEnvConfigFile(config_path);
   config.timestep = timestep;
-  std::vector<sim::TrackStep> steps = config.task.steps;
+  std::vector<sim::TrackStep> steps = config.task.name == "track" ? sim::StepSequenceOf(config.task)
+                                                                  : std::vector<sim::TrackStep>();
   if (steps.empty()) {
     sim::EnvConfig probe = config;
     probe.task = sim::TaskConfig();

@@ -208,14 +208,15 @@ int RunRollout(int argc, char** argv, int first) {
   }
   // pid-steps follows the track reference: the default step sequence unless the config has one
   if (options.policy == sim::RolloutPolicy::kPidSteps &&
-      (config.task.kind != sim::TaskKind::kTrack ||
-       (config.task.steps.empty() && config.task.trajectory_file.empty()))) {
+      (config.task.name != "track" ||
+       (!config.task.params.Has("steps") && !config.task.params.Has("trajectory_file")))) {
     sim::EnvConfig probe = config;
     probe.task = sim::TaskConfig();
     auto arm = sim::ArmModel::Load(env.model, env.controllers, probe);
-    config.task.kind = sim::TaskKind::kTrack;
-    config.task.steps = sim::DefaultStepSequence(*arm);
-    config.task.trajectory_file.clear();
+    // the track task with the default steps (another task's own keys go with that task)
+    config.task.name = "track";
+    config.task.params = sim::TaskParams();
+    config.task.params.SetNode("steps", sim::StepSequenceNode(sim::DefaultStepSequence(*arm)));
   }
   auto arm = sim::ArmModel::Load(env.model, env.controllers, config);
   for (const auto& w : arm->warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -54,7 +54,7 @@ int RunServe(int argc, char** argv, int first) {
   armenv::cli::FlagParser flags(
       "armenv serve",
       "armenv serve --model MJCF [--controllers YAML] [--config ENV.yaml] [--envs N] "
-      "[--threads T] [--task none|reach|track] [--lcm-url URL] [--name NAME] "
+      "[--threads T] [--task NAME] [--lcm-url URL] [--name NAME] "
       "[--publish-rate HZ] [--camera-size WxH [--camera NAME]] [--auth-key-file FILE "
       "[--auth-window S]] "
       "[--max-clients N] [--retry-horizon S] [--listen S] [--randomize FILE]");

@@ -13,6 +13,7 @@
 
 #include "env/sim/env_config.h"
 #include "env/sim/randomize.h"
+#include "env/sim/task.h"
 #include "tools/common/flags.h"
 
 namespace armenv::cli {
@@ -35,7 +36,9 @@ inline void AddEnvFlags(FlagParser* flags, EnvFlags* env) {
       "controllers", &env->controllers,
       "ros_control YAML with the PID gains (default: the MJCF's armenv_pid_* numerics)");
   flags->AddString("config", &env->config, "env config YAML (timing, episode length, task)");
-  flags->AddString("task", &env->task, "override the config's task: none | reach | track");
+  flags->AddString("task", &env->task,
+                   "override the config's task: " + sim::TaskNames() +
+                       " (the config's keys of another task are dropped)");
   flags->AddInt("max-episode-steps", &env->max_episode_steps,
                 "override the config's max_episode_steps (> 0)");
   flags->AddString("randomize", &env->randomize,
@@ -50,11 +53,16 @@ inline void AddEnvFlags(FlagParser* flags, EnvFlags* env) {
 inline std::string ResolveEnvConfig(const EnvFlags& env, sim::EnvConfig* config) {
   if (env.model.empty()) return "--model is required";
   *config = env.config.empty() ? sim::EnvConfig() : sim::LoadEnvConfigFile(env.config);
-  if (!env.task.empty() && !sim::ParseTaskKind(env.task, &config->task.kind)) {
-    return "--task must be none, reach or track, got '" + env.task + "'";
+  if (!env.task.empty()) {
+    if (!sim::FindTask(env.task)) {
+      return "--task must be one of " + sim::TaskNames() + ", got '" + env.task + "'";
+    }
+    // another task than the config's: its own keys are that task's, not this one's
+    if (env.task != config->task.name) config->task.params = sim::TaskParams();
+    config->task.name = env.task;
   }
   // no config file: the task's recommended settings (sim::RecommendedConfig)
-  if (env.config.empty()) *config = sim::RecommendedConfig(config->task.kind);
+  if (env.config.empty()) *config = sim::RecommendedConfig(config->task.name);
   if (env.max_episode_steps != EnvFlags::kUnset) {
     if (env.max_episode_steps <= 0) {
       return "--max-episode-steps must be > 0 (episodes are always truncated), got " +

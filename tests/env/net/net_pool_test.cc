@@ -28,7 +28,7 @@ constexpr int kPatientMs = 5000;
 std::shared_ptr<const sim::ArmModel> Arm() {
   static auto arm = [] {
     sim::EnvConfig config;
-    config.task.kind = sim::TaskKind::kReach;
+    config.task.name = "reach";
     config.max_episode_steps = kEpisodeSteps;
     return sim::ArmModel::Load(std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml", "",
                                config);
@@ -334,7 +334,7 @@ TEST(NetPool, BadInputIsRefusedWithAReason) {
 TEST(NetPool, DifferentEnvsDoNotPool) {
   LcmTransport lcm{"memq://"};
   sim::EnvConfig config;
-  config.task.kind = sim::TaskKind::kNone;
+  config.task.name = "none";
   config.max_episode_steps = kEpisodeSteps;
   SimBackend a(Arm(), 1);
   SimBackend b(sim::ArmModel::Load(std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/paper_arm5.xml",

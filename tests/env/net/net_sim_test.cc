@@ -24,7 +24,7 @@ std::string ModelPath() { return std::string(ARMENV_SOURCE_DIR) + "/mjcf/models/
 
 std::shared_ptr<const sim::ArmModel> Arm(int max_steps = 500) {
   sim::EnvConfig config;
-  config.task.kind = sim::TaskKind::kReach;
+  config.task.name = "reach";
   config.max_episode_steps = max_steps;
   return sim::ArmModel::Load(ModelPath(), "", config);
 }

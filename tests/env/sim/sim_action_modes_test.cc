@@ -57,7 +57,7 @@ uint64_t Trajectory(const std::shared_ptr<const ArmModel>& model, ActionMode mod
 
 EnvConfig PinnedConfig() {
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   c.actuators.action_delay = 2;
   c.gravity_compensation = true;
   return c;
@@ -87,7 +87,7 @@ TEST(SimActionModes, JointModesAreBitIdenticalToBeforeTheStageChain) {
 
 // the paper arm as the reach learner runs it: the tuned PID gains, gravity compensation
 std::shared_ptr<const ArmModel> PaperArm(EnvConfig c = EnvConfig()) {
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   c.gravity_compensation = true;
   return ArmModel::Load(kPaperArm, SourcePath("scripts/agents/ppo_reach_controllers.yaml"), c);
 }
@@ -361,7 +361,7 @@ TEST(SimActionModes, TheProgressTermIsPotentialBased) {
   // two envs on models that differ only in progress_weight: the same trajectory, and the
   // reward differs by w (gamma phi(s') - phi(s)) with phi = -|tool - target| (0 once terminal)
   EnvConfig plain;
-  plain.task.terminate_on_success = true;
+  plain.task.params.SetBool("terminate_on_success", true);
   EnvConfig shaped = plain;
   shaped.task.progress_weight = 20;
   shaped.task.progress_gamma = 0.97;

@@ -18,7 +18,7 @@ std::shared_ptr<const ArmModel> NoisyReachArm() {
   EnvConfig c;
   c.reset_noise = 0.4;
   c.max_episode_steps = 7;  // several autoresets inside the runs below
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   return testing::TestArm(c);
 }
 

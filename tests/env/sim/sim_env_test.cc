@@ -358,9 +358,9 @@ TEST(SimEnv, HundredTimesTimestepIsFlagged) {
 }
 
 TEST(SimEnv, RandomPolicyObservationsStayInsideTheSpec) {
-  for (TaskKind kind : {TaskKind::kNone, TaskKind::kReach}) {
+  for (const char* kind : {"none", "reach"}) {
     EnvConfig c;
-    c.task.kind = kind;
+    c.task.name = kind;
     c.max_episode_steps = 40;
     c.reset_noise = 0.5;
     auto arm = TestArm(c);

@@ -78,9 +78,11 @@ TEST(SimPaperArm, StepSequenceSettlesOnEveryJointWithTheIntegralAtZero) {
   auto base = ArmModel::Load(kPaperArm, kPaperYaml, probe);
   EXPECT_EQ(base->warnings().size(), 5u);  // every Table 6 controller runs as PD
   EnvConfig c;
-  c.task.kind = TaskKind::kTrack;
-  c.task.steps = DefaultStepSequence(*base);  // joint 4 first, the last step at 6.5 s
-  c.max_episode_steps = 750;                  // 15 s
+  c.task.name = "track";
+  c.task.params.SetNode(
+      "steps",
+      StepSequenceNode(DefaultStepSequence(*base)));  // joint 4 first, the last step at 6.5 s
+  c.max_episode_steps = 750;                          // 15 s
   auto arm = ArmModel::Load(kPaperArm, kPaperYaml, c);
   Env env(arm);
   env.Reset(1);
@@ -102,7 +104,7 @@ TEST(SimPaperArm, StepSequenceSettlesOnEveryJointWithTheIntegralAtZero) {
   } while (r.step_type != StepType::kLast);
   EXPECT_FALSE(r.diverged);
   ASSERT_GT(q.size(), static_cast<size_t>(kSettleWindow));
-  const std::vector<double>& final_ref = c.task.steps.back().q;
+  const std::vector<double> final_ref = StepSequenceOf(c.task).back().q;
   for (int k = 0; k < 5; ++k) {
     double lo = q.back()[k], hi = q.back()[k];
     for (size_t t = q.size() - kSettleWindow; t < q.size(); ++t) {

@@ -269,7 +269,7 @@ TEST(PolicyProcess, ACartesianPolicyRollsOutAndReplays) {
   if (!HavePython()) GTEST_SKIP() << "/usr/bin/python3 with numpy missing";
   const std::string policies = testing::SourcePath("tests/testdata/policies/cartesian_policies.py");
   EnvConfig config;
-  config.task.kind = TaskKind::kReach;
+  config.task.name = "reach";
   config.max_episode_steps = 15;
   auto arm = testing::TestArm(config, true);
   auto process = std::make_shared<PolicyProcess>(policies + ":toward_target", "", *arm, 0);

@@ -305,7 +305,7 @@ TEST(SimRandomize, BitIdenticalAcrossThreadsAndSplits) {
 
 TEST(SimRandomize, AnEmptySectionIsNoRandomisation) {
   EnvConfig plain_config;
-  plain_config.task.kind = TaskKind::kReach;
+  plain_config.task.name = "reach";
   plain_config.max_episode_steps = 15;
   auto plain = testing::TestArm(plain_config);
   auto empty = RandomArm("randomize: {}\ntask: {kind: reach}\nmax_episode_steps: 15\n");

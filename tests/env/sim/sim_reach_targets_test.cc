@@ -22,8 +22,8 @@ bool InsideBase(const double* p) {
 // (collision_free_targets) => how many of kEpisodes targets lie inside the base
 int TargetsInsideBase(bool collision_free) {
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
-  c.task.collision_free_targets = collision_free;
+  c.task.name = "reach";
+  c.task.params.SetBool("collision_free_targets", collision_free);
   Env env(ArmModel::Load(kPaperArm, "", c));
   int inside = 0;
   for (int s = 0; s < kEpisodes; ++s) {
@@ -43,15 +43,18 @@ TEST(SimReachTargets, CollisionFreeTargetsAvoidTheBaseAndAreSeeded) {
   EXPECT_EQ(on, 0);
   // the same seed gives the same target; the option is read and written
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
-  c.task.collision_free_targets = true;
+  c.task.name = "reach";
+  c.task.params.SetBool("collision_free_targets", true);
   auto arm = ArmModel::Load(kPaperArm, "", c);
   Env a(arm), b(arm);
   a.Reset(7);
   b.Reset(7);
   EXPECT_EQ(std::vector<double>(a.target(), a.target() + 3),
             std::vector<double>(b.target(), b.target() + 3));
-  EXPECT_TRUE(ParseEnvConfigYaml(WriteEnvConfigYaml(c)).task.collision_free_targets);
+  EXPECT_EQ(ParseEnvConfigYaml(WriteEnvConfigYaml(c))
+                .task.params.Find("collision_free_targets")
+                ->Scalar(),
+            "true");
   EXPECT_EQ(WriteEnvConfigYaml(EnvConfig()).find("collision_free_targets"), std::string::npos);
 }
 

@@ -78,7 +78,7 @@ TEST(SimRollout, LayoutAndSameDataForAnyEnvsAndThreads) {
   EnvConfig c;
   c.max_episode_steps = 20;
   c.reset_noise = 0.2;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   auto arm = testing::TestArm(c);
   const std::string a = TempPath("rollout_a"), b = TempPath("rollout_b");
   const RolloutSummary sa = RunRollout(arm, Options(1, 1, RolloutPolicy::kRandom, a));
@@ -125,8 +125,8 @@ TEST(SimRollout, StepSequenceSettlesOnEveryJoint) {
   EnvConfig probe;
   auto base = testing::TestArm(probe);
   EnvConfig c;
-  c.task.kind = TaskKind::kTrack;
-  c.task.steps = DefaultStepSequence(*base);
+  c.task.name = "track";
+  c.task.params.SetNode("steps", StepSequenceNode(DefaultStepSequence(*base)));
   c.max_episode_steps = 500;  // 10 s; the last step is at 6.5 s
   auto arm = testing::TestArm(c);
   Env env(arm);
@@ -140,14 +140,14 @@ TEST(SimRollout, StepSequenceSettlesOnEveryJoint) {
     obs = env.Observe();
   } while (r.step_type != StepType::kLast);
   EXPECT_FALSE(r.diverged);
-  const std::vector<double>& final_q = c.task.steps.back().q;
+  const std::vector<double> final_q = StepSequenceOf(c.task).back().q;
   for (int k = 0; k < 5; ++k) {
     EXPECT_NEAR(obs[k], final_q[k], kSettleTolerance) << "joint " << k + 1;
     EXPECT_NEAR(obs[5 + k], 0.0, 10 * kSettleTolerance) << "joint " << k + 1;
   }
   // joint 4 moves first, as in the paper's Chart 4
-  EXPECT_EQ(c.task.steps[0].q[3], 0.5);
-  EXPECT_EQ(c.task.steps[0].q[0], 0.0);
+  EXPECT_EQ(StepSequenceOf(c.task)[0].q[3], 0.5);
+  EXPECT_EQ(StepSequenceOf(c.task)[0].q[0], 0.0);
 }
 
 TEST(SimRollout, BadOptionsAreErrors) {
@@ -198,7 +198,7 @@ EnvConfig ReachConfig() {
   EnvConfig c;
   c.max_episode_steps = 12;
   c.reset_noise = 0.2;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   return c;
 }
 
@@ -277,7 +277,7 @@ TEST(SimRollout, ReplayedActionsReproduceObservationsBitForBit) {
     // a longer episode than was recorded: an error, not made-up actions
     EnvConfig longer = ReachConfig();
     longer.max_episode_steps = 30;
-    longer.task.success_threshold = 0;
+    longer.task.params.Set("success_threshold", 0);
     RolloutOptions l = Options(1, 1, RolloutPolicy::kExternal, "");
     l.external = std::make_shared<ActionFilePolicy>(o.out, arm->nu());
     EXPECT_THROW((void)RunRollout(testing::TestArm(longer, true), l), std::runtime_error);

@@ -51,12 +51,13 @@ std::unique_ptr<const Task> MakeHoldJoint(const TaskConfig&, const ArmPhysics& p
   return std::make_unique<HoldJointTask>();
 }
 
-EnvConfig TaskConfigOf(TaskKind kind) {
+EnvConfig TaskConfigOf(const std::string& kind) {
   EnvConfig c;
-  c.task.kind = kind;
+  c.task.name = kind;
   c.max_episode_steps = 25;  // autoresets inside the runs
-  if (kind == TaskKind::kTrack) {
-    c.task.steps = {{0.1, {0.2, -0.3, 0.4, 0.1, 0.0}}, {0.3, {0.0, 0.2, -0.2, 0.0, 0.5}}};
+  if (kind == "track") {
+    c.task.params.SetNode("steps", StepSequenceNode({{0.1, {0.2, -0.3, 0.4, 0.1, 0.0}},
+                                                     {0.3, {0.0, 0.2, -0.2, 0.0, 0.5}}}));
   }
   return c;
 }
@@ -75,10 +76,10 @@ std::vector<testing::Snapshot> SeededRun(Env* env, uint64_t seed) {
 }
 
 TEST(SimSeams, EveryBuiltInTaskConformsToItsSpec) {
-  for (TaskKind kind : {TaskKind::kNone, TaskKind::kReach, TaskKind::kTrack}) {
-    SCOPED_TRACE(TaskKindName(kind));
+  for (const std::string kind : {"none", "reach", "track"}) {
+    SCOPED_TRACE(kind);
     auto arm = testing::TestArm(TaskConfigOf(kind), true);
-    EXPECT_STREQ(arm->task().name(), TaskKindName(kind));
+    EXPECT_EQ(arm->task().name(), kind);
     // the task's field sits between ee_pos and time with the task's target size
     const ObservationSpec& spec = arm->observation_spec();
     const ObservationField* target = spec.Find("target");
@@ -114,15 +115,15 @@ TEST(SimSeams, EveryBuiltInTaskConformsToItsSpec) {
 
 TEST(SimSeams, TheTaskDecidesRewardAndTermination) {
   // none: always 0 and never ends; track: minus the joint distance (plus the control cost)
-  for (TaskKind kind : {TaskKind::kNone, TaskKind::kTrack}) {
-    SCOPED_TRACE(TaskKindName(kind));
+  for (const std::string kind : {"none", "track"}) {
+    SCOPED_TRACE(kind);
     auto arm = testing::TestArm(TaskConfigOf(kind), true);
     Env env(arm);
     env.Reset(1);
     for (int k = 0; k < 10; ++k) {
       const StepResult r = env.Step(ActionMode::kPosition, {0.1, 0.1, 0.1, 0.1, 0.1});
       EXPECT_FALSE(r.terminated);
-      if (kind == TaskKind::kNone) {
+      if (kind == "none") {
         EXPECT_EQ(r.reward, 0.0);
       } else {
         EXPECT_LT(r.reward, 0.0);
@@ -186,7 +187,7 @@ TEST(SimSeams, NewGainsNeedNoRecompiledModel) {
   for (auto& pc : changed.position_controllers) {
     if (pc.joint == testing::TestArm()->joints()[2].name) pc.pid = g;
   }
-  const EnvConfig c = TaskConfigOf(TaskKind::kReach);
+  const EnvConfig c = TaskConfigOf("reach");
   auto compiled = ArmModel::FromStrings(xml, WriteControllersYaml(changed), c);
   auto original = ArmModel::FromStrings(xml, yaml, c);
   ASSERT_NE(original->controller().gains[2].p, g.p);

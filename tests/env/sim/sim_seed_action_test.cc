@@ -26,7 +26,7 @@ std::vector<double> Target(const Env& env) {
 
 EnvConfig Reach(int max_episode_steps = 500) {
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   c.max_episode_steps = max_episode_steps;
   return c;
 }
@@ -44,7 +44,7 @@ void RandomSteps(Env* env, int steps, uint32_t seed) {
 
 TEST(SimEnvSeeding, UnseededResetsContinueTheSeededStream) {
   EnvConfig c = Reach();
-  c.task.terminate_on_success = false;  // no autoreset inside the random steps
+  c.task.params.SetBool("terminate_on_success", false);  // no autoreset inside the random steps
   auto arm = TestArm(c);
   Env a(arm), b(arm);
   std::vector<std::vector<double>> targets_a, targets_b;

@@ -34,9 +34,9 @@ constexpr double kRewardTolerance = 1e-12;
 
 TEST(SimTask, ReachRewardIsMinusDistanceMinusControlCost) {
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   c.task.control_cost_weight = 0.01;
-  c.task.success_threshold = 0.0;  // never succeeds here
+  c.task.params.Set("success_threshold", 0.0);  // never succeeds here
   auto arm = testing::TestArm(c);
   Env env(arm);
   env.Reset(8);
@@ -67,7 +67,7 @@ TEST(SimTask, ReachRewardIsMinusDistanceMinusControlCost) {
 
 TEST(SimTask, ReachSuccessTerminatesWithDiscountZero) {
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   auto arm = testing::TestArm(c);
   Env env(arm);
   // a target at the tool's rest position: holding still succeeds at once
@@ -89,8 +89,9 @@ TEST(SimTask, ReachSuccessTerminatesWithDiscountZero) {
 TEST(SimTask, TrackFollowsStepsAndTrajectoryFiles) {
   // steps: piecewise constant, the reset position before the first step
   EnvConfig c;
-  c.task.kind = TaskKind::kTrack;
-  c.task.steps = {{0.1, {0.2, 0, 0, 0, 0}}, {0.2, {0.2, 0.3, 0, 0, 0}}};
+  c.task.name = "track";
+  c.task.params.SetNode("steps",
+                        StepSequenceNode({{0.1, {0.2, 0, 0, 0, 0}}, {0.2, {0.2, 0.3, 0, 0, 0}}}));
   auto arm = testing::TestArm(c);
   std::vector<double> q0(5, 0.0), q(5);
   arm->TrackReference(0.05, q0.data(), q.data());
@@ -113,8 +114,8 @@ TEST(SimTask, TrackFollowsStepsAndTrajectoryFiles) {
     f << "t,q1,q2,q3,q4,q5\n0,0,0,0,0,0\n1,1,10,0,0,-1\n";
   }
   EnvConfig t;
-  t.task.kind = TaskKind::kTrack;
-  t.task.trajectory_file = path;
+  t.task.name = "track";
+  t.task.params.SetText("trajectory_file", path);
   auto file_arm = testing::TestArm(t);
   file_arm->TrackReference(0.5, q0.data(), q.data());
   EXPECT_DOUBLE_EQ(q[0], 0.5);
@@ -134,7 +135,7 @@ TEST(SimTask, TrackFollowsStepsAndTrajectoryFiles) {
   std::remove(path.c_str());
   // track with neither steps nor a file is an error
   EnvConfig none;
-  none.task.kind = TaskKind::kTrack;
+  none.task.name = "track";
   EXPECT_THROW((void)testing::TestArm(none), std::invalid_argument);
 }
 
@@ -146,9 +147,10 @@ TEST(SimTask, EnvConfigYamlRoundTripsAndNamesBadKeys) {
   c.torque_policy = TorquePolicy::kReject;
   c.reset_noise = 0.125;
   c.divergence_reward = -10;
-  c.task.kind = TaskKind::kTrack;
+  c.task.name = "track";
   c.task.control_cost_weight = 0.3;
-  c.task.steps = {{0.5, {1, 2, 3, 4, 5}}, {1.5, {0.1, 0.2, 0.3, 0.4, 0.5}}};
+  c.task.params.SetNode(
+      "steps", StepSequenceNode({{0.5, {1, 2, 3, 4, 5}}, {1.5, {0.1, 0.2, 0.3, 0.4, 0.5}}}));
   const EnvConfig r = ParseEnvConfigYaml(WriteEnvConfigYaml(c));
   EXPECT_EQ(r.timestep, c.timestep);
   EXPECT_EQ(r.control_period, c.control_period);
@@ -156,10 +158,10 @@ TEST(SimTask, EnvConfigYamlRoundTripsAndNamesBadKeys) {
   EXPECT_EQ(r.torque_policy, TorquePolicy::kReject);
   EXPECT_EQ(r.reset_noise, 0.125);
   EXPECT_EQ(r.divergence_reward, -10.0);
-  EXPECT_EQ(r.task.kind, TaskKind::kTrack);
+  EXPECT_EQ(r.task.name, "track");
   EXPECT_EQ(r.task.control_cost_weight, 0.3);
-  ASSERT_EQ(r.task.steps.size(), 2u);
-  EXPECT_EQ(r.task.steps[1].q, c.task.steps[1].q);
+  ASSERT_EQ(StepSequenceOf(r.task).size(), 2u);
+  EXPECT_EQ(StepSequenceOf(r.task)[1].q, StepSequenceOf(c.task)[1].q);
   try {
     (void)ParseEnvConfigYaml("timestep: 0.001\ntask:\n  kind: reach\n  sucess_threshold: 1\n",
                              "e.yaml");
@@ -175,7 +177,7 @@ TEST(SimTask, EnvConfigYamlRoundTripsAndNamesBadKeys) {
 
 TEST(SimTask, StepAndBatchStepDoNotAllocate) {
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   c.max_episode_steps = 10;  // autoresets inside the counted loop
   auto arm = testing::TestArm(c);
   Env env(arm);
@@ -207,7 +209,7 @@ TEST(SimTask, CartesianStepsDoNotAllocate) {
   // the IK and the OSC (Eigen at fixed maximum sizes, MuJoCo's Jacobian into preallocated
   // buffers), switching between them and a joint mode, autoresets in the loop
   EnvConfig c;
-  c.task.kind = TaskKind::kReach;
+  c.task.name = "reach";
   c.max_episode_steps = 10;
   auto arm = testing::TestArm(c, true);
   Env env(arm);

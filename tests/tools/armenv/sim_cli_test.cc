@@ -1,7 +1,9 @@
 // armenv rollout / bench / serve as a user runs them: exit codes, messages, the JSON keys.
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <cstdio>
 #include <filesystem>
@@ -58,6 +60,29 @@ TEST(SimCli, RolloutUsageAndInputErrors) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("unknown joint 'elbow'"), std::string::npos) << r.err;
   std::remove(yaml.c_str());
+}
+
+// a task config naming a key of another task: one line naming file, line and key, exit 1, for
+// rollout and serve alike (issue 25); --task names any registered task
+TEST(SimCli, TaskConfigOfAnotherTaskIsOneErrorLine) {
+  const std::string cfg = ::testing::TempDir() + "/task_cfg_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(cfg) << "max_episode_steps: 5\ntask:\n  kind: track\n  success_threshold: 0.1\n"
+                        "  steps: [{time: 0.1, q: [0, 0, 0, 0, 0]}]\n";
+  for (const std::string& cmd :
+       {"rollout --out x.h5 --model " + kArm, "serve --lcm-url memq:// --model " + kArm}) {
+    CliRun r = Armenv(cmd + " --config " + cfg);
+    EXPECT_EQ(r.code, 1) << cmd;
+    EXPECT_NE(r.err.find(cfg + ":4: task.success_threshold is a key of task reach, not of task "
+                               "track"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  CliRun r = Armenv("serve --lcm-url memq:// --model " + kArm + " --task bogus");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--task must be one of none, reach, track, got 'bogus'"), std::string::npos)
+      << r.err;
+  std::remove(cfg.c_str());
 }
 
 // serve's start-up errors (the server never starts serving, so no LCM traffic leaves memq)

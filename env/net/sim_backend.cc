@@ -76,6 +76,13 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
     add_option("q_" + j.name, j.limited ? j.range[0] : -unlimited,
                j.limited ? j.range[1] : unlimited);
   }
+  // the scene's objects' poses: a position in the workspace and a yaw about z
+  for (const sim::SceneBody& b : model_->physics().objects) {
+    for (int a = 0; a < 3; ++a) {
+      add_option("object_" + b.name + "_" + "xyz"[a], c.workspace_low[a], c.workspace_high[a]);
+    }
+    add_option("object_" + b.name + "_yaw", -M_PI, M_PI);
+  }
 }
 
 void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,
@@ -92,6 +99,26 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
       ++target_given;
       continue;
     }
+    // object_NAME_x, _y, _z, _yaw: an object's pose (every object's, or none)
+    const auto& objects = model_->physics().objects;
+    for (size_t k = 0; k < objects.size(); ++k) {
+      const std::string prefix = "object_" + objects[k].name + "_";
+      if (name.rfind(prefix, 0) != 0) continue;
+      const std::string axis = name.substr(prefix.size());
+      if (shared.objects.empty()) {
+        shared.objects.assign(7 * objects.size(), std::nan(""));
+        for (size_t i = 0; i < objects.size(); ++i) {
+          shared.objects[7 * i + 4] = shared.objects[7 * i + 5] = 0;
+        }
+      }
+      double* pose = shared.objects.data() + 7 * k;
+      if (axis == "yaw") {
+        pose[3] = std::cos(value / 2);
+        pose[6] = std::sin(value / 2);
+      } else if (axis.size() == 1) {
+        pose[axis[0] - 'x'] = value;
+      }
+    }
     // q_JOINT: the initial position of one actuated joint
     for (const sim::ActuatedJoint& j : model_->joints()) {
       if (name == "q_" + j.name) {
@@ -105,6 +132,12 @@ void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<in
                       "give all of target_x, target_y, target_z or none of them");
   }
   if (target_given == 3) shared.target = target;
+  for (double v : shared.objects) {
+    if (std::isnan(v)) {
+      throw StatusError(StatusCode::kInvalidArgument,
+                        "give object_NAME_x, _y, _z and _yaw of every object, or none of them");
+    }
+  }
   reset_options_.assign(n, shared);
 
   // seeds: given, or none (every env continues its own stream)

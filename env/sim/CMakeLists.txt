@@ -9,6 +9,7 @@ add_library(armenv_sim STATIC
   env_config.cc
   pid.cc
   randomize.cc
+  scene.cc
   policy.cc
   task.cc
   task_none.cc
@@ -18,7 +19,7 @@ add_library(armenv_sim STATIC
 target_include_directories(armenv_sim PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_sim
   PUBLIC armenv_core armenv_controllers armenv_model armenv_textio Threads::Threads
-  PRIVATE armenv_yaml yaml-cpp armenv_warnings)
+  PRIVATE armenv_yaml yaml-cpp tinyxml2::tinyxml2 armenv_warnings)
 
 # headless rollouts into HDF5 (armenv rollout); separate so the server does not link HDF5, and
 # the one part of env/sim that renders (camera images in the datasets)

@@ -99,6 +99,13 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
   // the file bytes feed the model hash; MuJoCo loads from the path so relative assets resolve
   const std::string xml = ReadFile(mjcf_path, "MJCF file");
   ModelPtr model = LoadModelFile(mjcf_path);
+  // a scene: composed into the MJCF text and compiled again (under the file's own name, so the
+  // MJCF's relative paths keep their meaning); the composed text feeds the hash
+  std::string composed;
+  if (!config.scene.empty()) {
+    composed = ComposeSceneXml(xml, model.get(), config.scene, mjcf_path);
+    model = LoadModelString(composed, mjcf_path);
+  }
   std::string yaml;
   if (!controllers_path.empty()) {
     yaml = ReadFile(controllers_path, "controllers file", kMaxConfigFileBytes);
@@ -109,7 +116,7 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
                              "model's own gains)");
     }
   }
-  std::string hash_input = xml + '\0' + yaml;
+  std::string hash_input = (composed.empty() ? xml : composed) + '\0' + yaml;
   if (mj_disable != 0) {
     model->opt.disableflags |= mj_disable;
     hash_input += '\0';
@@ -137,9 +144,14 @@ std::shared_ptr<const ArmModel> ArmModel::FromStringsWithTask(const std::string&
                                                               const std::string& controllers_name) {
   if (!make_task) throw std::invalid_argument("ArmModel: no task factory");
   ModelPtr model = LoadModelString(mjcf_xml, mjcf_name);
+  std::string xml = mjcf_xml;
+  if (!config.scene.empty()) {
+    xml = ComposeSceneXml(mjcf_xml, model.get(), config.scene, mjcf_name);
+    model = LoadModelString(xml, mjcf_name);
+  }
   std::shared_ptr<ArmModel> arm(new ArmModel());
   arm->Build(std::move(model), controllers_yaml, controllers_yaml.empty() ? "" : controllers_name,
-             config, mjcf_xml + '\0' + controllers_yaml, make_task);
+             config, xml + '\0' + controllers_yaml, make_task);
   return arm;
 }
 
@@ -164,12 +176,15 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   }
   physics_.substeps = substeps;
 
-  // joints: hinge or slide only
+  // joints: hinge or slide, and free joints of unactuated bodies (scene objects; checked with
+  // the actuators below)
   for (int j = 0; j < m->njnt; ++j) {
-    if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) {
+    if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE &&
+        m->jnt_type[j] != mjJNT_FREE) {
       throw std::invalid_argument("model: joint '" + NameOf(m, mjOBJ_JOINT, j) + "' is a " +
                                   JointTypeName(m->jnt_type[j]) +
-                                  " joint; armenv supports hinge and slide joints only");
+                                  " joint; armenv supports hinge and slide joints, and free "
+                                  "joints of unactuated bodies");
     }
   }
   if (m->nu == 0) throw std::invalid_argument("model: no actuators");
@@ -188,6 +203,11 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
       throw std::invalid_argument("model: actuator '" + aname +
                                   "' must be a <motor> with gear 1 (armenv writes joint efforts "
                                   "to ctrl)");
+    }
+    if (m->jnt_type[m->actuator_trnid[2 * a]] == mjJNT_FREE) {
+      throw std::invalid_argument("model: actuator '" + aname + "' drives the free joint '" +
+                                  NameOf(m, mjOBJ_JOINT, m->actuator_trnid[2 * a]) +
+                                  "'; free joints are for unactuated bodies");
     }
     ActuatedJoint aj;
     aj.joint_id = m->actuator_trnid[2 * a];
@@ -254,10 +274,14 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   }
   physics_.reach_radius = reach;
 
+  // the scene's objects and geoms
+  ResolveScene(config.scene);
+
   // the task, then the spec of physics, controller and task
   task_ = make_task(config.task, physics_);
   if (!task_) throw std::invalid_argument("ArmModel: the task factory made no task");
   DeclareSpec();
+  CheckScenePlacement(config.scene);
 
   // the randomisation plan and its drawn values' fields, after every other field
   randomize_plan_ = RandomizePlan(config.randomize, physics_, has_gains(), obs_spec_);
@@ -371,11 +395,17 @@ struct ArmFieldRule {
                  std::vector<double>* high);
 };
 
-// qpos: the joint ranges widened by kJointRangeSlack (soft limits), unbounded without a range
+// qpos: the joint ranges widened by kJointRangeSlack (soft limits), unbounded without a range;
+// a free joint's position unbounded and its quaternion in [-1, 1]
 void QposBounds(const ArmPhysics& p, const EnvConfig&, std::vector<double>* lo,
                 std::vector<double>* hi) {
   const mjModel* m = p.mj();
   for (int j = 0; j < m->njnt; ++j) {
+    if (m->jnt_type[j] == mjJNT_FREE) {
+      lo->insert(lo->end(), {-kInf, -kInf, -kInf, -1, -1, -1, -1});
+      hi->insert(hi->end(), {kInf, kInf, kInf, 1, 1, 1, 1});
+      continue;
+    }
     const bool limited = m->jnt_limited[j] != 0;
     lo->push_back(limited ? m->jnt_range[2 * j] - kJointRangeSlack : -kInf);
     hi->push_back(limited ? m->jnt_range[2 * j + 1] + kJointRangeSlack : kInf);
@@ -455,6 +485,140 @@ FieldDecl Declare(const ArmFieldRule& rule, const ArmPhysics& p, const EnvConfig
 
 }  // namespace
 
+void ArmModel::ResolveScene(const SceneConfig& scene) {
+  const mjModel* m = physics_.mj();
+  physics_.objects.clear();
+  physics_.scene_geom.clear();
+  if (scene.empty()) return;
+  physics_.scene_geom.assign(m->ngeom, 0);
+  // (geom name) => its id, marked as the scene's
+  auto mark = [&](const std::string& name) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, name.c_str());
+    if (g < 0) throw std::logic_error("scene: composed geom '" + name + "' missing");
+    physics_.scene_geom[g] = 1;
+    return g;
+  };
+  if (scene.table.given) mark("scene_table");
+  for (const SceneObstacle& o : scene.obstacles) mark("scene_obstacle_" + o.name);
+  for (const SceneObject& o : scene.objects) {
+    SceneBody b;
+    b.name = o.name;
+    const std::string mj_name = "object_" + o.name;
+    b.body_id = mj_name2id(m, mjOBJ_BODY, mj_name.c_str());
+    if (b.body_id < 0) throw std::logic_error("scene: composed body '" + mj_name + "' missing");
+    b.joint_id = m->body_jntadr[b.body_id];
+    b.geom_id = mark(mj_name);
+    b.qpos_adr = m->jnt_qposadr[b.joint_id];
+    b.dof_adr = m->jnt_dofadr[b.joint_id];
+    b.radius = BoundingRadius(o.solid);
+    physics_.objects.push_back(b);
+  }
+}
+
+void ArmModel::CheckScenePlacement(const SceneConfig& scene) const {
+  if (scene.empty()) return;
+  const mjModel* m = physics_.mj();
+  const auto& objects = physics_.objects;
+  // (line, message) => the error at that line of the config
+  auto fail = [&](int line, const std::string& message) {
+    throw std::invalid_argument(scene.source + (line > 0 ? ":" + std::to_string(line) : "") + ": " +
+                                message);
+  };
+  // regions inside the workspace (cartesian.workspace, default +-the reach radius)
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const SceneObject& o = scene.objects[i];
+    for (int a = 0; a < 3; ++a) {
+      if (o.low[a] < cartesian_.workspace_low[a] || o.high[a] > cartesian_.workspace_high[a]) {
+        fail(o.region_line, "scene.objects[" + std::to_string(i) + "].region [" +
+                                FormatDoubles(o.low, 3, ", ") + "] to [" +
+                                FormatDoubles(o.high, 3, ", ") + "] is outside the workspace [" +
+                                FormatDoubles(cartesian_.workspace_low, 3, ", ") + "] to [" +
+                                FormatDoubles(cartesian_.workspace_high, 3, ", ") +
+                                "] (cartesian.workspace; default +-the reach radius)");
+      }
+    }
+  }
+  // overlaps: a copy of the model in which every geom collides with every other (the arm's
+  // own collision settings may leave some out), the arm at qpos0, each object at its region's
+  // corners and centre with its yaw's ends, the others parked far above
+  ModelPtr probe(mj_copyModel(nullptr, m));
+  if (!probe) throw MujocoError("scene: MuJoCo could not copy the model");
+  probe->opt.collision = mjCOL_ALL;
+  probe->opt.disableflags &= ~mjDSBL_CONTACT;
+  for (int g = 0; g < probe->ngeom; ++g) {
+    probe->geom_contype[g] = 1;
+    probe->geom_conaffinity[g] = 1;
+    probe->geom_margin[g] = 0;
+  }
+  DataPtr data = MakeData(probe.get());
+  mjData* d = data.get();
+  // (geom) => how a message names it
+  auto what = [&](int g) {
+    const int b = m->geom_bodyid[g];
+    if (physics_.scene_geom[g]) return "the scene's geom '" + NameOf(m, mjOBJ_GEOM, g) + "'";
+    if (b == 0) return "the arm's geom '" + NameOf(m, mjOBJ_GEOM, g) + "'";
+    return "the arm's body '" + NameOf(m, mjOBJ_BODY, b) + "'";
+  };
+  // (placed object index or -1) => the first contact of a penetration that matters, or -1
+  constexpr double kOverlap = 1e-9;  // m of penetration that counts
+  auto pose = [&](int placed, const double* p, double yaw) {
+    mj_resetData(probe.get(), d);
+    for (size_t k = 0; k < objects.size(); ++k) {
+      double* q = d->qpos + objects[k].qpos_adr;
+      const bool here = static_cast<int>(k) == placed;
+      q[0] = here ? p[0] : 0;
+      q[1] = here ? p[1] : 0;
+      q[2] = here ? p[2] : 1000 + 10 * static_cast<double>(k);
+      q[3] = std::cos(here ? yaw / 2 : 0);
+      q[4] = q[5] = 0;
+      q[6] = std::sin(here ? yaw / 2 : 0);
+    }
+    mj_fwdPosition(probe.get(), d);
+  };
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const SceneObject& o = scene.objects[i];
+    const int geom = objects[i].geom_id;
+    for (int corner = 0; corner <= 8; ++corner) {
+      double p[3];
+      for (int a = 0; a < 3; ++a) {
+        p[a] =
+            corner == 8 ? (o.low[a] + o.high[a]) / 2 : ((corner >> a) & 1 ? o.high[a] : o.low[a]);
+      }
+      for (double yaw : {o.yaw[0], o.yaw[1]}) {
+        pose(static_cast<int>(i), p, yaw);
+        for (int c = 0; c < d->ncon; ++c) {
+          const mjContact& con = d->contact[c];
+          if (con.dist >= -kOverlap || (con.geom1 != geom && con.geom2 != geom)) continue;
+          const int other = con.geom1 == geom ? con.geom2 : con.geom1;
+          fail(o.region_line, "scene.objects[" + std::to_string(i) + "].region: the object at [" +
+                                  FormatDoubles(p, 3, ", ") + "] overlaps " + what(other) +
+                                  " at reset (arm at qpos0)");
+        }
+      }
+    }
+  }
+  // the table and the obstacles against the arm's moving bodies, objects parked
+  pose(-1, nullptr, 0);
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    if (con.dist >= -kOverlap) continue;
+    for (int side = 0; side < 2; ++side) {
+      const int mine = side ? con.geom2 : con.geom1, other = side ? con.geom1 : con.geom2;
+      if (!physics_.scene_geom[mine] || physics_.scene_geom[other]) continue;
+      const std::string name = NameOf(m, mjOBJ_GEOM, mine);
+      int line = scene.table.line;
+      std::string field = "scene.table";
+      for (size_t k = 0; k < scene.obstacles.size(); ++k) {
+        if (name == "scene_obstacle_" + scene.obstacles[k].name) {
+          line = scene.obstacles[k].line;
+          field = "scene.obstacles[" + std::to_string(k) + "]";
+        }
+      }
+      fail(line, field + " overlaps " + what(other) + " at reset (arm at qpos0)");
+    }
+  }
+}
+
 const std::string& ArmModel::mode_unavailable(ActionMode mode) const {
   const int id = static_cast<int>(mode);
   return mode_unavailable_[id >= 0 && id <= kMaxActionMode ? id : 0];
@@ -476,9 +640,21 @@ void ArmModel::DeclareSpec() {
     if (mode_unavailable_[id].empty()) offered_modes_.push_back(def->id());
   }
 
-  // observation: the arm's fields, the task's, the episode's
+  // observation: the arm's fields, the scene's objects', the task's, the episode's
   obs_spec_ = ObservationSpec();
   for (const ArmFieldRule& rule : kArmFields) obs_spec_.Append(Declare(rule, physics_, config_));
+  if (const size_t n = physics_.objects.size(); n > 0) {
+    // each the objects' values one after the other (object 0's x y z, object 1's, ...)
+    auto field = [&](const char* name, const char* unit, int per, double bound) {
+      obs_spec_.Append(
+          {name, unit, std::vector<double>(n * per, -bound), std::vector<double>(n * per, bound)});
+    };
+    field("object_pos", "m", 3, kInf);         // world frame
+    field("object_quat", "1", 4, 1.0);         // w x y z, world frame
+    field("object_linvel", "m/s", 3, kInf);    // world frame
+    field("object_angvel", "rad/s", 3, kInf);  // world frame
+    field("object_rel_pos", "m", 3, kInf);     // object_pos - ee_pos
+  }
   // the task's fields are its target vector, which Env::Observe writes in their place
   int task_values = 0;
   for (FieldDecl& f : task_->ObservationFields(physics_)) {

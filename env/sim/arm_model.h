@@ -8,7 +8,9 @@
 // (observation fields, action bounds) is declared from them once, here.
 //
 // Requirements on the MJCF (checked, each failure is an std::invalid_argument naming the item):
-//   - every joint is a hinge or a slide (nq == nv);
+//   - every joint is a hinge or a slide, or a free joint of an unactuated body (a scene
+//     object's, scene.h: 7 qpos and 6 qvel values, after the arm's, so the arm's qpos and qvel
+//     addresses are those of the MJCF alone);
 //   - every actuator is a plain motor on one joint (joint transmission, no dynamics, fixed gain,
 //     no bias); actuators are named after their joint, and action k drives actuator k;
 //   - the end-effector site (EnvConfig::site, default "tool") exists.
@@ -156,6 +158,12 @@ class ArmModel {
   void LoadGains(const std::string& controllers_yaml, const std::string& controllers_name);
   void ResolveActuators(const ActuatorConfig& actuators);
   void DeclareSpec();
+  // (scene) => physics_.objects and scene_geom resolved from the composed model
+  void ResolveScene(const SceneConfig& scene);
+  // (scene) => nothing; throws std::invalid_argument naming the file, line and field for an
+  // object region outside the workspace, or an object, the table or an obstacle overlapping
+  // the arm (at qpos0) or another fixed body at reset
+  void CheckScenePlacement(const SceneConfig& scene) const;
 
   ArmPhysics physics_;
   ControllerParams controller_;

@@ -40,6 +40,18 @@ inline double JointError(const ActuatedJoint& j, double position, double target)
   return error;
 }
 
+// one scene object (scene.h): a body on a free joint, resolved once
+struct SceneBody {
+  std::string name;   // the scene's name; the MJCF's body, joint and geom are object_NAME
+  int body_id = -1;   // mjModel body id
+  int joint_id = -1;  // its free joint
+  int geom_id = -1;   // its geom
+  int qpos_adr = -1;  // 7 values: position (3, m, world), orientation quaternion (4, w x y z)
+  int dof_adr = -1;   // 6 values: linear velocity (3, m/s, world), angular velocity (3, rad/s,
+                      // the body's frame: MuJoCo's free-joint convention)
+  double radius = 0;  // a sphere about its centre that holds it, m
+};
+
 struct ArmPhysics {
   ModelPtr model;                     // compiled MJCF, opt.timestep = EnvConfig::timestep
   int substeps = 1;                   // physics substeps per env step (control_period / timestep)
@@ -49,6 +61,11 @@ struct ArmPhysics {
   double reach_radius = 0;
   // whether every actuated joint has finite effort limits (normalized_torque is possible)
   bool effort_limited = false;
+  // the scene's objects in the config's order (empty without a scene)
+  std::vector<SceneBody> objects;
+  // (ngeom) whether each geom is the scene's (table, obstacles, objects), 0 or 1; empty
+  // without a scene
+  std::vector<char> scene_geom;
 
   const mjModel* mj() const { return model.get(); }
   int nu() const { return model->nu; }

@@ -936,10 +936,9 @@ DatasetWriter::DatasetWriter(std::shared_ptr<const ArmModel> arm, const DatasetI
   if (info.format == DatasetFormat::kRobomimic) {
     H5Handle data(H5Gcreate2(root, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                   "create group data in " + w.path);
-    nlohmann::json env_args = {
-        {"env_name", std::string("armenv-") + w.arm->config().task.name},
-        {"type", kRobomimicGymType},
-        {"env_kwargs", kwargs}};
+    nlohmann::json env_args = {{"env_name", std::string("armenv-") + w.arm->config().task.name},
+                               {"type", kRobomimicGymType},
+                               {"env_kwargs", kwargs}};
     StringAttribute(data.get(), "env_args", env_args.dump());
     ScalarAttribute<int64_t>(data.get(), "total", H5T_NATIVE_INT64, 0);
   }

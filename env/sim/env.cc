@@ -81,6 +81,14 @@ void Env::ValidateResetOptions(const ResetOptions& options) const {
   };
   check(options.qpos, m->nq, "qpos");
   check(options.qvel, m->nv, "qvel");
+  const int n_objects = static_cast<int>(model_->physics().objects.size());
+  check(options.objects, 7 * n_objects, "objects");
+  for (size_t k = 0; k + 7 <= options.objects.size(); k += 7) {
+    const double* q = options.objects.data() + k + 3;
+    if (!(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] > 1e-12)) {
+      Invalid("reset: objects: object " + std::to_string(k / 7) + "'s quaternion is zero");
+    }
+  }
   if (const int n = model_->task().target_option_size(); n > 0) check(options.target, n, "target");
 }
 
@@ -124,13 +132,26 @@ void Env::BeginEpisode(const ResetOptions* options) {
     std::copy(options->qpos.begin(), options->qpos.end(), d->qpos);
   } else if (config.reset_noise > 0) {
     for (int j = 0; j < m->njnt; ++j) {
+      if (m->jnt_type[j] == mjJNT_FREE) continue;  // scene objects: placed below
       const int adr = m->jnt_qposadr[j];
       double q = m->qpos0[adr] + Uniform(&rng_, -config.reset_noise, config.reset_noise);
       if (m->jnt_limited[j]) q = std::clamp(q, m->jnt_range[2 * j], m->jnt_range[2 * j + 1]);
       d->qpos[adr] = q;
     }
   }
-  // the episode's draws, right after the reset noise (randomize.h), then the target
+  // the scene's objects: given, or drawn in their regions right after the reset noise
+  if (options && !options->objects.empty()) {
+    for (size_t k = 0; k < model_->physics().objects.size(); ++k) {
+      const double* src = options->objects.data() + 7 * k;
+      double* q = d->qpos + model_->physics().objects[k].qpos_adr;
+      std::copy(src, src + 7, q);
+      mju_normalize4(q + 3);
+    }
+  } else {
+    PlaceObjects();
+  }
+  // the episode's draws, right after the reset noise and the objects (randomize.h), then the
+  // target
   if (rand_) {
     rand_->Draw(model_->physics(), &controller_, &rng_);
     task.InitialiseEpisodeIn(model_->physics(), rand_->scratch(), &rng_, given,
@@ -157,6 +178,32 @@ void Env::BeginEpisode(const ResetOptions* options) {
   episode_over_ = false;
   episode_step_ = 0;
   ++episodes_;
+}
+
+void Env::PlaceObjects() {
+  const auto& objects = model_->physics().objects;
+  const auto& config = model_->config().scene.objects;
+  mjData* d = data_.get();
+  for (size_t k = 0; k < objects.size(); ++k) {
+    const SceneObject& o = config[k];
+    double* q = d->qpos + objects[k].qpos_adr;
+    for (int draw = 1;; ++draw) {
+      for (int a = 0; a < 3; ++a) q[a] = Uniform(&rng_, o.low[a], o.high[a]);
+      const double yaw = Uniform(&rng_, o.yaw[0], o.yaw[1]);
+      q[3] = std::cos(yaw / 2);
+      q[4] = q[5] = 0;
+      q[6] = std::sin(yaw / 2);
+      // clear of the objects placed before it
+      bool clear = true;
+      for (size_t j = 0; j < k && clear; ++j) {
+        const double* p = d->qpos + objects[j].qpos_adr;
+        const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        const double r = objects[j].radius + objects[k].radius;
+        clear = dx * dx + dy * dy + dz * dz >= r * r;
+      }
+      if (clear || draw >= kMaxObjectPlacementDraws) break;
+    }
+  }
 }
 
 void Env::ValidateAction(ActionMode mode, const double* action, int action_length) const {
@@ -407,6 +454,22 @@ void Env::Observe(double* out) const {
   o = std::copy(pid_error_.data(), pid_error_.data() + nu, o);
   const double* site = d->site_xpos + 3 * model_->site_id();
   o = std::copy(site, site + 3, o);
+  // the scene's objects (ArmModel::DeclareSpec's order): positions, orientations, linear and
+  // angular velocities (world frame; MuJoCo's free joint gives the angular one in the body's),
+  // offsets from the tool
+  if (const auto& objects = model_->physics().objects; !objects.empty()) {
+    const size_t n = objects.size();
+    for (size_t k = 0; k < n; ++k) {
+      const int b = objects[k].body_id;
+      std::copy(d->xpos + 3 * b, d->xpos + 3 * b + 3, o + 3 * k);
+      std::copy(d->xquat + 4 * b, d->xquat + 4 * b + 4, o + 3 * n + 4 * k);
+      const double* v = d->qvel + objects[k].dof_adr;
+      std::copy(v, v + 3, o + 7 * n + 3 * k);
+      mju_mulMatVec(o + 10 * n + 3 * k, d->xmat + 9 * b, v + 3, 3, 3);
+      for (int a = 0; a < 3; ++a) o[13 * n + 3 * k + a] = d->xpos[3 * b + a] - site[a];
+    }
+    o += 16 * n;
+  }
   o = std::copy(target_.begin(), target_.end(), o);
   *o++ = d->time;
   *o++ = episode_step_;

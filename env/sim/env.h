@@ -91,7 +91,17 @@ struct ResetOptions {
   std::vector<double> qvel;
   // task target: reach 3 (a point, m), track ignored; empty = drawn from the env's RNG
   std::vector<double> target;
+  // the scene's objects' poses (7 per object, the config's order: position x y z, m, world;
+  // quaternion w x y z, normalised here, not zero); empty = each drawn in its region. The
+  // objects are placed this way whether qpos is given or not (qpos's entries of the objects'
+  // free joints are replaced), so a joint's start never pins them; restoring a whole state
+  // gives both.
+  std::vector<double> objects;
 };
+
+// scene objects: placements drawn per object at most, until it is clear of the objects placed
+// before it (bounding spheres); then the last draw is kept
+inline constexpr int kMaxObjectPlacementDraws = 100;
 
 // (batch seed, env index) => the seed of env `index` of a batch seeded `seed`: seed + index
 // (mod 2^64), the rule of Gymnasium's SyncVectorEnv and EnvPool, used by Batch::ResetAll,
@@ -194,6 +204,8 @@ class Env {
   void RefreshKinematics() const;
   // (options or null) => new episode from the current RNG state
   void BeginEpisode(const ResetOptions* options);
+  // () => the scene's objects placed in their regions by draws from the env's RNG (qpos)
+  void PlaceObjects();
   bool WarningCountersRose() const;
 
   std::shared_ptr<const ArmModel> model_;

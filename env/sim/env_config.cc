@@ -300,6 +300,8 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       ReadCartesian(source, v, &c.cartesian);
     } else if (key == "task") {
       ReadTask(source, v, &c.task);
+    } else if (key == "scene") {
+      ReadSceneYaml(source, v, &c.scene);
     } else {
       YamlFail(source, it->first, "unknown key '" + key + "'");
     }
@@ -374,6 +376,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
              FormatDoubles(k.workspace_high, ", ") + "]}\n";
     }
   }
+  out += WriteSceneYaml(c.scene);
   // the task: its name, the shared weight, its own keys (its TaskDef writes them), then the
   // progress term when on (the order of before the registry, so reach's text is unchanged)
   out += "task:\n";

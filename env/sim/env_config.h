@@ -25,6 +25,7 @@
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
 //     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
+//   scene: {table: ..., objects: [...], obstacles: [...]}  # scene.h
 //   task:                      # the task, by name, and its own keys (task.h, README "Tasks")
 //     kind: reach              # a registered task: none | reach | track
 //     control_cost_weight: 0.001  # every task: the weight of its control cost term
@@ -41,6 +42,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "env/sim/randomize.h"
+#include "env/sim/scene.h"
 
 namespace armenv::sim {
 
@@ -168,6 +170,8 @@ struct EnvConfig {
   TaskConfig task;
   // per-episode draws (randomize.h); empty = off, exactly the results without the section
   RandomizeConfig randomize;
+  // a table, objects and obstacles composed into the model (scene.h); empty = the MJCF alone
+  SceneConfig scene;
 };
 
 const char* TorquePolicyName(TorquePolicy policy);

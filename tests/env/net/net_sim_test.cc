@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "env/net/client.h"
 #include "env/net/server.h"
 #include "env/net/sim_backend.h"
 #include "env/sim/env.h"
+#include "env/sim/env_config.h"
 
 namespace armenv::net {
 namespace {
@@ -282,6 +284,53 @@ TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
   EXPECT_NEAR(r.observation[0][0], q, 1e-12);
   // stepping after the refused resets is normal
   EXPECT_EQ(client.Step({0}, kModeTorque, {std::vector<double>(arm->nu(), 0.0)}).status, kStatusOk);
+}
+
+// a scene over the wire (issue 25): the objects' fields are in the spec, the reset options
+// object_NAME_x/_y/_z/_yaw place them (all of every object or none), and the served
+// observation is the in-process env's, bit for bit
+TEST(NetSim, SceneObjectsAreServedAndPlacedByResetOptions) {
+  const sim::EnvConfig config = sim::ParseEnvConfigYaml(
+      "scene:\n  table: {size: [0.5, 0.8], height: 0.3, position: [0.65, 0]}\n  objects:\n"
+      "    - {name: cube, shape: box, size: [0.05, 0.05, 0.05], mass: 0.1,\n"
+      "       region: {low: [0.5, -0.2], high: [0.8, 0.2]}}\n",
+      "scene.yaml");
+  auto arm = sim::ArmModel::Load(std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/env_arm5.xml",
+                                 "", config);
+  SimBackend backend(arm, 1);
+  LcmTransport lcm{"memq://"};
+  Server server(&backend, &lcm, ServerOptions{"scene"});
+  Client client(&lcm, ClientOptions{"scene", kPatientMs, 3});
+  const auto& spec = client.Spec();
+  for (const char* option :
+       {"object_cube_x", "object_cube_y", "object_cube_z", "object_cube_yaw"}) {
+    EXPECT_NE(std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), option),
+              spec.reset_option_names.end())
+        << option;
+  }
+  // drawn: the in-process env with the same seed
+  sim::Env reference(arm);
+  reference.Reset(9);
+  EXPECT_EQ(client.Reset({0}, {9}).observation[0], reference.Observe());
+  // placed
+  const auto r = client.Reset({0}, {9},
+                              {{"object_cube_x", 0.6},
+                               {"object_cube_y", -0.1},
+                               {"object_cube_z", 0.4},
+                               {"object_cube_yaw", 0.5}});
+  const int pos = arm->observation_spec().Find("object_pos")->offset;
+  const int quat = arm->observation_spec().Find("object_quat")->offset;
+  EXPECT_EQ(r.observation[0][pos], 0.6);
+  EXPECT_EQ(r.observation[0][pos + 1], -0.1);
+  EXPECT_EQ(r.observation[0][pos + 2], 0.4);
+  EXPECT_NEAR(r.observation[0][quat + 3], std::sin(0.25), 1e-15);
+  // a part of an object's pose: refused
+  try {
+    client.Reset({0}, {}, {{"object_cube_x", 0.6}});
+    ADD_FAILURE() << "accepted";
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.status(), kStatusInvalidArgument) << e.what();
+  }
 }
 
 // an unseeded reset over the protocol continues the env's stream: the episodes of an Env reset

@@ -1,0 +1,347 @@
+// The scene (scene.h): a table, objects on free joints and obstacles composed into the test
+// arm's model from the env config; the arm's bookkeeping with free joints; objects falling onto
+// the table and resting; the object observation fields against mjData; seeded placements; and
+// every bad input as one error naming file, line and field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "env/sim/env.h"
+#include "env/sim/env_config.h"
+#include "tests/env/sim/sim_test_util.h"
+
+namespace armenv::sim {
+namespace {
+
+// an object at rest on the table: its centre within this of the table top plus half its
+// height (MuJoCo's soft contacts let it sink a little), m
+constexpr double kRestHeightTolerance = 1e-3;
+// an object at rest moves slower than this, averaged over a second, m/s (issue 25 item 4:
+// creep under 0.1 mm/s)
+constexpr double kCreepTolerance = 1e-4;
+// observation values computed here and by the env agree to this
+constexpr double kFieldTolerance = 1e-12;
+// velocities from mj_objectVelocity and from qvel agree to this (m/s, rad/s)
+constexpr double kVelocityTolerance = 1e-9;
+
+constexpr double kTableHeight = 0.3;
+const std::string kScene =
+    "max_episode_steps: 400\n"
+    "scene:\n"
+    "  table: {size: [0.5, 0.8], height: 0.3, position: [0.65, 0]}\n"
+    "  objects:\n"
+    "    - {name: cube, shape: box, size: [0.05, 0.05, 0.05], mass: 0.1,\n"
+    "       region: {low: [0.5, -0.2], high: [0.8, 0.2], yaw: [-3.14, 3.14]}}\n"
+    "    - {name: ball, shape: sphere, size: [0.03], density: 500,\n"
+    "       region: {low: [0.5, -0.2], high: [0.8, 0.2]}}\n"
+    "    - {name: can, shape: cylinder, size: [0.025, 0.08], mass: 0.2, friction: 0.8,\n"
+    "       region: {low: [0.5, -0.2], high: [0.8, 0.2]}}\n"
+    "  obstacles:\n"
+    "    - {name: post, shape: box, size: [0.04, 0.04, 0.3], position: [-0.5, 0.5, 0.15]}\n";
+
+std::shared_ptr<const ArmModel> SceneArm(const std::string& yaml = kScene) {
+  return testing::TestArm(ParseEnvConfigYaml(yaml, "scene.yaml"), true);
+}
+
+// (yaml) => the message loading the test arm with it throws ("" when it loads)
+std::string LoadError(const std::string& yaml) {
+  try {
+    (void)SceneArm(yaml);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// the position action that holds the arm where it starts (normalized: the middle of each range
+// is not the start; use the raw position mode with q0)
+std::vector<double> HoldStart(const Env& env) {
+  std::vector<double> q(env.model().nu());
+  for (int k = 0; k < env.model().nu(); ++k)
+    q[k] = env.data()->qpos[env.model().joints()[k].qpos_adr];
+  return q;
+}
+
+TEST(SimScene, ComposesIntoTheModelAndKeepsTheArmsBookkeeping) {
+  auto plain = testing::TestArm({}, true);
+  auto arm = SceneArm();
+  const mjModel* m = arm->mj();
+  // three free joints after the arm's five hinges: 7 qpos and 6 qvel each, no actuator
+  EXPECT_EQ(m->nq, plain->nq() + 3 * 7);
+  EXPECT_EQ(m->nv, plain->nv() + 3 * 6);
+  EXPECT_EQ(m->nu, plain->nu());
+  ASSERT_EQ(arm->joints().size(), plain->joints().size());
+  for (size_t k = 0; k < arm->joints().size(); ++k) {
+    EXPECT_EQ(arm->joints()[k].qpos_adr, plain->joints()[k].qpos_adr);
+    EXPECT_EQ(arm->joints()[k].dof_adr, plain->joints()[k].dof_adr);
+    EXPECT_EQ(arm->joints()[k].name, plain->joints()[k].name);
+  }
+  const auto& objects = arm->physics().objects;
+  ASSERT_EQ(objects.size(), 3u);
+  EXPECT_EQ(objects[0].name, "cube");
+  EXPECT_EQ(objects[0].qpos_adr, plain->nq());
+  EXPECT_EQ(objects[1].qpos_adr, plain->nq() + 7);
+  EXPECT_EQ(objects[2].dof_adr, plain->nv() + 12);
+  EXPECT_EQ(m->jnt_type[objects[0].joint_id], mjJNT_FREE);
+  EXPECT_NEAR(m->body_mass[objects[0].body_id], 0.1, 1e-12);
+  EXPECT_NEAR(m->body_mass[objects[1].body_id], 500 * 4.0 / 3.0 * M_PI * 0.03 * 0.03 * 0.03, 1e-12);
+  EXPECT_GE(mj_name2id(m, mjOBJ_GEOM, "scene_table"), 0);
+  EXPECT_GE(mj_name2id(m, mjOBJ_GEOM, "scene_obstacle_post"), 0);
+  // the spec: qpos and qvel are MuJoCo's whole vectors; the objects' fields after ee_pos
+  const ObservationSpec& spec = arm->observation_spec();
+  EXPECT_EQ(spec.Find("qpos")->size, m->nq);
+  EXPECT_EQ(spec.Find("qvel")->size, m->nv);
+  const char* names[] = {"object_pos", "object_linvel", "object_angvel", "object_rel_pos"};
+  for (const char* name : names) {
+    ASSERT_NE(spec.Find(name), nullptr) << name;
+    EXPECT_EQ(spec.Find(name)->size, 9) << name;
+  }
+  EXPECT_EQ(spec.Find("object_quat")->size, 12);
+  EXPECT_EQ(spec.Find("object_pos")->offset, spec.Find("ee_pos")->offset + 3);
+  EXPECT_EQ(spec.Find("target")->offset, spec.Find("object_rel_pos")->offset + 9);
+  // without a scene nothing of it: the plain arm's spec has no object field
+  EXPECT_EQ(plain->observation_spec().Find("object_pos"), nullptr);
+}
+
+TEST(SimScene, ObjectsFallOntoTheTableAndRest) {
+  auto arm = SceneArm();
+  Env env(arm);
+  env.Reset(3);
+  const std::vector<double> hold = HoldStart(env);
+  const auto& objects = arm->physics().objects;
+  const double half[] = {0.025, 0.03, 0.04};
+  // settle for 2 s, then measure over 1 s
+  for (int k = 0; k < 100; ++k) env.Step(ActionMode::kPosition, hold);
+  std::vector<double> before(3 * objects.size());
+  for (size_t k = 0; k < objects.size(); ++k) {
+    std::memcpy(&before[3 * k], env.data()->xpos + 3 * objects[k].body_id, 3 * sizeof(double));
+  }
+  const double t0 = env.data()->time;
+  for (int k = 0; k < 50; ++k) {
+    const StepResult r = env.Step(ActionMode::kPosition, hold);
+    ASSERT_FALSE(r.diverged);
+  }
+  const double dt = env.data()->time - t0;
+  for (size_t k = 0; k < objects.size(); ++k) {
+    SCOPED_TRACE(objects[k].name);
+    const double* p = env.data()->xpos + 3 * objects[k].body_id;
+    double moved = 0;
+    for (int a = 0; a < 3; ++a) moved += (p[a] - before[3 * k + a]) * (p[a] - before[3 * k + a]);
+    const double creep = std::sqrt(moved) / dt;
+    std::printf("  %s: rest height error %.3g mm, creep %.3g mm/s\n", objects[k].name.c_str(),
+                1e3 * (p[2] - kTableHeight - half[k]), 1e3 * creep);
+    EXPECT_NEAR(p[2], kTableHeight + half[k], kRestHeightTolerance);
+    EXPECT_LT(creep, kCreepTolerance);
+    // still on the table
+    EXPECT_GT(p[0], 0.4);
+    EXPECT_LT(p[0], 0.9);
+    EXPECT_LT(std::abs(p[1]), 0.4);
+  }
+}
+
+TEST(SimScene, ObservationFieldsMatchMjData) {
+  auto arm = SceneArm();
+  Env env(arm);
+  // the objects thrown: a qvel option gives them velocities, so every field moves
+  ResetOptions options;
+  options.qvel.assign(arm->nv(), 0.0);
+  for (const SceneBody& b : arm->physics().objects) {
+    const double v[6] = {0.3, -0.2, 1.0, 2.0, -1.0, 3.0};
+    std::copy(v, v + 6, options.qvel.begin() + b.dof_adr);
+  }
+  env.Reset(5, options);
+  const std::vector<double> hold = HoldStart(env);
+  for (int k = 0; k < 4; ++k) env.Step(ActionMode::kPosition, hold);
+  const ObservationSpec& spec = arm->observation_spec();
+  const std::vector<double> obs = env.Observe();
+  const mjModel* m = arm->mj();
+  // a fresh forward pass on a copy of the data: MuJoCo's own quantities
+  DataPtr copy = MakeData(m);
+  mj_copyData(copy.get(), m, env.data());
+  mj_forward(m, copy.get());
+  const mjData* d = copy.get();
+  const auto& objects = arm->physics().objects;
+  const int pos = spec.Find("object_pos")->offset, quat = spec.Find("object_quat")->offset;
+  const int lin = spec.Find("object_linvel")->offset, ang = spec.Find("object_angvel")->offset;
+  const int rel = spec.Find("object_rel_pos")->offset, ee = spec.Find("ee_pos")->offset;
+  for (size_t k = 0; k < objects.size(); ++k) {
+    SCOPED_TRACE(objects[k].name);
+    const int b = objects[k].body_id;
+    double vel[6];  // angular, linear at the body's origin, world frame
+    mj_objectVelocity(m, d, mjOBJ_BODY, b, vel, 0);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(obs[pos + 3 * k + a], d->xpos[3 * b + a], kFieldTolerance);
+      EXPECT_NEAR(obs[pos + 3 * k + a], d->qpos[objects[k].qpos_adr + a], kFieldTolerance);
+      EXPECT_NEAR(obs[lin + 3 * k + a], vel[3 + a], kVelocityTolerance);
+      EXPECT_NEAR(obs[ang + 3 * k + a], vel[a], kVelocityTolerance);
+      EXPECT_NEAR(obs[rel + 3 * k + a], d->xpos[3 * b + a] - obs[ee + a], kFieldTolerance);
+    }
+    for (int a = 0; a < 4; ++a) {
+      EXPECT_NEAR(obs[quat + 4 * k + a], d->xquat[4 * b + a], kFieldTolerance);
+    }
+    // the angular velocity is not zero (so the frame change was tested)
+    EXPECT_GT(std::abs(obs[ang + 3 * k]) + std::abs(obs[ang + 3 * k + 1]), 0.1);
+  }
+}
+
+TEST(SimScene, PlacementsAreSeededInsideTheirRegionsAndApart) {
+  auto arm = SceneArm();
+  const EnvConfig& c = arm->config();
+  const auto& objects = arm->physics().objects;
+  Env a(arm), b(arm), other(arm);
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    a.Reset(seed);
+    b.Reset(seed);
+    other.Reset(seed + 100);
+    EXPECT_TRUE(testing::Snap(a) == testing::Snap(b)) << seed;
+    EXPECT_NE(a.data()->qpos[objects[0].qpos_adr], other.data()->qpos[objects[0].qpos_adr]);
+    for (size_t k = 0; k < objects.size(); ++k) {
+      const SceneObject& o = c.scene.objects[k];
+      const double* q = a.data()->qpos + objects[k].qpos_adr;
+      for (int ax = 0; ax < 3; ++ax) {
+        EXPECT_GE(q[ax], o.low[ax]);
+        EXPECT_LE(q[ax], o.high[ax]);
+      }
+      // yaw only: a unit quaternion about z within the yaw range
+      EXPECT_EQ(q[4], 0.0);
+      EXPECT_EQ(q[5], 0.0);
+      const double yaw = 2 * std::atan2(q[6], q[3]);
+      EXPECT_GE(yaw, o.yaw[0] - 1e-12);
+      EXPECT_LE(yaw, o.yaw[1] + 1e-12);
+      for (size_t j = 0; j < k; ++j) {
+        const double* p = a.data()->qpos + objects[j].qpos_adr;
+        const double dist = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+        EXPECT_GE(dist, objects[j].radius + objects[k].radius) << seed;
+      }
+    }
+  }
+  // the same seed gives the same episode, bit for bit, through contacts
+  const std::vector<double> hold = HoldStart(a);
+  a.Reset(11);
+  b.Reset(11);
+  for (int k = 0; k < 60; ++k) {
+    a.Step(ActionMode::kPosition, hold);
+    b.Step(ActionMode::kPosition, hold);
+  }
+  EXPECT_TRUE(testing::Snap(a) == testing::Snap(b));
+}
+
+TEST(SimScene, ResetOptionsPlaceTheObjects) {
+  auto arm = SceneArm();
+  Env env(arm);
+  ResetOptions options;
+  options.objects = {0.6, 0.1, 0.5, 2,    0, 0,   0, 0.7, -0.1, 0.5, 1,
+                     0,   0,   0,   0.55, 0, 0.6, 0, 0,   0,    3};
+  env.Reset(1, options);
+  const auto& objects = arm->physics().objects;
+  const double* q = env.data()->qpos + objects[0].qpos_adr;
+  EXPECT_EQ(q[0], 0.6);
+  EXPECT_EQ(q[2], 0.5);
+  EXPECT_EQ(q[3], 1.0);  // normalised
+  EXPECT_EQ(env.data()->qpos[objects[2].qpos_adr + 6], 1.0);
+  // wrong length, zero quaternion: refused, the env unchanged
+  const testing::Snapshot before = testing::Snap(env);
+  options.objects.pop_back();
+  EXPECT_THROW(env.Reset(2, options), StatusError);
+  options.objects.push_back(0);
+  std::fill(options.objects.begin() + 3, options.objects.begin() + 7, 0.0);
+  EXPECT_THROW(env.Reset(2, options), StatusError);
+  EXPECT_TRUE(testing::Snap(env) == before);
+}
+
+TEST(SimScene, BadInputIsOneErrorNamingFileLineAndField) {
+  const std::string head = "scene:\n  objects:\n";
+  const std::string region = "region: {low: [0.5, 0], high: [0.6, 0.1]}";
+  const struct {
+    std::string yaml, error;
+  } cases[] = {
+      {head + "    - {name: a, shape: cone, size: [1], " + region + "}\n",
+       "scene.yaml:3: scene.objects[0].shape must be box, cylinder or sphere, got 'cone'"},
+      {head + "    - {name: a, shape: box, size: [0.05, 0, 0.05], " + region + "}\n",
+       "scene.yaml:3: scene.objects[0].size must be > 0, got 0"},
+      {head + "    - {name: a, shape: sphere, size: [0.05], mass: -1, " + region + "}\n",
+       "scene.yaml:3: scene.objects[0].mass must be > 0, got -1"},
+      {head + "    - {name: a, shape: sphere, size: [0.05], density: 0, " + region + "}\n",
+       "scene.yaml:3: scene.objects[0].density must be > 0, got 0"},
+      {head + "    - {name: a, shape: sphere, size: [0.05], colour: red, " + region + "}\n",
+       "scene.yaml:3: unknown key 'scene.objects[0].colour' (keys: name, shape, size, mass, "
+       "density, friction, region)"},
+      {head + "    - {name: a, shape: cylinder, size: [0.05], " + region + "}\n",
+       "scene.yaml:3: scene.objects[0].size of a cylinder must be [radius, height]"},
+      {"scene:\n  tables: {}\n",
+       "scene.yaml:2: unknown key 'scene.tables' (keys: table, objects, "
+       "obstacles)"},
+      {"scene:\n  table: {size: [0.5, 0.5], height: -0.2, position: [0.6, 0]}\n",
+       "scene.yaml:2: scene.table.height must be > 0, got -0.2"},
+      {head + "    - {name: a, shape: sphere, size: [0.05], " + region + "}\n" +
+           "    - {name: a, shape: sphere, size: [0.05], " + region + "}\n",
+       "scene.yaml:4: scene.objects[1].name 'a' is used twice in the scene"},
+      // outside the workspace (+-1.13 m, the test arm's reach radius)
+      {head + "    - {name: a, shape: sphere, size: [0.05],\n"
+              "       region: {low: [1.0, 0], high: [1.5, 0.1]}}\n",
+       "scene.yaml:4: scene.objects[0].region [1, 0, 0.051000000000000004] to [1.5, 0.1, "
+       "0.051000000000000004] is outside the "
+       "workspace [-1.1300000000000001, -1.1300000000000001, -1.1300000000000001] to "
+       "[1.1300000000000001, 1.1300000000000001, 1.1300000000000001] (cartesian.workspace; "
+       "default +-the reach radius)"},
+      // overlapping the arm, which stands straight up at qpos0
+      {head + "    - {name: a, shape: box, size: [0.05, 0.05, 0.05],\n"
+              "       region: {low: [-0.02, -0.02, 0.5], high: [0.02, 0.02, 0.5]}}\n",
+       "scene.yaml:4: scene.objects[0].region: the object at [-0.02, -0.02, 0.5] overlaps the "
+       "arm's body 'link2' at reset (arm at qpos0)"},
+      {"scene:\n  obstacles:\n    - {name: wall, shape: box, size: [0.1, 0.1, 0.1], position: "
+       "[0, 0, 0.75]}\n",
+       "scene.yaml:3: scene.obstacles[0] overlaps the arm's body 'link3' at reset (arm at qpos0)"},
+      {head + "    - {name: a, shape: sphere, size: [0.05],\n"
+              "       region: {low: [0.3, 0], high: [0.5, 0]}}\n"
+              "  table: {size: [0.4, 0.4], height: 0.3, position: [0.6, 0]}\n",
+       "scene.yaml:4: scene.objects[0].region crosses the table's edge (give z to place it in the "
+       "air)"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.yaml);
+    EXPECT_EQ(LoadError(c.yaml), c.error);
+  }
+}
+
+TEST(SimScene, FreeJointsOfUnactuatedBodiesAreAcceptedAndActuatedOnesRefused) {
+  const std::string body =
+      "<body name=\"ball\" pos=\"0.5 0 0.5\"><joint name=\"ball\" type=\"free\"/>"
+      "<geom type=\"sphere\" size=\"0.05\"/></body>\n  </worldbody>";
+  const std::string xml = testing::TestArmXml("</worldbody>", body);
+  auto arm = ArmModel::FromStrings(xml, "", EnvConfig());
+  EXPECT_EQ(arm->nq(), 12);
+  EXPECT_EQ(arm->nv(), 11);
+  EXPECT_EQ(arm->observation_spec().Find("qpos")->size, 12);
+  Env env(arm);
+  env.Reset(0);
+  env.Step(ActionMode::kTorque, std::vector<double>(5, 0.0));
+  // a motor on the free joint
+  std::string bad = xml;
+  bad.replace(bad.find("</actuator>"), 11, "<motor name=\"ball\" joint=\"ball\"/>\n  </actuator>");
+  try {
+    (void)ArmModel::FromStrings(bad, "", EnvConfig());
+    FAIL() << "accepted an actuated free joint";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "model: actuator 'ball' drives the free joint 'ball'; free joints are for "
+              "unactuated bodies");
+  }
+}
+
+TEST(SimScene, WrittenScenesReadBackToThemselves) {
+  const std::string once = WriteEnvConfigYaml(ParseEnvConfigYaml(kScene, "scene.yaml"));
+  EXPECT_NE(once.find("scene:\n  table: {size: [0.5, 0.8], height: 0.3"), std::string::npos)
+      << once;
+  EXPECT_EQ(WriteEnvConfigYaml(ParseEnvConfigYaml(once, "written")), once);
+  // the same model from the written text
+  auto a = SceneArm(), b = SceneArm(once);
+  EXPECT_EQ(a->model_hash(), b->model_hash());
+}
+
+}  // namespace
+}  // namespace armenv::sim

@@ -320,6 +320,16 @@ TEST(SimScene, FreeJointsOfUnactuatedBodiesAreAcceptedAndActuatedOnesRefused) {
   Env env(arm);
   env.Reset(0);
   env.Step(ActionMode::kTorque, std::vector<double>(5, 0.0));
+  // reset noise moves the arm's joints, never a free joint's 7 values (a unit quaternion stays
+  // one)
+  EnvConfig noisy;
+  noisy.reset_noise = 0.3;
+  auto noisy_arm = ArmModel::FromStrings(xml, "", noisy);
+  Env noisy_env(noisy_arm);
+  noisy_env.Reset(4);
+  const mjModel* m = noisy_arm->mj();
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(noisy_env.data()->qpos[5 + i], m->qpos0[5 + i]) << i;
+  EXPECT_NE(noisy_env.data()->qpos[0], m->qpos0[0]);
   // a motor on the free joint
   std::string bad = xml;
   bad.replace(bad.find("</actuator>"), 11, "<motor name=\"ball\" joint=\"ball\"/>\n  </actuator>");

@@ -248,16 +248,18 @@ std::vector<double> GeomSize(const SceneSolid& s) {
   return {s.size[0]};
 }
 
-// (parent, geom name, solid, rgba) => a geom with every attribute a default class could set
-// written out (contacts come from the pairs: contype and conaffinity 0)
+// (parent, geom name, solid, rgba, dynamic contacts) => a geom with every attribute a default
+// class could set written out; contype and conaffinity 1 for dynamic contacts, else 0 (the
+// contacts come from the pairs)
 tinyxml2::XMLElement* AddGeom(tinyxml2::XMLElement* parent, const std::string& name,
-                              const SceneSolid& s, const char* rgba) {
+                              const SceneSolid& s, const char* rgba, bool dynamic) {
   tinyxml2::XMLElement* g = parent->InsertNewChildElement("geom");
   g->SetAttribute("name", name.c_str());
   g->SetAttribute("type", SceneShapeName(s.shape));
   SetNumbers(g, "size", GeomSize(s));
-  g->SetAttribute("contype", 0);
-  g->SetAttribute("conaffinity", 0);
+  g->SetAttribute("contype", dynamic ? 1 : 0);
+  g->SetAttribute("conaffinity", dynamic ? 1 : 0);
+  SetNumbers(g, "solref", {kContactTimeconst, 1});
   g->SetAttribute("condim", 3);
   g->SetAttribute("group", 0);
   g->SetAttribute("margin", 0);
@@ -416,8 +418,11 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
   if (!root) throw std::invalid_argument(xml_name + ": no <mujoco> element");
   XMLElement* world = root->FirstChildElement("worldbody");
   if (!world) world = root->InsertNewChildElement("worldbody");
-  XMLElement* contact = root->FirstChildElement("contact");
-  if (!contact) contact = root->InsertNewChildElement("contact");
+  // the arm's contacts: dynamic (MuJoCo's default, collision="all" or "dynamic": the scene's
+  // geoms collide through contype and conaffinity 1, meeting the arm's collision geoms by their
+  // own bits) or predefined only (the converter's collision="predefined": the scene adds its
+  // pairs)
+  const bool dynamic = arm->opt.collision != mjCOL_PAIR;
 
   // every name the scene adds must be new to the arm
   auto fresh = [&](int type, const std::string& name, int line) {
@@ -438,14 +443,14 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
     const SceneTable& t = scene.table;
     fresh(mjOBJ_GEOM, "scene_table", t.line);
     SceneSolid top{SceneShape::kBox, {t.size[0], t.size[1], t.height}, t.friction};
-    XMLElement* g = AddGeom(world, "scene_table", top, "0.55 0.45 0.35 1");
+    XMLElement* g = AddGeom(world, "scene_table", top, "0.55 0.45 0.35 1", dynamic);
     SetNumbers(g, "pos", {t.position[0], t.position[1], t.height / 2});
     fixed.push_back({"scene_table", t.friction, true});
   }
   for (const SceneObstacle& o : scene.obstacles) {
     const std::string name = "scene_obstacle_" + o.name;
     fresh(mjOBJ_GEOM, name, o.line);
-    XMLElement* g = AddGeom(world, name, o.solid, "0.4 0.4 0.45 1");
+    XMLElement* g = AddGeom(world, name, o.solid, "0.4 0.4 0.45 1", dynamic);
     SetNumbers(g, "pos", {o.position[0], o.position[1], o.position[2]});
     SetNumbers(g, "quat", {o.quat[0], o.quat[1], o.quat[2], o.quat[3]});
     fixed.push_back({name, o.solid.friction, true});
@@ -475,10 +480,17 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
     inertial->SetAttribute("pos", "0 0 0");
     SetNumbers(inertial, "mass", {mass});
     SetNumbers(inertial, "diaginertia", Inertia(o.solid, mass));
-    AddGeom(body, name, o.solid, "0.2 0.6 0.3 1");
+    AddGeom(body, name, o.solid, "0.2 0.6 0.3 1", dynamic);
     objects.push_back({name, o.solid.friction, false});
   }
 
+  if (dynamic) {
+    tinyxml2::XMLPrinter printer;
+    doc.Print(&printer);
+    return printer.CStr();
+  }
+  XMLElement* contact = root->FirstChildElement("contact");
+  if (!contact) contact = root->InsertNewChildElement("contact");
   // the arm's collision geoms: named, contype or conaffinity set
   std::vector<PairGeom> arm_geoms;
   for (int g = 0; g < arm->ngeom; ++g) {

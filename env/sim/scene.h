@@ -22,10 +22,13 @@
 //       - {name: post, shape: cylinder, size: [0.03, 0.3], position: [0.4, 0.3, 0.55],
 //          quat: [1, 0, 0, 0], friction: 1}   # fixed to the world
 //
-// Contacts: the scene's geoms collide through explicit <pair>s (each object with every other
-// object, the table, the obstacles and every named collision geom of the arm: contype or
-// conaffinity not 0), so they work whether the arm's MJCF uses collision="predefined" (the
-// converter's) or dynamic contacts; the scene's own contype and conaffinity are 0.
+// Contacts (time constant 0.005 s, damping ratio 1): with the arm's MJCF on dynamic contacts
+// (MuJoCo's default collision="all", or "dynamic") the scene's geoms have contype and
+// conaffinity 1 and meet the arm's geoms by the arm's own bits (an arm whose geoms collide with
+// nothing passes through the objects); under collision="predefined" (urdf2mjcf's) the scene adds
+// explicit <pair>s: each object with every other object, the table, the obstacles and every
+// named collision geom of the arm (contype or conaffinity not 0), and the table and obstacles
+// with the arm's moving collision geoms.
 // Bad input (an unknown key or shape, a size, mass or density <= 0, a region outside the
 // workspace or overlapping the arm or another fixed body at reset) is one
 // std::invalid_argument naming the file, the line and the field.

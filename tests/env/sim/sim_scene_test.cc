@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "base/io/text_io.h"
 #include "env/sim/env.h"
 #include "env/sim/env_config.h"
 #include "tests/env/sim/sim_test_util.h"
@@ -105,6 +106,53 @@ TEST(SimScene, ComposesIntoTheModelAndKeepsTheArmsBookkeeping) {
   EXPECT_EQ(spec.Find("target")->offset, spec.Find("object_rel_pos")->offset + 9);
   // without a scene nothing of it: the plain arm's spec has no object field
   EXPECT_EQ(plain->observation_spec().Find("object_pos"), nullptr);
+}
+
+// (MJCF text, MJCF name) => whether a sphere dropped 0.3 m
+// above the tool at qpos0 touches the arm in its first second
+bool DroppedSphereTouchesTheArm(const std::string& xml, const std::string& name) {
+  auto plain = ArmModel::FromStrings(xml, "", EnvConfig(), name);
+  Env probe(plain);
+  probe.Reset(0);
+  const double* tool = probe.data()->site_xpos + 3 * plain->site_id();
+  const std::string at = FormatDoubles(std::vector<double>{tool[0], tool[1], tool[2] + 0.3}, ", ");
+  const EnvConfig c = ParseEnvConfigYaml(
+      "gravity_compensation: true\n"
+      "cartesian: {workspace: {low: [-10, -10, -10], high: [10, 10, 10]}}\n"
+      "scene:\n  objects:\n    - {name: ball, shape: sphere, size: [0.03], mass: 0.05,\n"
+      "       region: {low: [" +
+          at + "], high: [" + at + "]}}\n",
+      "drop.yaml");
+  auto arm = ArmModel::FromStrings(xml, "", c, name);
+  Env env(arm);
+  env.Reset(0);
+  const int ball = arm->physics().objects[0].geom_id;
+  const std::vector<double> hold = HoldStart(env);
+  for (int k = 0; k < 50; ++k) {
+    env.Step(ActionMode::kPosition, hold);
+    const mjData* d = env.data();
+    for (int i = 0; i < d->ncon; ++i) {
+      const int other = d->contact[i].geom1 == ball   ? d->contact[i].geom2
+                        : d->contact[i].geom2 == ball ? d->contact[i].geom1
+                                                      : -1;
+      if (other >= 0 && !arm->physics().scene_geom[other]) return true;
+    }
+  }
+  return false;
+}
+
+TEST(SimScene, ObjectsMeetTheArmUnderDynamicAndPredefinedContacts) {
+  // dynamic contacts (collision="all"): the test arm with its geoms made colliding
+  EXPECT_TRUE(DroppedSphereTouchesTheArm(
+      testing::TestArmXml("contype=\"0\" conaffinity=\"0\"", "contype=\"1\" conaffinity=\"1\""),
+      "colliding_arm5.xml"));
+  // ... and as shipped, its geoms colliding with nothing: the sphere passes through
+  EXPECT_FALSE(DroppedSphereTouchesTheArm(testing::TestArmXml(), "env_arm5.xml"));
+  // predefined contacts (urdf2mjcf's collision="predefined"): the scene's pairs
+  const std::string paper = testing::SourcePath("mjcf/models/paper_arm5.xml");
+  const std::string xml = testing::ReadText(paper);
+  ASSERT_NE(xml.find("collision=\"predefined\""), std::string::npos);
+  EXPECT_TRUE(DroppedSphereTouchesTheArm(xml, paper));
 }
 
 TEST(SimScene, ObjectsFallOntoTheTableAndRest) {

@@ -3,7 +3,8 @@
 // Target: the site's position at a joint configuration drawn uniformly (limited joints in their
 // range, unlimited hinges in [-pi, pi), slides at qpos0), so every target is reachable by
 // construction; with collision_free_targets a configuration with contacts is drawn again (at
-// most kMaxTargetDraws times, then the last one is used). A reset may give the target (3
+// most kMaxTargetDraws times, then the last one is used; the scene's objects' contacts do not
+// count, the table's and obstacles' do). A reset may give the target (3
 // values, m). Reward -|site - target| - control_cost_weight * ControlCost (+ success_reward on
 // the step that succeeds); success within success_threshold m, which ends the episode when
 // terminate_on_success.
@@ -51,6 +52,22 @@ ReachSettings ReadReach(const TaskConfig& config) {
   s.success_reward = r.Number("success_reward", s.success_reward);
   s.control_cost_weight = config.control_cost_weight;
   return s;
+}
+
+// (physics, data after collision detection) => its contacts, without those of the scene's
+// objects: they are placed after the target is drawn, so where they stand at qpos0 says nothing
+// (the table and obstacles count like the arm itself)
+int CountArmContacts(const ArmPhysics& physics, const mjData* d) {
+  if (physics.objects.empty()) return d->ncon;
+  int n = 0;
+  for (int c = 0; c < d->ncon; ++c) {
+    bool object = false;
+    for (const SceneBody& b : physics.objects) {
+      object |= d->contact[c].geom1 == b.geom_id || d->contact[c].geom2 == b.geom_id;
+    }
+    n += object ? 0 : 1;
+  }
+  return n;
 }
 
 class ReachTask : public Task {
@@ -104,7 +121,7 @@ class ReachTask : public Task {
         break;
       }
       mj_fwdPosition(m, d);  // kinematics and collision detection
-      if (d->ncon == 0 || draw >= kMaxTargetDraws) break;
+      if (CountArmContacts(physics, d) == 0 || draw >= kMaxTargetDraws) break;
     }
     const double* site = d->site_xpos + 3 * physics.site_id;
     std::copy(site, site + 3, target);

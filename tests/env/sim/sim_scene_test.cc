@@ -155,6 +155,35 @@ TEST(SimScene, ObjectsMeetTheArmUnderDynamicAndPredefinedContacts) {
   EXPECT_TRUE(DroppedSphereTouchesTheArm(xml, paper));
 }
 
+// reach's collision_free_targets counts the arm's contacts with itself, its base, the table and
+// the obstacles, not the objects' (placed after the target is drawn): two objects composed on
+// top of each other at qpos0 give the targets of two apart
+TEST(SimScene, CollisionFreeReachTargetsIgnoreTheObjects) {
+  // the test arm with colliding links; its base stays out (link1's capsule reaches into it)
+  std::string xml =
+      testing::TestArmXml("contype=\"0\" conaffinity=\"0\"", "contype=\"1\" conaffinity=\"1\"");
+  xml.replace(xml.find("<geom name=\"base\""), 17,
+              "<geom name=\"base\" contype=\"0\" conaffinity=\"0\"");
+  auto targets = [&](const std::string& second_region) {
+    const EnvConfig c = ParseEnvConfigYaml(
+        "task: {kind: reach, collision_free_targets: true}\nscene:\n  objects:\n"
+        "    - {name: a, shape: sphere, size: [0.05], region: {low: [0.6, 0], high: [0.6, 0]}}\n"
+        "    - {name: b, shape: sphere, size: [0.05], region: " +
+            second_region + "}\n",
+        "reach.yaml");
+    auto arm = ArmModel::FromStrings(xml, "", c, "colliding_arm5.xml");
+    Env env(arm);
+    std::vector<double> out;
+    for (uint64_t seed = 0; seed < 10; ++seed) {
+      env.Reset(seed);
+      out.insert(out.end(), env.target(), env.target() + 3);
+    }
+    return out;
+  };
+  EXPECT_EQ(targets("{low: [0.65, 0], high: [0.65, 0]}"),   // overlapping at qpos0
+            targets("{low: [-0.6, 0], high: [-0.6, 0]}"));  // apart
+}
+
 TEST(SimScene, ObjectsFallOntoTheTableAndRest) {
   auto arm = SceneArm();
   Env env(arm);

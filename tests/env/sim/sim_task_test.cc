@@ -205,6 +205,29 @@ TEST(SimTask, StepAndBatchStepDoNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
+TEST(SimTask, SceneStepsObservationsAndPlacementsDoNotAllocate) {
+  // objects on a table with contacts, their fields observed, autoresets (placements) in the loop
+  const EnvConfig c = ParseEnvConfigYaml(
+      "max_episode_steps: 10\nscene:\n  table: {size: [0.5, 0.8], height: 0.3, position: "
+      "[0.65, 0]}\n  objects:\n    - {name: cube, shape: box, size: [0.05, 0.05, 0.05], "
+      "region: {low: [0.5, -0.2], high: [0.8, 0.2], yaw: [-1, 1]}}\n"
+      "    - {name: ball, shape: sphere, size: [0.03], region: {low: [0.5, -0.2], high: [0.8, "
+      "0.2]}}\n",
+      "scene.yaml");
+  auto arm = testing::TestArm(c, true);
+  Env env(arm);
+  env.Reset(1);
+  std::vector<double> action = {0.1, 0.2, 0.3, 0.4, 0.5}, obs(env.observation_size());
+  StepResult r;
+  env.Step(ActionMode::kPosition, action.data(), 5, &r);  // warm up
+  const long before = g_allocations.load();
+  for (int k = 0; k < 30; ++k) {
+    env.Step(ActionMode::kPosition, action.data(), 5, &r);
+    env.Observe(obs.data());
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 TEST(SimTask, CartesianStepsDoNotAllocate) {
   // the IK and the OSC (Eigen at fixed maximum sizes, MuJoCo's Jacobian into preallocated
   // buffers), switching between them and a joint mode, autoresets in the loop

@@ -221,7 +221,7 @@ std::string DefaultDatasetId(const ArmModel& arm, const std::string& policy) {
   for (char c : policy.substr(0, policy.find(':'))) {
     p += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   }
-  return std::string("armenv/") + TaskKindName(arm.config().task.kind) + "/" + p + "-v0";
+  return std::string("armenv/") + arm.config().task.name + "/" + p + "-v0";
 }
 
 // (path, text, the path errors name) => the file written
@@ -936,10 +936,9 @@ DatasetWriter::DatasetWriter(std::shared_ptr<const ArmModel> arm, const DatasetI
   if (info.format == DatasetFormat::kRobomimic) {
     H5Handle data(H5Gcreate2(root, "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                   "create group data in " + w.path);
-    nlohmann::json env_args = {
-        {"env_name", std::string("armenv-") + TaskKindName(w.arm->config().task.kind)},
-        {"type", kRobomimicGymType},
-        {"env_kwargs", kwargs}};
+    nlohmann::json env_args = {{"env_name", std::string("armenv-") + w.arm->config().task.name},
+                               {"type", kRobomimicGymType},
+                               {"env_kwargs", kwargs}};
     StringAttribute(data.get(), "env_args", env_args.dump());
     ScalarAttribute<int64_t>(data.get(), "total", H5T_NATIVE_INT64, 0);
   }

@@ -2,6 +2,7 @@
 add_library(armenv_dynamics STATIC
   model.cc
   dynamics.cc
+  regressor.cc
 )
 target_include_directories(armenv_dynamics PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_dynamics PUBLIC Eigen3::Eigen PRIVATE armenv_warnings)

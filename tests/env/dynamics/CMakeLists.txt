@@ -18,3 +18,6 @@ target_compile_options(dynamics_noalloc_test PRIVATE -UNDEBUG)
 # issue 16: arms drawn from the spec through the whole pipeline
 armenv_add_test(dynamics_drawn_test SOURCES dynamics_drawn_test.cc
   LIBS armenv_dynamics_urdf armenv_core armenv_convert armenv_model)
+# issue 27: the inverse-dynamics regressor and the base parameters
+armenv_add_test(dynamics_regressor_test SOURCES dynamics_regressor_test.cc
+  LIBS armenv_dynamics_urdf armenv_model)

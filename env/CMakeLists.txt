@@ -4,7 +4,8 @@
 #   net/         LCM server and C++ client
 #   tune/        step metrics, Ziegler-Nichols, refinement
 #   render/      headless EGL rendering
-foreach(area dynamics sim net tune render)
+#   sysid/       system identification: excitation, fit, replay (on dynamics and sim)
+foreach(area dynamics sim net tune render sysid)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -17,11 +17,12 @@ if(NOT ARMENV_MISSING)
     armenv/curves_cmd.cc
     armenv/serve_cmd.cc
     armenv/agent_cmd.cc
+    armenv/sysid_cmd.cc
   )
   # model (spec, DH table), dynamics, render, rollout, bench, tune and curves, serve and agent
   target_link_libraries(armenv PRIVATE
     armenv_cli armenv_model armenv_kinematics armenv_dynamics_load armenv_render armenv_rollout
-    armenv_tune armenv_net_sim nlohmann_json::nlohmann_json armenv_warnings)
+    armenv_tune armenv_net_sim armenv_sysid nlohmann_json::nlohmann_json armenv_warnings)
   install(TARGETS armenv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

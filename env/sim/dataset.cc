@@ -1372,4 +1372,73 @@ std::vector<double> ReadEpisodeActions(const std::string& path, int episode, int
   return v;
 }
 
+RecordedEpisode ReadRecordedEpisode(const std::string& path, int episode) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (std::string e = CheckInputFile(path, kNoSizeLimit); !e.empty()) {
+    throw std::invalid_argument(path + " " + e);
+  }
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) throw std::invalid_argument("cannot open " + path + " as HDF5");
+  H5Handle f(id, H5Fclose, "open " + path);
+  const std::string format = ReadStringAttribute(id, "format");
+  if (format != "armenv") {
+    throw std::invalid_argument(path + " has format '" + format +
+                                "'; only armenv-format rollouts are read (armenv rollout "
+                                "--format armenv)");
+  }
+  RecordedEpisode out;
+  RunShape shape;
+  if (std::string e = ReadRunShape(id, &shape); !e.empty()) {
+    throw std::invalid_argument(path + ": " + e);
+  }
+  for (const auto& [name, size] : shape.fields)
+    out.fields.emplace_back(name, static_cast<int>(size));
+  out.obs_size = static_cast<int>(shape.obs_size);
+  out.config_yaml = ReadStringAttribute(id, "config");
+  out.action_mode = ReadStringAttribute(id, "action_mode");
+  out.model_path = ReadStringAttribute(id, "model");
+  out.controllers_path = ReadStringAttribute(id, "controllers");
+  out.episodes = static_cast<int>(ReadIntAttribute(id, "episodes", 0));
+  if (H5Aexists(id, "seed") > 0) {
+    H5Handle a(H5Aopen(id, "seed", H5P_DEFAULT), H5Aclose, "open attribute seed");
+    Check(H5Aread(a.get(), H5T_NATIVE_UINT64, &out.seed), "read seed");
+  }
+  const std::string group = EpisodeGroup(DatasetFormat::kArmenv, episode);
+  if (episode < 0 || H5Lexists(id, group.c_str(), H5P_DEFAULT) <= 0) {
+    throw std::invalid_argument(path + " has no episode " + std::to_string(episode));
+  }
+  {
+    H5Handle g(H5Gopen2(id, group.c_str(), H5P_DEFAULT), H5Gclose, "open " + group + " in " + path);
+    if (H5Aexists(g.get(), kDigestAttr) > 0) {
+      if (std::string e = VerifyDigest(g.get(), group, false); !e.empty()) {
+        throw std::invalid_argument(path + ": " + e);
+      }
+    }
+  }
+  // (dataset, columns) => its rows, all read
+  auto read = [&](const std::string& set, int64_t cols, std::vector<double>* v) {
+    H5Handle d(H5Dopen2(id, set.c_str(), H5P_DEFAULT), H5Dclose, "open " + set + " in " + path);
+    H5Handle space(H5Dget_space(d.get()), H5Sclose, "read a space");
+    hsize_t dims[2] = {0, 0};
+    if (H5Sget_simple_extent_ndims(space.get()) != 2 ||
+        H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 ||
+        (cols >= 0 && dims[1] != static_cast<hsize_t>(cols))) {
+      throw std::invalid_argument(set + " in " + path + " is not a T x " + std::to_string(cols) +
+                                  " table");
+    }
+    v->resize(dims[0] * dims[1]);
+    if (!v->empty()) {
+      Check(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v->data()),
+            "read " + set + " in " + path);
+    }
+    return static_cast<int64_t>(dims[1]);
+  };
+  read(group + "/observations", out.obs_size, &out.observations);
+  const std::string actions = group + "/actions";
+  if (H5Lexists(id, actions.c_str(), H5P_DEFAULT) > 0) {
+    out.nu = static_cast<int>(read(actions, -1, &out.actions));
+  }
+  return out;
+}
+
 }  // namespace armenv::sim

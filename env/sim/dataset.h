@@ -112,4 +112,24 @@ int MergeDatasets(const std::string& out, const std::vector<std::string>& shards
 std::vector<double> ReadEpisodeActions(const std::string& path, int episode, int nu,
                                        ActionMode* mode);
 
+// one episode of an armenv-format dataset as `armenv sysid fit` reads it
+struct RecordedEpisode {
+  std::vector<std::pair<std::string, int>> fields;  // observation fields: name, size, in order
+  int obs_size = 0;
+  int nu = 0;                        // actions per step
+  std::vector<double> observations;  // ((T+1) x obs_size)
+  std::vector<double> actions;       // (T x nu)
+  std::string config_yaml;           // the run's env config (root attribute `config`)
+  std::string action_mode;           // the run's action mode name
+  std::string model_path, controllers_path;
+  uint64_t seed = 0;
+  int episodes = 0;  // episodes in the file
+};
+
+// (armenv-format dataset path, episode index) => that episode's observations and actions and
+// the run's attributes; throws std::invalid_argument naming the file when it is not a regular
+// file, not HDF5, of another format, lacks the episode, fails its digest or has datasets of the
+// wrong shape
+RecordedEpisode ReadRecordedEpisode(const std::string& path, int episode);
+
 }  // namespace armenv::sim

@@ -31,6 +31,7 @@ LEVELS = [
     ("env/sim", 5, "PID, arm model, env, batch, rollouts"),
     ("env/tune", 6, "step metrics, Ziegler-Nichols, refinement"),
     ("env/net", 6, "LCM protocol, server, C++ client"),
+    ("env/sysid", 6, "system identification: excitation, fit, replay of the fitted model"),
     ("tools/common", 7, "flag parsing shared by the commands"),
     ("tools/armenv", 8, "the armenv command"),
     ("tools/urdf2mjcf", 8, "the urdf2mjcf command"),

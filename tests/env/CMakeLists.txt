@@ -1,6 +1,7 @@
 add_subdirectory(dynamics)  # issue 4's dynamics_* tests
 # the LCM protocol tests (issue 6) live in their own list
 add_subdirectory(net)
+add_subdirectory(sysid)  # issue 27: system identification
 armenv_add_test(render_test SOURCES render/render_test.cc LIBS armenv_render armenv_core Threads::Threads)
 armenv_add_test(sim_pid_test SOURCES sim/sim_pid_test.cc LIBS armenv_sim)
 armenv_add_test(sim_policy_test SOURCES sim/sim_policy_test.cc LIBS armenv_rollout)

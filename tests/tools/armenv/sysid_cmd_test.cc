@@ -1,0 +1,147 @@
+// `armenv sysid` end to end on the paper arm at 1 kHz: `excite` writes an action file that
+// `armenv rollout --policy actions:FILE` plays step for step as excite's own rollout, whose
+// recorded motion stays within the joint, velocity and effort limits; its condition number is
+// reported and beats the random draw's. Bad input: one line, exit 1 or 2, no output file.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "env/dynamics/load.h"
+#include "env/sim/dataset.h"
+
+namespace {
+
+const std::string kArmenv = std::string(ARMENV_BINARY_DIR) + "/bin/armenv";
+const std::string kModels = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models";
+const std::string kMjcf = kModels + "/paper_arm5.xml";
+const std::string kSpec = kModels + "/paper_arm5.yaml";
+// MuJoCo's joint limits are soft: a played pose may pass the range by a little (rad)
+constexpr double kSoftLimit = 0.01;
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/armenv_" + std::to_string(getpid()) + "_" + name;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+Result RunCommand(const std::string& command) {
+  const std::string out = TempPath("sysid.out"), err = TempPath("sysid.err");
+  const int status = std::system((command + " >" + out + " 2>" + err + " </dev/null").c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out);
+  r.err = ReadText(err);
+  return r;
+}
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+// (text after "designed, " / before " designed") => the two condition numbers of excite's line
+void Conditions(const std::string& out, double* designed, double* random) {
+  const size_t colon = out.find("columns normalised): ");
+  ASSERT_NE(colon, std::string::npos) << out;
+  ASSERT_EQ(
+      std::sscanf(out.c_str() + colon, "columns normalised): %lf designed, %lf", designed, random),
+      2)
+      << out;
+}
+
+std::string KhzConfig() {
+  const std::string path = TempPath("khz.yaml");
+  std::ofstream(path) << "timestep: 0.001\ncontrol_period: 0.001\ngravity_compensation: true\n";
+  return path;
+}
+
+TEST(SysidCommand, ExciteWritesAPlayableActionFileWithinTheLimits) {
+  const std::string config = KhzConfig(), file = TempPath("excite.h5"), data = TempPath("play.h5");
+  const Result r =
+      RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --config " + config + " --spec " +
+                 kSpec + " --duration 10 --candidates 40 --refine 40 " + "--seed 1 -o " + file);
+  ASSERT_EQ(r.code, 0) << r.err;
+  double designed = 0, random = 0;
+  Conditions(r.out, &designed, &random);
+  EXPECT_GT(designed, 1);
+  EXPECT_LT(designed, random);
+
+  // the file plays: the same motion, step for step
+  const Result play = RunCommand(kArmenv + " rollout --model " + kMjcf + " --config " + config +
+                                 " --policy actions:" + file +
+                                 " --max-episode-steps 10000 --task none --quiet --out " + data);
+  ASSERT_EQ(play.code, 0) << play.err;
+  const armenv::sim::RecordedEpisode a = armenv::sim::ReadRecordedEpisode(file, 0);
+  const armenv::sim::RecordedEpisode b = armenv::sim::ReadRecordedEpisode(data, 0);
+  ASSERT_EQ(a.observations.size(), 10001u * a.obs_size);
+  EXPECT_EQ(a.observations, b.observations);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.action_mode, "position");
+
+  // the played motion within the limits (positions with MuJoCo's soft-limit slack)
+  const armenv::dynamics::Model model = armenv::dynamics::LoadModel(kSpec);
+  int offset = 0, qpos = -1, qvel = -1, effort = -1;
+  for (const auto& [name, size] : a.fields) {
+    if (name == "qpos") qpos = offset;
+    if (name == "qvel") qvel = offset;
+    if (name == "effort") effort = offset;
+    offset += size;
+  }
+  for (size_t t = 0; t * a.obs_size < a.observations.size(); ++t) {
+    const double* row = a.observations.data() + t * a.obs_size;
+    for (int k = 0; k < model.nv(); ++k) {
+      const auto& j = model.bodies[k];
+      if (j.limited) {
+        ASSERT_GE(row[qpos + k], j.lower - kSoftLimit) << j.joint_name << " step " << t;
+        ASSERT_LE(row[qpos + k], j.upper + kSoftLimit) << j.joint_name << " step " << t;
+      }
+      ASSERT_LE(std::abs(row[qvel + k]), j.velocity) << j.joint_name << " step " << t;
+      ASSERT_LE(std::abs(row[effort + k]), j.effort) << j.joint_name << " step " << t;
+    }
+  }
+}
+
+TEST(SysidCommand, ExciteRefusesBadInputWithOneLine) {
+  const std::string config = KhzConfig(), file = TempPath("bad_excite.h5");
+  std::remove(file.c_str());
+  // a spec of another arm: its joints are not the model's
+  const std::string other = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/dynamics/arm5.urdf";
+  Result r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --config " + config +
+                        " --spec " + other + " --duration 10 -o " + file);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("joint 1 is"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(Exists(file));
+  // a missing spec, a duration shorter than the period, a directory as the output
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --spec /nonexistent.yaml -o " +
+                 file);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent.yaml"), std::string::npos) << r.err;
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --spec " + kSpec +
+                 " --duration 5 --period 10 -o " + file);
+  EXPECT_EQ(r.code, 2) << r.err;
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --spec " + kSpec + " -o " +
+                 ::testing::TempDir());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(Exists(file));
+}
+
+}  // namespace

@@ -21,6 +21,17 @@ void TrajectoryPolicy::Act(int n, const int*, const int* steps, const double*, d
   }
 }
 
+ContactCheck ArmContactCheck(std::shared_ptr<const sim::ArmModel> arm) {
+  std::shared_ptr<mjData> d(mj_makeData(arm->mj()), mj_deleteData);
+  return [arm, d](const Eigen::VectorXd& q) {
+    const mjModel* m = arm->mj();
+    mju_copy(d->qpos, m->qpos0, m->nq);
+    for (int k = 0; k < static_cast<int>(q.size()); ++k) d->qpos[arm->joints()[k].qpos_adr] = q[k];
+    mj_fwdPosition(m, d.get());
+    return d->ncon > 0;
+  };
+}
+
 PlayedPeaks PlayTrajectory(std::shared_ptr<const sim::ArmModel> arm, const dynamics::Model& model,
                            const FourierTrajectory& trajectory, uint64_t seed,
                            const std::string& out) {
@@ -33,6 +44,7 @@ PlayedPeaks PlayTrajectory(std::shared_ptr<const sim::ArmModel> arm, const dynam
   ro.out = out;
   ro.observer = [&](int, const sim::Env& env) {
     const mjData* d = env.data();
+    p.contact_steps += d->ncon > 0;
     for (int k = 0; k < nv; ++k) {
       const dynamics::Body& b = model.bodies[k];
       const sim::ActuatedJoint& j = arm->joints()[k];
@@ -62,6 +74,7 @@ FourierTrajectory FitToPlayedLimits(std::shared_ptr<const sim::ArmModel> arm,
       double scale = 1;
       if (worst > kPlayedLimit) scale = kPlayedLimit / worst;
       if (effort > kPlayedLimit) scale = std::min(scale, kPlayedLimit / effort);
+      if (peaks->contact_steps > 0) scale = std::min(scale, kPlayedLimit);
       if (scale < 1) {
         within = false;
         // a little more than the ratio: the response is not quite linear in the amplitude

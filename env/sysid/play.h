@@ -29,9 +29,14 @@ class TrajectoryPolicy : public sim::ExternalPolicy {
   double control_period_;
 };
 
+// (arm) => a ContactCheck on MuJoCo's own collision model of the arm: the actuated joints at
+// q, the others at qpos0, any contact (self or scene) counts. Owns its mjData; one thread.
+ContactCheck ArmContactCheck(std::shared_ptr<const sim::ArmModel> arm);
+
 // peaks of a played episode as fractions of each joint's limit (nv each; see ExciteResult)
 struct PlayedPeaks {
   Eigen::VectorXd position, velocity, effort;
+  int contact_steps = 0;  // steps that ended with a contact
 };
 
 // (arm (config: task none, one episode as long as the motion), dynamics model with the limits,
@@ -48,7 +53,8 @@ inline constexpr int kMaxPlayShrinks = 10;
 
 // (arm, model, trajectory, seed) => the trajectory with each joint's amplitude shrunk until its
 // played velocity, position and effort stay within kPlayedLimit of the limits (all joints when
-// an effort limit is passed, since the torques couple); *peaks the final played peaks. Throws
+// an effort limit is passed, since the torques couple, or when the played motion touches
+// anything); *peaks the final played peaks. Throws
 // std::runtime_error when kMaxPlayShrinks shrinks are not enough.
 FourierTrajectory FitToPlayedLimits(std::shared_ptr<const sim::ArmModel> arm,
                                     const dynamics::Model& model, FourierTrajectory trajectory,

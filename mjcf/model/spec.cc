@@ -242,7 +242,10 @@ JointSpec ParseJoint(const Reader& r, const YAML::Node& node, const std::string&
   // dynamics (optional, default 0)
   if (YAML::Node dyn = node["dynamics"]; dyn.IsDefined()) {
     const std::string f_dyn = field + ".dynamics";
-    r.CheckKeys(dyn, f_dyn, {"damping", "friction"});
+    r.CheckKeys(dyn, f_dyn, {"damping", "friction", "armature"});
+    if (dyn["armature"].IsDefined()) {
+      j.armature = r.NonNegative(dyn["armature"], f_dyn + ".armature");
+    }
     if (dyn["damping"].IsDefined()) j.damping = r.NonNegative(dyn["damping"], f_dyn + ".damping");
     if (dyn["friction"].IsDefined()) {
       j.friction = r.NonNegative(dyn["friction"], f_dyn + ".friction");
@@ -393,7 +396,7 @@ ReferenceRow ParseReference(const Reader& r, const YAML::Node& node, const std::
 }
 
 LinkSpec ParseLink(const Reader& r, const YAML::Node& node, const std::string& field) {
-  r.CheckKeys(node, field, {"name", "color", "shapes", "reference"});
+  r.CheckKeys(node, field, {"name", "color", "shapes", "reference", "inertial"});
   LinkSpec l;
   l.line = node.Mark().line + 1;
   l.name = r.String(r.Require(node, "name", field), field + ".name");
@@ -416,6 +419,26 @@ LinkSpec ParseLink(const Reader& r, const YAML::Node& node, const std::string& f
   }
   if (YAML::Node ref = node["reference"]; ref.IsDefined()) {
     l.reference = ParseReference(r, ref, field + ".reference");
+  }
+  // explicit link inertial: {mass, com, inertia: {ixx, iyy, izz, ixy, ixz, iyz}}, DH frame
+  if (YAML::Node in = node["inertial"]; in.IsDefined()) {
+    const std::string f_in = field + ".inertial";
+    r.CheckKeys(in, f_in, {"mass", "com", "inertia"});
+    MassProperties mp;
+    mp.mass = r.Positive(r.Require(in, "mass", f_in), f_in + ".mass");
+    if (in["com"].IsDefined()) mp.com = r.Vector3(in["com"], f_in + ".com");
+    const std::string f_t = f_in + ".inertia";
+    const YAML::Node t = r.Require(in, "inertia", f_in);
+    r.CheckKeys(t, f_t, {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
+    auto get = [&](const char* key, bool required) {
+      if (!required && !t[key].IsDefined()) return 0.0;
+      return r.Number(r.Require(t, key, f_t), f_t + "." + key);
+    };
+    const double ixx = get("ixx", true), iyy = get("iyy", true), izz = get("izz", true);
+    const double ixy = get("ixy", false), ixz = get("ixz", false), iyz = get("iyz", false);
+    mp.inertia << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+    if (std::string err = CheckMassProperties(mp); !err.empty()) r.Fail(t, f_t, err);
+    l.inertial = mp;
   }
   return l;
 }
@@ -531,6 +554,7 @@ MassProperties ShapeMassProperties(const ShapeSpec& shape) {
 }
 
 MassProperties LinkMassProperties(const LinkSpec& link) {
+  if (link.inertial) return *link.inertial;
   MassProperties total;
   for (const auto& s : link.shapes) total = Combine(total, ShapeMassProperties(s));
   return total;

@@ -56,7 +56,10 @@ struct JointSpec {
   // dynamics
   double damping = 0;   // N·m·s/rad, >= 0
   double friction = 0;  // N·m, >= 0
-  int line = 0;         // where the joint starts in the spec (1-based)
+  // rotor inertia reflected to the joint, kg·m² (kg), >= 0: MuJoCo's armature. URDF has no
+  // field for it, so `armenv model urdf` drops it; armenv sysid's replay applies it
+  double armature = 0;
+  int line = 0;  // where the joint starts in the spec (1-based)
 };
 
 enum class ShapeKind { kCylinder, kBox, kSphere, kInertial };
@@ -96,6 +99,9 @@ struct LinkSpec {
   std::vector<ShapeSpec> shapes;
   Eigen::Vector4d rgba = Eigen::Vector4d(0.7, 0.7, 0.7, 1.0);
   std::optional<ReferenceRow> reference;
+  // explicit mass properties of the whole link (in its DH frame), replacing those of its shapes,
+  // which then give geometry only (what `armenv sysid fit` writes for a fitted link)
+  std::optional<MassProperties> inertial;
   int line = 0;
 };
 
@@ -125,7 +131,8 @@ RobotSpec LoadSpecFile(const std::string& path);
 // (shape) => its mass properties in the link frame. Throws std::invalid_argument.
 MassProperties ShapeMassProperties(const ShapeSpec& shape);
 
-// (link) => mass properties of the whole link in its DH frame (all shapes combined).
+// (link) => mass properties of the whole link in its DH frame: its `inertial` when given, else
+// all shapes combined.
 MassProperties LinkMassProperties(const LinkSpec& link);
 
 // (spec) => its DH chain for base/kinematics (prismatic joints add q to d)

@@ -1,25 +1,36 @@
 // armenv sysid excite: an excitation trajectory for identification, written as an action file
 // (an armenv rollout dataset of the trajectory's position targets) that
-// `armenv rollout --policy actions:FILE` plays. Flag parsing and printing only; the work is in
-// env/sysid (README "System identification", docs/sysid.md).
+// `armenv rollout --policy actions:FILE` plays.
+// armenv sysid fit: the base parameters, joint friction, damping and armature fitted to a
+// recorded rollout, written as an updated spec, with a report (and the held-out replay).
+// Flag parsing and printing only; the work is in env/sysid (docs/sysid.md).
 #include <mujoco/mujoco.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "base/io/input_file.h"
 #include "base/io/output_file.h"
 #include "base/io/text_io.h"
-#include "base/mujoco/mujoco_handles.h"
 #include "env/dynamics/load.h"
 #include "env/dynamics/regressor.h"
+#include "env/dynamics/urdf_model.h"
 #include "env/sim/arm_model.h"
 #include "env/sim/dataset.h"
 #include "env/sysid/excite.h"
+#include "env/sysid/fit.h"
 #include "env/sysid/play.h"
+#include "env/sysid/replay.h"
+#include "env/sysid/spec_out.h"
+#include "mjcf/model/spec.h"
+#include "mjcf/model/urdf_writer.h"
 #include "tools/common/command.h"
 #include "tools/common/env_flags.h"
 #include "tools/common/flags.h"
@@ -115,15 +126,9 @@ int RunExcite(int argc, char** argv, int first) {
     }
     // start where the env resets, and refuse poses in contact (MuJoCo's own collision model)
     const mjModel* m = arm->mj();
-    armenv::DataPtr d = armenv::MakeData(m);
     Eigen::VectorXd q_start(model.nv());
     for (int k = 0; k < model.nv(); ++k) q_start[k] = m->qpos0[arm->joints()[k].qpos_adr];
-    const sysid::ContactCheck in_contact = [&](const Eigen::VectorXd& q) {
-      mju_copy(d->qpos, m->qpos0, m->nq);
-      for (int k = 0; k < model.nv(); ++k) d->qpos[arm->joints()[k].qpos_adr] = q[k];
-      mj_fwdPosition(m, d.get());
-      return d->ncon > 0;
-    };
+    const sysid::ContactCheck in_contact = sysid::ArmContactCheck(arm);
     if (in_contact(q_start)) {
       std::fprintf(stderr, "armenv sysid excite: the reset pose of %s is in contact\n",
                    env.model.c_str());
@@ -167,7 +172,220 @@ int RunExcite(int argc, char** argv, int first) {
   return kExitOk;
 }
 
+// (path, text) => written through a temporary renamed over it; throws naming the path
+void WriteOutput(const std::string& path, const std::string& text) {
+  armenv::AtomicOutputFile file(path);
+  {
+    std::ofstream out(file.temp(), std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + path);
+  }
+  file.Commit();
+}
+
+std::string G(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.6g", v);
+  return text;
+}
+
+nlohmann::json VectorJson(const Eigen::VectorXd& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
+  return j;
+}
+
+std::string Row(const Eigen::VectorXd& v) {
+  std::string out;
+  for (int i = 0; i < v.size(); ++i) out += " " + G(v[i]);
+  return out;
+}
+
+int RunFit(int argc, char** argv, int first) {
+  std::string data_path, spec_path, out, heldout, controllers, report_path;
+  int episode = 0, heldout_episode = 0;
+  double cutoff = 20;
+  sysid::FitOptions fo;
+  armenv::cli::FlagParser flags(
+      "armenv sysid fit",
+      "armenv sysid fit --data ROLLOUT.h5 --spec SPEC.yaml -o FITTED.yaml [--episode N] "
+      "[--cutoff HZ] [--min-speed V] [--heldout ROLLOUT.h5 [--heldout-episode N] "
+      "[--controllers YAML]] [--report REPORT.json]");
+  flags.AddString("data", &data_path,
+                  "an armenv-format rollout (armenv rollout / sysid excite) recorded with "
+                  "control_period = timestep (required)");
+  flags.AddInt("episode", &episode, "episode of --data to fit, default 0");
+  flags.AddString("spec", &spec_path, "the arm's spec, the prior (required)");
+  flags.AddString("out", &out, "(-o) the fitted spec to write (required)");
+  flags.AddDouble("cutoff", &cutoff,
+                  "zero-phase low-pass cutoff, Hz (2nd-order Butterworth run forward and "
+                  "backward), default 20; 0 = no filter");
+  flags.AddDouble("min-speed", &fo.min_speed,
+                  "drop a joint's rows where it moves slower than this, rad/s, default 0.05");
+  flags.AddString("heldout", &heldout,
+                  "a rollout not fitted: its actions replayed on the prior and the fitted spec");
+  flags.AddInt("heldout-episode", &heldout_episode, "episode of --heldout, default 0");
+  flags.AddString("controllers", &controllers,
+                  "ros_control gains for the replay (default: the held-out file's `controllers`)");
+  flags.AddString("report", &report_path, "also write the report as JSON to this file");
+  int rc = kExitOk;
+  if (!flags.Parse(argc, argv, first, &rc)) return rc;
+  if (data_path.empty()) return flags.UsageError("--data is required");
+  if (spec_path.empty()) return flags.UsageError("--spec is required");
+  if (out.empty()) return flags.UsageError("-o FITTED.yaml is required");
+  if (episode < 0 || heldout_episode < 0) return flags.UsageError("episodes are >= 0");
+  if (!(fo.min_speed >= 0)) return flags.UsageError("--min-speed must be >= 0");
+  for (const std::string& o : {out, report_path}) {
+    if (o.empty()) continue;
+    if (std::string e = armenv::CheckReplaceableOutput(o); !e.empty()) {
+      return flags.UsageError(o + " " + e + " (it is written beside and renamed over)");
+    }
+  }
+  try {
+    // the prior: the spec and its dynamics model
+    std::string spec_text;
+    if (std::string e = armenv::ReadInputFile(spec_path, &spec_text); !e.empty()) {
+      throw std::invalid_argument(spec_path + " " + e);
+    }
+    const armenv::model::RobotSpec spec = armenv::model::ParseSpec(spec_text, spec_path);
+    const dyn::Model model = dyn::ModelFromUrdfString(armenv::model::SpecToUrdf(spec), spec_path);
+    const int nv = model.nv();
+    Eigen::VectorXd armature(nv);
+    for (int k = 0; k < nv; ++k) armature[k] = spec.joints[k].armature;
+
+    // the data, the fit
+    const sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_path, episode);
+    const sysid::Samples raw = sysid::SamplesFromEpisode(rec, nv, data_path);
+    const sysid::Samples samples = sysid::FilterSamples(raw, cutoff);
+    const sysid::FitResult fit = sysid::FitParameters(model, armature, samples, fo);
+    const std::string fitted_text =
+        sysid::FittedSpecYaml(spec_text, spec, model, fit.pi_fit,
+                              "fitted by armenv sysid fit to " + data_path + " (episode " +
+                                  std::to_string(episode) + ") from " + spec_path +
+                                  "\nmoving links: explicit inertials (their shapes are "
+                                  "geometry only); joints: fitted damping, friction, armature");
+
+    // the held-out replay: the prior's spec and the fitted one, through URDF and MJCF
+    Eigen::VectorXd before, after;
+    double heldout_seconds = 0;
+    if (!heldout.empty()) {
+      const sim::RecordedEpisode held = sim::ReadRecordedEpisode(heldout, heldout_episode);
+      std::string gains_path = controllers.empty() ? held.controllers_path : controllers;
+      std::string gains;
+      if (!gains_path.empty()) {
+        if (std::string e = armenv::ReadInputFile(gains_path, &gains); !e.empty()) {
+          throw std::invalid_argument("controllers " + gains_path + " " + e);
+        }
+      }
+      const armenv::model::RobotSpec fitted = armenv::model::ParseSpec(fitted_text, out);
+      const Eigen::MatrixXd recorded = sysid::RecordedQpos(held, nv);
+      before = sysid::RmsPerJoint(
+          sysid::ReplayEpisode(sysid::MjcfFromSpec(spec), gains, held, heldout_episode), recorded);
+      after = sysid::RmsPerJoint(
+          sysid::ReplayEpisode(sysid::MjcfFromSpec(fitted), gains, held, heldout_episode),
+          recorded);
+      heldout_seconds =
+          (recorded.rows() - 1) * sim::ParseEnvConfigYaml(held.config_yaml, heldout).control_period;
+    }
+
+    // the report
+    const std::vector<std::string> names = dyn::StandardParameterNames(model);
+    const dyn::BaseParameters& base = fit.base;
+    nlohmann::json j;
+    j["data"] = {{"file", data_path},        {"episode", episode},  {"samples", samples.rows()},
+                 {"dt", samples.dt},         {"cutoff_hz", cutoff}, {"equations", fit.rows},
+                 {"min_speed", fo.min_speed}};
+    std::printf(
+        "data: %s episode %d: %d samples at %s s (%s s) after the filter (%s), %d "
+        "equations (rows with |qd| >= %s)\n",
+        data_path.c_str(), episode, samples.rows(), G(samples.dt).c_str(),
+        G(samples.rows() * samples.dt).c_str(),
+        cutoff > 0 ? ("zero-phase Butterworth at " + G(cutoff) + " Hz, " + G(sysid::kEdgeTrim) +
+                      " s trimmed at each end")
+                         .c_str()
+                   : "none",
+        fit.rows, G(fo.min_speed).c_str());
+    std::printf("fit: %d base parameters of %d standard ones in %.3f s; physical consistency: %s\n",
+                base.rank, static_cast<int>(names.size()), fit.seconds,
+                fit.refit ? "the least-squares estimate was not consistent: refit in "
+                            "log-Cholesky coordinates"
+                          : "the least-squares estimate is consistent (prior moved the least)");
+    for (const auto& c : fit.clamped) std::printf("  clamped to 0: %s\n", c.c_str());
+    std::printf("torque residual RMS per joint, N m: prior%s; least squares%s; consistent%s\n",
+                Row(fit.residual_rms_prior).c_str(), Row(fit.residual_rms).c_str(),
+                Row(fit.residual_rms_fit).c_str());
+    std::printf(
+        "\nbase parameters (value +- standard error; well identified: relative error "
+        "< %s):\n",
+        Percent(sysid::kIdentifiedRelativeSe).c_str());
+    std::printf("  %3s %12s %10s %9s %5s %12s %12s  %s\n", "#", "estimate", "std.err", "rel",
+                "well", "prior", "consistent", "combination");
+    nlohmann::json jb = nlohmann::json::array();
+    for (int a = 0; a < base.rank; ++a) {
+      const double rel = fit.beta_se[a] / std::max(std::abs(fit.beta_ls[a]), 1e-300);
+      std::printf("  %3d %12s %10s %9s %5s %12s %12s  %s\n", a + 1, G(fit.beta_ls[a]).c_str(),
+                  G(fit.beta_se[a]).c_str(),
+                  (rel < 10 ? G(100 * rel) + "%" : std::string(">999%")).c_str(),
+                  fit.well_identified(a) ? "yes" : "no", G(fit.beta_prior[a]).c_str(),
+                  G(fit.beta_fit[a]).c_str(), base.names[a].c_str());
+      jb.push_back({{"combination", base.names[a]},
+                    {"estimate", fit.beta_ls[a]},
+                    {"standard_error", fit.beta_se[a]},
+                    {"well_identified", fit.well_identified(a)},
+                    {"prior", fit.beta_prior[a]},
+                    {"consistent", fit.beta_fit[a]}});
+    }
+    j["base_parameters"] = jb;
+    std::printf(
+        "\nstandard parameters (base: a base parameter of its own; combined: only in "
+        "the combinations above; none: moves no joint, the prior's value kept):\n");
+    nlohmann::json js = nlohmann::json::array();
+    for (size_t c = 0; c < names.size(); ++c) {
+      const bool alone = std::find(base.independent.begin(), base.independent.end(),
+                                   static_cast<int>(c)) != base.independent.end() &&
+                         base.map.col(static_cast<Eigen::Index>(c)).lpNorm<1>() == 1;
+      const char* status = base.unidentifiable[c] ? "none" : alone ? "base" : "combined";
+      std::printf("  %-32s %12s -> %12s  %s\n", names[c].c_str(), G(fit.pi_prior[c]).c_str(),
+                  G(fit.pi_fit[c]).c_str(), status);
+      js.push_back({{"name", names[c]},
+                    {"prior", fit.pi_prior[c]},
+                    {"fitted", fit.pi_fit[c]},
+                    {"identifiable", status}});
+    }
+    j["standard_parameters"] = js;
+    j["fit"] = {{"seconds", fit.seconds},
+                {"refit", fit.refit},
+                {"clamped", fit.clamped},
+                {"residual_rms_prior", VectorJson(fit.residual_rms_prior)},
+                {"residual_rms", VectorJson(fit.residual_rms)},
+                {"residual_rms_consistent", VectorJson(fit.residual_rms_fit)}};
+    if (!heldout.empty()) {
+      std::printf(
+          "\nheld-out %s episode %d (%s s replayed): qpos RMS per joint, rad: before%s; "
+          "after%s; %sx smaller overall\n",
+          heldout.c_str(), heldout_episode, G(heldout_seconds).c_str(), Row(before).c_str(),
+          Row(after).c_str(), G(before.norm() / std::max(after.norm(), 1e-300)).c_str());
+      j["heldout"] = {{"file", heldout},
+                      {"episode", heldout_episode},
+                      {"rms_before", VectorJson(before)},
+                      {"rms_after", VectorJson(after)}};
+    }
+    // outputs last, each complete or not at all
+    WriteOutput(out, fitted_text);
+    if (!report_path.empty()) WriteOutput(report_path, j.dump(2) + "\n");
+    std::printf("\nwrote %s%s%s\n", out.c_str(), report_path.empty() ? "" : " and ",
+                report_path.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "armenv sysid fit: %s\n", e.what());
+    return kExitInvalidInput;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 ARMENV_COMMAND("sysid excite",
                "an excitation trajectory for system identification, as an action file", RunExcite);
+ARMENV_COMMAND("sysid fit", "fit a spec's inertial and joint parameters to a recorded rollout",
+               RunFit);

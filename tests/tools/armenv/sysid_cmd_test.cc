@@ -1,11 +1,14 @@
 // `armenv sysid` end to end on the paper arm at 1 kHz: `excite` writes an action file that
 // `armenv rollout --policy actions:FILE` plays step for step as excite's own rollout, whose
 // recorded motion stays within the joint, velocity and effort limits; its condition number is
-// reported and beats the random draw's. Bad input: one line, exit 1 or 2, no output file.
+// reported and beats the random draw's. `fit` on that recording writes a spec that reads back
+// and a JSON report, and replays held-out data. Bad input: one line, exit 1 or 2, no output.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -16,6 +19,7 @@
 
 #include "env/dynamics/load.h"
 #include "env/sim/dataset.h"
+#include "mjcf/model/spec.h"
 
 namespace {
 
@@ -142,6 +146,69 @@ TEST(SysidCommand, ExciteRefusesBadInputWithOneLine) {
                  ::testing::TempDir());
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_FALSE(Exists(file));
+}
+
+TEST(SysidCommand, FitWritesASpecAndAReport) {
+  const std::string config = KhzConfig(), file = TempPath("fit_excite.h5"),
+                    held = TempPath("fit_held.h5"), spec = TempPath("fitted.yaml"),
+                    report = TempPath("report.json");
+  for (const auto& [seed, out] : {std::pair<int, std::string>{1, file}, {2, held}}) {
+    const Result r = RunCommand(
+        kArmenv + " sysid excite --model " + kMjcf + " --config " + config + " --spec " + kSpec +
+        " --duration 10 --candidates 20 --refine 0 --seed " + std::to_string(seed) + " -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const Result r = RunCommand(kArmenv + " sysid fit --data " + file + " --spec " + kSpec + " -o " +
+                              spec + " --heldout " + held + " --controllers " + kModels +
+                              "/paper_arm5_controllers.yaml --report " + report);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("42 base parameters of 65"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("held-out"), std::string::npos) << r.out;
+  // the fitted spec reads back; the report lists every parameter with its standard error
+  const armenv::model::RobotSpec fitted = armenv::model::LoadSpecFile(spec);
+  EXPECT_TRUE(fitted.links[2].inertial.has_value());
+  const nlohmann::json j = nlohmann::json::parse(ReadText(report));
+  EXPECT_EQ(j["base_parameters"].size(), 42u);
+  EXPECT_EQ(j["standard_parameters"].size(), 65u);
+  EXPECT_TRUE(j["base_parameters"][0].contains("standard_error"));
+  // the data are the spec's own: the fitted spec replays the held-out run as well as the prior
+  // (to the integration's round-off)
+  for (const auto& v : j["heldout"]["rms_after"]) EXPECT_LT(v.get<double>(), 1e-5);
+}
+
+TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
+  const std::string out = TempPath("never.yaml");
+  std::remove(out.c_str());
+  auto fit = [&](const std::string& data, const std::string& extra = "") {
+    return RunCommand(kArmenv + " sysid fit --data " + data + " --spec " + kSpec + " -o " + out +
+                      extra);
+  };
+  // an empty file, a FIFO, a missing file, a directory
+  const std::string empty = TempPath("empty.h5"), fifo = TempPath("fifo.h5");
+  std::ofstream(empty).close();
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& bad : {empty, fifo, TempPath("missing.h5"), ::testing::TempDir()}) {
+    const Result r = fit(bad);
+    EXPECT_EQ(r.code, 1) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+  }
+  std::remove(fifo.c_str());
+  // a recording with too little excitation: zero torques, the arm falls and lies on its limits
+  const std::string still = TempPath("still.h5"), config = KhzConfig();
+  Result r =
+      RunCommand(kArmenv + " rollout --model " + kMjcf + " --config " + config +
+                 " --policy zero --task none --max-episode-steps 300 --quiet --out " + still);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = fit(still);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(r.err.find("too little") != std::string::npos) << r.err;
+  // an output that is a directory: a usage error before anything runs
+  r = RunCommand(kArmenv + " sysid fit --data " + still + " --spec " + kSpec + " -o " +
+                 ::testing::TempDir());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(Exists(out));
 }
 
 }  // namespace

@@ -196,7 +196,34 @@ const BadCase kBadCases[] = {
     {"duplicate key", 5, "    dh: {a: 0.5, alpha: pi/2, d: 0.1, theta_offset: 0, a: 0.7}", 5, "",
      "duplicate key 'a' in joints[0].dh (first at line 5)"},
     {"duplicate top key", 0, "name: a\nname: b\n", 2, "", "duplicate key 'name' (first at line 1)"},
+    // issue 27: armature and an explicit link inertial (what armenv sysid fit writes)
+    {"negative armature", 11, "    dynamics: {damping: 0.1, friction: 0, armature: -1}", 11,
+     "joints[1].dynamics.armature", ">= 0"},
+    {"link inertial breaks the triangle inequality", 24,
+     "    inertial: {mass: 1, inertia: {ixx: 0.01, iyy: 0.01, izz: 0.05}}\n    shapes:", 24,
+     "links[2].inertial.inertia", "triangle"},
+    {"link inertial without mass", 24,
+     "    inertial: {inertia: {ixx: 1, iyy: 1, izz: 1}}\n    shapes:", 24, "links[2].inertial.mass",
+     "missing"},
 };
+
+TEST(SpecTest, ArmatureAndLinkInertial) {
+  // a link inertial replaces its shapes' mass properties (they stay its geometry)
+  std::string text =
+      ReplaceLine(kGood, 11, "    dynamics: {damping: 0.1, friction: 0, armature: 0.25}");
+  text = ReplaceLine(text, 24,
+                     "    inertial: {mass: 3, com: [0.1, 0, 0], inertia: {ixx: 0.02, iyy: 0.03, "
+                     "izz: 0.04, ixy: 0.001}}\n    shapes:");
+  const RobotSpec spec = ParseSpec(text, "good.yaml");
+  EXPECT_EQ(spec.joints[1].armature, 0.25);
+  EXPECT_EQ(spec.joints[0].armature, 0);
+  ASSERT_TRUE(spec.links[2].inertial.has_value());
+  const MassProperties mp = LinkMassProperties(spec.links[2]);
+  EXPECT_EQ(mp.mass, 3);
+  EXPECT_EQ(mp.com.x(), 0.1);
+  EXPECT_EQ(mp.inertia(0, 1), 0.001);
+  EXPECT_EQ(spec.links[2].shapes.size(), 2u);
+}
 
 INSTANTIATE_TEST_SUITE_P(All, BadSpecTest, ::testing::ValuesIn(kBadCases),
                          [](const ::testing::TestParamInfo<BadCase>& info) {

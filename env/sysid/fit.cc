@@ -37,6 +37,8 @@ constexpr double kNullPriorWeight = 1e-4;
 // kInteriorBlend towards the prior's
 constexpr double kInteriorRatio = 1e-6;
 constexpr double kInteriorBlend = 1e-3;
+// the refit's second start clips each pseudo-inertia's eigenvalues to this ratio of its largest
+constexpr double kClipRatio = 1e-4;
 
 // the 2nd-order Butterworth low-pass (bilinear transform, prewarped)
 struct Biquad {
@@ -552,18 +554,40 @@ FitResult FitParameters(const dynamics::Model& prior, const Eigen::VectorXd& pri
     p.null_prior = weight.asDiagonal() * (Eigen::MatrixXd::Identity(np, np) - lift * base.map);
     p.beta_ls = beta;
     p.pi_prior = fit.pi_prior;
-    Eigen::VectorXd theta(np);
+    // two starts, the better end kept: the prior, and the least move with each body's
+    // pseudo-inertia clipped to positive eigenvalues (close to beta_ls when little is wrong)
+    Eigen::VectorXd from_prior(np), from_min(np);
     for (int i = 0; i < nv; ++i) {
-      if (!ThetaFromPi(fit.pi_prior.data() + dynamics::InertialColumn(i, 0),
-                       theta.data() + dynamics::InertialColumn(i, 0))) {
+      const int c = dynamics::InertialColumn(i, 0);
+      if (!ThetaFromPi(fit.pi_prior.data() + c, from_prior.data() + c)) {
         throw std::invalid_argument("the prior model's " + prior.bodies[i].link_name +
                                     " is not physically consistent");
       }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(PseudoInertia(pi_min.data() + c));
+      const Eigen::Vector4d ev =
+          eig.eigenvalues().cwiseMax(kClipRatio * std::max(eig.eigenvalues()[3], 1e-300));
+      const Eigen::Matrix4d j =
+          eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
+      // J back to the ten parameters: m, m c, I = tr(S) 1 - S with S the top-left block
+      double clipped[dynamics::kInertialParams];
+      const Eigen::Matrix3d sigma = j.topLeftCorner<3, 3>();
+      const Eigen::Matrix3d io = sigma.trace() * Eigen::Matrix3d::Identity() - sigma;
+      const double values[dynamics::kInertialParams] = {j(3, 3),  j(0, 3),  j(1, 3),  j(2, 3),
+                                                        io(0, 0), io(0, 1), io(0, 2), io(1, 1),
+                                                        io(1, 2), io(2, 2)};
+      std::copy(values, values + dynamics::kInertialParams, clipped);
+      if (!ThetaFromPi(clipped, from_min.data() + c)) {
+        from_min.segment(c, dynamics::kInertialParams) =
+            from_prior.segment(c, dynamics::kInertialParams);
+      }
     }
     for (int c = dynamics::kInertialParams * nv; c < np; ++c) {
-      theta[c] = std::sqrt(std::max(fit.pi_prior[c], 1e-3 * scale[c]));
+      from_prior[c] = std::sqrt(std::max(fit.pi_prior[c], 1e-3 * scale[c]));
+      from_min[c] = std::sqrt(std::max(pi_min[c], 1e-3 * scale[c]));
     }
-    fit.pi_fit = p.Pi(Minimise(p, theta));
+    const Eigen::VectorXd a = Minimise(p, from_prior), b2 = Minimise(p, from_min);
+    const bool first = p.Residual(a).squaredNorm() <= p.Residual(b2).squaredNorm();
+    fit.pi_fit = p.Pi(first ? a : b2);
     fit.refit = true;
     // a refit on the boundary of consistency (a body whose density would lie in a plane) is
     // moved kInteriorBlend of the way to the prior's pseudo-inertia: still consistent (the set

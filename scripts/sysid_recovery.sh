@@ -1,0 +1,72 @@
+#!/bin/sh
+# The recovery experiment of docs/sysid.md with the command-line tools only: a paper arm whose
+# link densities, joint damping and Coulomb friction are moved by up to +-50 % (the truth) is
+# excited with a trajectory designed on the unperturbed arm (the prior), recorded at 1 kHz,
+# fitted back with `armenv sysid fit`, and the fitted spec replays a held-out recording.
+#
+#   scripts/sysid_recovery.sh [OUT_DIR]      (default: a fresh temporary folder)
+#
+# Prints each well-identified base parameter's error against the truth's and the held-out
+# figures; the last line is "recovery: N well identified, worst E %". Needs build/bin (or
+# $ARMENV_BUILD_DIR/bin) and /usr/bin/python3.
+set -eu
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+BIN="${ARMENV_BUILD_DIR:-$ROOT/build}/bin"
+OUT="${1:-$(mktemp -d)}"
+mkdir -p "$OUT"
+MODELS="$ROOT/mjcf/models"
+CONTROLLERS="$MODELS/paper_arm5_controllers.yaml"
+
+# the prior: the paper arm with Coulomb friction (its spec has none); the truth: perturbed
+/usr/bin/python3 - "$MODELS/paper_arm5.yaml" "$OUT" <<'EOF'
+import sys
+text = open(sys.argv[1]).read()
+friction = [20, 20, 10, 5, 1]
+density = [1.0, 1.4, 0.6, 1.3, 0.7, 1.5]
+damping = [1.5, 0.6, 1.3, 0.5, 1.2]
+scale = [0.7, 1.4, 0.5, 1.3, 0.8]
+shipped = "dynamics: {damping: 1.0, friction: 0}"
+prior, truth = text, text
+for k in range(5):
+    prior = prior.replace(shipped, "dynamics: {damping: 1.0, friction: %g}" % friction[k], 1)
+    truth = truth.replace(shipped, "dynamics: {damping: %g, friction: %g}"
+                          % (damping[k], friction[k] * scale[k]), 1)
+for l in range(6):
+    truth = truth.replace("density: 1024\n", "density: %g\n" % (1024 * density[l]), 1)
+open(sys.argv[2] + "/prior.yaml", "w").write(prior)
+open(sys.argv[2] + "/truth.yaml", "w").write(truth)
+EOF
+"$BIN/armenv" model urdf "$OUT/truth.yaml" -o "$OUT/truth.urdf"
+"$BIN/urdf2mjcf" "$OUT/truth.urdf" --controllers "$CONTROLLERS" --prune-collisions \
+  --contact-pairs --quiet -o "$OUT/truth.xml"
+printf 'timestep: 0.001\ncontrol_period: 0.001\ngravity_compensation: true\n' >"$OUT/khz.yaml"
+
+# excitation designed on the prior, played on the truth: 60 s to fit, 20 s held out
+"$BIN/armenv" sysid excite --model "$OUT/truth.xml" --config "$OUT/khz.yaml" \
+  --spec "$OUT/prior.yaml" --duration 60 --seed 1 -o "$OUT/data.h5"
+"$BIN/armenv" sysid excite --model "$OUT/truth.xml" --config "$OUT/khz.yaml" \
+  --spec "$OUT/prior.yaml" --duration 20 --seed 2 -o "$OUT/heldout.h5" >/dev/null
+
+# the fit, and the truth's own base parameters (the "prior" column of a fit from the truth)
+"$BIN/armenv" sysid fit --data "$OUT/data.h5" --spec "$OUT/prior.yaml" -o "$OUT/fitted.yaml" \
+  --heldout "$OUT/heldout.h5" --controllers "$CONTROLLERS" --report "$OUT/report.json" \
+  | grep -E '^(data|fit|torque|held-out)'
+"$BIN/armenv" sysid fit --data "$OUT/data.h5" --spec "$OUT/truth.yaml" -o "$OUT/truth_fit.yaml" \
+  --report "$OUT/truth_report.json" >/dev/null
+/usr/bin/python3 - "$OUT/report.json" "$OUT/truth_report.json" <<'EOF'
+import json, sys
+fit = json.load(open(sys.argv[1]))["base_parameters"]
+truth = json.load(open(sys.argv[2]))["base_parameters"]
+worst, well = 0.0, 0
+for f, t in zip(fit, truth):
+    assert f["combination"] == t["combination"]
+    if not f["well_identified"]:
+        continue
+    well += 1
+    err = abs(f["estimate"] - t["prior"]) / abs(t["prior"])
+    worst = max(worst, err)
+    print("  %-60.60s truth %11.5g fit %11.5g  %7.3f %%" % (f["combination"], t["prior"],
+                                                           f["estimate"], 100 * err))
+print("recovery: %d well identified of %d, worst %.3g %%" % (well, len(fit), 100 * worst))
+EOF
+echo "outputs in $OUT"

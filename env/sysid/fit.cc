@@ -15,6 +15,8 @@ namespace armenv::sysid {
 
 namespace {
 
+// noise-equivalent bandwidth of the zero-phase filter, in cutoffs
+constexpr double kNoiseBandwidth = 3 * M_PI / (8 * M_SQRT2);
 // fewest steps a record must have
 constexpr int kMinSteps = 10;
 // a step this much longer or shorter than the median is a gap or a duplicate
@@ -362,6 +364,9 @@ Samples FilterSamples(const Samples& raw, double cutoff_hz) {
   }
   Samples out;
   out.dt = s.dt;
+  // the forward-backward 2nd-order Butterworth's |H|^2 = 1 / (1 + (f/fc)^4)^2 has a
+  // noise-equivalent bandwidth of 3 pi / (8 sqrt 2) fc ~ 0.833 fc
+  out.independent = std::min(1.0, 2 * kNoiseBandwidth * cutoff_hz * raw.dt);
   out.q = s.q.middleRows(trim, keep);
   out.qd = s.qd.middleRows(trim, keep);
   out.qdd = s.qdd.middleRows(trim, keep);
@@ -502,7 +507,8 @@ FitResult FitParameters(const dynamics::Model& prior, const Eigen::VectorXd& pri
   double sigma2 = res.squaredNorm() / (rows - r);
   sigma2 = std::max(sigma2, kSigmaFloor * kSigmaFloor);
   const Eigen::MatrixXd info = Aw.transpose() * Aw;
-  const Eigen::MatrixXd cov = sigma2 * info.ldlt().solve(Eigen::MatrixXd::Identity(r, r));
+  const Eigen::MatrixXd cov = sigma2 / std::min(std::max(samples.independent, 1e-6), 1.0) *
+                              info.ldlt().solve(Eigen::MatrixXd::Identity(r, r));
   fit.beta_se = cov.diagonal().cwiseMax(0).cwiseSqrt();
   // each base parameter's share of the torque: RMS of its term over the RMS of all torques
   fit.contribution.resize(r);

@@ -58,7 +58,11 @@ inline constexpr double kIdentifiedContribution = 1e-5;
 
 // aligned samples of one record (N samples, nv joints)
 struct Samples {
-  double dt = 0;                    // s
+  double dt = 0;  // s
+  // independent samples per sample: 1 unfiltered; after the low-pass 2 B dt, B its
+  // noise-equivalent bandwidth (the filter correlates neighbouring residuals, so the standard
+  // errors count only the independent ones)
+  double independent = 1;
   Eigen::MatrixXd q, qd, qdd, tau;  // (N x nv) rad, rad/s, rad/s^2, N m
   int rows() const { return static_cast<int>(q.rows()); }
 };

@@ -219,6 +219,55 @@ TEST_F(SysidFit, FittedSpecReplaysHeldOutDataTenTimesCloser) {
   EXPECT_LE(after.norm() * kHeldOutGain, before.norm());
 }
 
+// measurement noise of a real arm's sensors, added to the recording: encoder (qpos) and its
+// differentiated velocity (qvel) white noise, and a torque sensor's of 0.1 % of full scale
+constexpr double kQposNoise = 1.4e-5;  // rad: a 2^17-count encoder's quantisation, 1/sqrt(12)
+constexpr double kQvelNoise = 1e-3;    // rad/s
+constexpr double kEffortNoise = 1e-3;  // of each joint's effort limit
+constexpr double kNoisyCutoff = 5;     // Hz: the filter for noisy data (excitation <= 0.5 Hz)
+
+TEST_F(SysidFit, RecoversThePerturbedPaperArmFromNoisyData) {
+  const model::RobotSpec prior_spec = PriorSpec(), truth_spec = TruthSpec();
+  const dynamics::Model prior = ModelOf(prior_spec), truth = ModelOf(truth_spec);
+  sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_, 0);
+  int offset = 0, qpos = -1, qvel = -1, effort = -1;
+  for (const auto& [name, size] : rec.fields) {
+    if (name == "qpos") qpos = offset;
+    if (name == "qvel") qvel = offset;
+    if (name == "effort") effort = offset;
+    offset += size;
+  }
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0, 1);
+  for (size_t t = 0; t * rec.obs_size < rec.observations.size(); ++t) {
+    double* row = rec.observations.data() + t * rec.obs_size;
+    for (int k = 0; k < 5; ++k) {
+      row[qpos + k] += kQposNoise * n(rng);
+      row[qvel + k] += kQvelNoise * n(rng);
+      row[effort + k] += kEffortNoise * prior.bodies[k].effort * n(rng);
+    }
+  }
+  const FitResult fit =
+      FitParameters(prior, ArmatureOf(prior_spec),
+                    FilterSamples(SamplesFromEpisode(rec, 5, data_), kNoisyCutoff));
+  const Eigen::VectorXd beta_true =
+      fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
+  int well = 0;
+  double worst = 0;
+  for (int j = 0; j < fit.base.rank; ++j) {
+    if (!fit.well_identified(j)) continue;
+    ++well;
+    const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
+    worst = std::max(worst, err);
+    EXPECT_LE(err, kRecoveryTol) << fit.base.names[j] << ": " << fit.beta_ls[j] << " vs "
+                                 << beta_true[j] << " (se " << fit.beta_se[j] << ")";
+  }
+  std::printf("noisy data: %d of %d base parameters well identified, worst error %.2g %%\n", well,
+              fit.base.rank, 100 * worst);
+  EXPECT_GE(well, fit.base.rank / 3);
+  EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty());
+}
+
 TEST(SysidFitInput, BadRecordsNameTheProblem) {
   sim::RecordedEpisode e;
   e.fields = {{"qpos", 2}, {"qvel", 2}, {"effort", 2}, {"time", 1}};

@@ -27,6 +27,7 @@
 #include "env/sysid/replay.h"
 #include "env/sysid/spec_out.h"
 #include "mjcf/model/spec.h"
+#include "mjcf/model/spec_draw.h"
 #include "mjcf/model/urdf_writer.h"
 
 namespace armenv::sysid {
@@ -68,8 +69,7 @@ model::RobotSpec PriorSpec() {
 
 // the truth: every link's density, every joint's damping, friction and armature scaled by
 // factors in [0.5, 1.5]
-model::RobotSpec TruthSpec() {
-  model::RobotSpec spec = PriorSpec();
+model::RobotSpec Perturbed(model::RobotSpec spec) {
   const double density[6] = {1.0, 1.4, 0.6, 1.3, 0.7, 1.5};
   for (size_t l = 0; l < spec.links.size(); ++l) {
     for (auto& s : spec.links[l].shapes) *s.density *= density[l];
@@ -84,6 +84,8 @@ model::RobotSpec TruthSpec() {
   }
   return spec;
 }
+
+model::RobotSpec TruthSpec() { return Perturbed(PriorSpec()); }
 
 Eigen::VectorXd ArmatureOf(const model::RobotSpec& spec) {
   Eigen::VectorXd a(spec.joints.size());
@@ -266,6 +268,43 @@ TEST_F(SysidFit, RecoversThePerturbedPaperArmFromNoisyData) {
               fit.base.rank, 100 * worst);
   EXPECT_GE(well, fit.base.rank / 3);
   EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty());
+}
+
+// three arms drawn from the paper arm's spec (DH lengths, the moving links' shape sizes (the base
+// cube and turret kept clear of the shoulder), densities), each perturbed as the paper arm is
+TEST(SysidFitDrawn, RecoversThreeDrawnArms) {
+  const model::SpecDraws draws = model::ParseSpecDraws(
+      "dh_a: {scale: {uniform: [0.9, 1.2]}}\n"
+      "shape_size: {scale: {uniform: [0.8, 1.1]}, links: [link_02, link_03, link_04, link_05]}\n"
+      "density: {scale: {log_uniform: [0.7, 1.4]}}\n",
+      "draws.yaml");
+  const std::string controllers = ReadText(kModels + "/paper_arm5_controllers.yaml");
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    const model::RobotSpec prior_spec = model::DrawSpec(PriorSpec(), draws, seed);
+    const model::RobotSpec truth_spec = Perturbed(prior_spec);
+    const dynamics::Model prior = ModelOf(prior_spec), truth = ModelOf(truth_spec);
+    const std::string data = TempPath("drawn_" + std::to_string(seed) + ".h5");
+    Record(MjcfFromSpec(truth_spec), controllers, prior, seed, data);
+    const sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data, 0);
+    const FitResult fit = FitParameters(prior, ArmatureOf(prior_spec),
+                                        FilterSamples(SamplesFromEpisode(rec, 5, data), kCutoff));
+    const Eigen::VectorXd beta_true =
+        fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
+    int well = 0;
+    double worst = 0;
+    for (int j = 0; j < fit.base.rank; ++j) {
+      if (!fit.well_identified(j)) continue;
+      ++well;
+      const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
+      worst = std::max(worst, err);
+      EXPECT_LE(err, kRecoveryTol) << "seed " << seed << " " << fit.base.names[j];
+    }
+    std::printf("drawn arm %d: %d of %d base parameters well identified, worst error %.2g %%\n",
+                static_cast<int>(seed), well, fit.base.rank, 100 * worst);
+    EXPECT_GE(well, fit.base.rank / 2) << seed;
+    EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty()) << seed;
+    std::remove(data.c_str());
+  }
 }
 
 TEST(SysidFitInput, BadRecordsNameTheProblem) {

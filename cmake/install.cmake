@@ -36,7 +36,8 @@ install(EXPORT armenvTargets
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armenv)
 
 # headers: the folders of the libraries built (tools/ is not a library), and the public ones
-set(armenv_header_excludes PATTERN models EXCLUDE)
+# (env/sysid, the identification behind `armenv sysid`, is not an installed library yet)
+set(armenv_header_excludes PATTERN models EXCLUDE PATTERN sysid EXCLUDE)
 set(armenv_public_excludes)
 foreach(part render rollout net net_sim)
   if(NOT part IN_LIST ARMENV_LIBRARIES)

@@ -363,9 +363,12 @@ int RunFit(int argc, char** argv, int first) {
     if (!heldout.empty()) {
       std::printf(
           "\nheld-out %s episode %d (%s s replayed): qpos RMS per joint, rad: before%s; "
-          "after%s; %sx smaller overall\n",
+          "after%s; %s\n",
           heldout.c_str(), heldout_episode, G(heldout_seconds).c_str(), Row(before).c_str(),
-          Row(after).c_str(), G(before.norm() / std::max(after.norm(), 1e-300)).c_str());
+          Row(after).c_str(),
+          after.norm() > 0 && before.norm() > 0
+              ? (G(before.norm() / after.norm()) + "x smaller overall").c_str()
+              : (after.norm() == 0 ? "replayed exactly" : "the prior replayed it exactly"));
       j["heldout"] = {{"file", heldout},
                       {"episode", heldout_episode},
                       {"rms_before", VectorJson(before)},

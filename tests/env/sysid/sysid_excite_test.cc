@@ -17,7 +17,8 @@ namespace {
 // dense check grid against the design's own samples (100 a period): peaks between samples may
 // exceed the sampled ones by (1 - cos(pi w_max / (w n))) of the amplitude, inside the margins
 constexpr int kDenseSamples = 2000;
-constexpr double kRestTol = 1e-12;
+// at rest: q back at the start, qd and qdd zero, to round-off of the series' sums
+constexpr double kRestTol = 1e-9;
 // slack of the dense check over the designed fractions (peaks between the design's samples)
 constexpr double kBetweenSamples = 0.02;
 
@@ -46,9 +47,9 @@ TEST(SysidExcite, PaperArmWithinLimitsAndBetterThanRandom) {
   Eigen::VectorXd q, qd, qdd;
   for (double t : {0.0, o.period, 2 * o.period}) {
     r.trajectory.Evaluate(t, &q, &qd, &qdd);
-    EXPECT_LT((q - q_start).norm(), 1e-9) << t;
-    EXPECT_LT(qd.norm(), kRestTol * 1e3) << t;
-    EXPECT_LT(qdd.norm(), 1e-9) << t;
+    EXPECT_LT((q - q_start).norm(), kRestTol) << t;
+    EXPECT_LT(qd.norm(), kRestTol) << t;
+    EXPECT_LT(qdd.norm(), kRestTol) << t;
   }
   // within the limits on a dense grid
   dynamics::Data data(model);

@@ -6,9 +6,10 @@
 #
 #   scripts/sysid_recovery.sh [OUT_DIR]      (default: a fresh temporary folder)
 #
-# Prints each well-identified base parameter's error against the truth's and the held-out
-# figures; the last line is "recovery: N well identified, worst E %". Needs build/bin (or
-# $ARMENV_BUILD_DIR/bin) and /usr/bin/python3.
+# Prints each well-identified base parameter's error against the truth's, the held-out figures,
+# "recovery: N well identified of 42, worst E %" and the round trip of the fitted spec through
+# `armenv model urdf`, `urdf2mjcf` and `armenv rollout`. Needs build/bin (or
+# $ARMENV_BUILD_DIR/bin) and /usr/bin/python3 (python3-h5py for the round trip).
 set -eu
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${ARMENV_BUILD_DIR:-$ROOT/build}/bin"
@@ -68,5 +69,27 @@ for f, t in zip(fit, truth):
     print("  %-60.60s truth %11.5g fit %11.5g  %7.3f %%" % (f["combination"], t["prior"],
                                                            f["estimate"], 100 * err))
 print("recovery: %d well identified of %d, worst %.3g %%" % (well, len(fit), 100 * worst))
+EOF
+
+# the round trip: the fitted spec through `armenv model urdf`, `urdf2mjcf` and `armenv rollout`
+# replays the held-out actions (armature aside, which URDF cannot carry)
+"$BIN/armenv" model urdf "$OUT/fitted.yaml" -o "$OUT/fitted.urdf"
+"$BIN/urdf2mjcf" "$OUT/fitted.urdf" --controllers "$CONTROLLERS" --prune-collisions \
+  --contact-pairs --quiet -o "$OUT/fitted.xml"
+"$BIN/armenv" rollout --model "$OUT/fitted.xml" --config "$OUT/khz.yaml" \
+  --policy "actions:$OUT/heldout.h5" --max-episode-steps 20000 --task none --quiet \
+  --out "$OUT/replay.h5" >/dev/null
+/usr/bin/python3 - "$OUT/heldout.h5" "$OUT/replay.h5" <<'EOF'
+import sys
+try:
+    import h5py
+    import numpy as np
+except ImportError:
+    print("round trip: skipped (needs python3-h5py and python3-numpy)")
+    sys.exit(0)
+a = h5py.File(sys.argv[1])["episode_000000/observations"][:, :5]
+b = h5py.File(sys.argv[2])["episode_000000/observations"][:, :5]
+print("round trip (model urdf, urdf2mjcf, rollout): held-out qpos RMS per joint, rad:",
+      " ".join("%.3g" % v for v in np.sqrt(((a - b) ** 2).mean(0))))
 EOF
 echo "outputs in $OUT"

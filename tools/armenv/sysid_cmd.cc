@@ -101,6 +101,14 @@ int RunExcite(int argc, char** argv, int first) {
     const int steps = static_cast<int>(std::llround(duration / config.control_period));
     config.max_episode_steps = steps;
     auto arm = sim::ArmModel::Load(env.model, env.controllers, config);
+    if (config.control_period > config.timestep * (1 + 1e-9)) {
+      std::fprintf(stderr,
+                   "warning: control_period %s s over timestep %s s: the recording's efforts "
+                   "will be only the last substep's (for sysid fit, give a --config with "
+                   "control_period = timestep)\n",
+                   armenv::FormatDouble(config.control_period).c_str(),
+                   armenv::FormatDouble(config.timestep).c_str());
+    }
     if (!arm->has_gains()) {
       std::fprintf(stderr,
                    "armenv sysid excite: %s has no PID gains (give --controllers): the targets "
@@ -150,8 +158,9 @@ int RunExcite(int argc, char** argv, int first) {
                 armenv::FormatDouble(o.period).c_str(), model.nv());
     std::printf(
         "condition number of the base regressor (%d base parameters, columns normalised): "
-        "%.4g designed, %.4g the first random draw (%d draws evaluated, %d feasible)\n",
-        base.rank, condition, r.random_condition, r.evaluated, r.feasible);
+        "%.4g designed, %.4g the first random draw (%d draws evaluated, %d feasible); %.4g as "
+        "written (amplitudes shrunk to the played limits)\n",
+        base.rank, r.condition, r.random_condition, r.evaluated, r.feasible, condition);
     std::printf("%-24s %10s %10s %10s %12s %12s %12s\n", "joint", "pos peak", "vel peak",
                 "eff model", "pos played", "vel played", "eff played");
     for (int k = 0; k < model.nv(); ++k) {
@@ -256,6 +265,17 @@ int RunFit(int argc, char** argv, int first) {
 
     // the data, the fit
     const sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_path, episode);
+    // one physics step per recorded step, or the efforts are only the last substep's
+    if (!rec.config_yaml.empty()) {
+      const sim::EnvConfig c = sim::ParseEnvConfigYaml(rec.config_yaml, data_path);
+      if (c.control_period > c.timestep * (1 + 1e-9)) {
+        std::fprintf(stderr,
+                     "warning: %s was recorded with control_period %s s over timestep %s s: each "
+                     "effort is only the last substep's, so the fit is approximate (record with "
+                     "control_period = timestep)\n",
+                     data_path.c_str(), G(c.control_period).c_str(), G(c.timestep).c_str());
+      }
+    }
     const sysid::Samples raw = sysid::SamplesFromEpisode(rec, nv, data_path);
     const sysid::Samples samples = sysid::FilterSamples(raw, cutoff);
     const sysid::FitResult fit = sysid::FitParameters(model, armature, samples, fo);

@@ -136,6 +136,10 @@ class SysidFit : public ::testing::Test {
     Record(truth_mjcf_, controllers_, prior, 1, data_);
     Record(truth_mjcf_, controllers_, prior, 2, heldout_);
   }
+  static void TearDownTestSuite() {
+    std::remove(data_.c_str());
+    std::remove(heldout_.c_str());
+  }
   static std::string controllers_, truth_mjcf_, data_, heldout_;
 };
 std::string SysidFit::controllers_, SysidFit::truth_mjcf_, SysidFit::data_, SysidFit::heldout_;

@@ -8,12 +8,20 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
 namespace armenv::sysid {
 
 namespace {
+
+// (value) => 6 significant digits
+std::string Short(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.6g", v);
+  return text;
+}
 
 // noise-equivalent bandwidth of the zero-phase filter, in cutoffs
 constexpr double kNoiseBandwidth = 3 * M_PI / (8 * M_SQRT2);
@@ -39,6 +47,8 @@ constexpr double kNullPriorWeight = 1e-4;
 // kInteriorBlend towards the prior's
 constexpr double kInteriorRatio = 1e-6;
 constexpr double kInteriorBlend = 1e-3;
+// a fitted body lighter than this fraction of the prior's means the data are not of this arm
+constexpr double kVanishingMass = 1e-6;
 // the refit's second start clips each pseudo-inertia's eigenvalues to this ratio of its largest
 constexpr double kClipRatio = 1e-4;
 
@@ -608,6 +618,17 @@ FitResult FitParameters(const dynamics::Model& prior, const Eigen::VectorXd& pri
             (1 - kInteriorBlend) * fit.pi_fit.segment(c, dynamics::kInertialParams) +
             kInteriorBlend * fit.pi_prior.segment(c, dynamics::kInertialParams);
       }
+    }
+  }
+  // a consistent fit that needs a body to vanish is no fit of this arm
+  for (int i = 0; i < nv; ++i) {
+    const double m = fit.pi_fit[dynamics::InertialColumn(i, 0)];
+    const double m0 = fit.pi_prior[dynamics::InertialColumn(i, 0)];
+    if (!(m > kVanishingMass * m0)) {
+      throw std::invalid_argument(
+          "the data do not fit this spec: a physically consistent fit needs " +
+          prior.bodies[i].link_name + "'s mass to vanish (" + Short(m) + " kg of " + Short(m0) +
+          "); are they of this arm, and did it move freely?");
     }
   }
   const std::vector<std::string> names = dynamics::StandardParameterNames(prior);

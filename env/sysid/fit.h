@@ -103,8 +103,9 @@ struct FitResult {
 };
 
 // (prior model, its armature (nv) or empty, samples, options) => the fit. Throws
-// std::invalid_argument for too few equations or a rank-deficient data regressor (naming the
-// base parameters that the data cannot identify).
+// std::invalid_argument for too few equations, a rank-deficient data regressor (naming the
+// base parameters that the data cannot identify), or data that only a body of vanishing mass
+// would fit consistently (not this arm's).
 FitResult FitParameters(const dynamics::Model& prior, const Eigen::VectorXd& prior_armature,
                         const Samples& samples, const FitOptions& options = {});
 

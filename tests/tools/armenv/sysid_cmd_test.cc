@@ -204,6 +204,16 @@ TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
   r = fit(still);
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_TRUE(r.err.find("too little") != std::string::npos) << r.err;
+  // data of another arm (tests/testdata/env_arm5.xml under random torques): refused, one line
+  const std::string other = TempPath("other.h5");
+  r = RunCommand(kArmenv + " rollout --model " + ARMENV_SOURCE_DIR +
+                 "/tests/testdata/env_arm5.xml --config " + config +
+                 " --policy random --task none --max-episode-steps 2000 --quiet --out " + other);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = fit(other);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("do not fit this spec"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   // an output that is a directory: a usage error before anything runs
   r = RunCommand(kArmenv + " sysid fit --data " + still + " --spec " + kSpec + " -o " +
                  ::testing::TempDir());

@@ -1,0 +1,224 @@
+// `armenv sysid` end to end on the paper arm at 1 kHz: `excite` writes an action file that
+// `armenv rollout --policy actions:FILE` plays step for step as excite's own rollout, whose
+// recorded motion stays within the joint, velocity and effort limits; its condition number is
+// reported and beats the random draw's. `fit` on that recording writes a spec that reads back
+// and a JSON report, and replays held-out data. Bad input: one line, exit 1 or 2, no output.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "env/dynamics/load.h"
+#include "env/sim/dataset.h"
+#include "mjcf/model/spec.h"
+
+namespace {
+
+const std::string kArmenv = std::string(ARMENV_BINARY_DIR) + "/bin/armenv";
+const std::string kModels = std::string(ARMENV_SOURCE_DIR) + "/mjcf/models";
+const std::string kMjcf = kModels + "/paper_arm5.xml";
+const std::string kSpec = kModels + "/paper_arm5.yaml";
+// MuJoCo's joint limits are soft: a played pose may pass the range by a little (rad)
+constexpr double kSoftLimit = 0.01;
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/armenv_" + std::to_string(getpid()) + "_" + name;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+Result RunCommand(const std::string& command) {
+  const std::string out = TempPath("sysid.out"), err = TempPath("sysid.err");
+  const int status = std::system((command + " >" + out + " 2>" + err + " </dev/null").c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out);
+  r.err = ReadText(err);
+  return r;
+}
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+// (text after "designed, " / before " designed") => the two condition numbers of excite's line
+void Conditions(const std::string& out, double* designed, double* random) {
+  const size_t colon = out.find("columns normalised): ");
+  ASSERT_NE(colon, std::string::npos) << out;
+  ASSERT_EQ(
+      std::sscanf(out.c_str() + colon, "columns normalised): %lf designed, %lf", designed, random),
+      2)
+      << out;
+}
+
+std::string KhzConfig() {
+  const std::string path = TempPath("khz.yaml");
+  std::ofstream(path) << "timestep: 0.001\ncontrol_period: 0.001\ngravity_compensation: true\n";
+  return path;
+}
+
+TEST(SysidCommand, ExciteWritesAPlayableActionFileWithinTheLimits) {
+  const std::string config = KhzConfig(), file = TempPath("excite.h5"), data = TempPath("play.h5");
+  const Result r =
+      RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --config " + config + " --spec " +
+                 kSpec + " --duration 10 --candidates 40 --refine 40 " + "--seed 1 -o " + file);
+  ASSERT_EQ(r.code, 0) << r.err;
+  double designed = 0, random = 0;
+  Conditions(r.out, &designed, &random);
+  EXPECT_GT(designed, 1);
+  EXPECT_LT(designed, random);
+
+  // the file plays: the same motion, step for step
+  const Result play = RunCommand(kArmenv + " rollout --model " + kMjcf + " --config " + config +
+                                 " --policy actions:" + file +
+                                 " --max-episode-steps 10000 --task none --quiet --out " + data);
+  ASSERT_EQ(play.code, 0) << play.err;
+  const armenv::sim::RecordedEpisode a = armenv::sim::ReadRecordedEpisode(file, 0);
+  const armenv::sim::RecordedEpisode b = armenv::sim::ReadRecordedEpisode(data, 0);
+  ASSERT_EQ(a.observations.size(), 10001u * a.obs_size);
+  EXPECT_EQ(a.observations, b.observations);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.action_mode, "position");
+
+  // the played motion within the limits (positions with MuJoCo's soft-limit slack)
+  const armenv::dynamics::Model model = armenv::dynamics::LoadModel(kSpec);
+  int offset = 0, qpos = -1, qvel = -1, effort = -1;
+  for (const auto& [name, size] : a.fields) {
+    if (name == "qpos") qpos = offset;
+    if (name == "qvel") qvel = offset;
+    if (name == "effort") effort = offset;
+    offset += size;
+  }
+  for (size_t t = 0; t * a.obs_size < a.observations.size(); ++t) {
+    const double* row = a.observations.data() + t * a.obs_size;
+    for (int k = 0; k < model.nv(); ++k) {
+      const auto& j = model.bodies[k];
+      if (j.limited) {
+        ASSERT_GE(row[qpos + k], j.lower - kSoftLimit) << j.joint_name << " step " << t;
+        ASSERT_LE(row[qpos + k], j.upper + kSoftLimit) << j.joint_name << " step " << t;
+      }
+      ASSERT_LE(std::abs(row[qvel + k]), j.velocity) << j.joint_name << " step " << t;
+      ASSERT_LE(std::abs(row[effort + k]), j.effort) << j.joint_name << " step " << t;
+    }
+  }
+}
+
+TEST(SysidCommand, ExciteRefusesBadInputWithOneLine) {
+  const std::string config = KhzConfig(), file = TempPath("bad_excite.h5");
+  std::remove(file.c_str());
+  // a spec of another arm: its joints are not the model's
+  const std::string other = std::string(ARMENV_SOURCE_DIR) + "/tests/testdata/dynamics/arm5.urdf";
+  Result r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --config " + config +
+                        " --spec " + other + " --duration 10 -o " + file);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("joint 1 is"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(Exists(file));
+  // a missing spec, a duration shorter than the period, a directory as the output
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --spec /nonexistent.yaml -o " +
+                 file);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent.yaml"), std::string::npos) << r.err;
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --spec " + kSpec +
+                 " --duration 5 --period 10 -o " + file);
+  EXPECT_EQ(r.code, 2) << r.err;
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --spec " + kSpec + " -o " +
+                 ::testing::TempDir());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(Exists(file));
+}
+
+TEST(SysidCommand, FitWritesASpecAndAReport) {
+  const std::string config = KhzConfig(), file = TempPath("fit_excite.h5"),
+                    held = TempPath("fit_held.h5"), spec = TempPath("fitted.yaml"),
+                    report = TempPath("report.json");
+  for (const auto& [seed, out] : {std::pair<int, std::string>{1, file}, {2, held}}) {
+    const Result r = RunCommand(
+        kArmenv + " sysid excite --model " + kMjcf + " --config " + config + " --spec " + kSpec +
+        " --duration 10 --candidates 20 --refine 0 --seed " + std::to_string(seed) + " -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const Result r = RunCommand(kArmenv + " sysid fit --data " + file + " --spec " + kSpec + " -o " +
+                              spec + " --heldout " + held + " --controllers " + kModels +
+                              "/paper_arm5_controllers.yaml --report " + report);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("42 base parameters of 65"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("held-out"), std::string::npos) << r.out;
+  // the fitted spec reads back; the report lists every parameter with its standard error
+  const armenv::model::RobotSpec fitted = armenv::model::LoadSpecFile(spec);
+  EXPECT_TRUE(fitted.links[2].inertial.has_value());
+  const nlohmann::json j = nlohmann::json::parse(ReadText(report));
+  EXPECT_EQ(j["base_parameters"].size(), 42u);
+  EXPECT_EQ(j["standard_parameters"].size(), 65u);
+  EXPECT_TRUE(j["base_parameters"][0].contains("standard_error"));
+  // the data are the spec's own: the fitted spec replays the held-out run as well as the prior
+  // (to the integration's round-off)
+  for (const auto& v : j["heldout"]["rms_after"]) EXPECT_LT(v.get<double>(), 1e-5);
+}
+
+TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
+  const std::string out = TempPath("never.yaml");
+  std::remove(out.c_str());
+  auto fit = [&](const std::string& data, const std::string& extra = "") {
+    return RunCommand(kArmenv + " sysid fit --data " + data + " --spec " + kSpec + " -o " + out +
+                      extra);
+  };
+  // an empty file, a FIFO, a missing file, a directory
+  const std::string empty = TempPath("empty.h5"), fifo = TempPath("fifo.h5");
+  std::ofstream(empty).close();
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& bad : {empty, fifo, TempPath("missing.h5"), ::testing::TempDir()}) {
+    const Result r = fit(bad);
+    EXPECT_EQ(r.code, 1) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+  }
+  std::remove(fifo.c_str());
+  // a recording with too little excitation: zero torques, the arm falls and lies on its limits
+  const std::string still = TempPath("still.h5"), config = KhzConfig();
+  Result r =
+      RunCommand(kArmenv + " rollout --model " + kMjcf + " --config " + config +
+                 " --policy zero --task none --max-episode-steps 300 --quiet --out " + still);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = fit(still);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(r.err.find("too little") != std::string::npos) << r.err;
+  // data of another arm (tests/testdata/env_arm5.xml under random torques): refused, one line
+  const std::string other = TempPath("other.h5");
+  r = RunCommand(kArmenv + " rollout --model " + ARMENV_SOURCE_DIR +
+                 "/tests/testdata/env_arm5.xml --config " + config +
+                 " --policy random --task none --max-episode-steps 2000 --quiet --out " + other);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = fit(other);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("do not fit this spec"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // an output that is a directory: a usage error before anything runs
+  r = RunCommand(kArmenv + " sysid fit --data " + still + " --spec " + kSpec + " -o " +
+                 ::testing::TempDir());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(Exists(out));
+}
+
+}  // namespace

@@ -2,17 +2,20 @@
 """PPO on armenv's reach task over LCM (Debian's python3-torch, CPU, one process).
 
 Trains a Gaussian MLP policy with the clipped surrogate objective, GAE(lambda) and a separate
-value network through the vector env of armenv_client (N envs of one `armenv serve`, normalised
-[-1, 1] position targets: normalized_position; the policy's action is by default a bounded tool
-move in cylindrical coordinates about the base's axis, turned into joint targets by one damped
-least-squares step on the arm's Jacobian, --policy cylindrical), saves a checkpoint, a CSV and a
-PNG learning curve (episodic return and success rate against env steps), and with --eval CHECKPOINT runs the deterministic policy
-(the Gaussian's mean) on fresh targets and prints `success rate X over N episodes`.
+value network through the vector env of armenv_client (N envs of one `armenv serve`). By default
+(--policy env-cylindrical) the policy's three values go to the env's own ee_delta_cyl mode: a
+tool move in radius, turn and height about the base's vertical axis, which the env's IK turns
+into joint targets; the reward is the task's own, shaping included (progress_weight,
+success_reward in ppo_reach_env_modes.yaml). Nothing of the arm's kinematics is on this side.
+Saves a checkpoint, a CSV and a PNG learning curve (episodic return and success rate against
+env steps), and with --eval CHECKPOINT runs the deterministic policy (the Gaussian's mean) on
+fresh targets and prints `success rate X over N episodes`.
 
 Autoreset is the server's NEXT_STEP: the step after an episode's last step is a reset step
 whose action is ignored; those steps are masked out of the training data.
 
-    armenv serve --model mjcf/models/paper_arm5.xml --config scripts/agents/ppo_reach_env.yaml \\
+    armenv serve --model mjcf/models/paper_arm5.xml \\
+        --config scripts/agents/ppo_reach_env_modes.yaml \\
         --controllers scripts/agents/ppo_reach_controllers.yaml \\
         --envs 16 --task reach --name reach &
     ppo_reach.py --server reach --total-steps 1000000 --out build/ppo
@@ -29,7 +32,6 @@ import zipfile
 import numpy as np
 
 import _common
-import arm_chain
 
 try:
     import torch
@@ -44,7 +46,6 @@ if os.environ.get("ARMENV_GYMNASIUM_PATH"):
 from armenv_client import VectorArmEnv  # noqa: E402
 from armenv_client.env import HAVE_GYMNASIUM  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # version 4: a NumPy .npz archive (arrays only, read with allow_pickle=False) holding the
 # networks' tensors, the observation statistics and the arrays below, and one JSON document
 # with the rest: a format that cannot hold code. Versions 2 and 3 were torch.save pickles, which
@@ -56,20 +57,19 @@ READABLE_VERSIONS = (4,)
 ARRAY_KEYS = ("action_low", "action_high", "train_targets")
 # the most a checkpoint's archive may unpack to, bytes (the networks are a few MB)
 CHECKPOINT_MAX_BYTES = 256 << 20
-POLICIES = ("env-cylindrical", "env-cartesian", "cylindrical", "cartesian", "delta",
-            "residual", "absolute")
-DEFAULT_SCALE = {"cylindrical": 0.2, "cartesian": 0.2, "delta": 0.25, "residual": 0.25,
-                 "absolute": 0.25, "env-cylindrical": 1.0, "env-cartesian": 1.0}
+POLICIES = ("env-cylindrical", "env-cartesian", "delta", "residual", "absolute")
 # the policies whose action is one of the env's own Cartesian modes (the env's IK turns it into
-# joint targets; nothing of the arm's kinematics on this side)
+# joint targets; nothing of the arm's kinematics on this side): a tool move (3 values)
 ENV_MODES = {"env-cylindrical": "ee_delta_cyl", "env-cartesian": "ee_delta_pos"}
-# the policies whose action is a tool move (3 values)
-TOOL_MOVES = ("cylindrical", "cartesian") + tuple(ENV_MODES)
-CLIENT_IK = ("cylindrical", "cartesian")  # tool moves turned into joint targets here
+TOOL_MOVES = tuple(ENV_MODES)
+# the joint-space policies (normalized_position): --delta-scale is delta's rad per unit action
+DEFAULT_DELTA_SCALE = 0.25
+# policies of earlier versions that turned tool moves into joint targets on this side, with a
+# kinematic chain of their own (arm_chain.py, removed with them); their checkpoints are refused
+REMOVED_POLICIES = ("cylindrical", "cartesian")
 # the training flags a checkpoint records
 TRAIN_SETTINGS = ("total_steps", "num_steps", "epochs", "minibatches", "lr", "gamma", "lam",
-                  "clip", "ent_coef", "vf_coef", "max_grad_norm", "success_bonus",
-                  "env_reward_weight", "progress_reward", "log_std_min", "log_std_init")
+                  "clip", "ent_coef", "vf_coef", "max_grad_norm", "log_std_min", "log_std_init")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -84,15 +84,14 @@ class Layout:
         _, self.low, self.high = spec.modes["position"]
         self.action_dim = spec.action_dim
         self.obs_dim = spec.obs_dim
-        self.chain = None  # --policy cartesian: the arm's kinematic chain (arm_chain.Chain)
 
     def field(self, obs, name):
         return self.spec.field(obs, name)
 
 
 def make_env(args, num_envs):
-    """(args, envs) => (gymnasium VectorEnv of the server's reach envs in normalized_position
-    mode, NEXT_STEP autoreset; its Layout)."""
+    """(args, envs) => (gymnasium VectorEnv of the server's reach envs in the policy's mode
+    (ENV_MODES, else normalized_position), NEXT_STEP autoreset; its Layout)."""
     try:
         env = VectorArmEnv(args.server, num_envs=num_envs,
                            mode=ENV_MODES.get(args.policy, "normalized_position"), url=args.url,
@@ -104,16 +103,6 @@ def make_env(args, num_envs):
         raise SystemExit("ppo_reach: the server's task is %r, not reach (serve --task reach)"
                          % lay.spec.task)
     return env, lay
-
-
-def check_chain(chain, lay, obs, source):
-    """The chain must be the server's arm: its forward kinematics at the observed joint
-    positions is the observed ee_pos (else one error line naming where the chain came from)."""
-    tool, _ = chain.fk_jacobian(lay.field(obs, "qpos")[:, :lay.action_dim])
-    err = float(np.max(np.linalg.norm(tool - lay.field(obs, "ee_pos"), axis=1)))
-    if not err < 1e-6:
-        raise SystemExit("ppo_reach: the kinematic chain of %s is not the server's arm (tool "
-                         "position off by %.3g m): pass the served MJCF as --model" % (source, err))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -131,37 +120,39 @@ def hold_action(lay, obs, policy):
 
 
 def policy_dim(lay, policy):
-    """The policy's action size: a tool move (3) for cartesian, a value per joint otherwise."""
+    """The policy's action size: a tool move (3) for the env's Cartesian modes, a value per
+    joint otherwise."""
     return 3 if policy in TOOL_MOVES else lay.action_dim
 
 
 def env_action(lay, obs, a, policy, delta_scale):
-    """(env, obs (N, obs_dim), the policy's sample a (N, policy_dim)) => the normalised
-    position action sent. absolute/residual: a itself (the client clips it to [-1, 1]).
+    """(env, obs (N, obs_dim), the policy's sample a (N, policy_dim)) => the action sent.
+    env-cylindrical/env-cartesian: clip(a, -1, 1), in the env's own Cartesian mode.
+    absolute/residual: a itself, a normalised position target (the client clips it to [-1, 1]).
     delta: the joint target q + delta_scale * clip(a, -1, 1) rad, clipped to the joint range,
-    normalised; a = 0 holds the current pose. cartesian: a tool move of delta_scale *
-    clip(a, -1, 1) m from the observed pose, turned into joint targets by one damped
-    least-squares step on the arm's Jacobian (arm_chain.cartesian_targets, joints at a limit
-    held there); a = 0 holds the current pose."""
+    normalised; a = 0 holds the current pose."""
     if policy in ENV_MODES:
         return np.clip(a, -1.0, 1.0)  # the env's Cartesian mode takes it as it is
-    if policy not in ("delta",) + TOOL_MOVES:
+    if policy != "delta":
         return a
     q = lay.field(obs, "qpos")[:, :lay.action_dim]
-    step = delta_scale * np.clip(a, -1.0, 1.0)
-    if policy == "cylindrical":
-        move = arm_chain.cylindrical_move(lay.field(obs, "ee_pos"), a, delta_scale, delta_scale)
-        target = arm_chain.cartesian_targets(lay.chain, q, move, lay.low, lay.high)
-    elif policy == "cartesian":
-        target = arm_chain.cartesian_targets(lay.chain, q, step, lay.low, lay.high)
-    else:
-        target = np.clip(q + step, lay.low, lay.high)
+    target = np.clip(q + delta_scale * np.clip(a, -1.0, 1.0), lay.low, lay.high)
     return np.clip(2.0 * (target - lay.low) / (lay.high - lay.low) - 1.0, -1.0, 1.0).astype(
         np.float32)
 
 
 FEATURES = ("obs+delta", "obs+delta+sincos", "obs+delta+sincos+cyl")
 CYL_UNIT = 0.2  # m and rad: the unit of the clipped cylindrical offset feature
+
+
+def cylindrical_error(tool, target):
+    """(tool positions (N, 3), targets (N, 3)) => (N, 3): the target's offset from the tool in
+    cylindrical coordinates about the world's z axis (the base's axis for the arms armenv
+    generates): radius m, azimuth rad in [-pi, pi) (the short way round), height m."""
+    dr = np.hypot(target[:, 0], target[:, 1]) - np.hypot(tool[:, 0], tool[:, 1])
+    dphi = np.arctan2(target[:, 1], target[:, 0]) - np.arctan2(tool[:, 1], tool[:, 0])
+    dphi = (dphi + np.pi) % (2 * np.pi) - np.pi
+    return np.stack([dr, dphi, target[:, 2] - tool[:, 2]], axis=1)
 
 
 def features(lay, obs, kind="obs+delta"):
@@ -177,7 +168,7 @@ def features(lay, obs, kind="obs+delta"):
         q = lay.field(obs, "qpos")[:, :lay.action_dim]
         parts += [np.sin(q), np.cos(q)]
     if kind.endswith("+cyl"):
-        cyl = arm_chain.cylindrical_error(tool, target)
+        cyl = cylindrical_error(tool, target)
         parts += [cyl, np.clip(cyl / CYL_UNIT, -1.0, 1.0)]
     return np.concatenate(parts, axis=1)
 
@@ -338,7 +329,6 @@ def save_checkpoint(path, net, obs_norm, lay, args, targets, steps):
     meta = {"version": CHECKPOINT_VERSION, "obs_dim": lay.obs_dim,
             "action_dim": lay.action_dim, "policy_dim": policy_dim(lay, args.policy),
             "hidden": args.hidden,
-            "chain": lay.chain.state() if lay.chain is not None else None,
             "joint_names": list(lay.spec.joint_names), "train_seed": args.seed,
             "train_envs": getattr(args, "train_envs", None), "policy": args.policy,
             "delta_scale": args.delta_scale, "features": args.features, "env_steps": steps,
@@ -383,9 +373,6 @@ def train(args):
                                                   args.policy, act_dim), flush=True)
 
     raw, _ = env.reset(seed=args.seed)
-    if args.policy in CLIENT_IK:
-        lay.chain = arm_chain.Chain(args.model, args.site, lay.spec.joint_names[:lay.action_dim])
-        check_chain(lay.chain, lay, raw, args.model)
     x = obs_norm(features(lay, raw, args.features), update=True)
     base = hold_action(lay, raw, args.policy)
     prev_done = np.zeros(n, dtype=bool)  # the next step is a reset step (NEXT_STEP)
@@ -420,8 +407,6 @@ def train(args):
             buf_a[t] = a.numpy()
             buf_valid[t] = ~prev_done
             t0 = time.monotonic()
-            dist_before = np.linalg.norm(lay.field(raw, "target") - lay.field(raw, "ee_pos"),
-                                         axis=1)
             sent = env_action(lay, raw, a.numpy(), args.policy, args.delta_scale)
             raw, reward, term, trunc, info = env.step(sent)
             env_time += time.monotonic() - t0
@@ -435,12 +420,9 @@ def train(args):
                 ep_ret[i] = 0.0
             for i in np.nonzero(prev_done)[0]:
                 targets.append(lay.field(raw[i], "target").copy())
-            # the learner's reward: the env's plus a bonus on success (terminated) plus
-            # PROGRESS per metre the tool came closer to the target in this step
-            progress = dist_before - np.linalg.norm(lay.field(raw, "target") -
-                                                    lay.field(raw, "ee_pos"), axis=1)
-            shaped = np.where(valid, args.env_reward_weight * reward + args.success_bonus * term +
-                              args.progress_reward * progress, 0.0)
+            # the learner's reward is the env's own: the task serves the shaping (progress
+            # term, success reward); a reset step's reward is nothing
+            shaped = np.where(valid, np.asarray(reward, dtype=np.float64), 0.0)
             buf_r[t] = np.where(valid, rew_scale(shaped, done & valid), 0)
             buf_term[t] = term & valid
             buf_done[t] = done & valid
@@ -557,7 +539,18 @@ def read_checkpoint(path, what="ppo_reach"):
 
 
 def load_policy(path):
+    """(checkpoint path) => (actor-critic, observation normaliser, the checkpoint's dict); a
+    checkpoint of a removed or unknown policy is refused with one line."""
     c = read_checkpoint(path)
+    policy = c.get("policy")
+    if policy in REMOVED_POLICIES:
+        raise SystemExit("ppo_reach: checkpoint %s: --policy %s (tool moves turned into joint "
+                         "targets by this side's own kinematics) was removed: retrain with "
+                         "--policy env-%s, the env's %s mode" % (
+                             path, policy, policy, ENV_MODES["env-" + policy]))
+    if policy not in POLICIES:
+        raise SystemExit("ppo_reach: checkpoint %s: unknown policy %r (this version knows %s)"
+                         % (path, policy, ", ".join(POLICIES)))
     try:
         dim = feature_dim(c["obs_dim"], c["action_dim"], c["features"])
         net = ActorCritic(dim, c.get("policy_dim", c["action_dim"]), c["hidden"], 0.0)
@@ -574,11 +567,6 @@ def load_policy(path):
     return net, norm, c
 
 
-def chain_of(c):
-    """The checkpoint's kinematic chain (--policy cartesian), or None."""
-    return arm_chain.Chain.from_state(c["chain"]) if c.get("chain") else None
-
-
 class _HandshakeLayout:
     """The Layout of an `armenv rollout` policy process: the same fields and position bounds,
     read from its handshake (scripts/armenv_client/policy_host.py) instead of a server's spec."""
@@ -589,7 +577,6 @@ class _HandshakeLayout:
         self.high = np.asarray(hello["position_high"], dtype=np.float64)
         self.action_dim = int(hello["action_size"])
         self.obs_dim = int(hello["observation_size"])
-        self.chain = None
 
     def field(self, obs, name):
         offset, size = self.fields[name]
@@ -601,7 +588,7 @@ def rollout_policy(hello):
     the checkpoint's deterministic actor as a policy(obs, episodes, steps): for the env-mode
     policies the actor's clipped output in the env's Cartesian mode (n, 3), for the others
     position-mode joint targets (n, nu) in rad or m. Run the rollout with the env config and
-    gains the learner trained on (scripts/agents/ppo_reach_env.yaml,
+    gains the learner trained on (scripts/agents/ppo_reach_env_modes.yaml,
     ppo_reach_controllers.yaml)."""
     net, obs_norm, c = load_policy(hello["arg"])
     lay = _HandshakeLayout(hello)
@@ -614,14 +601,9 @@ def rollout_policy(hello):
     if "target" not in lay.fields or lay.fields["target"][1] != 3:
         raise SystemExit("ppo_reach: the rollout's task is %r, not reach (--task reach)"
                          % hello.get("task"))
-    lay.chain = chain_of(c)
-    checked = []
 
     def policy(obs, episodes, steps):
         obs = np.asarray(obs, dtype=np.float64)
-        if lay.chain is not None and not checked:
-            check_chain(lay.chain, lay, obs, "checkpoint %s" % hello["arg"])
-            checked.append(True)
         x = obs_norm(features(lay, obs, c["features"]), update=False)
         base = hold_action(lay, obs, c["policy"])
         with torch.no_grad():
@@ -656,7 +638,6 @@ def evaluate(args):
                          "checkpoint's (joints %s, obs %d)" % (lay.spec.joint_names, lay.obs_dim,
                                                               c["joint_names"], c["obs_dim"]))
     n = env.num_envs
-    lay.chain = chain_of(c)
     # env k of a vector env seeded s runs seed s + k (DeriveEnvSeed), so nearby seeds share
     # streams: the evaluation's seeds must all differ from the training envs' seeds
     t, tn = c["train_seed"], c.get("train_envs") or 1
@@ -673,8 +654,6 @@ def evaluate(args):
     done_eps = np.zeros(n, dtype=int)
     successes, finals, targets = 0, [], []
     raw, _ = env.reset(seed=args.seed)
-    if lay.chain is not None:
-        check_chain(lay.chain, lay, raw, "checkpoint %s" % args.eval)
     targets.extend(lay.field(raw, "target"))
     prev_done = np.zeros(n, dtype=bool)
     while np.any(done_eps < quota):
@@ -732,47 +711,21 @@ def main():
     p.add_argument("--vf-coef", type=float, default=0.5)
     p.add_argument("--max-grad-norm", type=float, default=0.5)
     p.add_argument("--hidden", type=int, default=64)
-    p.add_argument("--policy", choices=POLICIES, default="cylindrical",
-                   help="env-cylindrical = the env's ee_delta_cyl mode (3 values: a tool move "
-                   "in radius, arc and height about the base's axis, ee_step m each; the "
-                   "env's IK does the rest; serve with ppo_reach_env_modes.yaml); "
-                   "env-cartesian = the env's ee_delta_pos; "
-                   "cylindrical = a tool move about the base's vertical axis (3 values: "
-                   "DELTA_SCALE m of radius, DELTA_SCALE rad of turn, DELTA_SCALE m of height per "
-                   "unit of clip(a, -1, 1)) turned into joint targets by a damped least-squares "
-                   "step on the arm's Jacobian; "
-                   "cartesian = a tool move of DELTA_SCALE * clip(a, -1, 1) m (3 values) "
-                   "turned into joint targets by a damped least-squares step on the arm's "
-                   "Jacobian; delta = joint targets q + DELTA_SCALE * clip(a, -1, 1) rad; "
-                   "residual = the mean is the normalised action holding the current joint "
-                   "positions + the network's output; absolute = the mean is the normalised "
-                   "target itself")
+    p.add_argument("--policy", default="env-cylindrical", metavar="|".join(POLICIES),
+                   help="env-cylindrical (default) = the env's ee_delta_cyl mode (3 values: a "
+                   "tool move of ee_step m of radius, ee_rot_step rad of turn about the base's "
+                   "axis and ee_step m of height per unit; the env's IK does the rest; serve "
+                   "with ppo_reach_env_modes.yaml); env-cartesian = the env's ee_delta_pos "
+                   "(x, y, z); the joint-space ones, in normalized_position: delta = joint "
+                   "targets q + DELTA_SCALE * clip(a, -1, 1) rad; residual = the mean is the "
+                   "normalised action holding the current joint positions + the network's "
+                   "output; absolute = the mean is the normalised target itself")
     p.add_argument("--delta-scale", type=float, default=None,
-                   help="--policy cylindrical: m (radius, height) and rad (turn) of tool move "
-                   "per unit action (default %.2f); cartesian: m of tool move per unit action "
-                   "(default %.2f); delta: rad of joint target offset per unit action (default "
-                   "%.2f)" % (DEFAULT_SCALE["cylindrical"], DEFAULT_SCALE["cartesian"],
-                              DEFAULT_SCALE["delta"]))
-    p.add_argument("--model", default=os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"),
-                   help="--policy cartesian: the MJCF the server runs (its chain gives the "
-                   "Jacobian; checked against the server's ee_pos)")
-    p.add_argument("--site", default="tool", help="--policy cartesian: the end-effector site")
+                   help="--policy delta: rad of joint target offset per unit action (default "
+                   "%.2f); the env's modes scale by the config's cartesian.ee_step"
+                   % DEFAULT_DELTA_SCALE)
     p.add_argument("--features", choices=FEATURES, default="obs+delta+sincos+cyl",
                    help="the policy's input")
-    p.add_argument("--success-bonus", type=float, default=None,
-                   help="added to the env's reward on a successful (terminated) step (default "
-                   "10 for the client-side policies, 0 for the env-mode ones, whose server "
-                   "serves it: task.success_reward in ppo_reach_env_modes.yaml)")
-    p.add_argument("--env-reward-weight", type=float, default=1.0,
-                   help="the env's own reward (-distance - control cost) counts this much in the "
-                   "learner's reward")
-    p.add_argument("--progress-reward", type=float, default=None,
-                   help="added to the env's reward per metre the tool came closer to the target "
-                   "in the step (negative when it moved away); default 20 for the client-side "
-                   "tool-move policies (without it seeds 2 and 3 reached 0.43 and 0.48 after 1M "
-                   "steps; 40 did better on 7 seeds, README), 0 for the joint policies and the "
-                   "env-mode ones (their server serves a potential-based term: "
-                   "task.progress_weight in ppo_reach_env_modes.yaml)")
     p.add_argument("--log-std-min", type=float, default=None,
                    help="a floor on the log standard deviation while training, so it keeps "
                    "exploring (default -1.2 for the tool-move policies: without it the std fell "
@@ -793,16 +746,21 @@ def main():
             p.error("--%s must be >= 1" % name.replace("_", "-"))
     if args.envs is not None and args.envs < 1:
         p.error("--envs must be >= 1")
+    if args.policy in REMOVED_POLICIES:
+        raise SystemExit("ppo_reach: --policy %s (tool moves turned into joint targets by this "
+                         "side's own kinematics) was removed: use --policy env-%s, the env's %s "
+                         "mode" % (args.policy, args.policy, ENV_MODES["env-" + args.policy]))
+    if args.policy not in POLICIES:
+        p.error("--policy %s: not one of %s" % (args.policy, ", ".join(POLICIES)))
+    if args.delta_scale is not None and args.policy != "delta":
+        p.error("--delta-scale is --policy delta's; the env's modes scale by cartesian.ee_step "
+                "in the server's config")
     if args.log_std_min is None and args.policy in TOOL_MOVES:
         args.log_std_min = -1.2
     if args.log_std_init is None:
         args.log_std_init = 0.0 if args.policy in TOOL_MOVES else -2.0
-    if args.progress_reward is None:
-        args.progress_reward = 20.0 if args.policy in CLIENT_IK else 0.0
-    if args.success_bonus is None:
-        args.success_bonus = 0.0 if args.policy in ENV_MODES else 10.0
     if args.delta_scale is None:
-        args.delta_scale = DEFAULT_SCALE[args.policy]
+        args.delta_scale = DEFAULT_DELTA_SCALE if args.policy == "delta" else 1.0
     if not args.delta_scale > 0:
         p.error("--delta-scale must be > 0")
     if args.eval:

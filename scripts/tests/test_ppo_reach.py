@@ -1,8 +1,12 @@
-"""pytest for scripts/agents/ppo_reach.py: GAE with NEXT_STEP masks (no server), and a smoke run
-against a real `armenv serve` with the learner's env config (a few thousand env steps: losses
-finite, checkpoint and curve written, the checkpoint reloads for --eval). Needs python3-torch
-(skipped, saying so, without it) and, for the smoke run, LCM_DEFAULT_URL=udpm://...?ttl=0 in a
-private network namespace (scripts/tests.d/40-net.sh)."""
+"""pytest for scripts/agents/ppo_reach.py: GAE with NEXT_STEP masks, actions, features and
+checkpoints (no server), and smoke runs against a real `armenv serve` with the learner's env
+config, ppo_reach_env_modes.yaml (a few thousand env steps in the env's ee_delta_cyl mode, the
+default, and in joint space: losses finite, checkpoint and curve written, the checkpoint reloads
+for --eval and drives `armenv rollout --policy ppo:CKPT`), plus scripts/agents/scripted_reach.py
+reaching through the env's own modes. Needs python3-torch (skipped, saying so, without it) and,
+for the runs, LCM_DEFAULT_URL=udpm://...?ttl=0 in a private network namespace
+(scripts/tests.d/40-net.sh)."""
+import json
 import math
 import os
 import re
@@ -18,7 +22,6 @@ torch = pytest.importorskip("torch", reason="python3-torch not installed (apt-ge
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 AGENTS = os.path.join(ROOT, "scripts", "agents")
 sys.path.insert(0, AGENTS)
-import arm_chain  # noqa: E402
 import ppo_reach  # noqa: E402
 
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -100,9 +103,21 @@ def test_delta_action_holds_the_pose_moves_by_the_scale_and_clips_to_the_range()
     # samples beyond [-1, 1] count as +-1 (at most DELTA_SCALE rad per step)
     big = ppo_reach.env_action(lay, obs, np.full((3, 2), -50.0), "delta", 0.2)
     np.testing.assert_allclose(big[0], [-0.2, -0.2 / 3], atol=1e-6)
-    # the other policies send the sample itself
+    # the other joint policies send the sample itself
     a = np.full((3, 2), 0.3, dtype=np.float32)
     assert ppo_reach.env_action(lay, obs, a, "absolute", 0.2) is a
+
+
+def test_env_mode_actions_are_the_clipped_sample_of_three_values():
+    lay = FakeLayout()
+    obs = np.zeros((2, 8))
+    for policy in ppo_reach.ENV_MODES:
+        assert ppo_reach.policy_dim(lay, policy) == 3
+        assert ppo_reach.hold_action(lay, obs, policy).shape == (2, 3)
+        a = np.array([[0.5, -2.0, 7.0], [-0.25, 0.0, 1.0]], dtype=np.float32)
+        # the env's mode takes the action as it is; samples beyond +-1 count as +-1
+        np.testing.assert_array_equal(ppo_reach.env_action(lay, obs, a, policy, 1.0),
+                                      [[0.5, -1.0, 1.0], [-0.25, 0.0, 1.0]])
 
 
 def test_features_add_the_tool_error_and_sin_cos_of_the_angles():
@@ -117,47 +132,9 @@ def test_features_add_the_tool_error_and_sin_cos_of_the_angles():
     # +cyl: the target's cylindrical offset from the tool, raw and in CYL_UNIT clipped to +-1
     f = ppo_reach.features(lay, obs, "obs+delta+sincos+cyl")
     assert f.shape == (1, ppo_reach.feature_dim(8, 2, "obs+delta+sincos+cyl")) == (1, 21)
-    cyl = arm_chain.cylindrical_error(obs[:, 2:5], obs[:, 5:8])
+    cyl = ppo_reach.cylindrical_error(obs[:, 2:5], obs[:, 5:8])
     np.testing.assert_allclose(f[0, 15:18], cyl[0])
     np.testing.assert_allclose(f[0, 18:21], np.clip(cyl[0] / ppo_reach.CYL_UNIT, -1, 1))
-
-
-PAPER_JOINTS = ["base_link_link_01", "link_01_link_02", "link_02_link_03", "link_03_link_04",
-                "link_04_link_05"]
-PAPER_LOW = np.array([-math.pi, -0.25, -2.6, -2.6, -math.pi])
-PAPER_HIGH = np.array([math.pi, 3.39, 2.6, 2.6, math.pi])
-
-
-def paper_chain():
-    model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
-    assert os.path.exists(model), "%s is committed: missing means a broken checkout" % model
-    return arm_chain.Chain(model, "tool", PAPER_JOINTS)
-
-
-def test_ik_chain_of_the_paper_arm():
-    chain = paper_chain()
-    # q = 0: the arm lies along +x at the shoulder's height, 0.8 + 0.8 + 1.05 m out
-    np.testing.assert_allclose(chain.fk(np.zeros(5)), [2.65, 0.0, 1.2], atol=1e-12)
-    # joint 1 turns the whole arm about z; joint 5 turns the tool about its own axis only
-    np.testing.assert_allclose(chain.fk([math.pi / 2, 0, 0, 0, 1.0]), [0.0, 2.65, 1.2],
-                               atol=1e-12)
-    # IK from another pose reaches a reachable point within the range
-    low = np.array([-math.pi, -0.25, -2.6, -2.6, -math.pi])
-    high = np.array([math.pi, 3.39, 2.6, 2.6, math.pi])
-    goal = chain.fk([0.4, 1.0, -0.8, 0.6, 0.0])
-    q = chain.ik([0.2, 0.8, -0.5, 0.3, 0.0], goal, low, high, iters=100)
-    assert np.linalg.norm(chain.fk(q) - goal) < 1e-3
-    assert np.all(q >= low) and np.all(q <= high)
-    # a target "the other way round": the local IK from a base yaw near +pi stalls at the yaw's
-    # limit; the global plan (several start poses) reaches it within the ranges
-    goal = chain.fk([-3.0, 1.0, -0.8, 0.6, 0.0])
-    q_now = np.array([3.0, 1.0, -0.8, 0.6, 0.0])
-    stalled = chain.ik(q_now, goal, low, high, iters=100)
-    assert np.linalg.norm(chain.fk(stalled) - goal) > 0.1
-    starts = np.random.default_rng(0).uniform(low, high, size=(16, 5))
-    q = chain.plan(q_now, goal, low, high, starts)
-    assert np.linalg.norm(chain.fk(q) - goal) < 1e-3
-    assert np.all(q >= low) and np.all(q <= high)
 
 
 # the actor runs in float32 and the rollout calls it with its envs' batch, the test with a whole
@@ -165,115 +142,21 @@ def test_ik_chain_of_the_paper_arm():
 # target can differ in its last float32 bits (9.7e-9 rad seen with Debian's reference BLAS in a
 # minbase chroot); a wrong mapping is off by far more, rad
 FLOAT32_ACTION_TOL = 1e-6
-# the batched Jacobian against central differences of the scalar forward kinematics, m/rad
-JACOBIAN_TOL = 1e-7
 
 
-def test_batched_kinematics_match_the_scalar_chain_and_its_finite_differences():
-    chain = paper_chain()
-    q = np.random.default_rng(3).uniform(PAPER_LOW, PAPER_HIGH, size=(20, 5))
-    tool, jac = chain.fk_jacobian(q)
-    np.testing.assert_allclose(tool, [chain.fk(x) for x in q], atol=1e-12)
-    eps = 1e-6
-    for k in range(len(q)):
-        for j in range(5):
-            d = np.zeros(5)
-            d[j] = eps
-            fd = (chain.fk(q[k] + d) - chain.fk(q[k] - d)) / (2 * eps)
-            np.testing.assert_allclose(jac[k, :, j], fd, atol=JACOBIAN_TOL)
-    # joint 5 turns the tool about its own axis: it does not move the tool point
-    np.testing.assert_allclose(jac[:, :, 4], 0.0, atol=1e-12)
-    # the state round trip (what a checkpoint keeps) is the same chain
-    again = arm_chain.Chain.from_state(chain.state())
-    np.testing.assert_allclose(again.fk_jacobian(q)[1], jac, atol=0)
-
-
-def test_cartesian_targets_move_the_tool_as_asked_and_respect_the_ranges():
-    chain = paper_chain()
-    rng = np.random.default_rng(4)
-    # poses away from the limits and from stretched-out singularities
-    q = rng.uniform([-2.5, 0.3, -2.0, -2.0, -2.0], [2.5, 2.8, -0.3, 2.0, 2.0], size=(50, 5))
-    move = rng.normal(size=(50, 3))
-    move *= 0.01 / np.linalg.norm(move, axis=1, keepdims=True)  # 1 cm
-    target = arm_chain.cartesian_targets(chain, q, move, PAPER_LOW, PAPER_HIGH)
-    _, jac = chain.fk_jacobian(q)
-    assert np.all((target > PAPER_LOW) & (target < PAPER_HIGH))  # nothing clipped here
-    # damped least squares (0.05): the linearised move is exactly J J^T (J J^T + 0.05^2 I)^-1 move
-    jjt = jac @ np.swapaxes(jac, 1, 2)
-    want = np.einsum("nij,nj->ni", jjt @ np.linalg.inv(jjt + 0.05 ** 2 * np.eye(3)), move)
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", jac, target - q), want, atol=1e-12)
-    # and the tool's real move is the asked one within 2 % in the median (damping near
-    # singular poses and second-order terms of a 1 cm move make the rest)
-    got = chain.fk_jacobian(target)[0] - chain.fk_jacobian(q)[0]
-    assert np.median(np.linalg.norm(got - move, axis=1)) < 0.02 * 0.01
-    # a zero move holds the pose
-    np.testing.assert_allclose(arm_chain.cartesian_targets(chain, q, 0 * move, PAPER_LOW,
-                                                           PAPER_HIGH), q, atol=1e-12)
-    # a joint at its limit, pushed past it by the plain step, is held there and the others
-    # carry the move: closer to the asked move than the clipped plain step
-    q0 = np.array([[0.3, 3.39, -1.0, 0.5, 0.0]])  # shoulder at its upper limit
-    _, jac = chain.fk_jacobian(q0)
-    push = jac[:, :, 1] * 0.02 + 0.01 * np.cross(jac[:, :, 1], [0, 0, 1])  # mostly the shoulder's
-    plain = np.clip(q0 + arm_chain.dls_step(jac, push, 0.05), PAPER_LOW, PAPER_HIGH)
-    held = arm_chain.cartesian_targets(chain, q0, push, PAPER_LOW, PAPER_HIGH)
-    assert held[0, 1] == PAPER_HIGH[1]
-    assert np.all(held >= PAPER_LOW) and np.all(held <= PAPER_HIGH)
-    err = lambda t: np.linalg.norm(np.einsum("nij,nj->ni", jac, t - q0) - push)  # noqa: E731
-    assert err(held) < err(plain)
-
-
-def test_cylindrical_moves_turn_about_the_base_axis_and_their_errors_close_the_gap():
+def test_the_cylindrical_feature_is_the_offset_that_reaches_the_target():
     rng = np.random.default_rng(5)
     tool = rng.uniform(-2, 2, size=(60, 3))
-    tool = tool[np.hypot(tool[:, 0], tool[:, 1]) > 0.3][:30]  # a radial step of 0.1 m stays off-axis
+    tool = tool[np.hypot(tool[:, 0], tool[:, 1]) > 0.3][:30]  # off the axis
     r = np.hypot(tool[:, 0], tool[:, 1])
     phi = np.arctan2(tool[:, 1], tool[:, 0])
-    # a turn of 0.3 rad keeps the radius and the height and adds 0.3 to the azimuth (exact chord)
-    moved = tool + arm_chain.cylindrical_move(tool, np.tile([0.0, 0.5, 0.0], (30, 1)), 0.2, 0.6)
-    np.testing.assert_allclose(np.hypot(moved[:, 0], moved[:, 1]), r, atol=1e-12)
-    np.testing.assert_allclose(moved[:, 2], tool[:, 2], atol=1e-12)
-    dphi = (np.arctan2(moved[:, 1], moved[:, 0]) - phi + np.pi) % (2 * np.pi) - np.pi
-    np.testing.assert_allclose(dphi, 0.3, atol=1e-12)
-    # radius and height move by length * a; actions beyond [-1, 1] count as +-1
-    moved = tool + arm_chain.cylindrical_move(tool, np.tile([-0.5, 0.0, 4.0], (30, 1)), 0.2, 0.6)
-    np.testing.assert_allclose(np.hypot(moved[:, 0], moved[:, 1]), r - 0.1, atol=1e-12)
-    np.testing.assert_allclose(moved[:, 2], tool[:, 2] + 0.2, atol=1e-12)
     # the error to a target is what reaches it: radius, azimuth (the short way) and height
     target = rng.uniform(-2, 2, size=(30, 3))
-    err = arm_chain.cylindrical_error(tool, target)
+    err = ppo_reach.cylindrical_error(tool, target)
     assert np.all(np.abs(err[:, 1]) <= np.pi)
     back = np.stack([(r + err[:, 0]) * np.cos(phi + err[:, 1]),
                      (r + err[:, 0]) * np.sin(phi + err[:, 1]), tool[:, 2] + err[:, 2]], axis=1)
     np.testing.assert_allclose(back, target, atol=1e-12)
-
-
-def test_cartesian_action_is_a_normalised_joint_target():
-    chain = paper_chain()
-
-    class Lay:
-        low, high, action_dim = PAPER_LOW, PAPER_HIGH, 5
-        fields = {"qpos": (0, 5), "ee_pos": (5, 3), "target": (8, 3)}
-
-        def field(self, obs, name):
-            off, size = self.fields[name]
-            return np.asarray(obs)[..., off:off + size]
-
-    lay = Lay()
-    lay.chain = chain
-    q = np.array([[0.2, 1.0, -1.0, 0.5, 0.3], [-1.0, 2.0, -0.5, 1.0, -0.2]])
-    obs = np.zeros((2, 11))
-    obs[:, :5] = q
-    assert ppo_reach.policy_dim(lay, "cartesian") == 3
-    assert ppo_reach.hold_action(lay, obs, "cartesian").shape == (2, 3)
-    hold = ppo_reach.env_action(lay, obs, np.zeros((2, 3)), "cartesian", 0.2)
-    np.testing.assert_allclose(PAPER_LOW + (hold + 1) / 2 * (PAPER_HIGH - PAPER_LOW), q, atol=1e-6)
-    # a unit action along +z moves the linearised tool 0.2 m up (samples beyond 1 count as 1)
-    a = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 7.0]])
-    sent = ppo_reach.env_action(lay, obs, a, "cartesian", 0.2).astype(float)
-    target = PAPER_LOW + (sent + 1) / 2 * (PAPER_HIGH - PAPER_LOW)
-    _, jac = chain.fk_jacobian(q)
-    lin = np.einsum("nij,nj->ni", jac, target - q)
-    np.testing.assert_allclose(lin, [[0, 0, 0.2], [0, 0, 0.2]], atol=0.01)
 
 
 @pytest.fixture(scope="module")
@@ -284,7 +167,7 @@ def server():
     model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
     assert os.path.exists(model), "%s is committed: missing means a broken checkout" % model
     proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", model,
-                             "--config", os.path.join(AGENTS, "ppo_reach_env.yaml"),
+                             "--config", os.path.join(AGENTS, "ppo_reach_env_modes.yaml"),
                              "--controllers",
                              os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
                              # short episodes: a smoke run of the mechanics, not a reach
@@ -313,11 +196,41 @@ def run(args, timeout):
     return p.returncode, p.stdout + p.stderr
 
 
+def rollout(ckpt, data, max_steps=20):
+    """`armenv rollout --policy ppo:CKPT` on the learner's env config: (returncode, output).
+    The policy process runs this checkout's scripts (ARMENV_SCRIPTS_DIR), whichever build
+    ARMENV_BUILD_DIR names."""
+    env = dict(os.environ, ARMENV_SCRIPTS_DIR=os.path.join(ROOT, "scripts"))
+    p = subprocess.run([os.path.join(BUILD, "bin", "armenv"), "rollout", "--model",
+                        os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"), "--config",
+                        os.path.join(AGENTS, "ppo_reach_env_modes.yaml"), "--controllers",
+                        os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
+                        "--max-episode-steps", str(max_steps), "--envs", "2", "--episodes", "2",
+                        "--policy", "ppo:" + ckpt, "--seed", "5", "--out", data, "--quiet"],
+                       capture_output=True, text=True, timeout=300, env=env)
+    return p.returncode, p.stdout + p.stderr
+
+
+def dataset_policy(f, c, ckpt, modes):
+    """(an open rollout dataset, its checkpoint's dict and path, the modes the arm serves) =>
+    ppo_reach.rollout_policy of the checkpoint, on the handshake the dataset's rollout had."""
+    fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
+    hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
+                                    for n, o, z in fields],
+             "position_low": list(c["action_low"]), "position_high": list(c["action_high"]),
+             "action_size": c["action_dim"], "observation_size": c["obs_dim"],
+             "arg": ckpt, "task": "reach", "modes": modes}
+    return ppo_reach.rollout_policy(hello)
+
+
 def test_smoke_train_then_eval(server, tmp_path):
+    # the default policy: the actor's three values go to the env's ee_delta_cyl mode as they
+    # are, in training, --eval and `armenv rollout --policy ppo:CKPT` alike
     out = str(tmp_path / "ppo")
     rc, log = run(["--total-steps", "3072", "--num-steps", "64", "--epochs", "2",
                    "--minibatches", "4", "--log-every", "1", "--out", out, "--seed", "3"], 300)
     assert rc == 0, log
+    assert "policy env-cylindrical, 3" in log, log
     losses = [float(x) for x in re.findall(r"loss (\S+) ", log)]
     assert len(losses) == 12, log  # 3072 / (4 envs x 64 steps) updates, one line each
     assert all(math.isfinite(x) for x in losses), log
@@ -342,96 +255,113 @@ def test_smoke_train_then_eval(server, tmp_path):
     # so is a seed whose envs' seeds (s + k) overlap the training envs' (3..6)
     rc, log = run(["--eval", ckpt, "--episodes", "2", "--seed", "5"], 120)
     assert rc != 0 and "overlap the training seeds 3..6" in log, log
-    # the checkpoint as an `armenv rollout` policy (--policy ppo:CKPT): the dataset's actions
-    # are the actor's joint targets for the dataset's own observations
+    c = ppo_reach.read_checkpoint(ckpt)
+    # nothing of the arm's kinematics on this side, and the reward is the env's own: the
+    # checkpoint records the policy and the learner's settings, no chain and no shaping
+    assert c["policy"] == "env-cylindrical" and "chain" not in c, c.keys()
+    t = c["train_settings"]
+    assert t["log_std_min"] == -1.2 and t["total_steps"] == 3072 and t["epochs"] == 2, t
+    assert not {"progress_reward", "success_bonus", "env_reward_weight"} & set(t), t
+    # the checkpoint as an `armenv rollout` policy: the dataset's actions are the actor's own
+    # values for the dataset's own observations, in the env's mode
     h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")
     data = str(tmp_path / "ppo_rollout.h5")
-    p = subprocess.run([os.path.join(BUILD, "bin", "armenv"), "rollout", "--model",
-                        os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"), "--config",
-                        os.path.join(AGENTS, "ppo_reach_env.yaml"), "--controllers",
-                        os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
-                        "--max-episode-steps", "20", "--envs", "2", "--episodes", "2",
-                        "--policy", "ppo:" + ckpt, "--seed", "5", "--out", data, "--quiet"],
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout + p.stderr
-    c = ppo_reach.read_checkpoint(ckpt)
-    # the checkpoint records how it was trained: the defaults of the tool-move policy
-    t = c["train_settings"]
-    assert t["progress_reward"] == 20.0 and t["log_std_min"] == -1.2, t
-    assert t["total_steps"] == 3072 and t["epochs"] == 2 and t["success_bonus"] == 10.0, t
+    rc, log = rollout(ckpt, data)
+    assert rc == 0, log
     with h5py.File(data, "r") as f:
-        fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
-        hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
-                                        for n, o, z in fields],
-                 "position_low": list(c["action_low"]), "position_high": list(c["action_high"]),
-                 "action_size": c["action_dim"], "observation_size": c["obs_dim"],
-                 "arg": ckpt, "task": "reach",
-                 "modes": {"ee_delta_cyl": 3, "ee_delta_pos": 3, "position": c["action_dim"]}}
-        policy = ppo_reach.rollout_policy(hello)
+        assert f.attrs["action_mode"] == "ee_delta_cyl"
+        policy = dataset_policy(f, c, ckpt, {"ee_delta_cyl": 3})
+        assert policy.action_mode == "ee_delta_cyl"
         episodes = [k for k in f.keys() if k.startswith("episode_")]
         assert len(episodes) == 2
         for k in episodes:
             obs, act = f[k]["observations"][:], f[k]["actions"][:]
-            assert len(act) > 0 and np.all(np.isfinite(act))
-            assert f.attrs["action_mode"] == "position" and act.shape[1] == c["action_dim"]
+            # a continuous function of the observation: no client-side IK in between
+            assert len(act) > 0 and act.shape[1] == 3 and np.all(np.abs(act) <= 1.0)
+            np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
+                                       atol=FLOAT32_ACTION_TOL)
+
+
+def test_a_joint_space_policy_trains_and_rolls_out_in_position_mode(server, tmp_path):
+    # --policy delta (kept as the joint-space baseline): normalized_position actions in
+    # training; its rollout's actions are the joint targets, within the joint ranges
+    h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")
+    out = str(tmp_path / "delta")
+    rc, log = run(["--policy", "delta", "--total-steps", "1024", "--num-steps", "64",
+                   "--epochs", "1", "--minibatches", "2", "--out", out, "--seed", "3"], 300)
+    assert rc == 0 and "policy delta, 5" in log, log
+    ckpt = os.path.join(out, "ppo_reach.npz")
+    c = ppo_reach.read_checkpoint(ckpt)
+    assert c["policy"] == "delta" and c["delta_scale"] == ppo_reach.DEFAULT_DELTA_SCALE
+    data = str(tmp_path / "delta.h5")
+    rc, log = rollout(ckpt, data)
+    assert rc == 0, log
+    with h5py.File(data, "r") as f:
+        assert f.attrs["action_mode"] == "position"
+        policy = dataset_policy(f, c, ckpt, {"position": c["action_dim"]})
+        for k in [k for k in f.keys() if k.startswith("episode_")]:
+            obs, act = f[k]["observations"][:], f[k]["actions"][:]
+            assert len(act) > 0 and act.shape[1] == c["action_dim"] and np.all(np.isfinite(act))
             assert np.all(act >= c["action_low"] - 1e-12) and np.all(act <= c["action_high"] + 1e-12)
             np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
                                        atol=FLOAT32_ACTION_TOL)
 
 
-def test_an_env_mode_policy_trains_and_rolls_out_in_the_envs_mode(server, tmp_path):
-    # --policy env-cylindrical: the actor's three values go to the env's ee_delta_cyl mode as
-    # they are, in training, --eval and `armenv rollout --policy ppo:CKPT` alike
-    h5py = pytest.importorskip("h5py", reason="python3-h5py not installed")
-    out = str(tmp_path / "envmode")
-    rc, log = run(["--policy", "env-cylindrical", "--total-steps", "1024", "--num-steps", "64",
-                   "--epochs", "1", "--minibatches", "2", "--out", out, "--seed", "3"], 300)
-    assert rc == 0 and "policy env-cylindrical, 3" in log, log
-    ckpt = os.path.join(out, "ppo_reach.npz")
-    c = ppo_reach.read_checkpoint(ckpt)
-    assert c["policy"] == "env-cylindrical" and c["chain"] is None  # no kinematics on this side
-    assert c["train_settings"]["progress_reward"] == 0.0
-    assert c["train_settings"]["success_bonus"] == 0.0
-    rc, log = run(["--eval", ckpt, "--episodes", "4", "--seed", "11"], 300)
-    assert rc == 0 and re.search(r"^success rate \S+ over 4 episodes$", log, re.M), log
-    data = str(tmp_path / "envmode.h5")
-    p = subprocess.run([os.path.join(BUILD, "bin", "armenv"), "rollout", "--model",
-                        os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"), "--config",
-                        os.path.join(AGENTS, "ppo_reach_env_modes.yaml"), "--controllers",
-                        os.path.join(AGENTS, "ppo_reach_controllers.yaml"),
-                        "--max-episode-steps", "20", "--envs", "2", "--episodes", "2",
-                        "--policy", "ppo:" + ckpt, "--seed", "5", "--out", data, "--quiet"],
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout + p.stderr
-    with h5py.File(data, "r") as f:
-        assert f.attrs["action_mode"] == "ee_delta_cyl"
-        fields = [x.split(":") for x in f.attrs["observation_fields"].split(",")]
-        hello = {"observation_fields": [{"name": n, "offset": int(o), "size": int(z)}
-                                        for n, o, z in fields],
-                 "position_low": list(c["action_low"]), "position_high": list(c["action_high"]),
-                 "action_size": c["action_dim"], "observation_size": c["obs_dim"],
-                 "arg": ckpt, "task": "reach", "modes": {"ee_delta_cyl": 3}}
-        policy = ppo_reach.rollout_policy(hello)
-        assert policy.action_mode == "ee_delta_cyl"
-        for k in [k for k in f.keys() if k.startswith("episode_")]:
-            obs, act = f[k]["observations"][:], f[k]["actions"][:]
-            # the actor's own values (a continuous function: no client-side IK in between)
-            assert act.shape[1] == 3 and np.all(np.abs(act) <= 1.0)
-            np.testing.assert_allclose(act, policy(obs[:-1], None, None), rtol=0,
-                                       atol=FLOAT32_ACTION_TOL)
+def one_error_line(log):
+    """The lines of a failed run's output, which must be exactly one (no Traceback)."""
+    lines = [x for x in log.splitlines() if x.strip()]
+    assert len(lines) == 1 and "Traceback" not in log, log
+    return lines[0]
 
 
-def test_a_chain_that_is_not_the_servers_arm_is_one_clear_error(server, tmp_path):
-    other = os.path.join(ROOT, "tests", "testdata", "env_arm5.xml")  # another 5-joint arm
-    # (the client-side IK policies read the chain; the env-mode ones need none)
-    rc, log = run(["--total-steps", "256", "--num-steps", "64", "--out", str(tmp_path / "o"),
-                   "--seed", "3", "--model", other, "--policy", "cylindrical"], 300)
-    assert rc != 0 and "Traceback" not in log, log
-    assert re.search(r"arm_chain: joint \S+ of \S+env_arm5.xml is not one of the arm's joints",
-                     log), log
-    rc, log = run(["--total-steps", "256", "--out", str(tmp_path / "o"), "--seed", "3",
-                   "--model", "/dev/zero", "--policy", "cylindrical"], 300)
-    assert rc != 0 and "not a regular file" in log and "Traceback" not in log, log
+def test_the_removed_client_side_policies_are_one_clear_error(tmp_path):
+    # on the command line: refused before any server is asked
+    for policy, mode in (("cylindrical", "ee_delta_cyl"), ("cartesian", "ee_delta_pos")):
+        rc, log = run(["--policy", policy, "--total-steps", "256", "--out",
+                       str(tmp_path / "o")], 120)
+        line = one_error_line(log)
+        assert rc == 1 and "--policy %s" % policy in line and "removed" in line, log
+        assert "--policy env-%s" % policy in line and mode in line, log
+    # their options went with them
+    rc, log = run(["--model", "x.xml", "--total-steps", "256"], 120)
+    assert rc == 2 and "unrecognized arguments: --model" in log, log
+    rc, log = run(["--progress-reward", "40", "--total-steps", "256"], 120)
+    assert rc == 2 and "unrecognized arguments: --progress-reward" in log, log
+    # a checkpoint of one (as the earlier version wrote it: the policy and its chain): --eval,
+    # the rollout policy and `armenv rollout --policy ppo:CKPT` refuse it with one line
+    lay, args = _fake_layout(), _fake_args()
+    dim = ppo_reach.feature_dim(lay.obs_dim, lay.action_dim, args.features)
+    net = ppo_reach.ActorCritic(dim, 3, args.hidden, 0.0)
+    path = str(tmp_path / "cyl.npz")
+    ppo_reach.save_checkpoint(path, net, ppo_reach.ObsNormalizer(dim), lay, args, [], 1)
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(bytes(arrays["meta.json"]).decode())
+    meta.update(policy="cylindrical", policy_dim=3, chain={"bodies": []})
+    arrays["meta.json"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
+    with pytest.raises(SystemExit) as e:
+        ppo_reach.load_policy(path)
+    msg = str(e.value)
+    assert path in msg and "removed" in msg and "env-cylindrical" in msg, msg
+    assert "\n" not in msg, msg
+    with pytest.raises(SystemExit) as e:
+        ppo_reach.rollout_policy({"arg": path})
+    assert str(e.value) == msg
+    rc, log = run(["--eval", path, "--seed", "100"], 120)
+    assert rc == 1 and one_error_line(log) == msg, log
+    if os.path.exists(os.path.join(BUILD, "bin", "armenv")):
+        rc, log = rollout(path, str(tmp_path / "cyl.h5"))
+        assert rc != 0 and msg in log and "Traceback" not in log, log
+    # an unknown policy name is one line too
+    meta["policy"] = "teleport"
+    arrays["meta.json"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
+    with pytest.raises(SystemExit) as e:
+        ppo_reach.load_policy(path)
+    assert "unknown policy 'teleport'" in str(e.value) and "\n" not in str(e.value)
 
 
 def test_bad_checkpoint_is_one_clear_error(tmp_path):
@@ -443,20 +373,41 @@ def test_bad_checkpoint_is_one_clear_error(tmp_path):
     assert rc != 0 and "no such file" in log and "Traceback" not in log, log
 
 
-def test_scripted_ik_matches_the_servers_kinematics_and_reaches(server):
-    env = dict(os.environ)
-    if gymnasium_path():
-        env["ARMENV_GYMNASIUM_PATH"] = gymnasium_path()
-    p = subprocess.run([sys.executable, os.path.join(AGENTS, "ik_reach.py"), "--server", SERVER,
-                        "--model", os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"),
-                        "--episodes", "4", "--seed", "5"],
-                       capture_output=True, text=True, timeout=600, env=env)
-    log = p.stdout + p.stderr
-    assert p.returncode == 0, log
-    m = re.search(r"vs the server's ee_pos: max error (\S+) m", log)
-    assert m and float(m.group(1)) < 1e-9, log  # the MJCF chain is the server's arm
-    m = re.search(r"^success rate (\d\.\d+) over 4 episodes$", log, re.M)
-    assert m and 0.0 <= float(m.group(1)) <= 1.0, log
+# scripts/agents/scripted_reach.py on the learner's config: 1.00 (ee_delta_cyl) and 0.99
+# (ee_delta_pos) over 100 episodes of seed 7; a broken mode, IK or posture term misses most
+# (0.64 and 0.68 without the posture term): the least success of 8 episodes taken as working
+SCRIPTED_MIN_SUCCESS = 0.75
+
+
+def test_scripted_reach_reaches_through_the_envs_modes(tmp_path):
+    # its own server: the full 250-step episodes of the config (the fixture's are 50 steps)
+    if "udpm" not in os.environ.get("LCM_DEFAULT_URL", ""):
+        pytest.skip("needs LCM_DEFAULT_URL=udpm://...?ttl=0 inside a private network namespace "
+                    "(scripts/tests.d/40-net.sh sets it up)")
+    name = "scripted%d" % os.getpid()
+    log = open(tmp_path / "serve.log", "w+")
+    proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model",
+                             os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml"), "--config",
+                             os.path.join(AGENTS, "ppo_reach_env_modes.yaml"), "--controllers",
+                             os.path.join(AGENTS, "ppo_reach_controllers.yaml"), "--envs", "8",
+                             "--name", name], stdout=log, stderr=subprocess.STDOUT, text=True)
+    try:
+        env = dict(os.environ)
+        if gymnasium_path():
+            env["ARMENV_GYMNASIUM_PATH"] = gymnasium_path()
+        for mode in ("ee_delta_cyl", "ee_delta_pos"):
+            p = subprocess.run([sys.executable, os.path.join(AGENTS, "scripted_reach.py"),
+                                "--server", name, "--mode", mode, "--episodes", "8", "--seed",
+                                "5"], capture_output=True, text=True, timeout=300, env=env)
+            out = p.stdout + p.stderr
+            assert p.returncode == 0, out
+            m = re.search(r"^success rate (\d\.\d+) over 8 episodes$", out, re.M)
+            assert m and float(m.group(1)) >= SCRIPTED_MIN_SUCCESS, (mode, out)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+        log.close()
+    assert proc.returncode == 0, open(tmp_path / "serve.log").read()
 
 
 def _fake_layout(obs_dim=21, action_dim=5):

@@ -51,10 +51,11 @@ wait_serving "$OUT/serve.log"
 /usr/bin/python3 "$ROOT/scripts/agents/learn_reach.py" --server demo --iterations 8
 kill -TERM $SERVER
 wait $SERVER
-# PPO on the learner's reach config: a short training, then the evaluation of what it trained
-# on targets of another seed (the README has the full run and what it reached)
+# PPO on the learner's reach config (its default policy acts in the env's ee_delta_cyl mode):
+# a short training, then the evaluation of what it trained on targets of another seed (the
+# README has the full run and what it reached)
 if /usr/bin/python3 -c "import torch" 2>/dev/null; then
-  "$BIN/armenv" serve --model "$MJCF" --config "$ROOT/scripts/agents/ppo_reach_env.yaml" \
+  "$BIN/armenv" serve --model "$MJCF" --config "$ROOT/scripts/agents/ppo_reach_env_modes.yaml" \
     --controllers "$ROOT/scripts/agents/ppo_reach_controllers.yaml" \
     --envs 16 --name ppodemo > "$OUT/ppo_serve.log" &
   SERVER=$!

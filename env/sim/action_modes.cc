@@ -50,13 +50,14 @@ ActionSpec WithGripper(const ArmPhysics& p, ActionSpec s) {
   return s;
 }
 
-// (inputs, opening in [-1, 1], state, command (nu)) => the gripper's finger target (its range's
-// low end at -1, high end at 1), when the model has a gripper
-void GripperCommand(const ModeInputs& in, double opening, ModeState* s, double* command) {
+// (inputs, the action's opening value in [-1, 1], state, command (nu)) => the gripper's finger
+// target (its range's low end at -1, high end at 1), when the model has a gripper; `opening` is
+// read only then (without a gripper the action has no such value)
+void GripperCommand(const ModeInputs& in, const double* opening, ModeState* s, double* command) {
   const ArmPhysics& p = *in.physics;
   if (p.gripper < 0) return;
   const ActuatedJoint& j = p.joints[p.gripper];
-  const double t = j.range[0] + 0.5 * (opening + 1.0) * (j.range[1] - j.range[0]);
+  const double t = j.range[0] + 0.5 * (*opening + 1.0) * (j.range[1] - j.range[0]);
   s->q_target[p.gripper] = t;
   command[p.gripper] = t;
 }
@@ -239,7 +240,7 @@ void SolveIk(const ModeInputs& in, int rows, const double* error, ModeState* s, 
   std::fill(s->free.begin(), s->free.end(), 1);
   std::fill(s->dq.begin(), s->dq.end(), 0.0);
   // the posture term z: min |J dq - e|^2 + lambda^2 |dq - z|^2, z = ik_posture x (the middle of
-  // a limited joint's range - its target) x min(1, |e| / ee_step)^2, 0 for unlimited joints;
+  // a limited arm joint's range - its target) x min(1, |e| / ee_step)^2, 0 for unlimited joints;
   // solved as dq = z + J^T (J J^T + lambda^2)^-1 (e - J z), so z acts where J leaves dq free
   // (the null space) and, damped, barely anywhere else. It scales with the move: a tool that
   // holds still (or settles the last millimetres) keeps its joints, since the PIDs' unequal lags
@@ -253,8 +254,9 @@ void SolveIk(const ModeInputs& in, int rows, const double* error, ModeState* s, 
     for (int k = 0; k < nu; ++k) {
       if (!s->free[k]) continue;
       const ActuatedJoint& j = p.joints[k];
-      const double z =
-          j.limited ? posture * (0.5 * (j.range[0] + j.range[1]) - s->q_target[k]) : 0.0;
+      const double z = j.limited && k != p.gripper
+                           ? posture * (0.5 * (j.range[0] + j.range[1]) - s->q_target[k])
+                           : 0.0;
       s->dq[k] = z;
       for (int r = 0; r < rows; ++r) {
         rhs[r] -= s->jac[r * nu + k] * z;
@@ -402,7 +404,7 @@ class EeDeltaPosMode final : public IkMode {
     const double move[3] = {step * a[0], step * a[1], step * a[2]};
     MoveGoal(in, move, s);
     SolveTowardGoal(in, s, command);
-    GripperCommand(in, a[3], s, command);
+    GripperCommand(in, a + 3, s, command);
   }
 };
 
@@ -428,7 +430,7 @@ class EePosMode final : public IkMode {
     }
     // the goal itself stays where it was asked; each step moves toward it by at most max_lead
     SolveTowardGoal(in, s, command);
-    GripperCommand(in, a[3], s, command);
+    GripperCommand(in, a + 3, s, command);
   }
 };
 
@@ -456,7 +458,7 @@ class EeDeltaCylMode final : public IkMode {
                             c.base[1] + r_new * std::sin(phi_new) - tool[1], c.ee_step * a[2]};
     MoveGoal(in, move, s);
     SolveTowardGoal(in, s, command);
-    GripperCommand(in, a[3], s, command);
+    GripperCommand(in, a + 3, s, command);
   }
 };
 
@@ -480,7 +482,7 @@ class EeDeltaPoseMode final : public IkMode {
     MoveGoal(in, move, s);
     TurnGoal(in, turn, s);
     SolveTowardPose(in, s, command);
-    GripperCommand(in, a[6], s, command);
+    GripperCommand(in, a + 6, s, command);
   }
 };
 

@@ -97,7 +97,7 @@ int RunExcite(int argc, char** argv, int first) {
       return flags.UsageError(e);
     }
     config.task = sim::TaskConfig();
-    config.task.kind = sim::TaskKind::kNone;
+    config.task.name = "none";
     const int steps = static_cast<int>(std::llround(duration / config.control_period));
     config.max_episode_steps = steps;
     auto arm = sim::ArmModel::Load(env.model, env.controllers, config);

@@ -102,7 +102,7 @@ sim::EnvConfig KhzConfig(double seconds) {
   c.timestep = 0.001;
   c.control_period = 0.001;
   c.gravity_compensation = true;
-  c.task.kind = sim::TaskKind::kNone;
+  c.task.name = "none";
   c.max_episode_steps = static_cast<int>(std::llround(seconds / c.control_period));
   return c;
 }

@@ -689,6 +689,11 @@ void ArmModel::DeclareSpec() {
     task_values += static_cast<int>(f.low.size());
     obs_spec_.Append(std::move(f));
   }
+  task_state_size_ = 0;
+  for (FieldDecl& f : task_->StateFields(physics_)) {
+    task_state_size_ += static_cast<int>(f.low.size());
+    obs_spec_.Append(std::move(f));
+  }
   if (task_values != task_->target_size()) {
     throw std::invalid_argument(std::string("task ") + task_->name() +
                                 ": its observation fields have " + std::to_string(task_values) +

@@ -98,6 +98,8 @@ class ArmModel {
   const ArmPhysics& physics() const { return physics_; }
   const ControllerParams& controller() const { return controller_; }
   const Task& task() const { return *task_; }
+  // values of the task's StateFields (after its target in the observation)
+  int task_state_size() const { return task_state_size_; }
 
   const mjModel* mj() const { return physics_.mj(); }
   const EnvConfig& config() const { return config_; }
@@ -168,6 +170,7 @@ class ArmModel {
   ArmPhysics physics_;
   ControllerParams controller_;
   std::unique_ptr<const Task> task_;
+  int task_state_size_ = 0;
   EnvConfig config_;
   RandomizePlan randomize_plan_;
   std::string gains_source_ = "none";

@@ -489,6 +489,10 @@ void Env::Observe(double* out) const {
     o += 16 * n;
   }
   o = std::copy(target_.begin(), target_.end(), o);
+  if (const int n = model_->task_state_size(); n > 0) {
+    model_->task().ObserveState(model_->physics(), d, target_.data(), o);
+    o += n;
+  }
   *o++ = d->time;
   *o++ = episode_step_;
   if (rand_) {

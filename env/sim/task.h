@@ -56,6 +56,19 @@ class Task {
   // the task's observation fields, placed after ee_pos: the target vector's layout (their sizes
   // add up to target_size; each built-in task declares one field, "target")
   virtual std::vector<FieldDecl> ObservationFields(const ArmPhysics& physics) const = 0;
+  // fields the task derives from the state and its target each time the env observes, placed
+  // right after the target's fields (reach with observe_offset: "target_rel_pos"); none by
+  // default
+  virtual std::vector<FieldDecl> StateFields(const ArmPhysics& physics) const {
+    (void)physics;
+    return {};
+  }
+  // (physics, data with kinematics current, target) => the StateFields' values (their total
+  // size); allocates nothing
+  virtual void ObserveState(const ArmPhysics& physics, const mjData* d, const double* target,
+                            double* out) const {
+    (void)physics, (void)d, (void)target, (void)out;
+  }
 
   // (physics, scratch data, rng, given target (target_option_size) or null) => target
   // (target_size) of a new episode; runs before the env resets the state, so `scratch` may be

@@ -10,7 +10,7 @@
 // terminate_on_success.
 //
 //   task: {kind: reach, success_threshold: 0.05, terminate_on_success: true,
-//          collision_free_targets: false, success_reward: 0}
+//          collision_free_targets: false, success_reward: 0, observe_offset: false}
 #include <cmath>
 
 #include "base/io/text_io.h"
@@ -32,12 +32,17 @@ struct ReachSettings {
   // itself or its base), so every target has a contact-free configuration that reaches it; off
   // by default: targets as drawn before the option existed
   bool collision_free_targets = false;
-  double success_reward = 0;          // added to the reward of the step that succeeds
+  double success_reward = 0;  // added to the reward of the step that succeeds
+  // observe target - ee_pos as the field "target_rel_pos" (after "target"): the offset a policy
+  // acts on, as robosuite's relative observations and the scene's object_rel_pos give; off by
+  // default (the observation as before), on in the recommended config
+  bool observe_offset = false;
   double control_cost_weight = 1e-3;  // TaskConfig's (shared)
 };
 
-constexpr const char* kReachKeys[] = {"success_threshold", "terminate_on_success",
-                                      "collision_free_targets", "success_reward", nullptr};
+constexpr const char* kReachKeys[] = {"success_threshold",      "terminate_on_success",
+                                      "collision_free_targets", "success_reward",
+                                      "observe_offset",         nullptr};
 
 // (config) => its reach settings; throws naming source, line and key
 ReachSettings ReadReach(const TaskConfig& config) {
@@ -50,6 +55,7 @@ ReachSettings ReadReach(const TaskConfig& config) {
   s.terminate_on_success = r.Bool("terminate_on_success", s.terminate_on_success);
   s.collision_free_targets = r.Bool("collision_free_targets", s.collision_free_targets);
   s.success_reward = r.Number("success_reward", s.success_reward);
+  s.observe_offset = r.Bool("observe_offset", s.observe_offset);
   s.control_cost_weight = config.control_cost_weight;
   return s;
 }
@@ -83,6 +89,20 @@ class ReachTask : public Task {
   std::vector<FieldDecl> ObservationFields(const ArmPhysics& physics) const override {
     const double r = physics.reach_radius;
     return {{"target", "m", std::vector<double>(3, -r), std::vector<double>(3, r)}};
+  }
+
+  std::vector<FieldDecl> StateFields(const ArmPhysics& physics) const override {
+    if (!config_.observe_offset) return {};
+    // target and tool both lie within the reach radius
+    const double r = 2 * physics.reach_radius;
+    return {{"target_rel_pos", "m", std::vector<double>(3, -r), std::vector<double>(3, r)}};
+  }
+
+  void ObserveState(const ArmPhysics& physics, const mjData* d, const double* target,
+                    double* out) const override {
+    if (!config_.observe_offset) return;
+    const double* p = d->site_xpos + 3 * physics.site_id;
+    for (int i = 0; i < 3; ++i) out[i] = target[i] - p[i];
   }
 
   void InitialiseEpisode(const ArmPhysics& physics, mjData* d, std::mt19937_64* rng,
@@ -170,6 +190,7 @@ std::string WriteReach(const TaskConfig& config) {
       std::string("  terminate_on_success: ") + (s.terminate_on_success ? "true" : "false") + "\n";
   if (s.collision_free_targets) out += "  collision_free_targets: true\n";
   if (s.success_reward != 0) out += "  success_reward: " + FormatDouble(s.success_reward) + "\n";
+  if (s.observe_offset) out += "  observe_offset: true\n";
   return out;
 }
 
@@ -177,7 +198,8 @@ std::string WriteReach(const TaskConfig& config) {
 // panda-gym's rate), 250-step episodes (10 s), gravity compensation under the position PID (a
 // target is where the arm goes, not g(q)/p below it), targets with a contact-free
 // configuration, success (0.05 m) ending the episode with a reward of 10, and the
-// potential-based progress term at weight 20 (gamma 0.99, the learners' discount)
+// potential-based progress term at weight 20 (gamma 0.99, the learners' discount), and the
+// target's offset from the tool observed (target_rel_pos)
 void RecommendReach(EnvConfig* c) {
   c->control_period = 0.04;
   c->max_episode_steps = 250;
@@ -188,6 +210,7 @@ void RecommendReach(EnvConfig* c) {
   c->task.progress_weight = 20.0;
   c->task.progress_gamma = 0.99;
   c->task.params.Set("success_reward", 10.0);
+  c->task.params.SetBool("observe_offset", true);
 }
 
 }  // namespace

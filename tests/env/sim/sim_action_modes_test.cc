@@ -355,6 +355,46 @@ TEST(SimActionModes, ABadPostureGainNamesTheKeyAndLine) {
   EXPECT_EQ(ParseEnvConfigYaml("cartesian: {ik_posture: 0}\n", "c.yaml").cartesian.ik_posture, 0);
 }
 
+TEST(SimActionModes, TheRecommendedReachObservesTheTargetsOffset) {
+  // observe_offset (on in the recommended config): target_rel_pos right after target, equal
+  // to target - ee_pos after every step and reset; off by default, the layout as before
+  const auto plain = ArmModel::Load(kPaperArm, "", [] {
+    EnvConfig c;
+    c.task.name = "reach";
+    return c;
+  }());
+  EXPECT_EQ(plain->observation_spec().Find("target_rel_pos"), nullptr);
+  const auto arm = ArmModel::Load(kPaperArm, "", RecommendedConfig("reach"));
+  const ObservationSpec& spec = arm->observation_spec();
+  const ObservationField* rel = spec.Find("target_rel_pos");
+  const ObservationField* target = spec.Find("target");
+  const ObservationField* tool = spec.Find("ee_pos");
+  ASSERT_NE(rel, nullptr);
+  ASSERT_EQ(rel->size, 3);
+  EXPECT_EQ(rel->offset, target->offset + 3);
+  EXPECT_EQ(spec.size, plain->observation_spec().size + 3);
+  Env env(arm);
+  env.Reset(4);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int s = 0; s < 60; ++s) {
+    const std::vector<double> o = env.Observe();
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(o[rel->offset + i], o[target->offset + i] - o[tool->offset + i]) << s;
+    }
+    const StepResult r = env.Step(ActionMode::kEeDeltaPos, {u(rng), u(rng), u(rng)});
+    if (r.terminated || r.truncated) env.Reset(5 + s);
+  }
+  // a bad value names the key and the line
+  try {
+    (void)ParseEnvConfigYaml("task:\n  kind: reach\n  observe_offset: 3\n", "c.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("c.yaml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("observe_offset"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimActionModes, JointLimitsHoldAndTheOthersTakeTheMove) {
   // the test arm with its YAML gains: push the goal far out for 400 steps; every joint stays
   // inside its range (with MuJoCo's soft-limit slack), everything finite

@@ -127,7 +127,8 @@ TEST(SimTaskRegistry, RecommendedConfigsComeFromTheTask) {
   EXPECT_EQ(reach.task.progress_weight, 20.0);
   const std::string text = WriteEnvConfigYaml(reach);
   EXPECT_NE(text.find("  success_threshold: 0.05\n  terminate_on_success: true\n"
-                      "  collision_free_targets: true\n  success_reward: 10\n"),
+                      "  collision_free_targets: true\n  success_reward: 10\n"
+                      "  observe_offset: true\n"),
             std::string::npos)
       << text;
   // a task without recommendations: the defaults with that task

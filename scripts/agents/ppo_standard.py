@@ -20,7 +20,9 @@ action is ignored; those transitions are masked out of the loss (Gymnasium's doc
 convention for vector envs).
 
 Success, for --eval: the fraction of episodes that end terminated (not truncated) -- the
-goal-reached end of a task that terminates on success, such as armenv's reach.
+goal-reached end of a task that terminates on success, such as armenv's reach. --eval runs the
+policy as trained, sampling its Gaussian (seeded by --seed), as CleanRL's own evaluator of
+ppo_continuous_action does; --deterministic acts with the Gaussian's mean instead.
 
     armenv serve --model mjcf/models/paper_arm5.xml --task reach --envs 8 --name reach &
     ppo_standard.py --server reach --mode ee_delta_pos --seed 1 --out build/ppo_std
@@ -81,6 +83,8 @@ def parse():
     p.add_argument("--out", default="ppo_standard_out")
     p.add_argument("--eval", default=None, help="a checkpoint to evaluate instead of training")
     p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--deterministic", action="store_true",
+                   help="--eval: act with the Gaussian's mean instead of sampling it")
     p.add_argument("--log-every", type=int, default=10)
     return p.parse_args()
 
@@ -276,7 +280,9 @@ def evaluate(args):
     act_dim = int(np.prod(envs.single_action_space.shape))
     agent = Agent(obs_dim, act_dim)
     agent.load_state_dict(c["model"])
-    # a fixed number of episodes per env (decided before any result), the Gaussian's mean
+    torch.manual_seed(args.seed)
+    # a fixed number of episodes per env (decided before any result); the policy samples its
+    # Gaussian unless --deterministic
     per_env = -(-args.episodes // args.num_envs)
     counts = np.zeros(args.num_envs, dtype=int)
     wins = np.zeros(args.num_envs, dtype=int)
@@ -284,7 +290,8 @@ def evaluate(args):
     skip = np.zeros(args.num_envs, dtype=bool)
     while (counts < per_env).any():
         with torch.no_grad():
-            a = agent.actor_mean(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+            x = torch.as_tensor(obs, dtype=torch.float32)
+            a = (agent.actor_mean(x) if args.deterministic else agent.act(x)[0]).numpy()
         obs, _, term, trunc, _ = envs.step(a)
         for i in range(args.num_envs):
             if skip[i]:
@@ -296,10 +303,12 @@ def evaluate(args):
     envs.close()
     total = int(counts.sum())
     rate = wins.sum() / total
-    print("success rate %.3f over %d episodes" % (rate, total), flush=True)
+    print("%s policy: success rate %.3f over %d episodes" % (
+        "deterministic" if args.deterministic else "sampled", rate, total), flush=True)
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "ppo_standard_eval.json"), "w") as f:
         json.dump({"success_rate": rate, "episodes": total, "seed": args.seed,
+                   "deterministic": bool(args.deterministic),
                    "checkpoint": args.eval}, f)
 
 

@@ -383,12 +383,13 @@ def test_cartesian_modes_pass_check_env_and_have_their_own_lengths(lcm):
     spec = vec.unwrapped.server_spec
     before = spec.field(obs, "ee_pos").copy()
     # a move of +z at full scale: the tool goes up (the goal is ee_step above it; from the
-    # stretched-out reset pose the shoulder lifts the whole arm, so slowly) and not sideways
+    # stretched-out reset pose the shoulder lifts the whole arm, so slowly: 4.8 mm in 3 steps
+    # with the IK's posture term, which also turns the arm in its null space) and not sideways
     for _ in range(3):
         obs, reward, term, trunc, info = vec.step(np.tile([0.0, 0.0, 1.0], (2, 1)))
     assert np.all(np.isfinite(obs)) and np.all(np.isfinite(reward))
     moved = spec.field(obs, "ee_pos") - before
-    assert np.all(moved[:, 2] > 0.005) and np.all(np.abs(moved[:, 1]) < 0.002), moved
+    assert np.all(moved[:, 2] > 0.002) and np.all(np.abs(moved[:, 1]) < 0.002), moved
     # wrong lengths are refused before anything is sent
     with pytest.raises(Exception):
         vec.step(np.zeros((2, 5)))

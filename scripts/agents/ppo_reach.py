@@ -8,8 +8,9 @@ tool move in radius, turn and height about the base's vertical axis, which the e
 into joint targets; the reward is the task's own, shaping included (progress_weight,
 success_reward in ppo_reach_env_modes.yaml). Nothing of the arm's kinematics is on this side.
 Saves a checkpoint, a CSV and a PNG learning curve (episodic return and success rate against
-env steps), and with --eval CHECKPOINT runs the deterministic policy (the Gaussian's mean) on
-fresh targets and prints `success rate X over N episodes`.
+env steps), and with --eval CHECKPOINT runs the deterministic policy (the Gaussian's mean;
+--sample draws from it, seeded by --seed) on fresh targets and prints `success rate X over N
+episodes`.
 
 Autoreset is the server's NEXT_STEP: the step after an episode's last step is a reset step
 whose action is ignored; those steps are masked out of the training data.
@@ -651,6 +652,7 @@ def evaluate(args):
     # episodes to finish would favour the short (successful) ones
     quota = np.array([args.episodes // n + (1 if i < args.episodes % n else 0)
                       for i in range(n)])
+    torch.manual_seed(args.seed)  # --sample: the evaluation's draws follow its seed
     done_eps = np.zeros(n, dtype=int)
     successes, finals, targets = 0, [], []
     raw, _ = env.reset(seed=args.seed)
@@ -660,7 +662,11 @@ def evaluate(args):
         x = obs_norm(features(lay, raw, c["features"]), update=False)
         base = hold_action(lay, raw, c["policy"])
         with torch.no_grad():
-            a = (torch.as_tensor(base) + net.actor(torch.as_tensor(x, dtype=torch.float32)))
+            xt = torch.as_tensor(x, dtype=torch.float32)
+            if args.sample:
+                a = net.dist(xt, torch.as_tensor(base)).sample()
+            else:
+                a = torch.as_tensor(base) + net.actor(xt)
             a = env_action(lay, raw, a.numpy(), c["policy"], c["delta_scale"])
         raw, reward, term, trunc, info = env.step(a)
         valid = ~prev_done
@@ -689,7 +695,8 @@ def evaluate(args):
     print("ppo_reach: final distance median %.4f m, max %.4f m (threshold of the task: success "
           "ends the episode)" % (float(np.median(finals)), float(np.max(finals))))
     rate = successes / total
-    print("success rate %.3f over %d episodes" % (rate, total), flush=True)
+    print("%ssuccess rate %.3f over %d episodes" % ("sampled policy: " if args.sample else "",
+                                                    rate, total), flush=True)
     return rate
 
 
@@ -698,6 +705,9 @@ def main():
     p.add_argument("--eval", metavar="CHECKPOINT", default=None,
                    help="evaluate this checkpoint instead of training")
     p.add_argument("--episodes", type=int, default=100, help="--eval: episodes")
+    p.add_argument("--sample", action="store_true",
+                   help="--eval: sample the policy's Gaussian (its training-time log-std floor "
+                   "included) instead of acting with its mean")
     p.add_argument("--out", default="ppo_reach_out", help="folder for checkpoint and curve")
     p.add_argument("--total-steps", type=int, default=1_000_000, help="env steps to train")
     p.add_argument("--num-steps", type=int, default=64, help="steps per env per update")

@@ -249,6 +249,15 @@ def test_smoke_train_then_eval(server, tmp_path):
     m = re.search(r"^success rate (\d\.\d+) over 6 episodes$", log, re.M)
     assert m and 0.0 <= float(m.group(1)) <= 1.0, log
     assert re.search(r"6 evaluation targets; 0 equal a training target", log), log
+    # --sample draws from the policy's Gaussian, seeded: the same seed gives the same figure
+    sampled = []
+    for _ in range(2):
+        rc, log = run(["--eval", ckpt, "--episodes", "6", "--seed", "11", "--sample"], 300)
+        assert rc == 0, log
+        m = re.search(r"^sampled policy: success rate (\d\.\d+) over 6 episodes$", log, re.M)
+        assert m, log
+        sampled.append(log[log.index("final distance"):])
+    assert sampled[0] == sampled[1], sampled
     # evaluating on the training seed is refused: those targets are not new
     rc, log = run(["--eval", ckpt, "--episodes", "2", "--seed", "3"], 120)
     assert rc != 0 and "training seed" in log, log

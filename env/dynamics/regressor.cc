@@ -94,17 +94,7 @@ Eigen::VectorXd StandardParameters(const Model& model, const Eigen::VectorXd& ar
     const Eigen::Vector3d& c = b.com;
     const Eigen::Matrix3d io =
         b.inertia + b.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
-    double* p = pi.data() + InertialColumn(i, 0);
-    p[0] = b.mass;
-    p[1] = b.mass * c.x();
-    p[2] = b.mass * c.y();
-    p[3] = b.mass * c.z();
-    p[4] = io(0, 0);
-    p[5] = io(0, 1);
-    p[6] = io(0, 2);
-    p[7] = io(1, 1);
-    p[8] = io(1, 2);
-    p[9] = io(2, 2);
+    PackInertialParameters(b.mass, b.mass * c, io, pi.data() + InertialColumn(i, 0));
     pi[JointColumn(model, i, 0)] = b.damping;
     pi[JointColumn(model, i, 1)] = b.friction;
     pi[JointColumn(model, i, 2)] = armature.size() ? armature[i] : 0.0;

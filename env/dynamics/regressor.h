@@ -38,6 +38,21 @@ inline int StandardParameterCount(const Model& model) {
 }
 // (body, k in 0..9) => column of its k-th inertial parameter
 inline int InertialColumn(int body, int k) { return kInertialParams * body + k; }
+// (mass kg, first moment m c (3) kg m, inertia about the joint frame origin kg m^2) => the ten
+// standard parameters in column order: m, m cx, m cy, m cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz
+inline void PackInertialParameters(double mass, const Eigen::Vector3d& first_moment,
+                                   const Eigen::Matrix3d& inertia_origin, double* p) {
+  p[0] = mass;
+  p[1] = first_moment.x();
+  p[2] = first_moment.y();
+  p[3] = first_moment.z();
+  p[4] = inertia_origin(0, 0);
+  p[5] = inertia_origin(0, 1);
+  p[6] = inertia_origin(0, 2);
+  p[7] = inertia_origin(1, 1);
+  p[8] = inertia_origin(1, 2);
+  p[9] = inertia_origin(2, 2);
+}
 // (model, joint, k in 0..2: damping, Coulomb, armature) => column of the joint term
 inline int JointColumn(const Model& model, int joint, int k) {
   return kInertialParams * model.nv() + kJointParams * joint + k;

@@ -117,16 +117,7 @@ void PiFromTheta(const double* t, double* p) {
   const Eigen::Matrix4d j = u * u.transpose();
   const Eigen::Matrix3d sigma = j.topLeftCorner<3, 3>();
   const Eigen::Matrix3d io = sigma.trace() * Eigen::Matrix3d::Identity() - sigma;
-  p[0] = j(3, 3);
-  p[1] = j(0, 3);
-  p[2] = j(1, 3);
-  p[3] = j(2, 3);
-  p[4] = io(0, 0);
-  p[5] = io(0, 1);
-  p[6] = io(0, 2);
-  p[7] = io(1, 1);
-  p[8] = io(1, 2);
-  p[9] = io(2, 2);
+  dynamics::PackInertialParameters(j(3, 3), j.block<3, 1>(0, 3), io, p);
 }
 
 // (ten standard parameters) => the pseudo-inertia J (4 x 4)

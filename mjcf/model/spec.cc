@@ -151,6 +151,21 @@ class Reader {
     return Eigen::Vector3d(v[0], v[1], v[2]);
   }
 
+  // ({ixx, iyy, izz, ixy, ixz, iyz} node, its field) => the symmetric inertia tensor; the
+  // diagonal is required, the products default to 0
+  Eigen::Matrix3d Inertia(const YAML::Node& node, const std::string& field) const {
+    CheckKeys(node, field, {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
+    auto get = [&](const char* key, bool required) {
+      if (!required && !node[key].IsDefined()) return 0.0;
+      return Number(Require(node, key, field), field + "." + key);
+    };
+    const double ixx = get("ixx", true), iyy = get("iyy", true), izz = get("izz", true);
+    const double ixy = get("ixy", false), ixz = get("ixz", false), iyz = get("iyz", false);
+    Eigen::Matrix3d i;
+    i << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+    return i;
+  }
+
   const std::string& file() const { return file_; }
 
  private:
@@ -323,14 +338,7 @@ ShapeSpec ParseShape(const Reader& r, const YAML::Node& node, const std::string&
     if (g["com"].IsDefined()) s.com = r.Vector3(g["com"], f_kind + ".com");
     const std::string f_in = f_kind + ".inertia";
     const YAML::Node in = r.Require(g, "inertia", f_kind);
-    r.CheckKeys(in, f_in, {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
-    auto get = [&](const char* key, bool required) {
-      if (!required && !in[key].IsDefined()) return 0.0;
-      return r.Number(r.Require(in, key, f_in), f_in + "." + key);
-    };
-    const double ixx = get("ixx", true), iyy = get("iyy", true), izz = get("izz", true);
-    const double ixy = get("ixy", false), ixz = get("ixz", false), iyz = get("iyz", false);
-    s.inertia << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+    s.inertia = r.Inertia(in, f_in);
     MassProperties mp;
     mp.mass = *s.mass;
     mp.inertia = s.inertia;
@@ -429,14 +437,7 @@ LinkSpec ParseLink(const Reader& r, const YAML::Node& node, const std::string& f
     if (in["com"].IsDefined()) mp.com = r.Vector3(in["com"], f_in + ".com");
     const std::string f_t = f_in + ".inertia";
     const YAML::Node t = r.Require(in, "inertia", f_in);
-    r.CheckKeys(t, f_t, {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
-    auto get = [&](const char* key, bool required) {
-      if (!required && !t[key].IsDefined()) return 0.0;
-      return r.Number(r.Require(t, key, f_t), f_t + "." + key);
-    };
-    const double ixx = get("ixx", true), iyy = get("iyy", true), izz = get("izz", true);
-    const double ixy = get("ixy", false), ixz = get("ixz", false), iyz = get("iyz", false);
-    mp.inertia << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+    mp.inertia = r.Inertia(t, f_t);
     if (std::string err = CheckMassProperties(mp); !err.empty()) r.Fail(t, f_t, err);
     l.inertial = mp;
   }

@@ -153,6 +153,44 @@ std::unique_ptr<const Task> MakeTask(const TaskConfig& config, const ArmPhysics&
   return FindTask(config.name)->make(config, physics);
 }
 
+const char* GoalRewardName(GoalReward kind) {
+  switch (kind) {
+    case GoalReward::kSparse:
+      return "sparse";
+    case GoalReward::kDense:
+      return "dense";
+    case GoalReward::kTask:
+      break;
+  }
+  return "task";
+}
+
+bool ParseGoalReward(const std::string& name, GoalReward* kind) {
+  for (GoalReward k : {GoalReward::kTask, GoalReward::kSparse, GoalReward::kDense}) {
+    if (name == GoalRewardName(k)) {
+      *kind = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+double GoalDistance(const double* achieved, const double* desired, int n) {
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double d = achieved[i] - desired[i];
+    sum += d * d;
+  }
+  return std::sqrt(sum);
+}
+
+double GoalRewardValue(GoalReward kind, double threshold, const double* achieved,
+                       const double* desired, int n) {
+  const double distance = GoalDistance(achieved, desired, n);
+  if (kind == GoalReward::kDense) return -distance;
+  return distance < threshold ? 0.0 : -1.0;
+}
+
 double ControlCost(const ArmPhysics& physics, const double* effort) {
   const auto& joints = physics.joints;
   double cost = 0;

@@ -33,6 +33,38 @@
 
 namespace armenv::sim {
 
+// the reward of a goal task (Gymnasium-Robotics' goal-env convention), the task key `reward`
+enum class GoalReward {
+  kTask,    // "task": the task's own (shaped) reward, as before goal envs existed
+  kSparse,  // "sparse": 0 when the achieved goal is within the threshold of the desired one, else
+            // -1
+  kDense,   // "dense": -|achieved - desired|
+};
+// (kind) => "task", "sparse" or "dense"
+const char* GoalRewardName(GoalReward kind);
+// (name) => its kind, false for an unknown name
+bool ParseGoalReward(const std::string& name, GoalReward* kind);
+
+// a goal task's goals: the observation fields holding the achieved goal and the desired one
+// (equal sizes), the success threshold on their distance and the reward kind; `achieved` empty
+// for a task that is not a goal task
+struct GoalDecl {
+  std::string achieved;  // e.g. "ee_pos" (reach), "object_pos" (push)
+  std::string desired;   // e.g. "target"
+  int size = 0;          // values in each
+  double threshold = 0;  // m: success is GoalDistance < threshold
+  GoalReward reward = GoalReward::kTask;
+};
+
+// (achieved (n), desired (n)) => sqrt(sum_i (achieved_i - desired_i)^2), summed in index order:
+// the one definition of a goal distance (clients relabelling goals sum in the same order, so
+// they get the same double)
+double GoalDistance(const double* achieved, const double* desired, int n);
+// (kind kSparse or kDense, threshold m, achieved (n), desired (n)) => the goal reward: sparse
+// -1.0 unless GoalDistance < threshold (then 0.0), dense -GoalDistance
+double GoalRewardValue(GoalReward kind, double threshold, const double* achieved,
+                       const double* desired, int n);
+
 // what one step did for the task
 struct TaskOutcome {
   double reward = 0;
@@ -49,6 +81,11 @@ class Task {
   // the radius of a point target's success region, m (renders draw the target this size);
   // 0 for tasks without one
   virtual double success_threshold() const { return 0; }
+  // the goals of a goal task (reach, push, pick_place, lift), `achieved` empty otherwise; with
+  // a reward kind sparse or dense, Evaluate's reward is GoalRewardValue of the achieved and
+  // desired goal fields as observed after the step, and nothing else (no control cost, no
+  // progress term: the env checks), so a client recomputes it bit for bit from the observation
+  virtual GoalDecl goal() const { return {}; }
   // size of the env's target vector (the observation field "target"): reach 3, track nu
   virtual int target_size() const = 0;
   // values of the target a reset may give (ResetOptions::target; reach 3), 0 = not accepted

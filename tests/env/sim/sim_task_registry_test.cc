@@ -139,5 +139,25 @@ TEST(SimTaskRegistry, RecommendedConfigsComeFromTheTask) {
   EXPECT_THROW((void)RecommendedConfig("push"), std::invalid_argument);
 }
 
+// the goal reward's one definition: sparse is 0 strictly inside the threshold and -1 on it
+// and beyond, dense the negative distance; the kinds' names round-trip
+TEST(SimTaskRegistry, GoalRewardsFollowFetchsConvention) {
+  const double a[3] = {0.3, -0.2, 0.5}, inside[3] = {0.3, -0.2, 0.549};
+  const double edge[3] = {0.3, -0.2, 0.55}, far[3] = {0.0, 0.2, 0.5};
+  EXPECT_EQ(GoalRewardValue(GoalReward::kSparse, 0.05, a, inside, 3), 0.0);
+  EXPECT_EQ(GoalRewardValue(GoalReward::kSparse, 0.05, a, far, 3), -1.0);
+  // 0.55 - 0.5 is 0.05000000000000004 in doubles: not inside
+  EXPECT_EQ(GoalRewardValue(GoalReward::kSparse, 0.05, a, edge, 3), -1.0);
+  EXPECT_DOUBLE_EQ(GoalRewardValue(GoalReward::kDense, 0.05, a, far, 3), -0.5);
+  EXPECT_EQ(GoalDistance(a, a, 3), 0.0);
+  for (GoalReward k : {GoalReward::kTask, GoalReward::kSparse, GoalReward::kDense}) {
+    GoalReward back = GoalReward::kTask;
+    ASSERT_TRUE(ParseGoalReward(GoalRewardName(k), &back));
+    EXPECT_EQ(back, k);
+  }
+  GoalReward unused;
+  EXPECT_FALSE(ParseGoalReward("shaped", &unused));
+}
+
 }  // namespace
 }  // namespace armenv::sim

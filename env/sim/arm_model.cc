@@ -284,6 +284,15 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   // the controller's defaults: gains from the controllers YAML, else MJCF numerics, else none
   LoadGains(controllers_yaml, controllers_name);
   controller_.gravity_compensation = config.gravity_compensation;
+  // the gripper's speed: the config's, else the finger's velocity limit in the MJCF
+  if (physics_.gripper >= 0) {
+    controller_.gripper_speed = config.gripper_speed;
+    const std::string key = "armenv_velocity_limit_" + joints[physics_.gripper].name;
+    const int id = mj_name2id(m, mjOBJ_NUMERIC, key.c_str());
+    if (config.gripper_speed == 0 && id >= 0 && m->numeric_size[id] >= 1) {
+      controller_.gripper_speed = m->numeric_data[m->numeric_adr[id]];
+    }
+  }
   ResolveActuators(config.actuators);
 
   // reach radius: the site's chain of body offsets, joint-axis offsets and slide travel

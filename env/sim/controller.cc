@@ -41,6 +41,9 @@ void CheckControllerParams(const ArmPhysics& physics, const ControllerParams& pa
                                   "': a torque-speed limit needs finite effort limits");
     }
   }
+  if (std::isnan(params.gripper_speed) || params.gripper_speed < 0) {
+    throw std::invalid_argument(what + ": gripper speed must be >= 0 m/s (0 or inf: no limit)");
+  }
   if (params.action_delay < 0 || params.action_delay > kMaxActionDelay) {
     throw std::invalid_argument(what + ": action delay must be 0.." +
                                 std::to_string(kMaxActionDelay) + " control steps, got " +
@@ -78,6 +81,8 @@ void Controller::Refresh(const ArmPhysics& physics) {
     const double w0 = params_.no_load_speed.empty() ? 0 : params_.no_load_speed[k];
     speed_limit_[k] = w0 > 0 && std::isfinite(w0) ? w0 : 0;
   }
+  const double v = params_.gripper_speed;
+  gripper_step_ = physics.gripper >= 0 && v > 0 && std::isfinite(v) ? v * dt : 0;
 }
 
 void Controller::Restart() {
@@ -85,7 +90,10 @@ void Controller::Restart() {
   lag_started_ = false;
 }
 
-void Controller::RestartPid() { std::fill(pid_.begin(), pid_.end(), PidState()); }
+void Controller::RestartPid() {
+  std::fill(pid_.begin(), pid_.end(), PidState());
+  gripper_started_ = false;
+}
 
 void Controller::StartActuators(const double* effort) {
   std::copy(effort, effort + lagged_.size(), lagged_.begin());
@@ -106,7 +114,15 @@ void Controller::Substep(const ArmPhysics& physics, mjData* d, bool position, co
     const ActuatedJoint& j = joints[k];
     double u = command[k];
     if (position) {
-      const double error = JointError(j, d->qpos[j.qpos_adr], command[k]);
+      double target = command[k];
+      // the gripper's motion profile: its target approaches the command at the finger's speed
+      if (k == physics.gripper && gripper_step_ > 0) {
+        if (!gripper_started_) gripper_target_ = d->qpos[j.qpos_adr];
+        gripper_started_ = true;
+        gripper_target_ += std::clamp(target - gripper_target_, -gripper_step_, gripper_step_);
+        target = gripper_target_;
+      }
+      const double error = JointError(j, d->qpos[j.qpos_adr], target);
       u = PidUpdate(params_.gains[k], error, dt, &pid_[k]);
       // feed-forward of the bias force mj_step1 just computed for this state
       if (params_.gravity_compensation) u += d->qfrc_bias[j.dof_adr];

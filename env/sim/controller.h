@@ -8,6 +8,12 @@
 // experiment's gains on one compiled model that way. The Controller is per env (its PID
 // integrators, lag states and effort limits are per-env data, Drake's context) and runs once per
 // substep between mj_step1 and mj_step2. Per joint k, in this order:
+//   0. a gripper's finger (ArmPhysics::gripper) in position modes: its PID target moves toward
+//      the command by at most gripper_speed x timestep a substep, from where the finger was at
+//      the episode's (or the position mode's) first substep: the motion profile a real
+//      gripper's own controller runs (a Robotiq 2F-85 closes at 20-150 mm/s, a Franka Hand at
+//      up to 0.1 m/s), so a close from fully open arrives at that speed instead of slamming
+//      the pads through a thin object at metres per second;
 //   1. the effort u: the command itself (torque modes), or control_toolbox's PID on
 //      JointError(q, target) (position modes), plus qfrc_bias with gravity_compensation;
 //   2. the effort clamp to the joint's effort limits [low, high] (a non-finite effort becomes 0);
@@ -46,6 +52,10 @@ struct ControllerParams {
   std::vector<double> no_load_speed;
   int action_delay = 0;               // control steps between an action and its application
   bool gravity_compensation = false;  // position modes: add qfrc_bias to the PID's effort
+  // m/s, the gripper finger's speed limit (step 0 above): the MJCF's finger velocity limit
+  // (numeric armenv_velocity_limit_FINGER, the spec's end_effector.limits.velocity) unless the
+  // env config's gripper_speed replaces it; 0 or +inf = no limit; unused without a gripper
+  double gripper_speed = 0;
 };
 
 // (physics, params, what) => nothing; throws std::invalid_argument naming `what` and the joint
@@ -99,6 +109,10 @@ class Controller {
   std::vector<PidState> pid_;        // (nu)
   std::vector<double> lagged_;       // (nu) the lags' outputs
   bool lag_started_ = false;
+  double gripper_step_ = 0;       // m a substep the finger's target may move, 0 = no limit
+  double gripper_target_ = 0;     // m, the finger's rate-limited PID target
+  bool gripper_started_ = false;  // gripper_target_ holds a target (else the next substep
+                                  // starts it at the finger's position)
 };
 
 // (effort u, joint velocity ω, effort limits, no-load speed ω0 > 0) => the effort the

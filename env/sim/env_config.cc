@@ -297,6 +297,12 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
       c.divergence_reward = YamlNumber(source, v, key);
     } else if (key == "gravity_compensation") {
       c.gravity_compensation = Bool(source, v, key);
+    } else if (key == "gripper_speed") {
+      c.gripper_speed = YamlNumber(source, v, key);
+      if (!(c.gripper_speed >= 0)) {
+        YamlFail(source, v,
+                 "gripper_speed must be >= 0 m/s (0: the model's finger velocity limit)");
+      }
     } else if (key == "actuators") {
       ReadActuators(source, v, &c.actuators);
     } else if (key == "randomize") {
@@ -343,6 +349,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
   out += "divergence_reward: " + FormatDouble(c.divergence_reward) + "\n";
   // written only when on, so the config text (and the hashes over it) of existing setups stay
   if (c.gravity_compensation) out += "gravity_compensation: true\n";
+  if (c.gripper_speed != 0) out += "gripper_speed: " + FormatDouble(c.gripper_speed) + "\n";
   if (c.actuators.any()) {
     out += "actuators:\n";
     if (c.actuators.lag.given) out += WriteJointValues(c.actuators.lag, "lag");

@@ -13,6 +13,9 @@
 //   reset_noise: 0             # uniform qpos noise at reset, +- rad (or m)
 //   divergence_reward: 0       # reward of a step that diverged
 //   gravity_compensation: false  # position mode: PID + MuJoCo's bias force (qfrc_bias)
+//   gripper_speed: 0           # m/s a gripper finger's target moves (controller.h, step 0);
+//                              # 0 = the model's finger velocity limit (the spec's
+//                              # end_effector.limits.velocity)
 //   actuators:                 # the actuator model (controller.h); each a number for every
 //     lag: 0.02                #   joint or a map {all: v, JOINT: v}: lag τ, s
 //     no_load_speed: {all: 3}  #   torque-speed limit ω0, rad/s or m/s
@@ -169,6 +172,10 @@ struct EnvConfig {
   // to the effort limits, so a PD holds a pose without the gravity sag p x error = g(q). Off
   // by default: the paper's controllers (PD under ROS) had no feed-forward.
   bool gravity_compensation = false;
+  // m/s, the gripper finger's speed limit in position modes (controller.h, step 0); 0 = the
+  // MJCF's velocity limit of the finger (numeric armenv_velocity_limit_FINGER: the spec's
+  // end_effector.limits.velocity; none there: no limit)
+  double gripper_speed = 0;
   ActuatorConfig actuators;
   CartesianConfig cartesian;
   TaskConfig task;

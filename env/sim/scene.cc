@@ -260,6 +260,9 @@ tinyxml2::XMLElement* AddGeom(tinyxml2::XMLElement* parent, const std::string& n
   g->SetAttribute("contype", dynamic ? 1 : 0);
   g->SetAttribute("conaffinity", dynamic ? 1 : 0);
   SetNumbers(g, "solref", {kContactTimeconst, 1});
+  SetNumbers(g, "solimp", {0.9, 0.95, 0.001});  // MuJoCo's default
+  g->SetAttribute("solmix", 1);
+  g->SetAttribute("priority", 0);
   g->SetAttribute("condim", 3);
   g->SetAttribute("group", 0);
   g->SetAttribute("margin", 0);
@@ -432,11 +435,23 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
     }
   };
 
-  // the scene's geoms by kind, for the pairs: (name, friction, fixed)
+  // the scene's geoms by kind, for the pairs: name, contact parameters, fixed to the world
   struct PairGeom {
     std::string name;
-    double friction;
-    bool fixed;
+    bool fixed = false;
+    int priority = 0, condim = 3;
+    double friction[3] = {1, kTorsionalFriction, kRollingFriction};
+    double solref[2] = {kContactTimeconst, 1};
+    double solimp[3] = {0.9, 0.95, 0.001};  // MuJoCo's default
+    double solmix = 1, margin = 0, gap = 0;
+  };
+  // (name, friction, fixed) => a scene geom's parameters (AddGeom's)
+  auto scene_geom = [](const std::string& name, double friction, bool is_fixed) {
+    PairGeom p;
+    p.name = name;
+    p.fixed = is_fixed;
+    p.friction[0] = friction;
+    return p;
   };
   std::vector<PairGeom> fixed, objects;
   if (scene.table.given) {
@@ -445,7 +460,7 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
     SceneSolid top{SceneShape::kBox, {t.size[0], t.size[1], t.height}, t.friction};
     XMLElement* g = AddGeom(world, "scene_table", top, "0.55 0.45 0.35 1", dynamic);
     SetNumbers(g, "pos", {t.position[0], t.position[1], t.height / 2});
-    fixed.push_back({"scene_table", t.friction, true});
+    fixed.push_back(scene_geom("scene_table", t.friction, true));
   }
   for (const SceneObstacle& o : scene.obstacles) {
     const std::string name = "scene_obstacle_" + o.name;
@@ -453,7 +468,7 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
     XMLElement* g = AddGeom(world, name, o.solid, "0.4 0.4 0.45 1", dynamic);
     SetNumbers(g, "pos", {o.position[0], o.position[1], o.position[2]});
     SetNumbers(g, "quat", {o.quat[0], o.quat[1], o.quat[2], o.quat[3]});
-    fixed.push_back({name, o.solid.friction, true});
+    fixed.push_back(scene_geom(name, o.solid.friction, true));
   }
   for (const SceneObject& o : scene.objects) {
     const std::string name = "object_" + o.name;
@@ -481,7 +496,7 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
     SetNumbers(inertial, "mass", {mass});
     SetNumbers(inertial, "diaginertia", Inertia(o.solid, mass));
     AddGeom(body, name, o.solid, "0.2 0.6 0.3 1", dynamic);
-    objects.push_back({name, o.solid.friction, false});
+    objects.push_back(scene_geom(name, o.solid.friction, false));
   }
 
   if (dynamic) {
@@ -496,19 +511,52 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
   for (int g = 0; g < arm->ngeom; ++g) {
     const char* name = mj_id2name(arm, mjOBJ_GEOM, g);
     if (!name || (arm->geom_contype[g] == 0 && arm->geom_conaffinity[g] == 0)) continue;
-    const bool is_fixed = arm->body_weldid[arm->geom_bodyid[g]] == 0;
-    arm_geoms.push_back({name, arm->geom_friction[3 * g], is_fixed});
+    PairGeom a;
+    a.name = name;
+    a.fixed = arm->body_weldid[arm->geom_bodyid[g]] == 0;
+    a.priority = arm->geom_priority[g];
+    a.condim = arm->geom_condim[g];
+    std::copy_n(arm->geom_friction + 3 * g, 3, a.friction);
+    std::copy_n(arm->geom_solref + mjNREF * g, 2, a.solref);
+    std::copy_n(arm->geom_solimp + mjNIMP * g, 3, a.solimp);
+    a.solmix = arm->geom_solmix[g];
+    a.margin = arm->geom_margin[g];
+    a.gap = arm->geom_gap[g];
+    arm_geoms.push_back(a);
   }
-  // pairs: each object with everything; fixed scene geoms with the arm's moving geoms. The
-  // friction is the larger of the two (MuJoCo's rule for dynamic contacts).
+  // pairs: each object with everything; fixed scene geoms with the arm's moving geoms. Their
+  // parameters are those MuJoCo 2.2 gives the same two geoms colliding dynamically
+  // (mj_contactParam): the higher priority geom's when the priorities differ (a gripper's pads,
+  // README "Grasp physics"), else the larger condim and frictions and solref and solimp mixed
+  // by solmix; margin and gap the larger
   auto pair = [&](const PairGeom& a, const PairGeom& b) {
     XMLElement* p = contact->InsertNewChildElement("pair");
     p->SetAttribute("geom1", a.name.c_str());
     p->SetAttribute("geom2", b.name.c_str());
-    p->SetAttribute("condim", 3);
-    SetNumbers(p, "solref", {kContactTimeconst, 1});
-    const double f = std::max(a.friction, b.friction);
-    SetNumbers(p, "friction", {f, f, kTorsionalFriction, kRollingFriction, kRollingFriction});
+    int condim = 0;
+    double friction[3], solref[2], solimp[3];
+    if (a.priority != b.priority) {
+      const PairGeom& w = a.priority > b.priority ? a : b;
+      condim = w.condim;
+      std::copy_n(w.friction, 3, friction);
+      std::copy_n(w.solref, 2, solref);
+      std::copy_n(w.solimp, 3, solimp);
+    } else {
+      condim = std::max(a.condim, b.condim);
+      for (int i = 0; i < 3; ++i) friction[i] = std::max(a.friction[i], b.friction[i]);
+      const double mix = a.solmix < mjMINVAL && b.solmix < mjMINVAL ? 0.5
+                         : a.solmix < mjMINVAL                      ? 0.0
+                         : b.solmix < mjMINVAL                      ? 1.0
+                                               : a.solmix / (a.solmix + b.solmix);
+      for (int i = 0; i < 2; ++i) solref[i] = mix * a.solref[i] + (1 - mix) * b.solref[i];
+      for (int i = 0; i < 3; ++i) solimp[i] = mix * a.solimp[i] + (1 - mix) * b.solimp[i];
+    }
+    p->SetAttribute("condim", condim);
+    SetNumbers(p, "solref", {solref[0], solref[1]});
+    SetNumbers(p, "solimp", {solimp[0], solimp[1], solimp[2]});
+    SetNumbers(p, "friction", {friction[0], friction[0], friction[1], friction[2], friction[2]});
+    SetNumbers(p, "margin", {std::max(a.margin, b.margin)});
+    SetNumbers(p, "gap", {std::max(a.gap, b.gap)});
   };
   for (size_t i = 0; i < objects.size(); ++i) {
     for (size_t j = i + 1; j < objects.size(); ++j) pair(objects[i], objects[j]);

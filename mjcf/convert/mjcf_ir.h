@@ -47,6 +47,16 @@ struct Joint {
 
 enum class GeomKind { kBox, kCylinder, kSphere, kMesh, kCapsule };
 
+// a geom's contact parameters (MJCF condim, friction, solref, solimp), written when given
+struct GeomContact {
+  int condim = 3;                                  // 1, 3, 4 or 6
+  Vec3 friction{1, 0.005, 0.0001};                 // sliding; torsional, m; rolling, m
+  double timeconst = 0.02;                         // solref's time constant, s (damping ratio 1)
+  std::array<double, 3> solimp{0.9, 0.95, 0.001};  // impedance at 0 and at width; width, m
+  // MuJoCo's geom priority: a contact takes every parameter of its higher-priority geom
+  int priority = 0;
+};
+
 struct Geom {
   std::string name;
   GeomKind kind = GeomKind::kBox;
@@ -56,6 +66,7 @@ struct Geom {
   Pose pose;
   bool visual = false;   // visual class (group 2, collides with nothing) or collision class
   std::string material;  // asset name, or empty
+  std::optional<GeomContact> contact;  // absent: MuJoCo's defaults
 };
 
 struct Site {
@@ -142,6 +153,12 @@ struct SimOptions {
   // joint) up to 3000
   int nconmax = 0;
   int njmax = 0;
+  // MuJoCo's friction cone ("pyramidal", its default, or "elliptic"), the ratio of frictional
+  // to normal constraint impedance (1: MuJoCo's default) and the noslip solver's iterations
+  // (0: off, MuJoCo's default); written when not the default
+  std::string cone = "pyramidal";
+  double impratio = 1;
+  int noslip_iterations = 0;
 };
 
 // an explicit contact pair (MuJoCo's <contact><pair>, its contact parameters at MuJoCo's

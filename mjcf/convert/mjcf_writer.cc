@@ -115,6 +115,14 @@ void WriteGeom(XMLElement* body_element, const Geom& geom) {
   }
   SetPose(e, geom.pose);
   if (!geom.material.empty()) e->SetAttribute("material", geom.material.c_str());
+  if (geom.contact) {
+    const GeomContact& c = *geom.contact;
+    e->SetAttribute("condim", c.condim);
+    SetNumbers(e, "friction", c.friction);
+    e->SetAttribute("solref", (FormatDouble(c.timeconst) + " 1").c_str());
+    SetNumbers(e, "solimp", c.solimp);
+    if (c.priority != 0) e->SetAttribute("priority", c.priority);
+  }
 }
 
 // one body and, recursively, its subtree
@@ -161,6 +169,13 @@ std::string WriteMjcf(const MjcfModel& model) {
     option->SetAttribute("collision", model.options.collision.c_str());
   }
   SetNumbers(option, "gravity", model.options.gravity);
+  if (model.options.cone != "pyramidal") {
+    option->SetAttribute("cone", model.options.cone.c_str());
+  }
+  if (model.options.impratio != 1) SetNumber(option, "impratio", model.options.impratio);
+  if (model.options.noslip_iterations != 0) {
+    option->SetAttribute("noslip_iterations", model.options.noslip_iterations);
+  }
 
   XMLElement* size = Add(root, "size");
   size->SetAttribute("njmax", model.options.njmax);

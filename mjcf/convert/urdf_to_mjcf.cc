@@ -316,6 +316,7 @@ MjcfModel Builder::Build() {
   }
   AddActuatorsAndSensors();
   AddEqualities();
+  if (options_.grip.enabled) AddGripContacts();
   AddNumerics();
   if (options_.exclude_adjacent_contacts) AddExcludes();
   CheckUniqueNames();

@@ -93,6 +93,35 @@ void Builder::AddEqualities() {
   }
 }
 
+void Builder::AddGripContacts() {
+  // (MJCF joint name) => whether it is a slide joint, and its body
+  auto slide_body = [&](const std::string& joint) {
+    for (size_t b = 0; b < out_.bodies.size(); ++b) {
+      for (const Joint& j : out_.bodies[b].joints) {
+        if (j.name == joint) return j.kind == JointKind::kSlide ? static_cast<int>(b) : -1;
+      }
+    }
+    return -1;
+  };
+  bool gripper = false;
+  for (const JointEquality& q : out_.equalities) {
+    const int follower = slide_body(q.joint1), leader = slide_body(q.joint2);
+    if (follower < 0 || leader < 0) continue;
+    gripper = true;
+    for (int b : {follower, leader}) {
+      for (Geom& g : out_.bodies[b].geoms) {
+        if (g.visual) continue;
+        g.contact = options_.grip.pads;
+        if (g.contact->timeconst == 0) g.contact->timeconst = 2 * out_.options.timestep;
+      }
+    }
+  }
+  if (!gripper) return;
+  out_.options.cone = options_.grip.cone;
+  out_.options.impratio = options_.grip.impratio;
+  out_.options.noslip_iterations = options_.grip.noslip_iterations;
+}
+
 void Builder::AddNumerics() {
   // URDF velocity limits, for the environment to enforce
   for (const urdf::Joint* j : actuated_) {

@@ -194,6 +194,8 @@ class Builder {
   // the rest of the model
   void AddActuatorsAndSensors();
   void AddEqualities();
+  // a gripper's pads and the grasp's solver options (GripOptions), after AddEqualities
+  void AddGripContacts();
   void AddNumerics();
   void AddExcludes();
   void CheckUniqueNames() const;

@@ -27,3 +27,4 @@ armenv_add_test(tune_test
   SOURCES tune/tune_rules_test.cc tune/tune_metrics_test.cc tune/tune_zn_test.cc
     tune/tune_refine_test.cc tune/tune_arm_test.cc tune/tune_lag_test.cc tune/tune_samples_test.cc
   LIBS armenv_tune armenv_rollout)
+armenv_add_test(sim_grasp_test SOURCES sim/sim_grasp_test.cc LIBS armenv_sim)

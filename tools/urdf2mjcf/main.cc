@@ -79,6 +79,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> package_paths;
   std::vector<double> gravity{0, 0, -9.81};
   ConvertOptions options;
+  bool no_grip_contacts = false;
   bool no_sensors = false, no_check = false, quiet = false, no_ros_package_path = false;
   flags.AddPositional("IN.urdf", &input, "the URDF to convert");
   flags.AddString("out", &output, "output MJCF file (-o); default: standard output");
@@ -114,6 +115,10 @@ int Run(int argc, char** argv) {
   flags.AddDouble("timestep", &options.sim.timestep, "physics timestep, s (default 0.001)");
   flags.AddString("integrator", &integrator, "Euler (default), RK4 or implicit");
   flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
+  flags.AddBool("no-grip-contacts", &no_grip_contacts,
+                "leave a gripper's pads (links of a slide joint and its mimic) and the solver at "
+                "MuJoCo's contact defaults (default: the grasp settings, README \"Grasp "
+                "physics\")");
   flags.AddDouble("mimic-timeconst", &options.mimic_timeconst,
                   "time constant of the mimic joints' equality constraints, s (default 0: twice "
                   "the timestep, with solimp 0.98 0.99; < 0: MuJoCo's defaults)");
@@ -170,6 +175,7 @@ int Run(int argc, char** argv) {
                             "'");
   }
   if (!(options.sim.timestep > 0)) return flags.UsageError("--timestep: must be positive");
+  options.grip.enabled = !no_grip_contacts;
   if (!std::isfinite(options.mimic_timeconst)) {
     return flags.UsageError("--mimic-timeconst: must be a finite number");
   }

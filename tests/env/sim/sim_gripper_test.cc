@@ -149,6 +149,61 @@ TEST(SimGripper, TheIkMovesTheArmNotTheFinger) {
   EXPECT_NEAR(Qpos(env, finger.joint_id), 0.5 * (finger.range[0] + finger.range[1]), kFingerTol);
 }
 
+// the gripper's motion profile (controller.h, step 0): closing and opening over the whole
+// travel, the finger moves no faster than its speed limit (the spec's end_effector.limits.velocity
+// through the MJCF; the env config's gripper_speed replaces it) and takes travel / speed to get
+// there, as a real gripper does; without the limit the PD slams it across at metres per second
+// a finger runs at most this far above its speed limit: the PD tracking the moving target
+// overshoots its speed (measured 3.3 % on the paper arm's finger, 11 % on the desk arm's)
+constexpr double kSpeedOvershoot = 0.15;
+// ... and arrives within this many control steps of travel / speed
+constexpr int kArrivalSteps = 3;
+
+TEST(SimGripper, FingersMoveAtTheGripperSpeed) {
+  for (const Model& model : kModels) {
+    for (double configured : {0.0, 0.05}) {
+      SCOPED_TRACE(std::string(model.name) + " gripper_speed " + std::to_string(configured));
+      EnvConfig config = Compensated();
+      config.gripper_speed = configured;
+      const auto arm = Load(model.name, config);
+      const ActuatedJoint& finger = arm->joints()[arm->physics().gripper];
+      const double speed = arm->controller().gripper_speed;
+      if (configured > 0) {
+        EXPECT_EQ(speed, configured);
+      } else {
+        // the spec's limit, through the MJCF's numeric
+        const int id =
+            mj_name2id(arm->mj(), mjOBJ_NUMERIC, ("armenv_velocity_limit_" + finger.name).c_str());
+        ASSERT_GE(id, 0);
+        EXPECT_EQ(speed, arm->mj()->numeric_data[arm->mj()->numeric_adr[id]]);
+      }
+      ASSERT_GT(speed, 0);
+      const double travel = finger.range[1] - finger.range[0];
+      const double period = arm->config().control_period;
+      const int expected = static_cast<int>(std::ceil(travel / speed / period));
+      Env env(arm);
+      env.Reset(1);
+      for (double opening : {1.0, -1.0}) {
+        const double end = opening > 0 ? finger.range[1] : finger.range[0];
+        double fastest = 0;
+        int arrived = -1;
+        for (int t = 0; t < expected + 25; ++t) {
+          (void)env.Step(ActionMode::kEeDeltaPos, {0, 0, 0, opening});
+          fastest = std::max(fastest, std::abs(env.data()->qvel[finger.dof_adr]));
+          if (arrived < 0 && std::abs(Qpos(env, finger.joint_id) - end) < kFingerTol)
+            arrived = t + 1;
+        }
+        std::printf(
+            "%s: speed limit %g m/s, fastest %.4g m/s, %d steps to %s (travel / speed: %d)\n",
+            model.name, speed, fastest, arrived, opening > 0 ? "open" : "close", expected);
+        EXPECT_LE(fastest, speed * (1 + kSpeedOvershoot));
+        EXPECT_GE(arrived, expected - 1);
+        EXPECT_LE(arrived, expected + kArrivalSteps);
+      }
+    }
+  }
+}
+
 TEST(SimGripper, TheMimicFingerStartsOnItsConstraint) {
   EnvConfig config = Compensated();
   config.reset_noise = 0.01;

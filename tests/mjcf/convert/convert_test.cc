@@ -348,14 +348,51 @@ TEST(Convert, MimicEqualitiesAreStiffUnlessAsked) {
   o.mimic_timeconst = 0.01;
   m = LoadAndRun(Convert("mimic_gripper.urdf", o));
   EXPECT_EQ(m->eq_solref[mjNREF * eq], 0.01);
-  // < 0: MuJoCo's defaults, nothing written
+  // < 0: MuJoCo's defaults, nothing written (the pads' grasp contacts off: they write theirs)
   o.mimic_timeconst = -1;
+  o.grip.enabled = false;
   const std::string xml = Convert("mimic_gripper.urdf", o);
   EXPECT_EQ(xml.find("solref"), std::string::npos);
   EXPECT_EQ(xml.find("solimp"), std::string::npos);
   m = LoadAndRun(xml);
   EXPECT_EQ(m->eq_solref[mjNREF * eq], 0.02);
   EXPECT_EQ(m->eq_solimp[mjNIMP * eq], 0.9);
+}
+
+// a slide joint and the slide joint mimicking it are a gripper: their links' collision geoms get
+// the grasp's contact parameters and the model the grasp's solver options (GripOptions); the
+// base's geom, a hinge mimicking a slide and models without a gripper keep MuJoCo's defaults
+TEST(Convert, GripperPadsGetTheGraspContacts) {
+  ConvertOptions o;
+  ModelPtr m = LoadAndRun(Convert("mimic_gripper.urdf", o));
+  const GripOptions grip;
+  int pads = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0) continue;  // visual
+    const std::string body = mj_id2name(m.get(), mjOBJ_BODY, m->geom_bodyid[g]);
+    const bool pad = body == "finger_left" || body == "finger_right";
+    SCOPED_TRACE(body);
+    pads += pad;
+    EXPECT_EQ(m->geom_condim[g], pad ? grip.pads.condim : 3);
+    EXPECT_EQ(m->geom_priority[g], pad ? grip.pads.priority : 0);
+    EXPECT_EQ(m->geom_friction[3 * g], pad ? grip.pads.friction[0] : 1);
+    EXPECT_EQ(m->geom_friction[3 * g + 1], pad ? grip.pads.friction[1] : 0.005);
+    EXPECT_EQ(m->geom_solref[mjNREF * g], pad ? 2 * o.sim.timestep : 0.02);
+    EXPECT_EQ(m->geom_solimp[mjNIMP * g], pad ? grip.pads.solimp[0] : 0.9);
+    EXPECT_EQ(m->geom_solimp[mjNIMP * g + 1], pad ? grip.pads.solimp[1] : 0.95);
+  }
+  EXPECT_EQ(pads, 2);
+  EXPECT_EQ(m->opt.cone, grip.cone == "elliptic" ? mjCONE_ELLIPTIC : mjCONE_PYRAMIDAL);
+  EXPECT_EQ(m->opt.impratio, grip.impratio);
+  EXPECT_EQ(m->opt.noslip_iterations, grip.noslip_iterations);
+  // off: MuJoCo's defaults everywhere
+  o.grip.enabled = false;
+  const std::string plain = Convert("mimic_gripper.urdf", o);
+  EXPECT_EQ(plain.find("condim"), std::string::npos);
+  EXPECT_EQ(plain.find("cone"), std::string::npos);
+  m = LoadAndRun(plain);
+  EXPECT_EQ(m->opt.cone, mjCONE_PYRAMIDAL);
+  EXPECT_EQ(m->opt.impratio, 1);
 }
 
 TEST(Convert, MimicCycleAndUnknownMimicAreRejected) {

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "base/io/text_io.h"
 #include "env/sim/random.h"
 
 namespace armenv::sim {
@@ -68,6 +69,7 @@ Env::Env(std::shared_ptr<const ArmModel> model)
     obs_noise_.assign(model_->observation_spec().size, 0.0);
   }
   data_ = MakeData(mj_);
+  if (!model_->physics().objects.empty()) backup_ = MakeData(mj_);
   const int nu = model_->nu();
   effort_.assign(nu, 0.0);
   pid_error_.assign(nu, 0.0);
@@ -75,6 +77,7 @@ Env::Env(std::shared_ptr<const ArmModel> model)
   action_.assign(std::max(nu, 7), 0.0);  // the longest Cartesian mode: 6 + the gripper
   mode_state_.Resize(mj_, nu);
   target_.assign(model_->target_size(), 0.0);
+  target_backup_.assign(model_->target_size(), 0.0);
   q0_.assign(nu, 0.0);
   ResizeDelayLine();
   Seed(0);
@@ -139,6 +142,12 @@ void Env::BeginEpisode(const ResetOptions* options) {
   // with randomisation after the draws (the target comes from the drawn region)
   const bool target_given = options && !options->target.empty();
   const double* given = target_given ? options->target.data() : nullptr;
+  // with objects the reset may fail at their placement: what it changes before is kept
+  if (backup_) {
+    mj_copyData(backup_.get(), m, d);
+    rng_backup_ = rng_;
+    std::copy(target_.begin(), target_.end(), target_backup_.begin());
+  }
   if (!rand_) task.InitialiseEpisode(model_->physics(), d, &rng_, given, target_.data());
 
   // the full state: every field of mjData, then the initial state
@@ -157,21 +166,53 @@ void Env::BeginEpisode(const ResetOptions* options) {
   // joints that follow others by a joint equality (a gripper's mimic finger) start where their
   // constraint puts them, whatever the noise or the given qpos did to them
   ApplyJointEqualities(m, d);
-  // the scene's objects: given, or drawn in their regions right after the reset noise
+  // with drawn object sizes the episode's draws come first (the objects are placed and checked
+  // at their drawn sizes; a failed placement then leaves the private model's draws, which the
+  // next reset draws again)
+  const bool sizes_first = rand_ && rand_->draws_object_sizes();
+  if (sizes_first) rand_->Draw(model_->physics(), &controller_, &rng_);
+  // the scene's objects: given, or drawn in their regions right after the reset noise; either
+  // clear of everything else (kPlacementOverlap) or the reset fails, the env as it was
+  std::string failed;
   if (options && !options->objects.empty()) {
-    for (size_t k = 0; k < model_->physics().objects.size(); ++k) {
+    const CartesianConstants& c = model_->cartesian();
+    const auto& objects = model_->physics().objects;
+    for (size_t k = 0; k < objects.size() && failed.empty(); ++k) {
       const double* src = options->objects.data() + 7 * k;
-      double* q = d->qpos + model_->physics().objects[k].qpos_adr;
+      double* q = d->qpos + objects[k].qpos_adr;
       std::copy(src, src + 7, q);
       mju_normalize4(q + 3);
+      for (int a = 0; a < 3 && failed.empty(); ++a) {
+        if (q[a] < c.workspace_low[a] || q[a] > c.workspace_high[a]) {
+          failed = "reset: objects[" + std::to_string(k) + "] ('" + objects[k].name + "') at [" +
+                   FormatDoubles(q, 3, ", ") + "] is outside the workspace [" +
+                   FormatDoubles(c.workspace_low, 3, ", ") + "] to [" +
+                   FormatDoubles(c.workspace_high, 3, ", ") + "] (cartesian.workspace)";
+        }
+      }
+    }
+    double depth = 0;
+    int which = -1;
+    const int other = failed.empty() ? ObjectOverlap(-1, &depth, &which) : -1;
+    if (other >= 0) {
+      failed = "reset: objects[" + std::to_string(which) + "] ('" + objects[which].name +
+               "') at [" + FormatDoubles(d->qpos + objects[which].qpos_adr, 3, ", ") +
+               "] overlaps " + GeomDescription(other) + " (" + FormatDouble(depth) +
+               " m deep; the arm at its reset pose)";
     }
   } else {
-    PlaceObjects();
+    failed = PlaceObjects();
+  }
+  if (!failed.empty()) {
+    mj_copyData(d, m, backup_.get());
+    rng_ = rng_backup_;
+    std::copy(target_backup_.begin(), target_backup_.end(), target_.begin());
+    Invalid(failed);
   }
   // the episode's draws, right after the reset noise and the objects (randomize.h), then the
   // target
   if (rand_) {
-    rand_->Draw(model_->physics(), &controller_, &rng_);
+    if (!sizes_first) rand_->Draw(model_->physics(), &controller_, &rng_);
     task.InitialiseEpisodeIn(model_->physics(), rand_->scratch(), &rng_, given,
                              rand_->target_region(), target_.data());
   }
@@ -198,30 +239,82 @@ void Env::BeginEpisode(const ResetOptions* options) {
   ++episodes_;
 }
 
-void Env::PlaceObjects() {
+std::string Env::PlaceObjects() {
   const auto& objects = model_->physics().objects;
-  const auto& config = model_->config().scene.objects;
+  const SceneConfig& scene = model_->config().scene;
   mjData* d = data_.get();
+  // every object parked far above the scene, apart, until it is drawn
   for (size_t k = 0; k < objects.size(); ++k) {
-    const SceneObject& o = config[k];
     double* q = d->qpos + objects[k].qpos_adr;
+    const double parked[7] = {0, 0, 1000 + 10 * static_cast<double>(k), 1, 0, 0, 0};
+    std::copy(parked, parked + 7, q);
+  }
+  for (size_t k = 0; k < objects.size(); ++k) {
+    const SceneObject& o = scene.objects[k];
+    double* q = d->qpos + objects[k].qpos_adr;
+    // an object resting on the table or the floor rests at its drawn size's height
+    const double rise =
+        o.z_given || !rand_ ? 0 : (rand_->object_scale(k) - 1) * HalfHeight(o.solid);
     for (int draw = 1;; ++draw) {
       for (int a = 0; a < 3; ++a) q[a] = Uniform(&rng_, o.low[a], o.high[a]);
+      q[2] += rise;
       const double yaw = Uniform(&rng_, o.yaw[0], o.yaw[1]);
       q[3] = std::cos(yaw / 2);
       q[4] = q[5] = 0;
       q[6] = std::sin(yaw / 2);
-      // clear of the objects placed before it
-      bool clear = true;
-      for (size_t j = 0; j < k && clear; ++j) {
-        const double* p = d->qpos + objects[j].qpos_adr;
-        const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-        const double r = objects[j].radius + objects[k].radius;
-        clear = dx * dx + dy * dy + dz * dz >= r * r;
+      // clear of the arm, the fixed geoms and the objects placed before it (the later ones
+      // are parked)
+      double depth = 0;
+      int which = -1;
+      const int other = ObjectOverlap(static_cast<int>(k), &depth, &which);
+      if (other < 0) break;
+      if (draw >= kMaxObjectPlacementDraws) {
+        return scene.source + ":" + std::to_string(o.region_line) + ": scene.objects[" +
+               std::to_string(k) + "].region: no placement of '" + o.name + "' in " +
+               std::to_string(kMaxObjectPlacementDraws) +
+               " draws is clear of the rest at reset (the last overlaps " + GeomDescription(other) +
+               ", " + FormatDouble(depth) + " m deep)";
       }
-      if (clear || draw >= kMaxObjectPlacementDraws) break;
     }
   }
+  return "";
+}
+
+int Env::ObjectOverlap(int object, double* depth, int* which) {
+  const auto& objects = model_->physics().objects;
+  mjData* d = data_.get();
+  mj_kinematics(mj_, d);
+  mj_collision(mj_, d);
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    if (!(con.dist < -kPlacementOverlap)) continue;
+    for (size_t k = 0; k < objects.size(); ++k) {
+      if (object >= 0 && static_cast<int>(k) != object) continue;
+      const int g = objects[k].geom_id;
+      if (con.geom1 != g && con.geom2 != g) continue;
+      *depth = -con.dist;
+      *which = static_cast<int>(k);
+      return con.geom1 == g ? con.geom2 : con.geom1;
+    }
+  }
+  return -1;
+}
+
+std::string Env::GeomDescription(int geom) const {
+  const mjModel* m = mj_;
+  const char* name = mj_id2name(m, mjOBJ_GEOM, geom);
+  const std::string geom_name = name ? name : "#" + std::to_string(geom);
+  const auto& scene_geom = model_->physics().scene_geom;
+  if (!scene_geom.empty() && scene_geom[geom]) {
+    for (const SceneBody& b : model_->physics().objects) {
+      if (b.geom_id == geom) return "the object '" + b.name + "'";
+    }
+    return "the scene's geom '" + geom_name + "'";
+  }
+  const int body = m->geom_bodyid[geom];
+  if (body == 0) return "the arm's geom '" + geom_name + "'";
+  const char* body_name = mj_id2name(m, mjOBJ_BODY, body);
+  return "the arm's body '" + std::string(body_name ? body_name : "#" + std::to_string(body)) + "'";
 }
 
 void Env::ValidateAction(ActionMode mode, const double* action, int action_length) const {

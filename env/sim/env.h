@@ -99,9 +99,17 @@ struct ResetOptions {
   std::vector<double> objects;
 };
 
-// scene objects: placements drawn per object at most, until it is clear of the objects placed
-// before it (bounding spheres); then the last draw is kept
+// scene objects at reset: each drawn placement is tested with MuJoCo's own collision detection
+// (the model's contacts: mj_kinematics, mj_collision) against the arm at its reset pose, the
+// table, the obstacles and the objects placed before it; a draw in contact deeper than
+// kPlacementOverlap is drawn again, at most kMaxObjectPlacementDraws times, and then the reset
+// fails with INVALID_ARGUMENT naming the object, its scene.objects[i].region (file and line) and
+// what it overlaps, the env unchanged. Given placements (ResetOptions::objects) that overlap so
+// or lie outside the workspace (cartesian.workspace) fail the same way.
 inline constexpr int kMaxObjectPlacementDraws = 100;
+// m of penetration that makes an overlap: a resting contact's own (under 0.1 mm, sim_scene_test
+// and sim_grasp_test) passes, so a state read back from an episode can be given again
+inline constexpr double kPlacementOverlap = 1e-3;
 
 // (batch seed, env index) => the seed of env `index` of a batch seeded `seed`: seed + index
 // (mod 2^64), the rule of Gymnasium's SyncVectorEnv and EnvPool, used by Batch::ResetAll,
@@ -204,8 +212,16 @@ class Env {
   void RefreshKinematics() const;
   // (options or null) => new episode from the current RNG state
   void BeginEpisode(const ResetOptions* options);
-  // () => the scene's objects placed in their regions by draws from the env's RNG (qpos)
-  void PlaceObjects();
+  // () => the scene's objects placed in their regions by draws from the env's RNG (qpos), each
+  // clear of the arm, the fixed geoms and the objects before it; "" or the error (then qpos
+  // holds the failed draws)
+  std::string PlaceObjects();
+  // (object index or -1: any) => the first geom a placed object overlaps deeper than
+  // kPlacementOverlap (MuJoCo's contacts at the current qpos), or -1; *depth its depth, m;
+  // *object the object in contact
+  int ObjectOverlap(int object, double* depth, int* which);
+  // (geom) => how messages name it: "the arm's body 'B'", "the scene's geom 'G'", ...
+  std::string GeomDescription(int geom) const;
   bool WarningCountersRose() const;
 
   std::shared_ptr<const ArmModel> model_;
@@ -214,6 +230,10 @@ class Env {
   std::vector<double> obs_noise_;     // (observation_size) this step's observation noise
   DataPtr data_;
   std::mt19937_64 rng_;
+  // with scene objects: the state before a reset, restored when the placement fails
+  DataPtr backup_;
+  std::mt19937_64 rng_backup_;
+  std::vector<double> target_backup_;
   Controller controller_;          // gains, PID and lag states
   std::vector<double> effort_;     // (nu) applied ctrl at the last substep
   std::vector<double> pid_error_;  // (nu) PID error at the last substep

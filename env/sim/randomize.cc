@@ -23,7 +23,7 @@ struct TargetInfo {
   RandTarget target;
   const char* key;
   const char* unit;
-  enum Elements { kBodies, kJoints, kOne, kField } elements;
+  enum Elements { kBodies, kJoints, kOne, kField, kObjects } elements;
   bool scale, offset, value;  // the operations allowed
   bool non_negative;          // results clamped at 0
 };
@@ -50,7 +50,25 @@ constexpr TargetInfo kTargets[] = {
     {RandTarget::kActionNoise, "action_noise", "1", TargetInfo::kJoints, false, false, true, true},
     {RandTarget::kObservationNoise, "observation_noise", "field", TargetInfo::kField, false, false,
      true, true},
+    {RandTarget::kObjectSize, "object_size", "m", TargetInfo::kObjects, true, true, true, true},
+    {RandTarget::kObjectFriction, "object_friction", "1", TargetInfo::kObjects, true, true, true,
+     true},
 };
+
+// (elements) => the key of its name list in an entry
+const char* NamesKey(TargetInfo::Elements elements) {
+  switch (elements) {
+    case TargetInfo::kBodies:
+      return "bodies";
+    case TargetInfo::kJoints:
+      return "joints";
+    case TargetInfo::kObjects:
+      return "objects";
+    default:
+      break;
+  }
+  return "";
+}
 
 const TargetInfo& Info(RandTarget t) {
   for (const auto& i : kTargets) {
@@ -110,9 +128,7 @@ void ReadRandomizeYaml(const std::string& source, const YAML::Node& node, Random
     RandEntry e;
     e.target = target;
     e.line = it->first.Mark().line + 1;
-    const std::string names_key = info.elements == TargetInfo::kBodies   ? "bodies"
-                                  : info.elements == TargetInfo::kJoints ? "joints"
-                                                                         : "";
+    const std::string names_key = NamesKey(info.elements);
     const model::DrawEntryBody body = model::ReadDrawEntry(
         source, v, where, names_key, {info.scale, info.offset, info.value}, key);
     e.op = body.op;
@@ -163,8 +179,7 @@ std::string WriteRandomizeYaml(const RandomizeConfig& c) {
     out += std::string("  ") + RandTargetName(e.target) + ": {" + model::DrawOpName(e.op) + ": " +
            WriteDistribution(e.dist);
     if (!e.names.empty()) {
-      out += std::string(", ") +
-             (Info(e.target).elements == TargetInfo::kBodies ? "bodies" : "joints") + ": [";
+      out += std::string(", ") + NamesKey(Info(e.target).elements) + ": [";
       for (size_t k = 0; k < e.names.size(); ++k) {
         out += (k ? ", \"" : "\"") + e.names[k] + "\"";
       }
@@ -202,6 +217,13 @@ void DrawnBounds(RandOp op, double nominal, const Distribution& d, bool non_nega
     *lo = std::max(*lo, 0.0);
     *hi = std::max(*hi, 0.0);
   }
+}
+
+// (model, an object's geom) => its first size value as the scene gives it, m: a box's x edge
+// (twice MuJoCo's half size), a cylinder's or sphere's radius
+double ObjectSizeOf(const mjModel* m, int geom) {
+  const double s = m->geom_size[3 * geom];
+  return m->geom_type[geom] == mjGEOM_BOX ? 2 * s : s;
 }
 
 }  // namespace
@@ -248,6 +270,24 @@ RandomizePlan::RandomizePlan(const RandomizeConfig& config, const ArmPhysics& ph
             }
             if (found < 0)
               throw std::invalid_argument(where + ": unknown actuated joint '" + n + "'");
+            item.ids.push_back(found);
+          }
+        }
+        break;
+      }
+      case TargetInfo::kObjects: {
+        const auto& objects = physics.objects;
+        if (objects.empty()) throw std::invalid_argument(where + ": the scene has no objects");
+        if (e.names.empty()) {
+          for (size_t k = 0; k < objects.size(); ++k) item.ids.push_back(static_cast<int>(k));
+        } else {
+          for (const std::string& n : e.names) {
+            int found = -1;
+            for (size_t k = 0; k < objects.size(); ++k) {
+              if (objects[k].name == n) found = static_cast<int>(k);
+            }
+            if (found < 0)
+              throw std::invalid_argument(where + ": unknown scene object '" + n + "'");
             item.ids.push_back(found);
           }
         }
@@ -357,6 +397,17 @@ RandomizePlan::RandomizePlan(const RandomizeConfig& config, const ArmPhysics& ph
           add(lo, hi);
         }
         break;
+      case RandTarget::kObjectSize:
+      case RandTarget::kObjectFriction:
+        for (int k : item.ids) {
+          const int g = physics.objects[k].geom_id;
+          const double nominal =
+              e.target == RandTarget::kObjectSize ? ObjectSizeOf(m, g) : m->geom_friction[3 * g];
+          DrawnBounds(e.op, nominal, e.dist, true, &lo, &hi);
+          add(lo, hi);
+        }
+        changes_model_ = true;
+        break;
       case RandTarget::kObservationNoise:
         if (e.field.rfind("dr_", 0) == 0) {
           throw std::invalid_argument(where + ": the drawn values themselves carry no noise");
@@ -388,7 +439,9 @@ Randomizer::Randomizer(const RandomizePlan* plan, const ArmPhysics& physics, int
     if (!model_) throw std::runtime_error("randomize: cannot copy the model");
   }
   scratch_ = MakeData(model(physics));
+  object_scale_.assign(physics.objects.size(), 1.0);
   for (const auto& item : plan->items()) {
+    draws_object_sizes_ |= item.entry.target == RandTarget::kObjectSize;
     has_obs_noise_ |= item.entry.target == RandTarget::kObservationNoise;
     has_action_noise_ |= item.entry.target == RandTarget::kActionNoise;
   }
@@ -424,6 +477,16 @@ void Randomizer::Draw(const ArmPhysics& physics, Controller* controller, std::mt
   for (int k = 0; k < physics.nu(); ++k) {
     effort_low_[k] = joints[k].effort_low;
     effort_high_[k] = joints[k].effort_high;
+  }
+  // the objects whose size is drawn start from their nominal mass (a mass entry, drawn first,
+  // or the size draw scales it)
+  for (const RandomizePlan::Item& item : plan_->items()) {
+    if (item.entry.target != RandTarget::kObjectSize) continue;
+    for (int k : item.ids) {
+      const int b = physics.objects[k].body_id;
+      m->body_mass[b] = m0->body_mass[b];
+      for (int a = 0; a < 3; ++a) m->body_inertia[3 * b + a] = m0->body_inertia[3 * b + a];
+    }
   }
   double* out = drawn_.data();
   for (const RandomizePlan::Item& item : plan_->items()) {
@@ -541,6 +604,40 @@ void Randomizer::Draw(const ArmPhysics& physics, Controller* controller, std::mt
           *out++ = action_sigma_[k];
         }
         break;
+      case RandTarget::kObjectSize:
+        for (int k : item.ids) {
+          const SceneBody& o = physics.objects[k];
+          const int g = o.geom_id, b = o.body_id;
+          const double nominal = ObjectSizeOf(m0, g);
+          const double size = result(nominal, next(0));
+          const double ratio = size / nominal;
+          object_scale_[k] = ratio;
+          for (int a = 0; a < 3; ++a) m->geom_size[3 * g + a] = m0->geom_size[3 * g + a] * ratio;
+          m->geom_rbound[g] = m0->geom_rbound[g] * ratio;
+          // the same density: from this episode's mass (nominal, or a mass entry's draw)
+          m->body_mass[b] *= ratio * ratio * ratio;
+          for (int a = 0; a < 3; ++a) m->body_inertia[3 * b + a] *= std::pow(ratio, 5);
+          *out++ = size;
+        }
+        body_changed = true;
+        break;
+      case RandTarget::kObjectFriction: {
+        for (int k : item.ids) {
+          const int g = physics.objects[k].geom_id;
+          m->geom_friction[3 * g] = result(m0->geom_friction[3 * g], next(0));
+          *out++ = m->geom_friction[3 * g];
+        }
+        // the pairs of objects: MuJoCo's rule for two geoms (scene.h), from the drawn frictions
+        for (int p = 0; p < m->npair; ++p) {
+          const int g1 = m->pair_geom1[p], g2 = m->pair_geom2[p];
+          bool object = false;
+          for (const SceneBody& o : physics.objects) object |= o.geom_id == g1 || o.geom_id == g2;
+          if (!object || m->geom_priority[g1] != m->geom_priority[g2]) continue;
+          const double f = std::max(m->geom_friction[3 * g1], m->geom_friction[3 * g2]);
+          m->pair_friction[5 * p] = m->pair_friction[5 * p + 1] = f;
+        }
+        break;
+      }
       case RandTarget::kObservationNoise: {
         const double sigma = result(0.0, next(0));
         std::fill(obs_sigma_.begin() + item.obs_offset,

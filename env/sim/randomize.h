@@ -20,6 +20,8 @@
 //     action_noise: {value: {uniform: [0, 0.05]}} # std per step, fraction of the half range
 //     observation_noise: {qpos: {uniform: [0, 0.01]}, qvel: {normal: [0.02, 0.005], clip: [0, 1]}}
 //     target_region: {scale: {uniform: [0.5, 1]}} # reach: fraction of each joint's range
+//     object_size: {scale: {uniform: [0.8, 1.2]}, objects: [cube]}  # scene objects (scene.h)
+//     object_friction: {value: {uniform: [0.5, 1.5]}}               # their sliding friction
 //
 // Operations: `scale` multiplies the nominal value, `offset` adds to it, `value` replaces it
 // (results that must be >= 0 are clamped at 0). Distributions: `uniform: [low, high]`,
@@ -30,6 +32,14 @@
 // mass; a CoM offset moves the body's mass distribution rigidly (inertia about the CoM kept,
 // about the body frame moved by the parallel-axis rule, as MuJoCo composes it); the model's
 // derived constants are recomputed (mj_setConst).
+// Scene objects (`objects` selects them by their scene names; default: all): object_size draws
+// each object's first size value (a box's x edge, a cylinder's or sphere's radius, m) and scales
+// the whole solid by the same ratio, shape kept, density kept (mass x ratio^3, inertia x
+// ratio^5, after any mass draw); an object resting on the table or the floor rests at its drawn
+// height (the placement follows the draw: with object_size the draws come before the objects
+// are placed, else after). object_friction draws the object's sliding friction; its contact
+// pairs (collision="predefined") follow MuJoCo's rule for two geoms (the larger friction, or
+// the higher-priority geom's: a gripper's pads keep theirs). Renders show the nominal sizes.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -76,6 +86,8 @@ enum class RandTarget {
   kTargetRegion,
   kActionNoise,
   kObservationNoise,
+  kObjectSize,
+  kObjectFriction,
 };
 using RandOp = model::DrawOp;  // scale, offset or value (the spec draws' too)
 
@@ -165,6 +177,10 @@ class Randomizer {
   const std::vector<double>& drawn() const { return drawn_; }
   // target_region's fraction of each joint's range (1 without the entry)
   double target_region() const { return target_region_; }
+  // whether the plan draws object sizes (the env then places the objects after the draws)
+  bool draws_object_sizes() const { return draws_object_sizes_; }
+  // (object index) => its drawn size over its nominal one (1 without object_size)
+  double object_scale(int object) const { return object_scale_[object]; }
   // (rng, out (observation_size)) => one step's observation noise drawn into out (0 where none)
   void DrawObservationNoise(std::mt19937_64* rng, double* out) const;
   bool has_observation_noise() const { return has_obs_noise_; }
@@ -183,6 +199,8 @@ class Randomizer {
   std::vector<double> action_sigma_;              // (nu) std, fraction of the half range
   std::vector<double> effort_low_, effort_high_;  // (nu) scratch for the controller
   double target_region_ = 1;
+  std::vector<double> object_scale_;  // (objects) drawn size / nominal size
+  bool draws_object_sizes_ = false;
   bool has_obs_noise_ = false;
   bool has_action_noise_ = false;
 };

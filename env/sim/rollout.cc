@@ -142,7 +142,14 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   const int nq = arm->nq(), nv = arm->mj()->nv;
   const ObservationField* target_field = arm->observation_spec().Find("target");
   const ActionSpec& spec = arm->action_spec(mode);
+  // the goal drawn on the camera, a sphere of the success threshold: reach's target, or a goal
+  // task's desired goal when it is a position (3 values: push's and pick_place's goal, as
+  // observed)
   const bool reach = arm->config().task.name == "reach" && arm->target_size() == 3;
+  const GoalDecl goal = arm->task().goal();
+  const ObservationField* goal_field =
+      !reach && goal.size == 3 ? arm->observation_spec().Find(goal.desired) : nullptr;
+  const bool draw_goal = reach || goal_field != nullptr;
 
   // the camera: the observation view ("reach"), the reach target drawn on it
   std::unique_ptr<render::Camera> renderer;
@@ -156,7 +163,8 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
   if (renderer) {
     const double fovy = arm->mj()->vis.global.fovy * 3.14159265358979323846 / 180;
     const double pixel = 2 * renderer->view().distance * std::tan(fovy / 2) / o.camera_height;
-    marker.radius = std::max(arm->task().success_threshold(), kTargetMarkerPixels * pixel);
+    marker.radius = std::max(goal_field ? goal.threshold : arm->task().success_threshold(),
+                             kTargetMarkerPixels * pixel);
   }
 
   // the dataset
@@ -202,8 +210,14 @@ RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOpti
     const auto t0 = Clock::now();
     const size_t at = e.images.size();
     e.images.resize(at + image_bytes);
-    if (reach) std::copy(en.target(), en.target() + 3, marker.pos);
-    const render::Status s = renderer->Observe(d, &marker, reach ? 1 : 0, e.images.data() + at);
+    // the desired goal as observed now (the last observation recorded; reach: its target)
+    if (reach) {
+      std::copy(en.target(), en.target() + 3, marker.pos);
+    } else if (goal_field) {
+      const double* observed = e.observations.data() + e.observations.size() - obs_size;
+      std::copy(observed + goal_field->offset, observed + goal_field->offset + 3, marker.pos);
+    }
+    const render::Status s = renderer->Observe(d, &marker, draw_goal ? 1 : 0, e.images.data() + at);
     if (!s.ok()) throw std::runtime_error("rollout: camera: " + s.message());
     summary.render_seconds += since(t0);
   };

@@ -7,6 +7,8 @@
 #include "base/io/text_io.h"
 #include "base/mujoco/mujoco_handles.h"
 #include "env/render/renderer.h"
+#include "env/sim/env.h"
+#include "env/sim/env_config.h"
 #include "tools/common/command.h"
 #include "tools/common/flags.h"
 
@@ -16,14 +18,15 @@ using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
 
 int RunRender(int argc, char** argv, int first) {
-  std::string model_path, out_path;
+  std::string model_path, out_path, config_path;
   std::vector<double> q;
+  int seed = 0;
   armenv::render::RenderOptions options;
   bool frames = false, no_floor = false, no_shadows = false;
   armenv::cli::FlagParser flags(
       "armenv render",
-      "armenv render --model MJCF [--q Q1,Q2,...] [--camera pose|reach|NAME] [--width W] "
-      "[--height H] [--frames] -o OUT.png");
+      "armenv render --model MJCF [--config ENV.yaml [--seed S]] [--q Q1,Q2,...] "
+      "[--camera pose|reach|NAME] [--width W] [--height H] [--frames] -o OUT.png");
   flags.AddString("model", &model_path, "MJCF file of the robot (required)");
   flags.AddDoubleList("q", &q,
                       "joint positions (qpos, nq numbers: rad for hinges, m for slides); "
@@ -31,6 +34,11 @@ int RunRender(int argc, char** argv, int first) {
   flags.AddString("camera", &options.camera,
                   "'pose' frames the arm at this pose (default), 'reach' frames all it can "
                   "reach, any other name is a camera of the model");
+  flags.AddString("config", &config_path,
+                  "env config YAML: its scene (table, objects, obstacles) is composed into the "
+                  "model and the objects placed as a reset with --seed places them");
+  flags.AddInt("seed", &seed,
+               "the reset seed that places the scene's objects (--config), default 0");
   flags.AddDouble("azimuth", &options.azimuth, "view azimuth, degrees (pose/reach), default 135");
   flags.AddDouble("elevation", &options.elevation,
                   "view elevation, degrees, negative looks down (pose/reach), default -25");
@@ -50,9 +58,37 @@ int RunRender(int argc, char** argv, int first) {
   options.floor = !no_floor;
   options.shadows = !no_shadows;
 
-  // the model at the requested pose
-  armenv::ModelPtr model = armenv::LoadModelFile(model_path);
+  // the model at the requested pose; with a config, the env's model (its scene composed) and
+  // the state a reset with the seed gives (the objects placed)
+  armenv::ModelPtr model;
+  std::shared_ptr<const armenv::sim::ArmModel> arm;
+  std::unique_ptr<armenv::sim::Env> env;
+  if (!config_path.empty()) {
+    try {
+      arm =
+          armenv::sim::ArmModel::Load(model_path, "", armenv::sim::LoadEnvConfigFile(config_path));
+      env = std::make_unique<armenv::sim::Env>(arm);
+      env->Reset(static_cast<uint64_t>(seed));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "armenv render: %s\n", e.what());
+      return kExitInvalidInput;
+    }
+    model.reset(mj_copyModel(nullptr, arm->mj()));
+  } else {
+    model = armenv::LoadModelFile(model_path);
+  }
   armenv::DataPtr data = armenv::MakeData(model.get());
+  if (env) {
+    mju_copy(data->qpos, env->data()->qpos, model->nq);
+    if (flags.Given("q")) {
+      // the objects stay where the reset put them
+      for (const auto& o : arm->physics().objects) {
+        for (int i = 0; i < 7 && o.qpos_adr + i < static_cast<int>(q.size()); ++i) {
+          q[o.qpos_adr + i] = env->data()->qpos[o.qpos_adr + i];
+        }
+      }
+    }
+  }
   if (flags.Given("q")) {
     if (static_cast<int>(q.size()) != model->nq) {
       std::fprintf(stderr, "armenv render: --q: %s has nq = %d, got %zu numbers\n",

@@ -392,5 +392,103 @@ TEST(SimRandomize, TheSectionRoundTripsAndBadEntriesNameTheirLine) {
                "randomize.yaml:2: duplicate key 'max_episode_steps' (first at line 1)");
 }
 
+// scene objects: object_size scales each selected object's solid (shape and density kept) and it
+// rests at its drawn height; object_friction sets its sliding friction and its contact pairs
+// follow MuJoCo's rule (the larger of the two); both seeded, within their bounds, in the drawn
+// observation fields; a name that is no scene object is an error naming the line
+const char* kObjectsYaml = R"(scene:
+  table: {size: [0.5, 0.8], height: 0.3, position: [0.65, 0], friction: 0.7}
+  objects:
+    - {name: cube, shape: box, size: [0.05, 0.05, 0.05], mass: 0.1,
+       region: {low: [0.55, -0.2], high: [0.75, 0.2]}}
+    - {name: ball, shape: sphere, size: [0.03], density: 500, region: {low: [0.55, -0.2], high: [0.75, 0.2]}}
+randomize:
+  object_size: {scale: {uniform: [0.6, 1.4]}, objects: [cube]}
+  object_friction: {value: {uniform: [0.2, 1.5]}}
+max_episode_steps: 200
+)";
+// a resting cube's centre at the table's top plus half its drawn height, within this (m)
+constexpr double kRestTolerance = 1e-3;
+
+TEST(SimRandomize, ObjectSizesAndFrictionsAreDrawnConsistently) {
+  auto arm = testing::TestArm(ParseEnvConfigYaml(kObjectsYaml, "objects.yaml"), true);
+  const mjModel* m0 = arm->mj();
+  const auto& objects = arm->physics().objects;
+  const int cube = objects[0].geom_id, ball = objects[1].geom_id;
+  const int table = mj_name2id(m0, mjOBJ_GEOM, "scene_table");
+  const ObservationField& size_field = Field(*arm, "dr_object_size");
+  const ObservationField& friction_field = Field(*arm, "dr_object_friction");
+  ASSERT_EQ(size_field.size, 1);
+  ASSERT_EQ(friction_field.size, 2);
+  EXPECT_EQ(size_field.low[0], 0.6 * 0.05);
+  EXPECT_EQ(size_field.high[0], 1.4 * 0.05);
+  Env a(arm), b(arm);
+  std::vector<double> sizes;
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    SCOPED_TRACE(seed);
+    a.Reset(seed);
+    b.Reset(seed);
+    EXPECT_TRUE(testing::Snap(a) == testing::Snap(b));
+    const std::vector<double> obs = a.Observe();
+    const double edge = obs[size_field.offset], ratio = edge / 0.05;
+    sizes.push_back(edge);
+    EXPECT_GE(edge, 0.6 * 0.05);
+    EXPECT_LE(edge, 1.4 * 0.05);
+    // the private model: the cube's solid scaled, density kept; the ball as it was
+    const mjModel* m = a.mj();
+    for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(m->geom_size[3 * cube + i], 0.025 * ratio);
+    EXPECT_DOUBLE_EQ(m->body_mass[objects[0].body_id], 0.1 * ratio * ratio * ratio);
+    EXPECT_DOUBLE_EQ(m->body_inertia[3 * objects[0].body_id],
+                     m0->body_inertia[3 * objects[0].body_id] * std::pow(ratio, 5));
+    EXPECT_EQ(m->geom_size[3 * ball], 0.03);
+    // frictions: the geoms' and the pairs' (the larger of the two geoms')
+    for (int k = 0; k < 2; ++k) {
+      const double f = obs[friction_field.offset + k];
+      EXPECT_GE(f, 0.2);
+      EXPECT_LE(f, 1.5);
+      EXPECT_EQ(m->geom_friction[3 * objects[k].geom_id], f);
+    }
+    for (int p = 0; p < m->npair; ++p) {
+      const int g1 = m->pair_geom1[p], g2 = m->pair_geom2[p];
+      if ((g1 == cube && g2 == table) || (g1 == table && g2 == cube)) {
+        EXPECT_EQ(m->pair_friction[5 * p], std::max(obs[friction_field.offset], 0.7));
+      }
+    }
+    // placed at its drawn size: it rests on the table at its drawn height
+    const double z0 = a.data()->qpos[objects[0].qpos_adr + 2];
+    EXPECT_NEAR(z0, 0.3 + edge / 2 + kSceneDropClearance, 1e-12);
+  }
+  // the draws differ between seeds
+  EXPECT_NE(sizes[0], sizes[1]);
+  // at rest after a second, the cube sits on the table at its drawn height
+  a.Reset(5);
+  std::vector<double> hold(arm->nu());
+  for (int k = 0; k < arm->nu(); ++k) hold[k] = a.data()->qpos[arm->joints()[k].qpos_adr];
+  for (int t = 0; t < 50; ++t) a.Step(ActionMode::kPosition, hold);
+  const double edge = a.Observe()[size_field.offset];
+  EXPECT_NEAR(a.data()->qpos[objects[0].qpos_adr + 2], 0.3 + edge / 2, kRestTolerance);
+  // bad names
+  try {
+    std::string yaml = kObjectsYaml;
+    yaml.replace(yaml.find("objects: [cube]"), 15, "objects: [nope]");
+    (void)testing::TestArm(ParseEnvConfigYaml(yaml, "objects.yaml"), true);
+    ADD_FAILURE() << "accepted an unknown object";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "objects.yaml:8: randomize.object_size: unknown scene object 'nope'"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    (void)RandomArm("randomize:\n  object_friction: {value: {uniform: [0, 1]}}\n");
+    ADD_FAILURE() << "accepted object_friction without a scene";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("randomize.yaml:2: randomize.object_friction: the scene "
+                                         "has no objects"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace armenv::sim

@@ -157,7 +157,7 @@ TEST(SimScene, ObjectsMeetTheArmUnderDynamicAndPredefinedContacts) {
 
 // reach's collision_free_targets counts the arm's contacts with itself, its base, the table and
 // the obstacles, not the objects' (placed after the target is drawn): two objects composed on
-// top of each other at qpos0 give the targets of two apart
+// top of each other at qpos0 (drawn apart) give the targets of two apart
 TEST(SimScene, CollisionFreeReachTargetsIgnoreTheObjects) {
   // the test arm with colliding links; its base stays out (link1's capsule reaches into it)
   std::string xml =
@@ -180,7 +180,8 @@ TEST(SimScene, CollisionFreeReachTargetsIgnoreTheObjects) {
     }
     return out;
   };
-  EXPECT_EQ(targets("{low: [0.65, 0], high: [0.65, 0]}"),   // overlapping at qpos0
+  // b composed (at qpos0, its region's centre) into a; its draws clear of a
+  EXPECT_EQ(targets("{low: [0.5, 0], high: [0.8, 0]}"),       // overlapping at qpos0
             targets("{low: [-0.6, 0], high: [-0.6, 0]}"));  // apart
 }
 
@@ -289,11 +290,14 @@ TEST(SimScene, PlacementsAreSeededInsideTheirRegionsAndApart) {
       const double yaw = 2 * std::atan2(q[6], q[3]);
       EXPECT_GE(yaw, o.yaw[0] - 1e-12);
       EXPECT_LE(yaw, o.yaw[1] + 1e-12);
-      for (size_t j = 0; j < k; ++j) {
-        const double* p = a.data()->qpos + objects[j].qpos_adr;
-        const double dist = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
-        EXPECT_GE(dist, objects[j].radius + objects[k].radius) << seed;
-      }
+    }
+    // apart: MuJoCo finds no object in contact deeper than kPlacementOverlap
+    DataPtr copy = MakeData(arm->mj());
+    mj_copyData(copy.get(), arm->mj(), a.data());
+    mj_kinematics(arm->mj(), copy.get());
+    mj_collision(arm->mj(), copy.get());
+    for (int i = 0; i < copy->ncon; ++i) {
+      EXPECT_GE(copy->contact[i].dist, -kPlacementOverlap) << seed;
     }
   }
   // the same seed gives the same episode, bit for bit, through contacts
@@ -328,6 +332,100 @@ TEST(SimScene, ResetOptionsPlaceTheObjects) {
   std::fill(options.objects.begin() + 3, options.objects.begin() + 7, 0.0);
   EXPECT_THROW(env.Reset(2, options), StatusError);
   EXPECT_TRUE(testing::Snap(env) == before);
+}
+
+// (env, seed, options) => the StatusError message of the reset ("" when it succeeds), the env
+// unchanged when it fails
+std::string ResetError(Env* env, uint64_t seed, const ResetOptions& options) {
+  const testing::Snapshot before = testing::Snap(*env);
+  try {
+    env->Reset(seed, options);
+  } catch (const StatusError& e) {
+    EXPECT_EQ(e.code(), StatusCode::kInvalidArgument);
+    EXPECT_TRUE(testing::Snap(*env) == before) << "a failed reset changed the env";
+    return e.what();
+  }
+  return "";
+}
+
+// the reset's placement check is MuJoCo's collision detection after placing: given objects that
+// overlap each other or the arm, or lie outside the workspace, and drawn ones that can never be
+// clear, each fail the reset with one error naming the object and the option or field; the env
+// is unchanged and the next good reset works
+TEST(SimScene, ResetRefusesOverlappingPlacementsExactly) {
+  auto arm = SceneArm();
+  Env env(arm);
+  env.Reset(1);
+  const std::vector<double> hold = HoldStart(env);
+  env.Step(ActionMode::kPosition, hold);
+  ResetOptions options;
+  // cube, ball, can: apart on the table, resting
+  const std::vector<double> apart = {0.6, 0.1, 0.326, 1,    0,    0,     0, 0.7, -0.1, 0.331, 1,
+                                     0,   0,   0,     0.55, -0.2, 0.341, 1, 0,   0,    0};
+  options.objects = apart;
+  EXPECT_EQ(ResetError(&env, 2, options), "");
+  // the ball's centre 5.6 cm from the cube's: their bounding spheres (0.043 + 0.03 m) overlap,
+  // the solids do not (the cube's face 2.5 cm from its centre, the ball's radius 3 cm): accepted,
+  // as an exact check must
+  options.objects[7] = 0.6;
+  options.objects[8] = 0.1 + 0.056;
+  options.objects[9] = 0.331;
+  EXPECT_EQ(ResetError(&env, 2, options), "");
+  // the ball 2 cm into the cube
+  options.objects[8] = 0.1 + 0.035;
+  EXPECT_EQ(ResetError(&env, 2, options)
+                .rfind("reset: objects[0] ('cube') at [0.6, 0.1, 0.326] "
+                       "overlaps the object 'ball' (",
+                       0),
+            0u)
+      << ResetError(&env, 2, options);
+  // a cube in the arm, which stands up at qpos0: the test arm's geoms collide with nothing (the
+  // cube would pass through it), the same arm with colliding geoms refuses it
+  options.objects = apart;
+  options.objects[0] = 0;
+  options.objects[1] = 0;
+  options.objects[2] = 0.5;
+  EXPECT_EQ(ResetError(&env, 2, options), "");
+  auto colliding = ArmModel::FromStrings(
+      testing::TestArmXml("contype=\"0\" conaffinity=\"0\"", "contype=\"1\" conaffinity=\"1\""),
+      testing::ReadText(testing::kTestArmYaml), ParseEnvConfigYaml(kScene, "scene.yaml"),
+      "colliding_arm5.xml");
+  Env touching(colliding);
+  touching.Reset(1);
+  EXPECT_EQ(
+      ResetError(&touching, 2, options)
+          .rfind("reset: objects[0] ('cube') at [0, 0, 0.5] overlaps the arm's body 'link", 0),
+      0u)
+      << ResetError(&touching, 2, options);
+  // outside the workspace
+  options.objects = apart;
+  options.objects[14] = 2;
+  EXPECT_EQ(ResetError(&env, 2, options),
+            "reset: objects[2] ('can') at [2, -0.2, 0.341] is outside the workspace "
+            "[-1.1300000000000001, -1.1300000000000001, -1.1300000000000001] to "
+            "[1.1300000000000001, 1.1300000000000001, 1.1300000000000001] (cartesian.workspace)");
+  // the next good reset works, the same as on a fresh env
+  options.objects = apart;
+  Env fresh(arm);
+  EXPECT_EQ(ResetError(&env, 3, options), "");
+  fresh.Reset(3, options);
+  EXPECT_TRUE(testing::Snap(env) == testing::Snap(fresh));
+
+  // drawn: two objects whose regions are one point can never both be placed there (the load
+  // check tests each region against the arm and the fixed geoms only)
+  auto crowded = SceneArm(
+      "scene:\n  objects:\n"
+      "    - {name: a, shape: sphere, size: [0.05], region: {low: [0.6, 0], high: [0.6, 0]}}\n"
+      "    - {name: b, shape: sphere, size: [0.05],\n"
+      "       region: {low: [0.6, 0], high: [0.62, 0]}}\n");
+  Env env2(crowded);
+  // b within 2 cm of a: no draw is clear
+  EXPECT_EQ(ResetError(&env2, 1, {})
+                .rfind("scene.yaml:5: scene.objects[1].region: no placement of 'b' in 100 draws is "
+                       "clear of the rest at reset (the last overlaps the object 'a', ",
+                       0),
+            0u)
+      << ResetError(&env2, 1, {});
 }
 
 TEST(SimScene, BadInputIsOneErrorNamingFileLineAndField) {

@@ -59,6 +59,42 @@ TEST(RenderCommand, WritesAPngOfTheRequestedSize) {
   EXPECT_EQ(image.height, 150);
 }
 
+// --config composes the config's scene into the model and places its objects as a reset with
+// --seed does: a big green box in front of the arm changes the picture, another seed moves it,
+// and a bad config is one error line with exit code 1
+TEST(RenderCommand, RendersTheConfigsScene) {
+  const std::string config = TempPath("render_scene.yaml");
+  {
+    std::ofstream f(config);
+    f << "scene:\n  table: {size: [0.6, 0.8], height: 0.3, position: [0.6, 0]}\n"
+         "  objects:\n    - {name: box, shape: box, size: [0.2, 0.2, 0.2],\n"
+         "       region: {low: [0.5, -0.2], high: [0.7, 0.2]}}\n";
+  }
+  auto render = [&](const std::string& extra, const std::string& name) {
+    const std::string out = TempPath(name);
+    Result r = RunShell(kArmenv + " render --model " + kEnvArm + extra +
+                        " --camera reach --width 160 --height 120 -o " + out);
+    EXPECT_EQ(r.code, 0) << r.output;
+    armenv::render::Image image;
+    EXPECT_TRUE(armenv::render::ReadPng(out, &image).ok());
+    return image.rgb;
+  };
+  const auto plain = render("", "render_plain.png");
+  const auto scene = render(" --config " + config, "render_scene.png");
+  const auto scene_again = render(" --config " + config, "render_scene_again.png");
+  const auto other = render(" --config " + config + " --seed 7", "render_scene_7.png");
+  ASSERT_EQ(plain.size(), scene.size());
+  EXPECT_NE(plain, scene);
+  EXPECT_EQ(scene, scene_again);
+  EXPECT_NE(scene, other);
+  std::ofstream(config) << "scene:\n  tables: {}\n";
+  Result bad = RunShell(kArmenv + " render --model " + kEnvArm + " --config " + config + " -o " +
+                        TempPath("render_bad_scene.png"));
+  EXPECT_EQ(bad.code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("render_scene.yaml:2: unknown key 'scene.tables'"), std::string::npos)
+      << bad.output;
+}
+
 TEST(RenderCommand, BadInputIsOneClearErrorWithExitCode) {
   const std::string out = TempPath("render_cmd_bad.png");
   Result wrong_q = RunShell(kArmenv + " render --model " + kArm + " --q 1,2 -o " + out);

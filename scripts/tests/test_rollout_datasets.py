@@ -304,3 +304,68 @@ def test_python_policy_actions_follow_its_rule(tmp_path):
 
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__, "-q"]))
+
+
+# ---------------------------------------------------------------------------------------------
+# a scene and a gripper (issue 25 item 6): both layouts carry the objects' fields, the scene's
+# config and the gripper's finger
+
+GRIPPER_MODEL = os.path.join(ROOT, "mjcf", "models", "desk_arm6_gripper.xml")
+GRIPPER_GAINS = os.path.join(ROOT, "mjcf", "models", "desk_arm6_gripper_controllers.yaml")
+SCENE = """max_episode_steps: 6
+scene:
+  table: {size: [0.3, 0.3], height: 0.2, position: [0, 0.45]}
+  objects:
+    - {name: cube, shape: box, size: [0.05, 0.05, 0.05], mass: 0.1,
+       region: {low: [-0.05, 0.4], high: [0.05, 0.5]}}
+"""
+OBJECT_FIELDS = {"object_pos": 3, "object_quat": 4, "object_linvel": 3, "object_angvel": 3,
+                 "object_rel_pos": 3}
+
+
+def scene_rollout(tmp_path, fmt, out):
+    config = tmp_path / "scene.yaml"
+    config.write_text(SCENE)
+    cmd = [ARMENV, "rollout", "--model", GRIPPER_MODEL, "--controllers", GRIPPER_GAINS,
+           "--config", str(config), "--episodes", "2", "--seed", "3", "--format", fmt,
+           "--out", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+def test_scene_and_gripper_in_robomimic(tmp_path):
+    out = tmp_path / "scene.hdf5"
+    scene_rollout(tmp_path, "robomimic", out)
+    with h5py.File(out, "r") as f:
+        config = json.loads(f["data"].attrs["env_args"])["env_kwargs"]["config"]
+        assert "scene:" in config and "name: cube" in config
+        d = f["data"]["demo_0"]
+        n = int(d.attrs["num_samples"])
+        for name, size in OBJECT_FIELDS.items():
+            assert d["obs"][name].shape == (n, size), name
+        # the state is MuJoCo's whole (time, qpos, qvel): the arm's 6 joints, both fingers and
+        # the cube's free joint (7 qpos, 6 qvel)
+        assert d["states"].shape == (n, 1 + (6 + 2 + 7) + (6 + 2 + 6))
+        # the cube's position in the state equals its observed position
+        np.testing.assert_array_equal(d["states"][:, 1 + 8:1 + 8 + 3], d["obs"]["object_pos"][:])
+        # the joint modes' action has the driven finger last (7 values)
+        assert d["actions"].shape == (n, 7)
+        qpos = d["obs"]["qpos"][:]
+        assert qpos.shape == (n, 15)
+
+
+def test_scene_and_gripper_in_minari(tmp_path):
+    out = tmp_path / "scene_minari"
+    scene_rollout(tmp_path, "minari", out)
+    with h5py.File(out / "data" / "main_data.hdf5", "r") as f:
+        fields = {}
+        for entry in f.attrs["observation_fields"].split(","):
+            name, offset, size = entry.split(":")
+            fields[name] = (int(offset), int(size))
+        for name, size in OBJECT_FIELDS.items():
+            assert fields[name][1] == size, name
+        obs = f["episode_0"]["observations"][:]
+        width = max(o + s for o, s in fields.values())
+        assert obs.shape[1] == width
+    meta = json.loads((out / "data" / "metadata.json").read_text())
+    assert "scene:" in json.loads(meta["env_spec"])["kwargs"]["config"]

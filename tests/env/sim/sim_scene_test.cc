@@ -181,7 +181,7 @@ TEST(SimScene, CollisionFreeReachTargetsIgnoreTheObjects) {
     return out;
   };
   // b composed (at qpos0, its region's centre) into a; its draws clear of a
-  EXPECT_EQ(targets("{low: [0.5, 0], high: [0.8, 0]}"),       // overlapping at qpos0
+  EXPECT_EQ(targets("{low: [0.5, 0], high: [0.8, 0]}"),     // overlapping at qpos0
             targets("{low: [-0.6, 0], high: [-0.6, 0]}"));  // apart
 }
 

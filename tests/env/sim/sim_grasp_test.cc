@@ -44,12 +44,12 @@ struct GraspCase {
   double height;    // the table top's height, m
   double lift;      // m, up
   double carry;     // m, along +x
-  // whether the slip bound is asserted: the paper arm's cube moves 9.5 mm in its jaw during the
-  // lift (across the jaw and toward the wrist, 7.4 and 5.9 mm in the tool frame; 5 mm with a
-  // 2 kg cube), whatever the pads' friction cone, impratio (10, 100), noslip iterations (10),
-  // condim (3, 4) or torsional friction (0.005, 0.02 m): not the contacts' soft slip, which is
-  // under 0.07 mm on the desk arm; open (README "Grasp physics")
-  bool slip_asserted;
+  // whether the lift-off bound is asserted: lifting the 8 kg cube off the table, the paper
+  // arm's cube shifts 9.5 mm in its jaw (across it and toward the wrist, 7.4 and 5.9 mm in the
+  // tool frame; 5 mm with a 2 kg cube), whatever the pads' friction cone, impratio (10, 100),
+  // noslip iterations (10), condim (3, 4) or torsional friction (0.005, 0.02 m); once lifted it
+  // holds through the carry (slip 0.065 mm); open (README "Grasp physics")
+  bool liftoff_asserted;
 };
 // (beside the arm's qpos0, which stretches along +x: the scene's load check places the arm there)
 // the desk arm: Fetch's 5 cm cube; the paper arm (11x the desk arm's reach): a 0.2 m cube of
@@ -314,12 +314,20 @@ TEST(SimGrasp, CubeRestsGraspedHeldAndCarriedWithoutSlip) {
       }
     };
     profile(c.lift, 2, 1);
+    // lifted: where the cube sits in the jaw before the carry
+    for (int t = 0; t < Steps(0.2); ++t) {
+      (void)RunSteps(&env, rig, 1, ActionMode::kEePos,
+                     {goal[0] / kWorkspace, goal[1] / kWorkspace, goal[2] / kWorkspace, -1});
+      path.emplace_back(d->site_xpos + 3 * site);
+    }
+    const Eigen::Vector3d lifted = CubeInTool(rig, d);
+    const double liftoff = (lifted - held0).norm();
     profile(c.carry, 0, 1);
     const Depths after =
         RunSteps(&env, rig, Steps(0.5), ActionMode::kEePos,
                  {goal[0] / kWorkspace, goal[1] / kWorkspace, goal[2] / kWorkspace, -1});
     carried.pad = std::max(carried.pad, after.pad);
-    const Eigen::Vector3d slipped = CubeInTool(rig, d) - held0;  // tool frame
+    const Eigen::Vector3d slipped = CubeInTool(rig, d) - lifted;  // tool frame, the carry's
     const double slip = slipped.norm();
     const double raised = cube[2] - rest0.z();
     double peak = 0;
@@ -332,20 +340,22 @@ TEST(SimGrasp, CubeRestsGraspedHeldAndCarriedWithoutSlip) {
     std::printf(
         "%s (%.3g m cube, %.3g kg): creep %.3g mm/s, resting in the table %.3g mm; closing at "
         "%.3g m/s: deepest pad %.3g mm, finger at %.5g m (the cube's half width %.4g m less its "
-        "penetration); steady grasp: pad %.3g mm, table %.3g mm; carry (tool up to %.3g m/s^2): "
-        "pad %.3g mm, slip %.3g mm (tool frame %.3g, %.3g, %.3g), cube raised %.3g m\n",
+        "penetration); steady grasp: pad %.3g mm, table %.3g mm; lift-off shift %.3g mm; lift and "
+        "carry (tool up to %.3g m/s^2): pad %.3g mm, carry slip %.3g mm (tool frame %.3g, %.3g, "
+        "%.3g), cube raised %.3g m\n",
         c.model, c.cube, c.mass, 1e3 * creep, 1e3 * resting.table,
         rig.arm->controller().gripper_speed, 1e3 * closing.pad, finger, c.cube / 2,
-        1e3 * steady.pad, 1e3 * steady.table, peak, 1e3 * carried.pad, 1e3 * slip, 1e3 * slipped[0],
-        1e3 * slipped[1], 1e3 * slipped[2], raised);
+        1e3 * steady.pad, 1e3 * steady.table, 1e3 * liftoff, peak, 1e3 * carried.pad, 1e3 * slip,
+        1e3 * slipped[0], 1e3 * slipped[1], 1e3 * slipped[2], raised);
     EXPECT_LT(creep, kMaxCreep);
     EXPECT_LE(resting.table, kMaxPenetration);
     EXPECT_LE(closing.pad, kMaxPenetration);
     EXPECT_LE(steady.pad, kMaxPenetration);
     EXPECT_LE(steady.table, kMaxPenetration);
     EXPECT_LE(carried.pad, kMaxPenetration);
-    if (c.slip_asserted) {
-      EXPECT_LE(slip, kMaxSlip);
+    EXPECT_LE(slip, kMaxSlip);
+    if (c.liftoff_asserted) {
+      EXPECT_LE(liftoff, kMaxSlip);
     }
     // the pads closed on the cube, not through it; it went up with them and the carry was one
     EXPECT_NEAR(finger, c.cube / 2, kMaxPenetration);

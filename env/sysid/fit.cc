@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 namespace armenv::sysid {
@@ -254,6 +255,56 @@ Eigen::VectorXd Minimise(const Refit& p, Eigen::VectorXd theta) {
 bool FitResult::well_identified(int j) const {
   return std::abs(beta_se[j]) <= kIdentifiedRelativeSe * std::abs(beta_ls[j]) &&
          contribution[j] >= kIdentifiedContribution;
+}
+
+Samples FirstSeconds(const Samples& samples, double seconds) {
+  if (!(seconds > 0) || !std::isfinite(seconds)) {
+    throw std::invalid_argument("a prefix of data must be > 0 s");
+  }
+  const double rows = std::floor(seconds / samples.dt + 1e-9);
+  if (rows >= samples.rows()) return samples;
+  Samples out = samples;
+  const Eigen::Index n = static_cast<Eigen::Index>(rows);
+  for (Eigen::MatrixXd* m : {&out.q, &out.qd, &out.qdd, &out.tau}) *m = m->topRows(n).eval();
+  return out;
+}
+
+void AddSensorNoise(sim::RecordedEpisode* e, int nv, double qpos_noise, double qvel_noise,
+                    double effort_fraction, const Eigen::VectorXd& effort_limit, uint64_t seed) {
+  for (double level : {qpos_noise, qvel_noise, effort_fraction}) {
+    if (!(level >= 0) || !std::isfinite(level)) {
+      throw std::invalid_argument("sensor noise levels must be finite and >= 0");
+    }
+  }
+  int offset = 0, qpos_at = -1, qvel_at = -1, effort_at = -1;
+  for (const auto& [name, size] : e->fields) {
+    int* at = name == "qpos"     ? &qpos_at
+              : name == "qvel"   ? &qvel_at
+              : name == "effort" ? &effort_at
+                                 : nullptr;
+    if (at) {
+      if (size != nv) {
+        throw std::invalid_argument("observation field " + name + " has " + std::to_string(size) +
+                                    " values, the model has " + std::to_string(nv) + " joints");
+      }
+      *at = offset;
+    }
+    offset += size;
+  }
+  if (qpos_at < 0 || qvel_at < 0 || effort_at < 0) {
+    throw std::invalid_argument("noise needs the qpos, qvel and effort fields");
+  }
+  if (effort_limit.size() != nv) throw std::invalid_argument("one effort limit per joint");
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  for (size_t t = 0; (t + 1) * e->obs_size <= e->observations.size(); ++t) {
+    double* row = e->observations.data() + t * e->obs_size;
+    for (int k = 0; k < nv; ++k) {
+      row[qpos_at + k] += qpos_noise * n(rng);
+      row[qvel_at + k] += qvel_noise * n(rng);
+      row[effort_at + k] += effort_fraction * effort_limit[k] * n(rng);
+    }
+  }
 }
 
 Samples SamplesFromEpisode(const sim::RecordedEpisode& e, int nv, const std::string& source) {
@@ -632,6 +683,7 @@ FitResult FitParameters(const dynamics::Model& prior, const Eigen::VectorXd& pri
   fit.beta_fit = base.map * fit.pi_fit;
   fit.residual_rms_fit = joint_rms(fit.beta_fit);
   fit.residual_rms_prior = joint_rms(fit.beta_prior);
+  fit.duration = samples.rows() * samples.dt;
   fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return fit;
 }

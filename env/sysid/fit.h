@@ -39,6 +39,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,12 @@ Samples SamplesFromEpisode(const sim::RecordedEpisode& episode, int nv, const st
 // std::invalid_argument when the cutoff is not below the Nyquist frequency or too little remains.
 Samples FilterSamples(const Samples& raw, double cutoff_hz);
 
+// (samples, seconds > 0) => their first `seconds` (all of them when there are fewer): how much
+// data a parameter needs is measured by fitting growing prefixes of one record (`sysid fit
+// --seconds`); filtered samples are cut after the filter, so a prefix is filtered as the whole
+// was. Throws std::invalid_argument for seconds <= 0 or not finite.
+Samples FirstSeconds(const Samples& samples, double seconds);
+
 struct FitOptions {
   double min_speed = 0.05;  // rad/s (m/s): rows of a slower joint are dropped
 };
@@ -99,8 +106,17 @@ struct FitResult {
   Eigen::VectorXd residual_rms_fit;    // (nv) N m, with the consistent refit's beta
   Eigen::VectorXd residual_rms_prior;  // (nv) N m, with the prior's beta
   double seconds = 0;                  // wall time of the fit
+  double duration = 0;                 // s of data fitted (samples x dt)
   bool well_identified(int j) const;
 };
+
+// (episode, joints nv, qpos / qvel noise rad, rad/s, effort noise as a fraction of each joint's
+// effort limit (nv), seed) => the episode with white Gaussian noise added to its qpos, qvel and
+// effort fields (a real arm's encoders and torque sensors, for identifiability studies on
+// simulated data); the same seed gives the same noise. Throws std::invalid_argument when a
+// field is missing or has another size, or a level is negative or not finite.
+void AddSensorNoise(sim::RecordedEpisode* episode, int nv, double qpos_noise, double qvel_noise,
+                    double effort_fraction, const Eigen::VectorXd& effort_limit, uint64_t seed);
 
 // (prior model, its armature (nv) or empty, samples, options) => the fit. Throws
 // std::invalid_argument for too few equations, a rank-deficient data regressor (naming the

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -212,15 +213,17 @@ std::string Row(const Eigen::VectorXd& v) {
 }
 
 int RunFit(int argc, char** argv, int first) {
-  std::string data_path, spec_path, out, heldout, controllers, report_path;
+  std::string data_path, spec_path, out, heldout, controllers, report_path, noise;
   int episode = 0, heldout_episode = 0;
-  double cutoff = 20;
+  long long noise_seed = 0;
+  double cutoff = 20, seconds = 0;
   sysid::FitOptions fo;
   armenv::cli::FlagParser flags(
       "armenv sysid fit",
       "armenv sysid fit --data ROLLOUT.h5 --spec SPEC.yaml -o FITTED.yaml [--episode N] "
       "[--cutoff HZ] [--min-speed V] [--heldout ROLLOUT.h5 [--heldout-episode N] "
-      "[--controllers YAML]] [--report REPORT.json]");
+      "[--controllers YAML]] [--report REPORT.json] [--seconds S] [--noise QPOS,QVEL,EFFORT "
+      "[--noise-seed N]]");
   flags.AddString("data", &data_path,
                   "an armenv-format rollout (armenv rollout / sysid excite) recorded with "
                   "control_period = timestep (required)");
@@ -238,6 +241,14 @@ int RunFit(int argc, char** argv, int first) {
   flags.AddString("controllers", &controllers,
                   "ros_control gains for the replay (default: the held-out file's `controllers`)");
   flags.AddString("report", &report_path, "also write the report as JSON to this file");
+  flags.AddString("noise", &noise,
+                  "add white sensor noise to the data before the fit, for identifiability "
+                  "studies on simulated data: qpos rad, qvel rad/s and effort as a fraction of "
+                  "each joint's limit, e.g. 1.4e-5,1e-3,1e-3 (docs/sysid.md)");
+  flags.AddInt64("noise-seed", &noise_seed, "seed of --noise, default 0");
+  flags.AddDouble("seconds", &seconds,
+                  "fit only the first S seconds of the (filtered) data, to measure how much data "
+                  "each parameter needs; default all");
   int rc = kExitOk;
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (data_path.empty()) return flags.UsageError("--data is required");
@@ -245,6 +256,26 @@ int RunFit(int argc, char** argv, int first) {
   if (out.empty()) return flags.UsageError("-o FITTED.yaml is required");
   if (episode < 0 || heldout_episode < 0) return flags.UsageError("episodes are >= 0");
   if (!(fo.min_speed >= 0)) return flags.UsageError("--min-speed must be >= 0");
+  if (!(seconds >= 0) || !std::isfinite(seconds)) {
+    return flags.UsageError("--seconds must be > 0 (or 0 for all the data)");
+  }
+  double noise_level[3] = {0, 0, 0};
+  if (!noise.empty()) {
+    std::stringstream in(noise);
+    std::string part;
+    int n = 0;
+    while (std::getline(in, part, ',')) {
+      if (n >= 3 || !armenv::ParseDouble(part, &noise_level[n]) || !(noise_level[n] >= 0) ||
+          !std::isfinite(noise_level[n])) {
+        return flags.UsageError("--noise wants three finite levels >= 0, QPOS,QVEL,EFFORT; got '" +
+                                noise + "'");
+      }
+      ++n;
+    }
+    if (n != 3) {
+      return flags.UsageError("--noise wants three levels QPOS,QVEL,EFFORT; got '" + noise + "'");
+    }
+  }
   for (const std::string& o : {out, report_path}) {
     if (o.empty()) continue;
     if (std::string e = armenv::CheckReplaceableOutput(o); !e.empty()) {
@@ -264,7 +295,13 @@ int RunFit(int argc, char** argv, int first) {
     for (int k = 0; k < nv; ++k) armature[k] = spec.joints[k].armature;
 
     // the data, the fit
-    const sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_path, episode);
+    sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_path, episode);
+    if (!noise.empty()) {
+      Eigen::VectorXd limit(nv);
+      for (int k = 0; k < nv; ++k) limit[k] = model.bodies[k].effort;
+      sysid::AddSensorNoise(&rec, nv, noise_level[0], noise_level[1], noise_level[2], limit,
+                            static_cast<uint64_t>(noise_seed));
+    }
     // one physics step per recorded step, or the efforts are only the last substep's
     if (!rec.config_yaml.empty()) {
       const sim::EnvConfig c = sim::ParseEnvConfigYaml(rec.config_yaml, data_path);
@@ -277,7 +314,8 @@ int RunFit(int argc, char** argv, int first) {
       }
     }
     const sysid::Samples raw = sysid::SamplesFromEpisode(rec, nv, data_path);
-    const sysid::Samples samples = sysid::FilterSamples(raw, cutoff);
+    sysid::Samples samples = sysid::FilterSamples(raw, cutoff);
+    if (seconds > 0) samples = sysid::FirstSeconds(samples, seconds);
     const sysid::FitResult fit = sysid::FitParameters(model, armature, samples, fo);
     const std::string fitted_text =
         sysid::FittedSpecYaml(spec_text, spec, model, fit.pi_fit,
@@ -313,9 +351,18 @@ int RunFit(int argc, char** argv, int first) {
     const std::vector<std::string> names = dyn::StandardParameterNames(model);
     const dyn::BaseParameters& base = fit.base;
     nlohmann::json j;
-    j["data"] = {{"file", data_path},        {"episode", episode},  {"samples", samples.rows()},
-                 {"dt", samples.dt},         {"cutoff_hz", cutoff}, {"equations", fit.rows},
-                 {"min_speed", fo.min_speed}};
+    j["data"] = {{"file", data_path},         {"episode", episode},     {"samples", samples.rows()},
+                 {"dt", samples.dt},          {"cutoff_hz", cutoff},    {"equations", fit.rows},
+                 {"min_speed", fo.min_speed}, {"seconds", fit.duration}};
+    if (!noise.empty()) {
+      j["data"]["noise"] = {{"qpos", noise_level[0]},
+                            {"qvel", noise_level[1]},
+                            {"effort_fraction", noise_level[2]},
+                            {"seed", noise_seed}};
+      std::printf("noise added: qpos %s rad, qvel %s rad/s, effort %s of each limit (seed %lld)\n",
+                  G(noise_level[0]).c_str(), G(noise_level[1]).c_str(), G(noise_level[2]).c_str(),
+                  noise_seed);
+    }
     std::printf(
         "data: %s episode %d: %d samples at %s s (%s s) after the filter (%s), %d "
         "equations (rows with |qd| >= %s)\n",
@@ -353,6 +400,7 @@ int RunFit(int argc, char** argv, int first) {
                     {"estimate", fit.beta_ls[a]},
                     {"standard_error", fit.beta_se[a]},
                     {"well_identified", fit.well_identified(a)},
+                    {"contribution", fit.contribution[a]},
                     {"prior", fit.beta_prior[a]},
                     {"consistent", fit.beta_fit[a]}});
     }

@@ -232,27 +232,19 @@ constexpr double kQvelNoise = 1e-3;    // rad/s
 constexpr double kEffortNoise = 1e-3;  // of each joint's effort limit
 constexpr double kNoisyCutoff = 5;     // Hz: the filter for noisy data (excitation <= 0.5 Hz)
 
+// (path, prior) => the recording with the sensors' noise added (seed 11)
+sim::RecordedEpisode NoisyRecording(const std::string& path, const dynamics::Model& prior) {
+  sim::RecordedEpisode rec = sim::ReadRecordedEpisode(path, 0);
+  Eigen::VectorXd limit(5);
+  for (int k = 0; k < 5; ++k) limit[k] = prior.bodies[k].effort;
+  AddSensorNoise(&rec, 5, kQposNoise, kQvelNoise, kEffortNoise, limit, 11);
+  return rec;
+}
+
 TEST_F(SysidFit, RecoversThePerturbedPaperArmFromNoisyData) {
   const model::RobotSpec prior_spec = PriorSpec(), truth_spec = TruthSpec();
   const dynamics::Model prior = ModelOf(prior_spec), truth = ModelOf(truth_spec);
-  sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_, 0);
-  int offset = 0, qpos = -1, qvel = -1, effort = -1;
-  for (const auto& [name, size] : rec.fields) {
-    if (name == "qpos") qpos = offset;
-    if (name == "qvel") qvel = offset;
-    if (name == "effort") effort = offset;
-    offset += size;
-  }
-  std::mt19937 rng(11);
-  std::normal_distribution<double> n(0, 1);
-  for (size_t t = 0; t * rec.obs_size < rec.observations.size(); ++t) {
-    double* row = rec.observations.data() + t * rec.obs_size;
-    for (int k = 0; k < 5; ++k) {
-      row[qpos + k] += kQposNoise * n(rng);
-      row[qvel + k] += kQvelNoise * n(rng);
-      row[effort + k] += kEffortNoise * prior.bodies[k].effort * n(rng);
-    }
-  }
+  const sim::RecordedEpisode rec = NoisyRecording(data_, prior);
   const FitResult fit =
       FitParameters(prior, ArmatureOf(prior_spec),
                     FilterSamples(SamplesFromEpisode(rec, 5, data_), kNoisyCutoff));
@@ -272,6 +264,68 @@ TEST_F(SysidFit, RecoversThePerturbedPaperArmFromNoisyData) {
               fit.base.rank, 100 * worst);
   EXPECT_GE(well, fit.base.rank / 3);
   EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty());
+}
+
+// how much data a parameter needs is measured on prefixes of one record (sysid fit --seconds):
+// a prefix is the first rows of the filtered whole; 3 s of the 10 s period of noisy data
+// identify fewer base parameters than the whole period, and none that the period does not
+TEST_F(SysidFit, LongerDataIdentifiesMore) {
+  const model::RobotSpec prior_spec = PriorSpec();
+  const dynamics::Model prior = ModelOf(prior_spec);
+  const Samples whole =
+      FilterSamples(SamplesFromEpisode(NoisyRecording(data_, prior), 5, data_), kNoisyCutoff);
+  const Samples first = FirstSeconds(whole, 3), period = FirstSeconds(whole, 10);
+  ASSERT_EQ(first.rows(), static_cast<int>(std::floor(3 / whole.dt + 1e-9)));
+  EXPECT_EQ(first.q.row(100), whole.q.row(100));
+  EXPECT_EQ(first.tau.row(first.rows() - 1), whole.tau.row(first.rows() - 1));
+  EXPECT_EQ(FirstSeconds(whole, 1e6).rows(), whole.rows());
+  EXPECT_THROW(FirstSeconds(whole, 0), std::invalid_argument);
+  const FitResult a = FitParameters(prior, ArmatureOf(prior_spec), first);
+  const FitResult b = FitParameters(prior, ArmatureOf(prior_spec), period);
+  int well_a = 0, well_b = 0, lost = 0;
+  for (int j = 0; j < a.base.rank; ++j) {
+    well_a += a.well_identified(j);
+    well_b += b.well_identified(j);
+    lost += a.well_identified(j) && !b.well_identified(j);
+  }
+  std::printf("noisy data: %d base parameters well identified from 3 s, %d from 10 s\n", well_a,
+              well_b);
+  EXPECT_GT(well_b, well_a);
+  EXPECT_EQ(lost, 0);
+}
+
+// the noise level is what was asked (its standard deviation within kNoiseLevelTol relative, over
+// the qpos of 20,000 samples x 5 joints), the same seed gives the same noise, bad levels and
+// fields are refused
+constexpr double kNoiseLevelTol = 0.02;
+
+TEST_F(SysidFit, SensorNoiseIsSeededAndChecked) {
+  const sim::RecordedEpisode clean = sim::ReadRecordedEpisode(data_, 0);
+  const Eigen::VectorXd limit = Eigen::VectorXd::Constant(5, 100.0);
+  sim::RecordedEpisode a = clean, b = clean, c = clean;
+  AddSensorNoise(&a, 5, 1e-3, 1e-3, 1e-3, limit, 3);
+  AddSensorNoise(&b, 5, 1e-3, 1e-3, 1e-3, limit, 3);
+  AddSensorNoise(&c, 5, 1e-3, 1e-3, 1e-3, limit, 4);
+  EXPECT_EQ(a.observations, b.observations);
+  EXPECT_NE(a.observations, c.observations);
+  int qpos = 0;
+  for (const auto& [name, size] : clean.fields) {
+    if (name == "qpos") break;
+    qpos += size;
+  }
+  double sum2 = 0;
+  long count = 0;
+  for (size_t t = 0; (t + 1) * clean.obs_size <= clean.observations.size(); ++t) {
+    for (int k = 0; k < 5; ++k) {
+      const size_t i = t * clean.obs_size + qpos + k;
+      sum2 += std::pow(a.observations[i] - clean.observations[i], 2);
+      ++count;
+    }
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / count), 1e-3, kNoiseLevelTol * 1e-3);
+  EXPECT_THROW(AddSensorNoise(&a, 5, -1, 0, 0, limit, 0), std::invalid_argument);
+  EXPECT_THROW(AddSensorNoise(&a, 5, NAN, 0, 0, limit, 0), std::invalid_argument);
+  EXPECT_THROW(AddSensorNoise(&a, 4, 0, 0, 0, limit.head(4), 0), std::invalid_argument);
 }
 
 // three arms drawn from the paper arm's spec (DH lengths, the moving links' shape sizes (the base

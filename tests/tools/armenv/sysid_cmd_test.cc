@@ -174,6 +174,17 @@ TEST(SysidCommand, FitWritesASpecAndAReport) {
   // the data are the spec's own: the fitted spec replays the held-out run as well as the prior
   // (to the integration's round-off)
   for (const auto& v : j["heldout"]["rms_after"]) EXPECT_LT(v.get<double>(), 1e-5);
+  // a prefix with sensor noise (the identifiability study's fit): its length and noise are in
+  // the report, and fewer equations than the whole
+  const Result p =
+      RunCommand(kArmenv + " sysid fit --data " + file + " --spec " + kSpec + " -o " + spec +
+                 " --seconds 5 --noise 1.4e-5,1e-3,1e-3 --cutoff 5 --report " + report);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_NE(p.out.find("noise added"), std::string::npos) << p.out;
+  const nlohmann::json k = nlohmann::json::parse(ReadText(report));
+  EXPECT_NEAR(k["data"]["seconds"].get<double>(), 5, 1e-6);
+  EXPECT_EQ(k["data"]["noise"]["qvel"].get<double>(), 1e-3);
+  EXPECT_LT(k["data"]["equations"].get<int>(), j["data"]["equations"].get<int>());
 }
 
 TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
@@ -214,6 +225,13 @@ TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("do not fit this spec"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // bad --noise and --seconds: usage errors naming the flag, no output
+  for (const std::string bad : {" --noise 1e-3,1e-3", " --noise 1e-3,x,1e-3", " --noise -1,0,0",
+                                " --noise 0,0,0,0", " --seconds -1", " --seconds nan"}) {
+    r = fit(still, bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find(bad.substr(3, bad.find(' ', 3) - 3)), std::string::npos) << r.err;
+  }
   // an output that is a directory: a usage error before anything runs
   r = RunCommand(kArmenv + " sysid fit --data " + still + " --spec " + kSpec + " -o " +
                  ::testing::TempDir());

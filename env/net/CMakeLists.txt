@@ -22,6 +22,6 @@ target_link_libraries(armenv_net PUBLIC armenv_lcm_types Threads::Threads OpenSS
 if(NOT ARMENV_HAVE_RENDER)
   return()
 endif()
-add_library(armenv_net_sim STATIC sim_backend.cc)
+add_library(armenv_net_sim STATIC sim_backend.cc joint_state_log.cc)
 target_include_directories(armenv_net_sim PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_net_sim PUBLIC armenv_net armenv_sim armenv_render PRIVATE armenv_warnings)

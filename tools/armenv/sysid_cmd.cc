@@ -23,6 +23,7 @@
 #include "env/dynamics/load.h"
 #include "env/dynamics/regressor.h"
 #include "env/dynamics/urdf_model.h"
+#include "env/net/joint_state_log.h"
 #include "env/sim/arm_model.h"
 #include "env/sim/dataset.h"
 #include "env/sysid/excite.h"
@@ -41,6 +42,7 @@ namespace {
 using armenv::cli::kExitInvalidInput;
 using armenv::cli::kExitOk;
 namespace sim = armenv::sim;
+namespace net = armenv::net;
 namespace sysid = armenv::sysid;
 namespace dyn = armenv::dynamics;
 
@@ -213,21 +215,30 @@ std::string Row(const Eigen::VectorXd& v) {
 }
 
 int RunFit(int argc, char** argv, int first) {
-  std::string data_path, spec_path, out, heldout, controllers, report_path, noise;
-  int episode = 0, heldout_episode = 0;
+  std::string data_path, spec_path, out, heldout, controllers, report_path, noise, server;
+  int episode = 0, heldout_episode = 0, env_id = 0;
   long long noise_seed = 0;
   double cutoff = 20, seconds = 0;
   sysid::FitOptions fo;
   armenv::cli::FlagParser flags(
       "armenv sysid fit",
-      "armenv sysid fit --data ROLLOUT.h5 --spec SPEC.yaml -o FITTED.yaml [--episode N] "
+      "armenv sysid fit --data ROLLOUT.h5|LCM_LOG --spec SPEC.yaml -o FITTED.yaml [--episode N] "
+      "[--server NAME] [--env N] "
       "[--cutoff HZ] [--min-speed V] [--heldout ROLLOUT.h5 [--heldout-episode N] "
       "[--controllers YAML]] [--report REPORT.json] [--seconds S] [--noise QPOS,QVEL,EFFORT "
       "[--noise-seed N]]");
   flags.AddString("data", &data_path,
                   "an armenv-format rollout (armenv rollout / sysid excite) recorded with "
-                  "control_period = timestep (required)");
-  flags.AddInt("episode", &episode, "episode of --data to fit, default 0");
+                  "control_period = timestep, or an LCM log (lcm-logger) of a joint-state stream "
+                  "(ARMENV/<server>/JOINT_STATE, joint_state_t) sampled every physics step "
+                  "(required)");
+  flags.AddInt("episode", &episode,
+               "episode of --data to fit, default 0 (in an LCM log: the env's episodes, split "
+               "where its sim_time restarts)");
+  flags.AddString("server", &server,
+                  "LCM log: the server_name whose joint states to read (default: the log's "
+                  "only one)");
+  flags.AddInt("env", &env_id, "LCM log: the env id whose joint states to read, default 0");
   flags.AddString("spec", &spec_path, "the arm's spec, the prior (required)");
   flags.AddString("out", &out, "(-o) the fitted spec to write (required)");
   flags.AddDouble("cutoff", &cutoff,
@@ -255,6 +266,7 @@ int RunFit(int argc, char** argv, int first) {
   if (spec_path.empty()) return flags.UsageError("--spec is required");
   if (out.empty()) return flags.UsageError("-o FITTED.yaml is required");
   if (episode < 0 || heldout_episode < 0) return flags.UsageError("episodes are >= 0");
+  if (env_id < 0) return flags.UsageError("--env must be >= 0");
   if (!(fo.min_speed >= 0)) return flags.UsageError("--min-speed must be >= 0");
   if (!(seconds >= 0) || !std::isfinite(seconds)) {
     return flags.UsageError("--seconds must be > 0 (or 0 for all the data)");
@@ -295,7 +307,28 @@ int RunFit(int argc, char** argv, int first) {
     for (int k = 0; k < nv; ++k) armature[k] = spec.joints[k].armature;
 
     // the data, the fit
-    sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data_path, episode);
+    sim::RecordedEpisode rec;
+    if (net::IsLcmLog(data_path)) {
+      net::JointStateLogOptions lo;
+      lo.server = server;
+      lo.env_id = env_id;
+      lo.episode = episode;
+      for (const auto& b : model.bodies) lo.joints.push_back(b.joint_name);
+      net::JointStateLogSummary ls;
+      rec = net::ReadJointStateLog(data_path, lo, &ls);
+      std::printf(
+          "LCM log %s: %d events, %d joint states of server %s, env %d episode %d of %d: %d "
+          "samples (%d exact repeats dropped)\n",
+          data_path.c_str(), ls.events, ls.joint_states, ls.server.c_str(), env_id, episode,
+          ls.episodes, ls.samples, ls.repeats);
+    } else {
+      if (!server.empty() || env_id != 0) {
+        throw std::invalid_argument(data_path +
+                                    ": --server and --env choose a stream in an LCM log; this is "
+                                    "not one");
+      }
+      rec = sim::ReadRecordedEpisode(data_path, episode);
+    }
     if (!noise.empty()) {
       Eigen::VectorXd limit(nv);
       for (int k = 0; k < nv; ++k) limit[k] = model.bodies[k].effort;

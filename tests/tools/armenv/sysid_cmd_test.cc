@@ -17,7 +17,12 @@
 #include <sstream>
 #include <string>
 
+#include <lcm/lcm-cpp.hpp>
+
+#include <armenv_msgs/joint_state_t.hpp>
+
 #include "env/dynamics/load.h"
+#include "env/net/wire.h"
 #include "env/sim/dataset.h"
 #include "mjcf/model/spec.h"
 
@@ -174,6 +179,68 @@ TEST(SysidCommand, FitWritesASpecAndAReport) {
   // the data are the spec's own: the fitted spec replays the held-out run as well as the prior
   // (to the integration's round-off)
   for (const auto& v : j["heldout"]["rms_after"]) EXPECT_LT(v.get<double>(), 1e-5);
+  // the same recording as an LCM log of a joint-state stream (one joint_state_t per physics step,
+  // each published twice as a stream that outpaces the steps does, beside another server's
+  // stream): the same fit, to the digit
+  const std::string log = TempPath("fit_excite.lcmlog"), log_report = TempPath("log.json");
+  {
+    const armenv::sim::RecordedEpisode rec = armenv::sim::ReadRecordedEpisode(file, 0);
+    int off = 0, qpos = -1, qvel = -1, effort = -1, time = -1;
+    for (const auto& [name, size] : rec.fields) {
+      if (name == "qpos") qpos = off;
+      if (name == "qvel") qvel = off;
+      if (name == "effort") effort = off;
+      if (name == "time") time = off;
+      off += size;
+    }
+    const armenv::dynamics::Model arm = armenv::dynamics::LoadModel(kSpec);
+    std::remove(log.c_str());
+    lcm::LogFile out(log, "w");
+    int64_t n = 0;
+    for (size_t t = 0; (t + 1) * rec.obs_size <= rec.observations.size(); ++t) {
+      const double* row = rec.observations.data() + t * rec.obs_size;
+      armenv_msgs::joint_state_t js;
+      js.server_name = "arm";
+      js.num_envs = 1;
+      js.num_joints = 5;
+      for (const auto& b : arm.bodies) js.joint_names.push_back(b.joint_name);
+      js.env_ids = {0};
+      js.sim_time = {row[time]};
+      js.position = {std::vector<double>(row + qpos, row + qpos + 5)};
+      js.velocity = {std::vector<double>(row + qvel, row + qvel + 5)};
+      js.effort = {std::vector<double>(row + effort, row + effort + 5)};
+      armenv_msgs::joint_state_t other = js;
+      other.server_name = "elsewhere";
+      for (const auto* m : {&js, &js, &other}) {
+        const std::vector<uint8_t> bytes = armenv::net::Encode(*m);
+        lcm::LogEvent ev;
+        ev.eventnum = n;
+        ev.timestamp = n++;
+        ev.channel = "ARMENV/" + m->server_name + "/JOINT_STATE";
+        ev.datalen = static_cast<int32_t>(bytes.size());
+        ev.data = const_cast<uint8_t*>(bytes.data());
+        ASSERT_EQ(out.writeEvent(&ev), 0);
+      }
+    }
+  }
+  const Result l = RunCommand(kArmenv + " sysid fit --data " + log + " --server arm --spec " +
+                              kSpec + " -o " + spec + " --report " + log_report);
+  ASSERT_EQ(l.code, 0) << l.err;
+  EXPECT_NE(l.out.find("exact repeats dropped"), std::string::npos) << l.out;
+  const nlohmann::json jl = nlohmann::json::parse(ReadText(log_report));
+  ASSERT_EQ(jl["base_parameters"].size(), j["base_parameters"].size());
+  for (size_t b = 0; b < j["base_parameters"].size(); ++b) {
+    EXPECT_EQ(jl["base_parameters"][b]["estimate"], j["base_parameters"][b]["estimate"]) << b;
+  }
+  // without --server the log's two servers are refused, naming them; a wrong --server too
+  Result bad = RunCommand(kArmenv + " sysid fit --data " + log + " --spec " + kSpec + " -o " +
+                          TempPath("never.yaml"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("several servers (arm, elsewhere)"), std::string::npos) << bad.err;
+  bad = RunCommand(kArmenv + " sysid fit --data " + file + " --server arm --spec " + kSpec +
+                   " -o " + TempPath("never.yaml"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("not one"), std::string::npos) << bad.err;
   // a prefix with sensor noise (the identifiability study's fit): its length and noise are in
   // the report, and fewer equations than the whole
   const Result p =

@@ -1,6 +1,7 @@
 #!/bin/sh
 # The recovery experiment of docs/sysid.md with the command-line tools only: a paper arm whose
-# link densities, joint damping and Coulomb friction are moved by up to +-50 % (the truth) is
+# link densities, joint damping, Coulomb friction and armature are moved by up to +-50 % (the
+# truth; armature goes through URDF as armenv's <dynamics armature=...>) is
 # excited with a trajectory designed on the unperturbed arm (the prior), recorded at 1 kHz,
 # fitted back with `armenv sysid fit`, and the fitted spec replays a held-out recording.
 #
@@ -23,15 +24,19 @@ CONTROLLERS="$MODELS/paper_arm5_controllers.yaml"
 import sys
 text = open(sys.argv[1]).read()
 friction = [20, 20, 10, 5, 1]
+armature = [2, 2, 1, 0.5, 0.1]
 density = [1.0, 1.4, 0.6, 1.3, 0.7, 1.5]
 damping = [1.5, 0.6, 1.3, 0.5, 1.2]
 scale = [0.7, 1.4, 0.5, 1.3, 0.8]
+armature_scale = [1.3, 0.5, 1.5, 0.7, 1.4]
 shipped = "dynamics: {damping: 1.0, friction: 0}"
 prior, truth = text, text
 for k in range(5):
-    prior = prior.replace(shipped, "dynamics: {damping: 1.0, friction: %g}" % friction[k], 1)
-    truth = truth.replace(shipped, "dynamics: {damping: %g, friction: %g}"
-                          % (damping[k], friction[k] * scale[k]), 1)
+    prior = prior.replace(shipped, "dynamics: {damping: 1.0, friction: %g, armature: %g}"
+                          % (friction[k], armature[k]), 1)
+    truth = truth.replace(shipped, "dynamics: {damping: %g, friction: %g, armature: %g}"
+                          % (damping[k], friction[k] * scale[k], armature[k] * armature_scale[k]),
+                          1)
 for l in range(6):
     truth = truth.replace("density: 1024\n", "density: %g\n" % (1024 * density[l]), 1)
 open(sys.argv[2] + "/prior.yaml", "w").write(prior)
@@ -72,7 +77,7 @@ print("recovery: %d well identified of %d, worst %.3g %%" % (well, len(fit), 100
 EOF
 
 # the round trip: the fitted spec through `armenv model urdf`, `urdf2mjcf` and `armenv rollout`
-# replays the held-out actions (armature aside, which URDF cannot carry)
+# replays the held-out actions (the fitted armature included: <dynamics armature=...>)
 "$BIN/armenv" model urdf "$OUT/fitted.yaml" -o "$OUT/fitted.urdf"
 "$BIN/urdf2mjcf" "$OUT/fitted.urdf" --controllers "$CONTROLLERS" --prune-collisions \
   --contact-pairs --quiet -o "$OUT/fitted.xml"

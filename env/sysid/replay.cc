@@ -12,14 +12,7 @@
 
 namespace armenv::sysid {
 
-std::string MjcfFromSpec(const model::RobotSpec& spec, const Eigen::VectorXd& armature_in) {
-  // the spec's own armature unless one is given
-  Eigen::VectorXd armature = armature_in;
-  if (armature.size() == 0) {
-    armature = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(spec.joints.size()));
-    for (size_t k = 0; k < spec.joints.size(); ++k) armature[k] = spec.joints[k].armature;
-    if (armature.isZero(0)) armature.resize(0);
-  }
+std::string MjcfFromSpec(const model::RobotSpec& spec) {
   convert::ConvertOptions options;
   options.fuse_fixed = true;
   options.use_ros_package_path = false;
@@ -27,23 +20,8 @@ std::string MjcfFromSpec(const model::RobotSpec& spec, const Eigen::VectorXd& ar
   // a fixed base touches the first link at every turn of joint 1
   options.prune.enabled = true;
   options.prune.explicit_pairs = true;
-  std::string mjcf =
-      convert::ConvertUrdfString(model::SpecToUrdf(spec), spec.name + ".urdf", ".", options).mjcf;
-  if (armature.size() == 0) return mjcf;
-  if (armature.size() != static_cast<Eigen::Index>(spec.joints.size())) {
-    throw std::invalid_argument("armature: expected " + std::to_string(spec.joints.size()) +
-                                " values, got " + std::to_string(armature.size()));
-  }
-  // the writer's joint elements start `<joint name="NAME"`: the armature goes right after
-  for (size_t k = 0; k < spec.joints.size(); ++k) {
-    const std::string tag = "<joint name=\"" + spec.joints[k].name + "\"";
-    const size_t at = mjcf.find(tag);
-    if (at == std::string::npos) {
-      throw std::invalid_argument("MJCF of " + spec.name + " has no joint " + spec.joints[k].name);
-    }
-    mjcf.insert(at + tag.size(), " armature=\"" + FormatDouble(armature[k]) + "\"");
-  }
-  return mjcf;
+  return convert::ConvertUrdfString(model::SpecToUrdf(spec), spec.name + ".urdf", ".", options)
+      .mjcf;
 }
 
 Eigen::MatrixXd RecordedQpos(const sim::RecordedEpisode& recorded, int nv) {

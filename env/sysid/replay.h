@@ -11,12 +11,11 @@
 
 namespace armenv::sysid {
 
-// (spec, armature per joint (nv) or empty = the spec's `dynamics.armature`) => MJCF text:
-// SpecToUrdf, then urdf2mjcf's conversion as scripts/regen_models.sh runs it (motor actuators,
-// fixed tool link fused, --prune-collisions --contact-pairs), and each joint's armature (which
-// URDF cannot carry) set in the MJCF. Throws ConvertError
-// or model::SpecError.
-std::string MjcfFromSpec(const model::RobotSpec& spec, const Eigen::VectorXd& armature = {});
+// (spec) => MJCF text: SpecToUrdf (each joint's armature as armenv's <dynamics armature=...>),
+// then urdf2mjcf's conversion as scripts/regen_models.sh runs it (motor actuators, fixed tool
+// link fused, --prune-collisions --contact-pairs), which makes it MuJoCo's armature: the path
+// `armenv model urdf` + `urdf2mjcf` takes. Throws ConvertError or model::SpecError.
+std::string MjcfFromSpec(const model::RobotSpec& spec);
 
 // (MJCF text, controllers YAML text ("" = the MJCF's numerics), recorded episode, its index in
 // the run) => the simulated qpos ((T+1) x nu): an env with the recording's config (all its

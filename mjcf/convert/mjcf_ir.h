@@ -40,6 +40,7 @@ struct Joint {
   double range_upper = 0;
   double damping = 0;       // N·m·s/rad or N·s/m
   double frictionloss = 0;  // N·m or N
+  double armature = 0;      // kg·m² or kg: <dynamics armature="..."> (not URDF's; armenv's)
   double effort = 0;        // URDF effort limit, N·m or N; 0 = none given
   double velocity = 0;      // URDF velocity limit, rad/s or m/s; 0 = none given
   bool mimic = false;       // driven by an equality constraint, not by an actuator

@@ -98,6 +98,7 @@ void WriteJoint(XMLElement* body_element, const Joint& joint) {
   }
   if (joint.damping != 0) SetNumber(e, "damping", joint.damping);
   if (joint.frictionloss != 0) SetNumber(e, "frictionloss", joint.frictionloss);
+  if (joint.armature != 0) SetNumber(e, "armature", joint.armature);
 }
 
 void WriteGeom(XMLElement* body_element, const Geom& geom) {

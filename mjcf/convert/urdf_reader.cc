@@ -2,12 +2,14 @@
 
 #include <tinyxml2.h>
 
+#include <cmath>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "base/io/input_file.h"
+#include "base/io/text_io.h"
 #include "base/urdf/urdfdom_log.h"
 #include "mjcf/convert/error.h"
 
@@ -64,7 +66,8 @@ void IndexElements(const tinyxml2::XMLElement* e, const std::string& source, Urd
 }
 
 // (the <robot> element) => line index of its links and joints
-void IndexRobot(const tinyxml2::XMLElement* robot, UrdfLineIndex* index) {
+void IndexRobot(const tinyxml2::XMLElement* robot, const std::string& source,
+                UrdfLineIndex* index) {
   index->robot_line = robot->GetLineNum();
   for (const auto* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
     const char* name = e->Attribute("name");
@@ -83,6 +86,16 @@ void IndexRobot(const tinyxml2::XMLElement* robot, UrdfLineIndex* index) {
     } else if (tag == "joint") {
       index->joint_lines.emplace(name, e->GetLineNum());
       index->joint_order.push_back(name);
+      const auto* dyn = e->FirstChildElement("dynamics");
+      if (const char* a = dyn ? dyn->Attribute("armature") : nullptr) {
+        double v = 0;
+        if (!ParseDouble(a, &v) || !std::isfinite(v) || v < 0) {
+          throw ConvertError(source, dyn->GetLineNum(),
+                             "joint '" + std::string(name) + "' <dynamics> armature",
+                             "'" + std::string(a) + "' is not a finite number >= 0");
+        }
+        index->joint_armature[name] = v;
+      }
     }
   }
 }
@@ -169,7 +182,7 @@ ParsedUrdf ReadUrdfString(const std::string& text, const std::string& source,
 
   // index lines, rejecting unexpanded xacro on the way
   IndexElements(root, source, &parsed.lines);
-  IndexRobot(robot, &parsed.lines);
+  IndexRobot(robot, source, &parsed.lines);
 
   // urdfdom: any logged error is a failure, quoted
   std::vector<std::string> errors;

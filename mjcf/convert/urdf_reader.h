@@ -26,6 +26,9 @@ struct UrdfLineIndex {
   std::map<std::string, std::vector<int>> visual_lines;
   std::map<std::string, std::vector<int>> collision_lines;
   std::map<std::string, int> first_tag_lines;  // element tag => line of its first occurrence
+  // joint name => the armature attribute of its <dynamics> (not URDF's: armenv's, which
+  // urdfdom ignores), checked finite and >= 0; absent = none
+  std::map<std::string, double> joint_armature;
 
   int LinkLine(const std::string& name) const;
   int JointLine(const std::string& name) const;

@@ -152,6 +152,9 @@ void Builder::AddJoints(const urdf::Joint& j, int body) {
     joint.damping = j.dynamics->damping;
     joint.frictionloss = j.dynamics->friction;
   }
+  if (auto a = urdf_.lines.joint_armature.find(j.name); a != urdf_.lines.joint_armature.end()) {
+    joint.armature = a->second;
+  }
   if (j.limits) {
     joint.effort = j.limits->effort;
     joint.velocity = j.limits->velocity;

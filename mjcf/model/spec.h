@@ -57,7 +57,8 @@ struct JointSpec {
   double damping = 0;   // N·m·s/rad, >= 0
   double friction = 0;  // N·m, >= 0
   // rotor inertia reflected to the joint, kg·m² (kg), >= 0: MuJoCo's armature. URDF has no
-  // field for it, so `armenv model urdf` drops it; armenv sysid's replay applies it
+  // field for it: `armenv model urdf` writes it as an extra attribute of <dynamics>
+  // (armature="..."), which urdfdom and other URDF readers ignore and urdf2mjcf reads
   double armature = 0;
   int line = 0;  // where the joint starts in the spec (1-based)
 };

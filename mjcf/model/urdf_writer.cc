@@ -148,6 +148,9 @@ void PushJoint(tinyxml2::XMLPrinter* p, const RobotSpec& spec, int j) {
   p->OpenElement("dynamics");
   p->PushAttribute("damping", FormatDouble(joint.damping).c_str());
   p->PushAttribute("friction", FormatDouble(joint.friction).c_str());
+  // not URDF's: urdf2mjcf reads it as MuJoCo's armature (written only when set, so models
+  // without it are as before)
+  if (joint.armature != 0) p->PushAttribute("armature", FormatDouble(joint.armature).c_str());
   p->CloseElement();
   p->CloseElement();  // joint
 }

@@ -198,6 +198,36 @@ TEST(Convert, JointsLimitsDynamicsAndActuators) {
   EXPECT_EQ(m->numeric_data[m->numeric_adr[vel]], 0.5);
 }
 
+// armenv's extra <dynamics armature="..."> (armenv model urdf writes a spec's armature there)
+// becomes MuJoCo's armature; a bad value is one error naming the joint and its line
+TEST(Convert, DynamicsArmatureBecomesMujocosArmature) {
+  auto urdf = [](const std::string& armature) {
+    return "<robot name='a'>\n<link name='base'/>\n<link name='l1'><inertial><mass value='1'/>"
+           "<inertia ixx='0.1' iyy='0.1' izz='0.1' ixy='0' ixz='0' iyz='0'/></inertial></link>\n"
+           "<joint name='j1' type='revolute'><parent link='base'/><child link='l1'/>"
+           "<axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='10' velocity='1'/>\n"
+           "<dynamics damping='0.5' friction='0.1'" +
+           armature + "/></joint>\n</robot>\n";
+  };
+  ModelPtr m = LoadModelString(ConvertUrdfString(urdf(" armature='0.3'"), "a.urdf", ".", {}).mjcf);
+  const int j = mj_name2id(m.get(), mjOBJ_JOINT, "j1");
+  ASSERT_GE(j, 0);
+  EXPECT_EQ(m->dof_armature[m->jnt_dofadr[j]], 0.3);
+  EXPECT_EQ(m->dof_damping[m->jnt_dofadr[j]], 0.5);
+  ModelPtr none = LoadModelString(ConvertUrdfString(urdf(""), "a.urdf", ".", {}).mjcf);
+  EXPECT_EQ(none->dof_armature[0], 0);
+  for (const std::string bad : {" armature='-1'", " armature='nan'", " armature='x'"}) {
+    try {
+      (void)ConvertUrdfString(urdf(bad), "a.urdf", ".", {});
+      ADD_FAILURE() << bad << " converted";
+    } catch (const ConvertError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("a.urdf:5"), std::string::npos) << what;
+      EXPECT_NE(what.find("joint 'j1' <dynamics> armature"), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(Convert, PositionServoAndNoActuators) {
   ConvertOptions o;
   o.actuators = ActuatorPolicy::kPosition;

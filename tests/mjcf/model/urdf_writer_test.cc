@@ -259,5 +259,22 @@ TEST(UrdfWriterTest, ToolFrameIsBetweenThePads) {
   }
 }
 
+// a joint's armature (rotor inertia, which URDF has no field for) goes out as an extra attribute
+// of <dynamics>, only when set (the committed models without it are unchanged, as
+// CommittedPaperArmUrdfIsFresh checks); urdfdom still reads the URDF and its damping and friction
+TEST(UrdfWriterTest, ArmatureIsAnExtraDynamicsAttributeOnlyWhenSet) {
+  RobotSpec spec = LoadSpecFile(kSpecPath);
+  EXPECT_EQ(SpecToUrdf(spec).find("armature"), std::string::npos);
+  spec.joints[1].armature = 0.25;
+  const std::string text = SpecToUrdf(spec);
+  EXPECT_NE(text.find("armature=\"0.25\""), std::string::npos);
+  EXPECT_EQ(text.find("armature"), text.rfind("armature"));
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
+  ASSERT_TRUE(model);
+  const auto joint = model->getJoint(spec.joints[1].name);
+  ASSERT_TRUE(joint && joint->dynamics);
+  EXPECT_EQ(joint->dynamics->damping, spec.joints[1].damping);
+}
+
 }  // namespace
 }  // namespace armenv::model

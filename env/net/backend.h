@@ -67,6 +67,15 @@ struct EnvSpec {
   int image_width = 0;
   int image_height = 0;
   std::string camera;  // the camera's name, "" without one
+  // a goal task's goals (sim::Task::goal): the observation fields of the achieved and the
+  // desired goal ("" both for a task that is not a goal task), the reward kind ("task",
+  // "sparse", "dense"), the success threshold on their distance (m) and whether success ends
+  // the episode
+  std::string goal_achieved_field;
+  std::string goal_desired_field;
+  std::string goal_reward = "task";
+  double goal_threshold = 0;
+  bool goal_terminates = false;
 };
 
 // a reset request's options as the wire names them (name, value), in request order; SimBackend

@@ -241,6 +241,23 @@ void Client::CheckSpec(const armenv_msgs::spec_reply_t& r) const {
     need(r.obs_field_offsets[k] >= 0 && r.obs_field_sizes[k] >= 0 && end <= r.obs_dim,
          "observation field '" + r.obs_field_names[k] + "' outside obs_dim");
   }
+  // a goal: two observation fields of one size (or none), a known reward kind, a threshold
+  need(r.goal_reward == "task" || r.goal_reward == "sparse" || r.goal_reward == "dense",
+       "goal reward '" + r.goal_reward + "'");
+  if (r.goal_achieved_field.empty() && r.goal_desired_field.empty()) {
+    need(r.goal_reward == "task", "a " + r.goal_reward + " goal reward without goal fields");
+  } else {
+    int sizes[2] = {-1, -2};
+    for (int k = 0; k < r.num_obs_fields; ++k) {
+      if (r.obs_field_names[k] == r.goal_achieved_field) sizes[0] = r.obs_field_sizes[k];
+      if (r.obs_field_names[k] == r.goal_desired_field) sizes[1] = r.obs_field_sizes[k];
+    }
+    need(sizes[0] == sizes[1] && sizes[0] >= 1, "goal fields '" + r.goal_achieved_field +
+                                                    "' and '" + r.goal_desired_field +
+                                                    "' are not two observation fields of one size");
+  }
+  need(std::isfinite(r.goal_threshold) && r.goal_threshold >= 0 && (r.goal_terminates & ~1) == 0,
+       "goal threshold or termination flag");
   need(r.image_width >= 0 && r.image_height >= 0 &&
            static_cast<int64_t>(r.image_width) * r.image_height * 3 <= kMaxImageBytes,
        "image size");
@@ -290,7 +307,8 @@ armenv_msgs::batch_reply_t Client::TakeBatch(int8_t kind, const std::vector<int3
       Fail(env + "non-finite reward or discount");
     }
     if ((r.terminated[i] & ~1) || (r.truncated[i] & ~1) || (r.diverged[i] & ~1) ||
-        r.step_type[i] < kStepFirst || r.step_type[i] > kStepLast || r.episode_step[i] < 0) {
+        (r.success[i] & ~1) || r.step_type[i] < kStepFirst || r.step_type[i] > kStepLast ||
+        r.episode_step[i] < 0) {
       Fail(env + "flags, step type or episode step out of range");
     }
   }
@@ -555,6 +573,7 @@ armenv_msgs::batch_reply_t ConcatReplies(const std::vector<armenv_msgs::batch_re
     out.episode_step.insert(out.episode_step.end(), r.episode_step.begin(), r.episode_step.end());
     out.action_clipped.insert(out.action_clipped.end(), r.action_clipped.begin(),
                               r.action_clipped.end());
+    out.success.insert(out.success.end(), r.success.begin(), r.success.end());
     out.request_id = r.request_id;
   }
   return out;

@@ -98,6 +98,7 @@ struct FlatBatchReply {
   int64_t incarnation_id = 0;
   int64_t spec_hash = 0;
   std::vector<int8_t> action_clipped;  // (num_envs)
+  std::vector<int8_t> success;         // (num_envs)
 
   static const char* getTypeName() { return "batch_reply_t"; }
 
@@ -109,7 +110,7 @@ struct FlatBatchReply {
   int getEncodedSize() const {
     const int n = num_envs;
     return 8 + 8 * 3 + 1 + 1 + 4 + static_cast<int>(message.size()) + 1 + 4 + 4 + 4 * n +
-           8 * n * obs_dim + 8 * n + 4 * n + 8 * n + 4 * n + 8 + 8 + n;
+           8 * n * obs_dim + 8 * n + 4 * n + 8 * n + 4 * n + 8 + 8 + n + n;
   }
 
   // (buffer, offset, length) => bytes written, or < 0: lcm-gen's encode() of the same message
@@ -138,7 +139,7 @@ struct FlatBatchReply {
           static_cast<int>(terminated.size()) < n || static_cast<int>(truncated.size()) < n ||
           static_cast<int>(diverged.size()) < n || static_cast<int>(step_type.size()) < n ||
           static_cast<int>(discount.size()) < n || static_cast<int>(episode_step.size()) < n ||
-          static_cast<int>(action_clipped.size()) < n ||
+          static_cast<int>(action_clipped.size()) < n || static_cast<int>(success.size()) < n ||
           observation.size() < static_cast<size_t>(n) * obs_dim) {
         return -1;  // lcm-gen would read out of bounds here
       }
@@ -157,8 +158,10 @@ struct FlatBatchReply {
     }
     put(__int64_t_encode_array(buf, offset + pos, maxlen - pos, &incarnation_id, 1));
     put(__int64_t_encode_array(buf, offset + pos, maxlen - pos, &spec_hash, 1));
-    if (n > 0)
+    if (n > 0) {
       put(__int8_t_encode_array(buf, offset + pos, maxlen - pos, action_clipped.data(), n));
+      put(__int8_t_encode_array(buf, offset + pos, maxlen - pos, success.data(), n));
+    }
     return ok ? pos : -1;
   }
 };

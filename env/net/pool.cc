@@ -364,6 +364,7 @@ void Pool::Collect(int server, Op op, const armenv_msgs::batch_reply_t& r,
     row.discount = r.discount[i];
     row.episode_step = r.episode_step[i];
     row.action_clipped = r.action_clipped.empty() ? 0 : r.action_clipped[i];
+    row.success = r.success.empty() ? 0 : r.success[i];
     last_obs_[k] = row.obs;
     if (queue) {
       queued_[k].push_back(std::move(row));
@@ -595,6 +596,7 @@ PoolBatch Pool::Take(const std::vector<int32_t>& pool_ids) {
   r.discount.resize(n);
   r.episode_step.resize(n);
   r.action_clipped.resize(n);
+  r.success.resize(n);
   out.lost.resize(n);
   for (int i = 0; i < n; ++i) {
     const int32_t k = pool_ids[i];
@@ -609,6 +611,7 @@ PoolBatch Pool::Take(const std::vector<int32_t>& pool_ids) {
     r.discount[i] = row.discount;
     r.episode_step[i] = row.episode_step;
     r.action_clipped[i] = row.action_clipped;
+    r.success[i] = row.success;
     out.lost[i] = std::move(row.lost);
     done_.erase(it);
     in_flight_[k] = 0;

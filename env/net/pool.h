@@ -165,6 +165,7 @@ class Pool {
     double discount = 1;
     int32_t episode_step = 0;
     int8_t action_clipped = 0;
+    int8_t success = 0;
     std::string lost;  // why the episode was cut ("" = a server's result)
   };
 

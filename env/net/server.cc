@@ -97,7 +97,7 @@ Server::Server(Backend* backend, Transport* transport, ServerOptions options)
   if (spec.num_envs < 1) throw std::invalid_argument("the backend hosts no envs");
   if (spec.modes.empty()) throw std::invalid_argument("the backend has no action mode");
   // how many envs one request may carry so that request and reply stay under 64 KB
-  const int per_reply = 8 * spec.obs_dim + 29;
+  const int per_reply = 8 * spec.obs_dim + 30;
   int longest = 0;  // the longest action of any mode
   for (const ModeSpec& m : spec.modes) longest = std::max(longest, m.size());
   const int per_step = 4 + 8 * longest;
@@ -440,6 +440,9 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
     for (int i = 0; i < 3; ++i) r.workspace_low[i] = r.workspace_high[i] = 0;
     r.image_width = r.image_height = 0;
     r.incarnation_id = incarnation_id_;
+    r.goal_reward = "task";
+    r.goal_threshold = 0;
+    r.goal_terminates = 0;
     return Encode(r);
   }
   if (kind == Kind::kImage) {
@@ -590,6 +593,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   batch_.discount.assign(n, 1.0);
   batch_.episode_step.assign(n, 0);
   batch_.action_clipped.assign(n, 0);
+  batch_.success.assign(n, 0);
   try {
     if (kind == Kind::kReset) {
       backend_->Reset(ids, reset_.num_seeds ? &reset_.seeds : nullptr, reset_options_, &batch_);

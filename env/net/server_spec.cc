@@ -80,6 +80,11 @@ void Server::BuildSpecReply() {
   r.image_width = spec.image_width;
   r.image_height = spec.image_height;
   r.camera = spec.camera;
+  r.goal_achieved_field = spec.goal_achieved_field;
+  r.goal_desired_field = spec.goal_desired_field;
+  r.goal_reward = spec.goal_reward;
+  r.goal_threshold = spec.goal_threshold;
+  r.goal_terminates = spec.goal_terminates ? 1 : 0;
 
   // the arrays must agree with their lengths, or encode() would read out of bounds
   auto check = [](size_t got, int want, const char* what) {
@@ -104,6 +109,26 @@ void Server::BuildSpecReply() {
   check(r.obs_high.size(), r.obs_dim, "obs_high");
   check(r.reset_option_low.size(), r.num_reset_options, "reset_option_low");
   check(r.reset_option_high.size(), r.num_reset_options, "reset_option_high");
+  // a goal names two observation fields of one size, and a known reward kind
+  if (spec.goal_reward != "task" && spec.goal_reward != "sparse" && spec.goal_reward != "dense") {
+    throw std::invalid_argument("backend spec: goal reward '" + spec.goal_reward +
+                                "' is not task, sparse or dense");
+  }
+  if (!spec.goal_achieved_field.empty() || !spec.goal_desired_field.empty()) {
+    const sim::ObservationField* a = obs.Find(spec.goal_achieved_field);
+    const sim::ObservationField* d = obs.Find(spec.goal_desired_field);
+    if (!a || !d || a->size != d->size || a->size < 1) {
+      throw std::invalid_argument("backend spec: goal fields '" + spec.goal_achieved_field +
+                                  "' and '" + spec.goal_desired_field +
+                                  "' are not two observation fields of one size");
+    }
+  } else if (spec.goal_reward != "task") {
+    throw std::invalid_argument("backend spec: a " + spec.goal_reward +
+                                " goal reward without goal fields");
+  }
+  if (!(std::isfinite(spec.goal_threshold) && spec.goal_threshold >= 0)) {
+    throw std::invalid_argument("backend spec: goal threshold not finite and >= 0");
+  }
 
   // the hash covers the content (not the name), so equal hashes serve the same env
   r.utime = r.client_id = r.request_id = r.incarnation_id = 0;

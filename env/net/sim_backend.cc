@@ -31,6 +31,13 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
   const sim::EnvConfig& config = model_->config();
   spec_.model_name = m->names;  // the model name is the first entry of mjModel.names
   spec_.task = model_->task().name();
+  // a goal task's goals (Task::goal), the reward kind "task" for any other
+  const sim::GoalDecl goal = model_->task().goal();
+  spec_.goal_achieved_field = goal.achieved;
+  spec_.goal_desired_field = goal.achieved.empty() ? "" : goal.desired;
+  spec_.goal_reward = sim::GoalRewardName(goal.reward);
+  spec_.goal_threshold = goal.achieved.empty() ? 0.0 : goal.threshold;
+  spec_.goal_terminates = !goal.achieved.empty() && goal.terminates;
   spec_.num_envs = num_envs;
   spec_.physics_timestep = config.timestep;
   spec_.control_timestep = config.control_period;
@@ -167,6 +174,7 @@ void SimBackend::Step(const std::vector<int32_t>& env_ids, int8_t mode, ConstSpa
     out->discount[i] = r.discount;
     out->episode_step[i] = batch_.env(env_ids[i]).episode_step();
     out->action_clipped[i] = r.action_clipped;
+    out->success[i] = r.success;
   }
 }
 

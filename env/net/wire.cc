@@ -321,7 +321,12 @@ const MessageSchema& SpecReplySchema() {
                                               {"camera", kStr},
                                               {"incarnation_id", kI64},
                                               {"reset_option_low", kF64, "num_reset_options"},
-                                              {"reset_option_high", kF64, "num_reset_options"}});
+                                              {"reset_option_high", kF64, "num_reset_options"},
+                                              {"goal_achieved_field", kStr},
+                                              {"goal_desired_field", kStr},
+                                              {"goal_reward", kStr},
+                                              {"goal_threshold", kF64},
+                                              {"goal_terminates", kI8}});
   return s;
 }
 
@@ -390,7 +395,8 @@ const MessageSchema& BatchReplySchema() {
                                               {"episode_step", kI32, "num_envs"},
                                               {"incarnation_id", kI64},
                                               {"spec_hash", kI64},
-                                              {"action_clipped", kI8, "num_envs"}});
+                                              {"action_clipped", kI8, "num_envs"},
+                                              {"success", kI8, "num_envs"}});
   return s;
 }
 

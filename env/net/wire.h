@@ -27,7 +27,9 @@ inline constexpr int kMaxMessageBytes = 60000;
 // incarnation id and spec hash in every reply, the addressed incarnation in every request,
 // reset option ranges in the spec, optional HMAC trailers, the normalized action modes and
 // action_clipped; 4: every mode with its own action length, unit and bounds, the Cartesian
-// modes, ee_step, ee_rot_step and the workspace box); spec_reply_t.lcm's PROTOCOL_VERSION constant
+// modes, ee_step, ee_rot_step and the workspace box; 5: a goal task's goal fields, reward kind,
+// threshold and termination in the spec, every result's success); spec_reply_t.lcm's
+// PROTOCOL_VERSION constant
 inline constexpr int32_t kProtocolVersion = armenv_msgs::spec_reply_t::PROTOCOL_VERSION;
 
 enum class FieldKind { kInt8, kInt16, kInt32, kInt64, kFloat, kDouble, kString };

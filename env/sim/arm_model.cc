@@ -65,6 +65,57 @@ void ValidateConfig(const EnvConfig& c) {
   }
 }
 
+// (task, config, observation spec) => nothing; throws std::invalid_argument when a goal task's
+// declaration (Task::goal) does not fit the observation, or when its goal reward (sparse,
+// dense) would not be what a client recomputes from the observed goals: with a progress term
+// on top (naming the file and line of task.progress_weight) or observation noise on a goal
+// field (naming the randomize entry's)
+void CheckGoal(const Task& task, const EnvConfig& config, const ObservationSpec& obs) {
+  const GoalDecl g = task.goal();
+  const std::string name = std::string("task ") + task.name();
+  const std::string kind = GoalRewardName(g.reward);
+  if (g.achieved.empty()) {
+    if (g.reward != GoalReward::kTask) {
+      throw std::invalid_argument(name + ": a " + kind + " goal reward without goal fields");
+    }
+    return;
+  }
+  for (const std::string* f : {&g.achieved, &g.desired}) {
+    const ObservationField* field = obs.Find(*f);
+    if (!field || g.size < 1 || field->size != g.size) {
+      throw std::invalid_argument(
+          name + ": goal field '" + *f + "' " +
+          (field ? "has " + std::to_string(field->size) + " values" : "is not observed") +
+          ", the goal " + std::to_string(g.size));
+    }
+  }
+  if (!(std::isfinite(g.threshold) && g.threshold >= 0)) {
+    throw std::invalid_argument(name + ": goal threshold " + FormatDouble(g.threshold) +
+                                " must be finite and >= 0");
+  }
+  if (g.reward == GoalReward::kTask) return;
+  const std::string why = " with the " + kind +
+                          " goal reward (task.reward): a goal reward is the goal distance's "
+                          "alone, so a client recomputes it from relabelled goals";
+  if (config.task.progress_weight != 0) {
+    const int line = config.task.progress_weight_line;
+    throw std::invalid_argument(config.task.source + (line > 0 ? ":" + std::to_string(line) : "") +
+                                ": task.progress_weight " +
+                                FormatDouble(config.task.progress_weight) + why +
+                                "; remove the key (or set it to 0) or use reward: task");
+  }
+  for (const RandEntry& e : config.randomize.entries) {
+    if (e.target != RandTarget::kObservationNoise) continue;
+    if (e.field != g.achieved && e.field != g.desired) continue;
+    throw std::invalid_argument(config.randomize.source +
+                                (e.line > 0 ? ":" + std::to_string(e.line) : "") +
+                                ": randomize.observation_noise." + e.field + " with the " + kind +
+                                " goal reward (task.reward): the reward is the noiseless goals', "
+                                "so a client could not recompute it from the observation; drop "
+                                "the noise on the goal fields or use reward: task");
+  }
+}
+
 // (model, joint) => "hinge"/"slide"/... for messages
 const char* JointTypeName(int type) {
   switch (type) {
@@ -314,6 +365,8 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   // the randomisation plan and its drawn values' fields, after every other field
   randomize_plan_ = RandomizePlan(config.randomize, physics_, has_gains(), obs_spec_);
   for (const FieldDecl& f : randomize_plan_.fields()) obs_spec_.Append(f);
+  // a goal task's fields, and a goal reward that its goals alone give
+  CheckGoal(*task_, config, obs_spec_);
 }
 
 void ArmModel::ResolveActuators(const ActuatorConfig& a) {

@@ -59,6 +59,7 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
       task->control_cost_weight = YamlNumber(source, v, "task." + key);
     } else if (key == "progress_weight") {
       task->progress_weight = YamlNumber(source, v, "task." + key);
+      task->progress_weight_line = v.Mark().line + 1;
     } else if (key == "progress_gamma") {
       task->progress_gamma = YamlNumber(source, v, "task." + key);
       if (!(task->progress_gamma >= 0 && task->progress_gamma <= 1)) {
@@ -314,11 +315,19 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
   return c;
 }
 
-EnvConfig RecommendedConfig(const std::string& task) {
+EnvConfig RecommendedConfig(const std::string& task, const std::string& reward) {
   const TaskDef* def = FindTask(task);
   if (!def) throw std::invalid_argument("no task '" + task + "' (tasks: " + TaskNames() + ")");
   EnvConfig c;
   c.task.name = task;
+  if (reward != "task") {
+    if (!IsGoalTask(*def)) {
+      throw std::invalid_argument("task " + task + " is not a goal task: it has no " + reward +
+                                  " reward (goal tasks: " + GoalTaskNames() + ")");
+    }
+    c.task.params.SetText("reward", reward);
+    (void)ReadGoalReward(c.task);  // a name that is no reward kind
+  }
   if (def->recommend) def->recommend(&c);
   return c;
 }

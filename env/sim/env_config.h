@@ -106,6 +106,9 @@ struct TaskConfig {
   // gamma of that term (the learner's discount).
   double progress_weight = 0;
   double progress_gamma = 0.99;
+  // the 1-based line of progress_weight in `source`, 0 when it was not read from a file (for
+  // the goal reward's check, which names it)
+  int progress_weight_line = 0;
   // the task's own keys (reach: success_threshold, terminate_on_success,
   // collision_free_targets, success_reward; track: steps, trajectory_file)
   TaskParams params;
@@ -188,8 +191,12 @@ const char* PositionPolicyName(PositionPolicy policy);
 // task recommends (its TaskDef::recommend; reach: 25 Hz control, Fetch's and panda-gym's rate,
 // 250-step episodes, gravity compensation under the position PID, contact-free targets,
 // success at 0.05 m ending the episode with a reward of 10, the progress term at weight 20,
-// gamma 0.99). Throws std::invalid_argument for a name no task has.
-[[nodiscard]] EnvConfig RecommendedConfig(const std::string& task);
+// gamma 0.99). With `reward` "sparse" or "dense" (a goal task's task.reward, task.h GoalReward)
+// the task's recommendation for that goal reward (reach: Fetch's, 50-step episodes, no shaping).
+// Throws std::invalid_argument for a name no task has, an unknown reward, or sparse / dense for
+// a task that is not a goal task.
+[[nodiscard]] EnvConfig RecommendedConfig(const std::string& task,
+                                          const std::string& reward = "task");
 
 // (YAML text, source name) => config; keys absent from the text keep their defaults.
 // Throws std::invalid_argument naming source, line and key for unknown keys or bad values; the

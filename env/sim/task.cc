@@ -83,6 +83,16 @@ std::string TaskNames() {
   return out;
 }
 
+bool IsGoalTask(const TaskDef& def) { return HasKey(def, "reward"); }
+
+std::string GoalTaskNames() {
+  std::string out;
+  for (const TaskDef* def : kRegistry) {
+    if (IsGoalTask(*def)) out += (out.empty() ? "" : ", ") + std::string(def->name);
+  }
+  return out;
+}
+
 void CheckTaskConfig(const TaskConfig& config) {
   const TaskDef* def = FindTask(config.name);
   if (!def) {
@@ -189,6 +199,16 @@ double GoalRewardValue(GoalReward kind, double threshold, const double* achieved
   const double distance = GoalDistance(achieved, desired, n);
   if (kind == GoalReward::kDense) return -distance;
   return distance < threshold ? 0.0 : -1.0;
+}
+
+GoalReward ReadGoalReward(const TaskConfig& config) {
+  const TaskParamReader r(config);
+  const std::string name = r.Text("reward", GoalRewardName(GoalReward::kTask));
+  GoalReward kind = GoalReward::kTask;
+  if (!ParseGoalReward(name, &kind)) {
+    r.Fail("reward", "must be task, sparse or dense, got '" + name + "'");
+  }
+  return kind;
 }
 
 double ControlCost(const ArmPhysics& physics, const double* effort) {

@@ -54,6 +54,9 @@ struct GoalDecl {
   int size = 0;          // values in each
   double threshold = 0;  // m: success is GoalDistance < threshold
   GoalReward reward = GoalReward::kTask;
+  // success ends the episode (terminated): what a client's compute_terminated returns for goals
+  // within the threshold
+  bool terminates = false;
 };
 
 // (achieved (n), desired (n)) => sqrt(sum_i (achieved_i - desired_i)^2), summed in index order:
@@ -64,6 +67,10 @@ double GoalDistance(const double* achieved, const double* desired, int n);
 // -1.0 unless GoalDistance < threshold (then 0.0), dense -GoalDistance
 double GoalRewardValue(GoalReward kind, double threshold, const double* achieved,
                        const double* desired, int n);
+// (task config) => its key `reward` ("task", "sparse" or "dense"; kTask when not given); throws
+// std::invalid_argument "SOURCE:LINE: task.reward must be task, sparse or dense, got 'X'" (a goal
+// task's check and factory read it with this)
+GoalReward ReadGoalReward(const TaskConfig& config);
 
 // what one step did for the task
 struct TaskOutcome {
@@ -187,6 +194,10 @@ TaskRegistryView TaskRegistry();
 const TaskDef* FindTask(const std::string& name);
 // () => "none, reach, track": the registered names, for messages
 std::string TaskNames();
+// (def) => whether it is a goal task: it takes the key `reward` (task, sparse or dense)
+bool IsGoalTask(const TaskDef& def);
+// () => "reach, ...": the registered goal tasks' names, for messages
+std::string GoalTaskNames();
 // (config) => nothing; throws std::invalid_argument naming the source, line and key when the
 // task is not registered, a key of TaskConfig::params is not the task's (naming the task it
 // belongs to, if any), or the task's check refuses a value

@@ -5,12 +5,17 @@
 // construction; with collision_free_targets a configuration with contacts is drawn again (at
 // most kMaxTargetDraws times, then the last one is used; the scene's objects' contacts do not
 // count, the table's and obstacles' do). A reset may give the target (3
-// values, m). Reward -|site - target| - control_cost_weight * ControlCost (+ success_reward on
-// the step that succeeds); success within success_threshold m, which ends the episode when
-// terminate_on_success.
+// values, m). Reward (`reward: task`, the default) -|site - target| - control_cost_weight *
+// ControlCost (+ success_reward on the step that succeeds); success within success_threshold m,
+// which ends the episode when terminate_on_success. A goal task (Task::goal): the achieved goal
+// is the observation field ee_pos, the desired one target; with `reward: sparse` or `dense` the
+// reward is GoalRewardValue of the two as observed after the step and nothing else (Fetch's
+// convention: no control cost, success_reward and observe_offset refused, and the env refuses
+// a progress term), so a client relabelling goals recomputes it bit for bit.
 //
 //   task: {kind: reach, success_threshold: 0.05, terminate_on_success: true,
-//          collision_free_targets: false, success_reward: 0, observe_offset: false}
+//          collision_free_targets: false, success_reward: 0, observe_offset: false,
+//          reward: task}
 #include <cmath>
 
 #include "base/io/text_io.h"
@@ -38,11 +43,17 @@ struct ReachSettings {
   // default (the observation as before), on in the recommended config
   bool observe_offset = false;
   double control_cost_weight = 1e-3;  // TaskConfig's (shared)
+  // task (the shaped reward above), sparse or dense (GoalRewardValue over ee_pos and target)
+  GoalReward reward = GoalReward::kTask;
 };
 
-constexpr const char* kReachKeys[] = {"success_threshold",      "terminate_on_success",
-                                      "collision_free_targets", "success_reward",
-                                      "observe_offset",         nullptr};
+constexpr const char* kReachKeys[] = {"success_threshold",
+                                      "terminate_on_success",
+                                      "collision_free_targets",
+                                      "success_reward",
+                                      "observe_offset",
+                                      "reward",
+                                      nullptr};
 
 // (config) => its reach settings; throws naming source, line and key
 ReachSettings ReadReach(const TaskConfig& config) {
@@ -57,6 +68,25 @@ ReachSettings ReadReach(const TaskConfig& config) {
   s.success_reward = r.Number("success_reward", s.success_reward);
   s.observe_offset = r.Bool("observe_offset", s.observe_offset);
   s.control_cost_weight = config.control_cost_weight;
+  s.reward = ReadGoalReward(config);
+  if (s.reward != GoalReward::kTask) {
+    // a goal reward is the goal distance's alone: nothing a relabelled goal cannot recompute
+    const std::string why =
+        std::string(" with the ") + GoalRewardName(s.reward) + " goal reward (task.reward): ";
+    if (s.success_reward != 0) {
+      r.Fail("success_reward",
+             FormatDouble(s.success_reward) + why +
+                 "a goal reward is 0 / -1 (sparse) or -distance (dense) and nothing else; "
+                 "remove the key or use reward: task");
+    }
+    if (s.observe_offset) {
+      r.Fail("observe_offset",
+             std::string("true") + why +
+                 "target_rel_pos is computed from the desired goal, which a goal env's "
+                 "relabelling replaces (the goal is observed as desired_goal); remove the key or "
+                 "use reward: task");
+    }
+  }
   return s;
 }
 
@@ -82,6 +112,16 @@ class ReachTask : public Task {
 
   const char* name() const override { return "reach"; }
   double success_threshold() const override { return config_.success_threshold; }
+  GoalDecl goal() const override {
+    GoalDecl g;
+    g.achieved = "ee_pos";
+    g.desired = "target";
+    g.size = 3;
+    g.threshold = config_.success_threshold;
+    g.reward = config_.reward;
+    g.terminates = config_.terminate_on_success;
+    return g;
+  }
   int target_size() const override { return 3; }
   int target_option_size() const override { return 3; }
   bool reads_kinematics() const override { return true; }
@@ -157,8 +197,17 @@ class ReachTask : public Task {
 
   TaskOutcome Evaluate(const ArmPhysics& physics, const mjData* d, const double* effort,
                        const double* target) const override {
-    const double cost = ControlCost(physics, effort);
     const double* p = d->site_xpos + 3 * physics.site_id;
+    if (config_.reward != GoalReward::kTask) {
+      // the goal reward over the achieved goal (the observation's ee_pos: the site) and the
+      // desired one (target), nothing else
+      TaskOutcome out;
+      out.reward = GoalRewardValue(config_.reward, config_.success_threshold, p, target, 3);
+      out.success = GoalDistance(p, target, 3) < config_.success_threshold;
+      out.terminated = out.success && config_.terminate_on_success;
+      return out;
+    }
+    const double cost = ControlCost(physics, effort);
     double distance = 0;
     for (int i = 0; i < 3; ++i) distance += (p[i] - target[i]) * (p[i] - target[i]);
     distance = std::sqrt(distance);
@@ -191,6 +240,8 @@ std::string WriteReach(const TaskConfig& config) {
   if (s.collision_free_targets) out += "  collision_free_targets: true\n";
   if (s.success_reward != 0) out += "  success_reward: " + FormatDouble(s.success_reward) + "\n";
   if (s.observe_offset) out += "  observe_offset: true\n";
+  if (s.reward != GoalReward::kTask)
+    out += std::string("  reward: ") + GoalRewardName(s.reward) + "\n";
   return out;
 }
 
@@ -199,7 +250,12 @@ std::string WriteReach(const TaskConfig& config) {
 // target is where the arm goes, not g(q)/p below it), targets with a contact-free
 // configuration, success (0.05 m) ending the episode with a reward of 10, and the
 // potential-based progress term at weight 20 (gamma 0.99, the learners' discount), and the
-// target's offset from the tool observed (target_rel_pos)
+// target's offset from the tool observed (target_rel_pos). With a goal reward (the config's
+// task.reward sparse or dense: `armenv serve --task reach --reward sparse`) Fetch's reach
+// instead: the same timing, targets and threshold, 50-step episodes that success does not end
+// (FetchReach's; HER relabels transitions of whole episodes), and none of the shaping (no
+// progress term, no success reward, no target_rel_pos: a goal reward is the goal distance's
+// alone)
 void RecommendReach(EnvConfig* c) {
   c->control_period = 0.04;
   c->max_episode_steps = 250;
@@ -207,6 +263,11 @@ void RecommendReach(EnvConfig* c) {
   c->task.params.SetBool("collision_free_targets", true);
   c->task.params.SetBool("terminate_on_success", true);
   c->task.params.Set("success_threshold", 0.05);
+  if (ReadGoalReward(c->task) != GoalReward::kTask) {
+    c->max_episode_steps = 50;
+    c->task.params.SetBool("terminate_on_success", false);
+    return;
+  }
   c->task.progress_weight = 20.0;
   c->task.progress_gamma = 0.99;
   c->task.params.Set("success_reward", 10.0);

@@ -202,6 +202,17 @@ class Spec:
         self.camera = r.camera
         self.image_shape = ((r.image_height, r.image_width, 3)
                             if r.image_width > 0 and r.image_height > 0 else None)
+        # a goal task's goals (protocol 5): the observation fields of the achieved and the
+        # desired goal (None for a task that is not a goal task), the reward kind ("task",
+        # "sparse", "dense"), the success threshold on their distance (m), whether success ends
+        # the episode
+        self.goal_achieved_field = r.goal_achieved_field or None
+        self.goal_desired_field = r.goal_desired_field or None
+        self.goal_reward = r.goal_reward
+        self.goal_threshold = r.goal_threshold
+        self.goal_terminates = bool(r.goal_terminates)
+        self.goal_size = (self.obs_fields[self.goal_achieved_field][1]
+                          if self.goal_achieved_field else 0)
 
     def mode_dim(self, mode):
         """(wire mode id or name) => its action length; ValueError for a mode not served."""
@@ -234,6 +245,8 @@ class Batch:
         # 1 when the action was clipped to its bounds (protocol 3; None from older servers)
         clipped = getattr(r, "action_clipped", None)
         self.action_clipped = None if clipped is None else np.array(clipped, dtype=bool)
+        # the task's success after the step (protocol 5; 0 for reset, observe, autoreset rows)
+        self.success = np.array(r.success, dtype=bool)
 
     @staticmethod
     def concat(parts):
@@ -379,6 +392,18 @@ class Client:
                  r.obs_field_offsets[k] + r.obs_field_sizes[k] <= r.obs_dim,
                  "observation field %r outside obs_dim" % r.obs_field_names[k])
         need(r.image_width >= 0 and r.image_height >= 0, "image size")
+        # a goal: two observation fields of one size (or none), a known kind, a threshold
+        need(r.goal_reward in ("task", "sparse", "dense"), "goal reward %r" % r.goal_reward)
+        sizes = {r.obs_field_names[k]: r.obs_field_sizes[k] for k in range(r.num_obs_fields)}
+        if r.goal_achieved_field or r.goal_desired_field:
+            a = sizes.get(r.goal_achieved_field, -1)
+            need(a >= 1 and sizes.get(r.goal_desired_field, -2) == a,
+                 "goal fields %r and %r are not two observation fields of one size"
+                 % (r.goal_achieved_field, r.goal_desired_field))
+        else:
+            need(r.goal_reward == "task", "a %s goal reward without goal fields" % r.goal_reward)
+        need(math.isfinite(r.goal_threshold) and r.goal_threshold >= 0 and
+             r.goal_terminates in (0, 1), "goal threshold or termination flag")
 
     def spec(self):
         """() => Spec (fetched once)."""
@@ -438,7 +463,8 @@ class Client:
                 np.all(np.isfinite(b.discount))):
             self._fail("non-finite observation, reward or discount")
         flags = np.concatenate([np.array(reply.terminated), np.array(reply.truncated),
-                                np.array(reply.diverged)]) if reply.num_envs else np.zeros(0)
+                                np.array(reply.diverged), np.array(reply.success)]) \
+            if reply.num_envs else np.zeros(0)
         if np.any((flags != 0) & (flags != 1)) or np.any(b.step_type < 0) or \
                 np.any(b.step_type > 2) or np.any(b.episode_step < 0):
             self._fail("flags, step type or episode step out of range")

@@ -470,12 +470,13 @@ class Pool:
                 "diverged": bool(b.diverged[r]), "step_type": int(b.step_type[r]),
                 "discount": float(b.discount[r]), "episode_step": int(b.episode_step[r]),
                 "action_clipped": bool(b.action_clipped[r])
-                if b.action_clipped is not None else False, "lost": ""}
+                if b.action_clipped is not None else False,
+                "success": bool(b.success[r]), "lost": ""}
 
     def _cut_row(self, k, reason):
         return {"obs": self._last_obs[k].copy(), "reward": 0.0, "terminated": False,
                 "truncated": True, "diverged": False, "step_type": STEP_LAST, "discount": 1.0,
-                "episode_step": 0, "action_clipped": False, "lost": reason}
+                "episode_step": 0, "action_clipped": False, "success": False, "lost": reason}
 
     def _batch(self, rows, ids):
         b = Batch.__new__(Batch)
@@ -491,6 +492,7 @@ class Pool:
         b.discount = np.array([r["discount"] for r in rows], dtype=np.float64)
         b.episode_step = np.array([r["episode_step"] for r in rows], dtype=np.int32)
         b.action_clipped = np.array([r["action_clipped"] for r in rows], dtype=bool)
+        b.success = np.array([r["success"] for r in rows], dtype=bool)
         b.lost = [r["lost"] for r in rows]
         return b
 

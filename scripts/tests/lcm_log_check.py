@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """(lcm-logger file) => checks every armenv message in it decodes with our lcm-gen classes;
-prints the count per channel. Exit 1 when a message fails to decode or none was logged.
+prints the count per channel. Exit 1 when a message fails to decode or none was logged, when a
+spec reply speaks another protocol version than the classes', or when a batch reply's flags
+(success included: protocol 5) are not one 0/1 per env.
 The LCM log format: per event a sync word 0xEDA1DA01, event number (int64), timestamp
 (int64), channel length (int32), data length (int32), channel, data (all big-endian)."""
 import os
@@ -33,7 +35,16 @@ def main(path):
         cls = m.announce_t if kind == "ANNOUNCE" else TYPES.get(kind)
         if cls is None:
             continue
-        cls.decode(payload)  # raises on a mismatch
+        msg = cls.decode(payload)  # raises on a mismatch
+        if kind == "SPEC_REPLY" and msg.status == 0 and \
+                msg.protocol_version != m.spec_reply_t.PROTOCOL_VERSION:
+            sys.exit("lcm_log_check: a spec reply of protocol %d, not %d"
+                     % (msg.protocol_version, m.spec_reply_t.PROTOCOL_VERSION))
+        if kind == "REPLY":
+            for name in ("terminated", "truncated", "diverged", "action_clipped", "success"):
+                flags = getattr(msg, name)
+                if len(flags) != msg.num_envs or any(f not in (0, 1) for f in flags):
+                    sys.exit("lcm_log_check: a batch reply's %s is not one 0/1 per env" % name)
         counts[kind] = counts.get(kind, 0) + 1
     if not counts:
         sys.exit("lcm_log_check: no armenv message in %s" % path)

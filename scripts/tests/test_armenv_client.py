@@ -58,7 +58,7 @@ def server():
 def test_spec_and_spaces(server):
     env = ArmEnv(SERVER, lcm=server, mode="torque")
     spec = env.server_spec
-    assert spec.protocol_version == 4
+    assert spec.protocol_version == 5
     assert spec.image_shape == (IMAGE_H, IMAGE_W, 3)
     assert spec.camera == "reach"
     assert spec.num_envs == NUM_ENVS
@@ -233,7 +233,7 @@ def test_forged_replies_raise_a_protocol_error(server):
         m.num_envs, m.env_ids = n, list(r.env_ids)[:n]
         m.observation = [[float("nan")] * real.obs_dim for _ in range(n)]
         m.reward, m.discount, m.episode_step = [0.0] * n, [1.0] * n, [0] * n
-        m.action_clipped = [0] * n
+        m.action_clipped, m.success = [0] * n, [0] * n
         m.terminated, m.truncated, m.diverged, m.step_type = [0] * n, [0] * n, [0] * n, [0] * n
         server.publish("ARMENV/forger/REPLY", m.encode())
     tokens = [server.subscribe("ARMENV/forger/SPEC_REQUEST", on_spec),

@@ -112,6 +112,7 @@ TEST(NetFlatMsgs, BatchReplyEncodesToLcmGenBytes) {
     m.incarnation_id = g.I();
     m.spec_hash = g.I();
     m.action_clipped = g.Is<int8_t>(n);
+    m.success = g.Is<int8_t>(n);
 
     FlatBatchReply f;
     f.utime = m.utime;
@@ -136,6 +137,7 @@ TEST(NetFlatMsgs, BatchReplyEncodesToLcmGenBytes) {
     f.incarnation_id = m.incarnation_id;
     f.spec_hash = m.spec_hash;
     f.action_clipped = m.action_clipped;
+    f.success = m.success;
     ASSERT_EQ(f.getEncodedSize(), m.getEncodedSize());
     EXPECT_EQ(Encode(f), LcmBytes(m)) << "message " << k;
     if (n > 0 && m.obs_dim > 0) {

@@ -92,6 +92,12 @@ TEST(NetServer, SpecCarriesTheBackendsLayout) {
   EXPECT_EQ(spec.status, kStatusOk);
   EXPECT_EQ(spec.protocol_version, kProtocolVersion);
   EXPECT_EQ(spec.server_name, "test_server");
+  // a backend without goals: no goal fields, the task's own reward
+  EXPECT_EQ(spec.goal_achieved_field, "");
+  EXPECT_EQ(spec.goal_desired_field, "");
+  EXPECT_EQ(spec.goal_reward, "task");
+  EXPECT_EQ(spec.goal_threshold, 0.0);
+  EXPECT_EQ(spec.goal_terminates, 0);
   EXPECT_EQ(spec.num_envs, 3);
   EXPECT_EQ(spec.num_joints, 4);
   EXPECT_EQ(spec.joint_names, rig.backend.spec().joint_names);

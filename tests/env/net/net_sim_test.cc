@@ -386,5 +386,65 @@ TEST(NetSim, NormalizedModesAndClippingAreServed) {
   EXPECT_EQ(client.Observe({0}).action_clipped[0], 0);
 }
 
+// (issue 26) a goal task's goals travel in the spec, and every result's success flag is the
+// env's; the served sparse reward is the goal reward of the reply's own observation fields; the
+// spec hash tells the reward kinds apart
+TEST(NetSim, GoalSpecAndSuccessFlagsAreServed) {
+  std::vector<int64_t> hashes;
+  for (const char* kind : {"sparse", "dense", "task"}) {
+    SCOPED_TRACE(kind);
+    sim::EnvConfig config = sim::RecommendedConfig("reach", kind);
+    config.max_episode_steps = 30;  // the run crosses autoresets
+    // a wide success region, half the reach radius, so both outcomes occur
+    const double threshold = 0.5 * sim::ArmModel::Load(ModelPath(), "", config)->reach_radius();
+    config.task.params.Set("success_threshold", threshold);
+    auto arm = sim::ArmModel::Load(ModelPath(), "", config);
+    SimBackend backend(arm, 1);
+    LcmTransport lcm{"memq://"};
+    Server server(&backend, &lcm, ServerOptions{std::string("goal") + kind});
+    Client client(&lcm, ClientOptions{std::string("goal") + kind, kPatientMs, 3});
+    const auto& spec = client.Spec();
+    EXPECT_EQ(spec.protocol_version, 5);
+    EXPECT_EQ(spec.goal_achieved_field, "ee_pos");
+    EXPECT_EQ(spec.goal_desired_field, "target");
+    EXPECT_EQ(spec.goal_reward, kind);
+    EXPECT_EQ(spec.goal_threshold, threshold);
+    EXPECT_EQ(spec.goal_terminates, std::string(kind) == "task" ? 1 : 0);
+    hashes.push_back(spec.spec_hash);
+    const sim::GoalDecl goal = arm->task().goal();
+    const int ee = arm->observation_spec().Find("ee_pos")->offset;
+    const int target = arm->observation_spec().Find("target")->offset;
+    sim::Env reference(arm);
+    EXPECT_EQ(client.Reset({0}, {4}).success[0], 0);
+    reference.Reset(4);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::vector<double> a(arm->nu());
+    int successes = 0, failures = 0;
+    for (int k = 0; k < 70; ++k) {
+      for (double& v : a) v = u(rng);
+      const auto r = client.Step({0}, kModeNormalizedPosition, {a});
+      const sim::StepResult ref = reference.Step(sim::ActionMode::kNormalizedPosition, a);
+      ASSERT_EQ(r.success[0], ref.success ? 1 : 0) << "step " << k;
+      ASSERT_EQ(r.reward[0], ref.reward);
+      if (r.step_type[0] == kStepFirst) {
+        EXPECT_EQ(r.success[0], 0);  // an autoreset row
+        continue;
+      }
+      const double* obs = r.observation[0].data();
+      if (std::string(kind) != "task") {
+        ASSERT_EQ(r.reward[0],
+                  sim::GoalRewardValue(goal.reward, goal.threshold, obs + ee, obs + target, 3));
+      }
+      (r.success[0] ? successes : failures) += 1;
+    }
+    EXPECT_GT(successes, 0);
+    EXPECT_GT(failures, 0);
+    EXPECT_EQ(client.Observe({0}).success[0], 0);
+  }
+  EXPECT_NE(hashes[0], hashes[1]);
+  EXPECT_NE(hashes[0], hashes[2]);
+}
+
 }  // namespace
 }  // namespace armenv::net

@@ -557,6 +557,7 @@ struct Forger {
       m.discount.assign(r.num_envs, 1.0);
       m.episode_step.assign(r.num_envs, 0);
       m.action_clipped.assign(r.num_envs, 0);
+      m.success.assign(r.num_envs, 0);
       m.incarnation_id = this->spec.incarnation_id;
       m.spec_hash = this->spec.spec_hash;
       forge(&m);
@@ -616,6 +617,7 @@ TEST(NetTrust, ClientsRejectForgedRepliesWithAProtocolError) {
       {"step reply to a reset", [](Msg* m) { m->kind = kKindStep; }},
       {"step type 9", [](Msg* m) { m->step_type[0] = 9; }},
       {"terminated 2", [](Msg* m) { m->terminated[1] = 2; }},
+      {"success 2", [](Msg* m) { m->success[1] = 2; }},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
@@ -635,6 +637,35 @@ TEST(NetTrust, ClientsRejectForgedRepliesWithAProtocolError) {
   forger.forge_spec = [](armenv_msgs::spec_reply_t* s) { s->max_envs_per_request = 0; };
   Client client(&lcm, ClientOptions{"forged", kPatientMs, 3});
   EXPECT_THROW(client.Spec(), ProtocolError);
+  // goals that contradict the observation (issue 26): an unknown field, fields of two sizes, a
+  // goal reward without goals, an unknown reward kind, a NaN threshold
+  const std::vector<std::function<void(armenv_msgs::spec_reply_t*)>> goals = {
+      [](armenv_msgs::spec_reply_t* s) {
+        s->goal_achieved_field = "qpos";
+        s->goal_desired_field = "no_such_field";
+      },
+      [](armenv_msgs::spec_reply_t* s) {
+        s->goal_achieved_field = "qpos";
+        s->goal_desired_field = "episode_step";
+      },
+      [](armenv_msgs::spec_reply_t* s) { s->goal_reward = "sparse"; },
+      [](armenv_msgs::spec_reply_t* s) { s->goal_reward = "shaped"; },
+      [](armenv_msgs::spec_reply_t* s) { s->goal_threshold = std::nan(""); },
+  };
+  for (size_t k = 0; k < goals.size(); ++k) {
+    SCOPED_TRACE("goal forgery " + std::to_string(k));
+    forger.forge_spec = goals[k];
+    Client forged(&lcm, ClientOptions{"forged", kPatientMs, 3});
+    EXPECT_THROW(forged.Spec(), ProtocolError);
+  }
+  // a consistent goal passes
+  forger.forge_spec = [](armenv_msgs::spec_reply_t* s) {
+    s->goal_achieved_field = "qpos";
+    s->goal_desired_field = "qpos";
+    s->goal_reward = "dense";
+  };
+  Client fine(&lcm, ClientOptions{"forged", kPatientMs, 3});
+  EXPECT_EQ(fine.Spec().goal_reward, "dense");
 }
 
 // --- item 4: identity -------------------------------------------------------------------------
@@ -744,9 +775,11 @@ TEST(NetTrust, ResetOptionsOutsideTheirRangeOrWithNulChangeNothing) {
   // (lcm-gen's encoder measures strings with strlen, so the NUL goes in after encoding, as a
   // hostile peer would send it)
   std::vector<uint8_t> bytes = ResetRequest(31, 1, {0}, {"q0Zx"}, {1.0});
-  const auto z = std::find(bytes.begin(), bytes.end(), 'Z');
+  // the name's Z, not the first 0x5A byte (the wall-clock utime has one for an hour at a time)
+  const std::string name = "q0Zx";
+  const auto z = std::search(bytes.begin(), bytes.end(), name.begin(), name.end());
   ASSERT_NE(z, bytes.end());
-  *z = 0;
+  z[2] = 0;
   Send(&lcm, server.channels().reset, bytes);
   const Msg r = replies.LastBatch();
   EXPECT_EQ(r.status, kStatusInvalidArgument) << r.message;

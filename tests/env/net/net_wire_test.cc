@@ -177,6 +177,7 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.incarnation_id = g.I();
       m.spec_hash = g.I();
       m.action_clipped = g.Is<int8_t>(n);
+      m.success = g.Is<int8_t>(n);
       CheckAccepted(BatchReplySchema(), m);
     }
     {
@@ -233,6 +234,11 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.incarnation_id = g.I();
       m.reset_option_low = g.Ds(m.num_reset_options);
       m.reset_option_high = g.Ds(m.num_reset_options);
+      m.goal_achieved_field = g.S();
+      m.goal_desired_field = g.S();
+      m.goal_reward = g.S();
+      m.goal_threshold = g.D();
+      m.goal_terminates = static_cast<int8_t>(g.I());
       CheckAccepted(SpecReplySchema(), m);
     }
     {

@@ -85,6 +85,35 @@ TEST(SimCli, TaskConfigOfAnotherTaskIsOneErrorLine) {
   std::remove(cfg.c_str());
 }
 
+// --reward (issue 26): sparse or dense for a task that is not a goal task, or over a config
+// whose shaping a goal reward refuses, is one error line (exit 1) naming what; an unknown kind
+// is a usage error (the server never starts serving)
+TEST(SimCli, RewardFlagRefusesWhatAGoalRewardCannotBe) {
+  const std::string base = "serve --lcm-url memq:// --model " + kArm;
+  for (const std::string& cmd : {base, "rollout --out x.h5 --model " + kArm}) {
+    CliRun r = Armenv(cmd + " --task track --reward sparse");
+    EXPECT_EQ(r.code, 1) << cmd;
+    EXPECT_NE(r.err.find("--reward sparse: task track is not a goal task, it has no sparse "
+                         "reward (goal tasks: reach)"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    r = Armenv(cmd + " --task reach --reward shaped");
+    EXPECT_EQ(r.code, 2) << cmd;
+    EXPECT_NE(r.err.find("--reward must be task, sparse or dense, got 'shaped'"), std::string::npos)
+        << r.err;
+  }
+  const std::string cfg = ::testing::TempDir() + "/goal_cfg_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(cfg) << "task:\n  kind: reach\n  progress_weight: 20\n";
+  CliRun r = Armenv(base + " --config " + cfg + " --reward dense");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(cfg + ":3: task.progress_weight 20 with the dense goal reward"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  std::remove(cfg.c_str());
+}
+
 // serve's start-up errors (the server never starts serving, so no LCM traffic leaves memq)
 TEST(SimCli, ServeRefusesBadArgumentsBeforeServing) {
   const std::string base = "serve --lcm-url memq:// --model " + kArm;

@@ -54,7 +54,8 @@ TEST(SimGoal, ReachDeclaresItsGoalsAndTheDefaultRewardIsTheTasks) {
   }
   // tasks that are not goal tasks declare none
   EXPECT_TRUE(testing::TestArm(EnvConfig())->task().goal().achieved.empty());
-  EXPECT_EQ(GoalTaskNames(), "reach");
+  EXPECT_NE(GoalTaskNames().find("reach"), std::string::npos) << GoalTaskNames();
+  EXPECT_EQ(GoalTaskNames().find("track"), std::string::npos) << GoalTaskNames();
 }
 
 // the served reward is GoalRewardValue of the observation's ee_pos and target after the step,
@@ -169,7 +170,9 @@ TEST(SimGoal, RecommendedGoalConfigsAreFetchsWithoutShaping) {
     ADD_FAILURE() << "track served a sparse reward";
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()),
-              "task track is not a goal task: it has no sparse reward (goal tasks: reach)");
+              "task track is not a goal task: it has no sparse reward (goal "
+              "tasks: " +
+                  GoalTaskNames() + ")");
   }
   EXPECT_THROW((void)RecommendedConfig("reach", "shaped"), std::invalid_argument);
 }

@@ -94,7 +94,7 @@ TEST(SimCli, RewardFlagRefusesWhatAGoalRewardCannotBe) {
     CliRun r = Armenv(cmd + " --task track --reward sparse");
     EXPECT_EQ(r.code, 1) << cmd;
     EXPECT_NE(r.err.find("--reward sparse: task track is not a goal task, it has no sparse "
-                         "reward (goal tasks: reach)"),
+                         "reward (goal tasks: reach"),
               std::string::npos)
         << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -89,6 +89,14 @@ add_test(NAME vocabulary_py
 set_tests_properties(vocabulary_py PROPERTIES
   LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
+# the goal envs' arithmetic (scripts/tests/test_goal.py): index-order goal distance, the Dict
+# layout, bad goals (issue 26); scripts/tests/test_goal_env.py checks it against a server
+add_test(NAME goal_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_goal.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(goal_py PROPERTIES
+  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+
 # scripts/agents/plot_curves.py (several runs' learning curves in one PNG; skips without
 # python3-matplotlib)
 add_test(NAME plot_curves_py

@@ -1,10 +1,16 @@
 """Gymnasium envs over the protocol: ArmEnv (one env id) and VectorArmEnv (N ids).
 
 When `import gymnasium` works, ArmEnv is a gymnasium.Env and VectorArmEnv a
-gymnasium.vector.VectorEnv, their spaces are gymnasium.spaces.Box, and the ids armenv/Reach-v0
-and armenv/Track-v0 are registered (armenv_client/registration.py). Without Gymnasium the same
-classes run on small stand-ins (the client's Box, a np.random.Generator np_random) with the same
-API, so Gymnasium stays optional.
+gymnasium.vector.VectorEnv, their spaces are gymnasium.spaces.Box, and the ids armenv/Reach-v0,
+armenv/Track-v0 and the goal envs' (armenv/Reach-v1, ...) are registered
+(armenv_client/registration.py). Without Gymnasium the same classes run on small stand-ins (the
+client's Box, a np.random.Generator np_random) with the same API, so Gymnasium stays optional.
+
+Goal envs (goal.py; Gymnasium-Robotics' convention, for HER): with reward="sparse" or "dense"
+the server must serve a goal task with that reward, and the observation is the Dict
+{"observation", "achieved_goal", "desired_goal"} built from the spec's goal fields;
+compute_reward / compute_terminated / compute_truncated recompute the server's values from any
+goals, vectorised; info["is_success"] is the server's success flag (every env has it).
 
 Seeding (README, "Python client"): reset(seed=s) sends s to the server, which reseeds the env's
 RNG; reset() sends no seed and the env continues its own stream, so reset(seed=s); reset() is
@@ -26,6 +32,7 @@ import numpy as np
 
 from . import _msgs as m
 from .client import Box, Client, check_auth_key, derive_env_seed, verify_signed
+from .goal import GOAL_REWARDS, GoalLayout, check_served, start_hint
 from .lcm_ctypes import Lcm
 from .pool import Pool
 
@@ -100,6 +107,34 @@ except ImportError:
                 vector_infos["_" + key] = mask
             return vector_infos
 
+
+class DictSpace:
+    """A Gymnasium-style Dict of Boxes (spaces, sample(), contains(), seed()), for machines
+    without Gymnasium."""
+
+    def __init__(self, spaces):
+        self.spaces = dict(sorted(spaces.items()))
+        self.shape = None
+        self.dtype = None
+
+    def seed(self, seed):
+        for k, s in enumerate(self.spaces.values()):
+            s.seed(None if seed is None else int(seed) + k)
+
+    def sample(self):
+        return {k: s.sample() for k, s in self.spaces.items()}
+
+    def contains(self, x):
+        return isinstance(x, dict) and x.keys() == self.spaces.keys() and \
+            all(s.contains(x[k]) for k, s in self.spaces.items())
+
+    def __getitem__(self, key):
+        return self.spaces[key]
+
+    def __repr__(self):
+        return "Dict(%s)" % ", ".join("%s: %r" % kv for kv in self.spaces.items())
+
+
 STEP_FIRST = m.batch_reply_t.STEP_FIRST
 # mode names in the order a learner prefers them: the first one the server has is the default
 MODE_PREFERENCE = ("normalized_position", "normalized_torque", "position", "torque")
@@ -135,9 +170,22 @@ def _box(low, high):
     return Box(low, high)
 
 
+def _goal_space(layout, num_envs=None):
+    """(GoalLayout, envs or None) => the Dict space of its observations (one env, or num_envs
+    rows each)."""
+    parts = {}
+    for key, (low, high) in layout.bounds().items():
+        if num_envs is not None:
+            low, high = np.tile(low, (num_envs, 1)), np.tile(high, (num_envs, 1))
+        parts[key] = _box(low, high)
+    return _gym_spaces.Dict(parts) if HAVE_GYMNASIUM else DictSpace(parts)
+
+
 def _step_info(b, i):
     """(Batch, row) => the info of one env's step, the same for ArmEnv and VectorArmEnv."""
-    info = {"diverged": bool(b.diverged[i]), "episode_step": int(b.episode_step[i])}
+    info = {"diverged": bool(b.diverged[i]), "episode_step": int(b.episode_step[i]),
+            # the task's success after the step (Gymnasium-Robotics' key and 1.0 / 0.0 values)
+            "is_success": float(b.success[i])}
     if getattr(b, "action_clipped", None) is not None:
         info["action_clipped"] = bool(b.action_clipped[i])
     # a pool's env whose server was lost: its episode was cut (truncated), and why
@@ -151,19 +199,20 @@ class _Connection:
     """The client of one server: finds it (by name, or the first announced one with the
     requested task), checks the task and the mode, owns the Lcm it made."""
 
-    def __init__(self, server, mode, task, url, lcm, timeout_ms, attempts, auth_key=None):
+    def __init__(self, server, mode, task, url, lcm, timeout_ms, attempts, auth_key=None,
+                 reward=None):
         self.own_lcm = lcm is None
         self.lcm = lcm or Lcm(url)
         self.auth_key = auth_key
         try:
+            _check_reward_kind(reward)
             if server is None:
-                server = self._find(task, timeout_ms, attempts)
+                server = self._find(task, reward, timeout_ms, attempts)
             self.client = Client(self.lcm, server, timeout_ms=timeout_ms, attempts=attempts,
                                  auth_key=auth_key)
             self.spec = self.client.spec()
-            if task is not None and self.spec.task != task:
-                raise ValueError("server %r serves the %r task, not %r" % (server, self.spec.task,
-                                                                          task))
+            check_served(self.spec, task, reward, "server %r" % server)
+            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
             if mode is None:
                 mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
             if mode not in self.spec.modes:
@@ -177,20 +226,25 @@ class _Connection:
         self.metadata = {"render_modes": ["rgb_array"] if self.spec.image_shape else [],
                          "render_fps": 1.0 / self.spec.control_timestep}
 
-    def _find(self, task, timeout_ms, attempts):
+    def _find(self, task, reward, timeout_ms, attempts):
         servers = discover_servers(self.lcm, auth_key=self.auth_key)
         for name in sorted(servers):
-            if task is None:
+            if task is None and reward is None:
                 return name
             c = Client(self.lcm, name, timeout_ms=timeout_ms, attempts=attempts,
                        auth_key=self.auth_key)
             try:
-                if c.spec().task == task:
+                s = c.spec()
+                if (task is None or s.task == task) and (reward is None or s.goal_reward == reward):
                     return name
             finally:
                 c.close()
-        raise RuntimeError("no armenv server%s announced itself on ARMENV_ANNOUNCE"
-                           % ("" if task is None else " with the %r task" % task))
+        if task is None and reward is None:
+            raise RuntimeError("no armenv server announced itself on ARMENV_ANNOUNCE")
+        what = ([] if task is None else ["the %r task" % task]) + \
+            ([] if reward is None else ["the %s reward" % reward])
+        raise RuntimeError("no armenv server with %s announced itself on ARMENV_ANNOUNCE; %s"
+                           % (" and ".join(what), start_hint(task or "reach", reward or "task")))
 
     def check_render_mode(self, render_mode):
         _check_render_mode(self, render_mode)
@@ -210,19 +264,19 @@ class _PoolConnection:
     list of names, or True for every server heard on ARMENV_ANNOUNCE."""
 
     def __init__(self, servers, num_envs, mode, task, url, lcm, timeout_ms, attempts,
-                 auth_key=None):
+                 auth_key=None, reward=None):
         if not num_envs:
             raise ValueError("a pool over servers needs num_envs")
         self.own_lcm = lcm is None
         self.lcm = lcm or Lcm(url)
         try:
+            _check_reward_kind(reward)
             names = None if servers is True else list(servers)
             self.client = Pool(self.lcm, num_envs, names, timeout_ms=timeout_ms,
                                attempts=attempts, auth_key=auth_key)
             self.spec = self.client.spec()
-            if task is not None and self.spec.task != task:
-                raise ValueError("the pool's servers serve the %r task, not %r"
-                                 % (self.spec.task, task))
+            check_served(self.spec, task, reward, "the pool's servers")
+            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
             if mode is None:
                 mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
             if mode not in self.spec.modes:
@@ -249,6 +303,39 @@ class _PoolConnection:
         self.lcm = None
 
 
+def _check_reward_kind(reward):
+    if reward not in (None, "task") + GOAL_REWARDS:
+        raise ValueError("reward must be None, 'task', 'sparse' or 'dense', got %r" % (reward,))
+
+
+class _GoalEnvMethods:
+    """compute_reward / compute_terminated / compute_truncated of a goal env (self._goal a
+    GoalLayout), vectorised over leading batch dims."""
+
+    def _goal_layout(self, what):
+        if self._goal is None:
+            raise AttributeError("%s: not a goal env (make it with reward='sparse' or 'dense', "
+                                 "e.g. armenv/Reach-v1)" % what)
+        return self._goal
+
+    def compute_reward(self, achieved_goal, desired_goal, info):
+        """(achieved goals (..., n), desired goals (..., n) float64, info: None, a dict or an
+        array of dicts) => (...) float64, the server's reward for those goals bit for bit."""
+        return self._goal_layout("compute_reward").compute_reward(achieved_goal, desired_goal,
+                                                                  info)
+
+    def compute_terminated(self, achieved_goal, desired_goal, info):
+        """(goals as compute_reward's) => (...) bool, whether the server ends the episode."""
+        return self._goal_layout("compute_terminated").compute_terminated(achieved_goal,
+                                                                          desired_goal, info)
+
+    def compute_truncated(self, achieved_goal, desired_goal, info):
+        """(goals as compute_reward's) => (...) False: episodes are truncated by their length
+        (the server's max_episode_steps), never by the goals."""
+        return self._goal_layout("compute_truncated").compute_truncated(achieved_goal,
+                                                                        desired_goal, info)
+
+
 def _check_render_mode(conn, render_mode):
     if render_mode is None:
         return
@@ -259,7 +346,7 @@ def _check_render_mode(conn, render_mode):
                          % conn.client.server)
 
 
-class VectorArmEnv(_VectorEnvBase):
+class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
     """N envs of one server (or of a pool over many). reset(seed=None, options=None) ->
     (obs (N, obs_dim), info);
     step(actions (N, action_dim)) -> (obs, reward, terminated, truncated, info).
@@ -270,9 +357,11 @@ class VectorArmEnv(_VectorEnvBase):
     to all at once (pool.Pool; env k's seed stays derive_env_seed(s, k) whatever server runs it,
     and an env whose server was lost ends its episode truncated with info["lost"] saying why);
     mode: a mode name of the server's spec (default the first of
-    MODE_PREFERENCE it has); task: "reach" / "track" to insist on it; autoreset_mode: NEXT_STEP
-    (the server's) or SAME_STEP; url or lcm: the LCM to use (an Lcm made from `url` is owned
-    and closed by close()); auth_key (bytes) or auth_key_file: the key of servers started with
+    MODE_PREFERENCE it has); task: "reach" / "track" to insist on it; reward: "task",
+    "sparse" or "dense" to insist on the server's reward kind, and with sparse or dense the
+    goal env (Dict observations of (N, ...) arrays, compute_reward; goal.py); autoreset_mode:
+    NEXT_STEP (the server's) or SAME_STEP; url or lcm: the LCM to use (an Lcm made from `url` is
+    owned and closed by close()); auth_key (bytes) or auth_key_file: the key of servers started with
     --auth-key-file (requests signed, unsigned replies and heartbeats ignored)."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -280,7 +369,7 @@ class VectorArmEnv(_VectorEnvBase):
     def __init__(self, server=None, num_envs=None, mode=None, url=None, lcm=None, env_ids=None,
                  timeout_ms=200, attempts=25, task=None, render_mode=None,
                  autoreset_mode=AutoresetMode.NEXT_STEP, servers=None, auth_key=None,
-                 auth_key_file=None):
+                 auth_key_file=None, reward=None):
         autoreset_mode = AutoresetMode(autoreset_mode)
         auth_key = check_auth_key(auth_key, auth_key_file)
         if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
@@ -290,10 +379,10 @@ class VectorArmEnv(_VectorEnvBase):
             if server is not None or env_ids is not None:
                 raise ValueError("servers= pools envs 0..num_envs-1; give no server or env_ids")
             self._conn = _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
-                                         attempts, auth_key)
+                                         attempts, auth_key, reward)
         else:
             self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
-                                     auth_key)
+                                     auth_key, reward)
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -310,8 +399,13 @@ class VectorArmEnv(_VectorEnvBase):
         self.render_mode = render_mode
         self.autoreset_mode = autoreset_mode
         self.metadata = dict(self._conn.metadata, autoreset_mode=autoreset_mode)
+        self._goal = self._conn.goal
         self.single_action_space = _box(self._conn.action_low, self._conn.action_high)
-        self.single_observation_space = _box(self.server_spec.obs_low, self.server_spec.obs_high)
+        if self._goal is not None:
+            self.single_observation_space = _goal_space(self._goal)
+        else:
+            self.single_observation_space = _box(self.server_spec.obs_low,
+                                                 self.server_spec.obs_high)
         if HAVE_GYMNASIUM:
             self.action_space = _batch_space(self.single_action_space, self.num_envs)
             self.observation_space = _batch_space(self.single_observation_space, self.num_envs)
@@ -319,9 +413,14 @@ class VectorArmEnv(_VectorEnvBase):
             n = self.num_envs
             self.action_space = Box(np.tile(self._conn.action_low, (n, 1)),
                                     np.tile(self._conn.action_high, (n, 1)))
-            self.observation_space = Box(np.tile(self.server_spec.obs_low, (n, 1)),
-                                         np.tile(self.server_spec.obs_high, (n, 1)))
+            self.observation_space = (_goal_space(self._goal, n) if self._goal is not None else
+                                      Box(np.tile(self.server_spec.obs_low, (n, 1)),
+                                          np.tile(self.server_spec.obs_high, (n, 1))))
         self._obs = np.zeros((self.num_envs, self.server_spec.obs_dim))
+
+    def _out(self, obs):
+        """(flat observation(s)) => what the env returns: a copy, or the goal env's Dict."""
+        return self._goal.split(obs) if self._goal is not None else np.array(obs, copy=True)
 
     def _seeds(self, seed):
         """(None, int or list) => one seed or None per env."""
@@ -363,7 +462,7 @@ class VectorArmEnv(_VectorEnvBase):
         if isinstance(seed, (int, np.integer)):
             self.action_space.seed(int(seed))
             self.single_action_space.seed(int(seed))
-        return self._obs.copy(), {}
+        return self._out(self._obs), {}
 
     def step(self, actions):
         b = self.client.step_batch(self.env_ids, actions, self.mode)
@@ -381,7 +480,7 @@ class VectorArmEnv(_VectorEnvBase):
             self._obs = obs.copy()
         else:
             ended = [i for i in range(self.num_envs) if terminated[i] or truncated[i]]
-            final = {i: {"final_obs": obs[i].copy(), "final_info": _step_info(b, i)}
+            final = {i: {"final_obs": self._out(obs[i]), "final_info": _step_info(b, i)}
                      for i in ended}
             self._obs = obs.copy()
             # SAME_STEP: the ended envs start their next episode now, continuing their streams
@@ -391,10 +490,11 @@ class VectorArmEnv(_VectorEnvBase):
                     self._add_info(infos, final[i], i)
                 else:
                     self._add_info(infos, _step_info(b, i), i)
-        return self._obs.copy(), reward, terminated, truncated, infos
+        return self._out(self._obs), reward, terminated, truncated, infos
 
     def observe(self):
-        return self.client.observe_batch(self.env_ids).observation
+        """() => every env's observation now (flat, or the goal env's Dict), nothing stepped."""
+        return self._out(self.client.observe_batch(self.env_ids).observation)
 
     def images(self):
         """() => every env's camera image now, (N, height, width, 3) uint8 (one request per env:
@@ -417,21 +517,23 @@ class VectorArmEnv(_VectorEnvBase):
         self.closed = True
 
 
-class ArmEnv(_EnvBase):
+class ArmEnv(_GoalEnvMethods, _EnvBase):
     """One env of a server as a Gymnasium env: reset(seed=None, options=None) -> (obs, info),
     step(action) -> (obs, reward, terminated, truncated, info); render() -> the env's camera
     image (render_mode "rgb_array", offered only when the server has a camera). The server's
     spec is `server_spec` (Gymnasium's `spec` is the registration's EnvSpec). Arguments as
-    VectorArmEnv's, with env_id the server's env to drive."""
+    VectorArmEnv's, with env_id the server's env to drive; with reward "sparse" or "dense" a
+    goal env (Dict observations, compute_reward, info["is_success"]; goal.py)."""
 
     # what the class can do (gymnasium.make checks it); an instance's metadata says what its
     # server can: no render modes without a camera, render_fps the control rate
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, server=None, env_id=0, mode=None, url=None, lcm=None, render_mode=None,
-                 timeout_ms=200, attempts=25, task=None, auth_key=None, auth_key_file=None):
+                 timeout_ms=200, attempts=25, task=None, auth_key=None, auth_key_file=None,
+                 reward=None):
         self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
-                                 check_auth_key(auth_key, auth_key_file))
+                                 check_auth_key(auth_key, auth_key_file), reward)
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -443,20 +545,25 @@ class ArmEnv(_EnvBase):
         self.mode_name, self.mode = self._conn.mode_name, self._conn.mode
         self.metadata = dict(self._conn.metadata)
         self.render_mode = render_mode
+        self._goal = self._conn.goal
         self.action_space = _box(self._conn.action_low, self._conn.action_high)
-        self.observation_space = _box(self.server_spec.obs_low, self.server_spec.obs_high)
+        self.observation_space = (_goal_space(self._goal) if self._goal is not None else
+                                  _box(self.server_spec.obs_low, self.server_spec.obs_high))
+
+    def _out(self, obs):
+        return self._goal.split(obs) if self._goal is not None else obs
 
     def reset(self, *, seed=None, options=None):
         """(seed or None: continue the env's stream, the server's reset options by name)
         => (first observation, {})."""
         super().reset(seed=seed)
         b = self.client.reset([self.env_id], None if seed is None else [int(seed)], options)
-        return b.observation[0], {}
+        return self._out(b.observation[0]), {}
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64).reshape(1, -1)
         b = self.client.step([self.env_id], a, self.mode)
-        return (b.observation[0], float(b.reward[0]), bool(b.terminated[0]),
+        return (self._out(b.observation[0]), float(b.reward[0]), bool(b.terminated[0]),
                 bool(b.truncated[0]), _step_info(b, 0))
 
     def render(self):

@@ -1,10 +1,10 @@
 #!/bin/sh
 # Multi-process LCM tests over udpm inside a private network namespace (DESIGN.md, network
-# rules): armenv serve + armenv agent, the Python client's pytest (with Gymnasium's checkers
-# when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python), lcm-logger recording a
-# session that then decodes with our types, SIGTERM shutdown, a second server under a taken
-# name refusing to start, the shared key (--auth-key-file), kernel socket drops counted, and a
-# short run of scripts/bench_pool.sh.
+# rules): armenv serve + armenv agent, the Python client's and the goal envs' pytest (with
+# Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
+# lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second
+# server under a taken name refusing to start, the shared key (--auth-key-file), kernel socket
+# drops counted, and a short run of scripts/bench_pool.sh.
 # Skips (exit 77), saying why, when a network namespace cannot be made (not root, or no unshare).
 # Stops every process it started, also when a check fails.
 set -eu
@@ -106,6 +106,8 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py
+  # the goal envs: the served reward is compute_reward bit for bit, relabelled goals included
+  timeout 600 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
   # the PPO learner: a smoke run, its checkpoint reloaded (skips, saying why, without torch)
   timeout 600 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py test_ppo_standard.py
 ' || rc=$?

@@ -38,6 +38,9 @@ UNAVOIDABLE = ("A Box observation space minimum value is -infinity",
                "A Box observation space maximum value is infinity")
 # check_env's own remark on an env made without gymnasium.make (it then cannot test render modes)
 NO_SPEC = "Not able to test alternative render modes due to the environment not having a spec"
+# Gymnasium's own notice when an id has a newer version: armenv/Reach-v1 (reach's goal env, a
+# Dict observation) exists beside the flat armenv/Reach-v0, which stays as it was
+NEWER_VERSION = "armenv/Reach-v0 is out of date. You should consider upgrading to version `v1`"
 # check_env's advice for a physical (not normalized) action space
 NOT_NORMALIZED = "For Box action spaces, we recommend using a symmetric and normalized"
 
@@ -142,14 +145,16 @@ def test_check_env_on_the_bare_env(lcm):
 
 
 def test_check_env_through_make(lcm):
-    env = gym_warnings(lambda: gymnasium.make("armenv/Reach-v0", server=SERVER, env_id=2))
+    env = gym_warnings(lambda: gymnasium.make("armenv/Reach-v0", server=SERVER, env_id=2),
+                       allowed=(NEWER_VERSION,))
     assert env.unwrapped.spec.id == "armenv/Reach-v0"
     # check_env makes the render-mode and close variants itself through the spec
-    gym_warnings(lambda: check_env(env.unwrapped))
+    gym_warnings(lambda: check_env(env.unwrapped), allowed=(NEWER_VERSION,))
     env.close()
     # the module:id form imports the registration
     env = gym_warnings(lambda: gymnasium.make("armenv_client:armenv/Reach-v0", server=SERVER,
-                                              env_id=3, render_mode="rgb_array"))
+                                              env_id=3, render_mode="rgb_array"),
+                       allowed=(NEWER_VERSION,))
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (24, 32, 3) and frame.dtype == np.uint8

@@ -250,6 +250,32 @@ def test_the_goal_vector_env_equals_a_sync_vector_env(lcm, autoreset_mode):
     sync.close()
 
 
+def test_a_goal_env_over_a_pool_carries_success_and_the_same_rewards(lcm):
+    # the pool's rows carry the wire's success flag like a direct client's
+    env = VectorArmEnv(num_envs=4, servers=[SERVERS["dense"]], lcm=lcm, reward="dense")
+    direct = VectorArmEnv(SERVERS["dense"], env_ids=[4, 5, 6, 7], lcm=lcm, reward="dense")
+    threshold = env.server_spec.goal_threshold
+    rng = np.random.default_rng(9)
+    obs, _ = env.reset(seed=31)
+    np.testing.assert_array_equal(obs["desired_goal"], direct.reset(seed=31)[0]["desired_goal"])
+    for _ in range(EPISODE_STEPS + 5):  # across the episodes' ends
+        a = rng.uniform(-1, 1, size=env.action_space.shape)
+        obs, reward, terminated, truncated, info = env.step(a)
+        d_obs, d_reward, _, _, d_info = direct.step(a)
+        np.testing.assert_array_equal(reward, d_reward)
+        np.testing.assert_array_equal(obs["achieved_goal"], d_obs["achieved_goal"])
+        # the rows with an info are transitions (an autoreset row has none)
+        rows = info.get("_is_success", np.zeros(4, dtype=bool))
+        success = info.get("is_success", np.zeros(4))
+        np.testing.assert_array_equal(success[rows], d_info.get("is_success", np.zeros(4))[rows])
+        want = env.compute_reward(obs["achieved_goal"], obs["desired_goal"], None)
+        assert np.array_equal(reward[rows], want[rows])
+        hit = goal_distance(obs["achieved_goal"], obs["desired_goal"]) < threshold
+        assert np.array_equal(success[rows], hit[rows].astype(np.float64))
+    env.close()
+    direct.close()
+
+
 @needs_gymnasium
 def test_an_id_the_server_does_not_serve_says_what_to_start(lcm):
     with pytest.raises(ValueError, match="serves the 'reach' task with the dense reward, not the "

@@ -15,6 +15,10 @@ add_library(armenv_sim STATIC
   task_none.cc
   task_reach.cc
   task_track.cc
+  task_object.cc
+  task_push.cc
+  task_pick_place.cc
+  task_lift.cc
 )
 target_include_directories(armenv_sim PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_sim

@@ -340,6 +340,18 @@ void SolveTowardPose(const ModeInputs& in, ModeState* s, double* command) {
   SolveIk(in, 6, e, s, command);
 }
 
+// (inputs, state) => the IK of a position mode: toward the position goal, with the orientation
+// held when cartesian.hold_orientation (the tool's at the first step after the targets
+// restarted)
+void SolvePosition(const ModeInputs& in, ModeState* s, double* command) {
+  if (!in.cartesian->hold_orientation) {
+    SolveTowardGoal(in, s, command);
+    return;
+  }
+  if (!s->target_valid) ToolQuat(in.d, in.physics->site_id, s->goal_quat);
+  SolveTowardPose(in, s, command);
+}
+
 // (inputs, move (3) m, state) => the goal: the tool's position now plus the move, inside the
 // workspace box (the convention of Fetch, robosuite and ManiSkill: a delta is relative to the
 // measured pose, so the same action from the same observation always asks for the same goal)
@@ -403,7 +415,7 @@ class EeDeltaPosMode final : public IkMode {
     const double step = in.cartesian->ee_step;
     const double move[3] = {step * a[0], step * a[1], step * a[2]};
     MoveGoal(in, move, s);
-    SolveTowardGoal(in, s, command);
+    SolvePosition(in, s, command);
     GripperCommand(in, a + 3, s, command);
   }
 };
@@ -429,7 +441,7 @@ class EePosMode final : public IkMode {
           c.workspace_low[i] + 0.5 * (a[i] + 1.0) * (c.workspace_high[i] - c.workspace_low[i]);
     }
     // the goal itself stays where it was asked; each step moves toward it by at most max_lead
-    SolveTowardGoal(in, s, command);
+    SolvePosition(in, s, command);
     GripperCommand(in, a + 3, s, command);
   }
 };
@@ -457,7 +469,7 @@ class EeDeltaCylMode final : public IkMode {
     const double move[3] = {c.base[0] + r_new * std::cos(phi_new) - tool[0],
                             c.base[1] + r_new * std::sin(phi_new) - tool[1], c.ee_step * a[2]};
     MoveGoal(in, move, s);
-    SolveTowardGoal(in, s, command);
+    SolvePosition(in, s, command);
     GripperCommand(in, a + 3, s, command);
   }
 };
@@ -643,6 +655,7 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
   c.osc_kd_rot =
       config.osc_kd_rot >= 0 ? gain(config.osc_kd_rot, "osc_kd_rot") : 2 * std::sqrt(c.osc_kp_rot);
   c.null_kd = config.null_kd >= 0 ? gain(config.null_kd, "null_kd") : 2 * std::sqrt(c.null_kp);
+  c.hold_orientation = config.hold_orientation;
   return c;
 }
 

@@ -24,6 +24,11 @@
 //   ee_delta_pose (6)  position as ee_delta_pos, orientation the tool's turned by the
 //                      world-frame axis-angle ee_rot_step * a[3:6] (needs >= 6 actuated joints);
 //   osc_pos / osc_pose: the same goals as ee_delta_pos / ee_delta_pose, reached by torques.
+// With cartesian.hold_orientation the three position modes also hold the tool's orientation
+// as it was at the first Cartesian step after a reset (or a joint-mode step): their IK solves
+// for the position and that orientation (6 rows, as ee_delta_pose with a zero turn; on an arm
+// of 5 joints the least squares leave out what the joints cannot turn), so a gripper that
+// starts pointing down stays so (Fetch's and panda-gym's fixed gripper orientation).
 // Every goal stays inside the workspace box; each IK step moves the joint targets toward it by
 // at most max_lead m (max_rot_lead rad) of tool motion. The IK modes run one damped
 // least-squares step
@@ -91,6 +96,8 @@ struct CartesianConstants {
   double base[2] = {0, 0};               // m, x and y of the base's vertical axis (ee_delta_cyl)
   // operational-space gains (EnvConfig::cartesian.osc)
   double osc_kp = 0, osc_kd = 0, osc_kp_rot = 0, osc_kd_rot = 0, null_kp = 0, null_kd = 0;
+  // ee_delta_pos, ee_pos and ee_delta_cyl hold the tool's orientation at the episode's start
+  bool hold_orientation = false;
 };
 
 // (config, physics) => the constants; throws std::invalid_argument naming the config key for

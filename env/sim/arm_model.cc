@@ -101,9 +101,11 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
   ModelPtr model = LoadModelFile(mjcf_path);
   // a scene: composed into the MJCF text and compiled again (under the file's own name, so the
   // MJCF's relative paths keep their meaning); the composed text feeds the hash
+  // the task completes the config from the arm's size (an object task's table and object)
+  const EnvConfig fitted = FitConfigToArm(config, model.get(), mjcf_path);
   std::string composed;
-  if (!config.scene.empty()) {
-    composed = ComposeSceneXml(xml, model.get(), config.scene, mjcf_path);
+  if (!fitted.scene.empty()) {
+    composed = ComposeSceneXml(xml, model.get(), fitted.scene, mjcf_path);
     model = LoadModelString(composed, mjcf_path);
   }
   std::string yaml;
@@ -123,7 +125,7 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
     hash_input += "disableflags " + std::to_string(mj_disable);
   }
   std::shared_ptr<ArmModel> arm(new ArmModel());
-  arm->Build(std::move(model), yaml, controllers_path, config, hash_input, MakeTask);
+  arm->Build(std::move(model), yaml, controllers_path, fitted, hash_input, MakeTask);
   return arm;
 }
 
@@ -145,13 +147,14 @@ std::shared_ptr<const ArmModel> ArmModel::FromStringsWithTask(const std::string&
   if (!make_task) throw std::invalid_argument("ArmModel: no task factory");
   ModelPtr model = LoadModelString(mjcf_xml, mjcf_name);
   std::string xml = mjcf_xml;
-  if (!config.scene.empty()) {
-    xml = ComposeSceneXml(mjcf_xml, model.get(), config.scene, mjcf_name);
+  const EnvConfig fitted = FitConfigToArm(config, model.get(), mjcf_name);
+  if (!fitted.scene.empty()) {
+    xml = ComposeSceneXml(mjcf_xml, model.get(), fitted.scene, mjcf_name);
     model = LoadModelString(xml, mjcf_name);
   }
   std::shared_ptr<ArmModel> arm(new ArmModel());
   arm->Build(std::move(model), controllers_yaml, controllers_yaml.empty() ? "" : controllers_name,
-             config, xml + '\0' + controllers_yaml, make_task);
+             fitted, xml + '\0' + controllers_yaml, make_task);
   return arm;
 }
 
@@ -305,11 +308,14 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   // the scene's objects and geoms
   ResolveScene(config.scene);
 
-  // the task, then the spec of physics, controller and task
+  // the scene's placements checked (in the Cartesian modes' workspace), then the task (an
+  // object task checks its start pose against the scene), then the spec of physics,
+  // controller and task
+  cartesian_ = ResolveCartesian(config_.cartesian, config_, physics_);
+  CheckScenePlacement(config.scene);
   task_ = make_task(config.task, physics_);
   if (!task_) throw std::invalid_argument("ArmModel: the task factory made no task");
   DeclareSpec();
-  CheckScenePlacement(config.scene);
 
   // the randomisation plan and its drawn values' fields, after every other field
   randomize_plan_ = RandomizePlan(config.randomize, physics_, has_gains(), obs_spec_);
@@ -518,6 +524,7 @@ void ArmModel::ResolveScene(const SceneConfig& scene) {
   physics_.objects.clear();
   physics_.scene_geom.clear();
   if (scene.empty()) return;
+  physics_.scene_source = scene.source;
   physics_.scene_geom.assign(m->ngeom, 0);
   // (geom name) => its id, marked as the scene's
   auto mark = [&](const std::string& name) {
@@ -539,6 +546,10 @@ void ArmModel::ResolveScene(const SceneConfig& scene) {
     b.qpos_adr = m->jnt_qposadr[b.joint_id];
     b.dof_adr = m->jnt_dofadr[b.joint_id];
     b.radius = BoundingRadius(o.solid);
+    std::copy(o.low, o.low + 3, b.region_low);
+    std::copy(o.high, o.high + 3, b.region_high);
+    std::copy(o.yaw, o.yaw + 2, b.yaw);
+    b.region_line = o.region_line;
     physics_.objects.push_back(b);
   }
 }
@@ -655,7 +666,6 @@ const std::string& ArmModel::mode_unavailable(ActionMode mode) const {
 void ArmModel::DeclareSpec() {
   // the action modes of the registry, each with its spec; a mode is offered when it can run
   // on this model
-  cartesian_ = ResolveCartesian(config_.cartesian, config_, physics_);
   offered_modes_.clear();
   for (int id = 0; id <= kMaxActionMode; ++id) {
     mode_specs_[id] = ActionSpec();

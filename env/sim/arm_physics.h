@@ -50,6 +50,10 @@ struct SceneBody {
   int dof_adr = -1;   // 6 values: linear velocity (3, m/s, world), angular velocity (3, rad/s,
                       // the body's frame: MuJoCo's free-joint convention)
   double radius = 0;  // a sphere about its centre that holds it, m
+  // its initial pose region (SceneObject's): position in [low, high] (m, world), yaw in
+  // [yaw[0], yaw[1]] (rad); the region's line in the config (0: set in code)
+  double region_low[3] = {0, 0, 0}, region_high[3] = {0, 0, 0}, yaw[2] = {0, 0};
+  int region_line = 0;
 };
 
 struct ArmPhysics {
@@ -72,6 +76,8 @@ struct ArmPhysics {
 
   // the scene's objects in the config's order (empty without a scene)
   std::vector<SceneBody> objects;
+  // the config the scene came from, for messages ("config" when set in code)
+  std::string scene_source = "config";
   // (ngeom) whether each geom is the scene's (table, obstacles, objects), 0 or 1; empty
   // without a scene
   std::vector<char> scene_geom;

@@ -168,6 +168,10 @@ void Env::BeginEpisode(const ResetOptions* options) {
   } else {
     PlaceObjects();
   }
+  // the task's part of the start (the object tasks: the arm's start pose, the goal drawn from
+  // where the object stands)
+  task.StartEpisode(model_->physics(), d, &rng_, given, options && !options->qpos.empty(),
+                    options && !options->objects.empty(), target_.data());
   // the episode's draws, right after the reset noise and the objects (randomize.h), then the
   // target
   if (rand_) {

@@ -161,6 +161,8 @@ void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianC
       if (key == "ik_posture" && *scalar > 1) {
         YamlFail(source, v, full + " must be in [0, 1], got " + FormatDouble(*scalar));
       }
+    } else if (key == "hold_orientation") {
+      c->hold_orientation = Bool(source, v, full);
     } else if (key == "workspace") {
       if (!v.IsMap() || !v["low"] || !v["high"] || v.size() != 2) {
         YamlFail(source, v, "cartesian.workspace must be {low: [x, y, z], high: [x, y, z]}");
@@ -377,6 +379,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
         out += std::string("  ") + name + ": " + FormatDouble(k.*field) + "\n";
       }
     }
+    if (k.hold_orientation) out += "  hold_orientation: true\n";
     if (!k.workspace_low.empty()) {
       out += "  workspace: {low: [" + FormatDoubles(k.workspace_low, ", ") + "], high: [" +
              FormatDoubles(k.workspace_high, ", ") + "]}\n";

@@ -26,9 +26,10 @@
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
 //     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
+//     hold_orientation: false  #   the position modes keep the tool's start orientation
 //   scene: {table: ..., objects: [...], obstacles: [...]}  # scene.h
 //   task:                      # the task, by name, and its own keys (task.h, README "Tasks")
-//     kind: reach              # a registered task: none | reach | track
+//     kind: reach              # a registered task: none | reach | track | push | pick_place | lift
 //     control_cost_weight: 0.001  # every task: the weight of its control cost term
 //     progress_weight: 0       # every task: potential-based progress term (0 = off)
 //     progress_gamma: 0.99     #   its discount
@@ -129,7 +130,12 @@ struct CartesianConfig {
   // a damping < 0 means critical, 2 sqrt(kp)
   double osc_kp = 150, osc_kd = -1, osc_kp_rot = 150, osc_kd_rot = -1;
   double null_kp = 10, null_kd = -1;  // the null-space posture term toward the episode's q0
-  bool given = false;                 // the section was in the config (written back then)
+  // the position modes (ee_delta_pos, ee_pos, ee_delta_cyl) hold the tool's orientation at
+  // the episode's start (their IK solves for the position and that orientation), as Fetch's
+  // and panda-gym's position actions keep the gripper pointing down; off: the orientation is
+  // left free (the IK solves for the position alone)
+  bool hold_orientation = false;
+  bool given = false;  // the section was in the config (written back then)
 };
 
 // a value per actuated joint, as the config gives it: `all` for every joint, then overrides by

@@ -12,9 +12,12 @@
 namespace armenv::sim {
 
 // the task files' definitions
-extern const TaskDef kNoneTaskDef;   // task_none.cc
-extern const TaskDef kReachTaskDef;  // task_reach.cc
-extern const TaskDef kTrackTaskDef;  // task_track.cc
+extern const TaskDef kNoneTaskDef;       // task_none.cc
+extern const TaskDef kReachTaskDef;      // task_reach.cc
+extern const TaskDef kTrackTaskDef;      // task_track.cc
+extern const TaskDef kPushTaskDef;       // task_push.cc
+extern const TaskDef kPickPlaceTaskDef;  // task_pick_place.cc
+extern const TaskDef kLiftTaskDef;       // task_lift.cc
 
 namespace {
 
@@ -28,9 +31,7 @@ namespace {
 // every TaskDef (so the linker keeps them), holds only pointers to constant-initialised
 // objects (so it is ready before any code runs), and puts the tasks in one visible order.
 constexpr const TaskDef* kRegistry[] = {
-    &kNoneTaskDef,
-    &kReachTaskDef,
-    &kTrackTaskDef,
+    &kNoneTaskDef, &kReachTaskDef, &kTrackTaskDef, &kPushTaskDef, &kPickPlaceTaskDef, &kLiftTaskDef,
 };
 
 // the keys of the `task:` section that are not a task's own: TaskConfig's shared fields
@@ -146,6 +147,14 @@ void TaskParamReader::Fail(const char* key, const std::string& message) const {
 void TaskParamReader::FailAt(const YAML::Node& node, const char* key,
                              const std::string& message) const {
   FailNode(config_.source, node.Mark().line >= 0 ? &node : Find(key), KeyMessage(key, message));
+}
+
+EnvConfig FitConfigToArm(const EnvConfig& config, const mjModel* arm, const std::string& xml_name) {
+  const TaskDef* def = FindTask(config.task.name);
+  if (!def || !def->fit) return config;
+  EnvConfig out = config;
+  def->fit(&out, arm, xml_name);
+  return out;
 }
 
 std::unique_ptr<const Task> MakeTask(const TaskConfig& config, const ArmPhysics& physics) {

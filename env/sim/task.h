@@ -6,11 +6,17 @@
 // data (the target vector, the RNG) and calls the task at fixed points:
 //
 //   Reset:  InitialiseEpisode (before the state is reset: it may draw from the RNG and use the
-//           env's mjData as scratch) -> state reset -> UpdateTarget(0, q0)
+//           env's mjData as scratch) -> state reset -> objects placed -> StartEpisode ->
+//           UpdateTarget(0, q0)
 //   Step:   substeps -> UpdateTarget(time, q0) -> (kinematics refreshed when reads_kinematics())
 //           -> Evaluate (unless the step diverged)
 //
-// Tasks by name: each task is one file (task_none.cc, task_reach.cc, task_track.cc) that
+// A task may also complete the start after the objects are placed (StartEpisode: the object
+// tasks' start pose and goal), and complete the config from the arm's size before the scene
+// is composed (TaskDef::fit: their table and object sized to the arm).
+//
+// Tasks by name: each task is one file (task_none.cc, task_reach.cc, task_track.cc,
+// task_push.cc, task_pick_place.cc, task_lift.cc; the object tasks share task_object.h) that
 // defines a TaskDef (its name, its own config keys, how it reads and checks them, writes them
 // back, the settings it recommends, and its factory) and a class implementing Task (its
 // observation fields, reset options, reward and success); the registry (task.cc) lists every
@@ -124,6 +130,19 @@ class Task {
     (void)region;
     InitialiseEpisode(physics, scratch, rng, given_target, target);
   }
+  // (physics, data after the state reset with the scene's objects placed, rng, given target
+  // (target_option_size) or null, whether the reset gave the arm's qpos, whether it gave the
+  // objects' poses) => the episode's start completed: a task may move the arm to its start
+  // pose and draw its target from where the objects stand (push, pick_place, lift: the goal
+  // from the object's position). Runs right after the objects are placed (before the
+  // randomisation's draws and the kinematics); writes qpos only; allocates nothing. Nothing by
+  // default.
+  virtual void StartEpisode(const ArmPhysics& physics, mjData* d, std::mt19937_64* rng,
+                            const double* given_target, bool qpos_given, bool objects_given,
+                            double* target) const {
+    (void)physics, (void)d, (void)rng, (void)given_target, (void)qpos_given, (void)objects_given,
+        (void)target;
+  }
   // (time since reset s, q0 (nu) the episode's initial actuated-joint positions) => target
   // (target_size) at that time; after the reset (time 0) and after every step
   virtual void UpdateTarget(double time, const double* q0, double* target) const {
@@ -173,7 +192,17 @@ struct TaskDef {
   std::string (*write)(const TaskConfig& config);
   // (config) => the task's recommended settings applied (RecommendedConfig); null = none
   void (*recommend)(EnvConfig* config);
+  // (config, the arm's model compiled alone, its MJCF's name) => the config completed from the
+  // arm's size before the scene is composed (ArmModel::Load): a scene sized to the arm when the
+  // config has none, the defaults that depend on the object's size; throws
+  // std::invalid_argument naming the file, line and key. Null = nothing to fit.
+  void (*fit)(EnvConfig* config, const mjModel* arm, const std::string& xml_name) = nullptr;
 };
+
+// (config, the arm compiled alone, its MJCF's name) => the config completed by its task's
+// TaskDef::fit (unchanged for a task without one or outside the registry)
+[[nodiscard]] EnvConfig FitConfigToArm(const EnvConfig& config, const mjModel* arm,
+                                       const std::string& xml_name);
 
 // the registry, in its list's order (task.cc)
 struct TaskRegistryView {

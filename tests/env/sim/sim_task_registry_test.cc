@@ -33,9 +33,9 @@ TEST(SimTaskRegistry, ListsTheBuiltInTasksByName) {
     EXPECT_NE(def->write, nullptr);
     EXPECT_GT(std::string(def->summary).size(), 0u);
   }
-  EXPECT_EQ(names, (std::set<std::string>{"none", "reach", "track"}));
-  EXPECT_EQ(FindTask("push"), nullptr);
-  EXPECT_EQ(TaskNames(), "none, reach, track");
+  EXPECT_EQ(names, (std::set<std::string>{"none", "reach", "track", "push", "pick_place", "lift"}));
+  EXPECT_EQ(FindTask("stack"), nullptr);
+  EXPECT_EQ(TaskNames(), "none, reach, track, push, pick_place, lift");
 }
 
 TEST(SimTaskRegistry, TheSpecNamesTheTaskTheConfigNames) {
@@ -71,8 +71,9 @@ TEST(SimTaskRegistry, UnknownKeysAndTasksNameFileAndLine) {
             "success_threshold, terminate_on_success, collision_free_targets, success_reward, "
             "observe_offset; "
             "every task's: control_cost_weight, progress_weight, progress_gamma)");
-  EXPECT_EQ(ParseError("timestep: 0.001\ntask:\n  kind: push\n"),
-            "cfg.yaml:3: task.kind must be one of none, reach, track, got 'push'");
+  EXPECT_EQ(ParseError("timestep: 0.001\ntask:\n  kind: stack\n"),
+            "cfg.yaml:3: task.kind must be one of none, reach, track, push, pick_place, lift, got "
+            "'stack'");
 }
 
 TEST(SimTaskRegistry, TheTaskChecksItsOwnValuesWithTheirLines) {
@@ -136,7 +137,7 @@ TEST(SimTaskRegistry, RecommendedConfigsComeFromTheTask) {
   const EnvConfig none = RecommendedConfig("none");
   EXPECT_EQ(none.task.name, "none");
   EXPECT_EQ(none.control_period, EnvConfig().control_period);
-  EXPECT_THROW((void)RecommendedConfig("push"), std::invalid_argument);
+  EXPECT_THROW((void)RecommendedConfig("stack"), std::invalid_argument);
 }
 
 // the goal reward's one definition: sparse is 0 strictly inside the threshold and -1 on it

@@ -80,7 +80,9 @@ TEST(SimCli, TaskConfigOfAnotherTaskIsOneErrorLine) {
   }
   CliRun r = Armenv("serve --lcm-url memq:// --model " + kArm + " --task bogus");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--task must be one of none, reach, track, got 'bogus'"), std::string::npos)
+  EXPECT_NE(
+      r.err.find("--task must be one of none, reach, track, push, pick_place, lift, got 'bogus'"),
+      std::string::npos)
       << r.err;
   std::remove(cfg.c_str());
 }

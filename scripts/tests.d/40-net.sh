@@ -108,5 +108,7 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
     test_gymnasium.py
   # the PPO learner: a smoke run, its checkpoint reloaded (skips, saying why, without torch)
   timeout 600 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py test_ppo_standard.py
+  # the scripted policy on the object tasks (issue 25 item 5)
+  timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_scripted_policy.py
 ' || rc=$?
 exit $rc

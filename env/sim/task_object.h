@@ -54,11 +54,14 @@ std::unique_ptr<const Task> MakeObjectTask(ObjectTaskKind kind, const TaskConfig
                                            const ArmPhysics& physics);
 // (kind, config) => the task's keys given, as YAML lines
 std::string WriteObjectTask(ObjectTaskKind kind, const TaskConfig& config);
-// (config) => the recommended settings of an object task: 25 Hz control and 50-step episodes
-// (Fetch), gravity compensation, the position modes holding the tool's orientation
+// (config) => the recommended settings of an object task: 25 Hz control, episodes sized to
+// the arm by FitObjectScene (max_episode_steps 0 until then: Fetch's 50 steps on a desk-size
+// arm, longer by the square root of the arm's length: the paper arm's 100), gravity
+// compensation, the position modes holding the tool's orientation
 void RecommendObjectTask(EnvConfig* config);
 // (config, the arm compiled alone, its MJCF's name) => a table and one cube sized to the arm
-// when the config has no scene (TaskDef::fit); see README "Tasks"
+// when the config has no scene, and max_episode_steps 0 (RecommendObjectTask's) sized to it
+// (TaskDef::fit); see README "Tasks"
 void FitObjectScene(EnvConfig* config, const mjModel* arm, const std::string& xml_name);
 
 }  // namespace armenv::sim

@@ -72,7 +72,16 @@ std::string LoadError(const std::string& yaml, const std::string& model = kDeskA
 TEST(SimTaskObject, TheSceneIsFittedToEachArmAndItsGripper) {
   // the desk arm at Fetch's scale: a 5 cm cube, a 0.05 m threshold; the paper arm's 0.24 m
   // stroke takes a 0.15 m cube
-  for (const auto& [model, cube] : {std::pair{kDeskArm, 0.05}, std::pair{kPaperArm, 0.15}}) {
+  // with Fetch's 50-step episodes on the desk arm, 100 on the paper arm (2.9 m from shoulder
+  // to tool: 50 x sqrt(2.9 / 0.8) rounded up to 25)
+  struct Case {
+    std::string model;
+    double cube;
+    int steps;
+  };
+  for (const Case& k : {Case{kDeskArm, 0.05, 50}, Case{kPaperArm, 0.15, 100}}) {
+    const std::string& model = k.model;
+    const double cube = k.cube;
     for (const char* task : kTasks) {
       SCOPED_TRACE(model + " " + task);
       auto arm = Recommended(model, task);
@@ -86,7 +95,7 @@ TEST(SimTaskObject, TheSceneIsFittedToEachArmAndItsGripper) {
       EXPECT_EQ(arm->task().goal().size, 3);
       EXPECT_EQ(arm->task().goal().reward, GoalReward::kSparse);
       EXPECT_EQ(arm->config().control_period, 0.04);
-      EXPECT_EQ(arm->config().max_episode_steps, 50);
+      EXPECT_EQ(arm->config().max_episode_steps, k.steps);
       EXPECT_TRUE(arm->config().cartesian.hold_orientation);
       // the start: the tool pointing down above the middle of the object's region
       Env env(arm);

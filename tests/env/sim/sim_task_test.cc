@@ -205,6 +205,30 @@ TEST(SimTask, StepAndBatchStepDoNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
+TEST(SimTask, ObjectTaskStepsAndAutoresetsDoNotAllocate) {
+  // push, pick_place and lift on the desk arm with their recommended config (the fitted
+  // scene, ee_delta_pos holding the orientation): steps, observations and autoresets (the start
+  // pose and the goal draws of StartEpisode) in the counted loop
+  for (const char* task : {"push", "pick_place", "lift"}) {
+    SCOPED_TRACE(task);
+    EnvConfig c = RecommendedConfig(task);
+    auto arm = ArmModel::Load(testing::SourcePath("mjcf/models/desk_arm6_gripper.xml"), "", c);
+    Env env(arm);
+    env.Reset(1);
+    std::vector<double> action = {0.3, -0.2, -0.5, 0.5}, obs(env.observation_size());
+    StepResult r;
+    env.Step(ActionMode::kEeDeltaPos, action.data(), 4, &r);  // warm up
+    const long before = g_allocations.load();
+    for (int k = 0; k < 120; ++k) {  // over two autoresets
+      action[3] = k % 20 < 10 ? 1.0 : -1.0;
+      env.Step(ActionMode::kEeDeltaPos, action.data(), 4, &r);
+      env.Observe(obs.data());
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_GE(env.episodes(), 3);
+  }
+}
+
 TEST(SimTask, SceneStepsObservationsAndPlacementsDoNotAllocate) {
   // objects on a table with contacts, their fields observed, autoresets (placements) in the loop
   const EnvConfig c = ParseEnvConfigYaml(

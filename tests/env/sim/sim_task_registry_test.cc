@@ -113,7 +113,12 @@ TEST(SimTaskRegistry, WrittenConfigsReadBackToThemselves) {
         "task: {kind: reach, success_threshold: 0.1, collision_free_targets: true, "
         "success_reward: 3, progress_weight: 2}",
         "task: {kind: track, trajectory_file: \"a b.csv\"}",
-        "task: {kind: track, steps: [{time: 0.1, q: [0.1, 0.2, 0.3, 0.4, 0.123456789012345]}]}"}) {
+        "task: {kind: track, steps: [{time: 0.1, q: [0.1, 0.2, 0.3, 0.4, 0.123456789012345]}]}",
+        "task: {kind: push, goal_min_distance: 0.1, start_height: 0.2}",
+        "task: {kind: pick_place, reward: dense, air_probability: 0.3, goal_height: 0.15}",
+        "cartesian: {hold_orientation: true}\n"
+        "task: {kind: lift, lift_height: 0.08, terminate_on_success: true, success_threshold: "
+        "0.03}"}) {
     SCOPED_TRACE(yaml);
     const std::string once = WriteEnvConfigYaml(ParseEnvConfigYaml(yaml, "cfg.yaml"));
     EXPECT_EQ(WriteEnvConfigYaml(ParseEnvConfigYaml(once, "written")), once);

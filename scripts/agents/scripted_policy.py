@@ -11,8 +11,9 @@ one step of the mode:
   reach       toward the target;
   push        above a point behind the object (on the far side from the goal), down to the
               object's middle, then along the line to the goal, the gripper closed;
-  pick_place  above the object with the gripper open, down around it, close, then carry it
-  and lift    to the goal (lift's is straight above).
+  pick_place  above the object with the gripper open, down to just above its middle, around
+  and lift    it, close until the fingers stop, then carry it to the goal (lift's is straight
+              above).
 
 The lengths it uses come from the gripper's stroke in the spec (the finger joint's range; the
 object tasks' fitted cube is 5/8 of the stroke). An episode succeeds when it ends terminated
@@ -151,7 +152,12 @@ class Scripted:
             out[:3], out[3] = self.move(tool, above), OPEN
             if np.linalg.norm((above - tool)[:2]) < 0.08 * c and self.settled:
                 self.phase[i] = 1
-        elif self.phase[i] == 1:  # down around it
+        elif self.phase[i] == 1:  # down to just above its middle (the heavy tool settles)
+            near = obj + np.array([0.0, 0.0, 0.3 * c])
+            out[:3], out[3] = self.move(tool, near), OPEN
+            if np.linalg.norm(near - tool) < 0.1 * c and self.settled:
+                self.phase[i] = 4
+        elif self.phase[i] == 4:  # then around it
             out[:3], out[3] = self.move(tool, obj), OPEN
             if np.linalg.norm(obj - tool) < 0.1 * c:
                 self.phase[i], self.wait[i] = 2, 0

@@ -43,6 +43,7 @@ constexpr double kRegionPerLength = 0.19;
 constexpr double kTableHeights[] = {0.5, 0.4, 0.3, 0.2, 0.1};
 constexpr int kRadiusProbes = 100;
 constexpr double kFittedDensity = 1000;  // kg/m^3 (MuJoCo's default; water)
+constexpr double kTableGap = 0.001;      // m between the base and the fitted table
 // the recommended episode: Fetch's 50 steps on an arm of this length from the shoulder to the
 // tool, m (the desk arm's 0.78; Fetch's is about 0.8), rounded up to a multiple of 25
 constexpr int kFittedEpisodeSteps = 50;
@@ -550,7 +551,9 @@ void FitObjectScene(EnvConfig* c, const mjModel* m, const std::string& xml_name)
   SceneConfig& s = c->scene;
   s.source = xml_name + " (fitted)";
   s.table.given = true;
-  const double near = std::max(centre - half - 1.5 * cube, base_extent + 0.25 * cube);
+  // the table reaches back to the base (kTableGap short of it): a gap between them would
+  // take a cube pushed past its region, and one wedged in it is thrown out by the contacts
+  const double near = base_extent + kTableGap;
   const double far = centre + half + 1.5 * cube;
   s.table.size[0] = far - near;
   s.table.size[1] = 2 * (half + 1.5 * cube);

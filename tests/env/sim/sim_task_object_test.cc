@@ -78,8 +78,9 @@ TEST(SimTaskObject, TheSceneIsFittedToEachArmAndItsGripper) {
     std::string model;
     double cube;
     int steps;
+    double base_extent;  // m along +x from the waist axis
   };
-  for (const Case& k : {Case{kDeskArm, 0.05, 50}, Case{kPaperArm, 0.15, 100}}) {
+  for (const Case& k : {Case{kDeskArm, 0.05, 50, 0.08}, Case{kPaperArm, 0.15, 100, 0.5}}) {
     const std::string& model = k.model;
     const double cube = k.cube;
     for (const char* task : kTasks) {
@@ -87,6 +88,9 @@ TEST(SimTaskObject, TheSceneIsFittedToEachArmAndItsGripper) {
       auto arm = Recommended(model, task);
       const SceneConfig& s = arm->config().scene;
       ASSERT_TRUE(s.table.given);
+      // the table reaches back to the base (no gap a cube could fall or wedge into): the
+      // desk arm's base is a 0.08 m puck, the paper arm's a 1 m box
+      EXPECT_NEAR(s.table.position[0] - s.table.size[0] / 2, k.base_extent + 0.001, 1e-9);
       ASSERT_EQ(s.objects.size(), 1u);
       EXPECT_NEAR(s.objects[0].solid.size[0], cube, 1e-12);
       EXPECT_NEAR(arm->task().goal().threshold, cube, 1e-12);

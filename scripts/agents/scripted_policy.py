@@ -36,6 +36,7 @@ if os.environ.get("ARMENV_GYMNASIUM_PATH"):
 from armenv_client import VectorArmEnv  # noqa: E402
 
 OPEN, CLOSED = 1.0, -1.0
+GRAVITY = 9.81  # m/s^2
 # the push moves the tool at most this many cube sizes per step (faster pushes kick the object
 # off the table); a tool moving less than SETTLED cube sizes per step has settled
 PUSH_SPEED = 0.5
@@ -134,7 +135,10 @@ class Scripted:
                 g = np.array([*(obj[:2] - u * max(1.1 * c, -np.dot(rel, u))), obj[2]])
             else:
                 g = np.array([*(obj[:2] - u * 0.9 * c + u * min(dist, c)), obj[2]])
-            out[:3] = self.move(tool, g, PUSH_SPEED * c / self.spec.ee_step)
+            # no faster than the object can slide to a stop in the distance left (friction about
+            # 1: a cube at v slides v^2 / 2g; at sqrt(g d) it stops halfway through d)
+            v = np.sqrt(GRAVITY * max(dist, 0.1 * c)) * self.spec.control_timestep
+            out[:3] = self.move(tool, g, min(PUSH_SPEED * c, v) / self.spec.ee_step)
             # lost the object (it turned away from the tool's line): back off and round again
             if dist > c and np.linalg.norm((behind - tool)[:2]) > 1.5 * c:
                 self.phase[i] = 4

@@ -155,8 +155,10 @@ TEST(BuiltinPolicy, RolloutsActThroughTheActors) {
 // the policy process needs Debian's python3 with numpy
 bool HavePython() { return std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0; }
 
-// seconds a misbehaving test policy gets before it is killed (they sleep an hour)
-constexpr double kShortTimeout = 0.5;
+// seconds a misbehaving test policy gets before it is killed (they sleep an hour); long enough
+// for a well-behaved handshake (Python and numpy starting) on a loaded machine: at 0.5 s the
+// slow_call policy's handshake itself timed out under a load of 10 on 2 cores
+constexpr double kShortTimeout = 3;
 const std::string kMisbehaving =
     testing::SourcePath("tests/testdata/policies/misbehaving_policies.py");
 
@@ -186,12 +188,12 @@ TEST(PolicyProcess, AHungFactoryOrCallEndsWithinTheTimeout) {
   auto arm = testing::TestArm();
   std::string e =
       ErrorOf([&] { PolicyProcess p(kMisbehaving + ":slow_factory", "", *arm, 0, kShortTimeout); });
-  EXPECT_NE(e.find("no answer within 0.5 s to the handshake"), std::string::npos) << e;
+  EXPECT_NE(e.find("no answer within 3 s to the handshake"), std::string::npos) << e;
   EXPECT_NE(e.find("--policy-timeout"), std::string::npos) << e;
   EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   PolicyProcess slow(kMisbehaving + ":slow_call", "", *arm, 0, kShortTimeout);
   e = ErrorOf([&] { ActOnce(slow, *arm, 2); });
-  EXPECT_NE(e.find("no answer within 0.5 s"), std::string::npos) << e;
+  EXPECT_NE(e.find("no answer within 3 s"), std::string::npos) << e;
   EXPECT_NE(e.find("policy call did not return"), std::string::npos) << e;
   // a bad timeout is refused before anything starts
   EXPECT_THROW(PolicyProcess(kMisbehaving + ":zeros", "", *arm, 0, 0), std::invalid_argument);

@@ -65,6 +65,57 @@ void ValidateConfig(const EnvConfig& c) {
   }
 }
 
+// (task, config, observation spec) => nothing; throws std::invalid_argument when a goal task's
+// declaration (Task::goal) does not fit the observation, or when its goal reward (sparse,
+// dense) would not be what a client recomputes from the observed goals: with a progress term
+// on top (naming the file and line of task.progress_weight) or observation noise on a goal
+// field (naming the randomize entry's)
+void CheckGoal(const Task& task, const EnvConfig& config, const ObservationSpec& obs) {
+  const GoalDecl g = task.goal();
+  const std::string name = std::string("task ") + task.name();
+  const std::string kind = GoalRewardName(g.reward);
+  if (g.achieved.empty()) {
+    if (g.reward != GoalReward::kTask) {
+      throw std::invalid_argument(name + ": a " + kind + " goal reward without goal fields");
+    }
+    return;
+  }
+  for (const std::string* f : {&g.achieved, &g.desired}) {
+    const ObservationField* field = obs.Find(*f);
+    if (!field || g.size < 1 || field->size != g.size) {
+      throw std::invalid_argument(
+          name + ": goal field '" + *f + "' " +
+          (field ? "has " + std::to_string(field->size) + " values" : "is not observed") +
+          ", the goal " + std::to_string(g.size));
+    }
+  }
+  if (!(std::isfinite(g.threshold) && g.threshold >= 0)) {
+    throw std::invalid_argument(name + ": goal threshold " + FormatDouble(g.threshold) +
+                                " must be finite and >= 0");
+  }
+  if (g.reward == GoalReward::kTask) return;
+  const std::string why = " with the " + kind +
+                          " goal reward (task.reward): a goal reward is the goal distance's "
+                          "alone, so a client recomputes it from relabelled goals";
+  if (config.task.progress_weight != 0) {
+    const int line = config.task.progress_weight_line;
+    throw std::invalid_argument(config.task.source + (line > 0 ? ":" + std::to_string(line) : "") +
+                                ": task.progress_weight " +
+                                FormatDouble(config.task.progress_weight) + why +
+                                "; remove the key (or set it to 0) or use reward: task");
+  }
+  for (const RandEntry& e : config.randomize.entries) {
+    if (e.target != RandTarget::kObservationNoise) continue;
+    if (e.field != g.achieved && e.field != g.desired) continue;
+    throw std::invalid_argument(config.randomize.source +
+                                (e.line > 0 ? ":" + std::to_string(e.line) : "") +
+                                ": randomize.observation_noise." + e.field + " with the " + kind +
+                                " goal reward (task.reward): the reward is the noiseless goals', "
+                                "so a client could not recompute it from the observation; drop "
+                                "the noise on the goal fields or use reward: task");
+  }
+}
+
 // (model, joint) => "hinge"/"slide"/... for messages
 const char* JointTypeName(int type) {
   switch (type) {
@@ -101,9 +152,11 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
   ModelPtr model = LoadModelFile(mjcf_path);
   // a scene: composed into the MJCF text and compiled again (under the file's own name, so the
   // MJCF's relative paths keep their meaning); the composed text feeds the hash
+  // the task completes the config from the arm's size (an object task's table and object)
+  const EnvConfig fitted = FitConfigToArm(config, model.get(), mjcf_path);
   std::string composed;
-  if (!config.scene.empty()) {
-    composed = ComposeSceneXml(xml, model.get(), config.scene, mjcf_path);
+  if (!fitted.scene.empty()) {
+    composed = ComposeSceneXml(xml, model.get(), fitted.scene, mjcf_path);
     model = LoadModelString(composed, mjcf_path);
   }
   std::string yaml;
@@ -123,7 +176,7 @@ std::shared_ptr<const ArmModel> ArmModel::LoadWithDisabled(const std::string& mj
     hash_input += "disableflags " + std::to_string(mj_disable);
   }
   std::shared_ptr<ArmModel> arm(new ArmModel());
-  arm->Build(std::move(model), yaml, controllers_path, config, hash_input, MakeTask);
+  arm->Build(std::move(model), yaml, controllers_path, fitted, hash_input, MakeTask);
   return arm;
 }
 
@@ -145,13 +198,14 @@ std::shared_ptr<const ArmModel> ArmModel::FromStringsWithTask(const std::string&
   if (!make_task) throw std::invalid_argument("ArmModel: no task factory");
   ModelPtr model = LoadModelString(mjcf_xml, mjcf_name);
   std::string xml = mjcf_xml;
-  if (!config.scene.empty()) {
-    xml = ComposeSceneXml(mjcf_xml, model.get(), config.scene, mjcf_name);
+  const EnvConfig fitted = FitConfigToArm(config, model.get(), mjcf_name);
+  if (!fitted.scene.empty()) {
+    xml = ComposeSceneXml(mjcf_xml, model.get(), fitted.scene, mjcf_name);
     model = LoadModelString(xml, mjcf_name);
   }
   std::shared_ptr<ArmModel> arm(new ArmModel());
   arm->Build(std::move(model), controllers_yaml, controllers_yaml.empty() ? "" : controllers_name,
-             config, xml + '\0' + controllers_yaml, make_task);
+             fitted, xml + '\0' + controllers_yaml, make_task);
   return arm;
 }
 
@@ -314,15 +368,20 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   // the scene's objects and geoms
   ResolveScene(config.scene);
 
-  // the task, then the spec of physics, controller and task
+  // the scene's placements checked (in the Cartesian modes' workspace), then the task (an
+  // object task checks its start pose against the scene), then the spec of physics,
+  // controller and task
+  cartesian_ = ResolveCartesian(config_.cartesian, config_, physics_);
+  CheckScenePlacement(config.scene);
   task_ = make_task(config.task, physics_);
   if (!task_) throw std::invalid_argument("ArmModel: the task factory made no task");
   DeclareSpec();
-  CheckScenePlacement(config.scene);
 
   // the randomisation plan and its drawn values' fields, after every other field
   randomize_plan_ = RandomizePlan(config.randomize, physics_, has_gains(), obs_spec_);
   for (const FieldDecl& f : randomize_plan_.fields()) obs_spec_.Append(f);
+  // a goal task's fields, and a goal reward that its goals alone give
+  CheckGoal(*task_, config, obs_spec_);
 }
 
 void ArmModel::ResolveActuators(const ActuatorConfig& a) {
@@ -527,6 +586,7 @@ void ArmModel::ResolveScene(const SceneConfig& scene) {
   physics_.objects.clear();
   physics_.scene_geom.clear();
   if (scene.empty()) return;
+  physics_.scene_source = scene.source;
   physics_.scene_geom.assign(m->ngeom, 0);
   // (geom name) => its id, marked as the scene's
   auto mark = [&](const std::string& name) {
@@ -548,6 +608,10 @@ void ArmModel::ResolveScene(const SceneConfig& scene) {
     b.qpos_adr = m->jnt_qposadr[b.joint_id];
     b.dof_adr = m->jnt_dofadr[b.joint_id];
     b.radius = BoundingRadius(o.solid);
+    std::copy(o.low, o.low + 3, b.region_low);
+    std::copy(o.high, o.high + 3, b.region_high);
+    std::copy(o.yaw, o.yaw + 2, b.yaw);
+    b.region_line = o.region_line;
     physics_.objects.push_back(b);
   }
 }
@@ -664,7 +728,6 @@ const std::string& ArmModel::mode_unavailable(ActionMode mode) const {
 void ArmModel::DeclareSpec() {
   // the action modes of the registry, each with its spec; a mode is offered when it can run
   // on this model
-  cartesian_ = ResolveCartesian(config_.cartesian, config_, physics_);
   offered_modes_.clear();
   for (int id = 0; id <= kMaxActionMode; ++id) {
     mode_specs_[id] = ActionSpec();

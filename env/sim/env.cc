@@ -209,6 +209,10 @@ void Env::BeginEpisode(const ResetOptions* options) {
     std::copy(target_backup_.begin(), target_backup_.end(), target_.begin());
     Invalid(failed);
   }
+  // the task's part of the start (the object tasks: the arm's start pose, the goal drawn from
+  // where the object stands)
+  task.StartEpisode(model_->physics(), d, &rng_, given, options && !options->qpos.empty(),
+                    options && !options->objects.empty(), target_.data());
   // the episode's draws, right after the reset noise and the objects (randomize.h), then the
   // target
   if (rand_) {

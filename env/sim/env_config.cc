@@ -59,6 +59,7 @@ void ReadTask(const std::string& source, const YAML::Node& node, TaskConfig* tas
       task->control_cost_weight = YamlNumber(source, v, "task." + key);
     } else if (key == "progress_weight") {
       task->progress_weight = YamlNumber(source, v, "task." + key);
+      task->progress_weight_line = v.Mark().line + 1;
     } else if (key == "progress_gamma") {
       task->progress_gamma = YamlNumber(source, v, "task." + key);
       if (!(task->progress_gamma >= 0 && task->progress_gamma <= 1)) {
@@ -161,6 +162,8 @@ void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianC
       if (key == "ik_posture" && *scalar > 1) {
         YamlFail(source, v, full + " must be in [0, 1], got " + FormatDouble(*scalar));
       }
+    } else if (key == "hold_orientation") {
+      c->hold_orientation = Bool(source, v, full);
     } else if (key == "workspace") {
       if (!v.IsMap() || !v["low"] || !v["high"] || v.size() != 2) {
         YamlFail(source, v, "cartesian.workspace must be {low: [x, y, z], high: [x, y, z]}");
@@ -320,11 +323,19 @@ EnvConfig ParseEnvConfigYaml(const std::string& text, const std::string& source)
   return c;
 }
 
-EnvConfig RecommendedConfig(const std::string& task) {
+EnvConfig RecommendedConfig(const std::string& task, const std::string& reward) {
   const TaskDef* def = FindTask(task);
   if (!def) throw std::invalid_argument("no task '" + task + "' (tasks: " + TaskNames() + ")");
   EnvConfig c;
   c.task.name = task;
+  if (reward != "task") {
+    if (!IsGoalTask(*def)) {
+      throw std::invalid_argument("task " + task + " is not a goal task: it has no " + reward +
+                                  " reward (goal tasks: " + GoalTaskNames() + ")");
+    }
+    c.task.params.SetText("reward", reward);
+    (void)ReadGoalReward(c.task);  // a name that is no reward kind
+  }
   if (def->recommend) def->recommend(&c);
   return c;
 }
@@ -384,6 +395,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
         out += std::string("  ") + name + ": " + FormatDouble(k.*field) + "\n";
       }
     }
+    if (k.hold_orientation) out += "  hold_orientation: true\n";
     if (!k.workspace_low.empty()) {
       out += "  workspace: {low: [" + FormatDoubles(k.workspace_low, ", ") + "], high: [" +
              FormatDoubles(k.workspace_high, ", ") + "]}\n";

@@ -29,9 +29,10 @@
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
 //     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
+//     hold_orientation: false  #   the position modes keep the tool's start orientation
 //   scene: {table: ..., objects: [...], obstacles: [...]}  # scene.h
 //   task:                      # the task, by name, and its own keys (task.h, README "Tasks")
-//     kind: reach              # a registered task: none | reach | track
+//     kind: reach              # a registered task: none | reach | track | push | pick_place | lift
 //     control_cost_weight: 0.001  # every task: the weight of its control cost term
 //     progress_weight: 0       # every task: potential-based progress term (0 = off)
 //     progress_gamma: 0.99     #   its discount
@@ -109,6 +110,9 @@ struct TaskConfig {
   // gamma of that term (the learner's discount).
   double progress_weight = 0;
   double progress_gamma = 0.99;
+  // the 1-based line of progress_weight in `source`, 0 when it was not read from a file (for
+  // the goal reward's check, which names it)
+  int progress_weight_line = 0;
   // the task's own keys (reach: success_threshold, terminate_on_success,
   // collision_free_targets, success_reward; track: steps, trajectory_file)
   TaskParams params;
@@ -132,7 +136,12 @@ struct CartesianConfig {
   // a damping < 0 means critical, 2 sqrt(kp)
   double osc_kp = 150, osc_kd = -1, osc_kp_rot = 150, osc_kd_rot = -1;
   double null_kp = 10, null_kd = -1;  // the null-space posture term toward the episode's q0
-  bool given = false;                 // the section was in the config (written back then)
+  // the position modes (ee_delta_pos, ee_pos, ee_delta_cyl) hold the tool's orientation at
+  // the episode's start (their IK solves for the position and that orientation), as Fetch's
+  // and panda-gym's position actions keep the gripper pointing down; off: the orientation is
+  // left free (the IK solves for the position alone)
+  bool hold_orientation = false;
+  bool given = false;  // the section was in the config (written back then)
 };
 
 // a value per actuated joint, as the config gives it: `all` for every joint, then overrides by
@@ -195,8 +204,12 @@ const char* PositionPolicyName(PositionPolicy policy);
 // task recommends (its TaskDef::recommend; reach: 25 Hz control, Fetch's and panda-gym's rate,
 // 250-step episodes, gravity compensation under the position PID, contact-free targets,
 // success at 0.05 m ending the episode with a reward of 10, the progress term at weight 20,
-// gamma 0.99). Throws std::invalid_argument for a name no task has.
-[[nodiscard]] EnvConfig RecommendedConfig(const std::string& task);
+// gamma 0.99). With `reward` "sparse" or "dense" (a goal task's task.reward, task.h GoalReward)
+// the task's recommendation for that goal reward (reach: Fetch's, 50-step episodes, no shaping).
+// Throws std::invalid_argument for a name no task has, an unknown reward, or sparse / dense for
+// a task that is not a goal task.
+[[nodiscard]] EnvConfig RecommendedConfig(const std::string& task,
+                                          const std::string& reward = "task");
 
 // (YAML text, source name) => config; keys absent from the text keep their defaults.
 // Throws std::invalid_argument naming source, line and key for unknown keys or bad values; the

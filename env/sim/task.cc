@@ -12,9 +12,12 @@
 namespace armenv::sim {
 
 // the task files' definitions
-extern const TaskDef kNoneTaskDef;   // task_none.cc
-extern const TaskDef kReachTaskDef;  // task_reach.cc
-extern const TaskDef kTrackTaskDef;  // task_track.cc
+extern const TaskDef kNoneTaskDef;       // task_none.cc
+extern const TaskDef kReachTaskDef;      // task_reach.cc
+extern const TaskDef kTrackTaskDef;      // task_track.cc
+extern const TaskDef kPushTaskDef;       // task_push.cc
+extern const TaskDef kPickPlaceTaskDef;  // task_pick_place.cc
+extern const TaskDef kLiftTaskDef;       // task_lift.cc
 
 namespace {
 
@@ -28,9 +31,7 @@ namespace {
 // every TaskDef (so the linker keeps them), holds only pointers to constant-initialised
 // objects (so it is ready before any code runs), and puts the tasks in one visible order.
 constexpr const TaskDef* kRegistry[] = {
-    &kNoneTaskDef,
-    &kReachTaskDef,
-    &kTrackTaskDef,
+    &kNoneTaskDef, &kReachTaskDef, &kTrackTaskDef, &kPushTaskDef, &kPickPlaceTaskDef, &kLiftTaskDef,
 };
 
 // the keys of the `task:` section that are not a task's own: TaskConfig's shared fields
@@ -80,6 +81,16 @@ const TaskDef* FindTask(const std::string& name) {
 std::string TaskNames() {
   std::string out;
   for (const TaskDef* def : kRegistry) out += (out.empty() ? "" : ", ") + std::string(def->name);
+  return out;
+}
+
+bool IsGoalTask(const TaskDef& def) { return HasKey(def, "reward"); }
+
+std::string GoalTaskNames() {
+  std::string out;
+  for (const TaskDef* def : kRegistry) {
+    if (IsGoalTask(*def)) out += (out.empty() ? "" : ", ") + std::string(def->name);
+  }
   return out;
 }
 
@@ -148,6 +159,14 @@ void TaskParamReader::FailAt(const YAML::Node& node, const char* key,
   FailNode(config_.source, node.Mark().line >= 0 ? &node : Find(key), KeyMessage(key, message));
 }
 
+EnvConfig FitConfigToArm(const EnvConfig& config, const mjModel* arm, const std::string& xml_name) {
+  const TaskDef* def = FindTask(config.task.name);
+  if (!def || !def->fit) return config;
+  EnvConfig out = config;
+  def->fit(&out, arm, xml_name);
+  return out;
+}
+
 std::unique_ptr<const Task> MakeTask(const TaskConfig& config, const ArmPhysics& physics) {
   CheckTaskConfig(config);
   return FindTask(config.name)->make(config, physics);
@@ -189,6 +208,16 @@ double GoalRewardValue(GoalReward kind, double threshold, const double* achieved
   const double distance = GoalDistance(achieved, desired, n);
   if (kind == GoalReward::kDense) return -distance;
   return distance < threshold ? 0.0 : -1.0;
+}
+
+GoalReward ReadGoalReward(const TaskConfig& config) {
+  const TaskParamReader r(config);
+  const std::string name = r.Text("reward", GoalRewardName(GoalReward::kTask));
+  GoalReward kind = GoalReward::kTask;
+  if (!ParseGoalReward(name, &kind)) {
+    r.Fail("reward", "must be task, sparse or dense, got '" + name + "'");
+  }
+  return kind;
 }
 
 double ControlCost(const ArmPhysics& physics, const double* effort) {

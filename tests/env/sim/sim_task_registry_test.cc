@@ -33,9 +33,9 @@ TEST(SimTaskRegistry, ListsTheBuiltInTasksByName) {
     EXPECT_NE(def->write, nullptr);
     EXPECT_GT(std::string(def->summary).size(), 0u);
   }
-  EXPECT_EQ(names, (std::set<std::string>{"none", "reach", "track"}));
-  EXPECT_EQ(FindTask("push"), nullptr);
-  EXPECT_EQ(TaskNames(), "none, reach, track");
+  EXPECT_EQ(names, (std::set<std::string>{"none", "reach", "track", "push", "pick_place", "lift"}));
+  EXPECT_EQ(FindTask("stack"), nullptr);
+  EXPECT_EQ(TaskNames(), "none, reach, track, push, pick_place, lift");
 }
 
 TEST(SimTaskRegistry, TheSpecNamesTheTaskTheConfigNames) {
@@ -69,10 +69,11 @@ TEST(SimTaskRegistry, UnknownKeysAndTasksNameFileAndLine) {
   EXPECT_EQ(ParseError("task:\n  kind: reach\n  sucess_threshold: 1\n"),
             "cfg.yaml:3: unknown key 'task.sucess_threshold' (task reach's keys: "
             "success_threshold, terminate_on_success, collision_free_targets, success_reward, "
-            "observe_offset; "
+            "observe_offset, reward; "
             "every task's: control_cost_weight, progress_weight, progress_gamma)");
-  EXPECT_EQ(ParseError("timestep: 0.001\ntask:\n  kind: push\n"),
-            "cfg.yaml:3: task.kind must be one of none, reach, track, got 'push'");
+  EXPECT_EQ(ParseError("timestep: 0.001\ntask:\n  kind: stack\n"),
+            "cfg.yaml:3: task.kind must be one of none, reach, track, push, pick_place, lift, got "
+            "'stack'");
 }
 
 TEST(SimTaskRegistry, TheTaskChecksItsOwnValuesWithTheirLines) {
@@ -112,7 +113,12 @@ TEST(SimTaskRegistry, WrittenConfigsReadBackToThemselves) {
         "task: {kind: reach, success_threshold: 0.1, collision_free_targets: true, "
         "success_reward: 3, progress_weight: 2}",
         "task: {kind: track, trajectory_file: \"a b.csv\"}",
-        "task: {kind: track, steps: [{time: 0.1, q: [0.1, 0.2, 0.3, 0.4, 0.123456789012345]}]}"}) {
+        "task: {kind: track, steps: [{time: 0.1, q: [0.1, 0.2, 0.3, 0.4, 0.123456789012345]}]}",
+        "task: {kind: push, goal_min_distance: 0.1, start_height: 0.2}",
+        "task: {kind: pick_place, reward: dense, air_probability: 0.3, goal_height: 0.15}",
+        "cartesian: {hold_orientation: true}\n"
+        "task: {kind: lift, lift_height: 0.08, terminate_on_success: true, success_threshold: "
+        "0.03}"}) {
     SCOPED_TRACE(yaml);
     const std::string once = WriteEnvConfigYaml(ParseEnvConfigYaml(yaml, "cfg.yaml"));
     EXPECT_EQ(WriteEnvConfigYaml(ParseEnvConfigYaml(once, "written")), once);
@@ -136,7 +142,7 @@ TEST(SimTaskRegistry, RecommendedConfigsComeFromTheTask) {
   const EnvConfig none = RecommendedConfig("none");
   EXPECT_EQ(none.task.name, "none");
   EXPECT_EQ(none.control_period, EnvConfig().control_period);
-  EXPECT_THROW((void)RecommendedConfig("push"), std::invalid_argument);
+  EXPECT_THROW((void)RecommendedConfig("stack"), std::invalid_argument);
 }
 
 // the goal reward's one definition: sparse is 0 strictly inside the threshold and -1 on it

@@ -321,7 +321,7 @@ class ObjectTask : public Task {
   }
   double success_threshold() const override { return s_.success_threshold; }
   GoalDecl goal() const override {
-    return {"object_pos", "target", 3, s_.success_threshold, s_.reward};
+    return {"object_pos", "target", 3, s_.success_threshold, s_.reward, s_.terminate_on_success};
   }
   int target_size() const override { return 3; }
   int target_option_size() const override { return 3; }

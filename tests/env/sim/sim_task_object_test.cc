@@ -193,6 +193,19 @@ TEST(SimTaskObject, TheRewardIsTheGoalRewardOfTheObservedFields) {
   }
 }
 
+// the goal declaration says whether success ends the episode (the wire's goal_terminates, a
+// client's compute_terminated): off by default (Fetch's), on with terminate_on_success
+TEST(SimTaskObject, TheGoalSaysWhetherSuccessTerminates) {
+  for (const char* task : kTasks) {
+    for (const bool terminates : {false, true}) {
+      SCOPED_TRACE(std::string(task) + (terminates ? " terminating" : ""));
+      EnvConfig c = RecommendedConfig(task);
+      if (terminates) c.task.params.SetBool("terminate_on_success", true);
+      EXPECT_EQ(ArmModel::Load(kDeskArm, "", c)->task().goal().terminates, terminates);
+    }
+  }
+}
+
 TEST(SimTaskObject, ResetOptionsPlaceTheObjectAndTheGoalAndSuccessIsStrictlyInside) {
   for (const char* task : kTasks) {
     SCOPED_TRACE(task);

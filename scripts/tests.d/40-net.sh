@@ -107,7 +107,7 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py
   # the goal envs: the served reward is compute_reward bit for bit, relabelled goals included
-  timeout 600 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
+  timeout 1500 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
   # the PPO learner: a smoke run, its checkpoint reloaded (skips, saying why, without torch)
   timeout 600 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py test_ppo_standard.py
   # the scripted policy on the object tasks (issue 25 item 5)

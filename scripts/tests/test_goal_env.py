@@ -34,6 +34,14 @@ needs_gymnasium = pytest.mark.skipif(not HAVE_GYMNASIUM, reason="Gymnasium not f
 
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
 SERVERS = {"sparse": "goalsparse%d" % os.getpid(), "dense": "goaldense%d" % os.getpid()}
+# the object tasks (issue 25) on the desk arm with its gripper, no YAML: (task, kind) => name
+OBJECT_TASKS = ("push", "pick_place", "lift")
+OBJECT_SERVERS = {(task, kind): "goal%s%s%d" % (task.replace("_", ""), kind, os.getpid())
+                  for task in OBJECT_TASKS for kind in ("sparse", "dense")}
+OBJECT_IDS = {("push", "sparse"): "armenv/Push-v0", ("push", "dense"): "armenv/PushDense-v0",
+              ("pick_place", "sparse"): "armenv/PickAndPlace-v0",
+              ("pick_place", "dense"): "armenv/PickAndPlaceDense-v0",
+              ("lift", "sparse"): "armenv/Lift-v0", ("lift", "dense"): "armenv/LiftDense-v0"}
 NUM_ENVS = 8
 # transitions compared per reward kind, original and relabelled each (issue 26: >= 10,000)
 MIN_TRANSITIONS = 10000
@@ -45,10 +53,10 @@ UNAVOIDABLE = ("A Box observation space minimum value is -infinity",
 NO_SPEC = "Not able to test alternative render modes due to the environment not having a spec"
 
 
-def start(name, reward):
-    model = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
+def start(name, reward, task="reach", model="paper_arm5.xml"):
+    model = os.path.join(ROOT, "mjcf", "models", model)
     return subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", model,
-                             "--task", "reach", "--reward", reward, "--envs", str(NUM_ENVS),
+                             "--task", task, "--reward", reward, "--envs", str(NUM_ENVS),
                              "--name", name], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
 
@@ -59,9 +67,12 @@ def lcm():
         pytest.skip("needs LCM_DEFAULT_URL=udpm://...?ttl=0 inside a private network namespace "
                     "(scripts/tests.d/40-net.sh sets it up)")
     procs = {kind: start(name, kind) for kind, name in SERVERS.items()}
+    for (task, kind), name in OBJECT_SERVERS.items():
+        procs[name] = start(name, kind, task, "desk_arm6_gripper.xml")
+    names = dict(SERVERS, **{name: name for name in OBJECT_SERVERS.values()})
     lcm = Lcm()
     try:
-        for kind, name in SERVERS.items():
+        for kind, name in names.items():
             c = Client(lcm, name, timeout_ms=200, attempts=50)
             try:
                 c.spec()  # waits (bounded by the attempts) until the server answers
@@ -114,22 +125,25 @@ def test_the_spec_declares_reachs_goals(lcm):
         env.close()
 
 
-def run_episodes(env, rounds, rng):
-    """(goal VectorArmEnv, rounds of one seeded episode per env, rng) => per round (seeds,
-    actions (T, N, a), achieved (T, N, 3), desired (N, 3), rewards (T, N), success (T, N),
-    terminated (T, N)); every episode runs its EPISODE_STEPS steps (none ends early)."""
+def run_episodes(env, rounds, rng, act=None):
+    """(goal VectorArmEnv, rounds of one seeded episode per env, rng, policy of the flat
+    observations (N, obs_dim) or None: uniform actions) => per round (seeds, actions (T, N, a),
+    achieved (T, N, 3), desired (N, 3), rewards (T, N), success (T, N), terminated (T, N));
+    every episode runs its T = max_episode_steps steps (none ends early)."""
     out = []
+    steps = env.server_spec.max_episode_steps
     for r in range(rounds):
         seeds = [int(s) for s in rng.integers(0, 2 ** 31, size=env.num_envs)]
         obs, _ = env.reset(seed=seeds)
         desired = obs["desired_goal"]
         acts, ach, rew, succ, term = [], [], [], [], []
-        for t in range(EPISODE_STEPS):
-            a = rng.uniform(-1, 1, size=env.action_space.shape)
+        for t in range(steps):
+            a = rng.uniform(-1, 1, size=env.action_space.shape) if act is None else \
+                act(env._obs)
             obs, reward, terminated, truncated, info = env.step(a)
             assert not info["diverged"].any()
             assert np.array_equal(obs["desired_goal"], desired)  # reach's target holds
-            assert (truncated == (t == EPISODE_STEPS - 1)).all()
+            assert (truncated == (t == steps - 1)).all()
             acts.append(a)
             ach.append(obs["achieved_goal"])
             rew.append(reward)
@@ -143,9 +157,30 @@ def run_episodes(env, rounds, rng):
 @pytest.mark.parametrize("kind", ["sparse", "dense"])
 def test_the_servers_reward_is_compute_reward_bit_for_bit_relabelled_goals_too(lcm, kind):
     env = VectorArmEnv(SERVERS[kind], lcm=lcm, reward=kind)
-    rng = np.random.default_rng(26)
-    rounds = -(-MIN_TRANSITIONS // (NUM_ENVS * EPISODE_STEPS))
-    episodes = run_episodes(env, rounds, rng)
+    check_bit_for_bit(env, kind, np.random.default_rng(26))
+    env.close()
+
+
+@pytest.mark.parametrize("task,kind", sorted(OBJECT_SERVERS))
+def test_the_object_tasks_reward_is_compute_reward_bit_for_bit_relabelled_goals_too(lcm, task,
+                                                                                     kind):
+    # the scripted policy's moves (scripts/agents/scripted_policy.py), so the object moves and
+    # reaches its goal in some episodes; the replays send the recorded actions
+    sys.path.insert(0, os.path.join(ROOT, "scripts", "agents"))
+    from scripted_policy import Scripted
+    env = VectorArmEnv(OBJECT_SERVERS[(task, kind)], lcm=lcm, reward=kind, mode="ee_delta_pos")
+    policy = Scripted(env.server_spec, task, env.num_envs)
+    check_bit_for_bit(env, kind, np.random.default_rng(25), policy.act)
+    env.close()
+
+
+def check_bit_for_bit(env, kind, rng, act=None):
+    """(goal VectorArmEnv, reward kind, rng, policy or None) => asserts the server's rewards,
+    success and termination equal compute_reward's, compute_terminated's and the threshold
+    test's on >= MIN_TRANSITIONS transitions and as many relabelled ones."""
+    steps = env.server_spec.max_episode_steps
+    rounds = -(-MIN_TRANSITIONS // (NUM_ENVS * steps))
+    episodes = run_episodes(env, rounds, rng, act)
     threshold = env.server_spec.goal_threshold
     # the original transitions: the reward, success and termination the server sent
     ach = np.concatenate([e[2] for e in episodes])                 # (T, N, 3)
@@ -161,14 +196,17 @@ def test_the_servers_reward_is_compute_reward_bit_for_bit_relabelled_goals_too(l
     # relabelled: each episode again, with the same seed and actions, its target another step's
     # achieved goal (HER's "future" goals and earlier ones): the server rewards that goal
     relabelled, rewards, goals = 0, [], []
-    for seeds, acts, achieved, _, _, _, _ in episodes:
-        steps = rng.integers(0, EPISODE_STEPS, size=NUM_ENVS)
-        goal = achieved[steps, np.arange(NUM_ENVS)]               # (N, 3)
+    for r, (seeds, acts, achieved, _, _, _, _) in enumerate(episodes):
+        # another step's achieved goal: of the env's own episode (HER's "future" and earlier
+        # ones), and every other round of the next env's (HER's "episode" strategy over envs)
+        k = rng.integers(0, steps, size=NUM_ENVS)
+        source = np.arange(NUM_ENVS) if r % 2 == 0 else np.roll(np.arange(NUM_ENVS), 1)
+        goal = achieved[k, source]                                 # (N, 3)
         for i, env_id in enumerate(env.env_ids):
             env.client.reset([env_id], [seeds[i]], {"target_x": goal[i, 0],
                                                     "target_y": goal[i, 1],
                                                     "target_z": goal[i, 2]})
-        for t in range(EPISODE_STEPS):
+        for t in range(steps):
             b = env.client.step_batch(env.env_ids, acts[t], env.mode)
             split = env._goal.split(b.observation)
             # the same trajectory: the target moves no joint
@@ -189,7 +227,6 @@ def test_the_servers_reward_is_compute_reward_bit_for_bit_relabelled_goals_too(l
     other = flat[rng.permutation(len(flat))]
     assert np.array_equal(env.compute_reward(flat, other, [{}] * len(flat)),
                           np.array([env.compute_reward(x, y, {}) for x, y in zip(flat, other)]))
-    env.close()
 
 
 @needs_gymnasium
@@ -211,6 +248,19 @@ def test_check_env_passes_on_the_goal_ids(lcm, env_id, kind):
     obs, _ = vec.reset(seed=0)
     assert vec.observation_space.contains(obs)
     vec.close()
+
+
+@needs_gymnasium
+@pytest.mark.parametrize("task,kind", sorted(OBJECT_SERVERS))
+def test_check_env_passes_on_the_object_goal_ids(lcm, task, kind):
+    env = gymnasium.make(OBJECT_IDS[(task, kind)], server=OBJECT_SERVERS[(task, kind)])
+    assert isinstance(env.observation_space, gymnasium.spaces.Dict)
+    assert (env.unwrapped.server_spec.task, env.unwrapped.server_spec.goal_reward) == (task, kind)
+    gym_warnings(lambda: check_env(env.unwrapped))
+    obs, info = env.reset(seed=3)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert reward == env.unwrapped.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)
+    env.close()
 
 
 @needs_gymnasium

@@ -16,10 +16,9 @@ one step of the mode:
               above).
 
 The lengths it uses come from the gripper's stroke in the spec (the finger joint's range; the
-object tasks' fitted cube is 5/8 of the stroke). An episode succeeds when it ends terminated
-(reach: success ends it) or, for the object tasks, when its last step's reward is 0 (the sparse
-goal reward, the default: the object within the threshold of the goal at the end, Fetch's
-is_success). Prints `success rate X over N episodes`.
+object tasks' fitted cube is 5/8 of the stroke). An episode succeeds when the server's
+success flag of its last step is set (info["is_success"]: reach's tool, or the object, within
+the threshold of the goal at the end, Fetch's is_success). Prints `success rate X over N episodes`.
 
     armenv serve --model mjcf/models/desk_arm6_gripper.xml --task push --envs 8 --name push &
     scripted_policy.py --server push --episodes 100 --seed 7
@@ -193,11 +192,12 @@ def main():
     wins = np.zeros(n, dtype=int)
     obs, _ = env.reset(seed=args.seed)
     while (ended < quota).any():
-        obs, reward, term, trunc, _ = env.step(policy.act(obs))
+        obs, _, term, trunc, info = env.step(policy.act(obs))
         for i in np.nonzero(np.logical_or(term, trunc))[0]:
             if ended[i] < quota[i]:
                 ended[i] += 1
-                wins[i] += int(term[i] if spec.task == "reach" else reward[i] == 0.0)
+                # the server's success flag of the episode's last step (protocol 5)
+                wins[i] += int(info["is_success"][i] > 0.5)
     env.close()
     print("scripted_policy: %s on %s, ee_delta_pos, %d-step episodes" % (
         spec.task, spec.server_name, spec.max_episode_steps))

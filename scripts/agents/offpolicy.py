@@ -452,7 +452,8 @@ def default_config():
     return {"total_steps": 20000, "buffer_size": 1_000_000, "batch_size": 256,
             "hidden": [256, 256], "lr": 1e-3, "gamma": 0.95, "tau": 0.05,
             "learning_starts": 1000, "updates_per_step": 1.0, "her_k": 4, "seed": 0,
-            "clip_target": True, "log_every": 2000, "async_step": True}
+            "clip_target": True, "log_every": 2000, "async_step": True,
+            "alpha_init": 1.0}
 
 
 def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
@@ -702,6 +703,8 @@ def parser(name, description):
     p.add_argument("--tau", type=float, default=d["tau"])
     p.add_argument("--learning-starts", type=int, default=d["learning_starts"])
     p.add_argument("--updates-per-step", type=float, default=d["updates_per_step"])
+    p.add_argument("--alpha-init", type=float, default=d["alpha_init"],
+                   help="the entropy temperature's first value (tuned from there)")
     p.add_argument("--log-every", type=int, default=d["log_every"])
     p.add_argument("--sync", action="store_true",
                    help="step the env, then update (default: update while the server steps)")
@@ -715,7 +718,8 @@ def config_from_args(args):
                batch_size=args.batch_size, hidden=list(args.hidden), lr=args.lr,
                gamma=args.gamma, tau=args.tau, learning_starts=args.learning_starts,
                updates_per_step=args.updates_per_step, her_k=args.her_k, seed=args.seed,
-               log_every=args.log_every, async_step=not args.sync)
+               log_every=args.log_every, async_step=not args.sync,
+               alpha_init=args.alpha_init)
     return cfg
 
 
@@ -728,6 +732,8 @@ def check_args(args):
         raise Refused("--her-k must be >= 0, got %d" % args.her_k)
     if not 0.0 < args.gamma < 1.0 or not 0.0 < args.tau <= 1.0:
         raise Refused("--gamma must be in (0, 1) and --tau in (0, 1]")
+    if not args.alpha_init > 0:
+        raise Refused("--alpha-init must be > 0, got %g" % args.alpha_init)
     if args.updates_per_step < 0 or any(h < 1 for h in args.hidden):
         raise Refused("--updates-per-step must be >= 0 and every --hidden size >= 1")
 

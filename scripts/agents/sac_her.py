@@ -30,7 +30,7 @@ class SAC:
         self.q_target.load_state_dict(self.q.state_dict())
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg["lr"])
         self.q_opt = torch.optim.Adam(self.q.parameters(), lr=cfg["lr"])
-        self.temp = op.EntropyTemperature(act_dim, cfg["lr"])
+        self.temp = op.EntropyTemperature(act_dim, cfg["lr"], cfg.get("alpha_init", 1.0))
         self.gamma, self.tau = cfg["gamma"], cfg["tau"]
         self.clip = (-1.0 / (1.0 - self.gamma), 0.0) if cfg.get("clip_target") else None
 

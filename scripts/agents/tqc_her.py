@@ -48,7 +48,7 @@ class TQC:
         self.z_target.load_state_dict(self.z.state_dict())
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg["lr"])
         self.z_opt = torch.optim.Adam(self.z.parameters(), lr=cfg["lr"])
-        self.temp = op.EntropyTemperature(act_dim, cfg["lr"])
+        self.temp = op.EntropyTemperature(act_dim, cfg["lr"], cfg.get("alpha_init", 1.0))
         self.gamma, self.tau = cfg["gamma"], cfg["tau"]
         self.keep = CRITICS * (QUANTILES - DROP_PER_NET)
         self.clip = (-1.0 / (1.0 - self.gamma), 0.0) if cfg.get("clip_target") else None

@@ -14,9 +14,9 @@ try:
 except ImportError:
     _spaces = None
 
-STEP = 0.1
+STEP = 0.2
 THRESHOLD = 0.05
-HORIZON = 50
+HORIZON = 25
 BOX = 1.0
 
 

@@ -20,6 +20,7 @@ choice for HER tasks), M 25, d 2 (the paper's).
 import sys
 
 import torch
+from torch.nn import functional as F
 
 import offpolicy as op
 
@@ -28,15 +29,15 @@ KAPPA = 1.0
 
 
 def quantile_huber_loss(z, y):
-    """(quantiles (N, B, M), target atoms (B, K)) => the quantile Huber loss, summed over critics,
-    averaged over the batch, atoms and quantiles."""
+    """(quantiles (N, B, M), target atoms (B, K)) => the quantile Huber loss (kappa KAPPA),
+    summed over critics, averaged over the batch, atoms and quantiles:
+    |tau_m - 1{u < 0}| * Huber(u) / kappa with u = y - z."""
     m = z.shape[-1]
-    tau = (torch.arange(m, dtype=z.dtype) + 0.5) / m  # (M,)
-    u = y[None, :, None, :] - z[..., None]  # (N, B, M, K)
-    abs_u = u.abs()
-    huber = torch.where(abs_u <= KAPPA, 0.5 * u ** 2, KAPPA * (abs_u - 0.5 * KAPPA))
-    weight = (tau[None, None, :, None] - (u < 0).to(z.dtype)).abs()
-    return (weight * huber / KAPPA).mean(dim=(1, 2, 3)).sum()
+    tau = ((torch.arange(m, dtype=z.dtype) + 0.5) / m)[:, None]  # (M, 1)
+    zz, yy = torch.broadcast_tensors(z[..., None], y[None, :, None, :])  # (N, B, M, K)
+    huber = F.huber_loss(zz, yy, reduction="none", delta=KAPPA)
+    weight = torch.where(yy < zz.detach(), 1.0 - tau, tau)
+    return (weight * huber).mean(dim=(1, 2, 3)).sum() / KAPPA
 
 
 class TQC:
@@ -69,12 +70,15 @@ class TQC:
         self.z_opt.zero_grad()
         z_loss.backward()
         self.z_opt.step()
+        # the policy step: the critics' weights are constants here (no gradient kept)
+        self.z.requires_grad_(False)
         a_new, logp = self.actor(x)
         z_pi = self.z(torch.cat([x, a_new], -1)).mean(dim=(0, 2))
         pi_loss = (alpha * logp - z_pi).mean()
         self.actor_opt.zero_grad()
         pi_loss.backward()
         self.actor_opt.step()
+        self.z.requires_grad_(True)
         self.temp.update(logp)
         op.soft_update(self.z_target, self.z, self.tau)
         return {"z_loss": z_loss.item(), "pi_loss": pi_loss.item(), "alpha": alpha.item()}

@@ -30,6 +30,9 @@ LEARNED_SUCCESS = 0.8
 UNTRAINED_SUCCESS_MAX = 0.3
 # the observed relabel share may differ from k/(k+1) by this many binomial standard deviations
 RATIO_SIGMAS = 5.0
+# fitted quantiles of N(0, 1) atoms: at least this far apart, symmetric to this much
+QUANTILE_GAP_MIN = 0.1
+QUANTILE_SYMMETRY_TOL = 0.02
 
 
 def small_config(**kw):
@@ -200,3 +203,38 @@ def test_command_line_train_eval_and_refusals(tmp_path, capsys):
     assert rc == 1 and "smaller --buffer-size" in err and err.count("\n") == 1, err
     rc, text, err = run_main("sac_her", ["--her-k", "-1"], pm.PointMassGoalVec, capsys)
     assert rc == 1 and "--her-k must be >= 0" in err and err.count("\n") == 1, err
+
+
+def test_quantile_huber_loss_is_the_papers():
+    """TQC's loss against its definition written out element by element (Kuznetsov et al.
+    2020, eq. 7 with Dabney et al. 2018's quantile Huber loss, kappa 1), and its minimiser: for
+    many atoms the fitted quantiles are the atoms' quantiles at (2m-1)/(2M)."""
+    rng = np.random.default_rng(3)
+    z = rng.normal(size=(2, 3, 4))
+    y = rng.normal(size=(3, 5))
+    want = 0.0
+    for n in range(2):
+        total = 0.0
+        for b in range(3):
+            for m in range(4):
+                tau = (m + 0.5) / 4
+                for k in range(5):
+                    u = y[b, k] - z[n, b, m]
+                    h = 0.5 * u * u if abs(u) <= 1 else abs(u) - 0.5
+                    total += abs(tau - (u < 0)) * h
+        want += total / (3 * 4 * 5)
+    got = tqc_her.quantile_huber_loss(torch.as_tensor(z), torch.as_tensor(y)).item()
+    assert abs(got - want) <= 1e-12 * max(1.0, abs(want))
+    # gradient descent on the loss orders the quantiles; on symmetric atoms they are symmetric
+    # about the median (kappa 1 pulls them toward it, so they are not the exact quantiles)
+    atoms = torch.as_tensor(rng.normal(size=1000))
+    atoms = torch.cat([atoms, -atoms])[None, :]
+    q = torch.zeros(1, 1, 5, dtype=torch.float64, requires_grad=True)
+    opt = torch.optim.Adam([q], lr=0.05)
+    for _ in range(1500):
+        opt.zero_grad()
+        tqc_her.quantile_huber_loss(q, atoms).backward()
+        opt.step()
+    q = q.detach().numpy()[0, 0]
+    assert np.all(np.diff(q) > QUANTILE_GAP_MIN), q
+    assert np.all(np.abs(q + q[::-1]) < QUANTILE_SYMMETRY_TOL), q

@@ -18,3 +18,10 @@ add_test(NAME run_stages_py
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_run_stages.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_stages_py PROPERTIES LABELS unit)
+
+# the off-policy goal learners (SAC/TQC with HER) on a local point-mass goal env: they learn it,
+# the future relabelling, checkpoint identity and buffer-size refusals (skips without torch)
+add_test(NAME offpolicy_her_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_offpolicy_her.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(offpolicy_her_py PROPERTIES LABELS unit)

@@ -347,14 +347,14 @@ def env_identity(env):
     spec = getattr(u, "server_spec", None)
     if spec is not None:
         raw = getattr(spec, "raw", None)
-        goal = getattr(spec, "goal", None)
-        return {"task": spec.task,
-                "reward": getattr(spec, "goal_reward", getattr(spec, "reward", None)),
+        goal = (getattr(spec, "goal_achieved_field", None),
+                getattr(spec, "goal_desired_field", None))
+        return {"task": spec.task, "reward": getattr(spec, "goal_reward", None),
                 "model": getattr(raw, "model_name", None),
                 "joints": list(spec.joint_names),
                 "obs_layout": sorted([k, int(v[0]), int(v[1])]
                                      for k, v in spec.obs_fields.items()),
-                "goal": None if goal is None else [str(x) for x in goal],
+                "goal": [str(x) for x in goal],
                 "mode": getattr(u, "mode_name", None),
                 "spec_hash": int(spec.spec_hash), "server": spec.server_name}
     ident = getattr(u, "identity", None)
@@ -376,10 +376,14 @@ def check_identity(saved, current, what):
 
 class GoalVec:
     """The learner's view of a Gymnasium vector goal env with NEXT_STEP autoreset: sizes, the
-    action mapping from [-1, 1], and stepping (asynchronously when the env offers
-    step_async/step_wait, as Gymnasium's AsyncVectorEnv does)."""
+    action mapping from [-1, 1], and stepping in two halves (step_async, then step_wait) so
+    that the learner's updates run while the env steps: through the env's own step_async /
+    step_wait when it has them (Gymnasium's AsyncVectorEnv), else with env.step on a worker
+    thread (the client waits for the server's reply in LCM's C code through ctypes, which lets
+    go of Python's lock, and torch's kernels let go of it too). threaded=False steps in
+    step_wait, after the updates."""
 
-    def __init__(self, env):
+    def __init__(self, env, threaded=True):
         self.env = env
         self.num_envs = env.num_envs
         sp = env.single_observation_space
@@ -388,7 +392,7 @@ class GoalVec:
             self.goal_dim = int(np.prod(sp["desired_goal"].shape))
             if int(np.prod(sp["achieved_goal"].shape)) != self.goal_dim:
                 raise Refused("the env's achieved_goal and desired_goal differ in size")
-        except (KeyError, TypeError):
+        except (KeyError, TypeError, IndexError):
             raise Refused("the env's observation is not a goal env's Dict {observation, "
                           "achieved_goal, desired_goal}")
         a = env.single_action_space
@@ -401,8 +405,13 @@ class GoalVec:
         self.identity = env_identity(env)
         self.identity.update(obs_dim=self.obs_dim, goal_dim=self.goal_dim,
                              action_dim=self.act_dim)
-        self.can_async = callable(getattr(env, "step_async", None)) and \
-            callable(getattr(env, "step_wait", None))
+        if callable(getattr(env, "step_async", None)) and \
+                callable(getattr(env, "step_wait", None)):
+            self.stepping = "env"
+        else:
+            self.stepping = "thread" if threaded else "sync"
+        self._pool = None
+        self._pending = None
 
     def to_env(self, a):
         """[-1, 1] => the env's action box."""
@@ -413,16 +422,29 @@ class GoalVec:
         return obs
 
     def step_async(self, a):
-        if self.can_async:
-            self.env.step_async(self.to_env(a))
+        act = self.to_env(a)
+        if self.stepping == "env":
+            self.env.step_async(act)
+        elif self.stepping == "thread":
+            if self._pool is None:
+                from concurrent.futures import ThreadPoolExecutor
+                self._pool = ThreadPoolExecutor(1, thread_name_prefix="env-step")
+            self._pending = self._pool.submit(self.env.step, act)
         else:
-            self._pending = self.env.step(self.to_env(a))
+            self._pending = act
 
     def step_wait(self):
-        if self.can_async:
+        if self.stepping == "env":
             return self.env.step_wait()
-        out, self._pending = self._pending, None
-        return out
+        pending, self._pending = self._pending, None
+        if self.stepping == "thread":
+            return pending.result()  # re-raises the step's exception here
+        return self.env.step(pending)
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
 
 
 def success_of(info, i, terminated):
@@ -462,14 +484,14 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
     OUT/NAME_curve.png when out is given."""
     torch.manual_seed(cfg["seed"])
     rng = np.random.default_rng(cfg["seed"])
-    g = GoalVec(env)
+    g = GoalVec(env, threaded=bool(cfg.get("async_step")))
     n = g.num_envs
     buf = HerBuffer(cfg["buffer_size"], g.obs_dim, g.goal_dim, g.act_dim, g.compute_reward,
                     cfg["her_k"], rng)
     norm = InputNormalizer(g.obs_dim, g.goal_dim)
     algo = algo_cls(g.obs_dim + g.goal_dim, g.act_dim, cfg)
     timer = Timer()
-    use_async = bool(cfg.get("async_step")) and g.can_async
+    use_async = g.stepping != "sync"
     obs = g.reset(cfg["seed"])
     staging = [[] for _ in range(n)]
     reset_next = np.zeros(n, dtype=bool)  # the env's next step is its autoreset step
@@ -479,9 +501,10 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
     start = time.monotonic()
     next_log = cfg["log_every"]
     last_losses = {}
-    log("%s: %d envs, obs %d, goal %d, actions %d, buffer %d, her k %d, %s stepping" % (
+    log("%s: %d envs, obs %d, goal %d, actions %d, buffer %d, her k %d, %s" % (
         name, n, g.obs_dim, g.goal_dim, g.act_dim, cfg["buffer_size"], cfg["her_k"],
-        "asynchronous" if use_async else "synchronous"))
+        {"env": "the env's step_async/step_wait", "thread": "env steps on a thread",
+         "sync": "synchronous"}[g.stepping]))
     while steps < cfg["total_steps"]:
         t0 = time.monotonic()
         if steps < cfg["learning_starts"]:
@@ -540,10 +563,11 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
             if out:
                 write_curve(os.path.join(out, name + "_curve.csv"), rows)
     wall = time.monotonic() - start
+    g.close()
     summary = {"env_steps": steps, "updates": updates, "episodes": len(returns),
                "wall_s": wall, "steps_per_s": steps / wall,
                "server_wait_share": timer.t.get("env_wait", 0.0) / wall,
-               "times_s": dict(timer.t), "async": use_async,
+               "times_s": dict(timer.t), "async": use_async, "stepping": g.stepping,
                "train_success_last100": float(np.mean(successes[-100:])) if successes else None}
     if out:
         save_checkpoint(os.path.join(out, name + ".npz"), algo, norm, g, cfg, name, summary)
@@ -586,7 +610,7 @@ def evaluate(actor, norm, env, episodes, seed):
     """(actor, normaliser, vector goal env, episodes, seed) => (success rate, episodes): the
     deterministic policy (tanh of the Gaussian's mean); env i runs a number of episodes fixed
     before any result (episodes // N, one more for the first episodes % N envs)."""
-    g = GoalVec(env)
+    g = GoalVec(env, threaded=False)
     n = g.num_envs
     quota = np.array([episodes // n + (1 if i < episodes % n else 0) for i in range(n)])
     counts = np.zeros(n, dtype=int)
@@ -661,7 +685,7 @@ def evaluate_checkpoint(path, name, env, episodes, seed):
     Refused for a checkpoint of another task or arm, or an evaluation seed whose envs' seeds
     overlap the training envs' (the targets must be new)."""
     meta, arrays = load_checkpoint(path, name)
-    g = GoalVec(env)
+    g = GoalVec(env, threaded=False)
     check_identity(meta["identity"], g.identity, path)
     s0, n0 = meta["train_seed"], meta["train_envs"]
     if s0 - g.num_envs < seed < s0 + n0:
@@ -684,7 +708,6 @@ def parser(name, description):
     p = argparse.ArgumentParser(prog=name + ".py", description=description)
     p.add_argument("--server", default=None, help="the armenv server's name")
     p.add_argument("--url", default=None, help="LCM URL (default: $LCM_DEFAULT_URL)")
-    p.add_argument("--env-id", default="armenv/Reach-v1", help="the goal env's Gymnasium id")
     p.add_argument("--mode", default="ee_delta_pos", help="the env's action mode")
     p.add_argument("--envs", type=int, default=2, help="envs stepped together")
     p.add_argument("--total-steps", type=int, default=d["total_steps"])
@@ -738,12 +761,35 @@ def check_args(args):
         raise Refused("--updates-per-step must be >= 0 and every --hidden size >= 1")
 
 
+GOAL_REWARDS = ("sparse", "dense")
+
+
 def make_server_env(args):
-    """(args) => the armenv goal vector env of --server (armenv_client), refused with one line
-    when the server is not serving a goal reward."""
-    import armenv_client  # noqa: F401  (registers the ids)
-    import armenv_client.goal as goal  # noqa: F401
-    return goal.make_goal_vec(args)
+    """(args) => the goal vector env (armenv_client.VectorArmEnv, Dict observations,
+    compute_reward) of --server's first --envs envs, with the task and the reward kind its spec
+    serves; Refused with one line when the server serves no goal reward."""
+    from armenv_client import VectorArmEnv
+    try:
+        probe = VectorArmEnv(args.server, num_envs=1, mode=args.mode, url=args.url)
+    except (ValueError, RuntimeError) as e:
+        raise Refused(str(e).split("\n")[0])
+    spec = probe.server_spec
+    probe.close()
+    reward = getattr(spec, "goal_reward", None)
+    if reward not in GOAL_REWARDS:
+        raise Refused("server %r serves the %r task with %s reward, not a goal reward: start it "
+                      "with a goal reward, e.g. armenv serve --model MJCF --task %s --reward "
+                      "sparse" % (spec.server_name, spec.task,
+                                  "the task's own" if reward in (None, "task") else repr(reward),
+                                  spec.task if spec.task != "none" else "reach"))
+    if args.envs > spec.num_envs:
+        raise Refused("--envs %d: server %r has %d envs" % (args.envs, spec.server_name,
+                                                            spec.num_envs))
+    try:
+        return VectorArmEnv(spec.server_name, num_envs=args.envs, mode=args.mode, url=args.url,
+                            task=spec.task, reward=reward)
+    except (ValueError, RuntimeError) as e:
+        raise Refused(str(e).split("\n")[0])
 
 
 def main(name, algo_cls, description, argv=None, make_env=None):

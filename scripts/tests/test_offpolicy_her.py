@@ -238,3 +238,22 @@ def test_quantile_huber_loss_is_the_papers():
     q = q.detach().numpy()[0, 0]
     assert np.all(np.diff(q) > QUANTILE_GAP_MIN), q
     assert np.all(np.abs(q + q[::-1]) < QUANTILE_SYMMETRY_TOL), q
+
+
+class NoAsync(pm.PointMassGoalVec):
+    """The point mass without step_async/step_wait: the learner steps it on a worker thread."""
+    step_async = None
+    step_wait = None
+
+
+def test_stepping_on_a_thread_learns_exactly_as_synchronous_stepping():
+    """The updates that overlap the env's step are those synchronous stepping runs after it:
+    same seed, same weights, bit for bit."""
+    weights = {}
+    for threaded in (True, False):
+        cfg = small_config(total_steps=800, learning_starts=400, async_step=threaded)
+        algo, _, summary = op.train(sac_her.SAC, NoAsync(4), cfg, log=lambda s: None)
+        assert summary["stepping"] == ("thread" if threaded else "sync")
+        assert summary["updates"] > 0
+        weights[threaded] = [p.detach().clone() for p in algo.actor.parameters()]
+    assert all(torch.equal(a, b) for a, b in zip(weights[True], weights[False]))

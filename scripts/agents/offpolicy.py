@@ -472,7 +472,7 @@ class Timer:
 def default_config():
     """The learners' settings (HER's and the zoo's choices for Fetch tasks, on a CPU budget)."""
     return {"total_steps": 20000, "buffer_size": 1_000_000, "batch_size": 256,
-            "hidden": [256, 256], "lr": 1e-3, "gamma": 0.95, "tau": 0.05,
+            "hidden": [256, 256], "lr": 1e-3, "gamma": 0.98, "tau": 0.05,
             "learning_starts": 1000, "updates_per_step": 1.0, "her_k": 4, "seed": 0,
             "clip_target": True, "log_every": 2000, "async_step": True,
             "alpha_init": 1.0}

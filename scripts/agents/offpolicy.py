@@ -79,9 +79,9 @@ def mem_available_bytes(meminfo="/proc/meminfo"):
 
 def buffer_bytes_per_transition(obs_dim, goal_dim, act_dim):
     """Bytes one stored transition takes: observation and next observation, action (float32),
-    desired goal and achieved goal after the step (float64: relabelled rewards are computed
-    from exactly what the env observed), steps left in the episode (int32)."""
-    return 4 * (2 * obs_dim + act_dim) + 8 * (2 * goal_dim) + 4
+    desired goal and the achieved goals before and after the step (float64: relabelled rewards
+    are computed from exactly what the env observed), steps left in the episode (int32)."""
+    return 4 * (2 * obs_dim + act_dim) + 8 * (3 * goal_dim) + 4
 
 
 def check_buffer_memory(capacity, obs_dim, goal_dim, act_dim, available=None):
@@ -141,14 +141,22 @@ class Normalizer:
 
 
 class InputNormalizer:
-    """The networks' input: normalised observation and normalised desired goal, side by side."""
+    """The networks' input: the normalised observation, the normalised desired goal, and the
+    goal's offset from the achieved goal in units of the goals' standard deviation (clipped to
+    +-NORM_CLIP): g - ag, computed from the (possibly relabelled) goal, so it stays consistent
+    with it, and small offsets are not lost in the subtraction of two normalised positions."""
 
     def __init__(self, obs_dim, goal_dim):
         self.obs = Normalizer(obs_dim)
         self.goal = Normalizer(goal_dim)
 
-    def __call__(self, o, g):
-        return np.concatenate([self.obs(o), self.goal(g)], axis=-1).astype(np.float32)
+    @staticmethod
+    def dim(obs_dim, goal_dim):
+        return obs_dim + 2 * goal_dim
+
+    def __call__(self, o, g, ag):
+        rel = np.clip((np.asarray(g) - ag) / self.goal.std, -NORM_CLIP, NORM_CLIP)
+        return np.concatenate([self.obs(o), self.goal(g), rel], axis=-1).astype(np.float32)
 
     def state(self):
         return dict(self.obs.state("norm_obs"), **self.goal.state("norm_goal"))
@@ -177,6 +185,7 @@ class HerBuffer:
         self.obs2 = np.zeros((capacity, obs_dim), dtype=np.float32)
         self.act = np.zeros((capacity, act_dim), dtype=np.float32)
         self.goal = np.zeros((capacity, goal_dim), dtype=np.float64)
+        self.ag = np.zeros((capacity, goal_dim), dtype=np.float64)
         self.ag2 = np.zeros((capacity, goal_dim), dtype=np.float64)
         self.left = np.zeros(capacity, dtype=np.int32)  # transitions of its episode after it
         self.compute_reward = compute_reward
@@ -185,9 +194,10 @@ class HerBuffer:
         self.pos = 0
         self.size = 0
 
-    def add_episode(self, obs, act, goal, obs2, ag2):
+    def add_episode(self, obs, act, goal, obs2, ag2, ag=None):
         """(obs (T, od), actions (T, ad), desired goals (T, gd), next obs (T, od), achieved goals
-        after each step (T, gd)) => stored."""
+        after each step (T, gd), achieved goals before each step (T, gd); default: the step's
+        start is the previous step's end) => stored."""
         t_len = len(obs)
         if t_len == 0:
             return
@@ -200,6 +210,7 @@ class HerBuffer:
         self.goal[idx] = goal
         self.obs2[idx] = obs2
         self.ag2[idx] = ag2
+        self.ag[idx] = ag if ag is not None else np.concatenate([ag2[:1], ag2[:-1]])
         self.left[idx] = np.arange(t_len - 1, -1, -1)
         self.pos = (self.pos + t_len) % self.capacity
         self.size = min(self.capacity, self.size + t_len)
@@ -224,7 +235,7 @@ class HerBuffer:
             raise RuntimeError("the env's compute_reward returned shape %s for %d goals"
                                % (reward.shape, n))
         return {"obs": self.obs[idx], "act": self.act[idx], "goal": goal,
-                "obs2": self.obs2[idx], "reward": reward, "relabelled": relabel,
+                "obs2": self.obs2[idx], "ag": self.ag[idx], "ag2": self.ag2[idx], "reward": reward, "relabelled": relabel,
                 "index": idx, "future": np.where(relabel, fut, -1)}
 
 
@@ -489,7 +500,7 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
     buf = HerBuffer(cfg["buffer_size"], g.obs_dim, g.goal_dim, g.act_dim, g.compute_reward,
                     cfg["her_k"], rng)
     norm = InputNormalizer(g.obs_dim, g.goal_dim)
-    algo = algo_cls(g.obs_dim + g.goal_dim, g.act_dim, cfg)
+    algo = algo_cls(InputNormalizer.dim(g.obs_dim, g.goal_dim), g.act_dim, cfg)
     timer = Timer()
     use_async = g.stepping != "sync"
     obs = g.reset(cfg["seed"])
@@ -510,7 +521,8 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
         if steps < cfg["learning_starts"]:
             a = rng.uniform(-1.0, 1.0, (n, g.act_dim))
         else:
-            x = torch.as_tensor(norm(obs["observation"], obs["desired_goal"]))
+            x = torch.as_tensor(norm(obs["observation"], obs["desired_goal"],
+                                     obs["achieved_goal"]))
             with torch.no_grad():
                 a = algo.actor(x)[0].numpy().astype(np.float64)
         timer.add("act", time.monotonic() - t0)
@@ -535,12 +547,13 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
             if reset_next[i]:
                 continue  # the autoreset step: its action was ignored
             staging[i].append((obs["observation"][i], a[i], obs["desired_goal"][i],
-                               obs2["observation"][i], obs2["achieved_goal"][i]))
+                               obs2["observation"][i], obs2["achieved_goal"][i],
+                               obs["achieved_goal"][i]))
             ep_return[i] += reward[i]
             if term[i] or trunc[i]:
                 ep = staging[i]
-                o, act, goal, o2, ag2 = (np.array(c) for c in zip(*ep))
-                buf.add_episode(o, act, goal, o2, ag2)
+                o, act, goal, o2, ag2, ag = (np.array(c) for c in zip(*ep))
+                buf.add_episode(o, act, goal, o2, ag2, ag)
                 norm.obs.update(o)
                 norm.goal.update(np.concatenate([goal, ag2]))
                 returns.append(float(ep_return[i]))
@@ -578,8 +591,8 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
 
 
 def batch_tensors(b, norm):
-    return {"x": torch.as_tensor(norm(b["obs"], b["goal"])),
-            "x2": torch.as_tensor(norm(b["obs2"], b["goal"])),
+    return {"x": torch.as_tensor(norm(b["obs"], b["goal"], b["ag"])),
+            "x2": torch.as_tensor(norm(b["obs2"], b["goal"], b["ag2"])),
             "a": torch.as_tensor(b["act"]),
             "r": torch.as_tensor(b["reward"], dtype=torch.float32)}
 
@@ -618,7 +631,8 @@ def evaluate(actor, norm, env, episodes, seed):
     obs = g.reset(seed)
     reset_next = np.zeros(n, dtype=bool)
     while (counts < quota).any():
-        x = torch.as_tensor(norm(obs["observation"], obs["desired_goal"]))
+        x = torch.as_tensor(norm(obs["observation"], obs["desired_goal"],
+                                 obs["achieved_goal"]))
         with torch.no_grad():
             a = actor(x, deterministic=True)[0].numpy().astype(np.float64)
         g.step_async(a)
@@ -694,7 +708,7 @@ def evaluate_checkpoint(path, name, env, episodes, seed):
                       "--seed %d" % (seed, s0, s0 + n0 - 1, path, s0 + 1000))
     norm = InputNormalizer(g.obs_dim, g.goal_dim)
     norm.load(arrays)
-    actor = restore_actor(meta, arrays, g.obs_dim + g.goal_dim, g.act_dim)
+    actor = restore_actor(meta, arrays, InputNormalizer.dim(g.obs_dim, g.goal_dim), g.act_dim)
     rate, total = evaluate(actor, norm, env, episodes, seed)
     return rate, total, meta
 

@@ -106,7 +106,9 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py
-  # the PPO learner: a smoke run, its checkpoint reloaded (skips, saying why, without torch)
-  timeout 600 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py test_ppo_standard.py
+  # the PPO learners and the HER learners (SAC, TQC): smoke runs, their checkpoints reloaded
+  # and refused on another arm (skips, saying why, without torch)
+  timeout 900 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_ppo_reach.py test_ppo_standard.py \
+    test_offpolicy_server.py
 ' || rc=$?
 exit $rc

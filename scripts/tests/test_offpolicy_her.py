@@ -46,7 +46,7 @@ def small_config(**kw):
 @pytest.mark.parametrize("algo", [sac_her.SAC, tqc_her.TQC], ids=["sac", "tqc"])
 def test_learns_the_point_mass_goal_env(algo, tmp_path):
     cfg = small_config()
-    untrained = algo(9, 3, cfg)
+    untrained = algo(op.InputNormalizer.dim(6, 3), 3, cfg)
     norm0 = op.InputNormalizer(6, 3)
     rate0, _ = op.evaluate(untrained.actor, norm0, pm.PointMassGoalVec(4), 100, 1234)
     assert rate0 < UNTRAINED_SUCCESS_MAX, rate0

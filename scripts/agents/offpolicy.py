@@ -25,6 +25,7 @@ import csv
 import json
 import math
 import os
+import re
 import sys
 import time
 
@@ -101,6 +102,31 @@ def check_buffer_memory(capacity, obs_dim, goal_dim, act_dim, available=None):
                           capacity, need / 1e9, per, 100 * BUFFER_MEMORY_SHARE, available / 1e9,
                           int(BUFFER_MEMORY_SHARE * available) // per))
     return need
+
+
+def blas_in_use(maps="/proc/self/maps"):
+    """() => the path of the BLAS library this process mapped (torch's matrix products), or
+    None: Debian's python3-torch links libblas.so.3, which is the reference (netlib) BLAS unless
+    an optimised one (libopenblas0-pthread) is installed as its alternative."""
+    try:
+        with open(maps) as f:
+            for line in f:
+                path = line.split()[-1] if len(line.split()) >= 6 else ""
+                if re.search(r"lib(open)?blas[^/]*\.so", os.path.basename(path)):
+                    return os.path.realpath(path)
+    except OSError:
+        return None
+    return None
+
+
+def blas_warning():
+    """() => a warning line when torch runs on the reference BLAS, else None."""
+    path = blas_in_use()
+    if path and "openblas" not in path and "mkl" not in path and "blis" not in path:
+        return ("warning: torch's matrix products run on the reference BLAS (%s): an update "
+                "takes about 10x longer than with OpenBLAS (apt-get install "
+                "libopenblas0-pthread)" % path)
+    return None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -822,6 +848,9 @@ def main(name, algo_cls, description, argv=None, make_env=None):
             return 0
         os.makedirs(args.out, exist_ok=True)
         cfg = config_from_args(args)
+        warning = blas_warning()
+        if warning:
+            print("%s: %s" % (name, warning), flush=True)  # stdout: errors alone go to stderr
         _, _, summary = train(algo_cls, env, cfg, args.out, name,
                               log=lambda s: print(s, flush=True))
         print("%s: trained %d env steps in %.0f s (%.0f steps/s, server wait %.0f%%); "

@@ -119,9 +119,9 @@ def blas_in_use(maps="/proc/self/maps"):
     return None
 
 
-def blas_warning():
+def blas_warning(maps="/proc/self/maps"):
     """() => a warning line when torch runs on the reference BLAS, else None."""
-    path = blas_in_use()
+    path = blas_in_use(maps)
     if path and "openblas" not in path and "mkl" not in path and "blis" not in path:
         return ("warning: torch's matrix products run on the reference BLAS (%s): an update "
                 "takes about 10x longer than with OpenBLAS (apt-get install "

@@ -257,3 +257,12 @@ def test_stepping_on_a_thread_learns_exactly_as_synchronous_stepping():
         assert summary["updates"] > 0
         weights[threaded] = [p.detach().clone() for p in algo.actor.parameters()]
     assert all(torch.equal(a, b) for a, b in zip(weights[True], weights[False]))
+
+
+def test_reference_blas_is_named_in_a_warning(tmp_path):
+    line = "7f00-7f01 r-xp 00000000 08:01 123 %s\n"
+    netlib, openblas = tmp_path / "netlib", tmp_path / "openblas"
+    netlib.write_text(line % "/usr/lib/x86_64-linux-gnu/blas/libblas.so.3.11.0")
+    openblas.write_text(line % "/usr/lib/x86_64-linux-gnu/openblas-pthread/libblas.so.3")
+    assert "reference BLAS" in op.blas_warning(str(netlib))
+    assert op.blas_warning(str(openblas)) is None

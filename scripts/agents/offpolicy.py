@@ -261,8 +261,8 @@ class HerBuffer:
             raise RuntimeError("the env's compute_reward returned shape %s for %d goals"
                                % (reward.shape, n))
         return {"obs": self.obs[idx], "act": self.act[idx], "goal": goal,
-                "obs2": self.obs2[idx], "ag": self.ag[idx], "ag2": self.ag2[idx], "reward": reward, "relabelled": relabel,
-                "index": idx, "future": np.where(relabel, fut, -1)}
+                "obs2": self.obs2[idx], "ag": self.ag[idx], "ag2": self.ag2[idx],
+                "reward": reward, "relabelled": relabel, "index": idx, "future": np.where(relabel, fut, -1)}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -510,7 +510,7 @@ def default_config():
     """The learners' settings (HER's and the zoo's choices for Fetch tasks, on a CPU budget)."""
     return {"total_steps": 20000, "buffer_size": 1_000_000, "batch_size": 256,
             "hidden": [256, 256], "lr": 1e-3, "gamma": 0.98, "tau": 0.05,
-            "learning_starts": 1000, "updates_per_step": 1.0, "her_k": 4, "seed": 0,
+            "learning_starts": 500, "updates_per_step": 1.0, "her_k": 4, "seed": 0,
             "clip_target": True, "log_every": 2000, "async_step": True,
             "alpha_init": 1.0}
 

@@ -45,15 +45,17 @@ struct ReachSettings {
   double control_cost_weight = 1e-3;  // TaskConfig's (shared)
   // task (the shaped reward above), sparse or dense (GoalRewardValue over ee_pos and target)
   GoalReward reward = GoalReward::kTask;
+  // the fraction of each joint's range around qpos0 a target's joint configuration is drawn
+  // from, in (0, 1]: 1 = the whole range (the targets as before the key existed); smaller, the
+  // targets lie near the start pose (FetchReach's goals are within 0.15 m of the gripper's
+  // start); randomize's target_region multiplies it
+  double target_region = 1;
 };
 
-constexpr const char* kReachKeys[] = {"success_threshold",
-                                      "terminate_on_success",
-                                      "collision_free_targets",
-                                      "success_reward",
-                                      "observe_offset",
-                                      "reward",
-                                      nullptr};
+constexpr const char* kReachKeys[] = {"success_threshold",      "terminate_on_success",
+                                      "collision_free_targets", "success_reward",
+                                      "observe_offset",         "reward",
+                                      "target_region",          nullptr};
 
 // (config) => its reach settings; throws naming source, line and key
 ReachSettings ReadReach(const TaskConfig& config) {
@@ -67,6 +69,10 @@ ReachSettings ReadReach(const TaskConfig& config) {
   s.collision_free_targets = r.Bool("collision_free_targets", s.collision_free_targets);
   s.success_reward = r.Number("success_reward", s.success_reward);
   s.observe_offset = r.Bool("observe_offset", s.observe_offset);
+  s.target_region = r.Number("target_region", s.target_region);
+  if (!(s.target_region > 0 && s.target_region <= 1)) {
+    r.Fail("target_region", "must be in (0, 1], got " + FormatDouble(s.target_region));
+  }
   s.control_cost_weight = config.control_cost_weight;
   s.reward = ReadGoalReward(config);
   if (s.reward != GoalReward::kTask) {
@@ -157,6 +163,7 @@ class ReachTask : public Task {
       std::copy(given_target, given_target + 3, target);
       return;
     }
+    region *= config_.target_region;  // 1 x 1 = 1 exactly: the whole-range draws as before
     const mjModel* m = physics.mj();
     // collision_free_targets: draw again while the configuration has contacts (the arm in
     // itself or its base), a bounded number of times
@@ -240,6 +247,7 @@ std::string WriteReach(const TaskConfig& config) {
   if (s.collision_free_targets) out += "  collision_free_targets: true\n";
   if (s.success_reward != 0) out += "  success_reward: " + FormatDouble(s.success_reward) + "\n";
   if (s.observe_offset) out += "  observe_offset: true\n";
+  if (s.target_region != 1) out += "  target_region: " + FormatDouble(s.target_region) + "\n";
   if (s.reward != GoalReward::kTask)
     out += std::string("  reward: ") + GoalRewardName(s.reward) + "\n";
   return out;

@@ -1,6 +1,7 @@
 // TaskConfig::collision_free_targets: reach targets come only from contact-free configurations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -56,6 +57,59 @@ TEST(SimReachTargets, CollisionFreeTargetsAvoidTheBaseAndAreSeeded) {
                 ->Scalar(),
             "true");
   EXPECT_EQ(WriteEnvConfigYaml(EnvConfig()).find("collision_free_targets"), std::string::npos);
+}
+
+// target_region r draws each joint within the fraction r of its range around qpos0: the
+// targets' spread shrinks with r (median distance from the start tool point, 400 targets), r = 1
+// is the whole-range draw bit for bit, and r outside (0, 1] is refused naming the key
+TEST(SimReachTargets, TargetRegionKeepsTargetsNearTheStartPose) {
+  auto median_distance = [](double region, std::vector<double>* first) {
+    EnvConfig c;
+    c.task.name = "reach";
+    if (region != 0) c.task.params.Set("target_region", region);
+    auto arm = ArmModel::Load(kPaperArm, "", c);
+    Env env(arm);
+    std::vector<double> d;
+    for (int s = 0; s < kEpisodes; ++s) {
+      env.Reset(s);
+      const auto obs = env.Observe();
+      const int ee = arm->observation_spec().Find("ee_pos")->offset;
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) d2 += std::pow(env.target()[k] - obs[ee + k], 2);
+      d.push_back(std::sqrt(d2));
+      if (first && s < 20) first->insert(first->end(), env.target(), env.target() + 3);
+    }
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+  };
+  std::vector<double> plain, whole;
+  const double none = median_distance(0, &plain), one = median_distance(1.0, &whole);
+  const double fifth = median_distance(0.2, nullptr), tenth = median_distance(0.1, nullptr);
+  std::printf(
+      "median target distance from the start tool point: whole range %.3f m, 0.2: %.3f m, "
+      "0.1: %.3f m\n",
+      one, fifth, tenth);
+  EXPECT_EQ(plain, whole);
+  EXPECT_EQ(none, one);
+  EXPECT_LT(fifth, 0.5 * one);
+  EXPECT_LT(tenth, fifth);
+  for (double bad : {0.0, -0.5, 1.5}) {
+    EnvConfig c;
+    c.task.name = "reach";
+    c.task.params.Set("target_region", bad);
+    try {
+      (void)ArmModel::Load(kPaperArm, "", c);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("task.target_region must be in (0, 1]"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EnvConfig c;
+  c.task.name = "reach";
+  c.task.params.Set("target_region", 0.25);
+  EXPECT_NE(WriteEnvConfigYaml(c).find("target_region: 0.25"), std::string::npos);
 }
 
 }  // namespace

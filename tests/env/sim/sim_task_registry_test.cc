@@ -69,7 +69,7 @@ TEST(SimTaskRegistry, UnknownKeysAndTasksNameFileAndLine) {
   EXPECT_EQ(ParseError("task:\n  kind: reach\n  sucess_threshold: 1\n"),
             "cfg.yaml:3: unknown key 'task.sucess_threshold' (task reach's keys: "
             "success_threshold, terminate_on_success, collision_free_targets, success_reward, "
-            "observe_offset, reward; "
+            "observe_offset, reward, target_region; "
             "every task's: control_cost_weight, progress_weight, progress_gamma)");
   EXPECT_EQ(ParseError("timestep: 0.001\ntask:\n  kind: stack\n"),
             "cfg.yaml:3: task.kind must be one of none, reach, track, push, pick_place, lift, got "

@@ -15,12 +15,12 @@ the tests that need it, and without udpm for all.
 import os
 import subprocess
 import sys
-import warnings
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
+from gym_checks import gym_warnings
 from armenv_client import Client, Lcm, VectorArmEnv, goal_distance  # noqa: E402
 
 try:
@@ -48,9 +48,6 @@ MIN_TRANSITIONS = 10000
 # the recommended goal config's episode length (RecommendedConfig's reach with a goal reward)
 EPISODE_STEPS = 50
 # the one warning the client cannot avoid: qpos of a continuous joint and qvel are unbounded
-UNAVOIDABLE = ("A Box observation space minimum value is -infinity",
-               "A Box observation space maximum value is infinity")
-NO_SPEC = "Not able to test alternative render modes due to the environment not having a spec"
 
 
 def start(name, reward, task="reach", model="paper_arm5.xml"):
@@ -94,16 +91,6 @@ def lcm():
         out, err = p.communicate(timeout=10)
         assert p.returncode == 0, err
 
-
-def gym_warnings(fn, allowed=()):
-    """(function, allowed message parts) => its result; fails on any other warning."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = fn()
-    unexpected = [str(w.message) for w in caught
-                  if not any(a in str(w.message) for a in UNAVOIDABLE + tuple(allowed))]
-    assert not unexpected, unexpected
-    return result
 
 
 def test_the_spec_declares_reachs_goals(lcm):

@@ -10,12 +10,12 @@ seeds), Gymnasium's wrappers, the registered ids and their kwargs, the normalize
 import os
 import subprocess
 import sys
-import warnings
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
+from gym_checks import NO_SPEC, gym_warnings
 
 try:
     import gymnasium
@@ -34,10 +34,6 @@ TRACK_SERVER = "gymtrack%d" % os.getpid()  # track, no camera
 NUM_ENVS = 8
 MAX_STEPS = 20
 # the one warning the client cannot avoid: qpos of a continuous joint and qvel are unbounded
-UNAVOIDABLE = ("A Box observation space minimum value is -infinity",
-               "A Box observation space maximum value is infinity")
-# check_env's own remark on an env made without gymnasium.make (it then cannot test render modes)
-NO_SPEC = "Not able to test alternative render modes due to the environment not having a spec"
 # Gymnasium's own notice when an id has a newer version: armenv/Reach-v1 (reach's goal env, a
 # Dict observation) exists beside the flat armenv/Reach-v0, which stays as it was
 NEWER_VERSION = "armenv/Reach-v0 is out of date. You should consider upgrading to version `v1`"
@@ -95,16 +91,6 @@ def lcm(tmp_path_factory):
     for p in procs:
         stop(p)
 
-
-def gym_warnings(fn, allowed=()):
-    """(function, allowed message prefixes) => its result; fails on any other warning."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = fn()
-    unexpected = [str(w.message) for w in caught
-                  if not any(a in str(w.message) for a in UNAVOIDABLE + tuple(allowed))]
-    assert not unexpected, unexpected
-    return result
 
 
 def test_classes_are_gymnasiums(lcm):

@@ -1,8 +1,8 @@
 #!/bin/sh
-# Regenerates the tune section's figures in README.md from a built tree:
+# Regenerates the tune page's figures (docs/tuning.md) from a built tree:
 #   scripts/figures/chart4_paper_gains.png  armenv curves (paper arm, Table 6 gains) -> the CSVs
 #                                           -> scripts/plot_response.py, joint 4 (Chart 4);
-#   the "paper gains vs Ziegler-Nichols vs refined" table, written into README.md between its
+#   the "paper gains vs Ziegler-Nichols vs refined" table, written into docs/tuning.md between its
 #                                           markers by scripts/tune_table.py from the reports of
 #                                           armenv tune --method zn-step | refine | zn-ultimate
 #                                           --joint all --duration 8 on the paper arm.
@@ -49,5 +49,5 @@ for method in zn-step refine zn-ultimate; do
   }
 done
 "$PYTHON" "$ROOT/scripts/tune_table.py" --zn-step "$WORK/zn-step.md" --refine "$WORK/refine.md" \
-  --zn-ultimate "$WORK/zn-ultimate.md" --readme "$ROOT/README.md" >/dev/null
-echo "regen_figures: wrote the tune table into README.md"
+  --zn-ultimate "$WORK/zn-ultimate.md" --readme "$ROOT/docs/tuning.md" >/dev/null
+echo "regen_figures: wrote the tune table into docs/tuning.md"

@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""Build the README's "paper gains vs Ziegler-Nichols vs refined" table from `armenv tune --report`
-files, and optionally write it into README.md between its markers.
+"""Build docs/tuning.md's "paper gains vs Ziegler-Nichols vs refined" table from `armenv tune --report`
+files, and optionally write it into that page between its markers.
 
 usage: scripts/tune_table.py --zn-step FILE.md --refine FILE.md [--zn-ultimate FILE.md]
-                             [--readme README.md]
+                             [--readme docs/tuning.md]
 
 Per joint, in the order of the zn-step report: the starting ("paper") gains and the zn-step and
 refine results, all measured without actuator lag; then, from the zn-ultimate report, the
@@ -53,7 +53,7 @@ def read_report(path):
 
 
 def number(text, digits):
-    """(report cell, significant digits) => the README's form (U+2212 minus, e5 not e+05)"""
+    """(report cell, significant digits) => the page's form (U+2212 minus, e5 not e+05)"""
     try:
         x = float(text)
     except ValueError:
@@ -132,7 +132,7 @@ def main(argv):
     parser.add_argument("--zn-step", required=True, help="armenv tune --method zn-step report")
     parser.add_argument("--refine", required=True, help="armenv tune --method refine report")
     parser.add_argument("--zn-ultimate", help="armenv tune --method zn-ultimate report")
-    parser.add_argument("--readme", help="write the table into this README between its markers")
+    parser.add_argument("--readme", help="write the table into this page (docs/tuning.md) between its markers")
     args = parser.parse_args(argv)
     try:
         table = build(args.zn_step, args.refine, args.zn_ultimate)

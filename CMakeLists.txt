@@ -33,9 +33,9 @@ if(ARMENV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# dependencies: every one is a Debian package (see README, scripts/install_deps.sh). The core
+# dependencies: every one is a Debian package (see docs/install.md, scripts/install_deps.sh). The core
 # (base, mjcf, env/dynamics, env/sim, env/tune) needs the first group; each optional part is built
-# only where its own dependencies are found (README "Installing and linking armenv")
+# only where its own dependencies are found (docs/install.md "Installing and linking armenv")
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 find_package(Threads REQUIRED)
@@ -111,7 +111,7 @@ target_include_directories(armenv_urdfdom SYSTEM INTERFACE ${urdfdom_INCLUDE_DIR
 target_link_libraries(armenv_urdfdom INTERFACE ${urdfdom_LIBRARIES})
 
 # libraries from the ground floor up (base, description, simulation), messages, tools, tests;
-# README "Layout" has the picture and tests/layers_test.py enforces it
+# docs/layout.md "Layers" has the picture and tests/layers_test.py enforces it
 add_subdirectory(base)
 if(ARMENV_HAVE_NET)
   add_subdirectory(lcm_types)
@@ -120,7 +120,7 @@ add_subdirectory(mjcf)
 add_subdirectory(env)
 add_subdirectory(tools)
 
-# the installed package: libraries, headers, armenvConfig.cmake (README "Installing and linking")
+# the installed package: libraries, headers, armenvConfig.cmake (docs/install.md "Installing and linking")
 include(cmake/install.cmake)
 
 if(ARMENV_BUILD_TESTS AND ARMENV_MISSING)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Two one-thread servers against one, as separate `armenv serve` processes (README, "Pool over
+# Two one-thread servers against one, as separate `armenv serve` processes (docs/protocol.md, "Pool over
 # many servers"): in a private network namespace (nothing leaves it), one server of N envs and
 # two of N/2 run side by side; each repeat drives the one server with `armenv agent` and then
 # the pair with `armenv agent --pool`, same seed and policy, and prints both env steps/s and

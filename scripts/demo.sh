@@ -53,7 +53,7 @@ kill -TERM $SERVER
 wait $SERVER
 # PPO on the learner's reach config (its default policy acts in the env's ee_delta_cyl mode):
 # a short training, then the evaluation of what it trained on targets of another seed (the
-# README has the full run and what it reached)
+# docs/agents.md has the full run and what it reached)
 if /usr/bin/python3 -c "import torch" 2>/dev/null; then
   "$BIN/armenv" serve --model "$MJCF" --config "$ROOT/scripts/agents/ppo_reach_env_modes.yaml" \
     --controllers "$ROOT/scripts/agents/ppo_reach_controllers.yaml" \

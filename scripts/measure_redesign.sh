@@ -55,7 +55,7 @@ fi
 # how many tests ctest knows (gtest cases are discovered at build time): equal before and after
 ctest --test-dir "$BUILD" -N | sed -n 's/^Total Tests: //p' > "$OUT/ctest_count.txt"
 
-# armenv bench: the paper arm with its Table 6 gains, random policy (README, `armenv bench`)
+# armenv bench: the paper arm with its Table 6 gains, random policy (docs/performance.md, `armenv bench`)
 i=1
 while [ "$i" -le "$RUNS" ]; do
   nice -n 10 "$BUILD/bin/armenv" bench --model mjcf/models/paper_arm5.xml \
@@ -65,7 +65,7 @@ while [ "$i" -le "$RUNS" ]; do
 done
 echo "armenv bench done $(date -u +%FT%TZ) loadavg $(cat /proc/loadavg)" >> "$OUT/loadavg.txt"
 
-# net_bench over memq:// on the paper arm (README, protocol section)
+# net_bench over memq:// on the paper arm (docs/protocol.md)
 ARMENV_BENCH_URL="memq://" ARMENV_BENCH_MODEL="$ROOT/mjcf/models/paper_arm5.xml" \
   nice -n 10 "$BUILD/bin/net_bench" --benchmark_filter=ProtocolStep \
   --benchmark_repetitions="$RUNS" --benchmark_out="$OUT/net_bench.json" \

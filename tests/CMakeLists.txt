@@ -50,7 +50,7 @@ function(armenv_add_fuzzer name)
 endfunction()
 
 # armenv_add_benchmark(NAME SOURCES a.cc LIBS l1): a Google Benchmark program in build/bin,
-# run by hand (never by ctest): the README quotes its figures as ratios.
+# run by hand (never by ctest): docs/performance.md quotes their figures as ratios.
 if(ARMENV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()

@@ -1,7 +1,7 @@
 // Reading input files safely: every file a command line names (URDF, spec YAML, controllers
 // YAML, env config, trajectory CSV, MJCF, meshes) is read or checked through here, so a device,
 // a FIFO, a directory or a huge file is refused with one reason instead of hanging the reader
-// or exhausting memory. README "Input files" documents the limit.
+// or exhausting memory. docs/input_limits.md documents the limit.
 #pragma once
 
 #include <cstdint>

@@ -1,8 +1,8 @@
 // Writing output files so that a failure loses nothing: the output goes into a temporary file
 // beside the target and is renamed over it only once complete, so a run that fails leaves the
 // old file as it was and no partial one. Only regular files (or names not taken yet) are
-// replaced this way; a device, a FIFO or a socket is never renamed over (DESIGN.md "Files"):
-// writers that cannot stream into one in place refuse it (CheckReplaceableOutput).
+// replaced this way; a device, a FIFO or a socket is never renamed over (docs/input_limits.md
+// "Output files"): writers that cannot stream into one in place refuse it (CheckReplaceableOutput).
 #pragma once
 
 #include <string>

@@ -3,8 +3,8 @@
 // last of two equal keys without a word and builds its tree at several hundred bytes per node,
 // so a file is checked on its parser events before any tree is built: a duplicate key in any
 // map, at any depth, is an error naming the key and both lines; the text's size, its node count
-// (an alias counts as the nodes it repeats) and its nesting depth are bounded. README "Input
-// files" documents the limits.
+// (an alias counts as the nodes it repeats) and its nesting depth are bounded. docs/input_limits.md
+// documents the limits.
 #pragma once
 
 #include <yaml-cpp/yaml.h>

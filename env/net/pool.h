@@ -1,4 +1,4 @@
-// One pool of envs over every server of an LCM bus (DESIGN.md, "Many servers, many hosts").
+// One pool of envs over every server of an LCM bus (docs/protocol.md, "Pool over many servers").
 //
 // Placement: the pool's envs 0..N-1 are spread over the servers in proportion to the capacity
 // each announces (announce_t.num_envs, the envs it hosts; the spec's num_envs for a server named

@@ -1,4 +1,4 @@
-// Channel names and status codes of armenv's LCM protocol (README, section "protocol").
+// Channel names and status codes of armenv's LCM protocol (docs/protocol.md).
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>

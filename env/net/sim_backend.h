@@ -1,6 +1,6 @@
 // The LCM server's Backend on env/sim's Batch: N envs of one ArmModel on a worker pool.
 //
-// Mapping (README, section "protocol"):
+// Mapping (docs/protocol.md):
 //   - modes: torque (kModeTorque) always, position (kModePosition) and normalized_position
 //     when the model has gains, normalized_torque when every effort limit is finite; the action
 //     bounds are the ArmModel's ActionSpec of each mode; action_clipped is StepResult's;

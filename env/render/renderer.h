@@ -56,7 +56,7 @@ struct Marker {
 };
 
 // (width, height) => the settings for camera observations: the fixed "reach" view, no
-// anti-aliasing, no shadows (the cheapest frames; the README's render figures)
+// anti-aliasing, no shadows (the cheapest frames; docs/rendering.md's figures)
 RenderOptions ObservationRenderOptions(int width = 84, int height = 84);
 
 class Renderer {

@@ -1,5 +1,5 @@
 // The first stage of a step's action chain: the action mode, which maps the wire action onto a
-// command for the controller (DESIGN.md "Actions: one stage chain"):
+// command for the controller (docs/action_modes.md):
 //
 //   action (the mode's length) --mode--> command --controller--> effort --actuator--> ctrl
 //

@@ -85,7 +85,7 @@ class ArmModel {
       const std::string& controllers_name = "controllers.yaml");
 
   // the same with the task made by `make_task` from config.task and the physics instead of
-  // the registered task config.task.name names (README "Adding a task")
+  // the registered task config.task.name names (docs/env.md "Adding a task")
   [[nodiscard]] static std::shared_ptr<const ArmModel> FromStringsWithTask(
       const std::string& mjcf_xml, const std::string& controllers_yaml, const EnvConfig& config,
       const TaskFactory& make_task, const std::string& mjcf_name = "model.xml",

@@ -1,6 +1,6 @@
 // Rollout datasets in HDF5: one episode at a time, in one of three layouts, and the merge of
 // shards (`armenv rollout --format`, `--shard`, `armenv rollout merge`). The layouts are
-// documented in README.md "Rollout datasets"; in short:
+// documented in docs/datasets.md "Formats"; in short:
 //
 //   armenv     /episode_NNNNNN/{observations (T+1 x obs), actions, rewards, terminated,
 //              truncated, diverged[, images (T+1 x H x W x 3)]}, the run in root attributes

@@ -1,6 +1,6 @@
 // One environment: per-env data (mjData, PID states, RNG, episode counters) over a shared,
-// constant ArmModel. reset / step / observe follow DESIGN.md "Time", "PID", "Episodes",
-// "Determinism":
+// constant ArmModel. reset / step / observe follow docs/env.md ("The model and the step",
+// "Actions, validation and episodes", "Determinism and seeding"):
 //
 //   - Step: control_period / timestep substeps, each `mj_step1` -> controller writes ctrl ->
 //     `mj_step2` (never mjcb_control); the Controller (controller.h) runs on every substep: in

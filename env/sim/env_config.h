@@ -20,7 +20,7 @@
 //     lag: 0.02                #   joint or a map {all: v, JOINT: v}: lag τ, s
 //     no_load_speed: {all: 3}  #   torque-speed limit ω0, rad/s or m/s
 //     action_delay: 1          #   control steps
-//   randomize: {...}           # per-episode draws (randomize.h, README "Randomisation")
+//   randomize: {...}           # per-episode draws (randomize.h, docs/env.md "Randomisation")
 //   cartesian:                 # the Cartesian action modes (action_modes.h)
 //     ee_step: 0.05            #   m per step at |a| = 1 (default 1.25/s x reach x period)
 //     ee_rot_step: 0.05        #   rad per step (default 2.5 rad/s x control_period)
@@ -31,7 +31,7 @@
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
 //     hold_orientation: false  #   the position modes keep the tool's start orientation
 //   scene: {table: ..., objects: [...], obstacles: [...]}  # scene.h
-//   task:                      # the task, by name, and its own keys (task.h, README "Tasks")
+//   task:                      # the task, by name, and its own keys (task.h, docs/env.md "Tasks")
 //     kind: reach              # a registered task: none | reach | track | push | pick_place | lift
 //     control_cost_weight: 0.001  # every task: the weight of its control cost term
 //     progress_weight: 0       # every task: potential-based progress term (0 = off)

@@ -1,7 +1,7 @@
 // The joint PID of ROS 1 (control_toolbox::Pid inside effort_controllers/JointPositionController),
 // as free functions over (gains, state): the gains are constant model data, the state is per env.
 //
-// control_toolbox rules reproduced here (DESIGN.md "PID"):
+// control_toolbox rules reproduced here (docs/env.md "Gains", "Time and PID"):
 //   - error = target - position; the target is first clamped to the joint limits; a limited
 //     hinge uses angles::shortest_angular_distance_with_large_limits, a continuous (unlimited)
 //     hinge the shortest angle, a slide joint the plain difference;

@@ -1,9 +1,9 @@
 // The external policies of `armenv rollout`: a recorded action file, and a policy process (any
 // Python callable, run by /usr/bin/python3 through scripts/armenv_client/policy_host.py).
 //
-// Policy-process protocol "armenv-policy/2" (README.md "Policy processes"), over one socket that
-// is the child's stdin and stdout (the host moves Python's own stdout to stderr and its stdin to
-// /dev/null):
+// Policy-process protocol "armenv-policy/2" (docs/datasets.md "Policy processes"), over one socket
+// that is the child's stdin and stdout (the host moves Python's own stdout to stderr and its stdin
+// to /dev/null):
 //   1. armenv writes one line of JSON: {"protocol", "modes" ({name: length} of every mode the
 //      arm offers), "observation_size", "action_size" (the joints),
 //      "observation_fields": [{"name", "offset", "size"}], "action_names",

@@ -1,5 +1,5 @@
 // Domain randomisation: the env config's `randomize:` section, its distributions, and the draws
-// of one episode applied to an env's private copy of the physics (DESIGN.md "Randomisation").
+// of one episode applied to an env's private copy of the physics (docs/env.md "Randomisation").
 //
 // Each entry names a quantity, one operation on its nominal value (the shared model's) and a
 // distribution; an episode draws every entry once per element (body, joint, axis) from the env's

@@ -527,7 +527,7 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
   // pairs: each object with everything; fixed scene geoms with the arm's moving geoms. Their
   // parameters are those MuJoCo 2.2 gives the same two geoms colliding dynamically
   // (mj_contactParam): the higher priority geom's when the priorities differ (a gripper's pads,
-  // README "Grasp physics"), else the larger condim and frictions and solref and solimp mixed
+  // docs/env.md "Grasp physics"), else the larger condim and frictions and solref and solimp mixed
   // by solmix; margin and gap the larger
   auto pair = [&](const PairGeom& a, const PairGeom& b) {
     XMLElement* p = contact->InsertNewChildElement("pair");

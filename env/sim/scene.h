@@ -1,5 +1,5 @@
 // The scene: a table, objects on free joints and fixed obstacles, given in the env config and
-// composed into the arm's MJCF at load time (DESIGN.md "Scenes, tasks and goals": never
+// composed into the arm's MJCF at load time (docs/env.md "Scenes": never
 // hand-edited into MJCF). MuJoCo 2.2 has no mjSpec, so the composition is at the XML level:
 // the arm's MJCF text gets the scene's bodies appended to its worldbody, then MuJoCo compiles
 // the whole.

@@ -21,7 +21,7 @@
 // back, the settings it recommends, and its factory) and a class implementing Task (its
 // observation fields, reset options, reward and success); the registry (task.cc) lists every
 // TaskDef, one line each. MakeTask picks the task by TaskConfig::name; a task outside the
-// registry can still be handed to ArmModel::FromStringsWithTask as a TaskFactory (README
+// registry can still be handed to ArmModel::FromStringsWithTask as a TaskFactory (docs/env.md
 // "Adding a task"). Every method called from Env::Step allocates nothing.
 #pragma once
 

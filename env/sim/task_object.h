@@ -61,7 +61,7 @@ std::string WriteObjectTask(ObjectTaskKind kind, const TaskConfig& config);
 void RecommendObjectTask(EnvConfig* config);
 // (config, the arm compiled alone, its MJCF's name) => a table and one cube sized to the arm
 // when the config has no scene, and max_episode_steps 0 (RecommendObjectTask's) sized to it
-// (TaskDef::fit); see README "Tasks"
+// (TaskDef::fit); see docs/env.md "Tasks"
 void FitObjectScene(EnvConfig* config, const mjModel* arm, const std::string& xml_name);
 
 }  // namespace armenv::sim

@@ -34,7 +34,7 @@
 // control of J s² + b s has no finite ultimate gain. With the lag, and b = b_j + D (b_j the joint's
 // own damping, D the inner damping, which is part of the controller's output and so lags too), the
 // loop J τ s³ + (J + b_j τ) s² + b s + K is marginal at Ku = b (J + b_j τ) / (J τ), with
-// ωu = √(b / (J τ)) (README "tune"; tests/env/tune_lag_test.cc).
+// ωu = √(b / (J τ)) (docs/tuning.md; tests/env/tune_lag_test.cc).
 #pragma once
 
 #include <cstdint>

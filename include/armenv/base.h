@@ -1,7 +1,7 @@
 // <armenv/base.h>, the one public header of armenv::base: the ground floor (input and output files,
 // number text, the YAML loader, DH kinematics, MuJoCo handles, the shared vocabulary). Code inside
-// armenv includes the headers below directly; README "Installing and linking armenv" lists every
-// library and its header.
+// armenv includes the headers below directly; docs/install.md "Installing and linking armenv" lists
+// every library and its header.
 #pragma once
 
 #include "base/io/input_file.h"

@@ -1,6 +1,6 @@
 // <armenv/convert.h>, the one public header of armenv::convert: URDF -> MJCF in one call and its
-// stages. Code inside armenv includes the headers below directly; README "Installing and linking
-// armenv" lists every library and its header.
+// stages. Code inside armenv includes the headers below directly; docs/install.md "Installing and
+// linking armenv" lists every library and its header.
 #pragma once
 
 #include "mjcf/convert/collision_pass.h"

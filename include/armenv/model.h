@@ -1,6 +1,6 @@
 // <armenv/model.h>, the one public header of armenv::model: robot spec -> mass properties ->
-// URDF. Code inside armenv includes the headers below directly; README "Installing and linking
-// armenv" lists every library and its header.
+// URDF. Code inside armenv includes the headers below directly; docs/install.md "Installing and
+// linking armenv" lists every library and its header.
 #pragma once
 
 #include "mjcf/model/distribution.h"

@@ -1,6 +1,6 @@
 // <armenv/net.h>, the one public header of armenv::net: the LCM protocol: server over a Backend,
-// C++ client, discovery (no MuJoCo). Code inside armenv includes the headers below directly; README
-// "Installing and linking armenv" lists every library and its header.
+// C++ client, discovery (no MuJoCo). Code inside armenv includes the headers below directly;
+// docs/install.md "Installing and linking armenv" lists every library and its header.
 #pragma once
 
 #include "env/net/auth.h"

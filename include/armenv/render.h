@@ -1,6 +1,6 @@
 // <armenv/render.h>, the one public header of armenv::render: headless rendering, videos and the
-// camera over a model's states. Code inside armenv includes the headers below directly; README
-// "Installing and linking armenv" lists every library and its header.
+// camera over a model's states. Code inside armenv includes the headers below directly;
+// docs/install.md "Installing and linking armenv" lists every library and its header.
 #pragma once
 
 #include "env/render/camera.h"

@@ -1,6 +1,6 @@
 // <armenv/rollout.h>, the one public header of armenv::rollout: headless batch rollouts into
-// HDF5 datasets. Code inside armenv includes the headers below directly; README "Installing and
-// linking armenv" lists every library and its header.
+// HDF5 datasets. Code inside armenv includes the headers below directly; docs/install.md
+// "Installing and linking armenv" lists every library and its header.
 #pragma once
 
 #include "env/sim/dataset.h"

@@ -1,6 +1,6 @@
 // <armenv/sim.h>, the one public header of armenv::sim: PID, the arm model, the env, the batch,
-// the built-in policies. Code inside armenv includes the headers below directly; README "Installing
-// and linking armenv" lists every library and its header.
+// the built-in policies. Code inside armenv includes the headers below directly; docs/install.md
+// "Installing and linking armenv" lists every library and its header.
 #pragma once
 
 #include "env/sim/arm_model.h"

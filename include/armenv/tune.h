@@ -1,6 +1,6 @@
 // <armenv/tune.h>, the one public header of armenv::tune: step metrics, Ziegler-Nichols,
-// refinement, response curves. Code inside armenv includes the headers below directly; README
-// "Installing and linking armenv" lists every library and its header.
+// refinement, response curves. Code inside armenv includes the headers below directly;
+// docs/install.md "Installing and linking armenv" lists every library and its header.
 #pragma once
 
 #include "env/tune/arm_plant.h"

@@ -38,7 +38,7 @@ struct PruneOptions {
   bool explicit_pairs = false;
 };
 
-// a gripper's contacts (README "Grasp physics"). A gripper is a slide joint with another slide
+// a gripper's contacts (docs/env.md "Grasp physics"). A gripper is a slide joint with another slide
 // joint mimicking it (urdf2mjcf's reading of a parallel jaw); the collision geoms of the links
 // they move are its pads. Their contact parameters and the model's solver options are the
 // grasp's (measured by sim_grasp_test on the shipped gripper models):

@@ -1,6 +1,6 @@
 // The robot spec: a serial arm described by its standard (distal) Denavit-Hartenberg table, link
 // shapes with a density or a mass, limits, joint dynamics and an optional tool point. Loaded from
-// YAML (format in README.md, section "Robot spec format"); every error names the file, the line
+// YAML (format in docs/spec_and_model.md); every error names the file, the line
 // and the field.
 #pragma once
 
@@ -114,12 +114,12 @@ struct ToolSpec {
   int line = 0;
 };
 
-// a parallel-jaw gripper on the tool point (README "Robot spec format", end_effector). In the
-// tool link's DH frame at the tool point, +z is the approach direction and the fingers open along
-// ±y: finger joint q ∈ [0, travel()] moves each finger q away from its closed place, so the gap
-// between the pads is closed_gap + 2q (closed_gap 0: the closed pads touch). The left finger's
-// joint is actuated, the right finger's is a URDF <mimic> of it (multiplier 1, offset 0). The tool
-// frame moves to the grip point, between the pads' centres.
+// a parallel-jaw gripper on the tool point (docs/spec_and_model.md "Robot spec format",
+// end_effector). In the tool link's DH frame at the tool point, +z is the approach direction and
+// the fingers open along ±y: finger joint q ∈ [0, travel()] moves each finger q away from its
+// closed place, so the gap between the pads is closed_gap + 2q (closed_gap 0: the closed pads
+// touch). The left finger's joint is actuated, the right finger's is a URDF <mimic> of it
+// (multiplier 1, offset 0). The tool frame moves to the grip point, between the pads' centres.
 struct GripperSpec {
   std::string name = "gripper";  // prefix of its links and joints
   double stroke = 0;             // widest gap between the pads, m (> closed_gap)

@@ -1,7 +1,7 @@
 """Policies for `armenv rollout --policy python:scripts/agents/rollout_policies.py:NAME`.
 
 Each NAME is a factory: NAME(spec) -> policy(obs, episodes, steps) -> actions (see
-scripts/armenv_client/policy_host.py and README.md "Policy processes").
+scripts/armenv_client/policy_host.py and docs/datasets.md "Policy processes").
 
     damped  torque mode: -gain * qvel (gain = float(arg), default 2 N*m*s/rad)
     hold    position mode: hold each episode's reset joint positions
@@ -65,6 +65,7 @@ def ppo(spec):
     import ppo_reach  # noqa: E402
 
     if not hasattr(ppo_reach, "rollout_policy"):
-        raise ValueError("scripts/agents/ppo_reach.py has no rollout_policy(spec) (README "
-                         "\"Policy processes\": the learner maps its checkpoint to a policy)")
+        raise ValueError("scripts/agents/ppo_reach.py has no rollout_policy(spec) "
+                         "(docs/datasets.md, \"Policy processes\": the learner maps its "
+                         "checkpoint to a policy)")
     return ppo_reach.rollout_policy(spec)

@@ -11,7 +11,7 @@ Run it inside a private network namespace (the servers publish on LCM's multicas
         scripts/agents/scorecard.py --tasks reach --learners sac,tqc --seeds 1,2,3 \\
         --out runs/scorecard"
 
-Targets (DESIGN.md, issue 26): reach >= 0.9 within 20k env steps, push >= 0.8 within 1M,
+Targets (issue 26; docs/agents_her.md): reach >= 0.9 within 20k env steps, push >= 0.8 within 1M,
 pick_place >= 0.7 within 2M, lift >= 0.8 within 1M. --total-steps overrides a task's budget
 (the row then says it ran fewer steps than the target allows).
 """

@@ -1,4 +1,4 @@
-"""Python client of armenv's LCM protocol (README, section "protocol").
+"""Python client of armenv's LCM protocol (docs/protocol.md).
 
 Uses only Debian's python3 packages: LCM through ctypes over liblcm.so.1 (lcm_create,
 lcm_publish, lcm_subscribe, lcm_handle_timeout), the message classes lcm-gen -p writes into

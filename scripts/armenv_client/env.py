@@ -12,13 +12,13 @@ the server must serve a goal task with that reward, and the observation is the D
 compute_reward / compute_terminated / compute_truncated recompute the server's values from any
 goals, vectorised; info["is_success"] is the server's success flag (every env has it).
 
-Seeding (README, "Python client"): reset(seed=s) sends s to the server, which reseeds the env's
+Seeding (docs/protocol.md, "Python client"): reset(seed=s) sends s to the server, which reseeds the env's
 RNG; reset() sends no seed and the env continues its own stream, so reset(seed=s); reset() is
 reproducible. A vector env seeded with an int s gives env k the seed derive_env_seed(s, k) =
 s + k, the rule of Gymnasium's SyncVectorEnv, C++ Batch::ResetAll and `armenv rollout`; a list
 gives each env its own seed (None: that env continues its stream).
 
-Autoreset (the server's, DESIGN.md "Episodes"): after a step that ends an episode, the server's
+Autoreset (the server's, docs/env.md "Episodes"): after a step that ends an episode, the server's
 next step ignores its action and starts a new episode (NEXT_STEP: reward 0, terminated and
 truncated False, the reset's info). VectorArmEnv passes that through with autoreset_mode
 NEXT_STEP (the default) or, with SAME_STEP, resets the ended envs within the step and returns

@@ -18,7 +18,7 @@ arm offers, listed with their lengths in the handshake's "modes", e.g. "ee_delta
 and its stdin is /dev/null. After the handshake every message is a frame (env/sim/policy_process.h):
 a 16-byte header (magic, sequence number, n, payload bytes), the payload and a CRC-32 of both, so
 stray bytes in the socket are an error on either side, never shifted actions. An exception in the
-policy goes back to armenv as an error frame (one line). See README.md "Policy processes".
+policy goes back to armenv as an error frame (one line). See docs/datasets.md "Policy processes".
 """
 import importlib
 import importlib.util

@@ -1,5 +1,5 @@
 """One pool of envs over many servers on one LCM bus: the Python twin of C++ net::Pool
-(env/net/pool.h; README, "Pool over many servers").
+(env/net/pool.h; docs/protocol.md, "Pool over many servers").
 
 Placement: pool envs 0..N-1 go to the servers in proportion to the envs each hosts (the
 capacity its heartbeat announces, else its spec's num_envs), in contiguous blocks in server

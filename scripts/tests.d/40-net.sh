@@ -1,5 +1,5 @@
 #!/bin/sh
-# Multi-process LCM tests over udpm inside a private network namespace (DESIGN.md, network
+# Multi-process LCM tests over udpm inside a private network namespace (docs/testing.md, network
 # rules): armenv serve + armenv agent, the Python client's and the goal envs' pytest (with
 # Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
 # lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second

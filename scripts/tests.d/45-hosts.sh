@@ -1,5 +1,5 @@
 #!/bin/sh
-# Several hosts on one private LAN (DESIGN.md, "Many servers, many hosts"): network namespaces
+# Several hosts on one private LAN (docs/protocol.md, "Across hosts, tested"): network namespaces
 # h1 h2 h3 (one `armenv serve` each) and hp (the pool) joined by veth pairs to a bridge, link-local
 # addresses, multicast routed over the bridge, LCM ttl=1. The pool (`armenv agent --pool`) runs
 # over the three servers, h2's server is killed mid-run, and the counts are checked: the lost

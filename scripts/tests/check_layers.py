@@ -16,7 +16,7 @@ import re
 import sys
 import tempfile
 
-# (folder, level, what it is): README "Layout" shows the same picture
+# (folder, level, what it is): docs/layout.md "Layers" shows the same picture
 LEVELS = [
     ("base/io", 0, "the one input-file reader and YAML loader, shortest round-trip number text"),
     ("base/kinematics", 0, "DH transforms, FK, Jacobians (Eigen only)"),

@@ -16,7 +16,7 @@ AGENTS = os.path.join(ROOT, "scripts", "agents")
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
 DESK_ARM = os.path.join(ROOT, "mjcf", "models", "desk_arm6_gripper.xml")
 EPISODES = 10
-# measured 1.00 for each task over 100 episodes (README "Tasks"); a broken grasp, goal draw or
+# measured 1.00 for each task over 100 episodes (docs/env.md "Tasks"); a broken grasp, goal draw or
 # orientation hold misses most: at least 8 of 10 is taken as working
 MIN_SUCCESS = 0.8
 

@@ -1,4 +1,4 @@
-# benchmarks (run by hand, never by ctest): figures quoted in the README as ratios
+# benchmarks (run by hand, never by ctest): figures quoted in docs/performance.md as ratios
 armenv_add_benchmark(net_bench SOURCES net_bench.cc LIBS armenv_net_sim)  # issue 6, LCM protocol
 armenv_add_benchmark(pool_bench SOURCES pool_bench.cc LIBS armenv_net_sim)  # issue 15, pool
 armenv_add_benchmark(render_bench SOURCES render_bench.cc LIBS armenv_render armenv_core)

@@ -2,7 +2,7 @@
 // whole pipeline and stage by stage; and scale: stars of 1k..10k links (target: 10k under 2 s
 // without the compile check; time per link flat when conversion is linear), a serial chain,
 // and `armenv model table`'s gravity search over a 2000-joint spec.
-// Run by hand: build/bin/convert_bench (README "Scale" quotes it).
+// Run by hand: build/bin/convert_bench (docs/urdf2mjcf.md "Scale" quotes it).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>

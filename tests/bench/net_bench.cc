@@ -1,4 +1,4 @@
-// LCM protocol benchmarks, in one run so the ratios are comparable (README, "protocol"):
+// LCM protocol benchmarks, in one run so the ratios are comparable (docs/protocol.md):
 //   RawPingPong/N      raw LCM round trip of a step-request-sized message and its reply
 //   InProcessStep/N    Batch::Step of N envs in process (the physics)
 //   ProtocolStep/N     Client::Step of N envs through the server (SimBackend) over LCM
@@ -9,7 +9,7 @@
 // PairedOverhead's `overhead_us` is the figure to quote on a shared, noisy machine.
 // 64 envs: throughput ratio = InProcessStep/64 time / ProtocolStep/64 time (target >= 0.8).
 // 16 envs: ProtocolStep/16 items/s, the `armenv serve` figure compared across models (pruned or
-// not, via ARMENV_BENCH_MODEL) in the README's physics section.
+// not, via ARMENV_BENCH_MODEL) in docs/performance.md.
 // The URL is $ARMENV_BENCH_URL (default memq://; udpm inside a network namespace).
 #include <benchmark/benchmark.h>
 #include <lcm/lcm.h>

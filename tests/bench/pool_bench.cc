@@ -1,6 +1,6 @@
-// Pool benchmarks (README, "Pool over many servers"), in one run so the ratios compare. Every
-// server runs Server::Run on a thread of its own with its own LCM socket, one batch thread each
-// (as `armenv serve --threads 1`), so servers use the cores as separate processes would:
+// Pool benchmarks (docs/protocol.md, "Pool over many servers"), in one run so the ratios compare.
+// Every server runs Server::Run on a thread of its own with its own LCM socket, one batch thread
+// each (as `armenv serve --threads 1`), so servers use the cores as separate processes would:
 //   PairedRatios/N         N envs: direct, pool over one, pool over two, interleaved per iteration:
 //                          medians of the ratios (and each server's mean round trip)
 //   DirectClient           Client::StepBatch of 16 envs on one server
@@ -11,7 +11,7 @@
 // DirectClient (target >= 0.95), PoolAsync/S / PoolSync/S (reported; async cannot be
 // interleaved with sync per iteration: its servers would go on working while sync is timed).
 // Needs udpm (threads do not share memq://): run inside a network namespace with
-// ARMENV_BENCH_URL=udpm://239.255.76.67:7667?ttl=0 (README gives the command).
+// ARMENV_BENCH_URL=udpm://239.255.76.67:7667?ttl=0 (docs/protocol.md gives the command).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
-// The cost of randomisation (README "Randomisation"): a reset and a step of the paper arm's env
-// without draws, with draws that leave MuJoCo's derived constants alone (damping, gains,
+// The cost of randomisation (docs/env.md "Randomisation"): a reset and a step of the paper arm's
+// env without draws, with draws that leave MuJoCo's derived constants alone (damping, gains,
 // actuators), and with mass / CoM draws (the private model's mj_setConst). Run by hand:
 //   build/bin/sim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>

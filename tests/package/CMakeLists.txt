@@ -1,4 +1,4 @@
-# A project outside armenv that uses the installed package, as README "Installing and linking
+# A project outside armenv that uses the installed package, as docs/install.md "Installing and linking
 # armenv" shows: scripts/tests/package_test.sh installs the build into a temporary prefix and
 # builds this against it (-DCMAKE_PREFIX_PATH=PREFIX).
 cmake_minimum_required(VERSION 3.22)

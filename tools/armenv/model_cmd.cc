@@ -73,8 +73,8 @@ int RunDraw(int argc, char** argv, int first) {
                                 "armenv model draw SPEC --draws FILE [--seed S] -o OUT.urdf");
   flags.AddPositional("SPEC", &spec_path, "robot spec YAML");
   flags.AddString("draws", &draws_path,
-                  "distributions on DH lengths, shape sizes and densities (README \"armenv model "
-                  "draw\")");
+                  "distributions on DH lengths, shape sizes and densities (docs/spec_and_model.md "
+                  "\"armenv model draw\")");
   flags.AddInt64("seed", &seed, "seed of the draws (default 0): the same seed, the same arm");
   flags.AddString("out", &out_path, "(-o) output URDF file ('-' for stdout)");
   int rc = 0;

@@ -89,7 +89,7 @@ int RunRollout(int argc, char** argv, int first) {
                   "(position targets following the track reference; default: the paper-like "
                   "step sequence), actions:FILE (replay a dataset's actions, episode for "
                   "episode), python:MODULE:NAME or python:FILE.py:NAME (a Python policy process, "
-                  "README \"Policy processes\"), ppo:CKPT (a scripts/agents/ppo_reach.py "
+                  "docs/datasets.md \"Policy processes\"), ppo:CKPT (a scripts/agents/ppo_reach.py "
                   "checkpoint); default random");
   std::string policy_arg, format_name = "armenv", dataset_id, camera, compression = "gzip:4", shard;
   bool quiet = false;

@@ -25,7 +25,7 @@ using armenv::cli::kExitOk;
 namespace tune = armenv::tune;
 
 // s: the actuator lag zn-ultimate assumes when none is given (a servo drive's current and
-// velocity loops; README "tune")
+// velocity loops; docs/tuning.md)
 constexpr double kDefaultUltimateLag = 0.02;
 
 std::string ReadFile(const std::string& path) {

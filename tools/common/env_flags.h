@@ -50,8 +50,8 @@ inline void AddEnvFlags(FlagParser* flags, EnvFlags* env) {
   flags->AddInt("max-episode-steps", &env->max_episode_steps,
                 "override the config's max_episode_steps (> 0)");
   flags->AddString("randomize", &env->randomize,
-                   "randomisation file (the env config's randomize section, README "
-                   "\"Randomisation\"); replaces the config's section");
+                   "randomisation file (the env config's randomize section, "
+                   "docs/env.md \"Randomisation\"); replaces the config's section");
 }
 
 // (parsed flags) => *config loaded from --config with the overrides applied; returns "" or the

@@ -117,7 +117,7 @@ int Run(int argc, char** argv) {
   flags.AddDoubleList("gravity", &gravity, "gravity vector, m/s^2 (default 0,0,-9.81)");
   flags.AddBool("no-grip-contacts", &no_grip_contacts,
                 "leave a gripper's pads (links of a slide joint and its mimic) and the solver at "
-                "MuJoCo's contact defaults (default: the grasp settings, README \"Grasp "
+                "MuJoCo's contact defaults (default: the grasp settings, docs/env.md \"Grasp "
                 "physics\")");
   flags.AddDouble("mimic-timeconst", &options.mimic_timeconst,
                   "time constant of the mimic joints' equality constraints, s (default 0: twice "

@@ -103,7 +103,7 @@ double Distance(const double* a, const double* b) {
 const std::vector<double> kBentPose = {0.4, 1.0, -1.2, 0.9, 0.0};
 
 // a 1 cm move settles within kSettle m in kSettleSteps control steps at 25 Hz. (How many steps
-// it takes is a benchmark figure, `armenv bench --cartesian`, README "Action modes": the joint
+// it takes is a benchmark figure, `armenv bench --cartesian`, docs/action_modes.md: the joint
 // PID's gains bound it; this is the property that it settles and stays.)
 constexpr double kSettle = 1e-3;  // m
 constexpr int kSettleSteps = 30;

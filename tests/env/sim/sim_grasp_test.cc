@@ -3,7 +3,7 @@
 // at rest on the table; the pads closing from fully open at the gripper's speed (no pad sinks
 // deeper than kMaxPenetration into the cube while closing, the cube ends between the pads); the
 // penetrations at a steady grasp (pad-cube and cube-table); the cube's slip relative to the pads
-// through a lift and a carry at kCarryAcceleration. README "Grasp physics" quotes the printed
+// through a lift and a carry at kCarryAcceleration. docs/env.md "Grasp physics" quotes the printed
 // figures.
 #include <gtest/gtest.h>
 
@@ -48,7 +48,7 @@ struct GraspCase {
   // arm's cube shifts 9.5 mm in its jaw (across it and toward the wrist, 7.4 and 5.9 mm in the
   // tool frame; 5 mm with a 2 kg cube), whatever the pads' friction cone, impratio (10, 100),
   // noslip iterations (10), condim (3, 4) or torsional friction (0.005, 0.02 m); once lifted it
-  // holds through the carry (slip 0.065 mm); open (README "Grasp physics")
+  // holds through the carry (slip 0.065 mm); open (docs/env.md "Grasp physics")
   bool liftoff_asserted;
 };
 // (beside the arm's qpos0, which stretches along +x: the scene's load check places the arm there)

@@ -23,7 +23,7 @@ namespace {
 constexpr double kHoldDrift = 1e-9;  // rad over 0.5 s
 // a neighbour of a moving joint moves visibly (the paper's "jolts"), here at least this much
 constexpr double kJolt = 1e-4;  // rad
-// refinement targets used on the paper arm (README "tune")
+// refinement targets used on the paper arm (docs/tuning.md)
 constexpr double kTargetOvershoot = 0.05;
 // zn-ultimate: the CLI's default actuator lag, and records long enough for joint 1 to settle
 constexpr double kActuatorLag = 0.02;  // s

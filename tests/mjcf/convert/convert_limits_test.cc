@@ -215,7 +215,8 @@ TEST(ConvertLimits, TreesDeeperThanMujocosXmlNestingAreReportedAsSuch) {
 }
 
 TEST(ConvertLimits, AChainDeeperThanTheConverterWalksIsANamedError) {
-  // 10000 links deep converts (README "Scale"); one more is refused before the recursive walk
+  // 10000 links deep converts (docs/urdf2mjcf.md "Scale"); one more is refused before the recursive
+  // walk
   const std::string e = Error(Chain(10001));
   EXPECT_NE(e.find("link 'l10000': is 10001 links deep in the tree; the converter takes at most "
                    "10000"),

@@ -174,7 +174,7 @@ TEST(ModelCmdTest, HugeValuesArePrintedCorrectlyNeverAsGarbage) {
 
 TEST(ModelCmdTest, ALongChainIsTabulated) {
   // the gravity search is linear in the joints per pose (it was quadratic): 300 joints and the
-  // default 4000 poses finish well inside the test's time (timings: README "Scale")
+  // default 4000 poses finish well inside the test's time (timings: docs/urdf2mjcf.md "Scale")
   constexpr int kJoints = 300;
   const std::string chain = TempPath("chain.yaml");
   {

@@ -33,7 +33,7 @@
 #   joint 4: g·(57.906·0.4 + 18.096·0.925)                 =  391 N·m   -> limit  800 (2.0x)
 #   joints 1 and 5: no gravity torque (vertical axis; link 5's com lies on its roll axis);
 #   joint 1 gets 2000 (= its Kp times 1 rad of error), joint 5 gets 100.
-# With the paper's gains run as PD (ROS's missing i_clamp, see DESIGN.md) the steady-state sag is
+# With the paper's gains run as PD (ROS's missing i_clamp, see docs/env.md, Gains) the steady-state sag is
 # τ/Kp: 2493/50000 = 0.050 rad (joint 2), 1215/20000 = 0.061 rad (3), 391/2000 = 0.196 rad (4),
 # all within the limits above, so the controllers never saturate holding a pose.
 # The paper gives no velocity limits, damping or friction: we choose 2 rad/s (3 for the roll

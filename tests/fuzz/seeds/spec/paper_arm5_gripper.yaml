@@ -3,7 +3,7 @@
 # to it. `armenv model urdf` turns it into paper_arm5_gripper.urdf and urdf2mjcf, with
 # paper_arm5_gripper_controllers.yaml, into paper_arm5_gripper.xml (scripts/regen_models.sh).
 #
-# The gripper (README "Robot spec format", end_effector): its fingers mount on link 5's free end
+# The gripper (docs/spec_and_model.md "Robot spec format", end_effector): its fingers mount on link 5's free end
 # face (the tool point, 0.3 m across) and slide along ±y5; the grip point (the `tool` frame and
 # site) is between the pads, 0.21 m out along the roll axis z5.
 # - stroke 0.24 m: the widest pad gap, for objects up to about 0.2 m at this arm's scale (its

@@ -104,6 +104,13 @@ add_test(NAME plot_curves_py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_curves_py PROPERTIES LABELS unit)
 
+# README.md and docs/*.md: every relative link, image and anchor resolves
+# (scripts/tests/test_docs_links.py)
+add_test(NAME docs_links_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_docs_links.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_links_py PROPERTIES LABELS unit)
+
 # the subfolders come last: they use every helper defined above
 foreach(area base mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

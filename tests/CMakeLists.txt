@@ -111,6 +111,16 @@ add_test(NAME docs_links_py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_links_py PROPERTIES LABELS unit)
 
+# the README's first C++ example and its CMakeLists, as written, built against this build installed
+# into a fresh prefix and run (scripts/tests/test_readme_examples.py; its Python example runs in
+# the network-namespace stage, scripts/tests.d/40-net.sh)
+add_test(NAME readme_cpp_example_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_readme_examples.py
+    -k cpp_example
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(readme_cpp_example_py PROPERTIES
+  LABELS package TIMEOUT 300 ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+
 # the subfolders come last: they use every helper defined above
 foreach(area base mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -4,7 +4,7 @@
 # Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
 # lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second
 # server under a taken name refusing to start, the shared key (--auth-key-file), kernel socket
-# drops counted, and a short run of scripts/bench_pool.sh.
+# drops counted, a short run of scripts/bench_pool.sh, and the README's first Python example.
 # Skips (exit 77), saying why, when a network namespace cannot be made (not root, or no unshare).
 # Stops every process it started, also when a check fails.
 set -eu
@@ -114,5 +114,7 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
     test_offpolicy_server.py
   # the scripted policy on the object tasks (issue 25 item 5)
   timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_scripted_policy.py
+  # the first Python example of README.md, as written, against the server it starts
+  timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_readme_examples.py -k python_example
 ' || rc=$?
 exit $rc

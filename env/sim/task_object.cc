@@ -44,6 +44,14 @@ constexpr double kTableHeights[] = {0.5, 0.4, 0.3, 0.2, 0.1};
 constexpr int kRadiusProbes = 100;
 constexpr double kFittedDensity = 1000;  // kg/m^3 (MuJoCo's default; water)
 constexpr double kTableGap = 0.001;      // m between the base and the fitted table
+// the fitted table's and cube's sliding friction (wood on wood, about; MuJoCo's default is 1).
+// Pushed by the gripper's closed fingers, which are longer than the cube and touch it at its
+// top edge once the wrist gives (the tips trail), the cube is pressed down by the pads'
+// friction (1, with priority) as hard as it is pushed on: it slides only when the table's
+// friction times (1 + the pads' 1 + the tilt) stays under 1, so at 1 it jams (docs/env.md
+// "Grasp physics"); at 0.5 it slides with the push, and a grasp (the pads' friction) is
+// unchanged
+constexpr double kFittedFriction = 0.5;
 // the recommended episode: Fetch's 50 steps on an arm of this length from the shoulder to the
 // tool, m (the desk arm's 0.78; Fetch's is about 0.8), rounded up to a multiple of 25
 constexpr int kFittedEpisodeSteps = 50;
@@ -560,11 +568,13 @@ void FitObjectScene(EnvConfig* c, const mjModel* m, const std::string& xml_name)
   s.table.position[0] = base[0] + 0.5 * (near + far);
   s.table.position[1] = base[1];
   s.table.height = top;
+  s.table.friction = kFittedFriction;
   SceneObject o;
   o.name = "cube";
   o.solid.shape = SceneShape::kBox;
   o.solid.size = {cube, cube, cube};
   o.density = kFittedDensity;
+  o.solid.friction = kFittedFriction;
   o.low[0] = base[0] + centre - half, o.high[0] = base[0] + centre + half;
   o.low[1] = base[1] - half, o.high[1] = base[1] + half;
   o.low[2] = o.high[2] = top + cube / 2 + kSceneDropClearance;

@@ -4,6 +4,7 @@
 // the object and the goal, and the bad input as one error naming the file, line and key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,20 @@ constexpr int kAirEpisodes = 400;
 constexpr double kAirFractionTolerance = 0.125;
 // ee_delta_pos with the orientation held keeps the tool's z axis within this of down, rad
 constexpr double kHoldTolerance = 0.02;
+// the push: the tool moves this many cube sizes on from behind the cube; the cube follows by at
+// least this fraction of the tool's travel beyond the gap, and moves sideways less than this
+// many cube sizes
+constexpr double kPushTravel = 2.5;
+constexpr double kPushFollow = 0.8;
+constexpr double kPushSideways = 0.5;
+// an upright cube's middle is within this many cube sizes of its resting height (one tipped onto
+// an edge is 0.21 higher)
+constexpr double kUpright = 0.1;
+// each move to the push ends within this many cube sizes of its goal, or after this many steps
+constexpr double kPushArrived = 0.05;
+constexpr int kPushSteps = 60;
+// the push itself has this fraction of the recommended episode's steps (desk arm 20, paper 40)
+constexpr double kPushBudget = 0.4;
 
 std::shared_ptr<const ArmModel> Recommended(const std::string& model, const std::string& task) {
   return ArmModel::Load(model, "", RecommendedConfig(task));
@@ -115,6 +130,63 @@ TEST(SimTaskObject, TheSceneIsFittedToEachArmAndItsGripper) {
       (void)Steps(&env, {0, 0, 0, 1}, 25);
       EXPECT_NEAR(Field(env, "object_pos")[2], s.table.height + cube / 2, kRestTolerance);
       EXPECT_LT(AngleFromDown(env), kHoldTolerance);
+    }
+  }
+}
+
+TEST(SimTaskObject, TheClosedFingersPushTheFittedCubeAlongTheTable) {
+  // the push as the scripted policy makes it (docs/env.md "Solvability"): the closed gripper
+  // at the cube's middle height behind it, then moved on at half a cube per step. The fingers
+  // are longer than the cube and the wrist gives under the push (the tips trail), so they
+  // touch the cube at its top edge; there the high-friction pads press it down, and on a
+  // table of friction 1 it jams (the cube stays, the arm stalls); on the fitted scene's it
+  // slides along with the tool, upright
+  for (const std::string& model : {kDeskArm, kPaperArm}) {
+    auto arm = Recommended(model, "push");
+    const SceneObject& o = arm->config().scene.objects[0];
+    const double c = o.solid.size[0];
+    const double step = arm->cartesian().ee_step;
+    // along +x and +y from the region's near side (the fingers side by side, then one behind
+    // the other); the table reaches 1.5 cubes past the region
+    for (int axis : {0, 1}) {
+      SCOPED_TRACE(model + (axis == 0 ? " along x" : " along y"));
+      double from[2] = {0.5 * (o.low[0] + o.high[0]), 0.5 * (o.low[1] + o.high[1])};
+      from[axis] = o.low[axis];
+      Env env(arm);
+      ResetOptions options;
+      options.objects = {from[0], from[1], o.low[2], 1, 0, 0, 0};
+      options.objects[axis] += 1.5 * c;
+      env.Reset(1, options);
+      (void)Steps(&env, {0, 0, 0, -1}, 10);  // the cube settles, the gripper closes
+      const std::vector<double> start = Field(env, "object_pos");
+      // (goal, fraction of ee_step) => the tool moved there (the heavy paper arm's tool lags
+      // its goal: at most kPushSteps steps)
+      auto go = [&](const std::vector<double>& goal, double speed, int steps) {
+        for (int k = 0; k < steps; ++k) {
+          const std::vector<double> tool = Field(env, "ee_pos");
+          std::vector<double> a = {0, 0, 0, -1};
+          double off = 0;
+          for (int i = 0; i < 3; ++i) {
+            a[i] = std::clamp((goal[i] - tool[i]) / step, -speed, speed);
+            off = std::max(off, std::abs(goal[i] - tool[i]));
+          }
+          if (off < kPushArrived * c) return;
+          (void)env.Step(ActionMode::kEeDeltaPos, a);
+        }
+      };
+      const std::vector<double> tool = Field(env, "ee_pos");
+      go({from[0], from[1], tool[2]}, 1.0,
+         kPushSteps);  // above the point behind the cube, then down
+      const std::vector<double> behind = {from[0], from[1], start[2]};
+      go(behind, 1.0, kPushSteps);
+      std::vector<double> goal = behind;
+      goal[axis] += kPushTravel * c;
+      go(goal, 0.5 * c / step, static_cast<int>(kPushBudget * arm->config().max_episode_steps));
+      const std::vector<double> end = Field(env, "object_pos");
+      // the cube went on with the tool (the tool's travel less the gap it closed first)
+      EXPECT_GT(end[axis] - start[axis], kPushFollow * (kPushTravel - 1.0) * c);
+      EXPECT_LT(std::abs(end[1 - axis] - start[1 - axis]), kPushSideways * c);
+      EXPECT_NEAR(end[2], start[2], kUpright * c);  // upright: not tipped against the tool
     }
   }
 }

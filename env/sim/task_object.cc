@@ -46,11 +46,11 @@ constexpr double kFittedDensity = 1000;  // kg/m^3 (MuJoCo's default; water)
 constexpr double kTableGap = 0.001;      // m between the base and the fitted table
 // the fitted table's and cube's sliding friction (wood on wood, about; MuJoCo's default is 1).
 // Pushed by the gripper's closed fingers, which are longer than the cube and touch it at its
-// top edge once the wrist gives (the tips trail), the cube is pressed down by the pads'
-// friction (1, with priority) as hard as it is pushed on: it slides only when the table's
-// friction times (1 + the pads' 1 + the tilt) stays under 1, so at 1 it jams (docs/env.md
-// "Grasp physics"); at 0.5 it slides with the push, and a grasp (the pads' friction) is
-// unchanged
+// top edge once the wrist gives (the tips trail), the cube is pressed down by the fingers'
+// friction (1, with priority) as hard as it is pushed on, and more by the tilted face: it
+// slides only while the table's friction times (1 + the tilt, about 0.12 rad) stays under 1,
+// so at 1 it jams (docs/env.md "Grasp physics"); at 0.5 it slides once pushed with 1.14 times
+// its weight. A grasp (the pads' own friction) is unchanged
 constexpr double kFittedFriction = 0.5;
 // the recommended episode: Fetch's 50 steps on an arm of this length from the shoulder to the
 // tool, m (the desk arm's 0.78; Fetch's is about 0.8), rounded up to a multiple of 25

@@ -64,6 +64,7 @@ class Scripted:
         self.hover = np.zeros(n)
         self.last_finger = np.zeros(n)
         self.line = np.zeros((n, 2))
+        self.clearance = np.zeros(n)  # push: m added behind the object after a blocked descent
         self.last_tool = np.zeros((n, 3))
         self.settled = False
 
@@ -89,6 +90,7 @@ class Scripted:
             if step[i] == 0:
                 self.phase[i], self.wait[i] = 0, 0
                 self.hover[i] = tool[i, 2]  # the start pose's height above the object
+                self.clearance[i] = 0.0
                 self.last_tool[i] = tool[i]
             # the tool has settled (the heavy paper arm's tool swings after a long move)
             self.settled = np.linalg.norm(tool[i] - self.last_tool[i]) < SETTLED * c
@@ -108,7 +110,9 @@ class Scripted:
         if self.phase[i] < 2 or dist > c:
             self.line[i] = d / dist if dist > 1e-9 else np.array([1.0, 0.0])
         u = self.line[i]
-        behind = np.array([*(obj[:2] - u * 1.1 * c), obj[2]])
+        # the point to go down at: 1.1 cubes behind the object's middle (farther after a
+        # descent the object blocked)
+        behind = np.array([*(obj[:2] - u * (1.1 * c + self.clearance[i])), obj[2]])
         out = np.zeros(4)
         out[3] = CLOSED
         if self.phase[i] == 0:  # up, then above the point behind the object
@@ -118,11 +122,19 @@ class Scripted:
             g = np.array([behind[0], behind[1], self.hover[i]])
             out[:3] = self.move(tool, g)
             if np.linalg.norm((g - tool)[:2]) < 0.15 * c and self.settled:
-                self.phase[i] = 1
+                self.phase[i], self.wait[i] = 1, 0
         elif self.phase[i] == 1:  # down to the object's middle
             out[:3] = self.move(tool, behind)
+            self.wait[i] += 1
             if abs(tool[2] - behind[2]) < 0.15 * c and self.settled:
                 self.phase[i] = 2
+            elif (tool[2] - behind[2] > 0.5 * c and self.settled and self.wait[i] > 3
+                  and np.linalg.norm((tool - obj)[:2]) < 1.2 * c):
+                # stopped half a cube up and close: the fingers came down on the object's edge
+                # (a line to the goal across the cube's diagonal): up, and down again farther
+                # behind
+                self.clearance[i] += 0.3 * c
+                self.phase[i] = 0
         elif self.phase[i] == 2:  # along the line to the goal, keeping behind the object
             if dist < 0.15 * c or np.dot(d, u) < 0:  # there (or past it): back off
                 self.phase[i] = 3
@@ -134,8 +146,8 @@ class Scripted:
                 g = np.array([*(obj[:2] - u * max(1.1 * c, -np.dot(rel, u))), obj[2]])
             else:
                 g = np.array([*(obj[:2] - u * 0.9 * c + u * min(dist, c)), obj[2]])
-            # no faster than the object can slide to a stop in the distance left (friction about
-            # 1: a cube at v slides v^2 / 2g; at sqrt(g d) it stops halfway through d)
+            # no faster than the object can slide to a stop in the distance left (the fitted
+            # scene's friction 0.5: a cube at v slides v^2 / g; at sqrt(g d) it stops at d)
             v = np.sqrt(GRAVITY * max(dist, 0.1 * c)) * self.spec.control_timestep
             out[:3] = self.move(tool, g, min(PUSH_SPEED * c, v) / self.spec.ee_step)
             # lost the object (it turned away from the tool's line): back off and round again

@@ -1,5 +1,5 @@
 """pytest for scripts/agents/scripted_policy.py: the scripted policy solves push, pick_place and
-lift on the desk arm served with no YAML beyond --task (10 seeded episodes each), and refuses a
+lift on the desk arm served with no YAML beyond --task (40 seeded episodes each), and refuses a
 task it does not know. Needs LCM_DEFAULT_URL=udpm://...?ttl=0 in a private network namespace
 (scripts/tests.d/40-net.sh sets it up); skips, saying so, without it."""
 import os
@@ -15,10 +15,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 AGENTS = os.path.join(ROOT, "scripts", "agents")
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
 DESK_ARM = os.path.join(ROOT, "mjcf", "models", "desk_arm6_gripper.xml")
-EPISODES = 10
-# measured 1.00 for each task over 100 episodes (docs/env.md "Tasks"); a broken grasp, goal draw or
-# orientation hold misses most: at least 8 of 10 is taken as working
-MIN_SUCCESS = 0.8
+EPISODES = 40
+# measured 0.97 (push) and 1.00 over 100 episodes of seeds 7, 8, 9 (docs/env.md "The object
+# tasks"), here (seed 3) 1.00, 1.00, 0.975; a broken grasp, goal draw or orientation hold misses
+# most, and a push that jams on the table (friction 1, before the fitted scene's 0.5) 8 of 40:
+# at least 38 of 40, the issue's 0.95, is taken as working
+MIN_SUCCESS = 0.95
 
 
 def needs_net():

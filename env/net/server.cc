@@ -524,52 +524,17 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
   // the request's shape against the spec (the backend validates what it asks of the envs):
   // everything is checked before anything changes
   if (kind == Kind::kReset) {
-    if (reset_.num_seeds != 0 && reset_.num_seeds != reset_.num_envs) {
-      return fail(kStatusInvalidArgument, std::to_string(reset_.num_seeds) + " seeds for " +
-                                              std::to_string(reset_.num_envs) +
-                                              " envs (give none or one per env)");
+    if (std::string e = CheckSeedCount(reset_.num_seeds, reset_.num_envs); !e.empty()) {
+      return fail(kStatusInvalidArgument, e);
     }
-    reset_options_.clear();
-    for (int i = 0; i < reset_.num_options; ++i) {
-      const std::string& name = reset_.option_names[i];
-      const double value = reset_.option_values[i];
-      if (!PrintableName(name)) {
-        return fail(kStatusInvalidArgument,
-                    "reset option name '" + name + "' has bytes outside printable ASCII");
-      }
-      const auto known_name = std::find(spec.reset_options.begin(), spec.reset_options.end(), name);
-      if (known_name == spec.reset_options.end()) {
-        std::string known;
-        for (const std::string& k : spec.reset_options) known += (known.empty() ? "" : ", ") + k;
-        return fail(kStatusInvalidArgument, "unknown reset option '" + name + "' (known: " +
-                                                (known.empty() ? "none" : known) + ")");
-      }
-      if (!std::isfinite(value)) {
-        return fail(kStatusInvalidArgument, "reset option '" + name + "' is not finite");
-      }
-      // the option's range (a target the arm can reach, a position inside the joint's range)
-      const size_t k = static_cast<size_t>(known_name - spec.reset_options.begin());
-      const double low = k < spec.reset_option_low.size() ? spec.reset_option_low[k] : -INFINITY;
-      const double high = k < spec.reset_option_high.size() ? spec.reset_option_high[k] : INFINITY;
-      if (!(value >= low && value <= high)) {
-        return fail(kStatusInvalidArgument, "reset option '" + name + "' = " + Number(value) +
-                                                " is outside its range [" + Number(low) + ", " +
-                                                Number(high) + "]");
-      }
-      for (const auto& [seen, v] : reset_options_) {
-        if (seen == name) return fail(kStatusInvalidArgument, "reset option '" + name + "' twice");
-      }
-      reset_options_.emplace_back(name, value);
+    if (std::string e =
+            CheckResetOptions(spec, reset_.option_names, reset_.option_values, &reset_options_);
+        !e.empty()) {
+      return fail(kStatusInvalidArgument, e);
     }
   } else if (kind == Kind::kStep) {
-    // the wire's actions array must have its mode's row length to reach the backend (a mode
-    // the spec does not list is the backend's to name)
-    const ModeSpec* m = spec.FindMode(step_.mode);
-    const int expected = m ? m->size() : spec.action_dim;
-    if (step_.action_dim != expected) {
-      return fail(kStatusInvalidArgument, "action length " + std::to_string(step_.action_dim) +
-                                              ", expected " + std::to_string(expected) +
-                                              (m ? " for mode " + m->name : std::string()));
+    if (std::string e = CheckActionLength(spec, step_.mode, step_.action_dim); !e.empty()) {
+      return fail(kStatusInvalidArgument, e);
     }
   }
 
@@ -796,6 +761,55 @@ void Server::Run(const std::atomic<bool>& stop) {
     }
     Tick(SteadySeconds());
   }
+}
+
+std::string CheckSeedCount(int num_seeds, int num_envs) {
+  if (num_seeds == 0 || num_seeds == num_envs) return "";
+  return std::to_string(num_seeds) + " seeds for " + std::to_string(num_envs) +
+         " envs (give none or one per env)";
+}
+
+std::string CheckResetOptions(const EnvSpec& spec, const std::vector<std::string>& names,
+                              const std::vector<double>& values, ResetOptionValues* out) {
+  out->clear();
+  for (size_t i = 0; i < names.size() && i < values.size(); ++i) {
+    const std::string& name = names[i];
+    const double value = values[i];
+    if (!PrintableName(name)) {
+      return "reset option name '" + name + "' has bytes outside printable ASCII";
+    }
+    const auto known_name = std::find(spec.reset_options.begin(), spec.reset_options.end(), name);
+    if (known_name == spec.reset_options.end()) {
+      std::string known;
+      for (const std::string& k : spec.reset_options) known += (known.empty() ? "" : ", ") + k;
+      return "unknown reset option '" + name + "' (known: " + (known.empty() ? "none" : known) +
+             ")";
+    }
+    if (!std::isfinite(value)) return "reset option '" + name + "' is not finite";
+    // the option's range (a target the arm can reach, a position inside the joint's range)
+    const size_t k = static_cast<size_t>(known_name - spec.reset_options.begin());
+    const double low = k < spec.reset_option_low.size() ? spec.reset_option_low[k] : -INFINITY;
+    const double high = k < spec.reset_option_high.size() ? spec.reset_option_high[k] : INFINITY;
+    if (!(value >= low && value <= high)) {
+      return "reset option '" + name + "' = " + Number(value) + " is outside its range [" +
+             Number(low) + ", " + Number(high) + "]";
+    }
+    for (const auto& [seen, v] : *out) {
+      if (seen == name) return "reset option '" + name + "' twice";
+    }
+    out->emplace_back(name, value);
+  }
+  return "";
+}
+
+std::string CheckActionLength(const EnvSpec& spec, int8_t mode, int action_dim) {
+  // the wire's actions array must have its mode's row length to reach the backend (a mode the
+  // spec does not list is the backend's to name)
+  const ModeSpec* m = spec.FindMode(mode);
+  const int expected = m ? m->size() : spec.action_dim;
+  if (action_dim == expected) return "";
+  return "action length " + std::to_string(action_dim) + ", expected " + std::to_string(expected) +
+         (m ? " for mode " + m->name : std::string());
 }
 
 }  // namespace armenv::net

@@ -105,6 +105,21 @@ struct ServerCounters {
 // duplicates=… stale=… env_steps=… … socket_drops=…"
 std::string FormatCounters(const ServerCounters& c, int64_t socket_drops = -1);
 
+// The request checks the server makes against the spec before the backend sees a request
+// (every in-process caller of a Backend makes them too: the Python module tools/python, so
+// its errors read as the server's). Each returns "" or the INVALID_ARGUMENT message.
+//
+// (seeds given, envs of the request) => refused unless none or one per env
+std::string CheckSeedCount(int num_seeds, int num_envs);
+// (spec, option names (n), values (n), out) => *out the options as (name, value) in request
+// order; refused: a name outside printable ASCII or not in spec.reset_options, a value not
+// finite or outside its range, a name given twice
+std::string CheckResetOptions(const EnvSpec& spec, const std::vector<std::string>& names,
+                              const std::vector<double>& values, ResetOptionValues* out);
+// (spec, wire mode, values per env) => refused when not the mode's length (a mode the spec
+// does not list is the backend's to name: then the joint modes' length is expected)
+std::string CheckActionLength(const EnvSpec& spec, int8_t mode, int action_dim);
+
 class Server {
  public:
   // Subscribes to the server's request channels on `transport`. Throws std::invalid_argument

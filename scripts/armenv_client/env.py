@@ -26,6 +26,7 @@ their last observation and info under info["final_obs"] / info["final_info"]. Ar
 reset() after the end of an episode, like every Gymnasium env.
 """
 import enum
+import os
 import time
 
 import numpy as np
@@ -36,16 +37,51 @@ from .goal import GOAL_REWARDS, GoalLayout, check_served, start_hint
 from .lcm_ctypes import Lcm
 from .pool import Pool
 
+# the oldest Gymnasium the client runs on: 1.1 has gymnasium.vector.AutoresetMode (NEXT_STEP,
+# SAME_STEP), which the vector env's autoreset follows; an older one (CleanRL pins 0.29) is
+# refused with one message instead of being taken for no Gymnasium at all
+MIN_GYMNASIUM = (1, 1)
+
+
+def _version_tuple(text):
+    """("1.4.0", "0.29.1", "1.1.0rc1") => (1, 4, 0), (0, 29, 1), (1, 1, 0)."""
+    out = []
+    for part in str(text).split(".")[:3]:
+        digits = ""
+        for ch in part:
+            if not ch.isdigit():
+                break
+            digits += ch
+        out.append(int(digits or 0))
+    return tuple(out)
+
+
+def check_gymnasium_version(module):
+    """(the imported gymnasium module) => nothing; ImportError naming the version needed when
+    it is older than MIN_GYMNASIUM."""
+    version = getattr(module, "__version__", "unknown")
+    if version == "unknown" or _version_tuple(version) < MIN_GYMNASIUM:
+        raise ImportError(
+            "armenv_client needs Gymnasium >= %s, found gymnasium %s at %s: upgrade it "
+            "(python3 -m pip install 'gymnasium>=%s') or take it off sys.path to use the client "
+            "without Gymnasium" % (".".join(map(str, MIN_GYMNASIUM)), version,
+                                   os.path.dirname(getattr(module, "__file__", "?") or "?"),
+                                   ".".join(map(str, MIN_GYMNASIUM))))
+
+
 try:
     import gymnasium
+except ImportError:
+    gymnasium = None
+if gymnasium is not None:
+    check_gymnasium_version(gymnasium)
     from gymnasium import spaces as _gym_spaces
     from gymnasium.vector import AutoresetMode
     from gymnasium.vector.utils import batch_space as _batch_space
     HAVE_GYMNASIUM = True
     _EnvBase = gymnasium.Env
     _VectorEnvBase = gymnasium.vector.VectorEnv
-except ImportError:
-    gymnasium = None
+else:
     HAVE_GYMNASIUM = False
 
     class AutoresetMode(enum.Enum):

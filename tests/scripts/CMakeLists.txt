@@ -25,3 +25,10 @@ add_test(NAME offpolicy_her_py
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_offpolicy_her.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(offpolicy_her_py PROPERTIES LABELS unit)
+
+# a Gymnasium too old for the client (0.29) refused at import with one message
+add_test(NAME gymnasium_version_py
+  COMMAND ${CMAKE_COMMAND} -E env ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}
+    /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_gymnasium_version.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(gymnasium_version_py PROPERTIES LABELS unit)

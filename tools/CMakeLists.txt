@@ -29,3 +29,8 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/urdf2mjcf/CMakeLists.txt)
   add_subdirectory(urdf2mjcf)
 endif()
+
+# `import armenv` (docs/python_module.md)
+if(ARMENV_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

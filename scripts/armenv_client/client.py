@@ -101,6 +101,15 @@ def derive_env_seed(seed, index):
     return (int(seed) + int(index)) % (1 << 64)
 
 
+def check_actions(actions, n):
+    """(actions, envs of the request) => them as a float64 (n, action_dim) array; ValueError
+    for another shape (both backends' clients check this before sending)."""
+    a = np.asarray(actions, dtype=np.float64)
+    if a.ndim != 2 or a.shape[0] != n:
+        raise ValueError("actions must be (%d, action_dim), got %s" % (n, a.shape))
+    return a
+
+
 def _wire_seed(seed):
     """(seed in 0 .. 2^64-1, or a negative int64) => the int64 the wire carries (same bits)."""
     s = int(seed) % (1 << 64)
@@ -558,13 +567,11 @@ class Client:
 
     def step(self, env_ids, actions, mode=MODE_POSITION):
         """(env ids, actions (n x action_dim), mode) => Batch of results."""
-        a = np.asarray(actions, dtype=np.float64)
         r = m.step_request_t()
         r.mode = int(mode)
         r.env_ids = [int(i) for i in env_ids]
         r.num_envs = len(r.env_ids)
-        if a.ndim != 2 or a.shape[0] != r.num_envs:
-            raise ValueError("actions must be (%d, action_dim), got %s" % (r.num_envs, a.shape))
+        a = check_actions(actions, r.num_envs)
         r.action_dim = a.shape[1]
         r.actions = a.tolist()
         return self._batch("STEP", r, m.batch_reply_t.KIND_STEP)

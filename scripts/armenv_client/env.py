@@ -231,6 +231,37 @@ def _step_info(b, i):
     return info
 
 
+def _vector_step_info(b, rows):
+    """(Batch, bool mask (N)) => Gymnasium's vector info of _step_info for the masked rows
+    (what _add_info gives row by row: each key's array, zero where unmasked, and its `_key`
+    mask), in one pass of numpy (no loop over envs)."""
+    if not rows.any():
+        return {}
+    n = len(rows)
+    infos = {}
+
+    def put(key, values, dtype):
+        array = np.zeros(n, dtype=dtype)
+        array[rows] = values[rows]
+        infos[key] = array
+        infos["_" + key] = rows.copy()
+    put("diverged", b.diverged, bool)
+    put("episode_step", b.episode_step, int)
+    put("is_success", b.success, float)
+    if getattr(b, "action_clipped", None) is not None:
+        put("action_clipped", b.action_clipped, bool)
+    lost = getattr(b, "lost", None)
+    if lost is not None:
+        # a pool's env whose server was lost: why, for the rows that have a reason
+        lost_rows = rows & np.array([bool(x) for x in lost], dtype=bool)
+        if lost_rows.any():
+            array = np.full(n, fill_value=None, dtype=object)
+            array[lost_rows] = np.asarray(lost, dtype=object)[lost_rows]
+            infos["lost"] = array
+            infos["_lost"] = lost_rows
+    return infos
+
+
 class _Connection:
     """The client of one server: finds it (by name, or the first announced one with the
     requested task), checks the task and the mode, owns the Lcm it made."""
@@ -339,6 +370,78 @@ class _PoolConnection:
         self.lcm = None
 
 
+class _LocalConnection:
+    """The in-process batch (backend="local": the compiled module armenv, local.py) in the
+    place of a server's client: the envs `armenv serve --model MODEL --config CONFIG --task
+    TASK --reward REWARD --envs N --threads T --seed BASE_SEED` would serve, the same spec, the
+    same checks and errors, without LCM. task and reward select the task and its reward as
+    those flags do (the registered ids fix them)."""
+
+    own_lcm = False
+    lcm = None
+
+    def __init__(self, model, num_envs, mode, task, reward, config=None, controllers=None,
+                 num_threads=None, max_episode_steps=None, randomize=None, base_seed=0):
+        from .local import LocalClient, load_module
+        _check_reward_kind(reward)
+        if not model:
+            raise ValueError("backend='local' needs model= (an MJCF file, e.g. "
+                             "mjcf/models/paper_arm5.xml)")
+        module = load_module()
+        batch = module.Batch(str(model), num_envs=int(num_envs or 1),
+                             num_threads=0 if num_threads is None else int(num_threads),
+                             config=None if config is None else str(config),
+                             controllers=None if controllers is None else str(controllers),
+                             task=task, reward=reward, max_episode_steps=max_episode_steps,
+                             randomize=None if randomize is None else str(randomize),
+                             seed=int(base_seed))
+        self.client = LocalClient(batch, module)
+        try:
+            self.spec = self.client.spec()
+            check_served(self.spec, task, reward, "the local batch")
+            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
+            if mode is None:
+                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
+            if mode not in self.spec.modes:
+                raise ValueError("the local batch has no %r mode (has %s)"
+                                 % (mode, sorted(self.spec.modes)))
+        except BaseException:
+            self.close()
+            raise
+        self.mode_name = mode
+        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
+        self.metadata = {"render_modes": [], "render_fps": 1.0 / self.spec.control_timestep}
+
+    def check_render_mode(self, render_mode):
+        if render_mode is not None:
+            raise ValueError("render_mode %r: the local backend has no camera (serve the env with "
+                             "armenv serve --camera-size WxH and use the LCM backend)"
+                             % (render_mode,))
+
+    def close(self):
+        if self.client is not None:
+            self.client.close()
+            self.client = None
+
+
+BACKENDS = ("lcm", "local")
+
+
+def _connect(backend, local, lcm_connect):
+    """(backend name, the local backend's kwargs, () => the LCM connection) => a connection."""
+    if backend not in BACKENDS:
+        raise ValueError("backend must be 'lcm' (a server, server=NAME) or 'local' (in process, "
+                         "model=MJCF), got %r" % (backend,))
+    if backend == "local":
+        return _LocalConnection(**local)
+    unused = sorted(k for k, v in local.items()
+                    if k not in ("num_envs", "mode", "task", "reward") and v not in (None, 0))
+    if unused:
+        raise ValueError("%s: only with backend='local' (the LCM backend's env is the server's)"
+                         % ", ".join(unused))
+    return lcm_connect()
+
+
 def _check_reward_kind(reward):
     if reward not in (None, "task") + GOAL_REWARDS:
         raise ValueError("reward must be None, 'task', 'sparse' or 'dense', got %r" % (reward,))
@@ -405,20 +508,32 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
     def __init__(self, server=None, num_envs=None, mode=None, url=None, lcm=None, env_ids=None,
                  timeout_ms=200, attempts=25, task=None, render_mode=None,
                  autoreset_mode=AutoresetMode.NEXT_STEP, servers=None, auth_key=None,
-                 auth_key_file=None, reward=None):
+                 auth_key_file=None, reward=None, backend="lcm", model=None, config=None,
+                 controllers=None, num_threads=None, max_episode_steps=None, randomize=None,
+                 base_seed=0):
         autoreset_mode = AutoresetMode(autoreset_mode)
         auth_key = check_auth_key(auth_key, auth_key_file)
         if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP, got %s"
                              % autoreset_mode)
-        if servers is not None:
-            if server is not None or env_ids is not None:
-                raise ValueError("servers= pools envs 0..num_envs-1; give no server or env_ids")
-            self._conn = _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
-                                         attempts, auth_key, reward)
-        else:
-            self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
-                                     auth_key, reward)
+        if backend == "local" and (server, servers, url, lcm, env_ids, auth_key) != (None,) * 6:
+            raise ValueError("backend='local' hosts its own envs 0..num_envs-1: give no server, "
+                             "servers, url, lcm, env_ids or auth key")
+
+        def lcm_connect():
+            if servers is not None:
+                if server is not None or env_ids is not None:
+                    raise ValueError("servers= pools envs 0..num_envs-1; give no server or "
+                                     "env_ids")
+                return _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
+                                       attempts, auth_key, reward)
+            return _Connection(server, mode, task, url, lcm, timeout_ms, attempts, auth_key,
+                               reward)
+        self._conn = _connect(backend, dict(
+            model=model, num_envs=num_envs, mode=mode, task=task, reward=reward, config=config,
+            controllers=controllers, num_threads=num_threads, max_episode_steps=max_episode_steps,
+            randomize=randomize, base_seed=base_seed), lcm_connect)
+        self.backend = backend
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -501,7 +616,24 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
         return self._out(self._obs), {}
 
     def step(self, actions):
-        b = self.client.step_batch(self.env_ids, actions, self.mode)
+        return self._finish(self.client.step_batch(self.env_ids, actions, self.mode))
+
+    def send(self, actions):
+        """(actions (N, action_dim)) => nothing: the envs step on the local batch's own thread
+        while Python continues (EnvPool's send); recv() returns step()'s result. Only with
+        backend='local'; another call before recv() raises."""
+        if self.backend != "local":
+            raise NotImplementedError("send/recv need backend='local' (step() over LCM)")
+        self.client.send(self.env_ids, actions, self.mode)
+
+    def recv(self):
+        """() => (obs, reward, terminated, truncated, info) of the last send()."""
+        if self.backend != "local":
+            raise NotImplementedError("send/recv need backend='local' (step() over LCM)")
+        return self._finish(self.client.recv(self.env_ids))
+
+    def _finish(self, b):
+        """(the step's rows) => step()'s result, autoreset as self.autoreset_mode."""
         obs = b.observation
         reward = b.reward.copy()
         terminated, truncated = b.terminated.copy(), b.truncated.copy()
@@ -510,9 +642,7 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
             # the server's autoreset rows carry the new episode's first observation
             first = b.step_type == STEP_FIRST
             reward[first] = 0.0
-            for i in range(self.num_envs):
-                if not first[i]:
-                    self._add_info(infos, _step_info(b, i), i)
+            infos = _vector_step_info(b, ~first)
             self._obs = obs.copy()
         else:
             ended = [i for i in range(self.num_envs) if terminated[i] or truncated[i]]
@@ -567,9 +697,19 @@ class ArmEnv(_GoalEnvMethods, _EnvBase):
 
     def __init__(self, server=None, env_id=0, mode=None, url=None, lcm=None, render_mode=None,
                  timeout_ms=200, attempts=25, task=None, auth_key=None, auth_key_file=None,
-                 reward=None):
-        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
-                                 check_auth_key(auth_key, auth_key_file), reward)
+                 reward=None, backend="lcm", model=None, config=None, controllers=None,
+                 max_episode_steps=None, randomize=None, base_seed=0):
+        auth_key = check_auth_key(auth_key, auth_key_file)
+        if backend == "local" and ((server, url, lcm, auth_key) != (None,) * 4 or env_id != 0):
+            raise ValueError("backend='local' hosts its own env: give no server, url, lcm, "
+                             "env_id or auth key")
+        self._conn = _connect(backend, dict(
+            model=model, num_envs=1, mode=mode, task=task, reward=reward, config=config,
+            controllers=controllers, num_threads=None, max_episode_steps=max_episode_steps,
+            randomize=randomize, base_seed=base_seed),
+            lambda: _Connection(server, mode, task, url, lcm, timeout_ms, attempts, auth_key,
+                                reward))
+        self.backend = backend
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -587,7 +727,8 @@ class ArmEnv(_GoalEnvMethods, _EnvBase):
                                   _box(self.server_spec.obs_low, self.server_spec.obs_high))
 
     def _out(self, obs):
-        return self._goal.split(obs) if self._goal is not None else obs
+        # a copy: the local backend's rows are its buffers, overwritten by the next step
+        return self._goal.split(obs) if self._goal is not None else np.array(obs, copy=True)
 
     def reset(self, *, seed=None, options=None):
         """(seed or None: continue the env's stream, the server's reset options by name)

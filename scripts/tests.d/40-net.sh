@@ -4,7 +4,8 @@
 # Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
 # lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second
 # server under a taken name refusing to start, the shared key (--auth-key-file), kernel socket
-# drops counted, and a short run of scripts/bench_pool.sh.
+# drops counted, a short run of scripts/bench_pool.sh, and the local backend (the module armenv)
+# against a server bit for bit.
 # Skips (exit 77), saying why, when a network namespace cannot be made (not root, or no unshare).
 # Stops every process it started, also when a check fails.
 set -eu
@@ -106,6 +107,8 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py
+  # the local backend (the module armenv in process) is the server bit for bit, errors included
+  timeout 600 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_local_vs_server.py
   # the goal envs: the served reward is compute_reward bit for bit, relabelled goals included
   timeout 1500 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
   # the PPO learners and the HER learners (SAC, TQC): smoke runs, their checkpoints reloaded

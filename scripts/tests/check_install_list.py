@@ -4,7 +4,7 @@ minbase system, so anything else a stage touches must come from the list or its 
 
 What is checked, each resolved to the Debian package that owns it (`dpkg -S`):
   - every system header the build compiled against (`ninja -t deps` of the build tree),
-  - every shared library the built programs load (`ldd`), and the libraries loaded at run time
+  - every shared library the built programs and the Python module load (`ldd`), and the libraries loaded at run time
     with dlopen (EGL and Mesa's software driver),
   - the commands the scripts run, clang's sanitizer and fuzzer runtimes, the locale sources the
     locale tests compile, the Python modules the Python tests and agents import.
@@ -121,8 +121,11 @@ def build_headers(build):
 
 
 def loaded_libraries(build):
+    """(build dir) => the shared libraries its programs and the Python module armenv
+    (build/python/armenv*.so) load."""
     libs = set()
-    for exe in glob.glob(os.path.join(build, "bin", "*")):
+    for exe in glob.glob(os.path.join(build, "bin", "*")) + \
+            glob.glob(os.path.join(build, "python", "armenv*.so")):
         if not os.access(exe, os.X_OK) or os.path.isdir(exe):
             continue
         r = subprocess.run(["ldd", exe], capture_output=True, text=True)

@@ -35,6 +35,7 @@ LEVELS = [
     ("tools/common", 7, "flag parsing shared by the commands"),
     ("tools/armenv", 8, "the armenv command"),
     ("tools/urdf2mjcf", 8, "the urdf2mjcf command"),
+    ("tools/python", 8, "the Python module armenv (pybind11 over the server's backend)"),
     ("include/armenv", 9, "the public headers <armenv/NAME.h>, one per library, for users"),
 ]
 SOURCE_ROOTS = ("base", "mjcf", "env", "tools", "include")

@@ -1,6 +1,8 @@
 """What the Gymnasium tests share: the warnings Gymnasium's checkers always give on armenv's
-spaces, and a runner that fails on any other warning."""
+spaces, a runner that fails on any other warning, and a bit-for-bit comparison of results."""
 import warnings
+
+import numpy as np
 
 # check_env's remarks on observation fields that are unbounded by nature (velocities, efforts)
 UNAVOIDABLE = ("A Box observation space minimum value is -infinity",
@@ -18,3 +20,23 @@ def gym_warnings(fn, allowed=()):
                   if not any(a in str(w.message) for a in UNAVOIDABLE + tuple(allowed))]
     assert not unexpected, unexpected
     return result
+
+
+def assert_same(a, b, what):
+    """(two results: arrays, dicts of them, tuples, object arrays) => equal bit for bit, with
+    the same dtypes and keys; `what` names the place in the failure."""
+    if isinstance(a, dict):
+        assert sorted(a) == sorted(b), (what, sorted(a), sorted(b))
+        for k in a:
+            assert_same(a[k], b[k], what + "." + k)
+    elif isinstance(a, tuple):
+        assert isinstance(b, tuple) and len(a) == len(b), what
+        for k, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, "%s[%d]" % (what, k))
+    elif isinstance(a, np.ndarray) and a.dtype == object:
+        assert a.shape == b.shape, what
+        for x, y in zip(a, b):
+            assert_same(x, y, what)
+    else:
+        np.testing.assert_array_equal(a, b, err_msg=what)
+        assert np.asarray(a).dtype == np.asarray(b).dtype, what

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from gym_checks import NO_SPEC, gym_warnings
+from gym_checks import NO_SPEC, assert_same, gym_warnings
 
 try:
     import gymnasium
@@ -193,20 +193,6 @@ def vector_pair(lcm, autoreset_mode):
         [lambda k=k: ArmEnv(SERVER, env_id=4 + k, lcm=lcm) for k in range(4)],
         autoreset_mode=autoreset_mode)
     return vec, sync
-
-
-def assert_same(a, b, what):
-    if isinstance(a, dict):
-        assert sorted(a) == sorted(b), (what, sorted(a), sorted(b))
-        for k in a:
-            assert_same(a[k], b[k], what + "." + k)
-    elif isinstance(a, np.ndarray) and a.dtype == object:
-        assert a.shape == b.shape, what
-        for x, y in zip(a, b):
-            assert_same(x, y, what)
-    else:
-        np.testing.assert_array_equal(a, b, err_msg=what)
-        assert np.asarray(a).dtype == np.asarray(b).dtype, what
 
 
 @pytest.mark.parametrize("autoreset_mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])

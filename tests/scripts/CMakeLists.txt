@@ -26,6 +26,17 @@ add_test(NAME offpolicy_her_py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(offpolicy_her_py PROPERTIES LABELS unit)
 
+# the Python module armenv (tools/python) and the Gymnasium envs over it (backend="local"), in
+# process: spec, determinism over threads and splits, send/recv, the errors, close, Gymnasium's
+# checkers (skip without Gymnasium), a Gymnasium too old refused with one message
+if(ARMENV_BUILD_PYTHON)
+  add_test(NAME python_module_py
+    COMMAND ${CMAKE_COMMAND} -E env ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}
+      /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_python_module.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_module_py PROPERTIES LABELS unit)
+endif()
+
 # a Gymnasium too old for the client (0.29) refused at import with one message
 add_test(NAME gymnasium_version_py
   COMMAND ${CMAKE_COMMAND} -E env ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}

@@ -772,7 +772,8 @@ def parser(name, description):
     p.add_argument("--sync", action="store_true",
                    help="step the env, then update (default: update while the server steps)")
     p.add_argument("--torch-threads", type=int, default=1)
-    return p
+    from armenv_client.cli import add_backend_arguments
+    return add_backend_arguments(p)
 
 
 def config_from_args(args):
@@ -809,8 +810,11 @@ def make_server_env(args):
     compute_reward) of --server's first --envs envs, with the task and the reward kind its spec
     serves; Refused with one line when the server serves no goal reward."""
     from armenv_client import VectorArmEnv
+    from armenv_client.cli import env_kwargs
     try:
-        probe = VectorArmEnv(args.server, num_envs=1, mode=args.mode, url=args.url)
+        # --server NAME, or --backend local --model MJCF (with --task and --reward as serve's)
+        kw = env_kwargs(args)
+        probe = VectorArmEnv(num_envs=1, mode=args.mode, **kw)
     except (ValueError, RuntimeError) as e:
         raise Refused(str(e).split("\n")[0])
     spec = probe.server_spec
@@ -822,12 +826,14 @@ def make_server_env(args):
                       "sparse" % (spec.server_name, spec.task,
                                   "the task's own" if reward in (None, "task") else repr(reward),
                                   spec.task if spec.task != "none" else "reach"))
-    if args.envs > spec.num_envs:
+    if kw.get("backend") != "local" and args.envs > spec.num_envs:
         raise Refused("--envs %d: server %r has %d envs" % (args.envs, spec.server_name,
                                                             spec.num_envs))
+    if kw.get("backend") != "local":
+        kw["server"] = spec.server_name
+    kw.update(task=spec.task, reward=reward)
     try:
-        return VectorArmEnv(spec.server_name, num_envs=args.envs, mode=args.mode, url=args.url,
-                            task=spec.task, reward=reward)
+        return VectorArmEnv(num_envs=args.envs, mode=args.mode, **kw)
     except (ValueError, RuntimeError) as e:
         raise Refused(str(e).split("\n")[0])
 
@@ -836,7 +842,9 @@ def main(name, algo_cls, description, argv=None, make_env=None):
     """The learner's command line: train (--server, --total-steps, --out, --seed) or --eval CKPT
     --episodes N --seed S printing `success rate X over N episodes`. Bad input: one line, exit
     1."""
-    args = parser(name, description).parse_args(argv)
+    p = parser(name, description)
+    from armenv_client.cli import check_backend_arguments
+    args = check_backend_arguments(p, p.parse_args(argv))
     torch.set_num_threads(args.torch_threads)
     env = None
     try:

@@ -45,6 +45,7 @@ except ImportError:
 if os.environ.get("ARMENV_GYMNASIUM_PATH"):
     sys.path.insert(0, os.environ["ARMENV_GYMNASIUM_PATH"])
 from armenv_client import VectorArmEnv  # noqa: E402
+from armenv_client.cli import add_backend_arguments, check_backend_arguments, env_kwargs  # noqa
 from armenv_client.env import HAVE_GYMNASIUM  # noqa: E402
 
 # version 4: a NumPy .npz archive (arrays only, read with allow_pickle=False) holding the
@@ -94,9 +95,10 @@ def make_env(args, num_envs):
     """(args, envs) => (gymnasium VectorEnv of the server's reach envs in the policy's mode
     (ENV_MODES, else normalized_position), NEXT_STEP autoreset; its Layout)."""
     try:
-        env = VectorArmEnv(args.server, num_envs=num_envs,
-                           mode=ENV_MODES.get(args.policy, "normalized_position"), url=args.url,
-                           task="reach")
+        kw = env_kwargs(args)  # --server NAME, or --backend local --model MJCF
+        kw.setdefault("task", "reach")
+        env = VectorArmEnv(num_envs=num_envs,
+                           mode=ENV_MODES.get(args.policy, "normalized_position"), **kw)
     except (ValueError, RuntimeError) as e:
         raise SystemExit("ppo_reach: %s" % e)
     lay = Layout(env.server_spec)
@@ -701,7 +703,7 @@ def evaluate(args):
 
 
 def main():
-    p = _common.parser(__doc__)
+    p = add_backend_arguments(_common.parser(__doc__))
     p.add_argument("--eval", metavar="CHECKPOINT", default=None,
                    help="evaluate this checkpoint instead of training")
     p.add_argument("--episodes", type=int, default=100, help="--eval: episodes")
@@ -749,7 +751,7 @@ def main():
     p.add_argument("--log-every", type=int, default=5, help="updates between log lines")
     p.add_argument("--save-every", type=int, default=20, help="updates between checkpoints")
     p.add_argument("--torch-threads", type=int, default=1)
-    args = p.parse_args()
+    args = check_backend_arguments(p, p.parse_args())
     for name in ("episodes", "total_steps", "num_steps", "epochs", "minibatches", "hidden",
                  "window", "log_every", "save_every", "torch_threads"):
         if getattr(args, name) < 1:

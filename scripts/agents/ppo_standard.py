@@ -57,12 +57,14 @@ except ImportError:
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import armenv_client  # noqa: E402,F401
+from armenv_client.cli import add_backend_arguments, check_backend_arguments, env_kwargs  # noqa
 
 
 def parse():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--env-id", default="armenv/Reach-v0")
-    p.add_argument("--server", required=True, help="the env's server (make_vec keyword)")
+    p.add_argument("--server", default=None, help="the env's server (make_vec keyword; or "
+                   "--backend local --model MJCF)")
     p.add_argument("--mode", default="ee_delta_pos", help="the env's action mode (keyword)")
     p.add_argument("--url", default=None)
     p.add_argument("--seed", type=int, default=1)
@@ -86,7 +88,8 @@ def parse():
     p.add_argument("--deterministic", action="store_true",
                    help="--eval: act with the Gaussian's mean instead of sampling it")
     p.add_argument("--log-every", type=int, default=10)
-    return p.parse_args()
+    add_backend_arguments(p, server_required=True)
+    return check_backend_arguments(p, p.parse_args())
 
 
 def layer(n_in, n_out, std=np.sqrt(2), bias=0.0):
@@ -118,7 +121,7 @@ class Agent(nn.Module):
 
 def make_envs(args, num_envs, gamma, training=True):
     envs = gym.make_vec(args.env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
-                        server=args.server, mode=args.mode, url=args.url)
+                        mode=args.mode, **env_kwargs(args))
     envs = vw.RecordEpisodeStatistics(envs)
     envs = vw.ClipAction(envs)
     envs = vw.NormalizeObservation(envs)

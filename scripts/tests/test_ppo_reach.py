@@ -331,9 +331,10 @@ def test_the_removed_client_side_policies_are_one_clear_error(tmp_path):
         line = one_error_line(log)
         assert rc == 1 and "--policy %s" % policy in line and "removed" in line, log
         assert "--policy env-%s" % policy in line and mode in line, log
-    # their options went with them
+    # their options went with them (--model is now the local backend's MJCF: refused with a
+    # server)
     rc, log = run(["--model", "x.xml", "--total-steps", "256"], 120)
-    assert rc == 2 and "unrecognized arguments: --model" in log, log
+    assert rc == 2 and "--model: only with --backend local" in log, log
     rc, log = run(["--progress-reward", "40", "--total-steps", "256"], 120)
     assert rc == 2 and "unrecognized arguments: --progress-reward" in log, log
     # a checkpoint of one (as the earlier version wrote it: the policy and its chain): --eval,

@@ -10,6 +10,7 @@ to a SyncVectorEnv of single envs on the local backend (skip without Gymnasium).
 """
 import os
 import re
+import subprocess
 import sys
 import threading
 
@@ -294,3 +295,28 @@ def test_vector_env_equals_sync_vector_env_on_the_local_backend(autoreset):
     sync.close()
     with pytest.raises(RuntimeError, match="closed"):
         vec.unwrapped.step(np.zeros(vec.action_space.shape))
+
+
+def test_a_learner_runs_on_the_local_backend(tmp_path):
+    """ppo_reach.py with --backend local: a few hundred env steps, its checkpoint evaluated."""
+    try:
+        import torch  # noqa: F401
+    except ImportError:
+        pytest.skip("torch not installed (python3-torch)")
+    env = dict(os.environ, ARMENV_BUILD_DIR=BUILD)
+    local = ["--backend", "local", "--model", MODEL, "--max-episode-steps", "50", "--envs", "4"]
+    ppo = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "agents", "ppo_reach.py")]
+    p = subprocess.run(ppo + local + ["--total-steps", "512", "--num-steps", "64", "--epochs",
+                                      "1", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600, env=env)
+    assert p.returncode == 0, p.stderr
+    assert "trained 512 env steps" in p.stdout, p.stdout
+    p = subprocess.run(ppo + local + ["--eval", str(tmp_path / "ppo_reach.npz"), "--episodes",
+                                      "4", "--seed", "7"],
+                       capture_output=True, text=True, timeout=600, env=env)
+    assert p.returncode == 0, p.stderr
+    assert "success rate" in p.stdout.splitlines()[-1], p.stdout
+    # the other backend's flags are one usage error
+    p = subprocess.run(ppo + local + ["--server", "x"], capture_output=True, text=True,
+                       timeout=600, env=env)
+    assert p.returncode == 2 and "--server and --url are the LCM backend's" in p.stderr, p.stderr

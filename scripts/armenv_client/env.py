@@ -240,9 +240,14 @@ def _vector_step_info(b, rows):
     n = len(rows)
     infos = {}
 
+    every = bool(rows.all())
+
     def put(key, values, dtype):
-        array = np.zeros(n, dtype=dtype)
-        array[rows] = values[rows]
+        if every:  # the common step: no env autoresets
+            array = np.array(values, dtype=dtype)
+        else:
+            array = np.zeros(n, dtype=dtype)
+            array[rows] = values[rows]
         infos[key] = array
         infos["_" + key] = rows.copy()
     put("diverged", b.diverged, bool)

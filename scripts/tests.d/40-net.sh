@@ -104,6 +104,10 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   timeout 120 sh "$ROOT/scripts/bench_pool.sh" --envs 4 --steps 50 --repeats 1 > "$WORK/bench_pool.out" 2>&1 || { echo "net: bench_pool.sh failed"; cat "$WORK/bench_pool.out"; exit 1; }
   grep -q "two one-thread servers / one: median" "$WORK/bench_pool.out" || { echo "net: bench_pool.sh printed no median"; cat "$WORK/bench_pool.out"; exit 1; }
   tail -1 "$WORK/bench_pool.out"
+  # the Python benchmark runs, LCM path included (a short run; its figures are not checked)
+  timeout 300 /usr/bin/python3 "$ROOT/scripts/bench_python.py" --lcm --envs 4 --repeats 1 --seconds 0.1 > "$WORK/bench_python.out" 2>&1 || { echo "net: bench_python.py failed"; cat "$WORK/bench_python.out"; exit 1; }
+  grep -q "^median of 1 repeats, 1 env on 1 thread" "$WORK/bench_python.out" || { echo "net: bench_python.py printed no median"; cat "$WORK/bench_python.out"; exit 1; }
+  tail -1 "$WORK/bench_python.out"
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py

@@ -320,3 +320,20 @@ def test_a_learner_runs_on_the_local_backend(tmp_path):
     p = subprocess.run(ppo + local + ["--server", "x"], capture_output=True, text=True,
                        timeout=600, env=env)
     assert p.returncode == 2 and "--server and --url are the LCM backend's" in p.stderr, p.stderr
+
+
+def test_the_docs_first_example_runs_as_written():
+    """docs/python_module.md's first Python block, run from the repository's root."""
+    from conftest import GYMNASIUM_PATH
+    if GYMNASIUM_PATH is None:
+        pytest.skip("Gymnasium not found (set ARMENV_GYMNASIUM_PATH or put it in "
+                    "../shared/peers/python)")
+    text = open(os.path.join(ROOT, "docs", "python_module.md")).read()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    env = dict(os.environ, PYTHONPATH=GYMNASIUM_PATH, ARMENV_BUILD_DIR=BUILD)
+    p = subprocess.run(["/usr/bin/python3", "-c", code + "\nprint(obs.shape == (16, envs.unwrapped."
+                        "server_spec.obs_dim), reward.shape, sorted(env.observation_space))"],
+                       cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == ("True (16,) ['achieved_goal', 'desired_goal', 'observation']"), \
+        p.stdout

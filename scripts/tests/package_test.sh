@@ -1,7 +1,8 @@
 #!/bin/sh
 # The installed package, used from outside: installs the build into a fresh prefix, checks that
 # nothing installed names the source or build tree, then configures, builds and runs the small
-# project in tests/package against it (find_package(armenv), armenv::sim/model/net). Registered
+# project in tests/package against it (find_package(armenv), armenv::sim/model/net), and imports
+# the installed Python module armenv (when built) from the prefix alone. Registered
 # as the ctest `package_test`.
 #   package_test.sh BUILD_DIR [SOURCE_DIR]
 set -eu
@@ -27,6 +28,26 @@ if grep -rl -e "$ROOT/" -e "$BUILD/" "$PREFIX/lib/cmake" "$PREFIX/include" >"$WO
   echo "package_test: FAILED: installed files name the source or build tree:" >&2
   cat "$WORK/leaks.txt" >&2
   exit 1
+fi
+
+# the Python module, when the build has it: installed where Debian's python3 finds it under
+# this prefix (PREFIX/lib/python3.X/dist-packages), importable from there alone, outside the tree
+if ls "$BUILD"/python/armenv*.so >/dev/null 2>&1; then
+  PYDIR="$(/usr/bin/python3 -c 'import sys; print("lib/python%d.%d/dist-packages" % sys.version_info[:2])')"
+  ls "$PREFIX/$PYDIR"/armenv*.so >/dev/null 2>&1 || {
+    echo "package_test: FAILED: the Python module armenv was not installed in $PREFIX/$PYDIR" >&2
+    exit 1
+  }
+  (cd / && PYTHONPATH="$PREFIX/$PYDIR" /usr/bin/python3 -c "
+import armenv, sys
+assert armenv.__file__.startswith('$PREFIX/'), armenv.__file__
+b = armenv.Batch('$PREFIX/share/armenv/models/paper_arm5.xml', num_envs=2, task='reach')
+assert b.reset(seeds=[1, 2]).shape == (2, b.obs_dim)
+b.close()
+print('package_test: python module armenv imported from', armenv.__file__)") || {
+    echo "package_test: FAILED: the installed Python module does not work" >&2
+    exit 1
+  }
 fi
 
 GEN=""

@@ -235,16 +235,16 @@ def _vector_step_info(b, rows):
     """(Batch, bool mask (N)) => Gymnasium's vector info of _step_info for the masked rows
     (what _add_info gives row by row: each key's array, zero where unmasked, and its `_key`
     mask), in one pass of numpy (no loop over envs)."""
-    if not rows.any():
+    count = np.count_nonzero(rows)  # (faster than rows.any() / rows.all())
+    if count == 0:
         return {}
     n = len(rows)
+    every = count == n  # the common step: no env autoresets
     infos = {}
 
-    every = bool(rows.all())
-
     def put(key, values, dtype):
-        if every:  # the common step: no env autoresets
-            array = np.array(values, dtype=dtype)
+        if every:
+            array = values.astype(dtype)
         else:
             array = np.zeros(n, dtype=dtype)
             array[rows] = values[rows]
@@ -646,7 +646,8 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             # the server's autoreset rows carry the new episode's first observation
             first = b.step_type == STEP_FIRST
-            reward[first] = 0.0
+            if np.count_nonzero(first):
+                reward[first] = 0.0
             infos = _vector_step_info(b, ~first)
             self._obs = obs.copy()
         else:

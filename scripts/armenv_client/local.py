@@ -72,15 +72,22 @@ class LocalClient:
         self._module = module
         self._spec = Spec(types.SimpleNamespace(**batch.spec()))
         self._all = list(range(batch.num_envs))
+        self._last = (None, None, None)  # (the ids object, its values then, what _ids gave)
 
     def spec(self):
         return self._spec
 
     def _ids(self, env_ids):
-        """(env ids) => what the module takes: None for all of them in order (no conversion)."""
-        if env_ids is None or (len(env_ids) == len(self._all) and list(env_ids) == self._all):
+        """(env ids) => what the module takes: None for all of them in order (no conversion;
+        the answer for the list a vector env passes every step is remembered while it is
+        unchanged)."""
+        if env_ids is None:
             return None
-        return [int(i) for i in env_ids]
+        if env_ids is self._last[0] and env_ids == self._last[1]:
+            return self._last[2]
+        ids = None if list(env_ids) == self._all else [int(i) for i in env_ids]
+        self._last = (env_ids, list(env_ids), ids)
+        return ids
 
     def _call(self, fn, *args):
         try:

@@ -279,7 +279,7 @@ class Batch {
 
   // (actions (n x the mode's length) float64, env ids or None: all, mode (name or wire id))
   // => (obs, reward, terminated, truncated, info {step_type, discount, diverged, success,
-  // action_clipped, episode_step}), each n rows; autoreset as the server's (DESIGN "Episodes")
+  // action_clipped, episode_step}), each n rows; autoreset as sim::Env's (env/sim/env.h)
   py::tuple Step(const py::object& actions, const py::object& env_ids, const py::object& mode) {
     Busy busy(this);
     Prepared p = Prepare(actions, env_ids, mode, /*copy=*/false);

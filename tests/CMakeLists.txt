@@ -111,14 +111,15 @@ add_test(NAME docs_links_py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_links_py PROPERTIES LABELS unit)
 
-# the README's first C++ example and its CMakeLists, as written, built against this build installed
-# into a fresh prefix and run (scripts/tests/test_readme_examples.py; its Python example runs in
-# the network-namespace stage, scripts/tests.d/40-net.sh)
-add_test(NAME readme_cpp_example_py
+# the README's first Python example (in process) and its first C++ example with its CMakeLists,
+# as written; the C++ one built against this build installed into a fresh prefix
+# (scripts/tests/test_readme_examples.py; the LCM Python example runs in the network-namespace
+# stage, scripts/tests.d/40-net.sh)
+add_test(NAME readme_examples_py
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_readme_examples.py
-    -k cpp_example
+    -k "cpp_example or first_python_example"
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(readme_cpp_example_py PROPERTIES
+set_tests_properties(readme_examples_py PROPERTIES
   LABELS package TIMEOUT 300 ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
 # the subfolders come last: they use every helper defined above

@@ -121,7 +121,7 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
     test_offpolicy_server.py
   # the scripted policy on the object tasks (issue 25 item 5)
   timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_scripted_policy.py
-  # the first Python example of README.md, as written, against the server it starts
-  timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_readme_examples.py -k python_example
+  # the LCM Python example of README.md, as written, against the server it starts
+  timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_readme_examples.py -k lcm_python_example
 ' || rc=$?
 exit $rc

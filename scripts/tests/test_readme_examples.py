@@ -1,11 +1,15 @@
-"""The README's first Python example and first C++ example run as written.
+"""The README's first Python example, its LCM twin and its first C++ example run as written.
 
-test_first_python_example (the network-namespace stage, scripts/tests.d/40-net.sh): the first
-```python block of README.md must start within the README's first 150 lines; the ```sh block
-just before it (the server it talks to) is started from the project's root, then the Python
-block runs there under /usr/bin/python3 and must exit 0 printing its line.
+test_first_python_example (ctest readme_examples_py): the first ```python block of README.md
+must start within the README's first 150 lines and needs no server (the in-process module); it
+runs from the project's root under /usr/bin/python3 and must exit 0 printing its line.
 
-test_first_cpp_example (ctest readme_cpp_example_py): the first ```cpp block and the first
+test_lcm_python_example (the network-namespace stage, scripts/tests.d/40-net.sh): the first
+```python block just after a ```sh block that starts a server (the one it talks to): the server is started from
+the project's root, then the Python block runs there and must print the same line as the first
+example (the server and the module are one backend).
+
+test_first_cpp_example (ctest readme_examples_py): the first ```cpp block and the first
 ```cmake block after it are written into a project of their own (the source file under the name
 the cmake block's add_executable gives it), built against the build installed into a fresh
 prefix (cmake --install, as scripts/tests/package_test.sh does), and run from the project's root;
@@ -66,17 +70,42 @@ def as_built(command):
     return re.sub(r"(^|\s)build/", lambda m: m.group(1) + BUILD + "/", command)
 
 
+def run_python(code, line):
+    """(a README Python block, its line) => its stdout; it must exit 0 printing the episode line"""
+    env = dict(os.environ, ARMENV_BUILD_DIR=BUILD)
+    run = subprocess.run(["/usr/bin/python3", "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, timeout=300, env=env)
+    assert run.returncode == 0, "README.md's Python example (line %d) failed:\n%s%s" % (
+        line, run.stdout, run.stderr)
+    found = EPISODE_LINE.search(run.stdout)
+    assert found, "unexpected output: %r" % run.stdout
+    print(run.stdout, end="")
+    return found.group(0)
+
+
 def test_first_python_example():
     k, line, code = first(("python",))
     assert line <= MAX_PYTHON_EXAMPLE_LINE, (
         "README.md: the first Python example starts at line %d, after line %d"
         % (line, MAX_PYTHON_EXAMPLE_LINE))
-    assert k > 0 and blocks()[k - 1][0] == "sh", \
-        "README.md: no ```sh block (the server to start) just before the first Python example"
-    shell = blocks()[k - 1][2]
+    assert os.path.isdir(os.path.join(BUILD, "python")), "build first: no %s/python" % BUILD
+    printed = run_python(code, line)
+    # the README says what it prints
+    with open(README, encoding="utf-8") as f:
+        assert "`%s`" % printed in f.read(), "README.md does not quote the line it prints: %s" % printed
+
+
+def test_lcm_python_example():
+    all_blocks = blocks()
+    k = next((i for i in range(1, len(all_blocks))
+              if all_blocks[i][0] == "python" and all_blocks[i - 1][0] == "sh"
+              and " serve " in all_blocks[i - 1][2]), None)
+    assert k is not None, "README.md: no ```python block after a ```sh block starting a server"
+    line, code = all_blocks[k][1], all_blocks[k][2]
+    shell = all_blocks[k - 1][2]
     commands = [c.split("#")[0].strip() for c in shell.split("\n") if c.split("#")[0].strip()]
     assert len(commands) == 1 and commands[0].endswith("&") and " serve " in commands[0], \
-        "README.md: the block before the Python example is not one `armenv serve ... &`: %r" % shell
+        "README.md: the block before the LCM Python example is not one `armenv serve ... &`: %r" % shell
     name = re.search(r"--name\s+(\S+)", commands[0])
     assert name, "README.md: the example's server has no --name: %r" % commands[0]
     server_cmd = as_built(commands[0][:-1].strip())
@@ -95,13 +124,9 @@ def test_first_python_example():
             assert server.poll() is None, "the README's server exited: %s" % server.stdout.read()
             assert time.monotonic() < deadline, "the README's server never answered: %s" % probe.stderr
             time.sleep(0.5)
-        env = dict(os.environ, ARMENV_BUILD_DIR=BUILD)
-        run = subprocess.run(["/usr/bin/python3", "-c", code], cwd=ROOT, capture_output=True,
-                             text=True, timeout=300, env=env)
-        assert run.returncode == 0, "README.md's Python example (line %d) failed:\n%s%s" % (
-            line, run.stdout, run.stderr)
-        assert EPISODE_LINE.search(run.stdout), "unexpected output: %r" % run.stdout
-        print(run.stdout, end="")
+        printed = run_python(code, line)
+        with open(README, encoding="utf-8") as f:
+            assert "`%s`" % printed in f.read(), "README.md does not quote the line: %s" % printed
     finally:
         server.send_signal(signal.SIGTERM)
         try:

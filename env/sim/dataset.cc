@@ -206,6 +206,14 @@ std::string BoxJson(const std::vector<int>& shape, const std::vector<double>& lo
   return s + "], \"low\": " + JsonArray(low) + ", \"high\": " + JsonArray(high) + "}";
 }
 
+// (arm) => its actuated joints' names in action order, as a JSON array of strings (the root
+// attribute joint_names: names may hold any character, JSON quotes them)
+std::string JointNamesJson(const ArmModel& arm) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& j : arm.joints()) names.push_back(j.name);
+  return names.dump();
+}
+
 std::string ObservationFields(const ObservationSpec& spec) {
   std::string fields;
   for (const auto& f : spec.fields) {
@@ -892,6 +900,7 @@ DatasetWriter::DatasetWriter(std::shared_ptr<const ArmModel> arm, const DatasetI
   StringAttribute(root, "model", info.model_path);
   StringAttribute(root, "controllers", info.controllers_path);
   StringAttribute(root, "observation_fields", ObservationFields(w.arm->observation_spec()));
+  StringAttribute(root, "joint_names", JointNamesJson(*w.arm));
   ScalarAttribute<int64_t>(root, "episodes", H5T_NATIVE_INT64, info.episodes);
   ScalarAttribute<int64_t>(root, "shard_index", H5T_NATIVE_INT64, info.shard_index);
   ScalarAttribute<int64_t>(root, "shard_count", H5T_NATIVE_INT64, info.shard_count);
@@ -1397,6 +1406,20 @@ RecordedEpisode ReadRecordedEpisode(const std::string& path, int episode) {
   out.action_mode = ReadStringAttribute(id, "action_mode");
   out.model_path = ReadStringAttribute(id, "model");
   out.controllers_path = ReadStringAttribute(id, "controllers");
+  if (H5Aexists(id, "joint_names") > 0) {
+    const std::string text = ReadStringAttribute(id, "joint_names");
+    const nlohmann::json names = nlohmann::json::parse(text, nullptr, false);
+    bool ok = names.is_array() && !names.empty();
+    for (const auto& n : names) ok = ok && n.is_string();
+    if (!ok) {
+      throw std::invalid_argument(path +
+                                  ": its joint_names attribute is not a JSON array of "
+                                  "strings ('" +
+                                  text.substr(0, 80) + "')");
+    }
+    for (const auto& n : names) out.joint_names.push_back(n.get<std::string>());
+    out.has_joint_names = true;
+  }
   out.episodes = static_cast<int>(ReadIntAttribute(id, "episodes", 0));
   if (H5Aexists(id, "seed") > 0) {
     H5Handle a(H5Aopen(id, "seed", H5P_DEFAULT), H5Aclose, "open attribute seed");

@@ -11,7 +11,8 @@
 //              (dataset_id, totals, spaces, env_spec), the same metadata as root attributes
 //
 // Every layout also carries armenv's root attributes (format, model_hash, config, seed, policy,
-// action_mode, observation_fields, episodes, shard_index, shard_count) so shards can be checked
+// action_mode, observation_fields, joint_names (a JSON array of the actuated joints' names, in
+// action order), episodes, shard_index, shard_count) so shards can be checked
 // and merged, and digests: each episode group's `digest` attribute is a 64-bit FNV-1a (16 hex
 // digits) over its datasets (name, type, shape, values) and attributes, the root's over the
 // file's attributes, its other datasets and the episodes' digests, written last (a file without
@@ -122,6 +123,11 @@ struct RecordedEpisode {
   std::string config_yaml;           // the run's env config (root attribute `config`)
   std::string action_mode;           // the run's action mode name
   std::string model_path, controllers_path;
+  // the actuated joints' names in action order (root attribute joint_names, a JSON array);
+  // has_joint_names false for files written before it existed (or an LCM log's, which carries
+  // its own)
+  std::vector<std::string> joint_names;
+  bool has_joint_names = false;
   uint64_t seed = 0;
   int episodes = 0;  // episodes in the file
 };

@@ -394,6 +394,31 @@ Samples SamplesFromEpisode(const sim::RecordedEpisode& e, int nv, const std::str
   return s;
 }
 
+std::string CheckJointNames(const sim::RecordedEpisode& episode, const dynamics::Model& model,
+                            const std::string& source) {
+  if (!episode.has_joint_names) {
+    return "warning: " + source +
+           " carries no joint names (written before datasets had the joint_names attribute): "
+           "only the joint count is checked against the spec";
+  }
+  const int nv = model.nv();
+  const int n = static_cast<int>(episode.joint_names.size());
+  for (int k = 0; k < std::min(n, nv); ++k) {
+    if (episode.joint_names[k] != model.bodies[k].joint_name) {
+      throw std::invalid_argument(source + ": joint " + std::to_string(k) + " is '" +
+                                  episode.joint_names[k] + "', the spec's is '" +
+                                  model.bodies[k].joint_name + "'");
+    }
+  }
+  if (n != nv) {
+    throw std::invalid_argument(source + ": " + std::to_string(n) + " joints (" +
+                                (n > nv ? "'" + episode.joint_names[nv] + "' is not the spec's"
+                                        : "no '" + model.bodies[n].joint_name + "'") +
+                                "), the spec has " + std::to_string(nv));
+  }
+  return "";
+}
+
 Samples FilterSamples(const Samples& raw, double cutoff_hz) {
   const double rate = 1 / raw.dt;
   if (cutoff_hz < 0 || cutoff_hz >= 0.5 * rate) {

@@ -75,6 +75,13 @@ struct Samples {
 // 1.5x, or less than 0.5x, the median step).
 Samples SamplesFromEpisode(const sim::RecordedEpisode& episode, int nv, const std::string& source);
 
+// (episode, the prior model, name for messages) => "" when the episode's joint names are the
+// model's, in order; a warning line when the episode carries none (a dataset written before the
+// joint_names attribute: only the joint count is checked then). Throws std::invalid_argument
+// with one line naming `source` and the first joint that differs (or both counts).
+std::string CheckJointNames(const sim::RecordedEpisode& episode, const dynamics::Model& model,
+                            const std::string& source);
+
 // (samples, cutoff Hz (0 = none)) => the filtered and trimmed samples. Throws
 // std::invalid_argument when the cutoff is not below the Nyquist frequency or too little remains.
 Samples FilterSamples(const Samples& raw, double cutoff_hz);

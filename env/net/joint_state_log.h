@@ -27,20 +27,36 @@ struct JointStateLogOptions {
 };
 
 struct JointStateLogSummary {
-  int events = 0;        // events in the log
-  int joint_states = 0;  // joint_state_t events of the server
-  int samples = 0;       // rows of the episode read
-  int repeats = 0;       // exact repeats dropped
-  int episodes = 0;      // the env's episodes in the log
-  std::string server;    // the server read
+  int events = 0;             // events in the log
+  int joint_states = 0;       // joint_state_t events of the server
+  int samples = 0;            // rows of the episode read
+  int repeats = 0;            // exact repeats dropped
+  int episodes = 0;           // the env's episodes in the log
+  std::string server;         // the server read
+  int step_requests = 0;      // step_request_t events (any server)
+  int unmatched_replies = 0;  // replies to the env whose request (or episode) precedes the log
+  int commands = 0;           // steps of the episode with their command
+  std::string command_note;   // "" when every step has its command, else why not
 };
 
-// (path, options) => the episode: fields time (1), qpos, qvel, effort (joints each), no actions
-// (config_yaml empty, episodes = the env's episodes in the log); summary filled when given.
+// Commands: the env's step requests (ARMENV/<server>/STEP), resets (RESET) and the server's
+// replies (REPLY, batch_reply_t) in the same log give each step's action: a request acted when
+// an OK reply answers its (client_id, request_id) (a retry's second reply is ignored), at the
+// reply's episode_step; a reset, or a step whose reply is STEP_FIRST (an autoreset, its action
+// ignored), begins an episode. A joint-state episode takes the commands of the last reset
+// requested before its first row, and the row at sim_time t follows episode step round(t / h)
+// (h the rows' median step). Each request and reply goes through the validating decoder too.
+//
+// (path, options) => the episode: fields time (1), qpos, qvel, effort (joints each), and when
+// every step between its rows has its command, actions (rows - 1 x joints) in that mode
+// (action_mode its name); config_yaml empty, episodes = the env's episodes in the log,
+// joint_names the stream's; summary filled when given (command_note says why there are no
+// actions).
 // Throws std::invalid_argument with one line naming the file and, where it applies, the event:
 // not a regular file or over the input limit (input_file.h), not an LCM log, a log with no
 // joint-state events (naming the channels it has), several servers and none chosen (naming
-// them), a malformed joint_state_t, joint names other than `joints` (naming the first that
+// them), a malformed joint_state_t, step_request_t, reset_request_t or batch_reply_t, a
+// non-finite action of the env, joint names other than `joints` (naming the first that
 // differs), a non-finite value, a conflicting repeat, a sim_time going back, fewer than two rows
 // for the episode, or an episode the log does not have.
 sim::RecordedEpisode ReadJointStateLog(const std::string& path, const JointStateLogOptions& options,

@@ -3,7 +3,7 @@
 if(NOT ARMENV_HAVE_ROLLOUT)
   return()
 endif()
-add_library(armenv_sysid STATIC excite.cc play.cc fit.cc replay.cc spec_out.cc)
+add_library(armenv_sysid STATIC excite.cc play.cc fit.cc lag.cc replay.cc spec_out.cc)
 target_include_directories(armenv_sysid PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_sysid
   PUBLIC armenv_dynamics armenv_dynamics_urdf armenv_rollout armenv_model

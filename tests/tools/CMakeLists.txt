@@ -28,5 +28,7 @@ armenv_add_test(urdf2mjcf_cli_test SOURCES urdf2mjcf/urdf2mjcf_cli_test.cc
 add_dependencies(urdf2mjcf_cli_test urdf2mjcf)
 # issue 27: armenv sysid excite / fit end to end
 armenv_add_test(sysid_cmd_test SOURCES armenv/sysid_cmd_test.cc
-  LIBS armenv_rollout armenv_dynamics_load armenv_model armenv_net nlohmann_json::nlohmann_json)
+  LIBS armenv_rollout armenv_dynamics_load armenv_model armenv_net nlohmann_json::nlohmann_json
+  ${HDF5_C_LIBRARIES})
+target_include_directories(sysid_cmd_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 add_dependencies(sysid_cmd_test armenv)

@@ -28,6 +28,7 @@
 #include "env/sim/dataset.h"
 #include "env/sysid/excite.h"
 #include "env/sysid/fit.h"
+#include "env/sysid/lag.h"
 #include "env/sysid/play.h"
 #include "env/sysid/replay.h"
 #include "env/sysid/spec_out.h"
@@ -215,8 +216,11 @@ std::string Row(const Eigen::VectorXd& v) {
 }
 
 int RunFit(int argc, char** argv, int first) {
-  std::string data_path, spec_path, out, heldout, controllers, report_path, noise, server;
+  std::string data_path, spec_path, out, heldout, controllers, report_path, noise, server,
+      config_out, heldout_csv;
   int episode = 0, heldout_episode = 0, env_id = 0;
+  sysid::LagOptions lag_options;
+  bool actuator_only = false;
   long long noise_seed = 0;
   double cutoff = 20, seconds = 0;
   sysid::FitOptions fo;
@@ -226,7 +230,8 @@ int RunFit(int argc, char** argv, int first) {
       "[--server NAME] [--env N] "
       "[--cutoff HZ] [--min-speed V] [--heldout ROLLOUT.h5 [--heldout-episode N] "
       "[--controllers YAML]] [--report REPORT.json] [--seconds S] [--noise QPOS,QVEL,EFFORT "
-      "[--noise-seed N]]");
+      "[--noise-seed N]] [--config-out ENV.yaml [--max-delay N] [--actuator-only]] "
+      "[--heldout-csv FILE.csv]");
   flags.AddString("data", &data_path,
                   "an armenv-format rollout (armenv rollout / sysid excite) recorded with "
                   "control_period = timestep, or an LCM log (lcm-logger) of a joint-state stream "
@@ -252,6 +257,19 @@ int RunFit(int argc, char** argv, int first) {
   flags.AddString("controllers", &controllers,
                   "ros_control gains for the replay (default: the held-out file's `controllers`)");
   flags.AddString("report", &report_path, "also write the report as JSON to this file");
+  flags.AddString("heldout-csv", &heldout_csv,
+                  "with --heldout: write its qpos per step as CSV (time, then per joint the "
+                  "recorded, the prior's and the fitted spec's replay) for "
+                  "scripts/plot_sysid.py");
+  flags.AddString("config-out", &config_out,
+                  "write the env config with the fitted actuator lag and action delay "
+                  "(actuators: lag, action_delay) to this file: the recording's config, or the "
+                  "defaults at its step; needs torque commands in the data");
+  flags.AddBool("actuator-only", &actuator_only,
+                "fit only the actuator's lag and delay (a drive on a test bench, or data the "
+                "inertial fit cannot use): needs --config-out, writes no spec");
+  flags.AddInt("max-delay", &lag_options.max_delay,
+               "actuator fit: action delays searched, control steps, default 10");
   flags.AddString("noise", &noise,
                   "add white sensor noise to the data before the fit, for identifiability "
                   "studies on simulated data: qpos rad, qvel rad/s and effort as a fraction of "
@@ -264,9 +282,19 @@ int RunFit(int argc, char** argv, int first) {
   if (!flags.Parse(argc, argv, first, &rc)) return rc;
   if (data_path.empty()) return flags.UsageError("--data is required");
   if (spec_path.empty()) return flags.UsageError("--spec is required");
-  if (out.empty()) return flags.UsageError("-o FITTED.yaml is required");
+  if (actuator_only) {
+    if (config_out.empty()) return flags.UsageError("--actuator-only needs --config-out");
+    if (!out.empty() || !heldout.empty()) {
+      return flags.UsageError("--actuator-only writes no spec: give neither -o nor --heldout");
+    }
+  } else if (out.empty()) {
+    return flags.UsageError("-o FITTED.yaml is required");
+  }
   if (episode < 0 || heldout_episode < 0) return flags.UsageError("episodes are >= 0");
   if (env_id < 0) return flags.UsageError("--env must be >= 0");
+  if (lag_options.max_delay < 0 || lag_options.max_delay > sim::kMaxActionDelay) {
+    return flags.UsageError("--max-delay must be in 0.." + std::to_string(sim::kMaxActionDelay));
+  }
   if (!(fo.min_speed >= 0)) return flags.UsageError("--min-speed must be >= 0");
   if (!(seconds >= 0) || !std::isfinite(seconds)) {
     return flags.UsageError("--seconds must be > 0 (or 0 for all the data)");
@@ -288,7 +316,10 @@ int RunFit(int argc, char** argv, int first) {
       return flags.UsageError("--noise wants three levels QPOS,QVEL,EFFORT; got '" + noise + "'");
     }
   }
-  for (const std::string& o : {out, report_path}) {
+  if (!heldout_csv.empty() && heldout.empty()) {
+    return flags.UsageError("--heldout-csv needs --heldout");
+  }
+  for (const std::string& o : {out, report_path, config_out, heldout_csv}) {
     if (o.empty()) continue;
     if (std::string e = armenv::CheckReplaceableOutput(o); !e.empty()) {
       return flags.UsageError(o + " " + e + " (it is written beside and renamed over)");
@@ -321,6 +352,13 @@ int RunFit(int argc, char** argv, int first) {
           "samples (%d exact repeats dropped)\n",
           data_path.c_str(), ls.events, ls.joint_states, ls.server.c_str(), env_id, episode,
           ls.episodes, ls.samples, ls.repeats);
+      if (ls.command_note.empty()) {
+        std::printf("commands: %d steps' %s actions from the log's step requests and replies\n",
+                    ls.commands, rec.action_mode.c_str());
+      } else {
+        std::printf("commands: none used (%d step requests in the log): %s\n", ls.step_requests,
+                    ls.command_note.c_str());
+      }
     } else {
       if (!server.empty() || env_id != 0) {
         throw std::invalid_argument(data_path +
@@ -328,6 +366,9 @@ int RunFit(int argc, char** argv, int first) {
                                     "not one");
       }
       rec = sim::ReadRecordedEpisode(data_path, episode);
+    }
+    if (std::string w = sysid::CheckJointNames(rec, model, data_path); !w.empty()) {
+      std::fprintf(stderr, "%s\n", w.c_str());
     }
     if (!noise.empty()) {
       Eigen::VectorXd limit(nv);
@@ -349,17 +390,57 @@ int RunFit(int argc, char** argv, int first) {
     const sysid::Samples raw = sysid::SamplesFromEpisode(rec, nv, data_path);
     sysid::Samples samples = sysid::FilterSamples(raw, cutoff);
     if (seconds > 0) samples = sysid::FirstSeconds(samples, seconds);
-    const sysid::FitResult fit = sysid::FitParameters(model, armature, samples, fo);
+    sysid::FitResult fit;
+    if (!actuator_only) fit = sysid::FitParameters(model, armature, samples, fo);
+
+    // the actuator: lag and delay from the torque commands and the applied efforts
+    Eigen::VectorXd effort_low(nv), effort_high(nv);
+    for (int k = 0; k < nv; ++k) {
+      const double e = model.bodies[k].effort > 0 ? model.bodies[k].effort : HUGE_VAL;
+      effort_low[k] = -e;
+      effort_high[k] = e;
+    }
+    Eigen::MatrixXd commands, efforts;
+    const std::string lag_note =
+        sysid::LagDataFromEpisode(rec, nv, effort_low, effort_high, &commands, &efforts);
+    sysid::LagFit lag;
+    sim::EnvConfig fitted_config;
+    if (!rec.config_yaml.empty()) {
+      fitted_config = sim::ParseEnvConfigYaml(rec.config_yaml, data_path);
+    } else {
+      fitted_config.timestep = raw.dt;
+      fitted_config.control_period = raw.dt;
+    }
+    if (lag_note.empty()) {
+      lag = sysid::FitActuatorLag(commands, efforts, fitted_config.control_period, effort_low,
+                                  effort_high, lag_options);
+      fitted_config.actuators.lag = sim::JointValues();
+      fitted_config.actuators.lag.given = true;
+      for (int k = 0; k < nv; ++k) {
+        fitted_config.actuators.lag.joints.emplace_back(model.bodies[k].joint_name,
+                                                        lag.joints[k].tau);
+      }
+      fitted_config.actuators.action_delay = lag.delay;
+    } else if (!config_out.empty()) {
+      throw std::invalid_argument("--config-out " + config_out +
+                                  ": the actuator lag cannot be fitted: " + lag_note);
+    }
+    const std::string fitted_config_text =
+        config_out.empty() ? "" : sim::WriteEnvConfigYaml(fitted_config);
+    if (!config_out.empty()) (void)sim::ParseEnvConfigYaml(fitted_config_text, config_out);
     const std::string fitted_text =
-        sysid::FittedSpecYaml(spec_text, spec, model, fit.pi_fit,
-                              "fitted by armenv sysid fit to " + data_path + " (episode " +
-                                  std::to_string(episode) + ") from " + spec_path +
-                                  "\nmoving links: explicit inertials (their shapes are "
-                                  "geometry only); joints: fitted damping, friction, armature");
+        actuator_only ? ""
+                      : sysid::FittedSpecYaml(
+                            spec_text, spec, model, fit.pi_fit,
+                            "fitted by armenv sysid fit to " + data_path + " (episode " +
+                                std::to_string(episode) + ") from " + spec_path +
+                                "\nmoving links: explicit inertials (their shapes are "
+                                "geometry only); joints: fitted damping, friction, armature");
 
     // the held-out replay: the prior's spec and the fitted one, through URDF and MJCF
     Eigen::VectorXd before, after;
     double heldout_seconds = 0;
+    std::string heldout_csv_text;
     if (!heldout.empty()) {
       const sim::RecordedEpisode held = sim::ReadRecordedEpisode(heldout, heldout_episode);
       std::string gains_path = controllers.empty() ? held.controllers_path : controllers;
@@ -371,13 +452,35 @@ int RunFit(int argc, char** argv, int first) {
       }
       const armenv::model::RobotSpec fitted = armenv::model::ParseSpec(fitted_text, out);
       const Eigen::MatrixXd recorded = sysid::RecordedQpos(held, nv);
-      before = sysid::RmsPerJoint(
-          sysid::ReplayEpisode(sysid::MjcfFromSpec(spec), gains, held, heldout_episode), recorded);
-      after = sysid::RmsPerJoint(
-          sysid::ReplayEpisode(sysid::MjcfFromSpec(fitted), gains, held, heldout_episode),
-          recorded);
-      heldout_seconds =
-          (recorded.rows() - 1) * sim::ParseEnvConfigYaml(held.config_yaml, heldout).control_period;
+      const Eigen::MatrixXd prior_qpos =
+          sysid::ReplayEpisode(sysid::MjcfFromSpec(spec), gains, held, heldout_episode);
+      const Eigen::MatrixXd fitted_qpos =
+          sysid::ReplayEpisode(sysid::MjcfFromSpec(fitted), gains, held, heldout_episode);
+      before = sysid::RmsPerJoint(prior_qpos, recorded);
+      after = sysid::RmsPerJoint(fitted_qpos, recorded);
+      const double period = sim::ParseEnvConfigYaml(held.config_yaml, heldout).control_period;
+      heldout_seconds = (recorded.rows() - 1) * period;
+      if (!heldout_csv.empty()) {
+        std::string& csv = heldout_csv_text;
+        csv = "time";
+        for (const char* what : {"recorded", "prior", "fitted"}) {
+          for (int k = 0; k < nv; ++k)
+            csv += std::string(",") + what + ":" + model.bodies[k].joint_name;
+        }
+        csv += "\n";
+        char cell[32];
+        for (Eigen::Index t = 0; t < recorded.rows(); ++t) {
+          std::snprintf(cell, sizeof(cell), "%.6f", t * period);
+          csv += cell;
+          for (const Eigen::MatrixXd* m : {&recorded, &prior_qpos, &fitted_qpos}) {
+            for (int k = 0; k < nv; ++k) {
+              std::snprintf(cell, sizeof(cell), ",%.10g", (*m)(t, k));
+              csv += cell;
+            }
+          }
+          csv += "\n";
+        }
+      }
     }
 
     // the report
@@ -406,61 +509,96 @@ int RunFit(int argc, char** argv, int first) {
                          .c_str()
                    : "none",
         fit.rows, G(fo.min_speed).c_str());
-    std::printf("fit: %d base parameters of %d standard ones in %.3f s; physical consistency: %s\n",
-                base.rank, static_cast<int>(names.size()), fit.seconds,
-                fit.refit ? "the least-squares estimate was not consistent: refit in "
-                            "log-Cholesky coordinates"
-                          : "the least-squares estimate is consistent (prior moved the least)");
-    for (const auto& c : fit.clamped) std::printf("  clamped to 0: %s\n", c.c_str());
-    std::printf("torque residual RMS per joint, N m: prior%s; least squares%s; consistent%s\n",
-                Row(fit.residual_rms_prior).c_str(), Row(fit.residual_rms).c_str(),
-                Row(fit.residual_rms_fit).c_str());
-    std::printf(
-        "\nbase parameters (value +- standard error; well identified: relative error "
-        "< %s):\n",
-        Percent(sysid::kIdentifiedRelativeSe).c_str());
-    std::printf("  %3s %12s %10s %9s %5s %12s %12s  %s\n", "#", "estimate", "std.err", "rel",
-                "well", "prior", "consistent", "combination");
-    nlohmann::json jb = nlohmann::json::array();
-    for (int a = 0; a < base.rank; ++a) {
-      const double rel = fit.beta_se[a] / std::max(std::abs(fit.beta_ls[a]), 1e-300);
-      std::printf("  %3d %12s %10s %9s %5s %12s %12s  %s\n", a + 1, G(fit.beta_ls[a]).c_str(),
-                  G(fit.beta_se[a]).c_str(),
-                  (rel < 10 ? G(100 * rel) + "%" : std::string(">999%")).c_str(),
-                  fit.well_identified(a) ? "yes" : "no", G(fit.beta_prior[a]).c_str(),
-                  G(fit.beta_fit[a]).c_str(), base.names[a].c_str());
-      jb.push_back({{"combination", base.names[a]},
-                    {"estimate", fit.beta_ls[a]},
-                    {"standard_error", fit.beta_se[a]},
-                    {"well_identified", fit.well_identified(a)},
-                    {"contribution", fit.contribution[a]},
-                    {"prior", fit.beta_prior[a]},
-                    {"consistent", fit.beta_fit[a]}});
+    if (lag_note.empty()) {
+      std::printf(
+          "actuator (%d steps of torque commands, %.3f s): action delay %d control steps "
+          "(%s s); first-order lag per joint:\n",
+          lag.steps, lag.seconds, lag.delay, G(lag.delay * fitted_config.control_period).c_str());
+      nlohmann::json jj = nlohmann::json::array();
+      for (int k = 0; k < nv; ++k) {
+        const sysid::JointLag& l = lag.joints[k];
+        std::printf(
+            "  %-24s tau %10s s +- %-10s %-15s own delay %d; effort residual %s N m "
+            "(without a lag %s)\n",
+            model.bodies[k].joint_name.c_str(), G(l.tau).c_str(), G(l.tau_se).c_str(),
+            l.identified ? "well identified" : (l.tau == 0 ? "no lag measured" : "not identified"),
+            l.best_delay, G(l.residual_rms).c_str(), G(l.no_lag_rms).c_str());
+        jj.push_back({{"joint", model.bodies[k].joint_name},
+                      {"tau", l.tau},
+                      {"standard_error", std::isfinite(l.tau_se) ? nlohmann::json(l.tau_se)
+                                                                 : nlohmann::json(nullptr)},
+                      {"well_identified", l.identified},
+                      {"own_delay", l.best_delay},
+                      {"residual_rms", l.residual_rms},
+                      {"no_lag_rms", l.no_lag_rms}});
+      }
+      j["actuator"] = {{"fitted", true},
+                       {"action_delay", lag.delay},
+                       {"control_period", fitted_config.control_period},
+                       {"cost_by_delay", lag.cost},
+                       {"joints", jj}};
+    } else {
+      std::printf("actuator lag: not fitted: %s\n", lag_note.c_str());
+      j["actuator"] = {{"fitted", false}, {"note", lag_note}};
     }
-    j["base_parameters"] = jb;
-    std::printf(
-        "\nstandard parameters (base: a base parameter of its own; combined: only in "
-        "the combinations above; none: moves no joint, the prior's value kept):\n");
-    nlohmann::json js = nlohmann::json::array();
-    for (size_t c = 0; c < names.size(); ++c) {
-      const bool alone = std::find(base.independent.begin(), base.independent.end(),
-                                   static_cast<int>(c)) != base.independent.end() &&
-                         base.map.col(static_cast<Eigen::Index>(c)).lpNorm<1>() == 1;
-      const char* status = base.unidentifiable[c] ? "none" : alone ? "base" : "combined";
-      std::printf("  %-32s %12s -> %12s  %s\n", names[c].c_str(), G(fit.pi_prior[c]).c_str(),
-                  G(fit.pi_fit[c]).c_str(), status);
-      js.push_back({{"name", names[c]},
-                    {"prior", fit.pi_prior[c]},
-                    {"fitted", fit.pi_fit[c]},
-                    {"identifiable", status}});
+    if (!actuator_only) {
+      std::printf(
+          "fit: %d base parameters of %d standard ones in %.3f s; physical consistency: %s\n",
+          base.rank, static_cast<int>(names.size()), fit.seconds,
+          fit.refit ? "the least-squares estimate was not consistent: refit in "
+                      "log-Cholesky coordinates"
+                    : "the least-squares estimate is consistent (prior moved the least)");
+      for (const auto& c : fit.clamped) std::printf("  clamped to 0: %s\n", c.c_str());
+      std::printf("torque residual RMS per joint, N m: prior%s; least squares%s; consistent%s\n",
+                  Row(fit.residual_rms_prior).c_str(), Row(fit.residual_rms).c_str(),
+                  Row(fit.residual_rms_fit).c_str());
+      std::printf(
+          "\nbase parameters (value +- standard error; well identified: relative error "
+          "< %s):\n",
+          Percent(sysid::kIdentifiedRelativeSe).c_str());
+      std::printf("  %3s %12s %10s %9s %5s %12s %12s  %s\n", "#", "estimate", "std.err", "rel",
+                  "well", "prior", "consistent", "combination");
+      nlohmann::json jb = nlohmann::json::array();
+      for (int a = 0; a < base.rank; ++a) {
+        const double rel = fit.beta_se[a] / std::max(std::abs(fit.beta_ls[a]), 1e-300);
+        std::printf("  %3d %12s %10s %9s %5s %12s %12s  %s\n", a + 1, G(fit.beta_ls[a]).c_str(),
+                    G(fit.beta_se[a]).c_str(),
+                    (rel < 10 ? G(100 * rel) + "%" : std::string(">999%")).c_str(),
+                    fit.well_identified(a) ? "yes" : "no", G(fit.beta_prior[a]).c_str(),
+                    G(fit.beta_fit[a]).c_str(), base.names[a].c_str());
+        jb.push_back({{"combination", base.names[a]},
+                      {"estimate", fit.beta_ls[a]},
+                      {"standard_error", fit.beta_se[a]},
+                      {"well_identified", fit.well_identified(a)},
+                      {"contribution", fit.contribution[a]},
+                      {"prior", fit.beta_prior[a]},
+                      {"consistent", fit.beta_fit[a]}});
+      }
+      j["base_parameters"] = jb;
+      std::printf(
+          "\nstandard parameters (base: a base parameter of its own; combined: only in "
+          "the combinations above; none: moves no joint, the prior's value kept):\n");
+      nlohmann::json js = nlohmann::json::array();
+      for (size_t c = 0; c < names.size(); ++c) {
+        const bool alone = std::find(base.independent.begin(), base.independent.end(),
+                                     static_cast<int>(c)) != base.independent.end() &&
+                           base.map.col(static_cast<Eigen::Index>(c)).lpNorm<1>() == 1;
+        const char* status = base.unidentifiable[c] ? "none" : alone ? "base" : "combined";
+        std::printf("  %-32s %12s -> %12s  %s\n", names[c].c_str(), G(fit.pi_prior[c]).c_str(),
+                    G(fit.pi_fit[c]).c_str(), status);
+        js.push_back({{"name", names[c]},
+                      {"prior", fit.pi_prior[c]},
+                      {"fitted", fit.pi_fit[c]},
+                      {"identifiable", status}});
+      }
+      j["standard_parameters"] = js;
+      j["fit"] = {{"seconds", fit.seconds},
+                  {"refit", fit.refit},
+                  {"clamped", fit.clamped},
+                  {"residual_rms_prior", VectorJson(fit.residual_rms_prior)},
+                  {"residual_rms", VectorJson(fit.residual_rms)},
+                  {"residual_rms_consistent", VectorJson(fit.residual_rms_fit)}};
     }
-    j["standard_parameters"] = js;
-    j["fit"] = {{"seconds", fit.seconds},
-                {"refit", fit.refit},
-                {"clamped", fit.clamped},
-                {"residual_rms_prior", VectorJson(fit.residual_rms_prior)},
-                {"residual_rms", VectorJson(fit.residual_rms)},
-                {"residual_rms_consistent", VectorJson(fit.residual_rms_fit)}};
     if (!heldout.empty()) {
       std::printf(
           "\nheld-out %s episode %d (%s s replayed): qpos RMS per joint, rad: before%s; "
@@ -476,10 +614,18 @@ int RunFit(int argc, char** argv, int first) {
                       {"rms_after", VectorJson(after)}};
     }
     // outputs last, each complete or not at all
-    WriteOutput(out, fitted_text);
+    if (!actuator_only) WriteOutput(out, fitted_text);
+    if (!config_out.empty()) WriteOutput(config_out, fitted_config_text);
+    if (!heldout_csv.empty()) WriteOutput(heldout_csv, heldout_csv_text);
     if (!report_path.empty()) WriteOutput(report_path, j.dump(2) + "\n");
-    std::printf("\nwrote %s%s%s\n", out.c_str(), report_path.empty() ? "" : " and ",
-                report_path.c_str());
+    std::printf("\nwrote");
+    const char* sep = " ";
+    for (const std::string* o : {&out, &config_out, &heldout_csv, &report_path}) {
+      if (o->empty()) continue;
+      std::printf("%s%s", sep, o->c_str());
+      sep = " and ";
+    }
+    std::printf("\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "armenv sysid fit: %s\n", e.what());
     return kExitInvalidInput;

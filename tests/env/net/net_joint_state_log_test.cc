@@ -7,7 +7,10 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <armenv_msgs/batch_reply_t.hpp>
 #include <armenv_msgs/joint_state_t.hpp>
+#include <armenv_msgs/reset_request_t.hpp>
+#include <armenv_msgs/step_request_t.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -70,6 +73,61 @@ void WriteLog(const std::string& path, const std::vector<Event>& events) {
     ev.data = const_cast<uint8_t*>(e.bytes.data());
     ASSERT_EQ(log.writeEvent(&ev), 0);
   }
+}
+
+// ---- the commands: requests and replies of client 7
+armenv_msgs::step_request_t Step(int64_t id, std::vector<int> envs, double a,
+                                 int8_t mode = armenv_msgs::step_request_t::MODE_TORQUE) {
+  armenv_msgs::step_request_t r{};
+  r.client_id = 7;
+  r.request_id = id;
+  r.mode = mode;
+  r.num_envs = static_cast<int32_t>(envs.size());
+  r.action_dim = 2;
+  r.env_ids = envs;
+  for (int e : envs) r.actions.push_back({a + e, -a - e});
+  return r;
+}
+
+armenv_msgs::reset_request_t Reset(int64_t id, std::vector<int> envs) {
+  armenv_msgs::reset_request_t r{};
+  r.client_id = 7;
+  r.request_id = id;
+  r.num_envs = static_cast<int32_t>(envs.size());
+  r.env_ids = envs;
+  return r;
+}
+
+// (request id, kind, env ids, each env's episode step and step type, status) => its reply
+armenv_msgs::batch_reply_t Reply(int64_t id, int8_t kind, std::vector<int> envs, int step,
+                                 int8_t type = armenv_msgs::batch_reply_t::STEP_MID,
+                                 int8_t status = armenv_msgs::batch_reply_t::STATUS_OK) {
+  armenv_msgs::batch_reply_t r{};
+  r.client_id = 7;
+  r.request_id = id;
+  r.kind = kind;
+  r.status = status;
+  if (status != armenv_msgs::batch_reply_t::STATUS_OK) return r;
+  const size_t n = envs.size();
+  r.num_envs = static_cast<int32_t>(n);
+  r.obs_dim = 0;
+  r.env_ids = envs;
+  r.observation.assign(n, {});
+  r.reward.assign(n, 0);
+  r.terminated.assign(n, 0);
+  r.truncated.assign(n, 0);
+  r.diverged.assign(n, 0);
+  r.step_type.assign(n, type);
+  r.discount.assign(n, 1);
+  r.episode_step.assign(n, step);
+  r.action_clipped.assign(n, 0);
+  r.success.assign(n, 0);
+  return r;
+}
+
+template <typename M>
+Event On(const std::string& kind, const M& m) {
+  return {"ARMENV/arm/" + kind, Encode(m)};
 }
 
 // (path, options) => the error's text, "" when it reads
@@ -183,6 +241,99 @@ TEST(NetJointStateLog, BadLogsNameTheFileAndTheEvent) {
   EXPECT_NE(ErrorOf(::testing::TempDir()).find("directory"), std::string::npos);
   EXPECT_NE(ErrorOf(TempPath("missing")).find("cannot open"), std::string::npos);
   std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace armenv::net
+
+namespace armenv::net {
+namespace {
+
+constexpr int8_t kStep = armenv_msgs::batch_reply_t::KIND_STEP;
+constexpr int8_t kReset = armenv_msgs::batch_reply_t::KIND_RESET;
+
+TEST(NetJointStateLog, MatchesTheStepRequestsToTheRows) {
+  // a state streamed before the reset, the reset, then steps of 0.001 s: each step's request,
+  // its reply (one failed and retried, one answered twice), and the state after it; env 1's
+  // steps in the same requests; a request whose reply is missing for env 0 at step 3 in the
+  // second episode (autoreset by a STEP_FIRST reply)
+  std::vector<Event> ev = {Js(State("arm", {0, 1}, 0)), On("RESET", Reset(1, {0, 1})),
+                           On("REPLY", Reply(1, kReset, {0, 1}, 0)), Js(State("arm", {0, 1}, 0))};
+  int64_t id = 2;
+  for (int s = 1; s <= 5; ++s) {
+    if (s == 2) {  // refused first (nothing acted), then retried under a new id
+      ev.push_back(On("STEP", Step(id, {0, 1}, 99)));
+      ev.push_back(On("REPLY", Reply(id, kStep, {}, 0, 0,
+                                     armenv_msgs::batch_reply_t::STATUS_INVALID_ARGUMENT)));
+      ++id;
+    }
+    ev.push_back(On("STEP", Step(id, {0, 1}, s)));
+    ev.push_back(On("REPLY", Reply(id, kStep, {0, 1}, s)));
+    if (s == 4) ev.push_back(On("REPLY", Reply(id, kStep, {0, 1}, s)));  // a retry's re-send
+    ++id;
+    ev.push_back(Js(State("arm", {0, 1}, 0.001 * s)));
+  }
+  // the autoreset: its action ignored, a new episode of the env's
+  ev.push_back(On("STEP", Step(id, {0}, 50)));
+  ev.push_back(On("REPLY", Reply(id++, kStep, {0}, 0, armenv_msgs::batch_reply_t::STEP_FIRST)));
+  ev.push_back(Js(State("arm", {0}, 0, 1)));
+  for (int s = 1; s <= 3; ++s) {
+    ev.push_back(On("STEP", Step(id, {0}, 60 + s)));
+    if (s != 2) ev.push_back(On("REPLY", Reply(id, kStep, {0}, s)));
+    ++id;
+    ev.push_back(Js(State("arm", {0}, 0.001 * s, 1)));
+  }
+  const std::string path = TempPath("commands.lcmlog");
+  WriteLog(path, ev);
+  JointStateLogSummary summary;
+  sim::RecordedEpisode e = ReadJointStateLog(path, {}, &summary);
+  EXPECT_EQ(summary.samples, 6);
+  EXPECT_EQ(summary.command_note, "") << summary.command_note;
+  EXPECT_EQ(summary.commands, 5);
+  EXPECT_EQ(e.action_mode, "torque");
+  ASSERT_EQ(e.nu, 2);
+  ASSERT_EQ(e.actions.size(), 10u);
+  for (int s = 1; s <= 5; ++s) {  // the action taking row s-1 to row s: step s's
+    EXPECT_EQ(e.actions[2 * (s - 1)], s) << s;
+    EXPECT_EQ(e.actions[2 * (s - 1) + 1], -s) << s;
+  }
+  // env 1: its own actions of the same requests
+  JointStateLogOptions o1;
+  o1.env_id = 1;
+  e = ReadJointStateLog(path, o1, &summary);
+  ASSERT_EQ(e.actions.size(), 10u);
+  EXPECT_EQ(e.actions[0], 2);
+  // env 0's second episode: step 2's reply is missing, so no commands, and the note says where
+  JointStateLogOptions o2;
+  o2.episode = 1;
+  e = ReadJointStateLog(path, o2, &summary);
+  EXPECT_TRUE(e.actions.empty());
+  EXPECT_NE(summary.command_note.find("no command answered for episode step 2"), std::string::npos)
+      << summary.command_note;
+  // a joint-state log alone: rows, no commands, a note
+  WriteLog(path, {Js(State("arm", {0}, 0)), Js(State("arm", {0}, 0.001))});
+  e = ReadJointStateLog(path, {}, &summary);
+  EXPECT_TRUE(e.actions.empty());
+  EXPECT_NE(summary.command_note.find("no step requests"), std::string::npos);
+  // a malformed step request or reply is refused, naming the event
+  Event bad = On("STEP", Step(9, {0}, 1));
+  bad.bytes.resize(bad.bytes.size() - 3);
+  WriteLog(path, {Js(State("arm", {0}, 0)), bad, Js(State("arm", {0}, 0.001))});
+  EXPECT_NE(ErrorOf(path).find("event 1 (ARMENV/arm/STEP): not a valid step_request_t"),
+            std::string::npos)
+      << ErrorOf(path);
+  bad = On("REPLY", Reply(9, kStep, {0}, 1));
+  bad.bytes[bad.bytes.size() / 2] ^= 0x7f;
+  bad.bytes.resize(bad.bytes.size() - 1);
+  WriteLog(path, {Js(State("arm", {0}, 0)), bad, Js(State("arm", {0}, 0.001))});
+  EXPECT_NE(ErrorOf(path).find("event 1 (ARMENV/arm/REPLY): not a valid batch_reply_t"),
+            std::string::npos)
+      << ErrorOf(path);
+  // a non-finite action of the env
+  WriteLog(path, {Js(State("arm", {0}, 0)), On("STEP", Step(9, {0}, std::nan(""))),
+                  Js(State("arm", {0}, 0.001))});
+  EXPECT_NE(ErrorOf(path).find("an action of env 0 is not finite"), std::string::npos)
+      << ErrorOf(path);
 }
 
 }  // namespace

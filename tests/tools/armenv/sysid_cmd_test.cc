@@ -4,6 +4,7 @@
 // reported and beats the random draw's. `fit` on that recording writes a spec that reads back
 // and a JSON report, and replays held-out data. Bad input: one line, exit 1 or 2, no output.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,6 +25,7 @@
 #include "env/dynamics/load.h"
 #include "env/net/wire.h"
 #include "env/sim/dataset.h"
+#include "env/sim/env_config.h"
 #include "mjcf/model/spec.h"
 
 namespace {
@@ -168,6 +170,9 @@ TEST(SysidCommand, FitWritesASpecAndAReport) {
                               "/paper_arm5_controllers.yaml --report " + report);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("42 base parameters of 65"), std::string::npos) << r.out;
+  // the rollout carries its joint names, the spec's: no warning
+  EXPECT_EQ(armenv::sim::ReadRecordedEpisode(file, 0).joint_names.size(), 5u);
+  EXPECT_EQ(r.err.find("joint names"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("held-out"), std::string::npos) << r.out;
   // the fitted spec reads back; the report lists every parameter with its standard error
   const armenv::model::RobotSpec fitted = armenv::model::LoadSpecFile(spec);
@@ -254,6 +259,66 @@ TEST(SysidCommand, FitWritesASpecAndAReport) {
   EXPECT_LT(k["data"]["equations"].get<int>(), j["data"]["equations"].get<int>());
 }
 
+// the actuator fit end to end: a random-torque rollout of the paper arm with a known lag and
+// delay gives them back in the env config written by --config-out, which the env reads
+TEST(SysidCommand, FitWritesTheActuatorLagIntoAnEnvConfig) {
+  const std::string config = TempPath("lag.yaml"), data = TempPath("lag.h5"),
+                    spec = TempPath("lag_fitted.yaml"), env = TempPath("lag_env.yaml"),
+                    report = TempPath("lag_report.json");
+  std::ofstream(config) << "timestep: 0.001\ncontrol_period: 0.001\nactuators:\n"
+                           "  lag: {all: 0.02, link_04_link_05: 0.01}\n  action_delay: 3\n";
+  Result r =
+      RunCommand(kArmenv + " rollout --model " + kMjcf + " --config " + config +
+                 " --policy random --task none --max-episode-steps 3000 --quiet --out " + data);
+  ASSERT_EQ(r.code, 0) << r.err;
+  // random torques throw the arm onto its joint limits: too little for the inertial fit (joint 1
+  // hardly moves), enough for the actuator's, fitted alone
+  r = RunCommand(kArmenv + " sysid fit --data " + data + " --spec " + kSpec + " --actuator-only" +
+                 " --config-out " + env + " --report " + report);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(Exists(spec));
+  EXPECT_NE(r.out.find("action delay 3 control steps"), std::string::npos) << r.out;
+  const armenv::sim::EnvConfig fitted = armenv::sim::ParseEnvConfigYaml(ReadText(env), env);
+  EXPECT_EQ(fitted.actuators.action_delay, 3);
+  const armenv::dynamics::Model arm = armenv::dynamics::LoadModel(kSpec);
+  for (int k = 0; k < 5; ++k) {
+    const double truth = k == 4 ? 0.01 : 0.02;
+    const double tau = fitted.actuators.lag.For(arm.bodies[k].joint_name);
+    EXPECT_NEAR(tau, truth, 0.05 * truth) << k;
+  }
+  const nlohmann::json j = nlohmann::json::parse(ReadText(report));
+  EXPECT_TRUE(j["actuator"]["fitted"].get<bool>());
+  EXPECT_EQ(j["actuator"]["joints"].size(), 5u);
+  EXPECT_TRUE(j["actuator"]["joints"][0]["well_identified"].get<bool>());
+  // position-target data (sysid excite's) have no torque commands: the report says so, and
+  // --config-out is refused with one line before anything is written
+  const std::string excite = TempPath("lag_excite.h5"), khz = KhzConfig();
+  r = RunCommand(kArmenv + " sysid excite --model " + kMjcf + " --config " + khz + " --spec " +
+                 kSpec + " --duration 10 --candidates 20 --refine 0 -o " + excite);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunCommand(kArmenv + " sysid fit --data " + excite + " --spec " + kSpec + " -o " + spec);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("actuator lag: not fitted: the commands are position actions"),
+            std::string::npos)
+      << r.out;
+  const std::string never = TempPath("never_env.yaml"), never_spec = TempPath("never_spec.yaml");
+  r = RunCommand(kArmenv + " sysid fit --data " + excite + " --spec " + kSpec + " -o " +
+                 never_spec + " --config-out " + never);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("the actuator lag cannot be fitted"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(Exists(never));
+  EXPECT_FALSE(Exists(never_spec));
+  // --actuator-only without --config-out, or with -o: usage errors
+  r = RunCommand(kArmenv + " sysid fit --data " + data + " --spec " + kSpec + " --actuator-only");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--actuator-only needs --config-out"), std::string::npos) << r.err;
+  r = RunCommand(kArmenv + " sysid fit --data " + data + " --spec " + kSpec +
+                 " --actuator-only --config-out " + never + " -o " + never_spec);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(Exists(never));
+}
+
 TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
   const std::string out = TempPath("never.yaml");
   std::remove(out.c_str());
@@ -266,7 +331,8 @@ TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
   std::ofstream(empty).close();
   std::remove(fifo.c_str());
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
-  for (const std::string& bad : {empty, fifo, TempPath("missing.h5"), ::testing::TempDir()}) {
+  for (const std::string& bad :
+       {empty, fifo, TempPath("missing.h5"), ::testing::TempDir(), std::string("/dev/null")}) {
     const Result r = fit(bad);
     EXPECT_EQ(r.code, 1) << bad << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -288,10 +354,25 @@ TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
                  "/tests/testdata/env_arm5.xml --config " + config +
                  " --policy random --task none --max-episode-steps 2000 --quiet --out " + other);
   ASSERT_EQ(r.code, 0) << r.err;
+  // its joint names are not the spec's: the first is named
   r = fit(other);
   EXPECT_EQ(r.code, 1) << r.err;
-  EXPECT_NE(r.err.find("do not fit this spec"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("joint 0 is 'joint1', the spec's is 'base_link_link_01'"), std::string::npos)
+      << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // the same file as one written before datasets carried joint names: it loads with a
+  // warning, and the fit finds no consistent model (one line)
+  {
+    const hid_t f = H5Fopen(other.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Adelete(f, "joint_names"), 0);
+    H5Fclose(f);
+  }
+  r = fit(other);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("carries no joint names"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("do not fit this spec"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
   // bad --noise and --seconds: usage errors naming the flag, no output
   for (const std::string bad : {" --noise 1e-3,1e-3", " --noise 1e-3,x,1e-3", " --noise -1,0,0",
                                 " --noise 0,0,0,0", " --seconds -1", " --seconds nan"}) {
@@ -299,6 +380,10 @@ TEST(SysidCommand, FitRefusesBadInputWithoutOutput) {
     EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
     EXPECT_NE(r.err.find(bad.substr(3, bad.find(' ', 3) - 3)), std::string::npos) << r.err;
   }
+  // --heldout-csv without --heldout
+  r = fit(still, " --heldout-csv " + TempPath("never.csv"));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--heldout-csv needs --heldout"), std::string::npos) << r.err;
   // an output that is a directory: a usage error before anything runs
   r = RunCommand(kArmenv + " sysid fit --data " + still + " --spec " + kSpec + " -o " +
                  ::testing::TempDir());

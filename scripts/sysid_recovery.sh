@@ -9,7 +9,9 @@
 #
 # Prints each well-identified base parameter's error against the truth's, the held-out figures,
 # "recovery: N well identified of 42, worst E %" and the round trip of the fitted spec through
-# `armenv model urdf`, `urdf2mjcf` and `armenv rollout`. Needs build/bin (or
+# `armenv model urdf`, `urdf2mjcf` and `armenv rollout`, and draws the held-out figure
+# (scripts/plot_sysid.py; SYSID_FIGURE=scripts/figures/sysid_heldout_paper_arm.png regenerates
+# the one docs/sysid.md shows, else OUT_DIR/sysid_heldout.png). Needs build/bin (or
 # $ARMENV_BUILD_DIR/bin) and /usr/bin/python3 (python3-h5py for the round trip).
 set -eu
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -56,7 +58,7 @@ printf 'timestep: 0.001\ncontrol_period: 0.001\ngravity_compensation: true\n' >"
 # the fit, and the truth's own base parameters (the "prior" column of a fit from the truth)
 "$BIN/armenv" sysid fit --data "$OUT/data.h5" --spec "$OUT/prior.yaml" -o "$OUT/fitted.yaml" \
   --heldout "$OUT/heldout.h5" --controllers "$CONTROLLERS" --report "$OUT/report.json" \
-  | grep -E '^(data|fit|torque|held-out)'
+  --heldout-csv "$OUT/heldout.csv" | grep -E '^(data|fit|torque|held-out)'
 "$BIN/armenv" sysid fit --data "$OUT/data.h5" --spec "$OUT/truth.yaml" -o "$OUT/truth_fit.yaml" \
   --report "$OUT/truth_report.json" >/dev/null
 /usr/bin/python3 - "$OUT/report.json" "$OUT/truth_report.json" <<'EOF'
@@ -97,4 +99,12 @@ b = h5py.File(sys.argv[2])["episode_000000/observations"][:, :5]
 print("round trip (model urdf, urdf2mjcf, rollout): held-out qpos RMS per joint, rad:",
       " ".join("%.3g" % v for v in np.sqrt(((a - b) ** 2).mean(0))))
 EOF
+# the figure of docs/sysid.md: the held-out run against the prior's and the fitted spec's replays
+if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
+  /usr/bin/python3 "$ROOT/scripts/plot_sysid.py" "$OUT/heldout.csv" \
+    -o "${SYSID_FIGURE:-$OUT/sysid_heldout.png}" \
+    --title "paper arm, perturbed up to 50 %: 20 s held out, prior vs fitted spec"
+else
+  echo "figure: skipped (needs python3-matplotlib and python3-numpy)"
+fi
 echo "outputs in $OUT"

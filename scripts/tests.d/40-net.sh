@@ -2,6 +2,7 @@
 # Multi-process LCM tests over udpm inside a private network namespace (DESIGN.md, network
 # rules): armenv serve + armenv agent, the Python client's and the goal envs' pytest (with
 # Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
+# sysid's round trip through a served fitted spec (test_sysid_serve.py),
 # lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second
 # server under a taken name refusing to start, the shared key (--auth-key-file), kernel socket
 # drops counted, and a short run of scripts/bench_pool.sh.
@@ -106,6 +107,9 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py
+  # sysid (issue 27): the fitted spec served replays the held-out data as the fit did, and the
+  # session log of it, commands included, is read back by sysid fit
+  timeout 900 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_sysid_serve.py
   # the goal envs: the served reward is compute_reward bit for bit, relabelled goals included
   timeout 1500 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
   # the PPO learners and the HER learners (SAC, TQC): smoke runs, their checkpoints reloaded

@@ -116,6 +116,9 @@ def main():
     os.close(fd)
     try:
         fig.savefig(temp, dpi=110)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temp, 0o666 & ~umask)  # mkstemp's 0600 is not what a figure wants
         os.replace(temp, args.out)
     finally:
         if os.path.exists(temp):

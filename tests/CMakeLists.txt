@@ -104,6 +104,12 @@ add_test(NAME plot_curves_py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_curves_py PROPERTIES LABELS unit)
 
+# scripts/plot_sysid.py (sysid fit's held-out figure; skips without python3-matplotlib)
+add_test(NAME plot_sysid_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_plot_sysid.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_sysid_py PROPERTIES LABELS unit)
+
 # the subfolders come last: they use every helper defined above
 foreach(area base mjcf env tools scripts fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

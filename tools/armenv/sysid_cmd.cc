@@ -499,16 +499,17 @@ int RunFit(int argc, char** argv, int first) {
                   G(noise_level[0]).c_str(), G(noise_level[1]).c_str(), G(noise_level[2]).c_str(),
                   noise_seed);
     }
-    std::printf(
-        "data: %s episode %d: %d samples at %s s (%s s) after the filter (%s), %d "
-        "equations (rows with |qd| >= %s)\n",
-        data_path.c_str(), episode, samples.rows(), G(samples.dt).c_str(),
-        G(samples.rows() * samples.dt).c_str(),
-        cutoff > 0 ? ("zero-phase Butterworth at " + G(cutoff) + " Hz, " + G(sysid::kEdgeTrim) +
-                      " s trimmed at each end")
-                         .c_str()
-                   : "none",
-        fit.rows, G(fo.min_speed).c_str());
+    std::printf("data: %s episode %d: %d samples at %s s (%s s) after the filter (%s), %s\n",
+                data_path.c_str(), episode, samples.rows(), G(samples.dt).c_str(),
+                G(samples.rows() * samples.dt).c_str(),
+                cutoff > 0 ? ("zero-phase Butterworth at " + G(cutoff) + " Hz, " +
+                              G(sysid::kEdgeTrim) + " s trimmed at each end")
+                                 .c_str()
+                           : "none",
+                actuator_only ? "the actuator only"
+                              : (std::to_string(fit.rows) +
+                                 " equations (rows with |qd| >= " + G(fo.min_speed) + ")")
+                                    .c_str());
     if (lag_note.empty()) {
       std::printf(
           "actuator (%d steps of torque commands, %.3f s): action delay %d control steps "

@@ -18,6 +18,39 @@ YAML::Node Number(double v) { return YAML::Node(FormatDouble(v)); }
 
 }  // namespace
 
+model::RobotSpec FittedSpec(const model::RobotSpec& spec, const dynamics::Model& model,
+                            const Eigen::VectorXd& pi) {
+  model::RobotSpec out = spec;
+  Eigen::VectorXd armature;
+  const dynamics::Model fitted = dynamics::ModelWithParameters(model, pi, &armature);
+  for (int i = 0; i < fitted.nv(); ++i) {
+    const dynamics::Body& b = fitted.bodies[i];
+    int link = -1, joint = -1;
+    for (size_t l = 0; l < spec.links.size(); ++l) {
+      if (spec.links[l].name == b.link_name) link = static_cast<int>(l);
+    }
+    for (size_t j = 0; j < spec.joints.size(); ++j) {
+      if (spec.joints[j].name == b.joint_name) joint = static_cast<int>(j);
+    }
+    if (link < 0 || joint < 0) {
+      throw std::invalid_argument("the model's joint " + b.joint_name + " (link " + b.link_name +
+                                  ") is not in the spec");
+    }
+    // URDF link frame => DH frame, as FittedSpecYaml writes it
+    const Eigen::Isometry3d s = model::DhFrameInUrdfLink(spec, link);
+    const Eigen::Matrix3d r = s.linear();
+    model::MassProperties in;
+    in.mass = b.mass;
+    in.com = s.inverse() * b.com;
+    in.inertia = r.transpose() * b.inertia * r;
+    out.links[link].inertial = in;
+    out.joints[joint].damping = b.damping;
+    out.joints[joint].friction = b.friction;
+    out.joints[joint].armature = armature[i];
+  }
+  return out;
+}
+
 std::string FittedSpecYaml(const std::string& text, const model::RobotSpec& spec,
                            const dynamics::Model& model, const Eigen::VectorXd& pi,
                            const std::string& header) {

@@ -19,4 +19,11 @@ std::string FittedSpecYaml(const std::string& text, const model::RobotSpec& spec
                            const dynamics::Model& model, const Eigen::VectorXd& pi,
                            const std::string& header);
 
+// (parsed spec, the dynamics model read from it, fitted standard parameters pi (13 nv)) => the
+// spec with the same changes as FittedSpecYaml makes to its text (each moving link's explicit
+// inertial, each joint's damping, friction and armature), for specs without a YAML text (drawn
+// ones). Throws std::invalid_argument when a body matches no spec link or joint.
+model::RobotSpec FittedSpec(const model::RobotSpec& spec, const dynamics::Model& model,
+                            const Eigen::VectorXd& pi);
+
 }  // namespace armenv::sysid

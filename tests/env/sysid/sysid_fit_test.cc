@@ -202,6 +202,8 @@ TEST_F(SysidFit, FittedSpecReplaysHeldOutDataTenTimesCloser) {
   ASSERT_EQ(reparsed.joints[4].armature, kArmature[4]);
   const std::string fitted_yaml = FittedSpecYaml(prior_yaml, reparsed, prior, fit.pi_fit, "fitted");
   const model::RobotSpec fitted = model::ParseSpec(fitted_yaml, "fitted.yaml");
+  // the fitted spec without a YAML text (FittedSpec, for drawn arms) is the same spec
+  EXPECT_EQ(model::SpecToUrdf(FittedSpec(reparsed, prior, fit.pi_fit)), model::SpecToUrdf(fitted));
   // the fitted link masses are the fit's
   for (int i = 0; i < prior.nv(); ++i) {
     EXPECT_NEAR(model::LinkMassProperties(fitted.links[i + 1]).mass,
@@ -223,6 +225,18 @@ TEST_F(SysidFit, FittedSpecReplaysHeldOutDataTenTimesCloser) {
   for (int k = 0; k < 5; ++k) std::printf(" %.3g", after[k]);
   std::printf("\n");
   EXPECT_LE(after.norm() * kHeldOutGain, before.norm());
+}
+
+// (prior spec, fitted standard parameters, held-out recording, controllers) => the held-out qpos
+// RMS over the joints of the prior's replay and of the fitted spec's (FittedSpec: any spec)
+std::pair<double, double> HeldOutRms(const model::RobotSpec& prior_spec, const Eigen::VectorXd& pi,
+                                     const std::string& heldout, const std::string& controllers) {
+  const sim::RecordedEpisode held = sim::ReadRecordedEpisode(heldout, 0);
+  const Eigen::MatrixXd recorded = RecordedQpos(held, 5);
+  const model::RobotSpec fitted = FittedSpec(prior_spec, ModelOf(prior_spec), pi);
+  return {
+      RmsPerJoint(ReplayEpisode(MjcfFromSpec(prior_spec), controllers, held, 0), recorded).norm(),
+      RmsPerJoint(ReplayEpisode(MjcfFromSpec(fitted), controllers, held, 0), recorded).norm()};
 }
 
 // measurement noise of a real arm's sensors, added to the recording: encoder (qpos) and its
@@ -260,10 +274,15 @@ TEST_F(SysidFit, RecoversThePerturbedPaperArmFromNoisyData) {
     EXPECT_LE(err, kRecoveryTol) << fit.base.names[j] << ": " << fit.beta_ls[j] << " vs "
                                  << beta_true[j] << " (se " << fit.beta_se[j] << ")";
   }
-  std::printf("noisy data: %d of %d base parameters well identified, worst error %.2g %%\n", well,
-              fit.base.rank, 100 * worst);
+  // the fit of noisy data replays the (clean) held-out run at least 10x closer than the prior
+  const auto [before, after] = HeldOutRms(prior_spec, fit.pi_fit, heldout_, controllers_);
+  std::printf(
+      "noisy data: %d of %d base parameters well identified, worst error %.2g %%; held-out qpos "
+      "RMS %.3g -> %.3g rad (%.0fx)\n",
+      well, fit.base.rank, 100 * worst, before, after, before / after);
   EXPECT_GE(well, fit.base.rank / 3);
   EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty());
+  EXPECT_LE(after * kHeldOutGain, before);
 }
 
 // how much data a parameter needs is measured on prefixes of one record (sysid fit --seconds):
@@ -341,27 +360,42 @@ TEST(SysidFitDrawn, RecoversThreeDrawnArms) {
     const model::RobotSpec prior_spec = model::DrawSpec(PriorSpec(), draws, seed);
     const model::RobotSpec truth_spec = Perturbed(prior_spec);
     const dynamics::Model prior = ModelOf(prior_spec), truth = ModelOf(truth_spec);
-    const std::string data = TempPath("drawn_" + std::to_string(seed) + ".h5");
-    Record(MjcfFromSpec(truth_spec), controllers, prior, seed, data);
-    const sim::RecordedEpisode rec = sim::ReadRecordedEpisode(data, 0);
-    const FitResult fit = FitParameters(prior, ArmatureOf(prior_spec),
-                                        FilterSamples(SamplesFromEpisode(rec, 5, data), kCutoff));
-    const Eigen::VectorXd beta_true =
-        fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
-    int well = 0;
-    double worst = 0;
-    for (int j = 0; j < fit.base.rank; ++j) {
-      if (!fit.well_identified(j)) continue;
-      ++well;
-      const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
-      worst = std::max(worst, err);
-      EXPECT_LE(err, kRecoveryTol) << "seed " << seed << " " << fit.base.names[j];
+    const std::string data = TempPath("drawn_" + std::to_string(seed) + ".h5"),
+                      held = TempPath("drawn_held_" + std::to_string(seed) + ".h5");
+    const std::string truth_mjcf = MjcfFromSpec(truth_spec);
+    Record(truth_mjcf, controllers, prior, seed, data);
+    Record(truth_mjcf, controllers, prior, seed + 100, held);
+    // clean data (20 Hz filter), then with the sensors' noise (5 Hz)
+    for (const bool noisy : {false, true}) {
+      const sim::RecordedEpisode rec =
+          noisy ? NoisyRecording(data, prior) : sim::ReadRecordedEpisode(data, 0);
+      const FitResult fit = FitParameters(
+          prior, ArmatureOf(prior_spec),
+          FilterSamples(SamplesFromEpisode(rec, 5, data), noisy ? kNoisyCutoff : kCutoff));
+      const Eigen::VectorXd beta_true =
+          fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
+      int well = 0;
+      double worst = 0;
+      for (int j = 0; j < fit.base.rank; ++j) {
+        if (!fit.well_identified(j)) continue;
+        ++well;
+        const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
+        worst = std::max(worst, err);
+        EXPECT_LE(err, kRecoveryTol)
+            << "seed " << seed << (noisy ? " noisy " : " ") << fit.base.names[j];
+      }
+      const auto [before, after] = HeldOutRms(prior_spec, fit.pi_fit, held, controllers);
+      std::printf(
+          "drawn arm %d%s: %d of %d base parameters well identified, worst error %.2g %%; "
+          "held-out qpos RMS %.3g -> %.3g rad (%.0fx)\n",
+          static_cast<int>(seed), noisy ? " (noisy)" : "", well, fit.base.rank, 100 * worst, before,
+          after, before / after);
+      EXPECT_GE(well, fit.base.rank / (noisy ? 3 : 2)) << seed;
+      EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty()) << seed;
+      EXPECT_LE(after * kHeldOutGain, before) << seed << (noisy ? " noisy" : "");
     }
-    std::printf("drawn arm %d: %d of %d base parameters well identified, worst error %.2g %%\n",
-                static_cast<int>(seed), well, fit.base.rank, 100 * worst);
-    EXPECT_GE(well, fit.base.rank / 2) << seed;
-    EXPECT_TRUE(ConsistencyProblems(prior, fit.pi_fit).empty()) << seed;
     std::remove(data.c_str());
+    std::remove(held.c_str());
   }
 }
 

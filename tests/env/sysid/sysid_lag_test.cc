@@ -124,6 +124,17 @@ TEST(SysidLag, DataWithoutTorqueCommandsSayWhy) {
   position.action_mode = "position";
   EXPECT_NE(LagDataFromEpisode(position, 5, low, high, &c, &e).find("position actions"),
             std::string::npos);
+  // normalized_torque actions map onto the effort limits: the same commands
+  Eigen::MatrixXd torques, normalized_torques;
+  ASSERT_EQ(LagDataFromEpisode(rec, 5, low, high, &torques, &e), "");
+  sim::RecordedEpisode normalized = rec;
+  normalized.action_mode = "normalized_torque";
+  for (size_t i = 0; i < normalized.actions.size(); ++i) {
+    const int k = static_cast<int>(i % 5);
+    normalized.actions[i] = 2 * (rec.actions[i] - low[k]) / (high[k] - low[k]) - 1;
+  }
+  ASSERT_EQ(LagDataFromEpisode(normalized, 5, low, high, &normalized_torques, &e), "");
+  EXPECT_LT((normalized_torques - torques).cwiseAbs().maxCoeff(), kRoundOff * high.maxCoeff());
   sim::RecordedEpisode stream = rec;
   stream.actions.clear();
   stream.nu = 0;

@@ -50,7 +50,7 @@ function(armenv_add_fuzzer name)
 endfunction()
 
 # armenv_add_benchmark(NAME SOURCES a.cc LIBS l1): a Google Benchmark program in build/bin,
-# run by hand (never by ctest): the README quotes its figures as ratios.
+# run by hand (never by ctest): docs/performance.md quotes their figures as ratios.
 if(ARMENV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
@@ -109,6 +109,23 @@ add_test(NAME plot_sysid_py
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_plot_sysid.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_sysid_py PROPERTIES LABELS unit)
+
+# README.md and docs/*.md: every relative link, image and anchor resolves
+# (scripts/tests/test_docs_links.py)
+add_test(NAME docs_links_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_docs_links.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_links_py PROPERTIES LABELS unit)
+
+# the README's first C++ example and its CMakeLists, as written, built against this build installed
+# into a fresh prefix and run (scripts/tests/test_readme_examples.py; its Python example runs in
+# the network-namespace stage, scripts/tests.d/40-net.sh)
+add_test(NAME readme_cpp_example_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_readme_examples.py
+    -k cpp_example
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(readme_cpp_example_py PROPERTIES
+  LABELS package TIMEOUT 300 ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
 # the subfolders come last: they use every helper defined above
 foreach(area base mjcf env tools scripts fuzz bench)

@@ -2,10 +2,11 @@
 # Multi-process LCM tests over udpm inside a private network namespace (docs/testing.md, network
 # rules): armenv serve + armenv agent, the Python client's and the goal envs' pytest (with
 # Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
+# sysid's round trip through a served fitted spec (test_sysid_serve.py),
 # lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second
 # server under a taken name refusing to start, the shared key (--auth-key-file), kernel socket
 # drops counted, a short run of scripts/bench_pool.sh and of scripts/bench_python.py, the README's
-# first Python example, and the local backend (the module armenv) against a server bit for bit.
+# LCM Python example, and the local backend (the module armenv) against a server bit for bit.
 # Skips (exit 77), saying why, when a network namespace cannot be made (not root, or no unshare).
 # Stops every process it started, also when a check fails.
 set -eu
@@ -113,6 +114,9 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
     test_gymnasium.py
   # the local backend (the module armenv in process) is the server bit for bit, errors included
   timeout 600 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_local_vs_server.py
+  # sysid (issue 27): the fitted spec served replays the held-out data as the fit did, and the
+  # session log of it, commands included, is read back by sysid fit
+  timeout 900 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_sysid_serve.py
   # the goal envs: the served reward is compute_reward bit for bit, relabelled goals included
   timeout 1500 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
   # the PPO learners and the HER learners (SAC, TQC): smoke runs, their checkpoints reloaded

@@ -2,9 +2,11 @@
 # Multi-process LCM tests over udpm inside a private network namespace (docs/testing.md, network
 # rules): armenv serve + armenv agent, the Python client's and the goal envs' pytest (with
 # Gymnasium's checkers when Gymnasium is in $ARMENV_GYMNASIUM_PATH or ../shared/peers/python),
+# sysid's round trip through a served fitted spec (test_sysid_serve.py),
 # lcm-logger recording a session that then decodes with our types, SIGTERM shutdown, a second
 # server under a taken name refusing to start, the shared key (--auth-key-file), kernel socket
-# drops counted, a short run of scripts/bench_pool.sh, and the README's first Python example.
+# drops counted, a short run of scripts/bench_pool.sh and of scripts/bench_python.py, the README's
+# LCM Python example, and the local backend (the module armenv) against a server bit for bit.
 # Skips (exit 77), saying why, when a network namespace cannot be made (not root, or no unshare).
 # Stops every process it started, also when a check fails.
 set -eu
@@ -103,9 +105,18 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
   timeout 120 sh "$ROOT/scripts/bench_pool.sh" --envs 4 --steps 50 --repeats 1 > "$WORK/bench_pool.out" 2>&1 || { echo "net: bench_pool.sh failed"; cat "$WORK/bench_pool.out"; exit 1; }
   grep -q "two one-thread servers / one: median" "$WORK/bench_pool.out" || { echo "net: bench_pool.sh printed no median"; cat "$WORK/bench_pool.out"; exit 1; }
   tail -1 "$WORK/bench_pool.out"
+  # the Python benchmark runs, LCM path included (a short run; its figures are not checked)
+  timeout 300 /usr/bin/python3 "$ROOT/scripts/bench_python.py" --lcm --envs 4 --repeats 1 --seconds 0.1 > "$WORK/bench_python.out" 2>&1 || { echo "net: bench_python.py failed"; cat "$WORK/bench_python.out"; exit 1; }
+  grep -q "^median of 1 repeats, 1 env on 1 thread" "$WORK/bench_python.out" || { echo "net: bench_python.py printed no median"; cat "$WORK/bench_python.out"; exit 1; }
+  tail -1 "$WORK/bench_python.out"
   # the Python client against a real server
   cd "$ROOT/scripts/tests" && timeout 300 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_armenv_client.py \
     test_gymnasium.py
+  # the local backend (the module armenv in process) is the server bit for bit, errors included
+  timeout 600 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_local_vs_server.py
+  # sysid (issue 27): the fitted spec served replays the held-out data as the fit did, and the
+  # session log of it, commands included, is read back by sysid fit
+  timeout 900 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_sysid_serve.py
   # the goal envs: the served reward is compute_reward bit for bit, relabelled goals included
   timeout 1500 /usr/bin/python3 -m pytest -q -p no:cacheprovider -rs test_goal_env.py
   # the PPO learners and the HER learners (SAC, TQC): smoke runs, their checkpoints reloaded
@@ -114,7 +125,7 @@ assert b[:8] == b\"\\x89PNG\\r\\n\\x1a\\n\" and struct.unpack(\">II\", b[16:24])
     test_offpolicy_server.py
   # the scripted policy on the object tasks (issue 25 item 5)
   timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_scripted_policy.py
-  # the first Python example of README.md, as written, against the server it starts
-  timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_readme_examples.py -k python_example
+  # the LCM Python example of README.md, as written, against the server it starts
+  timeout 300 /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider test_readme_examples.py -k lcm_python_example
 ' || rc=$?
 exit $rc

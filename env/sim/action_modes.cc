@@ -618,6 +618,8 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
   if (!(c.ik_damping > 0) || !std::isfinite(c.ik_damping)) bad("ik_damping must be > 0");
   c.ik_posture = config.ik_posture;
   if (!(c.ik_posture >= 0 && c.ik_posture <= 1)) bad("ik_posture must be in [0, 1]");
+  c.ik_bandwidth = config.ik_bandwidth;
+  if (!(c.ik_bandwidth >= 0) || !std::isfinite(c.ik_bandwidth)) bad("ik_bandwidth must be >= 0");
   c.max_lead = config.max_lead > 0 ? config.max_lead : 4 * c.ee_step;
   c.max_rot_lead = config.max_rot_lead > 0 ? config.max_rot_lead : 4 * c.ee_rot_step;
   if (!(config.max_lead >= 0) || !std::isfinite(config.max_lead)) bad("max_lead must be > 0");

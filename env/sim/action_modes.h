@@ -89,6 +89,7 @@ struct CartesianConstants {
   double ee_rot_step = 0;                // rad per control step at |a| = 1
   double ik_damping = 0;                 // m (or rad): the damped least squares' lambda
   double ik_posture = 0;                 // fraction per step toward the range middles
+  double ik_bandwidth = 0;               // rad/s, the IK reference model's (0 = off)
   double max_lead = 0;                   // m, how far the goal may be from the tool
   double max_rot_lead = 0;               // rad
   double workspace_low[3] = {0, 0, 0};   // m, world frame: ee_pos's box, and the goal's

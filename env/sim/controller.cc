@@ -106,7 +106,7 @@ void Controller::SetEffortLimits(const double* low, const double* high) {
 }
 
 void Controller::Substep(const ArmPhysics& physics, mjData* d, bool position, const double* command,
-                         double* effort, double* pid_error) {
+                         double* effort, double* pid_error, const double* feedforward) {
   const auto& joints = physics.joints;
   const int nu = static_cast<int>(joints.size());
   const double dt = physics.mj()->opt.timestep;
@@ -126,6 +126,7 @@ void Controller::Substep(const ArmPhysics& physics, mjData* d, bool position, co
       u = PidUpdate(params_.gains[k], error, dt, &pid_[k]);
       // feed-forward of the bias force mj_step1 just computed for this state
       if (params_.gravity_compensation) u += d->qfrc_bias[j.dof_adr];
+      if (feedforward) u += feedforward[k];
       pid_error[k] = std::isfinite(error) ? error : 0.0;
     }
     // the effort clamp (torque commands come clipped to the nominal limits already)

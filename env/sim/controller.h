@@ -84,9 +84,11 @@ class Controller {
   void StartActuators(const double* effort);
 
   // (physics, data after mj_step1, position mode?, command (nu): targets or torques) =>
-  // ctrl written; effort (nu) the applied ctrl, pid_error (nu) written in position modes
+  // ctrl written; effort (nu) the applied ctrl, pid_error (nu) written in position modes.
+  // feedforward (nu, N·m or N, or nullptr): added to the PID's effort before the clamp in
+  // position modes (the IK reference's inverse-dynamics term, Env::Step)
   void Substep(const ArmPhysics& physics, mjData* d, bool position, const double* command,
-               double* effort, double* pid_error);
+               double* effort, double* pid_error, const double* feedforward = nullptr);
 
   const std::vector<PidState>& pid_states() const { return pid_; }
 

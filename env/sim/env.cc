@@ -74,6 +74,10 @@ Env::Env(std::shared_ptr<const ArmModel> model)
   effort_.assign(nu, 0.0);
   pid_error_.assign(nu, 0.0);
   command_.assign(nu, 0.0);
+  for (auto* v : {&ref_q_, &ref_v_, &ref_last_target_, &ref_input_v_, &ref_command_, &ref_effort_})
+    v->assign(nu, 0.0);
+  ref_qacc_.assign(mj_->nv, 0.0);
+  ref_force_.assign(mj_->nv, 0.0);
   action_.assign(std::max(nu, 7), 0.0);  // the longest Cartesian mode: 6 + the gripper
   mode_state_.Resize(mj_, nu);
   target_.assign(model_->target_size(), 0.0);
@@ -234,6 +238,7 @@ void Env::BeginEpisode(const ResetOptions* options) {
   task.UpdateTarget(0.0, q0_.data(), target_.data());
   last_position_ = true;             // PID states are fresh: no restart on the first step
   mode_state_.target_valid = false;  // the IK targets start from the measured joints
+  ref_valid_ = false;                // and so does the IK reference model
   delay_primed_ = false;             // the delay line refills at the first step
   if (rand_ && rand_->has_observation_noise())
     rand_->DrawObservationNoise(&rng_, obs_noise_.data());
@@ -372,6 +377,49 @@ bool Env::WarningCountersRose() const {
   return false;
 }
 
+// the share of a joint's effort room (beyond the gravity compensation) that the IK reference's
+// feed-forward may take; the rest is the PID's
+constexpr double kIkReferenceHeadroom = 0.5;
+
+void Env::IkReferenceSubstep(const mjModel* m, const mjData* d) {
+  const ArmPhysics& physics = model_->physics();
+  const double w = model_->cartesian().ik_bandwidth, h = m->opt.timestep;
+  std::fill(ref_qacc_.begin(), ref_qacc_.end(), 0.0);
+  for (int k = 0; k < physics.nu(); ++k) {
+    const ActuatedJoint& j = physics.joints[k];
+    if (k == physics.gripper) {
+      ref_command_[k] = command_[k];  // the finger keeps its own motion profile
+      continue;
+    }
+    double error = command_[k] - ref_q_[k];
+    if (!j.limited && !j.slide) error = std::remainder(error, 2 * M_PI);
+    // critically damped: q'' = w^2 (target - q) + 2 w (target velocity - q'), semi-implicit Euler
+    double acc = w * w * error + 2 * w * (ref_input_v_[k] - ref_v_[k]);
+    // an acceleration the drive can give: its feed-forward (on the joint's own inertia) within
+    // kIkReferenceHeadroom of the effort left beside the gravity compensation, the rest left
+    // to the PID; so the reference stays one the arm can follow (a saturated PD on a double
+    // integrator, still stable) instead of asking for a step the effort clamp would cut
+    const double bias = controller_.params().gravity_compensation ? d->qfrc_bias[j.dof_adr] : 0;
+    const double room =
+        std::min(controller_.effort_high()[k] - bias, bias - controller_.effort_low()[k]);
+    if (std::isfinite(room)) {
+      const double a_max =
+          std::max(0.0, kIkReferenceHeadroom * room) / d->qM[m->dof_Madr[j.dof_adr]];
+      acc = std::clamp(acc, -a_max, a_max);
+    }
+    ref_v_[k] += h * acc;
+    ref_q_[k] += h * ref_v_[k];
+    ref_command_[k] = ref_q_[k];
+    ref_qacc_[j.dof_adr] = acc;
+  }
+  // the inverse dynamics of the filter's acceleration (the bias force is the gravity
+  // compensation's): M(q) q''_ref, with the mass matrix mj_step1 factorised
+  mj_mulM(m, d, ref_force_.data(), ref_qacc_.data());
+  for (int k = 0; k < physics.nu(); ++k) {
+    ref_effort_[k] = k == physics.gripper ? 0.0 : ref_force_[physics.joints[k].dof_adr];
+  }
+}
+
 void Env::Step(ActionMode mode, const double* action, int action_length, StepResult* result) {
   ValidateAction(mode, action, action_length);
   StepValidated(mode, action, result);
@@ -460,6 +508,36 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
     potential_before = task.Potential(model_->physics(), d, target_.data());
   }
 
+  // the IK reference model (cartesian.ik_bandwidth > 0, an IK mode's joint targets): the PID
+  // tracks a critically damped second-order filter of the targets instead of their step, and
+  // gets the mass matrix times the filter's acceleration as a feed-forward (computed torque).
+  // The filter's input velocity is the targets' motion over this step (so a target moving at a
+  // steady rate is followed without the filter's lag, 2 / bandwidth); it starts from the
+  // measured joints after a reset or a step in another mode.
+  const double bandwidth = model_->cartesian().ik_bandwidth;
+  const bool reference = position && cartesian && bandwidth > 0;
+  const ArmPhysics& physics = model_->physics();
+  if (reference && !ref_valid_) {
+    for (int k = 0; k < nu; ++k) {
+      const ActuatedJoint& j = physics.joints[k];
+      ref_q_[k] = d->qpos[j.qpos_adr];
+      ref_v_[k] = d->qvel[j.dof_adr];
+      ref_last_target_[k] = ref_q_[k];
+    }
+    ref_valid_ = true;
+  }
+  ref_valid_ = reference;
+  if (reference) {
+    // the targets' velocity over this step (rad/s or m/s; an unlimited hinge the short way)
+    for (int k = 0; k < nu; ++k) {
+      double move = command_[k] - ref_last_target_[k];
+      if (!physics.joints[k].limited && !physics.joints[k].slide)
+        move = std::remainder(move, 2 * M_PI);
+      ref_input_v_[k] = move / config.control_period;
+      ref_last_target_[k] = command_[k];
+    }
+  }
+
   // substeps: mj_step1 -> controller writes ctrl -> mj_step2
   for (int w = 0; w < kNumDivergenceWarnings; ++w)
     warnings_before_[w] = d->warning[kDivergenceWarnings[w]].number;
@@ -472,8 +550,13 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
       OscEffort(model_->physics(), model_->cartesian(), d, mode == ActionMode::kOscPose, q0_.data(),
                 &mode_state_, command_.data());
     }
-    controller_.Substep(model_->physics(), d, position, command_.data(), effort_.data(),
-                        pid_error_.data());
+    if (reference) {
+      IkReferenceSubstep(m, d);
+      controller_.Substep(physics, d, position, ref_command_.data(), effort_.data(),
+                          pid_error_.data(), ref_effort_.data());
+    } else {
+      controller_.Substep(physics, d, position, command_.data(), effort_.data(), pid_error_.data());
+    }
     mj_step2(m, d);
     diverged = WarningCountersRose();
   }

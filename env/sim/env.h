@@ -241,8 +241,17 @@ class Env {
   std::vector<double> action_;     // (6 or nu) scratch: the action clipped to its bounds
   ModeState mode_state_;           // the Cartesian modes' tool goal and solver scratch
   bool last_cartesian_ = false;    // the last step was in a Cartesian mode (its goal holds)
-  std::vector<double> target_;     // (target_size) current task target
-  std::vector<double> q0_;         // (nu) actuated-joint positions at the episode start
+  // the IK reference model (cartesian.ik_bandwidth > 0): per actuated joint the filter's
+  // position (rad or m) and velocity, the IK target of the last step, and per substep the PID's
+  // target and the feed-forward effort; ref_qacc_ and ref_force_ (nv) for mj_mulM
+  std::vector<double> ref_q_, ref_v_, ref_last_target_, ref_input_v_, ref_command_, ref_effort_;
+  std::vector<double> ref_qacc_, ref_force_;
+  bool ref_valid_ = false;  // false: the filter starts from the measured joints at the next step
+  // (model, data after mj_step1) => the filter advanced by one substep toward command_ and
+  // ref_input_v_; ref_command_ (nu) its position, ref_effort_ (nu) M(q) x its acceleration
+  void IkReferenceSubstep(const mjModel* m, const mjData* d);
+  std::vector<double> target_;  // (target_size) current task target
+  std::vector<double> q0_;      // (nu) actuated-joint positions at the episode start
   int warnings_before_[kNumDivergenceWarnings] = {0, 0, 0, 0};
   // () => the delay line sized for the controller's action_delay (emptied)
   void ResizeDelayLine();

@@ -140,6 +140,7 @@ void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianC
                      : key == "ee_rot_step"  ? &c->ee_rot_step
                      : key == "ik_damping"   ? &c->ik_damping
                      : key == "ik_posture"   ? &c->ik_posture
+                     : key == "ik_bandwidth" ? &c->ik_bandwidth
                      : key == "max_lead"     ? &c->max_lead
                      : key == "max_rot_lead" ? &c->max_rot_lead
                      : key == "osc_kp"       ? &c->osc_kp
@@ -152,8 +153,8 @@ void ReadCartesian(const std::string& source, const YAML::Node& node, CartesianC
     if (scalar) {
       *scalar = YamlNumber(source, v, full);
       const bool damping = key == "osc_kd" || key == "osc_kd_rot" || key == "null_kd";
-      const bool zero_ok =
-          damping || key == "null_kp" || key == "osc_kp_rot" || key == "ik_posture";
+      const bool zero_ok = damping || key == "null_kp" || key == "osc_kp_rot" ||
+                           key == "ik_posture" || key == "ik_bandwidth";
       if (!std::isfinite(*scalar) || *scalar < 0 || (!zero_ok && *scalar == 0)) {
         YamlFail(
             source, v,
@@ -381,6 +382,7 @@ std::string WriteEnvConfigYaml(const EnvConfig& c) {
         {"ee_rot_step", &CartesianConfig::ee_rot_step},
         {"ik_damping", &CartesianConfig::ik_damping},
         {"ik_posture", &CartesianConfig::ik_posture},
+        {"ik_bandwidth", &CartesianConfig::ik_bandwidth},
         {"max_lead", &CartesianConfig::max_lead},
         {"max_rot_lead", &CartesianConfig::max_rot_lead},
         {"osc_kp", &CartesianConfig::osc_kp},

@@ -26,6 +26,7 @@
 //     ee_rot_step: 0.05        #   rad per step (default 2.5 rad/s x control_period)
 //     ik_damping: 0.05         #   damped least squares' lambda, m
 //     ik_posture: 0.1          #   null-space pull toward the middle of the joint ranges
+//     ik_bandwidth: 0          #   rad/s, the IK reference model + feed-forward (0 = off)
 //     max_lead: 0.1            #   m the goal may lead the tool (default 4 x ee_step)
 //     workspace: {low: [x, y, z], high: [x, y, z]}  # m; default +-the reach radius
 //     osc_kp: 150              #   OSC gains (osc_kd, osc_kp_rot, osc_kd_rot, null_kp, null_kd)
@@ -128,6 +129,12 @@ struct CartesianConfig {
   // the IK's posture term: each step draws the targets by this fraction of their distance to
   // the middle of each limited joint's range, in the Jacobian's null space (0 = off)
   double ik_posture = 0.1;
+  // rad/s: > 0 puts a reference model between the IK's joint targets and the PID: a critically
+  // damped second-order filter of this bandwidth, fed the targets and their per-step velocity,
+  // integrated at every substep; the PID tracks the filter's output, and the mass matrix times
+  // the filter's acceleration is added to its effort (computed-torque feed-forward). 0 = off:
+  // the PID tracks the IK's target step by itself (the behaviour before the key)
+  double ik_bandwidth = 0;
   double max_lead = 0;      // m the goal may be ahead of the tool; 0 = 4 x ee_step
   double max_rot_lead = 0;  // rad; 0 = 4 x ee_rot_step
   // m, world frame: ee_pos's box and the goal's bounds; empty = +-the reach radius

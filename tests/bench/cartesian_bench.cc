@@ -30,10 +30,27 @@ const std::string kTuned =
     std::string(ARMENV_SOURCE_DIR) + "/scripts/agents/ppo_reach_controllers.yaml";
 const std::vector<double> kBentPose = {0.4, 1.0, -1.2, 0.9, 0.0};
 
-std::shared_ptr<const ArmModel> Arm(const std::string& gains) {
+// zero-move steps from the bent reset pose before a response starts: 4 s at 25 Hz, so the
+// arm is at rest (25 steps left the second drawn arm's shoulder and elbow moving at 0.02 rad/s,
+// a drift that every axis's response then carried: 2.5 mm at 10 steps)
+constexpr int kRestSteps = 100;
+
+// cartesian.ik_bandwidth for every arm (--ik-bandwidth; 0 = the config's default, off)
+double g_bandwidth = 0;
+
+// () => the recommended reach config, episodes without end, the IK reference as asked
+EnvConfig BenchConfig() {
   EnvConfig c = armenv::sim::RecommendedConfig("reach");
   c.max_episode_steps = 1 << 30;
-  return ArmModel::Load(kArm, gains, c);
+  if (g_bandwidth > 0) {
+    c.cartesian.ik_bandwidth = g_bandwidth;
+    c.cartesian.given = true;
+  }
+  return c;
+}
+
+std::shared_ptr<const ArmModel> Arm(const std::string& gains) {
+  return ArmModel::Load(kArm, gains, BenchConfig());
 }
 
 const ActionMode kModes[] = {ActionMode::kNormalizedPosition, ActionMode::kEeDeltaPos,
@@ -115,7 +132,7 @@ void PrintCircles(const std::shared_ptr<const ArmModel>& arm) {
     ResetOptions o;
     o.qpos = BentPose(*arm);
     env.Reset(3, o);
-    for (int s = 0; s < 25; ++s)
+    for (int s = 0; s < kRestSteps; ++s)
       env.Step(mode == ActionMode::kEePos ? ActionMode::kEeDeltaPos : mode, {0.0, 0.0, 0.0});
     const double* t0 = env.data()->site_xpos + 3 * arm->site_id();
     const double centre[3] = {t0[0], t0[1] - radius, t0[2]};
@@ -143,13 +160,13 @@ FILE* g_csv = nullptr;
 
 void PrintStepResponses(const char* gains_name, const std::string& model,
                         const std::string& gains) {
-  EnvConfig cfg = armenv::sim::RecommendedConfig("reach");
-  cfg.max_episode_steps = 1 << 30;
-  const auto arm = ArmModel::Load(model, gains, cfg);
+  const auto arm = ArmModel::Load(model, gains, BenchConfig());
   const double step = arm->cartesian().ee_step;
-  std::printf("%s, %s gains, %.0f Hz, ee_step %.3f m: mm from the goal after a 1 cm move\n",
-              model.substr(model.find_last_of('/') + 1).c_str(), gains_name,
-              1 / arm->config().control_period, step);
+  std::printf(
+      "%s, %s gains, %.0f Hz, ee_step %.3f m, ik_bandwidth %g rad/s: mm from the goal after a "
+      "1 cm move (max: the largest from step 10 to 20)\n",
+      model.substr(model.find_last_of('/') + 1).c_str(), gains_name,
+      1 / arm->config().control_period, step, arm->cartesian().ik_bandwidth);
   for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
     for (int axis = 0; axis < 3; ++axis) {
       Env env(arm);
@@ -157,7 +174,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
       o.qpos = BentPose(*arm);
       env.Reset(3, o);
       const std::vector<double> zero(3, 0.0);
-      for (int s = 0; s < 25; ++s) env.Step(mode, zero);
+      for (int s = 0; s < kRestSteps; ++s) env.Step(mode, zero);
       const double* tool = env.data()->site_xpos + 3 * arm->site_id();
       double goal[3] = {tool[0], tool[1], tool[2]};
       if (mode == ActionMode::kEeDeltaCyl) {
@@ -175,6 +192,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
       static const char* const kXyz[] = {"dx", "dy", "dz"};
       std::printf("  %-13s %-4s:", armenv::sim::ActionModeName(mode),
                   mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis]);
+      double settled = 0;
       for (int s = 1; s <= 20; ++s) {
         StepToward(*arm, mode, &env, goal);
         const double* p = env.data()->site_xpos + 3 * arm->site_id();
@@ -182,6 +200,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
             std::sqrt((p[0] - goal[0]) * (p[0] - goal[0]) + (p[1] - goal[1]) * (p[1] - goal[1]) +
                       (p[2] - goal[2]) * (p[2] - goal[2]));
         if (s == 1 || s == 5 || s == 10 || s == 20) std::printf("  %2d: %6.3f", s, 1e3 * d);
+        if (s >= 10) settled = std::max(settled, 1e3 * d);
         if (g_csv) {
           std::fprintf(g_csv, "%s,%s,%s,%s,%d,%.6f\n",
                        model.substr(model.find_last_of('/') + 1).c_str(),
@@ -189,7 +208,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
                        mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis], s, 1e3 * d);
         }
       }
-      std::printf("\n");
+      std::printf("  max: %6.3f\n", settled);
     }
   }
 }
@@ -209,6 +228,8 @@ int main(int argc, char** argv) {
         return 1;
       }
       std::fprintf(g_csv, "arm,gains,mode,axis,step,mm\n");
+    } else if (a == "--ik-bandwidth" && i + 1 < argc) {
+      g_bandwidth = std::atof(argv[++i]);
     } else if (a == "--arm" && i + 1 < argc) {
       const std::string v = argv[++i];
       const size_t colon = v.find(':');
@@ -224,9 +245,7 @@ int main(int argc, char** argv) {
   for (const auto& [model, gains] : arms) {
     try {
       PrintStepResponses(gains.empty() ? "the MJCF's" : gains.c_str(), model, gains);
-      EnvConfig cfg = armenv::sim::RecommendedConfig("reach");
-      cfg.max_episode_steps = 1 << 30;
-      PrintCircles(ArmModel::Load(model, gains, cfg));
+      PrintCircles(ArmModel::Load(model, gains, BenchConfig()));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "cartesian_bench: %s: %s\n", model.c_str(), e.what());
       return 1;

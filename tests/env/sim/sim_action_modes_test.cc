@@ -108,6 +108,7 @@ const std::vector<double> kBentPose = {0.4, 1.0, -1.2, 0.9, 0.0};
 constexpr double kSettle = 1e-3;  // m
 constexpr int kSettleSteps = 30;
 constexpr double kRecommendedPeriod = 0.04;  // s
+constexpr double kIkBandwidth = 25;          // rad/s, cartesian.ik_bandwidth in the tests
 
 TEST(SimActionModes, EveryModeDeclaresItsLengthAndWhyNot) {
   const auto arm = PaperArm();
@@ -165,11 +166,9 @@ std::vector<double> StepResponse(Env* env, ActionMode mode, const double* goal, 
   return out;
 }
 
-TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
-  // at the reach task's recommended 25 Hz (Fetch's control rate)
-  EnvConfig cfg;
-  cfg.control_period = kRecommendedPeriod;
-  const auto arm = PaperArm(cfg);
+// (arm, steps) => every axis of every Cartesian position mode, from a bent pose: a 1 cm move is
+// within kSettle of its goal from step `steps` on (30 more steps checked)
+void ExpectCentimetreMovesSettle(const std::shared_ptr<const ArmModel>& arm, int steps) {
   for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
     for (int axis = 0; axis < 3; ++axis) {
       Env env(arm);
@@ -193,17 +192,42 @@ TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
       } else {
         goal[axis] += 0.01;
       }
-      const std::vector<double> d = StepResponse(&env, mode, goal, kSettleSteps + 30);
+      const std::vector<double> d = StepResponse(&env, mode, goal, steps + 30);
       SCOPED_TRACE(std::string(ActionModeName(mode)) + " axis " + std::to_string(axis));
-      // settled: within kSettle from step kSettleSteps on
-      for (size_t s = kSettleSteps - 1; s < d.size(); ++s) {
+      // settled: within kSettle from step `steps` on
+      for (size_t s = steps - 1; s < d.size(); ++s) {
         EXPECT_LT(d[s], kSettle) << "step " << s + 1;
       }
       std::printf(
           "%s axis %d: %.2f mm after 1 step, %.3f after 10, %.3f after %d, %.3f after %zu\n",
-          ActionModeName(mode), axis, 1e3 * d[0], 1e3 * d[9], 1e3 * d[kSettleSteps - 1],
-          kSettleSteps, 1e3 * d.back(), d.size());
+          ActionModeName(mode), axis, 1e3 * d[0], 1e3 * d[9], 1e3 * d[steps - 1], steps,
+          1e3 * d.back(), d.size());
     }
+  }
+}
+
+TEST(SimActionModes, ACentimetreMoveSettlesWithinAMillimetre) {
+  // at the reach task's recommended 25 Hz (Fetch's control rate), without the IK reference
+  // model (cartesian.ik_bandwidth 0, the default): the PID alone tracks the IK's target step,
+  // which takes up to kSettleSteps
+  EnvConfig cfg;
+  cfg.control_period = kRecommendedPeriod;
+  ExpectCentimetreMovesSettle(PaperArm(cfg), kSettleSteps);
+}
+
+TEST(SimActionModes, TheIkReferenceSettlesACentimetreInTenSteps) {
+  // the target: within 1 mm in at most 10 control steps, with the IK reference model
+  // and its feed-forward, both with the tuned gains and with the paper's Table 6 gains (the
+  // MJCF's); without it, 4 of 6 IK axes (tuned) and none (Table 6) make it
+  for (const char* gains : {"scripts/agents/ppo_reach_controllers.yaml", ""}) {
+    SCOPED_TRACE(*gains ? gains : "the MJCF's gains (Table 6)");
+    EnvConfig cfg;
+    cfg.control_period = kRecommendedPeriod;
+    cfg.task.name = "reach";
+    cfg.gravity_compensation = true;
+    cfg.cartesian.ik_bandwidth = kIkBandwidth;
+    ExpectCentimetreMovesSettle(
+        ArmModel::Load(kPaperArm, *gains ? SourcePath(gains) : std::string(), cfg), 10);
   }
 }
 
@@ -353,6 +377,25 @@ TEST(SimActionModes, ABadPostureGainNamesTheKeyAndLine) {
     }
   }
   EXPECT_EQ(ParseEnvConfigYaml("cartesian: {ik_posture: 0}\n", "c.yaml").cartesian.ik_posture, 0);
+}
+
+TEST(SimActionModes, ABadIkBandwidthNamesTheKeyAndLine) {
+  for (const char* value : {"-1", ".nan", ".inf"}) {
+    const std::string text =
+        std::string("control_period: 0.04\ncartesian:\n  ik_bandwidth: ") + value + "\n";
+    try {
+      (void)ParseEnvConfigYaml(text, "c.yaml");
+      ADD_FAILURE() << value << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("c.yaml:3"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cartesian.ik_bandwidth"), std::string::npos)
+          << e.what();
+    }
+  }
+  // it reads back as written (the config written next to a dataset)
+  const EnvConfig c = ParseEnvConfigYaml("cartesian: {ik_bandwidth: 25}\n", "c.yaml");
+  EXPECT_EQ(c.cartesian.ik_bandwidth, 25);
+  EXPECT_EQ(ParseEnvConfigYaml(WriteEnvConfigYaml(c), "w.yaml").cartesian.ik_bandwidth, 25);
 }
 
 TEST(SimActionModes, TheRecommendedReachObservesTheTargetsOffset) {

@@ -44,22 +44,28 @@ def main():
             sys.exit("plot_step_responses: %s:%d: %s" % (args.csv, i, e))
     if not curves:
         sys.exit("plot_step_responses: %s: no rows of %s" % (args.csv, args.arm))
-    titles = {"tuned": "tuned gains (ppo_reach_controllers.yaml)", "mjcf": "the paper's gains"}
-    fig, axes = plt.subplots(1, len(curves), figsize=(6 * len(curves), 4.2), sharey=True,
+    titles = {"tuned": "tuned gains (ppo_reach_controllers.yaml)", "mjcf": "the paper's gains",
+              "tuned+ref": "tuned gains, ik_bandwidth 25",
+              "mjcf+ref": "the paper's gains, ik_bandwidth 25"}
+    cols = min(2, len(curves))
+    rows_n = (len(curves) + cols - 1) // cols
+    fig, axes = plt.subplots(rows_n, cols, figsize=(6 * cols, 4.2 * rows_n), sharey=True,
                              squeeze=False)
-    for ax, (gains, lines) in zip(axes[0], sorted(curves.items(), reverse=True)):
+    order = sorted(curves.items(), key=lambda kv: (kv[0].endswith("+ref"), kv[0] != "tuned"))
+    for ax, (gains, lines) in zip(axes.flat, order):
         for (mode, axis), pts in sorted(lines.items()):
             pts.sort()
             ax.plot([0] + [s for s, _ in pts], [10.0] + [d for _, d in pts],
                     label="%s %s" % (mode, axis),
                     linestyle="-" if mode == "ee_delta_pos" else
-                    "--" if mode == "ee_delta_cyl" else ":")
+                    "--" if mode == "ee_delta_cyl" else "-." if mode == "ee_pos" else ":")
         ax.axhline(1.0, color="grey", linewidth=0.8)
         ax.axvline(10, color="grey", linewidth=0.8)
         ax.set_title("%s, %s" % (args.arm, titles.get(gains, gains)), fontsize=10)
         ax.set_xlabel("control steps (25 Hz)")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("distance to the goal, mm")
+    for row in axes:
+        row[0].set_ylabel("distance to the goal, mm")
     axes[0][-1].legend(fontsize=7, ncol=3)
     fig.tight_layout()
     fig.savefig(args.out, dpi=90)

@@ -383,39 +383,46 @@ constexpr double kIkReferenceHeadroom = 0.5;
 
 void Env::IkReferenceSubstep(const mjModel* m, const mjData* d) {
   const ArmPhysics& physics = model_->physics();
+  const int nu = physics.nu();
   const double w = model_->cartesian().ik_bandwidth, h = m->opt.timestep;
   std::fill(ref_qacc_.begin(), ref_qacc_.end(), 0.0);
-  for (int k = 0; k < physics.nu(); ++k) {
+  // critically damped: q'' = w^2 (target - q) + 2 w (target velocity - q'), then one scale for
+  // every joint's acceleration so that each joint's feed-forward (on its own inertia) is within
+  // kIkReferenceHeadroom of the effort left beside the gravity compensation, the rest left to
+  // the PID. One scale for all keeps the joints' accelerations in proportion, so the tool keeps
+  // to the IK's direction (a scale per joint bent the path: a 1 cm move first went 0.4 mm the
+  // wrong way); a saturated PD on a double integrator is still stable.
+  double scale = 1;
+  for (int k = 0; k < nu; ++k) {
+    const ActuatedJoint& j = physics.joints[k];
+    if (k == physics.gripper) continue;
+    double error = command_[k] - ref_q_[k];
+    if (!j.limited && !j.slide) error = std::remainder(error, 2 * M_PI);
+    const double acc = w * w * error + 2 * w * (ref_input_v_[k] - ref_v_[k]);
+    ref_qacc_[j.dof_adr] = acc;
+    const double bias = controller_.params().gravity_compensation ? d->qfrc_bias[j.dof_adr] : 0;
+    const double room =
+        std::min(controller_.effort_high()[k] - bias, bias - controller_.effort_low()[k]);
+    const double need = std::fabs(acc) * d->qM[m->dof_Madr[j.dof_adr]];
+    if (std::isfinite(room) && need > 0) {
+      scale = std::min(scale, std::max(0.0, kIkReferenceHeadroom * room) / need);
+    }
+  }
+  for (int k = 0; k < nu; ++k) {
     const ActuatedJoint& j = physics.joints[k];
     if (k == physics.gripper) {
       ref_command_[k] = command_[k];  // the finger keeps its own motion profile
       continue;
     }
-    double error = command_[k] - ref_q_[k];
-    if (!j.limited && !j.slide) error = std::remainder(error, 2 * M_PI);
-    // critically damped: q'' = w^2 (target - q) + 2 w (target velocity - q'), semi-implicit Euler
-    double acc = w * w * error + 2 * w * (ref_input_v_[k] - ref_v_[k]);
-    // an acceleration the drive can give: its feed-forward (on the joint's own inertia) within
-    // kIkReferenceHeadroom of the effort left beside the gravity compensation, the rest left
-    // to the PID; so the reference stays one the arm can follow (a saturated PD on a double
-    // integrator, still stable) instead of asking for a step the effort clamp would cut
-    const double bias = controller_.params().gravity_compensation ? d->qfrc_bias[j.dof_adr] : 0;
-    const double room =
-        std::min(controller_.effort_high()[k] - bias, bias - controller_.effort_low()[k]);
-    if (std::isfinite(room)) {
-      const double a_max =
-          std::max(0.0, kIkReferenceHeadroom * room) / d->qM[m->dof_Madr[j.dof_adr]];
-      acc = std::clamp(acc, -a_max, a_max);
-    }
-    ref_v_[k] += h * acc;
+    const double acc = (ref_qacc_[j.dof_adr] *= scale);
+    ref_v_[k] += h * acc;  // semi-implicit Euler
     ref_q_[k] += h * ref_v_[k];
     ref_command_[k] = ref_q_[k];
-    ref_qacc_[j.dof_adr] = acc;
   }
   // the inverse dynamics of the filter's acceleration (the bias force is the gravity
   // compensation's): M(q) q''_ref, with the mass matrix mj_step1 factorised
   mj_mulM(m, d, ref_force_.data(), ref_qacc_.data());
-  for (int k = 0; k < physics.nu(); ++k) {
+  for (int k = 0; k < nu; ++k) {
     ref_effort_[k] = k == physics.gripper ? 0.0 : ref_force_[physics.joints[k].dof_adr];
   }
 }

@@ -167,14 +167,17 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
       "1 cm move (max: the largest from step 10 to 20)\n",
       model.substr(model.find_last_of('/') + 1).c_str(), gains_name,
       1 / arm->config().control_period, step, arm->cartesian().ik_bandwidth);
-  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos}) {
+  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
+                          ActionMode::kOscPos}) {
     for (int axis = 0; axis < 3; ++axis) {
       Env env(arm);
       ResetOptions o;
       o.qpos = BentPose(*arm);
       env.Reset(3, o);
       const std::vector<double> zero(3, 0.0);
-      for (int s = 0; s < kRestSteps; ++s) env.Step(mode, zero);
+      // at rest first (ee_pos's zero is the workspace's middle: its delta mode holds instead)
+      for (int s = 0; s < kRestSteps; ++s)
+        env.Step(mode == ActionMode::kEePos ? ActionMode::kEeDeltaPos : mode, zero);
       const double* tool = env.data()->site_xpos + 3 * arm->site_id();
       double goal[3] = {tool[0], tool[1], tool[2]};
       if (mode == ActionMode::kEeDeltaCyl) {
@@ -204,7 +207,10 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
         if (g_csv) {
           std::fprintf(g_csv, "%s,%s,%s,%s,%d,%.6f\n",
                        model.substr(model.find_last_of('/') + 1).c_str(),
-                       gains.empty() ? "mjcf" : "tuned", armenv::sim::ActionModeName(mode),
+                       (std::string(gains.empty() ? "mjcf" : "tuned") +
+                        (arm->cartesian().ik_bandwidth > 0 ? "+ref" : ""))
+                           .c_str(),
+                       armenv::sim::ActionModeName(mode),
                        mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis], s, 1e3 * d);
         }
       }

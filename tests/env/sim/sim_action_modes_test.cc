@@ -465,9 +465,15 @@ TEST(SimActionModes, JointLimitsHoldAndTheOthersTakeTheMove) {
 
 TEST(SimActionModes, RandomActionsNearSingularPosesStayFinite) {
   // the stretched-out arm (qpos0 of every joint at 0 is a singular pose: the elbow straight)
-  for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
-                          ActionMode::kOscPos}) {
-    const auto arm = PaperArm();
+  // (and the IK modes again with the IK reference model, cartesian.ik_bandwidth)
+  for (int variant = 0; variant < 7; ++variant) {
+    const ActionMode kModes[] = {ActionMode::kEeDeltaPos, ActionMode::kEePos,
+                                 ActionMode::kEeDeltaCyl, ActionMode::kOscPos};
+    const ActionMode mode = kModes[variant % 4];
+    EnvConfig c;
+    if (variant >= 4) c.cartesian.ik_bandwidth = kIkBandwidth;
+    const auto arm = PaperArm(c);
+    SCOPED_TRACE(std::string(ActionModeName(mode)) + (variant >= 4 ? " with ik_bandwidth" : ""));
     Env env(arm);
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);

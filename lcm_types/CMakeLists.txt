@@ -9,6 +9,7 @@ set(ARMENV_LCM_TYPES
   observe_request_t.lcm
   reset_request_t.lcm
   spec_reply_t.lcm
+  spec_reply_v5_t.lcm
   spec_request_t.lcm
   status_reply_t.lcm
   status_request_t.lcm
@@ -38,7 +39,19 @@ add_custom_command(
   DEPENDS ${lcm_inputs}
   COMMENT "lcm-gen armenv_msgs (${CMAKE_CURRENT_SOURCE_DIR})"
   VERBATIM)
-add_custom_target(armenv_lcm_gen DEPENDS ${lcm_outputs})
+# the raw-bytes validator's schemas (env/net/wire.h), generated from the same files
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(ARMENV_LCM_SCHEMA_GEN ${CMAKE_CURRENT_SOURCE_DIR}/lcm_schema_gen.py
+    CACHE INTERNAL "lcm_types/lcm_schema_gen.py")
+add_custom_command(
+  OUTPUT ${LCM_CPP_DIR}/armenv_msgs/wire_schemas.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${LCM_CPP_DIR}/armenv_msgs
+  COMMAND ${Python3_EXECUTABLE} ${ARMENV_LCM_SCHEMA_GEN} ${LCM_CPP_DIR}/armenv_msgs/wire_schemas.h
+          ${lcm_inputs}
+  DEPENDS ${lcm_inputs} ${ARMENV_LCM_SCHEMA_GEN}
+  COMMENT "lcm_schema_gen armenv_msgs/wire_schemas.h"
+  VERBATIM)
+add_custom_target(armenv_lcm_gen DEPENDS ${lcm_outputs} ${LCM_CPP_DIR}/armenv_msgs/wire_schemas.h)
 
 # header-only target carrying the generated C++ types and liblcm (SYSTEM: generated code is
 # not held to our warning flags); installed into PREFIX/include/armenv/armenv_msgs

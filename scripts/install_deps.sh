@@ -10,7 +10,7 @@ PACKAGES="cmake ninja-build g++ pkg-config clang libclang-rt-14-dev \
   libgtest-dev googletest libbenchmark-dev libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev \
   libhdf5-dev libglib2.0-dev libqhull-dev liborocos-kdl-dev libssl-dev \
   libegl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev ffmpeg iproute2 locales \
-  python3-numpy python3-matplotlib python3-h5py python3-pytest python3-torch \
+  python3-numpy python3-yaml python3-matplotlib python3-h5py python3-pytest python3-torch \
   python3-cloudpickle python3-typing-extensions"
 
 if [ "${1:-}" = "--list" ]; then

@@ -37,6 +37,11 @@ EXCLUDE = {("spec", "mjcf/models/*_controllers.yaml")}
 HAND = {
     "spec/small.yaml": "a two-joint spec in flow style with a prismatic joint and a reference",
     "controllers_yaml/config.yaml": "an env config with a track task and its steps",
+    # spec documents as a server writes them (net_spec_document_test checks each one reads back
+    # to its own bytes)
+    "spec_document/toy.yaml": "the protocol tests' toy backend's spec document",
+    "spec_document/paper_arm5_reach.yaml": "the paper arm's reach env's spec document, with goals",
+    "spec_document/env_arm5_scene.yaml": "a scene arm's spec document: object fields and options",
 }
 SEEDS = "tests/fuzz/seeds"
 

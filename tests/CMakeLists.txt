@@ -97,6 +97,14 @@ add_test(NAME goal_py
 set_tests_properties(goal_py PROPERTIES
   LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
 
+# the Python client's reading of a spec document (scripts/tests/test_spec_document.py): the
+# committed documents, an entry it has no code for, forged documents (issue 28)
+add_test(NAME spec_document_py
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_spec_document.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(spec_document_py PROPERTIES
+  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+
 # scripts/agents/plot_curves.py (several runs' learning curves in one PNG; skips without
 # python3-matplotlib)
 add_test(NAME plot_curves_py

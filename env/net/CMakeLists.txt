@@ -10,12 +10,13 @@ add_library(armenv_net STATIC
   protocol.cc
   server.cc
   server_spec.cc
+  spec_document.cc
   transport.cc
   wire.cc
 )
 target_include_directories(armenv_net PUBLIC ${ARMENV_INCLUDES})
 target_link_libraries(armenv_net PUBLIC armenv_lcm_types Threads::Threads OpenSSL::Crypto
-  PRIVATE armenv_warnings)
+  PRIVATE yaml-cpp armenv_warnings)
 
 # the server's backend on env/sim's Batch (kept apart so the protocol layer needs no MuJoCo),
 # its camera images drawn by env/render

@@ -28,12 +28,13 @@ struct ModeSpec {
   int size() const { return static_cast<int>(low.size()); }
 };
 
-// everything spec_reply_t carries about the env (the server adds its name, hash and limits);
-// the observation is the env's declared spec itself (env/sim/spec.h), serialised as it is
+// the env a backend serves, as declared: the document spec_reply_t carries
+// (env/net/spec_document.h writes and reads it; the server adds its name, hash and limits); the
+// observation and the reset options are the env's declared spec itself (env/sim/spec.h)
 struct EnvSpec {
   std::string model_name;
   std::string task;
-  int num_envs = 0;
+  int num_envs = 0;                      // the reply's, not the document's
   double physics_timestep = 0;           // s
   double control_timestep = 0;           // s
   int max_episode_steps = 0;             // 0 = never truncated (SimBackend: the config's, >= 1)
@@ -44,7 +45,7 @@ struct EnvSpec {
   std::vector<double> velocity_limit;    // rad/s or m/s, 0 = none (num_joints)
   std::vector<double> effort_limit;      // N·m or N (num_joints)
   std::vector<ModeSpec> modes;
-  int action_dim = 0;  // the joint modes' length (num_joints); each mode's is ModeSpec::size
+  int action_dim = 0;  // the joint modes' length (num_joints, derived); each mode's ModeSpec::size
   // the Cartesian modes' scales: m and rad per env step at |a| = 1, the ee_pos box (m)
   double ee_step = 0;
   double ee_rot_step = 0;
@@ -57,12 +58,18 @@ struct EnvSpec {
     }
     return nullptr;
   }
-  int obs_dim = 0;                         // observation.size
-  sim::ObservationSpec observation;        // fields with offsets, sizes, bounds (obs_dim in all)
-  std::vector<std::string> reset_options;  // option names Reset accepts
-  // accepted range of each reset option (reset_options); empty = unbounded (finite values)
-  std::vector<double> reset_option_low;
-  std::vector<double> reset_option_high;
+  int obs_dim = 0;                   // observation.size (derived)
+  sim::ObservationSpec observation;  // fields with offsets, sizes, bounds (obs_dim in all)
+  // the options Reset accepts, each with its unit and accepted range (as declared:
+  // sim::ArmModel::reset_option_spec)
+  std::vector<sim::OptionDecl> reset_options;
+  // (option name) => its declaration, or nullptr
+  const sim::OptionDecl* FindResetOption(const std::string& name) const {
+    for (const sim::OptionDecl& o : reset_options) {
+      if (o.name == name) return &o;
+    }
+    return nullptr;
+  }
   // camera images: 0 x 0 without a camera; RGB, 3 bytes per pixel
   int image_width = 0;
   int image_height = 0;
@@ -99,14 +106,13 @@ class Backend {
 
   // Before each call the server has checked only the wire: at least one and at most
   // max_envs_per_request env ids, one seed per env (or none), option names in
-  // spec().reset_options, each once, with finite values inside their ranges
-  // (reset_option_low/high), actions of their mode's length. The backend is the validating layer
-  // for the rest (SimBackend: sim::Batch and sim::Env): env ids in range and distinct, a mode
-  // it offers, finite actions, step only on envs that were reset; it throws StatusError with
-  // the code the reply carries (std::invalid_argument counts as INVALID_ARGUMENT) and then has
-  // changed no env. `out` arrives with num_envs/obs_dim/env_ids set and every per-env array
-  // sized, its observation flat (num_envs x obs_dim); the backend fills row i (out->row(i)) for
-  // env_ids[i] in place, all of it finite.
+  // spec().reset_options, each once, with finite values inside their ranges, actions of their
+  // mode's length. The backend is the validating layer for the rest (SimBackend: sim::Batch and
+  // sim::Env): env ids in range and distinct, a mode it offers, finite actions, step only on envs
+  // that were reset; it throws StatusError with the code the reply carries (std::invalid_argument
+  // counts as INVALID_ARGUMENT) and then has changed no env. `out` arrives with
+  // num_envs/obs_dim/env_ids set and every per-env array sized, its observation flat (num_envs x
+  // obs_dim); the backend fills row i (out->row(i)) for env_ids[i] in place, all of it finite.
 
   // (env ids, seeds or null, options) => envs reset, first observations in out
   virtual void Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,

@@ -205,7 +205,7 @@ void Client::CheckIdentity(int64_t incarnation_id, int64_t spec_hash, const char
   }
 }
 
-void Client::CheckSpec(const armenv_msgs::spec_reply_t& r) const {
+ServedSpec Client::CheckSpec(const armenv_msgs::spec_reply_t& r) const {
   auto need = [&](bool ok, const std::string& what) {
     if (!ok) Fail("spec reply: " + what);
   };
@@ -215,55 +215,19 @@ void Client::CheckSpec(const armenv_msgs::spec_reply_t& r) const {
   need(r.max_envs_per_request >= 1 && r.max_envs_per_request <= r.num_envs,
        "max_envs_per_request " + std::to_string(r.max_envs_per_request) + " for " +
            std::to_string(r.num_envs) + " envs");
-  need(std::isfinite(r.physics_timestep) && r.physics_timestep > 0 &&
-           std::isfinite(r.control_timestep) && r.control_timestep >= r.physics_timestep,
-       "timesteps " + std::to_string(r.physics_timestep) + " / " +
-           std::to_string(r.control_timestep));
-  need(r.num_modes >= 1 && r.obs_dim >= 1, "modes or obs_dim below 1");
-  // every mode has a length >= 1, and the bounds are theirs concatenated, finite and ordered
-  int64_t bounds = 0;
-  for (int m = 0; m < r.num_modes; ++m) {
-    need(r.mode_action_dims[m] >= 1 && r.mode_action_dims[m] <= kMaxMessageBytes / 8,
-         "mode '" + r.mode_names[m] + "' of length " + std::to_string(r.mode_action_dims[m]));
-    bounds += r.mode_action_dims[m];
+  // the env's document: typed, bounded, consistent (spec_document.h)
+  ServedSpec spec;
+  try {
+    spec = ReadSpecReply(r);
+  } catch (const SpecDocumentError& e) {
+    Fail(std::string("spec reply: ") + e.what());
   }
-  need(bounds == r.num_action_bounds, std::to_string(r.num_action_bounds) +
-                                          " action bounds for modes of " + std::to_string(bounds) +
-                                          " values");
-  for (int k = 0; k < r.num_action_bounds; ++k) {
-    need(std::isfinite(r.action_low[k]) && std::isfinite(r.action_high[k]) &&
-             r.action_low[k] <= r.action_high[k],
-         "action bound " + std::to_string(k) + " not finite or not ordered");
-  }
-  need(r.max_episode_steps >= 0, "negative max_episode_steps");
-  for (int k = 0; k < r.num_obs_fields; ++k) {
-    const int64_t end = static_cast<int64_t>(r.obs_field_offsets[k]) + r.obs_field_sizes[k];
-    need(r.obs_field_offsets[k] >= 0 && r.obs_field_sizes[k] >= 0 && end <= r.obs_dim,
-         "observation field '" + r.obs_field_names[k] + "' outside obs_dim");
-  }
-  // a goal: two observation fields of one size (or none), a known reward kind, a threshold
-  need(r.goal_reward == "task" || r.goal_reward == "sparse" || r.goal_reward == "dense",
-       "goal reward '" + r.goal_reward + "'");
-  if (r.goal_achieved_field.empty() && r.goal_desired_field.empty()) {
-    need(r.goal_reward == "task", "a " + r.goal_reward + " goal reward without goal fields");
-  } else {
-    int sizes[2] = {-1, -2};
-    for (int k = 0; k < r.num_obs_fields; ++k) {
-      if (r.obs_field_names[k] == r.goal_achieved_field) sizes[0] = r.obs_field_sizes[k];
-      if (r.obs_field_names[k] == r.goal_desired_field) sizes[1] = r.obs_field_sizes[k];
-    }
-    need(sizes[0] == sizes[1] && sizes[0] >= 1, "goal fields '" + r.goal_achieved_field +
-                                                    "' and '" + r.goal_desired_field +
-                                                    "' are not two observation fields of one size");
-  }
-  need(std::isfinite(r.goal_threshold) && r.goal_threshold >= 0 && (r.goal_terminates & ~1) == 0,
-       "goal threshold or termination flag");
-  need(r.image_width >= 0 && r.image_height >= 0 &&
-           static_cast<int64_t>(r.image_width) * r.image_height * 3 <= kMaxImageBytes,
-       "image size");
+  need(static_cast<int64_t>(spec.image_width) * spec.image_height * 3 <= kMaxImageBytes,
+       "image size " + std::to_string(spec.image_width) + "x" + std::to_string(spec.image_height));
+  return spec;
 }
 
-const armenv_msgs::spec_reply_t& Client::Spec() {
+const ServedSpec& Client::Spec() {
   if (spec_) return *spec_;
   armenv_msgs::spec_request_t r;
   r.protocol_version = kProtocolVersion;
@@ -276,8 +240,7 @@ const armenv_msgs::spec_reply_t& Client::Spec() {
                              std::to_string(spec_reply_.protocol_version) + ", this client " +
                              std::to_string(kProtocolVersion));
   }
-  CheckSpec(spec_reply_);
-  spec_ = spec_reply_;
+  spec_ = CheckSpec(spec_reply_);
   return *spec_;
 }
 
@@ -453,8 +416,8 @@ void Client::StartStep(const std::vector<int32_t>& env_ids, int8_t mode,
   if (async_.active) throw std::logic_error("a request is already in flight");
   // the mode's length; for a mode the spec does not list, whatever the rows hold (the server
   // names the mode in its refusal)
-  const SpecMode served = FindSpecMode(Spec(), mode);
-  const int a = served.index >= 0 ? served.size
+  const ModeSpec* served = Spec().FindMode(mode);
+  const int a = served            ? served->size()
                 : env_ids.empty() ? 0
                                   : static_cast<int>(actions.size() / env_ids.size());
   if (actions.size() != env_ids.size() * static_cast<size_t>(a)) {

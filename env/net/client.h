@@ -31,6 +31,7 @@
 #include "env/net/auth.h"
 #include "env/net/backend.h"
 #include "env/net/protocol.h"
+#include "env/net/spec_document.h"
 #include "env/net/transport.h"
 
 namespace armenv::net {
@@ -86,7 +87,7 @@ class Client {
   // () => the server's spec (fetched on the first call, then cached). Throws RequestError,
   // TimeoutError; std::runtime_error when the server speaks another protocol version;
   // ProtocolError when the spec contradicts itself.
-  const armenv_msgs::spec_reply_t& Spec();
+  const ServedSpec& Spec();
 
   // One request each, at most spec().max_envs_per_request envs (the spec is fetched first).
   // Throw RequestError on an error status, TimeoutError when no reply came, ProtocolError when
@@ -167,7 +168,8 @@ class Client {
   void CheckIdentity(int64_t incarnation_id, int64_t spec_hash, const char* what) const;
   // (kind, env ids) => the batch reply, checked against the request and the spec
   armenv_msgs::batch_reply_t TakeBatch(int8_t kind, const std::vector<int32_t>& env_ids);
-  void CheckSpec(const armenv_msgs::spec_reply_t& s) const;
+  // (spec reply with status OK and this protocol) => the spec it serves, checked
+  ServedSpec CheckSpec(const armenv_msgs::spec_reply_t& s) const;
   [[noreturn]] void Fail(const std::string& what) const;
   // the request in flight: (re)encoded with the current client id and sent
   void AsyncSend();
@@ -202,7 +204,7 @@ class Client {
   armenv_msgs::batch_reply_t batch_reply_;
   armenv_msgs::status_reply_t status_reply_;
   armenv_msgs::image_reply_t image_reply_;
-  std::optional<armenv_msgs::spec_reply_t> spec_;
+  std::optional<ServedSpec> spec_;
   ClientStats stats_;
   double last_round_trip_s_ = 0;
 };

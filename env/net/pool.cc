@@ -45,28 +45,13 @@ uint64_t MovedEnvSeed(uint64_t seed, uint64_t k, int moves) {
   return SplitMix64(SplitMix64(SplitMix64(seed) ^ k) ^ static_cast<uint64_t>(moves));
 }
 
-namespace {
-
-// (spec) => its encoding without what may differ between servers of one env
-std::vector<uint8_t> ServedEnvBytes(const armenv_msgs::spec_reply_t& spec) {
-  armenv_msgs::spec_reply_t s = spec;
-  s.utime = s.client_id = s.request_id = s.incarnation_id = s.spec_hash = 0;
-  s.message.clear();
-  s.server_name.clear();
-  s.num_envs = s.max_envs_per_request = 0;
-  return Encode(s);
+int64_t ServedEnvHash(const ServedSpec& spec) {
+  return static_cast<int64_t>(Fnv1a64(reinterpret_cast<const uint8_t*>(spec.document.data()),
+                                      static_cast<int64_t>(spec.document.size())));
 }
 
-}  // namespace
-
-int64_t ServedEnvHash(const armenv_msgs::spec_reply_t& spec) {
-  const std::vector<uint8_t> bytes = ServedEnvBytes(spec);
-  return static_cast<int64_t>(Fnv1a64(bytes.data(), static_cast<int64_t>(bytes.size())));
-}
-
-std::string ServedEnvDifferences(const armenv_msgs::spec_reply_t& a,
-                                 const armenv_msgs::spec_reply_t& b) {
-  return DescribeDifferences(SpecReplySchema(), ServedEnvBytes(a), ServedEnvBytes(b));
+std::string ServedEnvDifferences(const ServedSpec& a, const ServedSpec& b) {
+  return DescribeSpecDifferences(a.document, b.document);
 }
 
 struct Pool::Slot {
@@ -194,7 +179,7 @@ void Pool::AddServer(const std::string& name, int capacity, int64_t incarnation)
   lane.client = std::make_unique<Client>(
       transport_,
       ClientOptions{name, options_.timeout_ms, options_.max_attempts, 0, options_.auth});
-  const armenv_msgs::spec_reply_t& spec = lane.client->Spec();
+  const ServedSpec& spec = lane.client->Spec();
   const int64_t served = ServedEnvHash(spec);
   if (servers_.empty()) {
     spec_ = spec;
@@ -284,7 +269,8 @@ Pool::Lane* Pool::FreeLane(int server) {
 void Pool::Scatter(Op op, const std::vector<int32_t>& pool_ids, const std::vector<int64_t>& seeds,
                    const ResetOptionValues& options, int8_t mode,
                    const std::vector<std::vector<double>>& actions, int chunk) {
-  const int a = op == Op::kStep ? FindSpecMode(spec_, mode).size : 0;
+  const ModeSpec* served = op == Op::kStep ? spec_.FindMode(mode) : nullptr;
+  const int a = served ? served->size() : 0;
   // per server, in the order asked: (pool ids, their rows in the call)
   std::vector<std::vector<size_t>> rows(servers_.size());
   for (size_t i = 0; i < pool_ids.size(); ++i) {
@@ -734,11 +720,12 @@ void Pool::Send(const std::vector<int32_t>& env_ids, int8_t mode,
   }
   // what the servers would refuse, refused here before any of them acts (a pool call is all
   // or nothing like one request)
-  if (std::find(spec_.mode_ids.begin(), spec_.mode_ids.end(), mode) == spec_.mode_ids.end()) {
+  const ModeSpec* served = spec_.FindMode(mode);
+  if (served == nullptr) {
     throw std::invalid_argument("action mode " + std::to_string(mode) +
                                 " is not one the servers offer");
   }
-  const int dim = FindSpecMode(spec_, mode).size;
+  const int dim = served->size();
   for (size_t i = 0; i < actions.size(); ++i) {
     const std::string env = "pool env " + std::to_string(env_ids[i]) + ": ";
     if (static_cast<int>(actions[i].size()) != dim) {

@@ -90,13 +90,12 @@ inline uint64_t PoolEnvSeed(uint64_t seed, uint64_t k) { return seed + k; }
 // (seed, pool env k, moves >= 1) => the seed of its reset after its moves-th move (SplitMix64 of
 // the three, so no other env's seed is taken)
 uint64_t MovedEnvSeed(uint64_t seed, uint64_t k, int moves);
-// (spec) => the hash of the env it serves: the spec without server name, incarnation, env count
-// and request limit
-int64_t ServedEnvHash(const armenv_msgs::spec_reply_t& spec);
-// (two specs) => "" when they serve one env, else what differs (wire.h's DescribeDifferences of
-// the fields ServedEnvHash covers, e.g. "task: 'reach' vs 'none'")
-std::string ServedEnvDifferences(const armenv_msgs::spec_reply_t& a,
-                                 const armenv_msgs::spec_reply_t& b);
+// (spec) => the hash of the env it serves: its document's (the spec without server name,
+// incarnation, env count and request limit)
+int64_t ServedEnvHash(const ServedSpec& spec);
+// (two specs) => "" when they serve one env, else what differs (DescribeSpecDifferences of their
+// documents, e.g. "task: reach vs none")
+std::string ServedEnvDifferences(const ServedSpec& a, const ServedSpec& b);
 
 class Pool {
  public:
@@ -109,7 +108,7 @@ class Pool {
   Pool& operator=(const Pool&) = delete;
 
   // the served env's spec (the first server's, num_envs = the pool's)
-  const armenv_msgs::spec_reply_t& spec() const { return spec_; }
+  const ServedSpec& spec() const { return spec_; }
   int num_envs() const { return options_.num_envs; }
   const std::vector<PoolServer>& servers() const { return servers_; }
   const std::vector<Placement>& placement() const { return placement_; }
@@ -214,7 +213,7 @@ class Pool {
 
   Transport* transport_;
   PoolOptions options_;
-  armenv_msgs::spec_reply_t spec_;
+  ServedSpec spec_;
   int64_t served_hash_ = 0;
   std::vector<PoolServer> servers_;
   std::vector<std::unique_ptr<Slot>> slots_;  // one per servers_ entry

@@ -73,29 +73,6 @@ static_assert(kModePosition == armenv_msgs::step_request_t::MODE_POSITION &&
                   armenv_msgs::step_request_t::MODE_OSC_POSE == kMaxActionMode,
               "base/vocab/action_mode.h and step_request_t.lcm disagree");
 
-// a spec reply's action modes: each with its own length, its bounds a run of the concatenated
-// action_low / action_high
-struct SpecMode {
-  int index = -1;  // in the spec's mode lists; -1 when the spec does not list the mode
-  int size = 0;    // values per env (mode_action_dims)
-  int offset = 0;  // its first bound in action_low / action_high
-};
-// (spec, wire mode) => where the mode is in the spec (index -1 when it is not served)
-inline SpecMode FindSpecMode(const armenv_msgs::spec_reply_t& spec, int8_t mode) {
-  SpecMode out;
-  int offset = 0;
-  for (int m = 0; m < spec.num_modes; ++m) {
-    if (spec.mode_ids[m] == mode) {
-      out.index = m;
-      out.size = spec.mode_action_dims[m];
-      out.offset = offset;
-      return out;
-    }
-    offset += spec.mode_action_dims[m];
-  }
-  return out;
-}
-
 // (status code) => StatusCodeName's "OK", "INVALID_ARGUMENT", ... ("UNKNOWN(n)" otherwise)
 std::string StatusName(int8_t status);
 

@@ -3,6 +3,7 @@
 #include <armenv_msgs/announce_t.hpp>
 #include <armenv_msgs/image_request_t.hpp>
 #include <armenv_msgs/joint_state_t.hpp>
+#include <armenv_msgs/spec_reply_v5_t.hpp>
 #include <armenv_msgs/spec_request_t.hpp>
 #include <armenv_msgs/status_reply_t.hpp>
 #include <armenv_msgs/status_request_t.hpp>
@@ -432,17 +433,9 @@ std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t re
     r.protocol_version = kProtocolVersion;
     r.server_name = options_.name;
     r.spec_hash = spec_hash_;
-    r.num_envs = r.max_envs_per_request = r.max_episode_steps = 0;
-    r.physics_timestep = r.control_timestep = 0;
-    r.num_joints = r.num_modes = r.num_action_bounds = r.obs_dim = r.num_obs_fields =
-        r.num_reset_options = 0;
-    r.ee_step = r.ee_rot_step = 0;
-    for (int i = 0; i < 3; ++i) r.workspace_low[i] = r.workspace_high[i] = 0;
-    r.image_width = r.image_height = 0;
+    r.num_envs = r.max_envs_per_request = 0;
     r.incarnation_id = incarnation_id_;
-    r.goal_reward = "task";
-    r.goal_threshold = 0;
-    r.goal_terminates = 0;
+    r.spec = "";
     return Encode(r);
   }
   if (kind == Kind::kImage) {
@@ -491,9 +484,24 @@ std::vector<uint8_t> Server::Process(Kind kind, int64_t client_id, int64_t reque
   if (kind == Kind::kSpec) {
     if (spec_protocol_version_ != kProtocolVersion) {
       *ok = false;
-      return ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition,
-                        "client speaks protocol version " + std::to_string(spec_protocol_version_) +
-                            ", this server " + std::to_string(kProtocolVersion));
+      const std::string message = "client speaks protocol version " +
+                                  std::to_string(spec_protocol_version_) + ", this server " +
+                                  std::to_string(kProtocolVersion);
+      // a protocol-5 client reads the error in its own layout (spec_reply_v5_t.lcm)
+      if (spec_protocol_version_ == armenv_msgs::spec_reply_v5_t::PROTOCOL_VERSION) {
+        armenv_msgs::spec_reply_v5_t r{};
+        r.utime = NowMicros();
+        r.client_id = client_id;
+        r.request_id = request_id;
+        r.status = kStatusFailedPrecondition;
+        r.message = Clip(message);
+        r.protocol_version = kProtocolVersion;
+        r.server_name = options_.name;
+        r.incarnation_id = incarnation_id_;
+        r.goal_reward = "task";
+        return Encode(r);
+      }
+      return ErrorReply(kind, client_id, request_id, kStatusFailedPrecondition, message);
     }
     spec_reply_.utime = NowMicros();
     spec_reply_.client_id = client_id;
@@ -537,10 +545,12 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
         return fail(kStatusInvalidArgument,
                     "reset option name '" + name + "' has bytes outside printable ASCII");
       }
-      const auto known_name = std::find(spec.reset_options.begin(), spec.reset_options.end(), name);
-      if (known_name == spec.reset_options.end()) {
+      const sim::OptionDecl* option = spec.FindResetOption(name);
+      if (option == nullptr) {
         std::string known;
-        for (const std::string& k : spec.reset_options) known += (known.empty() ? "" : ", ") + k;
+        for (const sim::OptionDecl& k : spec.reset_options) {
+          known += (known.empty() ? "" : ", ") + k.name;
+        }
         return fail(kStatusInvalidArgument, "unknown reset option '" + name + "' (known: " +
                                                 (known.empty() ? "none" : known) + ")");
       }
@@ -548,9 +558,7 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
         return fail(kStatusInvalidArgument, "reset option '" + name + "' is not finite");
       }
       // the option's range (a target the arm can reach, a position inside the joint's range)
-      const size_t k = static_cast<size_t>(known_name - spec.reset_options.begin());
-      const double low = k < spec.reset_option_low.size() ? spec.reset_option_low[k] : -INFINITY;
-      const double high = k < spec.reset_option_high.size() ? spec.reset_option_high[k] : INFINITY;
+      const double low = option->low, high = option->high;
       if (!(value >= low && value <= high)) {
         return fail(kStatusInvalidArgument, "reset option '" + name + "' = " + Number(value) +
                                                 " is outside its range [" + Number(low) + ", " +

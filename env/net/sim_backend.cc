@@ -8,10 +8,6 @@
 namespace armenv::net {
 namespace {
 
-// reset position range of a joint without limits: a hinge one turn either way, rad; a slide, m
-constexpr double kUnlimitedHingeReset = 2 * M_PI;
-constexpr double kUnlimitedSlideReset = 1000;
-
 // (model, numeric name) => its first value, or `fallback` when the model has no such numeric
 double CustomNumeric(const mjModel* m, const std::string& name, double fallback) {
   const int id = mj_name2id(m, mjOBJ_NUMERIC, name.c_str());
@@ -66,30 +62,8 @@ SimBackend::SimBackend(std::shared_ptr<const sim::ArmModel> model, int num_envs,
   // the observation as the model declares it
   spec_.observation = model_->observation_spec();
   spec_.obs_dim = spec_.observation.size;
-  // reset options and their ranges: a reach target inside the reach radius's box, a joint
-  // position inside the joint's range (unlimited: one turn either way for hinges, 1 km for
-  // slides)
-  auto add_option = [&](const std::string& option, double low, double high) {
-    spec_.reset_options.push_back(option);
-    spec_.reset_option_low.push_back(low);
-    spec_.reset_option_high.push_back(high);
-  };
-  if (model_->task().target_option_size() == 3) {
-    const double r = model_->reach_radius();
-    for (const char* option : {"target_x", "target_y", "target_z"}) add_option(option, -r, r);
-  }
-  for (const sim::ActuatedJoint& j : model_->joints()) {
-    const double unlimited = j.slide ? kUnlimitedSlideReset : kUnlimitedHingeReset;
-    add_option("q_" + j.name, j.limited ? j.range[0] : -unlimited,
-               j.limited ? j.range[1] : unlimited);
-  }
-  // the scene's objects' poses: a position in the workspace and a yaw about z
-  for (const sim::SceneBody& b : model_->physics().objects) {
-    for (int a = 0; a < 3; ++a) {
-      add_option("object_" + b.name + "_" + "xyz"[a], c.workspace_low[a], c.workspace_high[a]);
-    }
-    add_option("object_" + b.name + "_yaw", -M_PI, M_PI);
-  }
+  // the reset options as the model declares them (its task's, its joints', its objects')
+  spec_.reset_options = model_->reset_option_spec();
 }
 
 void SimBackend::Reset(const std::vector<int32_t>& env_ids, const std::vector<int64_t>* seeds,

@@ -3,8 +3,10 @@
 // LCM 1.3.1's generated decode() trusts the lengths it reads: an array length of 2^28 overflows
 // its 32-bit bounds check and segfaults, a negative one throws std::length_error, a string
 // length of 0 reads before the buffer. Every message armenv receives is first walked here with
-// 64-bit arithmetic against a schema that mirrors its .lcm file (a test checks the two agree on
-// random messages encoded by lcm-gen's own code); only bytes that pass are handed to decode().
+// 64-bit arithmetic against its schema; only bytes that pass are handed to decode(). The schemas
+// are generated at build time from lcm_types/*.lcm by lcm_types/lcm_schema_gen.py (included at
+// the end of this header), their fingerprints checked against lcm-gen's getHash(); a test checks
+// that they accept random messages encoded by lcm-gen's own code and refuse every truncation.
 #pragma once
 
 #include <armenv_msgs/spec_reply_t.hpp>
@@ -28,7 +30,9 @@ inline constexpr int kMaxMessageBytes = 60000;
 // reset option ranges in the spec, optional HMAC trailers, the normalized action modes and
 // action_clipped; 4: every mode with its own action length, unit and bounds, the Cartesian
 // modes, ee_step, ee_rot_step and the workspace box; 5: a goal task's goal fields, reward kind,
-// threshold and termination in the spec, every result's success); spec_reply_t.lcm's
+// threshold and termination in the spec, every result's success; 6: the env's spec as one
+// self-describing document, spec_reply_t.spec, env/net/spec_document.h, reset options with units;
+// a protocol-5 client is answered in its own layout, spec_reply_v5_t); spec_reply_t.lcm's
 // PROTOCOL_VERSION constant
 inline constexpr int32_t kProtocolVersion = armenv_msgs::spec_reply_t::PROTOCOL_VERSION;
 
@@ -48,21 +52,27 @@ struct MessageSchema {
   std::vector<FieldDesc> fields;
 };
 
-// the schema of each armenv_msgs type (fingerprints taken from the generated code)
-const MessageSchema& SpecRequestSchema();
-const MessageSchema& SpecReplySchema();
-const MessageSchema& ResetRequestSchema();
-const MessageSchema& StepRequestSchema();
-const MessageSchema& ObserveRequestSchema();
-const MessageSchema& BatchReplySchema();
-const MessageSchema& ImageRequestSchema();
-const MessageSchema& ImageReplySchema();  // pixels (LCM byte) are walked as int8
-const MessageSchema& StatusRequestSchema();
-const MessageSchema& StatusReplySchema();
-const MessageSchema& JointStateSchema();
-const MessageSchema& AnnounceSchema();
-// every schema above
-std::vector<const MessageSchema*> AllSchemas();
+// a field as the generated schema tables write it: dimensions by field name
+struct FieldText {
+  const char* name;
+  FieldKind kind;
+  const char* dim0 = nullptr;
+  const char* dim1 = nullptr;
+};
+inline constexpr FieldKind kI8 = FieldKind::kInt8;
+inline constexpr FieldKind kI16 = FieldKind::kInt16;
+inline constexpr FieldKind kI32 = FieldKind::kInt32;
+inline constexpr FieldKind kI64 = FieldKind::kInt64;
+inline constexpr FieldKind kF32 = FieldKind::kFloat;
+inline constexpr FieldKind kF64 = FieldKind::kDouble;
+inline constexpr FieldKind kStr = FieldKind::kString;
+
+// (type name, fingerprint computed from the .lcm file, lcm-gen's getHash(), fields with named
+// dimensions) => schema with resolved indices. Throws std::logic_error when the two
+// fingerprints differ or a dimension names no earlier int32 field. Called by the generated
+// <Type>Schema() functions (armenv_msgs/wire_schemas.h, included below).
+MessageSchema BuildSchema(const char* type_name, int64_t fingerprint, int64_t lcm_gen_hash,
+                          const std::vector<FieldText>& fields);
 
 // why a message was refused
 enum class WireError {
@@ -126,3 +136,7 @@ template <typename Msg>
 }
 
 }  // namespace armenv::net
+
+// the generated schema of each armenv_msgs type: SpecRequestSchema(), SpecReplySchema(), ...
+// (spec_reply_t => SpecReplySchema) and AllSchemas()
+#include <armenv_msgs/wire_schemas.h>

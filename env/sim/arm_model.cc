@@ -16,6 +16,9 @@ namespace armenv::sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// reset position range of a joint without limits: a hinge one turn either way, rad; a slide, m
+constexpr double kUnlimitedHingeReset = 2 * M_PI;
+constexpr double kUnlimitedSlideReset = 1000;
 // relative tolerance for "control_period is a whole number of timesteps"
 constexpr double kSubstepTolerance = 1e-9;
 
@@ -773,6 +776,21 @@ void ArmModel::DeclareSpec() {
   }
   for (const ArmFieldRule& rule : kEpisodeFields) {
     obs_spec_.Append(Declare(rule, physics_, config_));
+  }
+  // reset options: the task's, the joints' initial positions, the objects' poses
+  reset_options_ = task_->ResetOptionFields(physics_);
+  for (const ActuatedJoint& j : physics_.joints) {
+    const double unlimited = j.slide ? kUnlimitedSlideReset : kUnlimitedHingeReset;
+    reset_options_.push_back({"q_" + j.name, j.slide ? "m" : "rad",
+                              j.limited ? j.range[0] : -unlimited,
+                              j.limited ? j.range[1] : unlimited});
+  }
+  for (const SceneBody& b : physics_.objects) {
+    for (int a = 0; a < 3; ++a) {
+      reset_options_.push_back({"object_" + b.name + "_" + "xyz"[a], "m",
+                                cartesian_.workspace_low[a], cartesian_.workspace_high[a]});
+    }
+    reset_options_.push_back({"object_" + b.name + "_yaw", "rad", -M_PI, M_PI});
   }
   for (const ObservationField& f : obs_spec_.fields) {
     if (f.low.size() != f.high.size()) {

@@ -116,6 +116,11 @@ class ArmModel {
   // where the gains came from: "controllers YAML FILE", "MJCF numerics", or "none"
   const std::string& gains_source() const { return gains_source_; }
   const ObservationSpec& observation_spec() const { return obs_spec_; }
+  // the options a reset accepts, each with its unit and range: the task's target
+  // (Task::ResetOptionFields), then each actuated joint's initial position q_<joint> (its range;
+  // an unlimited hinge one turn either way, rad, an unlimited slide 1 km), then each scene
+  // object's pose object_<body>_x, _y, _z (the workspace box, m) and _yaw (rad)
+  const std::vector<OptionDecl>& reset_option_spec() const { return reset_options_; }
   // (mode) => its declared spec: length, names, bounds, unit (the torque spec for a number
   // that is no mode)
   const ActionSpec& action_spec(ActionMode mode) const {
@@ -175,6 +180,7 @@ class ArmModel {
   RandomizePlan randomize_plan_;
   std::string gains_source_ = "none";
   ObservationSpec obs_spec_;
+  std::vector<OptionDecl> reset_options_;
   ActionSpec mode_specs_[kMaxActionMode + 1];         // by ActionMode number
   std::string mode_unavailable_[kMaxActionMode + 1];  // "" = offered
   std::vector<ActionMode> offered_modes_;

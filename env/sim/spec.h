@@ -1,7 +1,9 @@
 // The declared spec of an env: fields with a name, a size, bounds per value and a unit. The
 // observation is one flat vector of doubles laid out as its fields in order; ArmModel declares
 // the arm's fields in one table (arm_model.cc, kArmFields), its Task declares its own, and the
-// server serialises the result into spec_reply_t as it is (env/net/server_spec.cc).
+// server serialises the result into spec_reply_t's document as it is (env/net/spec_document.h).
+// Reset options are declared the same way: the task its target's, the model its joints' and
+// its scene objects' (ArmModel::reset_option_spec).
 #pragma once
 
 #include <string>
@@ -16,6 +18,15 @@ struct FieldDecl {
   std::string unit;          // "rad|m", "rad/s|m/s", "N·m|N", "m", "s", "steps"
   std::vector<double> low;   // (size) lower bounds, -inf when unbounded
   std::vector<double> high;  // (size) upper bounds, +inf when unbounded
+};
+
+// one declared reset option: a value a reset may give (a reach target's coordinate, a joint's
+// initial position, an object's pose), accepted inside [low, high]
+struct OptionDecl {
+  std::string name;  // "target_x", "q_<joint>", "object_<body>_yaw", ...
+  std::string unit;  // "m", "rad|m", "rad"
+  double low = 0;    // the accepted range, finite
+  double high = 0;
 };
 
 // bounds of one named observation field inside the flat observation vector

@@ -194,6 +194,14 @@ bool ParseGoalReward(const std::string& name, GoalReward* kind) {
   return false;
 }
 
+std::vector<OptionDecl> Task::ResetOptionFields(const ArmPhysics& physics) const {
+  std::vector<OptionDecl> out;
+  if (target_option_size() != 3) return out;
+  const double r = physics.reach_radius;
+  for (const char* name : {"target_x", "target_y", "target_z"}) out.push_back({name, "m", -r, r});
+  return out;
+}
+
 double GoalDistance(const double* achieved, const double* desired, int n) {
   double sum = 0;
   for (int i = 0; i < n; ++i) {

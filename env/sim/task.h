@@ -103,6 +103,10 @@ class Task {
   virtual int target_size() const = 0;
   // values of the target a reset may give (ResetOptions::target; reach 3), 0 = not accepted
   virtual int target_option_size() const { return 0; }
+  // the reset options of the target (the wire's names of ResetOptions::target's values, their
+  // unit and range): target_x, target_y, target_z inside the reach radius's box (m) for a task
+  // whose target_option_size is 3, none otherwise
+  virtual std::vector<OptionDecl> ResetOptionFields(const ArmPhysics& physics) const;
   // the task's observation fields, placed after ee_pos: the target vector's layout (their sizes
   // add up to target_size; each built-in task declares one field, "target")
   virtual std::vector<FieldDecl> ObservationFields(const ArmPhysics& physics) const = 0;

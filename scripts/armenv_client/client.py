@@ -18,6 +18,7 @@ import time
 import warnings
 
 import numpy as np
+import yaml
 
 from . import _msgs as m
 
@@ -152,67 +153,195 @@ class Box:
         return "Box(shape=%s)" % (self.shape,)
 
 
-class Spec:
-    """The server's spec_reply_t with numpy views: action spaces per mode, observation fields."""
+# at most this many values (numbers and texts, table rows included) in one spec document, as
+# the C++ client (net::kMaxSpecValues): a forged document with YAML aliases costs no more
+MAX_SPEC_VALUES = 65536
+# and at most this deep (the spec itself is 3 deep: the document, a table, a row's list)
+MAX_SPEC_DEPTH = 16
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
-    def __init__(self, r):
+
+def parse_spec_document(text):
+    """(spec_reply_t.spec) => the env's declared entries as a dict (YAML, docs/protocol.md "Spec
+    encoding"); ValueError "spec document: ..." when it is not YAML, not a map, or holds more
+    than MAX_SPEC_VALUES values."""
+    try:
+        doc = yaml.load(text, Loader=_YAML_LOADER)
+    except (yaml.YAMLError, RecursionError, ValueError, TypeError) as e:
+        raise ValueError("spec document: not YAML: %s" % str(e).replace("\n", " ")) from None
+    if not isinstance(doc, dict):
+        raise ValueError("spec document: not a map of entries")
+    # count every value once per place it appears (aliases included), iteratively, and bound
+    # the nesting (so that nothing recursive walks a forged document too deep)
+    budget, stack = MAX_SPEC_VALUES, [(doc, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_SPEC_DEPTH:
+            raise ValueError("spec document: nested deeper than %d" % MAX_SPEC_DEPTH)
+        items = list(node.values()) if isinstance(node, dict) else node
+        budget -= 1 + len(items)
+        if budget < 0:
+            raise ValueError("spec document: more than %d values" % MAX_SPEC_VALUES)
+        stack.extend((x, depth + 1) for x in items if isinstance(x, (dict, list)))
+    return doc
+
+
+def _entry(node, key, kind, path=""):
+    """(parsed map, key, kind) => its value, checked: "text", "number" (int or float), "int",
+    "flag" (bool), "numbers", "texts", "flags" (0 or 1 each), "table" (a list of maps).
+    ValueError "spec document: PATH: what" otherwise."""
+    name = path + key
+    if key not in node or node[key] is None:
+        raise ValueError("spec document: %s: missing" % name)
+    v = node[key]
+
+    def number(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool)
+    ok = {"text": lambda: isinstance(v, str),
+          "number": lambda: number(v),
+          "int": lambda: isinstance(v, int) and not isinstance(v, bool) and
+          -2 ** 31 <= v < 2 ** 31,
+          "flag": lambda: isinstance(v, bool),
+          "numbers": lambda: isinstance(v, list) and all(number(x) for x in v),
+          "texts": lambda: isinstance(v, list) and all(isinstance(x, str) for x in v),
+          "flags": lambda: isinstance(v, list) and all(type(x) is int and x in (0, 1)
+                                                       for x in v),
+          "table": lambda: isinstance(v, list) and all(isinstance(x, dict) for x in v)}[kind]()
+    if not ok:
+        raise ValueError("spec document: %s: is not %s" % (name, {
+            "text": "a text", "number": "a number", "int": "a 32-bit integer",
+            "flag": "true or false", "numbers": "a list of numbers", "texts": "a list of texts",
+            "flags": "a list of 0 and 1", "table": "a list of maps"}[kind]))
+    if kind == "number":
+        return float(v)
+    if kind == "numbers":
+        return [float(x) for x in v]
+    return v
+
+
+def _rows(doc, key, fields):
+    """(document, table key, {column: kind}) => its rows as dicts, every column checked (the
+    row's other entries kept as they are)."""
+    rows = []
+    for i, row in enumerate(_entry(doc, key, "table")):
+        checked = dict(row)
+        for column, kind in fields.items():
+            checked[column] = _entry(row, column, kind, "%s[%d]." % (key, i))
+        rows.append(checked)
+    return rows
+
+
+class Spec:
+    """The server's spec: the reply's header and the env's declared spec (the reply's YAML
+    document, parsed), with numpy views: action spaces per mode, observation fields. Every
+    entry of the document is an attribute (a new one a server declares too, as it is, and
+    `document` holds them all); the derived ones are below. ValueError "spec document: ..."
+    for a document that is not a valid spec."""
+
+    def __init__(self, r, doc=None):
         self.raw = r
         self.server_name = r.server_name
         self.protocol_version = r.protocol_version
         self.spec_hash = r.spec_hash
         self.num_envs = r.num_envs
         self.max_envs_per_request = r.max_envs_per_request
-        self.joint_names = list(r.joint_names)
-        self.physics_timestep = r.physics_timestep
-        self.control_timestep = r.control_timestep
-        self.max_episode_steps = r.max_episode_steps
-        self.task = r.task
+        self.incarnation_id = r.incarnation_id
+        doc = parse_spec_document(r.spec) if doc is None else doc
+        self.document = doc
+        self.model_name = _entry(doc, "model_name", "text")
+        self.task = _entry(doc, "task", "text")
+        self.physics_timestep = _entry(doc, "physics_timestep", "number")
+        self.control_timestep = _entry(doc, "control_timestep", "number")
+        self.max_episode_steps = _entry(doc, "max_episode_steps", "int")
+        self.joint_names = list(_entry(doc, "joint_names", "texts"))
+        n = len(self.joint_names)
+        for key, kind in (("position_limited", "flags"), ("position_lower", "numbers"),
+                          ("position_upper", "numbers"), ("velocity_limit", "numbers"),
+                          ("effort_limit", "numbers")):
+            values = _entry(doc, key, kind)
+            if len(values) != n:
+                raise ValueError("spec document: %s has %d entries, joint_names %d"
+                                 % (key, len(values), n))
+            setattr(self, key, np.array(values, dtype=np.float64 if kind == "numbers"
+                                        else np.int8))
         # the joint modes' length (one value per actuated joint); each mode has its own length
         # (mode_dims), the Cartesian ones 3 or 6
-        self.action_dim = r.num_joints
-        self.obs_dim = r.obs_dim
-        # name => (wire id, low, high): every mode's bounds, a run of the concatenated arrays
+        self.action_dim = n
+        # name => (wire id, low, high)
         self.modes = {}
         self.mode_dims = {}   # name => length
         self.mode_units = {}  # name => what a value means
-        offset = 0
-        for k in range(r.num_modes):
-            n = r.mode_action_dims[k]
-            self.modes[r.mode_names[k]] = (r.mode_ids[k],
-                                           np.array(r.action_low[offset:offset + n]),
-                                           np.array(r.action_high[offset:offset + n]))
-            self.mode_dims[r.mode_names[k]] = n
-            self.mode_units[r.mode_names[k]] = r.mode_units[k]
-            offset += n
+        for row in _rows(doc, "modes", {"id": "int", "name": "text", "unit": "text",
+                                        "low": "numbers", "high": "numbers"}):
+            low, high = np.array(row["low"]), np.array(row["high"])
+            name = row["name"]
+            if (len(low) < 1 or len(low) != len(high) or name in self.modes or
+                    not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and
+                         np.all(low <= high))):
+                raise ValueError("spec document: mode %r: bounds of %d and %d values (>= 1 "
+                                 "each, finite, ordered, once per mode)"
+                                 % (name, len(low), len(high)))
+            self.modes[name] = (row["id"], low, high)
+            self.mode_dims[name] = len(low)
+            self.mode_units[name] = row["unit"]
+        if not self.modes:
+            raise ValueError("spec document: no action mode")
         # the Cartesian modes' scales: m and rad per step at |a| = 1, ee_pos's box (m)
-        self.ee_step = r.ee_step
-        self.ee_rot_step = r.ee_rot_step
-        self.workspace_low = np.array(r.workspace_low, dtype=np.float64)
-        self.workspace_high = np.array(r.workspace_high, dtype=np.float64)
-        self.obs_low = np.array(r.obs_low, dtype=np.float64)
-        self.obs_high = np.array(r.obs_high, dtype=np.float64)
-        self.obs_fields = {r.obs_field_names[k]: (r.obs_field_offsets[k], r.obs_field_sizes[k])
-                           for k in range(r.num_obs_fields)}
-        self.reset_options = list(r.reset_option_names)
-        self.reset_option_ranges = {r.reset_option_names[k]: (r.reset_option_low[k],
-                                                              r.reset_option_high[k])
-                                    for k in range(r.num_reset_options)}
-        self.incarnation_id = r.incarnation_id
+        self.ee_step = _entry(doc, "ee_step", "number")
+        self.ee_rot_step = _entry(doc, "ee_rot_step", "number")
+        self.workspace_low = np.array(_entry(doc, "workspace_low", "numbers"), dtype=np.float64)
+        self.workspace_high = np.array(_entry(doc, "workspace_high", "numbers"),
+                                       dtype=np.float64)
+        if self.workspace_low.shape != (3,) or self.workspace_high.shape != (3,):
+            raise ValueError("spec document: the workspace box is not 3 + 3 values")
+        # the observation: its fields in order, each one's offset the sizes before it
+        self.observation = _rows(doc, "observation", {"name": "text", "unit": "text",
+                                                      "low": "numbers", "high": "numbers"})
+        self.obs_fields = {}  # name => (offset, size)
+        self.obs_units = {}   # name => unit
+        offset, low, high = 0, [], []
+        for f in self.observation:
+            if len(f["low"]) != len(f["high"]) or f["name"] in self.obs_fields:
+                raise ValueError("spec document: observation field %r: %d lower and %d upper "
+                                 "bounds (or twice)" % (f["name"], len(f["low"]), len(f["high"])))
+            self.obs_fields[f["name"]] = (offset, len(f["low"]))
+            self.obs_units[f["name"]] = f["unit"]
+            offset += len(f["low"])
+            low += f["low"]
+            high += f["high"]
+        self.obs_dim = offset
+        if self.obs_dim < 1:
+            raise ValueError("spec document: an observation of no values")
+        self.obs_low = np.array(low, dtype=np.float64)
+        self.obs_high = np.array(high, dtype=np.float64)
+        # the reset options, each with its unit and range
+        options = _rows(doc, "reset_options", {"name": "text", "unit": "text", "low": "number",
+                                               "high": "number"})
+        self.reset_options = [o["name"] for o in options]
+        self.reset_option_ranges = {o["name"]: (o["low"], o["high"]) for o in options}
+        self.reset_option_units = {o["name"]: o["unit"] for o in options}
         # camera images: (height, width, 3) uint8, or None when the server has no camera
-        self.camera = r.camera
-        self.image_shape = ((r.image_height, r.image_width, 3)
-                            if r.image_width > 0 and r.image_height > 0 else None)
+        self.camera = _entry(doc, "camera", "text")
+        self.image_width = _entry(doc, "image_width", "int")
+        self.image_height = _entry(doc, "image_height", "int")
+        self.image_shape = ((self.image_height, self.image_width, 3)
+                            if self.image_width > 0 and self.image_height > 0 else None)
         # a goal task's goals (protocol 5): the observation fields of the achieved and the
         # desired goal (None for a task that is not a goal task), the reward kind ("task",
         # "sparse", "dense"), the success threshold on their distance (m), whether success ends
         # the episode
-        self.goal_achieved_field = r.goal_achieved_field or None
-        self.goal_desired_field = r.goal_desired_field or None
-        self.goal_reward = r.goal_reward
-        self.goal_threshold = r.goal_threshold
-        self.goal_terminates = bool(r.goal_terminates)
+        self.goal_achieved_field = _entry(doc, "goal_achieved_field", "text") or None
+        self.goal_desired_field = _entry(doc, "goal_desired_field", "text") or None
+        self.goal_reward = _entry(doc, "goal_reward", "text")
+        self.goal_threshold = _entry(doc, "goal_threshold", "number")
+        self.goal_terminates = _entry(doc, "goal_terminates", "flag")
         self.goal_size = (self.obs_fields[self.goal_achieved_field][1]
-                          if self.goal_achieved_field else 0)
+                          if self.goal_achieved_field in self.obs_fields else 0)
+        # every other entry as it is (a new one a server declares reaches the client so)
+        for key, value in doc.items():
+            if isinstance(key, str) and key.isidentifier() and not key.startswith("_") and \
+                    not hasattr(self, key):
+                setattr(self, key, value)
 
     def mode_dim(self, mode):
         """(wire mode id or name) => its action length; ValueError for a mode not served."""
@@ -369,6 +498,8 @@ class Client:
             self._fail("unknown status %d" % reply.status)
 
     def _check_spec(self, r):
+        """(spec reply, OK, this protocol) => Spec, its header and document checked (the C++
+        Client::CheckSpec's rules); ProtocolError naming what is wrong."""
         def need(ok, what):
             if not ok:
                 self._fail("spec reply: " + what)
@@ -376,34 +507,34 @@ class Client:
         need(r.incarnation_id != 0, "incarnation id 0")
         need(1 <= r.max_envs_per_request <= r.num_envs,
              "max_envs_per_request %d for %d envs" % (r.max_envs_per_request, r.num_envs))
-        need(math.isfinite(r.physics_timestep) and r.physics_timestep > 0 and
-             math.isfinite(r.control_timestep) and r.control_timestep >= r.physics_timestep,
-             "timesteps")
-        need(r.num_modes >= 1 and r.obs_dim >= 1, "modes or obs_dim below 1")
-        need(all(d >= 1 for d in r.mode_action_dims) and
-             sum(r.mode_action_dims) == r.num_action_bounds,
-             "mode lengths %s for %d action bounds" % (list(r.mode_action_dims),
-                                                       r.num_action_bounds))
-        need(all(math.isfinite(lo) and math.isfinite(hi) and lo <= hi
-                 for lo, hi in zip(r.action_low, r.action_high)),
-             "action bounds not finite or not ordered")
-        for k in range(r.num_obs_fields):
-            need(r.obs_field_offsets[k] >= 0 and r.obs_field_sizes[k] >= 0 and
-                 r.obs_field_offsets[k] + r.obs_field_sizes[k] <= r.obs_dim,
-                 "observation field %r outside obs_dim" % r.obs_field_names[k])
-        need(r.image_width >= 0 and r.image_height >= 0, "image size")
+        try:
+            s = Spec(r)
+        except ValueError as e:
+            self._fail("spec reply: %s" % e)
+        need(math.isfinite(s.physics_timestep) and s.physics_timestep > 0 and
+             math.isfinite(s.control_timestep) and s.control_timestep >= s.physics_timestep,
+             "spec document: timesteps")
+        need(s.max_episode_steps >= 0, "spec document: negative max_episode_steps")
+        need(s.image_width >= 0 and s.image_height >= 0, "spec document: image size")
+        for name, (lo, hi) in s.reset_option_ranges.items():
+            need(math.isfinite(lo) and math.isfinite(hi) and lo <= hi,
+                 "spec document: reset option %r range not finite or not ordered" % name)
+        need(bool(np.all(~(s.obs_low > s.obs_high))), "spec document: observation bounds "
+             "not ordered")
         # a goal: two observation fields of one size (or none), a known kind, a threshold
-        need(r.goal_reward in ("task", "sparse", "dense"), "goal reward %r" % r.goal_reward)
-        sizes = {r.obs_field_names[k]: r.obs_field_sizes[k] for k in range(r.num_obs_fields)}
-        if r.goal_achieved_field or r.goal_desired_field:
-            a = sizes.get(r.goal_achieved_field, -1)
-            need(a >= 1 and sizes.get(r.goal_desired_field, -2) == a,
-                 "goal fields %r and %r are not two observation fields of one size"
-                 % (r.goal_achieved_field, r.goal_desired_field))
+        need(s.goal_reward in ("task", "sparse", "dense"),
+             "spec document: goal reward %r" % s.goal_reward)
+        if s.goal_achieved_field or s.goal_desired_field:
+            a = s.obs_fields.get(s.goal_achieved_field, (0, -1))[1]
+            need(a >= 1 and s.obs_fields.get(s.goal_desired_field, (0, -2))[1] == a,
+                 "spec document: goal fields %r and %r are not two observation fields of one "
+                 "size" % (s.goal_achieved_field, s.goal_desired_field))
         else:
-            need(r.goal_reward == "task", "a %s goal reward without goal fields" % r.goal_reward)
-        need(math.isfinite(r.goal_threshold) and r.goal_threshold >= 0 and
-             r.goal_terminates in (0, 1), "goal threshold or termination flag")
+            need(s.goal_reward == "task",
+                 "spec document: a %s goal reward without goal fields" % s.goal_reward)
+        need(math.isfinite(s.goal_threshold) and s.goal_threshold >= 0,
+             "spec document: goal threshold")
+        return s
 
     def spec(self):
         """() => Spec (fetched once)."""
@@ -417,8 +548,7 @@ class Client:
             if reply.protocol_version != PROTOCOL_VERSION:
                 raise RuntimeError("server %r speaks protocol version %d, this client %d"
                                    % (self.server, reply.protocol_version, PROTOCOL_VERSION))
-            self._check_spec(reply)
-            self._spec = Spec(reply)
+            self._spec = self._check_spec(reply)
         return self._spec
 
     def _acting(self, channel, msg, kind):

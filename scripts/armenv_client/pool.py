@@ -51,47 +51,53 @@ def moved_env_seed(seed, k, moves):
     return _splitmix64(_splitmix64(_splitmix64(int(seed) & _MASK) ^ int(k)) ^ int(moves))
 
 
-def _served_env(spec):
-    """(Spec) => a copy of its spec_reply_t without name, incarnation, env count, request limit
-    and per-request fields."""
-    r = m.spec_reply_t.decode(spec.raw.encode())
-    r.utime = r.client_id = r.request_id = r.incarnation_id = r.spec_hash = 0
-    r.message = ""
-    r.server_name = ""
-    r.num_envs = r.max_envs_per_request = 0
-    return r
-
-
 def served_env_key(spec):
-    """(Spec) => bytes naming the env a server serves: its spec_reply_t without name,
-    incarnation, env count, request limit and per-request fields."""
-    return _served_env(spec).encode()
+    """(Spec) => bytes naming the env a server serves: its spec document (the spec without
+    name, incarnation, env count, request limit and per-request fields; the C++ ServedEnvHash
+    hashes the same bytes)."""
+    return spec.raw.spec.encode("utf-8")
+
+
+def _flatten(node, path, out):
+    """(parsed document node, its path) => ("path", "value") pairs in document order."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            _flatten(value, "%s.%s" % (path, key) if path else str(key), out)
+    elif isinstance(node, list):
+        out.append((path, "%d entries" % len(node)))
+        for i, value in enumerate(node):
+            _flatten(value, "%s[%d]" % (path, i), out)
+    else:
+        out.append((path, repr(node)))
 
 
 def served_env_differences(a, b, max_fields=3):
-    """(Spec, Spec) => "" when they serve one env, else their first differing fields in the
-    message's order, "name: A vs B" or "name[i]: A vs B" (the C++ pool's ServedEnvDifferences)."""
-    ra, rb = _served_env(a), _served_env(b)
-    out = []
-    for name in m.spec_reply_t.__slots__:
-        va, vb = getattr(ra, name), getattr(rb, name)
-        if va == vb:
+    """(Spec, Spec) => "" when they serve one env, else their first differing entries in the
+    document's order, "entry: A vs B" ("modes[1].low[0]: -1.0 vs -2.0", "observation: 5 entries
+    vs 6 entries"; the C++ pool's ServedEnvDifferences)."""
+    if served_env_key(a) == served_env_key(b):
+        return ""
+    fa, fb = [], []
+    _flatten(a.document, "", fa)
+    _flatten(b.document, "", fb)
+    in_a, in_b = dict(fa), dict(fb)
+    out, resized = [], []
+
+    def inside_resized(path):
+        return any(path.startswith(r + "[") for r in resized)
+    for path, value in fa:
+        if len(out) >= max_fields or inside_resized(path):
             continue
-        if isinstance(va, (list, tuple)):
-            fa = [x for row in va for x in (row if isinstance(row, (list, tuple)) else [row])]
-            fb = [x for row in vb for x in (row if isinstance(row, (list, tuple)) else [row])]
-            if len(fa) != len(fb):
-                out.append("%s: %d values vs %d" % (name, len(fa), len(fb)))
-            else:
-                k = next(i for i in range(len(fa)) if fa[i] != fb[i])
-                inner = len(va[0]) if va and isinstance(va[0], (list, tuple)) else 0
-                where = "[%d][%d]" % (k // inner, k % inner) if inner else "[%d]" % k
-                out.append("%s%s: %r vs %r" % (name, where, fa[k], fb[k]))
-        else:
-            out.append("%s: %r vs %r" % (name, va, vb))
-        if len(out) >= max_fields:
-            break
-    return "; ".join(out)
+        if path not in in_b:
+            out.append("%s: only in the first" % path)
+        elif in_b[path] != value:
+            out.append("%s: %s vs %s" % (path, value, in_b[path]))
+            if value.endswith(" entries"):
+                resized.append(path)
+    for path, _ in fb:
+        if len(out) < max_fields and not inside_resized(path) and path not in in_a:
+            out.append("%s: only in the second" % path)
+    return "; ".join(out) or "the documents differ in their text only"
 
 
 class _Server:

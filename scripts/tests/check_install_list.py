@@ -39,7 +39,7 @@ RUNTIME_FILES = [
     "/usr/share/i18n/charmaps/UTF-8.gz",
 ]
 # Python modules imported by scripts/ (the client, agents, plots, tests) and by Gymnasium
-MODULES = ["numpy", "matplotlib", "h5py", "pytest", "torch", "cloudpickle", "typing_extensions"]
+MODULES = ["numpy", "yaml", "matplotlib", "h5py", "pytest", "torch", "cloudpickle", "typing_extensions"]
 
 
 def listed_packages():

@@ -14,7 +14,8 @@ from armenv_client import _msgs as m  # noqa: E402
 def main():
     real_name, name, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
     lcm = Lcm()
-    spec = Client(lcm, real_name, timeout_ms=200, attempts=50).spec().raw
+    full = Client(lcm, real_name, timeout_ms=200, attempts=50).spec()
+    spec = full.raw
 
     def on_spec(channel, data):
         r = m.spec_request_t.decode(data)
@@ -26,7 +27,7 @@ def main():
         r = m.reset_request_t.decode(data)
         b = m.batch_reply_t()
         b.client_id, b.request_id = r.client_id, r.request_id
-        b.kind, b.status, b.num_envs, b.obs_dim = m.batch_reply_t.KIND_RESET, 0, 0, spec.obs_dim
+        b.kind, b.status, b.num_envs, b.obs_dim = m.batch_reply_t.KIND_RESET, 0, 0, full.obs_dim
         b.incarnation_id, b.spec_hash = spec.incarnation_id, spec.spec_hash
         lcm.publish("ARMENV/%s/REPLY" % name, b.encode())
     lcm.subscribe("ARMENV/%s/SPEC_REQUEST" % name, on_spec)

@@ -58,7 +58,7 @@ def server():
 def test_spec_and_spaces(server):
     env = ArmEnv(SERVER, lcm=server, mode="torque")
     spec = env.server_spec
-    assert spec.protocol_version == 5
+    assert spec.protocol_version == 6
     assert spec.image_shape == (IMAGE_H, IMAGE_W, 3)
     assert spec.camera == "reach"
     assert spec.num_envs == NUM_ENVS
@@ -213,7 +213,8 @@ def test_reset_options_are_checked_before_acting(server):
 def test_forged_replies_raise_a_protocol_error(server):
     """A peer that answers first (here: the only one answering under the name "forger") with
     an OK reply of zero envs, or a NaN observation: a ProtocolError, never a crash."""
-    real = Client(server, SERVER).spec().raw
+    real_spec = Client(server, SERVER).spec()
+    real = real_spec.raw
     forge = {"kind": "zero envs"}
 
     def on_spec(channel, data):
@@ -228,10 +229,10 @@ def test_forged_replies_raise_a_protocol_error(server):
         m.client_id, m.request_id = r.client_id, r.request_id
         m.kind, m.status = msgs.batch_reply_t.KIND_RESET, 0
         m.incarnation_id, m.spec_hash = real.incarnation_id, real.spec_hash
-        m.obs_dim = real.obs_dim
+        m.obs_dim = real_spec.obs_dim
         n = 0 if forge["kind"] == "zero envs" else r.num_envs
         m.num_envs, m.env_ids = n, list(r.env_ids)[:n]
-        m.observation = [[float("nan")] * real.obs_dim for _ in range(n)]
+        m.observation = [[float("nan")] * real_spec.obs_dim for _ in range(n)]
         m.reward, m.discount, m.episode_step = [0.0] * n, [1.0] * n, [0] * n
         m.action_clipped, m.success = [0] * n, [0] * n
         m.terminated, m.truncated, m.diverged, m.step_type = [0] * n, [0] * n, [0] * n, [0] * n

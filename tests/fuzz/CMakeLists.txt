@@ -5,10 +5,17 @@ armenv_add_fuzzer(net_dispatch_fuzzer
   SOURCES net_dispatch_fuzzer.cc
     ${PROJECT_SOURCE_DIR}/env/net/auth.cc ${PROJECT_SOURCE_DIR}/env/net/client.cc ${PROJECT_SOURCE_DIR}/env/net/protocol.cc
     ${PROJECT_SOURCE_DIR}/env/net/server.cc ${PROJECT_SOURCE_DIR}/env/net/server_spec.cc
-    ${PROJECT_SOURCE_DIR}/env/net/transport.cc
+    ${PROJECT_SOURCE_DIR}/env/net/spec_document.cc ${PROJECT_SOURCE_DIR}/env/net/transport.cc
     ${PROJECT_SOURCE_DIR}/env/net/wire.cc
-  LIBS armenv_lcm_types Threads::Threads OpenSSL::Crypto
+  LIBS armenv_lcm_types Threads::Threads OpenSSL::Crypto yaml-cpp
   SECONDS 45)
+# the spec document a client reads from any spec reply (issue 28)
+armenv_add_fuzzer(spec_document_fuzzer
+  SOURCES spec_document_fuzzer.cc ${PROJECT_SOURCE_DIR}/env/net/spec_document.cc
+    ${PROJECT_SOURCE_DIR}/env/net/wire.cc
+  LIBS armenv_lcm_types yaml-cpp
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds/spec_document
+  SECONDS 30)
 armenv_add_fuzzer(controllers_yaml_fuzzer
   SOURCES controllers_yaml_fuzzer.cc
   LIBS armenv_sim

@@ -57,17 +57,16 @@ int RunPool(const armenv::sim::BuiltinPolicy builtin, const std::string& policy,
   net::Pool pool(&lcm, options);
   const auto& spec = pool.spec();
   const int8_t mode = WireMode(builtin);
-  const net::SpecMode served = net::FindSpecMode(spec, mode);
-  if (served.index < 0) {
+  const net::ModeSpec* served = spec.FindMode(mode);
+  if (served == nullptr) {
     std::fprintf(stderr, "armenv agent: the pool's servers have no %s mode\n",
                  mode == net::kModePosition ? "position" : "torque");
     return kExitInvalidInput;
   }
-  const int n = pool.num_envs(), a = served.size;
+  const int n = pool.num_envs(), a = served->size();
   std::vector<armenv::sim::BuiltinActor> actors;
   for (int i = 0; i < n; ++i) {
-    actors.emplace_back(builtin, spec.action_low.data() + served.offset,
-                        spec.action_high.data() + served.offset, a);
+    actors.emplace_back(builtin, served->low.data(), served->high.data(), a);
     actors.back().Seed(armenv::sim::DeriveEnvSeed(seed ^ armenv::sim::kPolicySeedSalt, i));
   }
   pool.ResetAll(seed);
@@ -278,24 +277,23 @@ int RunAgent(int argc, char** argv, int first) {
   }
   // the policy's mode and bounds
   const int8_t mode = WireMode(builtin);
-  const net::SpecMode served = net::FindSpecMode(spec, mode);
+  const net::ModeSpec* served = spec.FindMode(mode);
   if ((images || !save_image.empty()) && spec.image_width == 0) {
     std::fprintf(stderr,
                  "armenv agent: server '%s' has no camera (start it with --camera-size WxH)\n",
                  name.c_str());
     return kExitInvalidInput;
   }
-  if (served.index < 0) {
+  if (served == nullptr) {
     std::fprintf(stderr, "armenv agent: server '%s' has no %s mode\n", name.c_str(),
                  mode == net::kModePosition ? "position" : "torque");
     return kExitInvalidInput;
   }
   // one actor per env, in the bounds of the policy's mode (unbounded: +-1), each on its own RNG
-  const int a = served.size;
+  const int a = served->size();
   std::vector<armenv::sim::BuiltinActor> actors;
   for (int i = 0; i < envs; ++i) {
-    actors.emplace_back(builtin, spec.action_low.data() + served.offset,
-                        spec.action_high.data() + served.offset, a);
+    actors.emplace_back(builtin, served->low.data(), served->high.data(), a);
     actors.back().Seed(
         armenv::sim::DeriveEnvSeed(static_cast<uint64_t>(seed) ^ armenv::sim::kPolicySeedSalt, i));
   }

@@ -68,20 +68,19 @@ PoolOptions Options(const std::vector<std::string>& names, int envs = kEnvs) {
 }
 
 // env k's torque at step t: a fixed function of (k, t) inside the bounds
-std::vector<double> Action(int k, int t, const armenv_msgs::spec_reply_t& spec) {
-  const SpecMode m = FindSpecMode(spec, kModeTorque);
+std::vector<double> Action(int k, int t, const ServedSpec& spec) {
+  const ModeSpec& m = *spec.FindMode(kModeTorque);
   std::mt19937_64 rng(static_cast<uint64_t>(k) * 1000003 + t);
-  std::vector<double> a(m.size);
-  for (int j = 0; j < m.size; ++j) {
-    std::uniform_real_distribution<double> u(spec.action_low[m.offset + j],
-                                             spec.action_high[m.offset + j]);
+  std::vector<double> a(m.size());
+  for (int j = 0; j < m.size(); ++j) {
+    std::uniform_real_distribution<double> u(m.low[j], m.high[j]);
     a[j] = 0.2 * u(rng);
   }
   return a;
 }
 
 std::vector<std::vector<double>> Actions(const std::vector<int32_t>& ids, int t,
-                                         const armenv_msgs::spec_reply_t& spec) {
+                                         const ServedSpec& spec) {
   std::vector<std::vector<double>> out;
   for (int32_t k : ids) out.push_back(Action(k, t, spec));
   return out;
@@ -346,9 +345,9 @@ TEST(NetPool, DifferentEnvsDoNotPool) {
     Pool pool(&lcm, Options({"reach", "none"}, 2));
     ADD_FAILURE() << "pooled two different envs";
   } catch (const std::invalid_argument& e) {
-    // it says what differs
-    EXPECT_NE(std::string(e.what()).find("serves another env than server 'reach': task: 'none' vs "
-                                         "'reach'"),
+    // it says what differs, entry by entry of the spec documents
+    EXPECT_NE(std::string(e.what()).find("serves another env than server 'reach': task: none vs "
+                                         "reach"),
               std::string::npos)
         << e.what();
   }

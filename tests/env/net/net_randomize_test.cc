@@ -36,12 +36,11 @@ TEST(NetRandomize, DrawnValuesTravelInTheSpecAndEveryReply) {
   Server server(&backend, &lcm, ServerOptions{"drawn"});
   Client client(&lcm, ClientOptions{"drawn", kPatientMs, 3});
   const auto& spec = client.Spec();
-  const auto& names = spec.obs_field_names;
-  const auto at = std::find(names.begin(), names.end(), "dr_mass");
-  ASSERT_NE(at, names.end());
-  const int mass_offset = spec.obs_field_offsets[at - names.begin()];
-  EXPECT_EQ(spec.obs_field_sizes[at - names.begin()], 6);  // the base and the five links
-  EXPECT_NE(std::find(names.begin(), names.end(), "dr_observation_noise_qvel"), names.end());
+  const sim::ObservationField* mass = spec.observation.Find("dr_mass");
+  ASSERT_NE(mass, nullptr);
+  const int mass_offset = mass->offset;
+  EXPECT_EQ(mass->size, 6);  // the base and the five links
+  EXPECT_NE(spec.observation.Find("dr_observation_noise_qvel"), nullptr);
 
   const int obs_dim = arm->observation_spec().size, nu = arm->nu();
   std::vector<int32_t> ids = {0, 1};

@@ -6,6 +6,7 @@
 #include <armenv_msgs/joint_state_t.hpp>
 #include <armenv_msgs/observe_request_t.hpp>
 #include <armenv_msgs/reset_request_t.hpp>
+#include <armenv_msgs/spec_reply_v5_t.hpp>
 #include <armenv_msgs/spec_request_t.hpp>
 #include <armenv_msgs/step_request_t.hpp>
 
@@ -88,8 +89,7 @@ std::vector<uint8_t> StepRequest(int64_t client_id, int64_t request_id, std::vec
 
 TEST(NetServer, SpecCarriesTheBackendsLayout) {
   Rig rig(3, 4);
-  const auto& spec = rig.client.Spec();
-  EXPECT_EQ(spec.status, kStatusOk);
+  const ServedSpec& spec = rig.client.Spec();
   EXPECT_EQ(spec.protocol_version, kProtocolVersion);
   EXPECT_EQ(spec.server_name, "test_server");
   // a backend without goals: no goal fields, the task's own reward
@@ -97,17 +97,19 @@ TEST(NetServer, SpecCarriesTheBackendsLayout) {
   EXPECT_EQ(spec.goal_desired_field, "");
   EXPECT_EQ(spec.goal_reward, "task");
   EXPECT_EQ(spec.goal_threshold, 0.0);
-  EXPECT_EQ(spec.goal_terminates, 0);
+  EXPECT_FALSE(spec.goal_terminates);
   EXPECT_EQ(spec.num_envs, 3);
-  EXPECT_EQ(spec.num_joints, 4);
+  EXPECT_EQ(spec.joint_names.size(), 4u);
   EXPECT_EQ(spec.joint_names, rig.backend.spec().joint_names);
   EXPECT_EQ(spec.obs_dim, 5);
-  EXPECT_EQ(spec.num_modes, 2);
-  EXPECT_EQ(spec.mode_names[1], "torque");
-  // every mode has its own length; the bounds are theirs concatenated
-  EXPECT_EQ(spec.mode_action_dims, std::vector<int32_t>({4, 4}));
-  EXPECT_EQ(spec.num_action_bounds, 8);
-  EXPECT_EQ(spec.action_high[4], 100);
+  ASSERT_EQ(spec.modes.size(), 2u);
+  EXPECT_EQ(spec.modes[1].name, "torque");
+  // every mode has its own length and bounds
+  EXPECT_EQ(spec.modes[0].size(), 4);
+  EXPECT_EQ(spec.modes[1].size(), 4);
+  EXPECT_EQ(spec.modes[1].high[0], 100);
+  // the document is the backend's spec, entry for entry
+  EXPECT_EQ(spec.document, EncodeSpecDocument(rig.backend.spec()));
   EXPECT_EQ(spec.max_envs_per_request, 3);
   EXPECT_EQ(spec.spec_hash, rig.server.spec_hash());
   EXPECT_NE(spec.spec_hash, 0);
@@ -467,6 +469,49 @@ TEST(NetServer, TwoServersOnOneBusStayApart) {
   ca.Step({0}, kPosition, {{1, 1}});
   EXPECT_EQ(a.steps(0), 1);
   EXPECT_EQ(b.steps(0), 0);
+}
+
+// a client of another protocol gets FAILED_PRECONDITION naming both versions: a protocol-5
+// client in its own reply layout (spec_reply_v5_t, which it decodes as its spec_reply_t), any
+// other in this one's; nothing else is answered
+TEST(NetServer, OtherProtocolVersionsGetTheVersionError) {
+  Rig rig;
+  const std::string channel = rig.server.channels().spec_request;
+  Capture replies(&rig.lcm, rig.server.channels().spec_reply);
+  for (int32_t version : {5, 7, 1}) {
+    SCOPED_TRACE(version);
+    armenv_msgs::spec_request_t r{};
+    r.utime = NowMicros();
+    r.client_id = 900 + version;
+    r.request_id = 1;
+    r.protocol_version = version;
+    const std::vector<uint8_t> bytes = Encode(r);
+    replies.messages.clear();
+    rig.lcm.Publish(channel, bytes.data(), static_cast<int>(bytes.size()));
+    Pump(&rig.lcm);
+    ASSERT_EQ(replies.messages.size(), 1u);
+    const std::vector<uint8_t>& b = replies.messages[0];
+    const std::string want = "client speaks protocol version " + std::to_string(version) +
+                             ", this server " + std::to_string(kProtocolVersion);
+    if (version == 5) {
+      armenv_msgs::spec_reply_v5_t v5;
+      ASSERT_EQ(SafeDecode(SpecReplyV5Schema(), b.data(), b.size(), &v5), WireError::kNone);
+      EXPECT_EQ(v5.status, kStatusFailedPrecondition);
+      EXPECT_EQ(v5.message, want);
+      EXPECT_EQ(v5.client_id, r.client_id);
+      // what protocol 5's spec_reply_t.lcm was: the same fingerprint
+      EXPECT_EQ(armenv_msgs::spec_reply_v5_t::getHash(), static_cast<int64_t>(0xd566ad1752069a82));
+    } else {
+      armenv_msgs::spec_reply_t v6;
+      ASSERT_EQ(SafeDecode(SpecReplySchema(), b.data(), b.size(), &v6), WireError::kNone);
+      EXPECT_EQ(v6.status, kStatusFailedPrecondition);
+      EXPECT_EQ(v6.message, want);
+      EXPECT_EQ(v6.spec, "");
+    }
+  }
+  EXPECT_EQ(rig.backend.resets(0), 0);
+  // this build's client is served
+  EXPECT_EQ(rig.client.Spec().protocol_version, 6);
 }
 
 TEST(NetServer, ClientTimesOutWithoutServer) {

@@ -38,27 +38,44 @@ TEST(NetSim, SpecMirrorsTheArmModel) {
   Server server(&backend, &lcm, ServerOptions{"sim"});
   Client client(&lcm, ClientOptions{"sim", kPatientMs, 3});
   const auto& spec = client.Spec();
-  EXPECT_EQ(spec.num_joints, arm->nu());
+  EXPECT_EQ(static_cast<int>(spec.joint_names.size()), arm->nu());
   EXPECT_EQ(spec.obs_dim, arm->observation_spec().size);
-  EXPECT_EQ(spec.num_obs_fields, static_cast<int>(arm->observation_spec().fields.size()));
+  ASSERT_EQ(spec.observation.fields.size(), arm->observation_spec().fields.size());
+  // every declared observation field with its offset, bounds and unit
+  for (size_t k = 0; k < spec.observation.fields.size(); ++k) {
+    const sim::ObservationField& got = spec.observation.fields[k];
+    const sim::ObservationField& want = arm->observation_spec().fields[k];
+    EXPECT_EQ(got.name, want.name);
+    EXPECT_EQ(got.offset, want.offset);
+    EXPECT_EQ(got.unit, want.unit);
+    EXPECT_EQ(got.low, want.low);
+    EXPECT_EQ(got.high, want.high);
+  }
   EXPECT_EQ(spec.control_timestep, arm->config().control_period);
   EXPECT_EQ(spec.task, "reach");
-  for (int j = 0; j < spec.num_joints; ++j) EXPECT_EQ(spec.joint_names[j], arm->joints()[j].name);
-  // the model's offered modes, each with its own length, bounds and unit (torque first)
-  ASSERT_EQ(spec.num_modes, static_cast<int>(arm->offered_modes().size()));
-  int offset = 0;
-  for (int m = 0; m < spec.num_modes; ++m) {
-    const sim::ActionSpec& a = arm->action_spec(arm->offered_modes()[m]);
-    EXPECT_EQ(spec.mode_ids[m], static_cast<int8_t>(arm->offered_modes()[m]));
-    EXPECT_EQ(spec.mode_action_dims[m], a.size);
-    EXPECT_EQ(spec.mode_units[m], a.unit);
-    EXPECT_EQ(std::vector<double>(spec.action_high.begin() + offset,
-                                  spec.action_high.begin() + offset + a.size),
-              a.high);
-    offset += a.size;
+  for (size_t j = 0; j < spec.joint_names.size(); ++j) {
+    EXPECT_EQ(spec.joint_names[j], arm->joints()[j].name);
   }
-  EXPECT_EQ(spec.num_action_bounds, offset);
-  EXPECT_EQ(spec.mode_names[0], "torque");
+  // the model's offered modes, each with its own length, bounds and unit (torque first)
+  ASSERT_EQ(spec.modes.size(), arm->offered_modes().size());
+  for (size_t m = 0; m < spec.modes.size(); ++m) {
+    const sim::ActionSpec& a = arm->action_spec(arm->offered_modes()[m]);
+    EXPECT_EQ(spec.modes[m].id, static_cast<int8_t>(arm->offered_modes()[m]));
+    EXPECT_EQ(spec.modes[m].size(), a.size);
+    EXPECT_EQ(spec.modes[m].unit, a.unit);
+    EXPECT_EQ(spec.modes[m].low, a.low);
+    EXPECT_EQ(spec.modes[m].high, a.high);
+  }
+  EXPECT_EQ(spec.modes[0].name, "torque");
+  // the reset options as the model declares them (its task's target, its joints')
+  ASSERT_EQ(spec.reset_options.size(), arm->reset_option_spec().size());
+  for (size_t k = 0; k < spec.reset_options.size(); ++k) {
+    EXPECT_EQ(spec.reset_options[k].name, arm->reset_option_spec()[k].name);
+    EXPECT_EQ(spec.reset_options[k].unit, arm->reset_option_spec()[k].unit);
+    EXPECT_EQ(spec.reset_options[k].low, arm->reset_option_spec()[k].low);
+    EXPECT_EQ(spec.reset_options[k].high, arm->reset_option_spec()[k].high);
+  }
+  EXPECT_EQ(spec.reset_options[0].name, "target_x");
   EXPECT_EQ(spec.ee_step, arm->cartesian().ee_step);
 }
 
@@ -254,7 +271,6 @@ TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
   Server server(&backend, &lcm, ServerOptions{"ranges"});
   Client client(&lcm, ClientOptions{"ranges", kPatientMs, 3});
   const auto& spec = client.Spec();
-  ASSERT_EQ(spec.reset_option_low.size(), spec.reset_option_names.size());
   client.Reset({0}, {5});
   const auto before = client.Observe({0}).observation[0];
   const std::string joint = "q_" + arm->joints()[0].name;
@@ -275,11 +291,9 @@ TEST(NetSim, ResetOptionsOutsideTheirRangeAreRefusedBeforeActing) {
   }
   EXPECT_EQ(server.counters().env_resets, 1);
   // in range: accepted, and the joint starts there
-  const size_t k =
-      std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), joint) -
-      spec.reset_option_names.begin();
-  ASSERT_LT(k, spec.reset_option_names.size());
-  const double q = 0.5 * (spec.reset_option_low[k] + spec.reset_option_high[k]);
+  const sim::OptionDecl* option = spec.FindResetOption(joint);
+  ASSERT_NE(option, nullptr);
+  const double q = 0.5 * (option->low + option->high);
   const auto r = client.Reset({0}, {}, {{joint, q}});
   EXPECT_NEAR(r.observation[0][0], q, 1e-12);
   // stepping after the refused resets is normal
@@ -304,9 +318,7 @@ TEST(NetSim, SceneObjectsAreServedAndPlacedByResetOptions) {
   const auto& spec = client.Spec();
   for (const char* option :
        {"object_cube_x", "object_cube_y", "object_cube_z", "object_cube_yaw"}) {
-    EXPECT_NE(std::find(spec.reset_option_names.begin(), spec.reset_option_names.end(), option),
-              spec.reset_option_names.end())
-        << option;
+    EXPECT_NE(spec.FindResetOption(option), nullptr) << option;
   }
   // drawn: the in-process env with the same seed
   sim::Env reference(arm);
@@ -404,12 +416,12 @@ TEST(NetSim, GoalSpecAndSuccessFlagsAreServed) {
     Server server(&backend, &lcm, ServerOptions{std::string("goal") + kind});
     Client client(&lcm, ClientOptions{std::string("goal") + kind, kPatientMs, 3});
     const auto& spec = client.Spec();
-    EXPECT_EQ(spec.protocol_version, 5);
+    EXPECT_EQ(spec.protocol_version, 6);
     EXPECT_EQ(spec.goal_achieved_field, "ee_pos");
     EXPECT_EQ(spec.goal_desired_field, "target");
     EXPECT_EQ(spec.goal_reward, kind);
     EXPECT_EQ(spec.goal_threshold, threshold);
-    EXPECT_EQ(spec.goal_terminates, std::string(kind) == "task" ? 1 : 0);
+    EXPECT_EQ(spec.goal_terminates, std::string(kind) == "task");
     hashes.push_back(spec.spec_hash);
     const sim::GoalDecl goal = arm->task().goal();
     const int ee = arm->observation_spec().Find("ee_pos")->offset;

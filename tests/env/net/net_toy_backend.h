@@ -55,9 +55,7 @@ class ToyBackend : public Backend {
     spec_.observation.Append(unbounded("episode_step", 1));
     if (extra_obs) spec_.observation.Append(unbounded("padding", extra_obs));
     spec_.obs_dim = spec_.observation.size;
-    spec_.reset_options = {"q0"};
-    spec_.reset_option_low = {-3};
-    spec_.reset_option_high = {3};
+    spec_.reset_options = {{"q0", "rad", -3, 3}};
   }
 
   const EnvSpec& spec() const override { return spec_; }

@@ -91,9 +91,14 @@ TEST(NetWire, FingerprintsAreDistinctAndMatchGeneratedCode) {
     for (int64_t f : seen) EXPECT_NE(f, s->fingerprint) << s->type_name;
     seen.push_back(s->fingerprint);
   }
+  // computed from the .lcm files by lcm_schema_gen, checked against lcm-gen's getHash()
   EXPECT_EQ(StepRequestSchema().fingerprint, armenv_msgs::step_request_t::getHash());
   EXPECT_EQ(ImageReplySchema().fingerprint, armenv_msgs::image_reply_t::getHash());
-  EXPECT_EQ(AllSchemas().size(), 12u);
+  EXPECT_EQ(SpecReplySchema().fingerprint, armenv_msgs::spec_reply_t::getHash());
+  EXPECT_EQ(AllSchemas().size(), 13u);  // spec_reply_v5_t too
+  // a fingerprint that is not lcm-gen's is a build error, found on first use
+  EXPECT_THROW(BuildSchema("x_t", 1, 2, {{"utime", kI64}}), std::logic_error);
+  EXPECT_THROW(BuildSchema("x_t", 1, 1, {{"v", kF64, "n"}}), std::logic_error);
 }
 
 TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
@@ -190,55 +195,10 @@ TEST(NetWire, SchemasAcceptEveryMessageLcmGenEncodes) {
       m.protocol_version = 1;
       m.server_name = g.S();
       m.spec_hash = g.I();
-      m.model_name = g.S();
-      m.task = g.S();
       m.num_envs = 3;
       m.max_envs_per_request = 3;
-      m.physics_timestep = g.D();
-      m.control_timestep = g.D();
-      m.max_episode_steps = 10;
-      m.num_joints = g.Len();
-      const int nj = m.num_joints;
-      m.joint_names = g.Ss(nj);
-      m.position_limited = g.Is<int8_t>(nj);
-      m.position_lower = g.Ds(nj);
-      m.position_upper = g.Ds(nj);
-      m.velocity_limit = g.Ds(nj);
-      m.effort_limit = g.Ds(nj);
-      m.num_modes = g.Len();
-      m.mode_ids = g.Is<int8_t>(m.num_modes);
-      m.mode_names = g.Ss(m.num_modes);
-      m.mode_action_dims = g.Is<int32_t>(m.num_modes);
-      m.mode_units = g.Ss(m.num_modes);
-      m.num_action_bounds = g.Len();
-      m.action_low = g.Ds(m.num_action_bounds);
-      m.action_high = g.Ds(m.num_action_bounds);
-      m.ee_step = g.D();
-      m.ee_rot_step = g.D();
-      for (int i = 0; i < 3; ++i) {
-        m.workspace_low[i] = g.D();
-        m.workspace_high[i] = g.D();
-      }
-      m.obs_dim = g.Len();
-      m.num_obs_fields = g.Len();
-      m.obs_field_names = g.Ss(m.num_obs_fields);
-      m.obs_field_offsets = g.Is<int32_t>(m.num_obs_fields);
-      m.obs_field_sizes = g.Is<int32_t>(m.num_obs_fields);
-      m.obs_low = g.Ds(m.obs_dim);
-      m.obs_high = g.Ds(m.obs_dim);
-      m.num_reset_options = g.Len();
-      m.reset_option_names = g.Ss(m.num_reset_options);
-      m.image_width = g.Len();
-      m.image_height = g.Len();
-      m.camera = g.S();
       m.incarnation_id = g.I();
-      m.reset_option_low = g.Ds(m.num_reset_options);
-      m.reset_option_high = g.Ds(m.num_reset_options);
-      m.goal_achieved_field = g.S();
-      m.goal_desired_field = g.S();
-      m.goal_reward = g.S();
-      m.goal_threshold = g.D();
-      m.goal_terminates = static_cast<int8_t>(g.I());
+      m.spec = g.S();
       CheckAccepted(SpecReplySchema(), m);
     }
     {
@@ -437,35 +397,30 @@ TEST(NetWire, DescribeDifferencesNamesTheFirstDifferingFields) {
   EXPECT_EQ(DescribeDifferences(AnnounceSchema(), Encode(a), Encode(b)),
             "num_envs: 4 vs 5; load: 0.25 vs 0.5");
   // arrays: the first differing element, by index (two indices for a 2-D array), or the lengths
-  armenv_msgs::spec_reply_t s{};
+  armenv_msgs::joint_state_t s{};
+  s.server_name = "s";
+  s.num_envs = 1;
   s.num_joints = 2;
   s.joint_names = {"j1", "j2"};
-  s.position_limited = {1, 1};
-  s.position_lower = s.position_upper = s.velocity_limit = s.effort_limit = {0, 0};
-  s.num_modes = 1;
-  s.mode_ids = {1};
-  s.mode_names = {"position"};
-  s.mode_action_dims = {2};
-  s.mode_units = {"rad|m"};
-  s.num_action_bounds = 2;
-  s.action_low = s.action_high = {-1, -1};
-  armenv_msgs::spec_reply_t t = s;
+  s.env_ids = {0};
+  s.sim_time = {0.5};
+  s.position = s.velocity = s.effort = {{-1, -1}};
+  armenv_msgs::joint_state_t t = s;
   t.joint_names[1] = "elbow";
-  t.action_low[1] = -2;
-  EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t)),
-            "joint_names[1]: 'j2' vs 'elbow'; action_low[1]: -1 vs -2");
-  EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t), 1),
+  t.position[0][1] = -2;
+  EXPECT_EQ(DescribeDifferences(JointStateSchema(), Encode(s), Encode(t)),
+            "joint_names[1]: 'j2' vs 'elbow'; position[0][1]: -1 vs -2");
+  EXPECT_EQ(DescribeDifferences(JointStateSchema(), Encode(s), Encode(t), 1),
             "joint_names[1]: 'j2' vs 'elbow'");
   t = s;
   t.num_joints = 1;
   t.joint_names = {"j1"};
-  t.position_limited = {1};
-  t.position_lower = t.position_upper = t.velocity_limit = t.effort_limit = {0};
-  EXPECT_EQ(DescribeDifferences(SpecReplySchema(), Encode(s), Encode(t), 2),
+  t.position = t.velocity = t.effort = {{-1}};
+  EXPECT_EQ(DescribeDifferences(JointStateSchema(), Encode(s), Encode(t), 2),
             "num_joints: 2 vs 1; joint_names: 2 values vs 1");
   std::vector<uint8_t> broken = Encode(s);
   broken.pop_back();
-  EXPECT_THROW(DescribeDifferences(SpecReplySchema(), broken, Encode(s)), std::invalid_argument);
+  EXPECT_THROW(DescribeDifferences(JointStateSchema(), broken, Encode(s)), std::invalid_argument);
 }
 
 }  // namespace

@@ -11,5 +11,6 @@
 #include "env/net/pool.h"
 #include "env/net/protocol.h"
 #include "env/net/server.h"
+#include "env/net/spec_document.h"
 #include "env/net/transport.h"
 #include "env/net/wire.h"

@@ -33,9 +33,9 @@ if(ARMENV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# dependencies: every one is a Debian package (see README, scripts/install_deps.sh). The core
+# dependencies: every one is a Debian package (see docs/install.md, scripts/install_deps.sh). The core
 # (base, mjcf, env/dynamics, env/sim, env/tune) needs the first group; each optional part is built
-# only where its own dependencies are found (README "Installing and linking armenv")
+# only where its own dependencies are found (docs/install.md "Installing and linking armenv")
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 find_package(Threads REQUIRED)
@@ -56,6 +56,14 @@ find_package(HDF5 QUIET COMPONENTS C)
 find_package(OpenSSL QUIET COMPONENTS Crypto)
 pkg_check_modules(LCM QUIET IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen)
+# python: `import armenv` (tools/python) through Debian's pybind11 for Debian's /usr/bin/python3
+# (the first python3 on PATH may be another interpreter); ARMENV_PYTHON picks another
+set(ARMENV_PYTHON "/usr/bin/python3" CACHE FILEPATH "the Python the armenv module is built for")
+if(EXISTS "${ARMENV_PYTHON}")
+  set(Python_EXECUTABLE "${ARMENV_PYTHON}")
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
 
 set(ARMENV_HAVE_RENDER OFF)
 if(PNG_FOUND AND ARMENV_EGL_INCLUDE_DIR)
@@ -91,6 +99,20 @@ endif()
 if(ARMENV_HAVE_NET AND ARMENV_HAVE_RENDER)
   list(APPEND ARMENV_LIBRARIES net_sim)
 endif()
+# the Python module needs the server's backend (net and render) and pybind11
+set(ARMENV_CAN_PYTHON OFF)
+if(pybind11_FOUND AND ARMENV_HAVE_NET AND ARMENV_HAVE_RENDER)
+  set(ARMENV_CAN_PYTHON ON)
+endif()
+option(ARMENV_BUILD_PYTHON "build the Python module armenv (pybind11-dev, python3-dev)"
+  ${ARMENV_CAN_PYTHON})
+if(ARMENV_BUILD_PYTHON AND NOT ARMENV_CAN_PYTHON)
+  message(FATAL_ERROR "ARMENV_BUILD_PYTHON needs pybind11-dev and python3-dev (found: "
+                      "${pybind11_FOUND}), and the net and render parts")
+endif()
+if(NOT ARMENV_BUILD_PYTHON)
+  message(STATUS "armenv: not building the Python module armenv (pybind11-dev, python3-dev)")
+endif()
 if(ARMENV_MISSING)
   string(JOIN ", " armenv_missing_text ${ARMENV_MISSING})
   message(STATUS "armenv: not building ${armenv_missing_text}; the armenv command and the tests "
@@ -111,7 +133,7 @@ target_include_directories(armenv_urdfdom SYSTEM INTERFACE ${urdfdom_INCLUDE_DIR
 target_link_libraries(armenv_urdfdom INTERFACE ${urdfdom_LIBRARIES})
 
 # libraries from the ground floor up (base, description, simulation), messages, tools, tests;
-# README "Layout" has the picture and tests/layers_test.py enforces it
+# docs/layout.md "Layers" has the picture and tests/layers_test.py enforces it
 add_subdirectory(base)
 if(ARMENV_HAVE_NET)
   add_subdirectory(lcm_types)
@@ -120,7 +142,7 @@ add_subdirectory(mjcf)
 add_subdirectory(env)
 add_subdirectory(tools)
 
-# the installed package: libraries, headers, armenvConfig.cmake (README "Installing and linking")
+# the installed package: libraries, headers, armenvConfig.cmake (docs/install.md "Installing and linking")
 include(cmake/install.cmake)
 
 if(ARMENV_BUILD_TESTS AND ARMENV_MISSING)

@@ -12,13 +12,13 @@ the server must serve a goal task with that reward, and the observation is the D
 compute_reward / compute_terminated / compute_truncated recompute the server's values from any
 goals, vectorised; info["is_success"] is the server's success flag (every env has it).
 
-Seeding (README, "Python client"): reset(seed=s) sends s to the server, which reseeds the env's
+Seeding (docs/protocol.md, "Python client"): reset(seed=s) sends s to the server, which reseeds the env's
 RNG; reset() sends no seed and the env continues its own stream, so reset(seed=s); reset() is
 reproducible. A vector env seeded with an int s gives env k the seed derive_env_seed(s, k) =
 s + k, the rule of Gymnasium's SyncVectorEnv, C++ Batch::ResetAll and `armenv rollout`; a list
 gives each env its own seed (None: that env continues its stream).
 
-Autoreset (the server's, DESIGN.md "Episodes"): after a step that ends an episode, the server's
+Autoreset (the server's, docs/env.md "Episodes"): after a step that ends an episode, the server's
 next step ignores its action and starts a new episode (NEXT_STEP: reward 0, terminated and
 truncated False, the reset's info). VectorArmEnv passes that through with autoreset_mode
 NEXT_STEP (the default) or, with SAME_STEP, resets the ended envs within the step and returns
@@ -26,6 +26,7 @@ their last observation and info under info["final_obs"] / info["final_info"]. Ar
 reset() after the end of an episode, like every Gymnasium env.
 """
 import enum
+import os
 import time
 
 import numpy as np
@@ -36,16 +37,51 @@ from .goal import GOAL_REWARDS, GoalLayout, check_served, start_hint
 from .lcm_ctypes import Lcm
 from .pool import Pool
 
+# the oldest Gymnasium the client runs on: 1.1 has gymnasium.vector.AutoresetMode (NEXT_STEP,
+# SAME_STEP), which the vector env's autoreset follows; an older one (CleanRL pins 0.29) is
+# refused with one message instead of being taken for no Gymnasium at all
+MIN_GYMNASIUM = (1, 1)
+
+
+def _version_tuple(text):
+    """("1.4.0", "0.29.1", "1.1.0rc1") => (1, 4, 0), (0, 29, 1), (1, 1, 0)."""
+    out = []
+    for part in str(text).split(".")[:3]:
+        digits = ""
+        for ch in part:
+            if not ch.isdigit():
+                break
+            digits += ch
+        out.append(int(digits or 0))
+    return tuple(out)
+
+
+def check_gymnasium_version(module):
+    """(the imported gymnasium module) => nothing; ImportError naming the version needed when
+    it is older than MIN_GYMNASIUM."""
+    version = getattr(module, "__version__", "unknown")
+    if version == "unknown" or _version_tuple(version) < MIN_GYMNASIUM:
+        raise ImportError(
+            "armenv_client needs Gymnasium >= %s, found gymnasium %s at %s: upgrade it "
+            "(python3 -m pip install 'gymnasium>=%s') or take it off sys.path to use the client "
+            "without Gymnasium" % (".".join(map(str, MIN_GYMNASIUM)), version,
+                                   os.path.dirname(getattr(module, "__file__", "?") or "?"),
+                                   ".".join(map(str, MIN_GYMNASIUM))))
+
+
 try:
     import gymnasium
+except ImportError:
+    gymnasium = None
+if gymnasium is not None:
+    check_gymnasium_version(gymnasium)
     from gymnasium import spaces as _gym_spaces
     from gymnasium.vector import AutoresetMode
     from gymnasium.vector.utils import batch_space as _batch_space
     HAVE_GYMNASIUM = True
     _EnvBase = gymnasium.Env
     _VectorEnvBase = gymnasium.vector.VectorEnv
-except ImportError:
-    gymnasium = None
+else:
     HAVE_GYMNASIUM = False
 
     class AutoresetMode(enum.Enum):
@@ -195,6 +231,42 @@ def _step_info(b, i):
     return info
 
 
+def _vector_step_info(b, rows):
+    """(Batch, bool mask (N)) => Gymnasium's vector info of _step_info for the masked rows
+    (what _add_info gives row by row: each key's array, zero where unmasked, and its `_key`
+    mask), in one pass of numpy (no loop over envs)."""
+    count = np.count_nonzero(rows)  # (faster than rows.any() / rows.all())
+    if count == 0:
+        return {}
+    n = len(rows)
+    every = count == n  # the common step: no env autoresets
+    infos = {}
+
+    def put(key, values, dtype):
+        if every:
+            array = values.astype(dtype)
+        else:
+            array = np.zeros(n, dtype=dtype)
+            array[rows] = values[rows]
+        infos[key] = array
+        infos["_" + key] = rows.copy()
+    put("diverged", b.diverged, bool)
+    put("episode_step", b.episode_step, int)
+    put("is_success", b.success, float)
+    if getattr(b, "action_clipped", None) is not None:
+        put("action_clipped", b.action_clipped, bool)
+    lost = getattr(b, "lost", None)
+    if lost is not None:
+        # a pool's env whose server was lost: why, for the rows that have a reason
+        lost_rows = rows & np.array([bool(x) for x in lost], dtype=bool)
+        if lost_rows.any():
+            array = np.full(n, fill_value=None, dtype=object)
+            array[lost_rows] = np.asarray(lost, dtype=object)[lost_rows]
+            infos["lost"] = array
+            infos["_lost"] = lost_rows
+    return infos
+
+
 class _Connection:
     """The client of one server: finds it (by name, or the first announced one with the
     requested task), checks the task and the mode, owns the Lcm it made."""
@@ -303,6 +375,78 @@ class _PoolConnection:
         self.lcm = None
 
 
+class _LocalConnection:
+    """The in-process batch (backend="local": the compiled module armenv, local.py) in the
+    place of a server's client: the envs `armenv serve --model MODEL --config CONFIG --task
+    TASK --reward REWARD --envs N --threads T --seed BASE_SEED` would serve, the same spec, the
+    same checks and errors, without LCM. task and reward select the task and its reward as
+    those flags do (the registered ids fix them)."""
+
+    own_lcm = False
+    lcm = None
+
+    def __init__(self, model, num_envs, mode, task, reward, config=None, controllers=None,
+                 num_threads=None, max_episode_steps=None, randomize=None, base_seed=0):
+        from .local import LocalClient, load_module
+        _check_reward_kind(reward)
+        if not model:
+            raise ValueError("backend='local' needs model= (an MJCF file, e.g. "
+                             "mjcf/models/paper_arm5.xml)")
+        module = load_module()
+        batch = module.Batch(str(model), num_envs=int(num_envs or 1),
+                             num_threads=0 if num_threads is None else int(num_threads),
+                             config=None if config is None else str(config),
+                             controllers=None if controllers is None else str(controllers),
+                             task=task, reward=reward, max_episode_steps=max_episode_steps,
+                             randomize=None if randomize is None else str(randomize),
+                             seed=int(base_seed))
+        self.client = LocalClient(batch, module)
+        try:
+            self.spec = self.client.spec()
+            check_served(self.spec, task, reward, "the local batch")
+            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
+            if mode is None:
+                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
+            if mode not in self.spec.modes:
+                raise ValueError("the local batch has no %r mode (has %s)"
+                                 % (mode, sorted(self.spec.modes)))
+        except BaseException:
+            self.close()
+            raise
+        self.mode_name = mode
+        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
+        self.metadata = {"render_modes": [], "render_fps": 1.0 / self.spec.control_timestep}
+
+    def check_render_mode(self, render_mode):
+        if render_mode is not None:
+            raise ValueError("render_mode %r: the local backend has no camera (serve the env with "
+                             "armenv serve --camera-size WxH and use the LCM backend)"
+                             % (render_mode,))
+
+    def close(self):
+        if self.client is not None:
+            self.client.close()
+            self.client = None
+
+
+BACKENDS = ("lcm", "local")
+
+
+def _connect(backend, local, lcm_connect):
+    """(backend name, the local backend's kwargs, () => the LCM connection) => a connection."""
+    if backend not in BACKENDS:
+        raise ValueError("backend must be 'lcm' (a server, server=NAME) or 'local' (in process, "
+                         "model=MJCF), got %r" % (backend,))
+    if backend == "local":
+        return _LocalConnection(**local)
+    unused = sorted(k for k, v in local.items()
+                    if k not in ("num_envs", "mode", "task", "reward") and v not in (None, 0))
+    if unused:
+        raise ValueError("%s: only with backend='local' (the LCM backend's env is the server's)"
+                         % ", ".join(unused))
+    return lcm_connect()
+
+
 def _check_reward_kind(reward):
     if reward not in (None, "task") + GOAL_REWARDS:
         raise ValueError("reward must be None, 'task', 'sparse' or 'dense', got %r" % (reward,))
@@ -369,20 +513,32 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
     def __init__(self, server=None, num_envs=None, mode=None, url=None, lcm=None, env_ids=None,
                  timeout_ms=200, attempts=25, task=None, render_mode=None,
                  autoreset_mode=AutoresetMode.NEXT_STEP, servers=None, auth_key=None,
-                 auth_key_file=None, reward=None):
+                 auth_key_file=None, reward=None, backend="lcm", model=None, config=None,
+                 controllers=None, num_threads=None, max_episode_steps=None, randomize=None,
+                 base_seed=0):
         autoreset_mode = AutoresetMode(autoreset_mode)
         auth_key = check_auth_key(auth_key, auth_key_file)
         if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP, got %s"
                              % autoreset_mode)
-        if servers is not None:
-            if server is not None or env_ids is not None:
-                raise ValueError("servers= pools envs 0..num_envs-1; give no server or env_ids")
-            self._conn = _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
-                                         attempts, auth_key, reward)
-        else:
-            self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
-                                     auth_key, reward)
+        if backend == "local" and (server, servers, url, lcm, env_ids, auth_key) != (None,) * 6:
+            raise ValueError("backend='local' hosts its own envs 0..num_envs-1: give no server, "
+                             "servers, url, lcm, env_ids or auth key")
+
+        def lcm_connect():
+            if servers is not None:
+                if server is not None or env_ids is not None:
+                    raise ValueError("servers= pools envs 0..num_envs-1; give no server or "
+                                     "env_ids")
+                return _PoolConnection(servers, num_envs, mode, task, url, lcm, timeout_ms,
+                                       attempts, auth_key, reward)
+            return _Connection(server, mode, task, url, lcm, timeout_ms, attempts, auth_key,
+                               reward)
+        self._conn = _connect(backend, dict(
+            model=model, num_envs=num_envs, mode=mode, task=task, reward=reward, config=config,
+            controllers=controllers, num_threads=num_threads, max_episode_steps=max_episode_steps,
+            randomize=randomize, base_seed=base_seed), lcm_connect)
+        self.backend = backend
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -465,7 +621,24 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
         return self._out(self._obs), {}
 
     def step(self, actions):
-        b = self.client.step_batch(self.env_ids, actions, self.mode)
+        return self._finish(self.client.step_batch(self.env_ids, actions, self.mode))
+
+    def send(self, actions):
+        """(actions (N, action_dim)) => nothing: the envs step on the local batch's own thread
+        while Python continues (EnvPool's send); recv() returns step()'s result. Only with
+        backend='local'; another call before recv() raises."""
+        if self.backend != "local":
+            raise NotImplementedError("send/recv need backend='local' (step() over LCM)")
+        self.client.send(self.env_ids, actions, self.mode)
+
+    def recv(self):
+        """() => (obs, reward, terminated, truncated, info) of the last send()."""
+        if self.backend != "local":
+            raise NotImplementedError("send/recv need backend='local' (step() over LCM)")
+        return self._finish(self.client.recv(self.env_ids))
+
+    def _finish(self, b):
+        """(the step's rows) => step()'s result, autoreset as self.autoreset_mode."""
         obs = b.observation
         reward = b.reward.copy()
         terminated, truncated = b.terminated.copy(), b.truncated.copy()
@@ -473,10 +646,9 @@ class VectorArmEnv(_GoalEnvMethods, _VectorEnvBase):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             # the server's autoreset rows carry the new episode's first observation
             first = b.step_type == STEP_FIRST
-            reward[first] = 0.0
-            for i in range(self.num_envs):
-                if not first[i]:
-                    self._add_info(infos, _step_info(b, i), i)
+            if np.count_nonzero(first):
+                reward[first] = 0.0
+            infos = _vector_step_info(b, ~first)
             self._obs = obs.copy()
         else:
             ended = [i for i in range(self.num_envs) if terminated[i] or truncated[i]]
@@ -531,9 +703,19 @@ class ArmEnv(_GoalEnvMethods, _EnvBase):
 
     def __init__(self, server=None, env_id=0, mode=None, url=None, lcm=None, render_mode=None,
                  timeout_ms=200, attempts=25, task=None, auth_key=None, auth_key_file=None,
-                 reward=None):
-        self._conn = _Connection(server, mode, task, url, lcm, timeout_ms, attempts,
-                                 check_auth_key(auth_key, auth_key_file), reward)
+                 reward=None, backend="lcm", model=None, config=None, controllers=None,
+                 max_episode_steps=None, randomize=None, base_seed=0):
+        auth_key = check_auth_key(auth_key, auth_key_file)
+        if backend == "local" and ((server, url, lcm, auth_key) != (None,) * 4 or env_id != 0):
+            raise ValueError("backend='local' hosts its own env: give no server, url, lcm, "
+                             "env_id or auth key")
+        self._conn = _connect(backend, dict(
+            model=model, num_envs=1, mode=mode, task=task, reward=reward, config=config,
+            controllers=controllers, num_threads=None, max_episode_steps=max_episode_steps,
+            randomize=randomize, base_seed=base_seed),
+            lambda: _Connection(server, mode, task, url, lcm, timeout_ms, attempts, auth_key,
+                                reward))
+        self.backend = backend
         try:
             self._conn.check_render_mode(render_mode)
         except BaseException:
@@ -551,7 +733,8 @@ class ArmEnv(_GoalEnvMethods, _EnvBase):
                                   _box(self.server_spec.obs_low, self.server_spec.obs_high))
 
     def _out(self, obs):
-        return self._goal.split(obs) if self._goal is not None else obs
+        # a copy: the local backend's rows are its buffers, overwritten by the next step
+        return self._goal.split(obs) if self._goal is not None else np.array(obs, copy=True)
 
     def reset(self, *, seed=None, options=None):
         """(seed or None: continue the env's stream, the server's reset options by name)

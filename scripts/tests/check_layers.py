@@ -16,7 +16,7 @@ import re
 import sys
 import tempfile
 
-# (folder, level, what it is): README "Layout" shows the same picture
+# (folder, level, what it is): docs/layout.md "Layers" shows the same picture
 LEVELS = [
     ("base/io", 0, "the one input-file reader and YAML loader, shortest round-trip number text"),
     ("base/kinematics", 0, "DH transforms, FK, Jacobians (Eigen only)"),
@@ -35,6 +35,7 @@ LEVELS = [
     ("tools/common", 7, "flag parsing shared by the commands"),
     ("tools/armenv", 8, "the armenv command"),
     ("tools/urdf2mjcf", 8, "the urdf2mjcf command"),
+    ("tools/python", 8, "the Python module armenv (pybind11 over the server's backend)"),
     ("include/armenv", 9, "the public headers <armenv/NAME.h>, one per library, for users"),
 ]
 SOURCE_ROOTS = ("base", "mjcf", "env", "tools", "include")

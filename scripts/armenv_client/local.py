@@ -2,7 +2,8 @@
 place of a server's client, so ArmEnv and VectorArmEnv run in process with backend="local".
 
 LocalClient answers what env.py asks of a Client (spec, reset/step/observe and their _batch
-forms, image, close) from an armenv.Batch: the spec is the module's spec_reply_t fields read by
+forms, image, close) from an armenv.Batch: the spec is the module's spec document (the YAML a
+server sends, net::EncodeSpecDocument) read by
 the same Spec class, the rows the module's arrays under client.Batch's names, and the module's
 StatusError the same RequestError the server's error reply gives (same status, same message).
 """

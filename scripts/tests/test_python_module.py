@@ -38,10 +38,18 @@ def make(num_envs=NUM_ENVS, num_threads=2, **kw):
     return armenv.Batch(MODEL, num_envs=num_envs, num_threads=num_threads, **kw)
 
 
+def client_spec(batch):
+    """(batch) => its spec as the Python client reads a server's (armenv_client.client.Spec)."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import types
+    from armenv_client.client import Spec
+    return Spec(types.SimpleNamespace(**batch.spec()))
+
+
 def rollout(batch, mode, steps, seed, split=False):
     """(batch, mode name, steps, seed, step the ids in two requests) => every result, copied."""
     out = [batch.reset(seeds=[seed + k for k in range(batch.num_envs)]).copy()]
-    dim = batch.spec()["mode_action_dims"][batch.spec()["mode_names"].index(mode)]
+    dim = client_spec(batch).mode_dims[mode]
     rng = np.random.default_rng(seed)
     n = batch.num_envs
     for _ in range(steps):
@@ -62,19 +70,17 @@ def rollout(batch, mode, steps, seed, split=False):
     return out
 
 
-def test_spec_is_the_servers_fields():
+def test_spec_is_the_servers_document():
     b = make()
     s = b.spec()
-    assert s["num_envs"] == NUM_ENVS and s["task"] == "reach" and s["max_episode_steps"] == MAX_STEPS
-    assert s["obs_dim"] == b.obs_dim == sum(s["obs_field_sizes"]) == len(s["obs_low"])
-    assert sum(s["mode_action_dims"]) == len(s["action_low"]) == s["num_action_bounds"]
-    assert list(b.modes) == s["mode_names"]
-    # the client's Spec reads it as it reads a spec_reply_t
-    sys.path.insert(0, os.path.join(ROOT, "scripts"))
-    import types
-    from armenv_client.client import Spec
-    spec = Spec(types.SimpleNamespace(**s))
-    assert "normalized_position" in spec.modes and spec.obs_dim == b.obs_dim
+    assert s["num_envs"] == NUM_ENVS and s["max_envs_per_request"] == NUM_ENVS
+    # the env's declared spec is the document a server sends, read by the same client code
+    spec = client_spec(b)
+    assert spec.task == "reach" and spec.max_episode_steps == MAX_STEPS
+    assert spec.obs_dim == b.obs_dim == len(spec.obs_low)
+    assert list(b.modes) == list(spec.modes)
+    assert "normalized_position" in spec.modes
+    assert spec.reset_options[:3] == ["target_x", "target_y", "target_z"]
     b.close()
 
 

@@ -38,6 +38,8 @@
 #include "base/vocab/status.h"
 #include "env/net/server.h"
 #include "env/net/sim_backend.h"
+#include "env/net/spec_document.h"
+#include "env/net/wire.h"
 #include "env/sim/arm_model.h"
 #include "tools/common/env_flags.h"
 
@@ -135,83 +137,20 @@ class Batch {
 
   ~Batch() { Shutdown(); }
 
-  // () => the spec as the server's spec_reply_t names its fields (armenv_client.Spec reads it)
+  // () => the spec as a server's spec_reply_t carries it: its header (a local batch has no
+  // name, hash or incarnation, and no request limit) and "spec", the env's declared spec as the
+  // very document a server sends (net::EncodeSpecDocument), which armenv_client.Spec parses as
+  // it parses a server's
   py::dict Spec() const {
     const net::EnvSpec& s = spec();
     py::dict d;
     d["server_name"] = "local";
-    d["protocol_version"] = 0;
+    d["protocol_version"] = net::kProtocolVersion;
     d["spec_hash"] = 0;
     d["incarnation_id"] = 0;
-    d["model_name"] = s.model_name;
-    d["task"] = s.task;
     d["num_envs"] = s.num_envs;
     d["max_envs_per_request"] = s.num_envs;  // no message limit in process
-    d["physics_timestep"] = s.physics_timestep;
-    d["control_timestep"] = s.control_timestep;
-    d["max_episode_steps"] = s.max_episode_steps;
-    d["num_joints"] = static_cast<int>(s.joint_names.size());
-    d["joint_names"] = s.joint_names;
-    std::vector<int> limited(s.position_limited.begin(), s.position_limited.end());
-    d["position_limited"] = limited;
-    d["position_lower"] = s.position_lower;
-    d["position_upper"] = s.position_upper;
-    d["velocity_limit"] = s.velocity_limit;
-    d["effort_limit"] = s.effort_limit;
-    // every mode with its own length, bounds and unit; the bounds concatenated in mode order
-    std::vector<int> ids, dims;
-    std::vector<std::string> names, units;
-    std::vector<double> low, high;
-    for (const net::ModeSpec& m : s.modes) {
-      ids.push_back(m.id);
-      names.push_back(m.name);
-      dims.push_back(m.size());
-      units.push_back(m.unit);
-      low.insert(low.end(), m.low.begin(), m.low.end());
-      high.insert(high.end(), m.high.begin(), m.high.end());
-    }
-    d["num_modes"] = static_cast<int>(s.modes.size());
-    d["mode_ids"] = ids;
-    d["mode_names"] = names;
-    d["mode_action_dims"] = dims;
-    d["mode_units"] = units;
-    d["num_action_bounds"] = static_cast<int>(low.size());
-    d["action_low"] = low;
-    d["action_high"] = high;
-    d["ee_step"] = s.ee_step;
-    d["ee_rot_step"] = s.ee_rot_step;
-    d["workspace_low"] = std::vector<double>(s.workspace_low, s.workspace_low + 3);
-    d["workspace_high"] = std::vector<double>(s.workspace_high, s.workspace_high + 3);
-    // the declared observation fields, as they are
-    std::vector<std::string> fields;
-    std::vector<int> offsets, sizes;
-    std::vector<double> obs_low, obs_high;
-    for (const sim::ObservationField& f : s.observation.fields) {
-      fields.push_back(f.name);
-      offsets.push_back(f.offset);
-      sizes.push_back(f.size);
-      obs_low.insert(obs_low.end(), f.low.begin(), f.low.end());
-      obs_high.insert(obs_high.end(), f.high.begin(), f.high.end());
-    }
-    d["obs_dim"] = s.obs_dim;
-    d["num_obs_fields"] = static_cast<int>(fields.size());
-    d["obs_field_names"] = fields;
-    d["obs_field_offsets"] = offsets;
-    d["obs_field_sizes"] = sizes;
-    d["obs_low"] = obs_low;
-    d["obs_high"] = obs_high;
-    d["num_reset_options"] = static_cast<int>(s.reset_options.size());
-    d["reset_option_names"] = s.reset_options;
-    d["reset_option_low"] = s.reset_option_low;
-    d["reset_option_high"] = s.reset_option_high;
-    d["image_width"] = s.image_width;
-    d["image_height"] = s.image_height;
-    d["camera"] = s.camera;
-    d["goal_achieved_field"] = s.goal_achieved_field;
-    d["goal_desired_field"] = s.goal_desired_field;
-    d["goal_reward"] = s.goal_reward;
-    d["goal_threshold"] = s.goal_threshold;
-    d["goal_terminates"] = s.goal_terminates ? 1 : 0;
+    d["spec"] = net::EncodeSpecDocument(s);
     return d;
   }
 
@@ -673,7 +612,9 @@ PYBIND11_MODULE(armenv, m) {
            py::arg("task") = py::none(), py::arg("reward") = py::none(),
            py::arg("max_episode_steps") = py::none(), py::arg("randomize") = py::none(),
            py::arg("seed") = 0)
-      .def("spec", &Batch::Spec, "() => the spec, spec_reply_t's fields by name")
+      .def("spec", &Batch::Spec,
+           "() => the spec as a spec_reply_t carries it: header fields by name and 'spec', the "
+           "env's YAML document (armenv_client.client.Spec parses it)")
       .def("reset", &Batch::Reset, py::arg("env_ids") = py::none(), py::arg("seeds") = py::none(),
            py::arg("options") = py::none(),
            "(env_ids=None: all, seeds=None or one int per env, options=None or {name: value}) "

@@ -14,6 +14,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <tuple>
 
 #include "base/io/input_file.h"
 #include "base/io/output_file.h"
@@ -183,6 +184,28 @@ hid_t MakeBoolType() {
 std::vector<double> Rows(const std::vector<double>& v, int cols, int first, int count) {
   return std::vector<double>(v.begin() + static_cast<size_t>(first) * cols,
                              v.begin() + static_cast<size_t>(first + count) * cols);
+}
+
+// the gripper's joints as robomimic's robot0_gripper_qpos / _qvel order them: the driven
+// finger, then every joint that follows it by a joint equality (the mimic fingers)
+struct GripperJoints {
+  std::vector<int> qpos_adr, dof_adr;  // into qpos (nq) and qvel (nv)
+};
+
+// (arm) => its gripper's joints; empty for an arm without a gripper
+GripperJoints FindGripperJoints(const ArmModel& arm) {
+  GripperJoints out;
+  if (arm.physics().gripper < 0) return out;
+  const mjModel* m = arm.mj();
+  const ActuatedJoint& driven = arm.joints()[arm.physics().gripper];
+  out.qpos_adr.push_back(driven.qpos_adr);
+  out.dof_adr.push_back(driven.dof_adr);
+  for (int e = 0; e < m->neq; ++e) {
+    if (m->eq_type[e] != mjEQ_JOINT || m->eq_obj2id[e] != driven.joint_id) continue;
+    out.qpos_adr.push_back(m->jnt_qposadr[m->eq_obj1id[e]]);
+    out.dof_adr.push_back(m->jnt_dofadr[m->eq_obj1id[e]]);
+  }
+  return out;
 }
 
 // JSON number, with Python json's spelling of infinities (json.loads reads them)
@@ -1006,6 +1029,8 @@ void DatasetWriter::WriteEpisode(const EpisodeData& e) {
     }
     case DatasetFormat::kRobomimic: {
       // obs/<field> rows 0..T-1, next_obs/<field> rows 1..T
+      const GripperJoints gripper = FindGripperJoints(arm);
+      const int state_cols = 1 + arm.nq() + arm.mj()->nv;
       for (const char* which : {"obs", "next_obs"}) {
         const int first = std::string(which) == "obs" ? 0 : 1;
         H5Handle o(H5Gcreate2(g.get(), which, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
@@ -1018,6 +1043,20 @@ void DatasetWriter::WriteEpisode(const EpisodeData& e) {
           }
           Dataset(o.get(), field.name.c_str(), H5T_NATIVE_DOUBLE, f64, v.data(),
                   {t, static_cast<hsize_t>(field.size)});
+        }
+        // the gripper as robomimic names it: its joints' positions (m) and velocities (m/s),
+        // read from the state rows (time, qpos, qvel); none without a gripper
+        for (const auto& [name, adr, base] :
+             {std::tuple{"robot0_gripper_qpos", &gripper.qpos_adr, 1},
+              std::tuple{"robot0_gripper_qvel", &gripper.dof_adr, 1 + arm.nq()}}) {
+          if (adr->empty()) continue;
+          const size_t k = adr->size();
+          std::vector<double> v(t * k);
+          for (hsize_t r = 0; r < t; ++r) {
+            const double* row = e.states.data() + (r + first) * state_cols + base;
+            for (size_t c = 0; c < k; ++c) v[r * k + c] = row[(*adr)[c]];
+          }
+          Dataset(o.get(), name, H5T_NATIVE_DOUBLE, f64, v.data(), {t, static_cast<hsize_t>(k)});
         }
         if (images) write_images(o.get(), "agentview_image", first, t);
       }

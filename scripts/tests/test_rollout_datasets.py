@@ -369,3 +369,48 @@ def test_scene_and_gripper_in_minari(tmp_path):
         assert obs.shape[1] == width
     meta = json.loads((out / "data" / "metadata.json").read_text())
     assert "scene:" in json.loads(meta["env_spec"])["kwargs"]["config"]
+
+
+# the arm's 6 joints come first in qpos and qvel, then the driven finger and the one that follows
+# it (the desk arm's MJCF order)
+DESK_FINGERS = slice(6, 8)
+
+
+def test_gripper_as_robomimic_names_it(tmp_path):
+    """robomimic's robot0_gripper_qpos / _qvel: the fingers' positions and velocities (the driven
+    one, then its mimic), equal to the state's and to the flat observation's that Minari
+    writes for the same seed; an arm without a gripper has neither."""
+    scene_rollout(tmp_path, "robomimic", tmp_path / "rm.hdf5")
+    scene_rollout(tmp_path, "minari", tmp_path / "mi")
+    with h5py.File(tmp_path / "rm.hdf5", "r") as f, \
+            h5py.File(tmp_path / "mi" / "data" / "main_data.hdf5", "r") as g:
+        fields = {}
+        for entry in g.attrs["observation_fields"].split(","):
+            name, offset, size = entry.split(":")
+            fields[name] = (int(offset), int(size))
+        nq = fields["qpos"][1]
+        for k in range(2):
+            d = f["data"]["demo_%d" % k]
+            n = int(d.attrs["num_samples"])
+            states = d["states"][:]
+            nv = states.shape[1] - 1 - nq
+            for which, first in (("obs", 0), ("next_obs", 1)):
+                qpos = d[which]["robot0_gripper_qpos"][:]
+                qvel = d[which]["robot0_gripper_qvel"][:]
+                assert qpos.shape == (n, 2) and qvel.shape == (n, 2)
+                np.testing.assert_array_equal(qpos, d[which]["qpos"][:, DESK_FINGERS])
+                np.testing.assert_array_equal(qvel, d[which]["qvel"][:, DESK_FINGERS])
+                # Minari's flat observation holds the same values in its qpos and qvel fields
+                obs = g["episode_%d" % k]["observations"][first:first + n]
+                np.testing.assert_array_equal(qpos, obs[:, fields["qpos"][0] + DESK_FINGERS.start:
+                                                         fields["qpos"][0] + DESK_FINGERS.stop])
+                np.testing.assert_array_equal(qvel, obs[:, fields["qvel"][0] + DESK_FINGERS.start:
+                                                         fields["qvel"][0] + DESK_FINGERS.stop])
+            # and the state's qpos / qvel of the fingers
+            np.testing.assert_array_equal(d["obs"]["robot0_gripper_qpos"][:],
+                                          states[:, 1 + DESK_FINGERS.start:1 + DESK_FINGERS.stop])
+            assert nv >= DESK_FINGERS.stop
+    rollout(tmp_path / "plain.hdf5", "--format", "robomimic")
+    with h5py.File(tmp_path / "plain.hdf5", "r") as f:
+        assert "robot0_gripper_qpos" not in f["data"]["demo_0"]["obs"]
+

@@ -182,8 +182,12 @@ PolicyProcess::PolicyProcess(const std::string& target, const std::string& arg, 
   // every mode the arm offers with its length (the policy's answer names one)
   nlohmann::json modes = nlohmann::json::object();
   for (ActionMode m : arm.offered_modes()) modes[ActionModeName(m)] = arm.action_spec(m).size;
+  // the Cartesian modes' scales (0 without them): m and rad per step at |a| = 1
+  const CartesianConstants& cartesian = arm.cartesian();
   const nlohmann::json hello = {
       {"modes", modes},
+      {"ee_step", cartesian.ee_step},
+      {"ee_rot_step", cartesian.ee_rot_step},
       {"protocol", kProtocol},
       {"observation_size", obs_size_},
       {"action_size", nu_},

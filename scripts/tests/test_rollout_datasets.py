@@ -414,3 +414,22 @@ def test_gripper_as_robomimic_names_it(tmp_path):
     with h5py.File(tmp_path / "plain.hdf5", "r") as f:
         assert "robot0_gripper_qpos" not in f["data"]["demo_0"]["obs"]
 
+
+def test_scripted_policy_as_a_rollout_policy(tmp_path):
+    """scripts/agents/scripted_rollout.py runs scripted_policy.py's Scripted in a policy process
+    (the handshake carries ee_step): its lift episodes act in ee_delta_pos with the gripper's
+    value, inside [-1, 1], and succeed as over the wire."""
+    out = tmp_path / "lift"
+    cmd = [ARMENV, "rollout", "--model", GRIPPER_MODEL, "--task", "lift", "--episodes", "2",
+           "--seed", "7", "--format", "minari", "--quiet", "--out", str(out), "--policy",
+           "python:%s:scripted" % os.path.join(ROOT, "scripts", "agents", "scripted_rollout.py")]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(out / "data" / "main_data.hdf5", "r") as f:
+        assert f.attrs["action_mode"] == "ee_delta_pos"
+        assert "scripted_policy lift" in f.attrs["policy"]
+        for k in range(2):
+            e = f["episode_%d" % k]
+            a = e["actions"][:]
+            assert a.shape[1] == 4 and np.all(np.abs(a) <= 1)
+            assert e["infos/success"][-1], "episode %d of seed 7 did not lift its cube" % k

@@ -17,9 +17,13 @@ VideoRecorder::~VideoRecorder() {
   if (!finished_) (void)Finish();
 }
 
-void VideoRecorder::Frame(const mjData* d) {
+void VideoRecorder::Frame(const mjData* d, const Marker* markers, int n) {
   if (failed() || finished_) return;
-  Status s = renderer_->Render(d, &frame_);
+  const RenderOptions& o = renderer_->options();
+  frame_.width = o.width;
+  frame_.height = o.height;
+  frame_.rgb.resize(static_cast<size_t>(o.width) * o.height * 3);
+  Status s = renderer_->RenderRgb(d, markers, n, frame_.rgb.data());
   if (s.ok()) s = writer_->Write(frame_);
   if (!s.ok()) error_ = s.message();
 }

@@ -27,8 +27,9 @@ class VideoRecorder {
   VideoRecorder(const mjModel* m, const std::string& path, const RecorderOptions& options);
   ~VideoRecorder();
 
-  // (data after a step) => one frame rendered and encoded; does nothing after a failure
-  void Frame(const mjData* d);
+  // (data after a step, markers (n, may be 0): spheres drawn on top, e.g. the task's goal) =>
+  // one frame rendered and encoded; does nothing after a failure
+  void Frame(const mjData* d, const Marker* markers = nullptr, int n = 0);
   // () => the file closed; the first error of the whole recording, or ok
   [[nodiscard]] Status Finish();
 

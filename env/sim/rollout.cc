@@ -67,6 +67,23 @@ std::vector<TrackStep> DefaultStepSequence(const ArmModel& arm) {
   return steps;
 }
 
+bool GoalMarker(const ArmModel& arm, const Env& env, double pos[3], double* radius) {
+  // the same goal as the camera images draw (RunRollout's record_extras)
+  if (arm.config().task.name == "reach" && arm.target_size() == 3) {
+    std::copy(env.target(), env.target() + 3, pos);
+    *radius = arm.task().success_threshold();
+    return true;
+  }
+  const GoalDecl goal = arm.task().goal();
+  const ObservationField* field =
+      goal.size == 3 ? arm.observation_spec().Find(goal.desired) : nullptr;
+  if (!field) return false;
+  const std::vector<double> observed = env.Observe();
+  std::copy(observed.begin() + field->offset, observed.begin() + field->offset + 3, pos);
+  *radius = goal.threshold;
+  return true;
+}
+
 RolloutSummary RunRollout(std::shared_ptr<const ArmModel> arm, const RolloutOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto since = [](Clock::time_point t) {

@@ -94,6 +94,12 @@ struct RolloutSummary {
 // clamped to its range) at 0.5 s, 2 s, 3.5 s, ...; steps already taken are held.
 std::vector<TrackStep> DefaultStepSequence(const ArmModel& arm);
 
+// (arm, one of its envs after a reset or step) => whether its task has a goal drawn on images
+// and videos; if so `pos` (3, m, world) is the goal as observed now (reach's target, a goal
+// task's desired goal of 3 values: push's and pick_place's, lift's height above the object)
+// and `radius` (m) the task's success threshold. Allocates (the observation); not for a step.
+bool GoalMarker(const ArmModel& arm, const Env& env, double pos[3], double* radius);
+
 // (arm, options) => summary; writes the dataset when options.out is set. Throws
 // std::invalid_argument for bad options, std::runtime_error when HDF5, rendering or an external
 // policy fails (naming what failed).

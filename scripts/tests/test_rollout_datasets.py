@@ -12,6 +12,7 @@ the build, default ./build); ctest runs it as rollout_datasets_py.
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -433,3 +434,32 @@ def test_scripted_policy_as_a_rollout_policy(tmp_path):
             a = e["actions"][:]
             assert a.shape[1] == 4 and np.all(np.abs(a) <= 1)
             assert e["infos/success"][-1], "episode %d of seed 7 did not lift its cube" % k
+
+
+# a red pixel of the goal's sphere (the desk arm, its table and cube have none)
+RED_MIN, OTHER_MAX = 150, 60
+# the push goal's sphere (0.05 m at 320x240 in the reach view) covers about 180 pixels
+MIN_GOAL_PIXELS = 50
+
+
+def test_video_draws_the_goal(tmp_path):
+    """`--video` draws the task's goal as the camera images do: every frame of a push episode
+    on the desk arm holds the red sphere."""
+    if not shutil.which("ffmpeg"):
+        pytest.skip("ffmpeg not installed")
+    gif = tmp_path / "push.gif"
+    cmd = [ARMENV, "rollout", "--model", GRIPPER_MODEL, "--task", "push", "--episodes", "1",
+           "--seed", "7", "--policy", "zero", "--max-episode-steps", "5", "--quiet",
+           "--out", str(tmp_path / "p.h5"), "--video", str(gif), "--video-width", "320",
+           "--video-height", "240"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0 and "EGL" in r.stderr:
+        pytest.skip("no headless rendering here: " + r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    raw = subprocess.run(["ffmpeg", "-loglevel", "error", "-i", str(gif), "-f", "rawvideo",
+                          "-pix_fmt", "rgb24", "-"], capture_output=True, check=True).stdout
+    frames = np.frombuffer(raw, np.uint8).reshape(-1, 240, 320, 3).astype(int)
+    assert len(frames) == 6  # the reset and 5 steps, at the control rate
+    red = ((frames[..., 0] > RED_MIN) & (frames[..., 1] < OTHER_MAX) &
+           (frames[..., 2] < OTHER_MAX)).reshape(len(frames), -1).sum(axis=1)
+    assert (red >= MIN_GOAL_PIXELS).all(), red

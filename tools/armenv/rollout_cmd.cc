@@ -289,11 +289,14 @@ int RunRollout(int argc, char** argv, int first) {
     recorder = std::make_unique<armenv::render::VideoRecorder>(arm->mj(), video_path, video);
     int next_frame = 0;
     const double half_step = 0.5 * arm->config().control_period;
-    options.observer = [&, next_frame](int episode, const sim::Env& env) mutable {
+    // the task's goal drawn as on camera images (a red sphere of the success threshold)
+    armenv::render::Marker goal;
+    options.observer = [&, next_frame, goal](int episode, const sim::Env& env) mutable {
       if (episode != video_episode) return;
       const mjData* d = env.data();
       if (d->time + half_step < next_frame / video_fps) return;
-      recorder->Frame(d);
+      const bool drawn = sim::GoalMarker(*arm, env, goal.pos, &goal.radius);
+      recorder->Frame(d, &goal, drawn ? 1 : 0);
       ++next_frame;
     };
   }

@@ -12,6 +12,7 @@ the build, default ./build); ctest runs it as rollout_datasets_py.
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -369,3 +370,96 @@ def test_scene_and_gripper_in_minari(tmp_path):
         assert obs.shape[1] == width
     meta = json.loads((out / "data" / "metadata.json").read_text())
     assert "scene:" in json.loads(meta["env_spec"])["kwargs"]["config"]
+
+
+# the arm's 6 joints come first in qpos and qvel, then the driven finger and the one that follows
+# it (the desk arm's MJCF order)
+DESK_FINGERS = slice(6, 8)
+
+
+def test_gripper_as_robomimic_names_it(tmp_path):
+    """robomimic's robot0_gripper_qpos / _qvel: the fingers' positions and velocities (the driven
+    one, then its mimic), equal to the state's and to the flat observation's that Minari
+    writes for the same seed; an arm without a gripper has neither."""
+    scene_rollout(tmp_path, "robomimic", tmp_path / "rm.hdf5")
+    scene_rollout(tmp_path, "minari", tmp_path / "mi")
+    with h5py.File(tmp_path / "rm.hdf5", "r") as f, \
+            h5py.File(tmp_path / "mi" / "data" / "main_data.hdf5", "r") as g:
+        fields = {}
+        for entry in g.attrs["observation_fields"].split(","):
+            name, offset, size = entry.split(":")
+            fields[name] = (int(offset), int(size))
+        nq = fields["qpos"][1]
+        for k in range(2):
+            d = f["data"]["demo_%d" % k]
+            n = int(d.attrs["num_samples"])
+            states = d["states"][:]
+            nv = states.shape[1] - 1 - nq
+            for which, first in (("obs", 0), ("next_obs", 1)):
+                qpos = d[which]["robot0_gripper_qpos"][:]
+                qvel = d[which]["robot0_gripper_qvel"][:]
+                assert qpos.shape == (n, 2) and qvel.shape == (n, 2)
+                np.testing.assert_array_equal(qpos, d[which]["qpos"][:, DESK_FINGERS])
+                np.testing.assert_array_equal(qvel, d[which]["qvel"][:, DESK_FINGERS])
+                # Minari's flat observation holds the same values in its qpos and qvel fields
+                obs = g["episode_%d" % k]["observations"][first:first + n]
+                np.testing.assert_array_equal(qpos, obs[:, fields["qpos"][0] + DESK_FINGERS.start:
+                                                         fields["qpos"][0] + DESK_FINGERS.stop])
+                np.testing.assert_array_equal(qvel, obs[:, fields["qvel"][0] + DESK_FINGERS.start:
+                                                         fields["qvel"][0] + DESK_FINGERS.stop])
+            # and the state's qpos / qvel of the fingers
+            np.testing.assert_array_equal(d["obs"]["robot0_gripper_qpos"][:],
+                                          states[:, 1 + DESK_FINGERS.start:1 + DESK_FINGERS.stop])
+            assert nv >= DESK_FINGERS.stop
+    rollout(tmp_path / "plain.hdf5", "--format", "robomimic")
+    with h5py.File(tmp_path / "plain.hdf5", "r") as f:
+        assert "robot0_gripper_qpos" not in f["data"]["demo_0"]["obs"]
+
+
+def test_scripted_policy_as_a_rollout_policy(tmp_path):
+    """scripts/agents/scripted_rollout.py runs scripted_policy.py's Scripted in a policy process
+    (the handshake carries ee_step): its lift episodes act in ee_delta_pos with the gripper's
+    value, inside [-1, 1], and succeed as over the wire."""
+    out = tmp_path / "lift"
+    cmd = [ARMENV, "rollout", "--model", GRIPPER_MODEL, "--task", "lift", "--episodes", "2",
+           "--seed", "7", "--format", "minari", "--quiet", "--out", str(out), "--policy",
+           "python:%s:scripted" % os.path.join(ROOT, "scripts", "agents", "scripted_rollout.py")]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(out / "data" / "main_data.hdf5", "r") as f:
+        assert f.attrs["action_mode"] == "ee_delta_pos"
+        assert "scripted_policy lift" in f.attrs["policy"]
+        for k in range(2):
+            e = f["episode_%d" % k]
+            a = e["actions"][:]
+            assert a.shape[1] == 4 and np.all(np.abs(a) <= 1)
+            assert e["infos/success"][-1], "episode %d of seed 7 did not lift its cube" % k
+
+
+# a red pixel of the goal's sphere (the desk arm, its table and cube have none)
+RED_MIN, OTHER_MAX = 150, 60
+# the push goal's sphere (0.05 m at 320x240 in the reach view) covers about 180 pixels
+MIN_GOAL_PIXELS = 50
+
+
+def test_video_draws_the_goal(tmp_path):
+    """`--video` draws the task's goal as the camera images do: every frame of a push episode
+    on the desk arm holds the red sphere."""
+    if not shutil.which("ffmpeg"):
+        pytest.skip("ffmpeg not installed")
+    gif = tmp_path / "push.gif"
+    cmd = [ARMENV, "rollout", "--model", GRIPPER_MODEL, "--task", "push", "--episodes", "1",
+           "--seed", "7", "--policy", "zero", "--max-episode-steps", "5", "--quiet",
+           "--out", str(tmp_path / "p.h5"), "--video", str(gif), "--video-width", "320",
+           "--video-height", "240"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0 and "EGL" in r.stderr:
+        pytest.skip("no headless rendering here: " + r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    raw = subprocess.run(["ffmpeg", "-loglevel", "error", "-i", str(gif), "-f", "rawvideo",
+                          "-pix_fmt", "rgb24", "-"], capture_output=True, check=True).stdout
+    frames = np.frombuffer(raw, np.uint8).reshape(-1, 240, 320, 3).astype(int)
+    assert len(frames) == 6  # the reset and 5 steps, at the control rate
+    red = ((frames[..., 0] > RED_MIN) & (frames[..., 1] < OTHER_MAX) &
+           (frames[..., 2] < OTHER_MAX)).reshape(len(frames), -1).sum(axis=1)
+    assert (red >= MIN_GOAL_PIXELS).all(), red

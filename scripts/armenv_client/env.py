@@ -267,6 +267,22 @@ def _vector_step_info(b, rows):
     return infos
 
 
+def _take_spec(conn, task, reward, mode, what, have="has"):
+    """(a connection whose .spec is read, the task and reward asked for (or None), the mode
+    name (None: the first of MODE_PREFERENCE served), who serves it for the messages) => the
+    spec checked against them; conn.goal, conn.mode_name, conn.mode and its action bounds set.
+    Raises ValueError naming `what` for a mode it does not serve."""
+    check_served(conn.spec, task, reward, what)
+    conn.goal = GoalLayout(conn.spec, reward) if reward in GOAL_REWARDS else None
+    if mode is None:
+        mode = next(n for n in MODE_PREFERENCE if n in conn.spec.modes)
+    if mode not in conn.spec.modes:
+        raise ValueError("%s %s no %r mode (%s %s)" % (what, have, mode, have,
+                                                       sorted(conn.spec.modes)))
+    conn.mode_name = mode
+    conn.mode, conn.action_low, conn.action_high = conn.spec.modes[mode]
+
+
 class _Connection:
     """The client of one server: finds it (by name, or the first announced one with the
     requested task), checks the task and the mode, owns the Lcm it made."""
@@ -283,18 +299,10 @@ class _Connection:
             self.client = Client(self.lcm, server, timeout_ms=timeout_ms, attempts=attempts,
                                  auth_key=auth_key)
             self.spec = self.client.spec()
-            check_served(self.spec, task, reward, "server %r" % server)
-            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
-            if mode is None:
-                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
-            if mode not in self.spec.modes:
-                raise ValueError("server %r has no %r mode (has %s)" % (server, mode,
-                                                                     sorted(self.spec.modes)))
+            _take_spec(self, task, reward, mode, "server %r" % server)
         except BaseException:
             self.close()
             raise
-        self.mode_name = mode
-        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
         self.metadata = {"render_modes": ["rgb_array"] if self.spec.image_shape else [],
                          "render_fps": 1.0 / self.spec.control_timestep}
 
@@ -347,18 +355,10 @@ class _PoolConnection:
             self.client = Pool(self.lcm, num_envs, names, timeout_ms=timeout_ms,
                                attempts=attempts, auth_key=auth_key)
             self.spec = self.client.spec()
-            check_served(self.spec, task, reward, "the pool's servers")
-            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
-            if mode is None:
-                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
-            if mode not in self.spec.modes:
-                raise ValueError("the pool's servers have no %r mode (have %s)"
-                                 % (mode, sorted(self.spec.modes)))
+            _take_spec(self, task, reward, mode, "the pool's servers", have="have")
         except BaseException:
             self.close()
             raise
-        self.mode_name = mode
-        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
         self.metadata = {"render_modes": ["rgb_array"] if self.spec.image_shape else [],
                          "render_fps": 1.0 / self.spec.control_timestep}
 
@@ -403,18 +403,10 @@ class _LocalConnection:
         self.client = LocalClient(batch, module)
         try:
             self.spec = self.client.spec()
-            check_served(self.spec, task, reward, "the local batch")
-            self.goal = GoalLayout(self.spec, reward) if reward in GOAL_REWARDS else None
-            if mode is None:
-                mode = next(n for n in MODE_PREFERENCE if n in self.spec.modes)
-            if mode not in self.spec.modes:
-                raise ValueError("the local batch has no %r mode (has %s)"
-                                 % (mode, sorted(self.spec.modes)))
+            _take_spec(self, task, reward, mode, "the local batch")
         except BaseException:
             self.close()
             raise
-        self.mode_name = mode
-        self.mode, self.action_low, self.action_high = self.spec.modes[mode]
         self.metadata = {"render_modes": [], "render_fps": 1.0 / self.spec.control_timestep}
 
     def check_render_mode(self, render_mode):

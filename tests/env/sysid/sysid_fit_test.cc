@@ -125,6 +125,25 @@ void Record(const std::string& mjcf, const std::string& controllers, const dynam
   (void)PlayTrajectory(arm, prior, t, seed, out);
 }
 
+// (fit, the true arm and its spec, a label for failures) => how many base parameters are well
+// identified and the worst relative error among them; each is expected within kRecoveryTol
+std::pair<int, double> CheckRecovery(const FitResult& fit, const dynamics::Model& truth,
+                                     const model::RobotSpec& truth_spec, const std::string& label) {
+  const Eigen::VectorXd beta_true =
+      fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
+  int well = 0;
+  double worst = 0;
+  for (int j = 0; j < fit.base.rank; ++j) {
+    if (!fit.well_identified(j)) continue;
+    ++well;
+    const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
+    worst = std::max(worst, err);
+    EXPECT_LE(err, kRecoveryTol) << label << fit.base.names[j] << ": " << fit.beta_ls[j] << " vs "
+                                 << beta_true[j] << " (se " << fit.beta_se[j] << ")";
+  }
+  return {well, worst};
+}
+
 class SysidFit : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -262,18 +281,7 @@ TEST_F(SysidFit, RecoversThePerturbedPaperArmFromNoisyData) {
   const FitResult fit =
       FitParameters(prior, ArmatureOf(prior_spec),
                     FilterSamples(SamplesFromEpisode(rec, 5, data_), kNoisyCutoff));
-  const Eigen::VectorXd beta_true =
-      fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
-  int well = 0;
-  double worst = 0;
-  for (int j = 0; j < fit.base.rank; ++j) {
-    if (!fit.well_identified(j)) continue;
-    ++well;
-    const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
-    worst = std::max(worst, err);
-    EXPECT_LE(err, kRecoveryTol) << fit.base.names[j] << ": " << fit.beta_ls[j] << " vs "
-                                 << beta_true[j] << " (se " << fit.beta_se[j] << ")";
-  }
+  const auto [well, worst] = CheckRecovery(fit, truth, truth_spec, "");
   // the fit of noisy data replays the (clean) held-out run at least 10x closer than the prior
   const auto [before, after] = HeldOutRms(prior_spec, fit.pi_fit, heldout_, controllers_);
   std::printf(
@@ -372,18 +380,8 @@ TEST(SysidFitDrawn, RecoversThreeDrawnArms) {
       const FitResult fit = FitParameters(
           prior, ArmatureOf(prior_spec),
           FilterSamples(SamplesFromEpisode(rec, 5, data), noisy ? kNoisyCutoff : kCutoff));
-      const Eigen::VectorXd beta_true =
-          fit.base.map * dynamics::StandardParameters(truth, ArmatureOf(truth_spec));
-      int well = 0;
-      double worst = 0;
-      for (int j = 0; j < fit.base.rank; ++j) {
-        if (!fit.well_identified(j)) continue;
-        ++well;
-        const double err = std::abs(fit.beta_ls[j] - beta_true[j]) / std::abs(beta_true[j]);
-        worst = std::max(worst, err);
-        EXPECT_LE(err, kRecoveryTol)
-            << "seed " << seed << (noisy ? " noisy " : " ") << fit.base.names[j];
-      }
+      const auto [well, worst] = CheckRecovery(
+          fit, truth, truth_spec, "seed " + std::to_string(seed) + (noisy ? " noisy " : " "));
       const auto [before, after] = HeldOutRms(prior_spec, fit.pi_fit, held, controllers);
       std::printf(
           "drawn arm %d%s: %d of %d base parameters well identified, worst error %.2g %%; "

@@ -42,6 +42,8 @@ class AuthKey {
   static AuthKey FromFile(const std::string& path, std::vector<std::string>* warnings = nullptr);
 
   bool enabled() const { return !key_.empty(); }
+  // the key's bytes ("" without a key), for a caller that hands the key on (the Python module)
+  const std::string& bytes() const { return key_; }
   // the acceptance window, seconds (> 0 and finite, else std::invalid_argument)
   void set_window_s(double window_s);
   double window_s() const { return window_s_; }

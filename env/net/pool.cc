@@ -757,6 +757,61 @@ PoolBatch Pool::Recv() {
   return Take(ids);
 }
 
+void Pool::set_batch_size(int batch_size) {
+  if (batch_size < 0 || batch_size > options_.num_envs) {
+    throw std::invalid_argument("batch_size " + std::to_string(batch_size) + " outside 0.." +
+                                std::to_string(options_.num_envs));
+  }
+  if (in_flight_count_ > 0) throw std::logic_error("batch_size changed with envs in flight");
+  options_.batch_size = batch_size == 0 ? options_.num_envs : batch_size;
+}
+
+PoolBatch Pool::Observe(const std::vector<int32_t>& env_ids) {
+  CheckIds(env_ids);
+  // the rows of each server, in the order asked
+  std::map<int, std::vector<int>> rows_of;
+  for (size_t i = 0; i < env_ids.size(); ++i) rows_of[placement_[env_ids[i]].server].push_back(i);
+  PoolBatch out;
+  armenv_msgs::batch_reply_t& r = out.reply;
+  const int n = static_cast<int>(env_ids.size());
+  r.kind = kKindObserve;
+  r.status = kStatusOk;
+  r.num_envs = n;
+  r.obs_dim = spec_.obs_dim;
+  r.env_ids = env_ids;
+  r.spec_hash = served_hash_;
+  r.observation.resize(n);
+  r.reward.assign(n, 0);
+  r.terminated.assign(n, 0);
+  r.truncated.assign(n, 0);
+  r.diverged.assign(n, 0);
+  r.step_type.assign(n, 0);
+  r.discount.assign(n, 1);
+  r.episode_step.assign(n, 0);
+  r.action_clipped.assign(n, 0);
+  r.success.assign(n, 0);
+  out.lost.resize(n);
+  for (const auto& [server, rows] : rows_of) {
+    std::vector<int32_t> local;
+    for (int i : rows) local.push_back(placement_[env_ids[i]].env);
+    const armenv_msgs::batch_reply_t part = FreeLane(server)->client->ObserveBatch(local);
+    for (size_t j = 0; j < rows.size(); ++j) {
+      const int i = rows[j];
+      r.observation[i] = part.observation[j];
+      r.step_type[i] = part.step_type[j];
+      r.discount[i] = part.discount[j];
+      r.episode_step[i] = part.episode_step[j];
+    }
+  }
+  return out;
+}
+
+armenv_msgs::image_reply_t Pool::Image(int32_t env_id) {
+  CheckIds({env_id});
+  const Placement& p = placement_[env_id];
+  return FreeLane(p.server)->client->Image(p.env);
+}
+
 armenv_msgs::status_reply_t Pool::ServerStatus(int server) {
   if (server < 0 || server >= static_cast<int>(servers_.size())) {
     throw std::invalid_argument("no pool server " + std::to_string(server));

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <armenv_msgs/batch_reply_t.hpp>
+#include <armenv_msgs/image_reply_t.hpp>
 #include <armenv_msgs/spec_reply_t.hpp>
 
 #include <cstdint>
@@ -138,6 +139,22 @@ class Pool {
   PoolBatch Recv();
   // envs sent and not yet received
   int in_flight() const { return in_flight_count_; }
+  // (envs per Recv, 1..num_envs; 0 = num_envs) => Recv's size and Send's request split from
+  // now on. Throws std::invalid_argument outside that range, std::logic_error with envs in
+  // flight.
+  void set_batch_size(int batch_size);
+  int batch_size() const { return options_.batch_size; }
+  // (seed) => the seed MovedEnvSeed derives the resets of moved envs from, as ResetAll(seed)
+  // sets it (for a caller that resets with its own per-env seeds, e.g. seed + k)
+  void set_seed(uint64_t seed) { seed_ = seed; }
+  uint64_t seed() const { return seed_; }
+
+  // (pool env ids, none in flight) => their observations now, nothing stepped: one observe
+  // request per server (split by its max_envs_per_request) on an idle lane, rows in the order
+  // asked, lost all "". Throws as Client::ObserveBatch; no failover (nothing acted).
+  PoolBatch Observe(const std::vector<int32_t>& env_ids);
+  // (pool env id) => its camera image now (Client::Image on the server running it)
+  armenv_msgs::image_reply_t Image(int32_t env_id);
 
   // (server index) => its status counters (a status request; throws as Client::Status)
   armenv_msgs::status_reply_t ServerStatus(int server);

@@ -330,6 +330,48 @@ TEST(NetPool, BadInputIsRefusedWithAReason) {
   EXPECT_EQ(pool.Step(kModeTorque, Actions(AllIds(4), 0, pool.spec())).reply.num_envs, 4);
 }
 
+TEST(NetPool, ObserveReturnsTheRowsAskedInOrderAndStepsNothing) {
+  Bus bus({3, 3});
+  Pool pool(&bus.lcm, Options(bus.names()));
+  const PoolBatch first = pool.ResetAll(kSeed);
+  const PoolBatch stepped = pool.Step(kModeTorque, Actions(AllIds(kEnvs), 0, pool.spec()));
+  // envs of both servers, out of order: each row is that env's last observation
+  const std::vector<int32_t> ids = {5, 0, 3, 1};
+  const PoolBatch seen = pool.Observe(ids);
+  ASSERT_EQ(seen.reply.num_envs, 4);
+  EXPECT_EQ(seen.reply.kind, kKindObserve);
+  EXPECT_EQ(seen.reply.env_ids, ids);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    EXPECT_EQ(seen.reply.observation[i], stepped.reply.observation[ids[i]]) << ids[i];
+    EXPECT_EQ(seen.lost[i], "");
+  }
+  EXPECT_EQ(pool.ServerStatus(0).env_steps + pool.ServerStatus(1).env_steps, kEnvs);
+  EXPECT_THROW(pool.Observe({0, 0}), std::invalid_argument);
+  EXPECT_THROW(pool.Observe({kEnvs}), std::invalid_argument);
+  // no camera on these servers: the server's refusal, as from the direct client
+  EXPECT_THROW(pool.Image(0), RequestError);
+  (void)first;
+}
+
+TEST(NetPool, BatchSizeAndSeedCanBeSetBetweenCalls) {
+  Bus bus({kEnvs});
+  Pool pool(&bus.lcm, Options(bus.names()));
+  EXPECT_EQ(pool.batch_size(), kEnvs);
+  pool.set_batch_size(2);
+  EXPECT_EQ(pool.batch_size(), 2);
+  EXPECT_THROW(pool.set_batch_size(kEnvs + 1), std::invalid_argument);
+  pool.set_seed(99);
+  EXPECT_EQ(pool.seed(), 99u);
+  pool.ResetAll(kSeed);
+  EXPECT_EQ(pool.seed(), kSeed);
+  pool.Send(AllIds(kEnvs), kModeTorque, Actions(AllIds(kEnvs), 0, pool.spec()));
+  EXPECT_THROW(pool.set_batch_size(3), std::logic_error);
+  for (int k = 0; k < kEnvs / 2; ++k) EXPECT_EQ(pool.Recv().reply.num_envs, 2);
+  EXPECT_EQ(pool.in_flight(), 0);
+  pool.set_batch_size(0);
+  EXPECT_EQ(pool.batch_size(), kEnvs);
+}
+
 TEST(NetPool, DifferentEnvsDoNotPool) {
   LcmTransport lcm{"memq://"};
   sim::EnvConfig config;

@@ -10,15 +10,21 @@ repeat):
      stepping through Gymnasium's API (numpy actions in, copied observations and infos out),
      and its armenv.Batch's own step() (the binding without the Gymnasium layer),
   3. with --lcm: VectorArmEnv over LCM against an `armenv serve --envs N --threads T` started
-     here (run inside a private network namespace: scripts/bench_python.sh does that).
+     here (run inside a private network namespace: scripts/bench_python.sh does that), N envs
+     in one request and 1 env alone; with --compare-client DIR also the VectorArmEnv of the
+     armenv_client package in DIR (another revision's, e.g. unpacked with `git archive REV
+     scripts/armenv_client`) against the same server, so two client cores are compared in
+     one run.
 All drive position mode with one constant hold action (the reset pose) and episodes that never
 end, as `armenv bench` does. The last lines are the medians over the repeats and the medians of
 the per-repeat ratios, and the per-call overhead of the 1-env local step in microseconds
 (1 / Python's rate - 1 / C++'s rate).
 
     scripts/bench_python.py [--envs 16] [--threads 2] [--seconds 1] [--repeats 5] [--lcm]
+        [--compare-client DIR]
 """
 import argparse
+import importlib.util
 import json
 import os
 import shutil
@@ -110,6 +116,21 @@ def start_server(name, envs, threads, config, log):
                                 stderr=subprocess.STDOUT)
 
 
+def other_client(folder):
+    """(folder holding an armenv_client package) => that package, imported as armenv_client_other
+    beside this one (its relative imports resolve inside it)."""
+    init = os.path.join(folder, "armenv_client", "__init__.py")
+    if not os.path.isfile(init):
+        raise SystemExit("bench_python.py: --compare-client: no %s" % init)
+    spec = importlib.util.spec_from_file_location(
+        "armenv_client_other", init,
+        submodule_search_locations=[os.path.dirname(init)])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["armenv_client_other"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--envs", type=int, default=16)
@@ -119,6 +140,8 @@ def main():
     p.add_argument("--lcm", action="store_true",
                    help="the LCM path too (needs LCM_DEFAULT_URL=udpm://...?ttl=0 in a private "
                         "network namespace: scripts/bench_python.sh)")
+    p.add_argument("--compare-client", metavar="DIR",
+                   help="with --lcm: also the armenv_client package in DIR over the same server")
     args = p.parse_args()
     if args.envs < 1 or args.threads < 1 or args.repeats < 1 or not args.seconds > 0:
         p.error("--envs, --threads, --repeats must be >= 1 and --seconds > 0")
@@ -130,7 +153,8 @@ def main():
     with open(config, "w") as f:
         f.write(CONFIG_TEXT)
     n, t = args.envs, args.threads
-    server = lcm_env = None
+    server = lcm_env = lcm_1 = None
+    others = []
     local_n = make_local(n, t, config)
     local_1 = make_local(1, 1, config)
     if args.lcm:
@@ -140,6 +164,14 @@ def main():
         lcm = Lcm()
         Client(lcm, name, timeout_ms=200, attempts=100).spec()  # waits until it answers
         lcm_env = prepared(VectorArmEnv(name, lcm=lcm, num_envs=n, mode="position"))
+        lcm_1 = prepared(VectorArmEnv(name, lcm=lcm, env_ids=[0], mode="position"))
+        if args.compare_client:
+            other = other_client(args.compare_client)
+            # its own LCM instance (its transport), the same server
+            others = [prepared(other.VectorArmEnv(name, url=os.environ["LCM_DEFAULT_URL"],
+                                                  num_envs=n, mode="position")),
+                      prepared(other.VectorArmEnv(name, url=os.environ["LCM_DEFAULT_URL"],
+                                                  env_ids=[0], mode="position"))]
     rows = []
     try:
         for r in range(args.repeats):
@@ -153,6 +185,10 @@ def main():
                     ("mod_1", lambda: module_rate(local_1, args.seconds))]
             if lcm_env is not None:
                 jobs.append(("lcm_n", lambda: python_rate(lcm_env, args.seconds)))
+                jobs.append(("lcm_1", lambda: python_rate(lcm_1, args.seconds)))
+            if others:
+                jobs.append(("other_n", lambda: python_rate(others[0], args.seconds)))
+                jobs.append(("other_1", lambda: python_rate(others[1], args.seconds)))
             row = {key: job() for key, job in (jobs if r % 2 == 0 else jobs[::-1])}
             rows.append(row)
             print("repeat %d: C++ Batch %d envs/%d threads %.0f, Python local %.0f (%.3fx; "
@@ -163,11 +199,17 @@ def main():
                      ", Python over LCM %.0f (%.3fx)" % (row["lcm_n"], row["lcm_n"] / row["cpp_n"])
                      if "lcm_n" in row else "", row["cpp_1"], row["py_1"],
                      row["py_1"] / row["cpp_1"], row["mod_1"]), flush=True)
+            if "lcm_1" in row:
+                print("repeat %d: over LCM, %d envs %.0f, 1 env %.0f env steps/s%s"
+                      % (r + 1, n, row["lcm_n"], row["lcm_1"],
+                         "; the compared client %.0f and %.0f" % (row["other_n"], row["other_1"])
+                         if others else ""), flush=True)
     finally:
         local_n.close()
         local_1.close()
-        if lcm_env is not None:
-            lcm_env.close()
+        for env in [lcm_env, lcm_1] + others:
+            if env is not None:
+                env.close()
         if server is not None:
             server.terminate()
             server.wait(timeout=10)
@@ -191,6 +233,15 @@ def main():
           "local %.0f (%.3fx); per-call overhead %.1f us (armenv.Batch alone %.1f us)" % (
               len(rows), med("cpp_1"), 1e6 / med("cpp_1"), med("py_1"), ratio("py_1", "cpp_1"),
               overhead, binding))
+    if lcm_env is not None:
+        print("median of %d repeats over LCM: %d envs a request %.0f env steps/s, 1 env %.0f "
+              "(%.0f us a step)" % (len(rows), n, med("lcm_n"), med("lcm_1"),
+                                     1e6 / med("lcm_1")))
+    if others:
+        print("median of %d repeats over LCM, the compared client (%s): %d envs %.0f env steps/s "
+              "(this one / it %.3fx), 1 env %.0f (%.0f us a step; this one / it %.3fx)"
+              % (len(rows), args.compare_client, n, med("other_n"), ratio("lcm_n", "other_n"),
+                 med("other_1"), 1e6 / med("other_1"), ratio("lcm_1", "other_1")))
     return 0
 
 

@@ -83,27 +83,36 @@ set_tests_properties(package_test PROPERTIES LABELS package TIMEOUT 300)
 
 # one status and mode vocabulary (scripts/tests/test_vocabulary.py): base/vocab's enums, the
 # .lcm constants and the Python client's tables number and name them alike
-add_test(NAME vocabulary_py
-  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_vocabulary.py
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(vocabulary_py PROPERTIES
-  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+# (armenv_client needs the compiled module armenv)
+if(ARMENV_BUILD_PYTHON)
+  add_test(NAME vocabulary_py
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_vocabulary.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(vocabulary_py PROPERTIES
+    LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+endif()
 
 # the goal envs' arithmetic (scripts/tests/test_goal.py): index-order goal distance, the Dict
 # layout, bad goals (issue 26); scripts/tests/test_goal_env.py checks it against a server
-add_test(NAME goal_py
-  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_goal.py
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(goal_py PROPERTIES
-  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+# (armenv_client needs the compiled module armenv)
+if(ARMENV_BUILD_PYTHON)
+  add_test(NAME goal_py
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_goal.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(goal_py PROPERTIES
+    LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+endif()
 
 # the Python client's reading of a spec document (scripts/tests/test_spec_document.py): the
 # committed documents, an entry it has no code for, forged documents (issue 28)
-add_test(NAME spec_document_py
-  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_spec_document.py
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(spec_document_py PROPERTIES
-  LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+# (armenv_client needs the compiled module armenv)
+if(ARMENV_BUILD_PYTHON)
+  add_test(NAME spec_document_py
+    COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_spec_document.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(spec_document_py PROPERTIES
+    LABELS unit ENVIRONMENT "ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}")
+endif()
 
 # scripts/agents/plot_curves.py (several runs' learning curves in one PNG; skips without
 # python3-matplotlib)

@@ -1,63 +1,83 @@
-"""Blocking request/reply over LCM: retries resend the same bytes (same request_id), so the
-server's reply cache makes every step happen exactly once.
+"""The LCM client and pool of armenv for Python: thin views over the C++ client and pool of the
+compiled module `armenv` (net::Client and net::Pool through tools/python/net_module.cc), so
+every check, retry, timeout, signature, identity and failover rule of the protocol exists once,
+in C++ (docs/protocol.md; docs/python_module.md, "The LCM client and pool").
 
-Every reply is checked against its request and the spec (the server's incarnation id and spec
-hash, env ids, sizes, finite values, known codes); a mismatch raises ProtocolError. With a
-shared key (auth_key / auth_key_file, the server's --auth-key-file) requests carry an
-HMAC-SHA256 trailer and replies without a valid one are ignored; a signed request (or heartbeat)
-is accepted only inside the key's acceptance window, |receiver's clock - utime| <= 30 s
-(AUTH_WINDOW_S, armenv serve --auth-window), so clocks of keyed hosts must agree."""
-import hashlib
-import hmac
-import math
+Client: blocking requests to one server; retries resend the same bytes (same request_id), so the
+server's reply cache makes every step happen exactly once; every reply is checked against its
+request and the spec (incarnation id, spec hash, env ids, sizes, finite values, known codes), a
+mismatch raising ProtocolError. With a shared key (auth_key / auth_key_file, the server's
+--auth-key-file) requests are signed (HMAC-SHA256) and replies without a valid signature
+ignored; a signed message is accepted only inside the key's acceptance window, |receiver's
+clock - utime| <= 30 s (AUTH_WINDOW_S, armenv serve --auth-window), so clocks of keyed hosts
+must agree. Pool: num_envs envs over many servers (net::Pool, env/net/pool.h): placement by
+capacity, scatter/gather, EnvPool's send/recv, failover of a lost server's envs.
+
+This file keeps what is Python's own: the Spec view of the spec document (numpy arrays, Box
+spaces), the Batch of numpy rows, and the names the module's exceptions keep here."""
 import os
-import random
-import stat
-import struct
-import time
-import warnings
+import sys
+import types
 
 import numpy as np
 import yaml
 
-from . import _msgs as m
 
-PROTOCOL_VERSION = m.spec_reply_t.PROTOCOL_VERSION
-AUTH_TAG_BYTES = 32
-MIN_AUTH_KEY_BYTES = 16
-MAX_AUTH_KEY_FILE_BYTES = 4096
+def load_module():
+    """() => the compiled module armenv: installed, or from the build tree (build/python, or
+    $ARMENV_BUILD_DIR/python); ImportError saying how to build it otherwise."""
+    try:
+        import armenv
+        return armenv
+    except ImportError:
+        pass
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    build = os.environ.get("ARMENV_BUILD_DIR", os.path.join(root, "build"))
+    folder = os.path.join(build, "python")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    try:
+        import armenv
+        return armenv
+    except ImportError as e:
+        raise ImportError("armenv_client needs the compiled module armenv (not found installed "
+                          "nor in %s: %s); build it with scripts/build.sh (it needs pybind11-dev "
+                          "and python3-dev, scripts/install_deps.sh installs them)"
+                          % (folder, e)) from None
+
+
+_armenv = load_module()
+
+PROTOCOL_VERSION = _armenv.PROTOCOL_VERSION
 # the default acceptance window of signed messages, seconds either side (C++ kDefaultAuthWindowS)
 AUTH_WINDOW_S = 30.0
-MODE_POSITION = m.step_request_t.MODE_POSITION
-MODE_TORQUE = m.step_request_t.MODE_TORQUE
-# the status and mode vocabulary, taken from the .lcm constants (batch_reply_t STATUS_*,
-# step_request_t MODE_*), which is how base/vocab/status.h and action_mode.h number and name
-# them (scripts/tests/test_vocabulary.py checks the three agree): number => name
-STATUS_NAMES = {v: k[len("STATUS_"):] for k, v in sorted(vars(m.batch_reply_t).items())
-                if k.startswith("STATUS_")}
-MODE_NAMES = {v: k[len("MODE_"):].lower() for k, v in sorted(vars(m.step_request_t).items())
-              if k.startswith("MODE_")}
-STATUS_ABORTED = m.batch_reply_t.STATUS_ABORTED
+# the status and mode vocabulary of base/vocab/status.h and action_mode.h, as the module gives
+# it (scripts/tests/test_vocabulary.py checks it against the .lcm constants): number => name
+STATUS_NAMES = dict(_armenv.STATUS_NAMES)
+MODE_NAMES = dict(_armenv.MODE_NAMES)
+MODE_POSITION = next(k for k, v in MODE_NAMES.items() if v == "position")
+MODE_TORQUE = next(k for k, v in MODE_NAMES.items() if v == "torque")
+STEP_FIRST, STEP_LAST = 0, 2  # batch_reply_t's STEP_FIRST, STEP_LAST
+
+# the C++ client's exceptions (net::RequestError, ProtocolError, TimeoutError), by the names
+# they have here; their messages are the C++ ones
+RequestError = _armenv.RequestError  # an error reply: .status the code, .message the text
+ProtocolError = _armenv.ProtocolError  # a reply that contradicts its request or the spec
+TimeoutError_ = _armenv.TimeoutError  # no reply after every attempt (a TimeoutError)
+Lcm = _armenv.Lcm  # one LCM instance: Lcm(url=None), publish, subscribe, handle_timeout, close
+
+
+def request_error(status, message):
+    """(status code, message) => the RequestError a server's error reply with them raises."""
+    e = RequestError("%s: %s" % (STATUS_NAMES.get(status, "UNKNOWN(%d)" % status), message))
+    e.status, e.message = status, message
+    return e
 
 
 def load_auth_key(path):
-    """(path) => the key bytes in the file, trailing whitespace removed (as the C++ side)."""
-    st = os.stat(path)
-    if not stat.S_ISREG(st.st_mode):
-        raise ValueError("auth key file %r is not a regular file" % path)
-    if st.st_mode & (stat.S_IROTH | stat.S_IWOTH):
-        warnings.warn("auth key file %r is accessible by others (mode %04o): anyone who reads it "
-                      "can act on the server; chmod 600 it" % (path, st.st_mode & 0o7777),
-                      stacklevel=2)
-    if st.st_size > MAX_AUTH_KEY_FILE_BYTES:
-        raise ValueError("auth key file %r is larger than %d bytes" % (path,
-                                                                      MAX_AUTH_KEY_FILE_BYTES))
-    with open(path, "rb") as f:
-        key = f.read().rstrip(b" \t\r\n")
-    if len(key) < MIN_AUTH_KEY_BYTES:
-        raise ValueError("auth key file %r: the key has %d bytes; at least %d are needed"
-                         % (path, len(key), MIN_AUTH_KEY_BYTES))
-    return key
+    """(path) => the key bytes in the file, trailing whitespace removed (C++ AuthKey::FromFile:
+    ValueError naming the file for a bad one, a UserWarning when others may read it)."""
+    return _armenv.load_auth_key(str(path))
 
 
 def check_auth_key(auth_key=None, auth_key_file=None):
@@ -66,34 +86,8 @@ def check_auth_key(auth_key=None, auth_key_file=None):
         auth_key = load_auth_key(auth_key_file)
     if auth_key is not None:
         auth_key = bytes(auth_key)
-        if len(auth_key) < MIN_AUTH_KEY_BYTES:
-            raise ValueError("the auth key has %d bytes; at least %d are needed"
-                             % (len(auth_key), MIN_AUTH_KEY_BYTES))
+        _armenv.check_auth_key(auth_key)
     return auth_key
-
-
-def verify_signed(auth_key, data):
-    """(key or None, bytes) => the bytes without their HMAC trailer when it is valid (the bytes
-    as they are without a key), None when it is missing or wrong."""
-    if auth_key is None:
-        return data
-    if len(data) < AUTH_TAG_BYTES:
-        return None
-    body, tag = data[:-AUTH_TAG_BYTES], data[-AUTH_TAG_BYTES:]
-    if not hmac.compare_digest(hmac.new(auth_key, body, hashlib.sha256).digest(), tag):
-        return None
-    return body
-
-
-def no_reply_hint(auth_key, answered_before=False):
-    """(the client's key or None, whether the server answered this client before) => why a
-    running server may stay silent ("" once it answered: then the key was right)."""
-    if answered_before:
-        return ""
-    if auth_key is not None:
-        return " (is it running? it may require another key than this client's, or none)"
-    return (" (is it running? it may require a key: give the client the server's "
-            "--auth-key-file, auth_key_file=)")
 
 
 def derive_env_seed(seed, index):
@@ -104,34 +98,11 @@ def derive_env_seed(seed, index):
 
 def check_actions(actions, n):
     """(actions, envs of the request) => them as a float64 (n, action_dim) array; ValueError
-    for another shape (both backends' clients check this before sending)."""
+    for another shape (the message the C++ client and the module's Batch give)."""
     a = np.asarray(actions, dtype=np.float64)
     if a.ndim != 2 or a.shape[0] != n:
         raise ValueError("actions must be (%d, action_dim), got %s" % (n, a.shape))
     return a
-
-
-def _wire_seed(seed):
-    """(seed in 0 .. 2^64-1, or a negative int64) => the int64 the wire carries (same bits)."""
-    s = int(seed) % (1 << 64)
-    return s - (1 << 64) if s >= (1 << 63) else s
-
-
-class RequestError(RuntimeError):
-    """The server answered with a status other than OK."""
-
-    def __init__(self, status, message):
-        super().__init__("%s: %s" % (STATUS_NAMES.get(status, status), message))
-        self.status = status
-
-
-class TimeoutError_(TimeoutError):
-    """No reply after every attempt."""
-
-
-class ProtocolError(RuntimeError):
-    """A reply that contradicts its request or the spec, or one from another server
-    incarnation or spec."""
 
 
 class Box:
@@ -367,393 +338,175 @@ class Spec:
 
 
 class Batch:
-    """One batch reply as numpy arrays (n rows, in the request's env order)."""
+    """One batch reply as numpy arrays (n rows, in the request's env order): env_ids,
+    observation (n, obs_dim), reward, terminated, truncated, diverged, step_type, discount,
+    episode_step, action_clipped, success; a pool's also `lost` (per row "" or why the env's
+    episode was cut: its server was lost)."""
+    FIELDS = ("env_ids", "observation", "reward", "terminated", "truncated", "diverged",
+              "step_type", "discount", "episode_step", "action_clipped", "success")
 
-    def __init__(self, r):
-        self.env_ids = np.array(r.env_ids, dtype=np.int32)
-        self.observation = np.array(r.observation, dtype=np.float64).reshape(r.num_envs,
-                                                                             r.obs_dim)
-        self.reward = np.array(r.reward, dtype=np.float64)
-        self.terminated = np.array(r.terminated, dtype=bool)
-        self.truncated = np.array(r.truncated, dtype=bool)
-        self.diverged = np.array(r.diverged, dtype=bool)
-        self.step_type = np.array(r.step_type, dtype=np.int8)
-        self.discount = np.array(r.discount, dtype=np.float64)
-        self.episode_step = np.array(r.episode_step, dtype=np.int32)
-        # 1 when the action was clipped to its bounds (protocol 3; None from older servers)
-        clipped = getattr(r, "action_clipped", None)
-        self.action_clipped = None if clipped is None else np.array(clipped, dtype=bool)
-        # the task's success after the step (protocol 5; 0 for reset, observe, autoreset rows)
-        self.success = np.array(r.success, dtype=bool)
+    def __init__(self, reply):
+        for k in self.FIELDS:
+            setattr(self, k, reply[k])
+        self.lost = reply.get("lost")
 
-    @staticmethod
-    def concat(parts):
-        out = parts[0]
-        for p in parts[1:]:
-            for k in vars(out):
-                if getattr(out, k) is not None:
-                    setattr(out, k, np.concatenate([getattr(out, k), getattr(p, k)]))
-        return out
+
+def _spec(reply):
+    """(the module's spec dict) => Spec (`raw` holds the header fields and the document)."""
+    return Spec(types.SimpleNamespace(**reply))
 
 
 class Client:
-    """Blocking client of one server. timeout_ms per attempt, attempts sends per request."""
+    """Blocking client of one server (net::Client): timeout_ms per attempt, attempts sends per
+    request; auth_key (bytes) or auth_key_file for a keyed server."""
 
     def __init__(self, lcm, server_name, timeout_ms=200, attempts=25, client_id=None,
                  auth_key=None, auth_key_file=None):
         self.lcm = lcm
         self.server = server_name
-        self.prefix = "ARMENV/%s/" % server_name
         self.timeout_ms = timeout_ms
         self.attempts = attempts
-        self.client_id = client_id or random.SystemRandom().randrange(1, 2 ** 63)
-        # request ids start at the wall clock (us): a client restarted with the same id
-        # continues above the ids of its earlier run
-        self.next_id = max(1, int(time.time() * 1e6))
-        self.auth_key = check_auth_key(auth_key, auth_key_file)
-        self.retries = 0
-        self.ignored = 0
-        self.unauthenticated = 0
-        self.rekeys = 0
-        self.last_round_trip_s = 0.0
+        self._c = _armenv.Client(lcm, server_name, timeout_ms=int(timeout_ms),
+                                 attempts=int(attempts), client_id=int(client_id or 0),
+                                 auth_key=None if auth_key is None else bytes(auth_key),
+                                 auth_key_file=None if auth_key_file is None
+                                 else str(auth_key_file))
         self._spec = None
-        self._async = None  # the asynchronous request in flight (start / poll / finish)
-        self._want = None  # (kind, request_id)
-        self._got = None
-        self._tokens = [
-            lcm.subscribe(self.prefix + "SPEC_REPLY", lambda c, d: self._on(c, d, "spec")),
-            lcm.subscribe(self.prefix + "REPLY", lambda c, d: self._on(c, d, "batch")),
-            lcm.subscribe(self.prefix + "STATUS_REPLY", lambda c, d: self._on(c, d, "status")),
-            lcm.subscribe(self.prefix + "IMAGE_REPLY", lambda c, d: self._on(c, d, "image")),
-        ]
+
+    # the C++ client's counters
+    client_id = property(lambda self: self._c.client_id)
+    retries = property(lambda self: self._c.retries)
+    ignored = property(lambda self: self._c.ignored)
+    unauthenticated = property(lambda self: self._c.unauthenticated)
+    rekeys = property(lambda self: self._c.rekeys)
+    last_round_trip_s = property(lambda self: self._c.last_round_trip_s)
 
     def close(self):
-        for t in self._tokens:
-            self.lcm.unsubscribe(t)
-        self._tokens = []
-
-    def _on(self, channel, data, kind):
-        # peek at client_id and request_id (after fingerprint and utime) before decoding
-        if self._want is None or self._got is not None or len(data) < 32 or \
-                kind != self._want[0]:
-            self.ignored += 1
-            return
-        cid, rid = struct.unpack(">qq", data[16:32])
-        if cid != self.client_id or rid != self._want[1]:
-            self.ignored += 1
-            return
-        data = verify_signed(self.auth_key, data)
-        if data is None:
-            self.unauthenticated += 1
-            return
-        cls = {"spec": m.spec_reply_t, "batch": m.batch_reply_t, "status": m.status_reply_t,
-               "image": m.image_reply_t}[kind]
-        try:
-            self._got = cls.decode(data)
-        except Exception:
-            self.ignored += 1
-
-    def _call(self, channel, msg, kind):
-        """(channel, request, reply kind) => (reply, sends)."""
-        data = msg.encode()
-        if self.auth_key is not None:
-            data += hmac.new(self.auth_key, data, hashlib.sha256).digest()
-        self._want = (kind, msg.request_id)
-        self._got = None
-        start = time.monotonic()
-        try:
-            for attempt in range(self.attempts):
-                if attempt:
-                    self.retries += 1
-                self.lcm.publish(self.prefix + channel, data)
-                deadline = time.monotonic() + self.timeout_ms / 1000.0
-                while self._got is None:
-                    left = deadline - time.monotonic()
-                    if left <= 0:
-                        break
-                    if self.lcm.handle_timeout(max(1, int(left * 1000))) < 0:
-                        raise RuntimeError("LCM failed while waiting for a reply")
-                if self._got is not None:
-                    self.last_round_trip_s = time.monotonic() - start
-                    return self._got, attempt + 1
-        finally:
-            self._want = None
-        raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms%s"
-                            % (self.server, channel, self.attempts, self.timeout_ms,
-                               no_reply_hint(self.auth_key, self._spec is not None)))
-
-    def _header(self, msg):
-        msg.utime = int(time.time() * 1e6)
-        msg.client_id = self.client_id
-        msg.request_id = self.next_id
-        msg.incarnation_id = self._spec.incarnation_id if self._spec is not None else 0
-        self.next_id += 1
-        return msg
-
-    def _fail(self, what):
-        raise ProtocolError("protocol error from server %r: %s" % (self.server, what))
-
-    def _check_identity(self, reply, what):
-        s = self._spec
-        if s is not None and (reply.incarnation_id != s.incarnation_id or
-                              reply.spec_hash != s.spec_hash):
-            self._fail("%s comes from server incarnation %016x with spec hash %016x, but this "
-                       "client's spec is incarnation %016x with spec hash %016x: the server "
-                       "restarted or another server answers under its name; make a new client"
-                       % (what, reply.incarnation_id & (2 ** 64 - 1),
-                          reply.spec_hash & (2 ** 64 - 1), s.incarnation_id & (2 ** 64 - 1),
-                          s.spec_hash & (2 ** 64 - 1)))
-        if reply.status not in STATUS_NAMES:
-            self._fail("unknown status %d" % reply.status)
-
-    def _check_spec(self, r):
-        """(spec reply, OK, this protocol) => Spec, its header and document checked (the C++
-        Client::CheckSpec's rules); ProtocolError naming what is wrong."""
-        def need(ok, what):
-            if not ok:
-                self._fail("spec reply: " + what)
-        need(r.server_name == self.server, "server name %r" % r.server_name)
-        need(r.incarnation_id != 0, "incarnation id 0")
-        need(1 <= r.max_envs_per_request <= r.num_envs,
-             "max_envs_per_request %d for %d envs" % (r.max_envs_per_request, r.num_envs))
-        try:
-            s = Spec(r)
-        except ValueError as e:
-            self._fail("spec reply: %s" % e)
-        need(math.isfinite(s.physics_timestep) and s.physics_timestep > 0 and
-             math.isfinite(s.control_timestep) and s.control_timestep >= s.physics_timestep,
-             "spec document: timesteps")
-        need(s.max_episode_steps >= 0, "spec document: negative max_episode_steps")
-        need(s.image_width >= 0 and s.image_height >= 0, "spec document: image size")
-        for name, (lo, hi) in s.reset_option_ranges.items():
-            need(math.isfinite(lo) and math.isfinite(hi) and lo <= hi,
-                 "spec document: reset option %r range not finite or not ordered" % name)
-        need(bool(np.all(~(s.obs_low > s.obs_high))), "spec document: observation bounds "
-             "not ordered")
-        # a goal: two observation fields of one size (or none), a known kind, a threshold
-        need(s.goal_reward in ("task", "sparse", "dense"),
-             "spec document: goal reward %r" % s.goal_reward)
-        if s.goal_achieved_field or s.goal_desired_field:
-            a = s.obs_fields.get(s.goal_achieved_field, (0, -1))[1]
-            need(a >= 1 and s.obs_fields.get(s.goal_desired_field, (0, -2))[1] == a,
-                 "spec document: goal fields %r and %r are not two observation fields of one "
-                 "size" % (s.goal_achieved_field, s.goal_desired_field))
-        else:
-            need(s.goal_reward == "task",
-                 "spec document: a %s goal reward without goal fields" % s.goal_reward)
-        need(math.isfinite(s.goal_threshold) and s.goal_threshold >= 0,
-             "spec document: goal threshold")
-        return s
+        self._c.close()
 
     def spec(self):
-        """() => Spec (fetched once)."""
+        """() => Spec (fetched once, checked by the C++ client)."""
         if self._spec is None:
-            r = self._header(m.spec_request_t())
-            r.protocol_version = PROTOCOL_VERSION
-            reply, _ = self._call("SPEC_REQUEST", r, "spec")
-            self._check_identity(reply, "the spec reply")
-            if reply.status != 0:
-                raise RequestError(reply.status, reply.message)
-            if reply.protocol_version != PROTOCOL_VERSION:
-                raise RuntimeError("server %r speaks protocol version %d, this client %d"
-                                   % (self.server, reply.protocol_version, PROTOCOL_VERSION))
-            self._spec = self._check_spec(reply)
+            self._spec = _spec(self._c.spec())
         return self._spec
-
-    def _acting(self, channel, msg, kind):
-        """(channel, acting request, reply kind) => reply; sent again under a fresh client id
-        when the only send was ABORTED (another sender advanced this id's session: the request
-        cannot have acted)."""
-        self.spec()
-        self._header(msg)
-        reply, sends = self._call(channel, msg, kind)
-        if reply.status == STATUS_ABORTED and sends == 1:
-            self.client_id = random.SystemRandom().randrange(1, 2 ** 63)
-            self.next_id = max(self.next_id, int(time.time() * 1e6))
-            self.rekeys += 1
-            self._header(msg)
-            reply, sends = self._call(channel, msg, kind)
-        elif reply.status == STATUS_ABORTED:
-            reply.message += (" (after %d sends of this request: it may have acted before; "
-                              "another sender uses client_id %d)" % (sends, self.client_id))
-        return reply
-
-    def _batch(self, channel, msg, kind):
-        env_ids = list(msg.env_ids)
-        reply = self._acting(channel, msg, "batch")
-        return self._check_batch(reply, env_ids, kind)
-
-    def _check_batch(self, reply, env_ids, kind):
-        """(batch reply, the request's env ids, kind) => Batch, checked against both."""
-        self._check_identity(reply, "the reply")
-        if reply.kind != kind:
-            self._fail("reply of kind %d to a request of kind %d" % (reply.kind, kind))
-        if reply.status != 0:
-            raise RequestError(reply.status, reply.message)
-        # an OK reply has one row per requested env, in order, of the spec's size, all finite
-        if reply.num_envs != len(env_ids) or list(reply.env_ids) != env_ids:
-            self._fail("an OK reply with %d env(s) to a request of %d (or other env ids)"
-                       % (reply.num_envs, len(env_ids)))
-        if reply.obs_dim != self._spec.obs_dim:
-            self._fail("observations of %d values, the spec says %d"
-                       % (reply.obs_dim, self._spec.obs_dim))
-        b = Batch(reply)
-        if not (np.all(np.isfinite(b.observation)) and np.all(np.isfinite(b.reward)) and
-                np.all(np.isfinite(b.discount))):
-            self._fail("non-finite observation, reward or discount")
-        flags = np.concatenate([np.array(reply.terminated), np.array(reply.truncated),
-                                np.array(reply.diverged), np.array(reply.success)]) \
-            if reply.num_envs else np.zeros(0)
-        if np.any((flags != 0) & (flags != 1)) or np.any(b.step_type < 0) or \
-                np.any(b.step_type > 2) or np.any(b.episode_step < 0):
-            self._fail("flags, step type or episode step out of range")
-        return b
-
-    # asynchronous requests (one in flight per client), for a pool of clients on one Lcm: the
-    # owner pumps the Lcm (handle_timeout) and calls poll(), which resends the same bytes when an
-    # attempt's timeout passed; finish() returns the checked Batch. Same exactly-once rules.
-    def start(self, channel, msg, kind):
-        """(channel "RESET"/"STEP"/"OBSERVE", request without header, batch kind) => sent."""
-        if self._want is not None:
-            raise RuntimeError("a request is already in flight")
-        self.spec()
-        self._header(msg)
-        data = msg.encode()
-        if self.auth_key is not None:
-            data += hmac.new(self.auth_key, data, hashlib.sha256).digest()
-        self._async = {"channel": channel, "msg": msg, "kind": kind, "data": data, "sends": 1,
-                       "env_ids": list(msg.env_ids), "start": time.monotonic(),
-                       "deadline": time.monotonic() + self.timeout_ms / 1000.0,
-                       "rekeyed": False}
-        self._want = ("batch", msg.request_id)
-        self._got = None
-        self.lcm.publish(self.prefix + channel, data)
-
-    def in_flight(self):
-        return self._want is not None and getattr(self, "_async", None) is not None
-
-    def due_s(self):
-        """() => seconds until poll() resends (0 when due or the reply is in)."""
-        if self._got is not None:
-            return 0.0
-        return max(0.0, self._async["deadline"] - time.monotonic())
-
-    def poll(self):
-        """() => True when the reply is in (call finish()); resends when due; TimeoutError_
-        after every attempt."""
-        a = self._async
-        if self._got is not None:
-            if self._got.status == STATUS_ABORTED and a["sends"] == 1 and not a["rekeyed"]:
-                self.client_id = random.SystemRandom().randrange(1, 2 ** 63)
-                self.next_id = max(self.next_id, int(time.time() * 1e6))
-                self.rekeys += 1
-                self._want = None
-                msg = a["msg"]
-                self.start(a["channel"], msg, a["kind"])
-                self._async["rekeyed"] = True
-                return False
-            return True
-        if time.monotonic() < a["deadline"]:
-            return False
-        if a["sends"] >= self.attempts:
-            self._want = None
-            self._async = None
-            raise TimeoutError_("no reply from server %r on %s after %d attempts of %d ms%s"
-                                % (self.server, a["channel"], self.attempts, self.timeout_ms,
-                                   no_reply_hint(self.auth_key, self._spec is not None)))
-        a["sends"] += 1
-        self.retries += 1
-        self.lcm.publish(self.prefix + a["channel"], a["data"])
-        a["deadline"] = time.monotonic() + self.timeout_ms / 1000.0
-        return False
-
-    def finish(self):
-        """() => the Batch of the request in flight, checked; the client is free again."""
-        a, reply = self._async, self._got
-        self._want = None
-        self._got = None
-        self._async = None
-        self.last_round_trip_s = time.monotonic() - a["start"]
-        return self._check_batch(reply, a["env_ids"], a["kind"])
-
-    def abandon(self):
-        """() => the request in flight forgotten (its server is given up)."""
-        self._want = None
-        self._got = None
-        self._async = None
 
     def reset(self, env_ids, seeds=None, options=None):
         """(env ids, seeds (one per env) or None, {name: value}) => Batch of first observations."""
-        r = m.reset_request_t()
-        r.env_ids = [int(i) for i in env_ids]
-        r.num_envs = len(r.env_ids)
-        r.seeds = [_wire_seed(s) for s in seeds] if seeds is not None else []
-        r.num_seeds = len(r.seeds)
-        options = options or {}
-        r.option_names = list(options.keys())
-        r.option_values = [float(v) for v in options.values()]
-        r.num_options = len(r.option_names)
-        return self._batch("RESET", r, m.batch_reply_t.KIND_RESET)
+        return Batch(self._c.reset(env_ids, seeds, options))
 
     def step(self, env_ids, actions, mode=MODE_POSITION):
-        """(env ids, actions (n x action_dim), mode) => Batch of results."""
-        r = m.step_request_t()
-        r.mode = int(mode)
-        r.env_ids = [int(i) for i in env_ids]
-        r.num_envs = len(r.env_ids)
-        a = check_actions(actions, r.num_envs)
-        r.action_dim = a.shape[1]
-        r.actions = a.tolist()
-        return self._batch("STEP", r, m.batch_reply_t.KIND_STEP)
+        """(env ids, actions (n x the mode's length), mode id or name) => Batch of results."""
+        return Batch(self._c.step(env_ids, np.asarray(actions, dtype=np.float64), mode))
 
     def observe(self, env_ids):
         """(env ids) => Batch of current observations (nothing stepped)."""
-        r = m.observe_request_t()
-        r.env_ids = [int(i) for i in env_ids]
-        r.num_envs = len(r.env_ids)
-        return self._batch("OBSERVE", r, m.batch_reply_t.KIND_OBSERVE)
+        return Batch(self._c.observe(env_ids))
 
     def image(self, env_id):
         """(env id) => its camera image now, (height, width, 3) uint8 RGB, row 0 at the top;
         nothing is stepped. RequestError FAILED_PRECONDITION when the server has no camera."""
-        r = m.image_request_t()
-        r.env_id = int(env_id)
-        reply = self._acting("IMAGE", r, "image")
-        self._check_identity(reply, "the image reply")
-        if reply.status != 0:
-            raise RequestError(reply.status, reply.message)
-        shape = self._spec.image_shape
-        if reply.env_id != r.env_id or shape is None or \
-                (reply.height, reply.width, reply.channels) != shape or \
-                reply.num_bytes != shape[0] * shape[1] * 3:
-            self._fail("image reply for env %d of %dx%dx%d to a request for env %d (spec: %s)"
-                       % (reply.env_id, reply.width, reply.height, reply.channels, r.env_id,
-                          shape))
-        pixels = np.frombuffer(bytes(reply.pixels), dtype=np.uint8)
-        return pixels.reshape(reply.height, reply.width, reply.channels)
+        return self._c.image(int(env_id))
 
     def status(self):
-        """() => the server's status_reply_t (counters)."""
-        reply, _ = self._call("STATUS_REQUEST", self._header(m.status_request_t()), "status")
-        self._check_identity(reply, "the status reply")
-        return reply
+        """() => the server's counters (status_reply_t's fields as attributes)."""
+        return types.SimpleNamespace(**self._c.status())
 
-    # batch helpers: any number of envs, split into requests the server accepts
-    def _chunks(self, n):
-        k = self.spec().max_envs_per_request
-        return [(b, min(n, b + k)) for b in range(0, n, k)]
-
+    # any number of envs, split into requests the server accepts (max_envs_per_request)
     def reset_batch(self, env_ids, seeds=None, options=None):
-        env_ids = list(env_ids)
-        return Batch.concat([self.reset(env_ids[b:e], None if seeds is None else seeds[b:e],
-                                        options) for b, e in self._chunks(len(env_ids))])
+        return Batch(self._c.reset(env_ids, seeds, options, split=True))
 
     def step_batch(self, env_ids, actions, mode=MODE_POSITION):
-        env_ids = list(env_ids)
-        a = np.asarray(actions, dtype=np.float64)
-        return Batch.concat([self.step(env_ids[b:e], a[b:e], mode)
-                             for b, e in self._chunks(len(env_ids))])
+        return Batch(self._c.step(env_ids, np.asarray(actions, dtype=np.float64), mode,
+                                  split=True))
 
     def observe_batch(self, env_ids):
-        env_ids = list(env_ids)
-        return Batch.concat([self.observe(env_ids[b:e]) for b, e in self._chunks(len(env_ids))])
+        return Batch(self._c.observe(env_ids, split=True))
+
+
+def served_env_differences(a, b):
+    """(Spec, Spec) => "" when they serve one env, else their first differing entries, "entry:
+    A vs B; ..." (C++ DescribeSpecDifferences of their documents)."""
+    return _armenv.served_env_differences(a.raw.spec, b.raw.spec)
+
+
+class Pool:
+    """num_envs envs over servers (names, or None: every server heard within discover_s) on one
+    LCM bus (net::Pool; docs/protocol.md, "Pool over many servers"). Offers the Client batch
+    API (spec, reset_batch, step_batch, observe_batch, image) with pool env ids, so VectorArmEnv
+    drives it like one server, and EnvPool's send / recv. A batch's `lost` says per row why an
+    env's episode was cut (its server was lost)."""
+
+    def __init__(self, lcm, num_envs, servers=None, discover_s=2.0, timeout_ms=200, attempts=25,
+                 heartbeat_timeout_s=3.0, auth_key=None, auth_key_file=None,
+                 auth_window_s=AUTH_WINDOW_S, batch_size=None):
+        self.lcm = lcm
+        self.server = "pool"
+        self._p = _armenv.Pool(lcm, int(num_envs), None if servers is None else list(servers),
+                               discover_ms=int(round(discover_s * 1000)),
+                               timeout_ms=int(timeout_ms), attempts=int(attempts),
+                               heartbeat_timeout_s=float(heartbeat_timeout_s),
+                               auth_key=None if auth_key is None else bytes(auth_key),
+                               auth_key_file=None if auth_key_file is None
+                               else str(auth_key_file),
+                               auth_window_s=float(auth_window_s), batch_size=int(batch_size or 0))
+        self.num_envs = self._p.num_envs
+        self._spec = _spec(self._p.spec())
+
+    def spec(self):
+        """() => the served env's Spec (the first server's; num_envs is the pool's)."""
+        return self._spec
+
+    # the seed moved envs' resets derive from (ResetAll's; VectorArmEnv sets it on reset(seed))
+    seed = property(lambda self: self._p.seed,
+                    lambda self, value: setattr(self._p, "seed", int(value)))
+
+    @property
+    def servers(self):
+        """[server]: name, incarnation_id, capacity, alive, lost_reason, envs, requests,
+        env_steps, env_resets, round_trip_s, retries (the pool's own counts)."""
+        return [types.SimpleNamespace(**s) for s in self._p.servers]
+
+    @property
+    def placement(self):
+        """[(server index, the server's env id, moves)] per pool env."""
+        return self._p.placement
+
+    def reset_batch(self, env_ids, seeds=None, options=None):
+        return Batch(self._p.reset(env_ids, seeds, options))
+
+    def reset_all(self, seed):
+        """(seed) => every env reset, env k with seed + k."""
+        return Batch(self._p.reset_all(int(seed)))
+
+    def step_batch(self, env_ids, actions, mode):
+        return Batch(self._p.step(env_ids, np.asarray(actions, dtype=np.float64), mode))
+
+    def send(self, env_ids, actions, mode, batch_size=None):
+        """(pool env ids not in flight, actions (n, action_dim), mode, envs per recv (None: as
+        set before, at first all)) => their steps in flight."""
+        if batch_size is not None and batch_size != self._p.batch_size:
+            self._p.batch_size = int(batch_size)
+        self._p.send(env_ids, np.asarray(actions, dtype=np.float64), mode)
+
+    def recv(self):
+        """() => a Batch of batch_size envs (fewer when fewer are in flight), those that
+        finished first, in the order they finished."""
+        return Batch(self._p.recv())
+
+    def in_flight(self):
+        """() => how many envs are sent and not yet received."""
+        return self._p.in_flight
+
+    def observe_batch(self, env_ids):
+        """(pool env ids) => their current observations (nothing stepped)."""
+        return Batch(self._p.observe(env_ids))
+
+    def image(self, env_id):
+        return self._p.image(int(env_id))
+
+    def status(self, i):
+        """(server index) => that server's counters (status_reply_t's fields as attributes)."""
+        return types.SimpleNamespace(**self._p.status(int(i)))
+
+    def close(self):
+        self._p.close()

@@ -27,15 +27,12 @@ reset() after the end of an episode, like every Gymnasium env.
 """
 import enum
 import os
-import time
 
 import numpy as np
 
-from . import _msgs as m
-from .client import Box, Client, check_auth_key, derive_env_seed, verify_signed
+from .client import (STEP_FIRST, Box, Client, Lcm, Pool, check_auth_key, derive_env_seed,
+                     load_module)
 from .goal import GOAL_REWARDS, GoalLayout, check_served, start_hint
-from .lcm_ctypes import Lcm
-from .pool import Pool
 
 # the oldest Gymnasium the client runs on: 1.1 has gymnasium.vector.AutoresetMode (NEXT_STEP,
 # SAME_STEP), which the vector env's autoreset follows; an older one (CleanRL pins 0.29) is
@@ -171,31 +168,17 @@ class DictSpace:
         return "Dict(%s)" % ", ".join("%s: %r" % kv for kv in self.spaces.items())
 
 
-STEP_FIRST = m.batch_reply_t.STEP_FIRST
 # mode names in the order a learner prefers them: the first one the server has is the default
 MODE_PREFERENCE = ("normalized_position", "normalized_torque", "position", "torque")
 
 
 def discover_servers(lcm, wait_s=2.0, auth_key=None):
-    """(Lcm, seconds, key or None) => {server name: announce_t} heard on ARMENV_ANNOUNCE (with a
-    key, only heartbeats signed with it)."""
-    found = {}
-
-    def on(channel, data):
-        data = verify_signed(auth_key, data)
-        if data is None:
-            return
-        try:
-            a = m.announce_t.decode(data)
-            found[a.server_name] = a
-        except Exception:
-            pass
-    token = lcm.subscribe("ARMENV_ANNOUNCE", on)
-    deadline = time.monotonic() + wait_s
-    while time.monotonic() < deadline and not found:
-        lcm.handle_timeout(50)
-    lcm.unsubscribe(token)
-    return found
+    """(Lcm, seconds, key or None) => {server name: None} for the first server heard on
+    ARMENV_ANNOUNCE within the wait (C++ net::DiscoverServer: with a key, only heartbeats signed
+    with it); {} when none was."""
+    name = load_module().discover_server(lcm, int(round(wait_s * 1000)),
+                                         None if auth_key is None else bytes(auth_key))
+    return {name: None} if name else {}
 
 
 def _box(low, high):
@@ -387,7 +370,7 @@ class _LocalConnection:
 
     def __init__(self, model, num_envs, mode, task, reward, config=None, controllers=None,
                  num_threads=None, max_episode_steps=None, randomize=None, base_seed=0):
-        from .local import LocalClient, load_module
+        from .local import LocalClient
         _check_reward_kind(reward)
         if not model:
             raise ValueError("backend='local' needs model= (an MJCF file, e.g. "

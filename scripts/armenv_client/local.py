@@ -7,39 +7,14 @@ server sends, net::EncodeSpecDocument) read by
 the same Spec class, the rows the module's arrays under client.Batch's names, and the module's
 StatusError the same RequestError the server's error reply gives (same status, same message).
 """
-import os
-import sys
 import types
 
 import numpy as np
 
-from .client import RequestError, Spec, check_actions
+from .client import Spec, check_actions, request_error
 
 # batch_reply_t's STATUS_FAILED_PRECONDITION (base/vocab/status.h)
 _FAILED_PRECONDITION = 9
-
-
-def load_module():
-    """() => the compiled module armenv: installed, or from the build tree (build/python, or
-    $ARMENV_BUILD_DIR/python); ImportError saying how to build it otherwise."""
-    try:
-        import armenv
-        return armenv
-    except ImportError:
-        pass
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    build = os.environ.get("ARMENV_BUILD_DIR", os.path.join(root, "build"))
-    folder = os.path.join(build, "python")
-    if folder not in sys.path:
-        sys.path.insert(0, folder)
-    try:
-        import armenv
-        return armenv
-    except ImportError as e:
-        raise ImportError("backend='local' needs the compiled module armenv (not found installed "
-                          "nor in %s: %s); build it with scripts/build.sh (it needs pybind11-dev "
-                          "and python3-dev, scripts/install_deps.sh installs them)"
-                          % (folder, e)) from None
 
 
 class _Rows:
@@ -94,7 +69,7 @@ class LocalClient:
         try:
             return fn(*args)
         except self._module.StatusError as e:
-            raise RequestError(e.status, e.message) from None
+            raise request_error(e.status, e.message) from None
 
     def reset(self, env_ids, seeds=None, options=None):
         """(env ids, seeds (one per env) or None, {name: value}) => rows of first observations."""
@@ -137,7 +112,7 @@ class LocalClient:
         return _Rows(env_ids, *self._call(self.batch.recv))
 
     def image(self, env_id):
-        raise RequestError(_FAILED_PRECONDITION,
+        raise request_error(_FAILED_PRECONDITION,
                            "the local backend has no camera (serve the env with armenv serve "
                            "--camera-size WxH and use the LCM backend for images)")
 

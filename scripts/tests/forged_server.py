@@ -8,7 +8,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from armenv_client import Client, Lcm  # noqa: E402
-from armenv_client import _msgs as m  # noqa: E402
+import lcm_msgs as m  # noqa: E402 (it plays the server: lcm-gen's classes, not the client's)
 
 
 def main():
@@ -19,7 +19,10 @@ def main():
 
     def on_spec(channel, data):
         r = m.spec_request_t.decode(data)
-        s = m.spec_reply_t.decode(spec.encode())
+        s = m.spec_reply_t()
+        for k, v in vars(spec).items():
+            setattr(s, k, v)
+        s.status, s.message = 0, ""
         s.client_id, s.request_id, s.server_name = r.client_id, r.request_id, name
         lcm.publish("ARMENV/%s/SPEC_REPLY" % name, s.encode())
 

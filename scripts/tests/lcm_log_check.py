@@ -10,7 +10,7 @@ import struct
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from armenv_client import _msgs as m  # noqa: E402
+import lcm_msgs as m  # noqa: E402
 
 TYPES = {"SPEC_REQUEST": m.spec_request_t, "SPEC_REPLY": m.spec_reply_t,
          "RESET": m.reset_request_t, "STEP": m.step_request_t, "OBSERVE": m.observe_request_t,

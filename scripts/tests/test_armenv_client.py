@@ -13,7 +13,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from armenv_client import ArmEnv, Client, Lcm, RequestError, VectorArmEnv  # noqa: E402
 from armenv_client import derive_env_seed  # noqa: E402
-from armenv_client import _msgs as msgs  # noqa: E402
+import lcm_msgs as msgs  # noqa: E402 (the lcm-gen classes, to forge a server)
 from armenv_client.client import ProtocolError, TimeoutError_  # noqa: E402
 from armenv_client.client import MODE_TORQUE, load_auth_key  # noqa: E402
 
@@ -214,12 +214,15 @@ def test_forged_replies_raise_a_protocol_error(server):
     """A peer that answers first (here: the only one answering under the name "forger") with
     an OK reply of zero envs, or a NaN observation: a ProtocolError, never a crash."""
     real_spec = Client(server, SERVER).spec()
-    real = real_spec.raw
+    real = real_spec.raw  # the spec reply's header fields and document
     forge = {"kind": "zero envs"}
 
     def on_spec(channel, data):
         r = msgs.spec_request_t.decode(data)
-        s = msgs.spec_reply_t.decode(real.encode())
+        s = msgs.spec_reply_t()
+        for k, v in vars(real).items():
+            setattr(s, k, v)
+        s.status, s.message = 0, ""
         s.client_id, s.request_id, s.server_name = r.client_id, r.request_id, "forger"
         server.publish("ARMENV/forger/SPEC_REPLY", s.encode())
 

@@ -1,4 +1,5 @@
-"""The Python pool (armenv_client.pool.Pool, VectorArmEnv(num_envs=N, servers=[...])) against
+"""The pool from Python (armenv_client.Pool over the C++ net::Pool, VectorArmEnv(num_envs=N,
+servers=[...])) against
 real `armenv serve` processes started here over LCM_DEFAULT_URL (scripts/tests.d/45-hosts.sh
 runs this inside a private network namespace): the same observations over one, two and three
 servers as over one server directly, SAME_STEP autoreset through the pool, Gymnasium's vector
@@ -19,6 +20,7 @@ import pytest
 from conftest import ROOT
 
 import armenv_client  # noqa: E402
+import lcm_msgs  # noqa: E402 (the lcm-gen classes, to forge heartbeats)
 from armenv_client import AutoresetMode, Client, Lcm, Pool, VectorArmEnv  # noqa: E402
 
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -199,7 +201,7 @@ def test_pool_rejects_bad_input(lcm):
         p.reset_all(1)
         with pytest.raises(ValueError, match="non-finite"):
             p.step_batch([0, 1], np.full((2, p.spec().action_dim), np.nan), 2)
-        with pytest.raises(ValueError, match="distinct"):
+        with pytest.raises(ValueError, match="pool env id 0 twice"):
             p.step_batch([0, 0], np.zeros((2, p.spec().action_dim)), 2)
     finally:
         p.close()
@@ -259,10 +261,10 @@ def test_a_keyed_pool_keeps_a_live_server_on_forged_or_replayed_heartbeats(lcm, 
         wait_ready(lcm, name, proc, auth_key=key)
         pool = Pool(lcm, 2, [name], auth_key_file=str(key_file), discover_s=0)
         pool.reset_all(SEED)
-        spec_utime = pool.servers[0].spec.raw.utime
+        spec_utime = pool.spec().raw.utime  # the one server's spec reply
 
         def announce(utime, incarnation):
-            a = armenv_client._msgs.announce_t()
+            a = lcm_msgs.announce_t()
             a.utime = utime
             a.server_name = name
             a.channel_prefix = "ARMENV/%s/" % name

@@ -6,26 +6,25 @@ is one clear ValueError naming the entry, never a crash or an unbounded walk."""
 import glob
 import os
 import sys
+import types
 
 import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from armenv_client import _msgs as m  # noqa: E402
 from armenv_client.client import MAX_SPEC_VALUES, PROTOCOL_VERSION, Spec  # noqa: E402
-from armenv_client.pool import served_env_differences, served_env_key  # noqa: E402
+from armenv_client.client import served_env_differences  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SEEDS = sorted(glob.glob(os.path.join(ROOT, "tests", "fuzz", "seeds", "spec_document", "*.yaml")))
 
 
 def reply(document):
-    """(document text) => a spec_reply_t carrying it, header as a server fills it."""
-    r = m.spec_reply_t()
-    r.status, r.protocol_version, r.server_name = 0, PROTOCOL_VERSION, "doc"
-    r.num_envs, r.max_envs_per_request, r.incarnation_id, r.spec_hash = 2, 2, 7, 9
-    r.spec = document
-    return m.spec_reply_t.decode(r.encode())
+    """(document text) => a spec reply carrying it, header as a server fills it (the fields
+    the compiled module's Client.spec() gives)."""
+    return types.SimpleNamespace(utime=1, protocol_version=PROTOCOL_VERSION, server_name="doc",
+                                 num_envs=2, max_envs_per_request=2, incarnation_id=7,
+                                 spec_hash=9, spec=document)
 
 
 def seed(name):
@@ -113,7 +112,6 @@ def test_an_alias_bomb_is_refused_by_the_value_budget():
 def test_served_env_differences_name_the_entry():
     a = Spec(reply(seed("toy.yaml")))
     b = Spec(reply(seed("toy.yaml").replace("task: \"none\"", "task: \"reach\"")))
-    assert served_env_key(a) == served_env_key(Spec(reply(seed("toy.yaml"))))
-    assert served_env_key(a) != served_env_key(b)
-    assert served_env_differences(a, a) == ""
-    assert served_env_differences(a, b) == "task: 'none' vs 'reach'"
+    # the C++ pool's rule (net::ServedEnvDifferences), one for both languages
+    assert served_env_differences(a, Spec(reply(seed("toy.yaml")))) == ""
+    assert served_env_differences(a, b) == "task: none vs reach"

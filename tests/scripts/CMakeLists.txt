@@ -35,6 +35,13 @@ if(ARMENV_BUILD_PYTHON)
       /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_python_module.py
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(python_module_py PROPERTIES LABELS unit)
+  # the module's LCM client and pool (armenv.Lcm, Client, Pool) in process over memq://: the
+  # C++ messages of bad input, forged and missing replies, close(), the GIL released
+  add_test(NAME net_module_py
+    COMMAND ${CMAKE_COMMAND} -E env ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}
+      /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_net_module.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(net_module_py PROPERTIES LABELS unit)
 endif()
 
 # a Gymnasium too old for the client (0.29) refused at import with one message

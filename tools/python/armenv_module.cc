@@ -42,6 +42,7 @@
 #include "env/net/wire.h"
 #include "env/sim/arm_model.h"
 #include "tools/common/env_flags.h"
+#include "tools/python/net_module.h"
 
 namespace py = pybind11;
 
@@ -590,6 +591,7 @@ PYBIND11_MODULE(armenv, m) {
       PyErr_SetObject(status_error.ptr(), err.ptr());
     }
   });
+  armenv::python::BindNet(m, status_error);
   py::class_<Batch>(m, "Batch",
                     "Batch(model, num_envs=1, num_threads=1, config=None, controllers=None, "
                     "task=None, reward=None, max_episode_steps=None, randomize=None, seed=0): the "

@@ -1,4 +1,5 @@
-"""Finds the lcm-gen -p classes (armenv_msgs) in the build tree and imports them."""
+"""Finds the lcm-gen -p classes (armenv_msgs) in the build tree and imports them: for the tests
+that play a server or read logs (the client itself speaks through the compiled module)."""
 import os
 import sys
 

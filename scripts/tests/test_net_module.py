@@ -245,4 +245,6 @@ def test_a_pool_of_nobody_says_so(lcm):
         pool.step_batch([0, 1], np.zeros((NUM_ENVS, dim)), 99)
     assert pool.seed == 5 and [s.name for s in pool.servers] == [NAME]
     pool.close()
+    with pytest.raises(RuntimeError, match="armenv.Pool is closed"):
+        pool.reset_all(5)
     server.close()

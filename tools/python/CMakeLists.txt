@@ -1,5 +1,6 @@
-# `import armenv`: the in-process batch for Python (pybind11 over net::SimBackend). Built into
-# build/python (beside lcm-gen's armenv_msgs, where armenv_client finds both) and installed where
+# `import armenv`: the in-process batch for Python (pybind11 over net::SimBackend) and the LCM
+# client and pool (net::Client, net::Pool; net_module.cc). Built into build/python (where
+# armenv_client finds it) and installed where
 # Debian's python3 looks: PREFIX/lib/python3/dist-packages under /usr, else
 # PREFIX/lib/python3.X/dist-packages (/usr/local's is on Debian's sys.path; another prefix
 # needs PYTHONPATH). ARMENV_PYTHON_INSTALL_DIR overrides it (relative: to the prefix).

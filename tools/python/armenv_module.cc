@@ -1,4 +1,5 @@
-// `import armenv`: the in-process batch of envs for Python (docs/python_module.md).
+// `import armenv`: the in-process batch of envs for Python (docs/python_module.md); the LCM
+// client and pool it also holds are net_module.cc's.
 //
 // armenv.Batch is the LCM server's backend (net::SimBackend over sim::Batch: C++ threads, one
 // shared ArmModel) called directly, without the wire: the same model loading and config
@@ -574,8 +575,9 @@ class Batch {
 PYBIND11_MODULE(armenv, m) {
   using armenv::python::Batch;
   m.doc() =
-      "armenv's in-process batch of envs (C++ threads, numpy arrays); the Gymnasium envs over it "
-      "are armenv_client's with backend=\"local\" (docs/python_module.md)";
+      "armenv's in-process batch of envs (C++ threads, numpy arrays) and its LCM client and pool "
+      "(Lcm, Client, Pool); the Gymnasium envs over them are armenv_client's "
+      "(docs/python_module.md)";
   // StatusError: the server's error replies as an exception, str "CODE: message"
   static py::exception<armenv::StatusError> status_error(m, "StatusError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {

@@ -3,8 +3,8 @@ Python client's tables number and name every status code and action mode alike.
 
 Reads base/vocab/status.h and action_mode.h (the enumerators and the name functions' strings),
 lcm_types/batch_reply_t.lcm and step_request_t.lcm (the STATUS_* / MODE_* constants) and
-armenv_client.client's STATUS_NAMES / MODE_NAMES (built from lcm-gen's Python classes, so the
-build's python/ folder must exist: ARMENV_BUILD_DIR or ./build).
+armenv_client.client's STATUS_NAMES / MODE_NAMES (the compiled module's, from base/vocab's name
+functions, so the build's python/ folder must exist: ARMENV_BUILD_DIR or ./build).
 """
 import os
 import re

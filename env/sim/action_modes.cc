@@ -661,6 +661,15 @@ CartesianConstants ResolveCartesian(const CartesianConfig& config, const EnvConf
   return c;
 }
 
+// the Tikhonov damping of the posture term's null-space projector, relative to the mean
+// eigenvalue of J M^-1 J^T (trace / rows): mu^2 = this x that. Small enough that the projected
+// posture torque leaves the task alone (a fraction mu^2 / (s + mu^2) of it reaches the task
+// along an eigenvector of eigenvalue s: 2.5e-6 on the paper arm), large enough that the solve
+// stays well conditioned at a singular pose, where s -> 0 and the projector passes the posture
+// torque along the direction the tool cannot move in anyway (the projector
+// M^-1/2 J^T Lambda_N J M^-1/2 has eigenvalues s / (s + mu^2), within [0, 1), at any pose)
+constexpr double kNullProjectorDamping = 1e-6;
+
 void OscEffort(const ArmPhysics& physics, const CartesianConstants& c, mjData* d, bool pose,
                const double* q0, ModeState* s, double* effort) {
   const mjModel* m = physics.mj();
@@ -700,10 +709,13 @@ void OscEffort(const ArmPhysics& physics, const CartesianConstants& c, mjData* d
       inv_lambda(r, q) = Eigen::Map<const Eigen::VectorXd>(jrow, nv).dot(minv_jt.col(q));
     }
   }
+  // the null-space projector's inverse first (below), from the undamped J M^-1 J^T
+  const Mat6 null_inv_lambda =
+      inv_lambda + Mat6::Identity(rows, rows) * (kNullProjectorDamping * inv_lambda.trace() / rows);
   inv_lambda += Mat6::Identity(rows, rows) * (c.ik_damping * c.ik_damping);
   const auto ldlt = inv_lambda.ldlt();
   const Vec6 force = ldlt.solve(f);  // Lambda f
-  // tau = J^T (Lambda f) + bias + N^T tau_null, N^T = I - J^T Lambda J M^-1
+  // tau = J^T (Lambda f) + bias + N^T tau_null, N^T = I - J^T Lambda_N J M^-1
   // the posture torque: a PD toward q0 on the actuated joints, through M (as an acceleration)
   Eigen::Map<Eigen::VectorXd> null_acc(col, nv);
   null_acc.setZero();
@@ -714,10 +726,16 @@ void OscEffort(const ArmPhysics& physics, const CartesianConstants& c, mjData* d
   }
   Eigen::Map<Eigen::VectorXd> null_tau(col + nv, nv);
   mj_mulM(m, d, null_tau.data(), null_acc.data());
-  // J M^-1 tau_null, then remove its task-space part: tau_null - J^T Lambda (J M^-1 tau_null)
+  // J M^-1 tau_null, then remove its task-space part: tau_null - J^T Lambda_N (J M^-1 tau_null).
+  // Lambda_N is the task-space inertia with a damping relative to J M^-1 J^T's own scale, not
+  // the task's lambda^2: what the projected torque leaves of a task acceleration is
+  // J M^-1 N^T tau_null = mu^2 Lambda_N J M^-1 tau_null, a fraction mu^2 / (s + mu^2) along
+  // each eigenvector of J M^-1 J^T (eigenvalue s). With the task's lambda^2 = 0.0025 that was
+  // 21 % along the paper arm's heaviest direction (s = 0.0094 1/kg): the posture torque pushed
+  // the tool, and a 1 cm move on the second drawn arm was still 1.1 mm off after 10 steps.
   Vec6 jm(rows);
   for (int r = 0; r < rows; ++r) jm[r] = minv_jt.col(r).dot(null_tau);
-  const Vec6 back = ldlt.solve(jm);
+  const Vec6 back = null_inv_lambda.ldlt().solve(jm);
   for (int k = 0; k < nu; ++k) {
     const int dof = physics.joints[k].dof_adr;
     double tau = d->qfrc_bias[dof] + null_tau[dof];

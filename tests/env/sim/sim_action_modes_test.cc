@@ -231,6 +231,87 @@ TEST(SimActionModes, TheIkReferenceSettlesACentimetreInTenSteps) {
   }
 }
 
+// what the OSC's projected posture torque may leave of a task acceleration, relative to the
+// posture's own task acceleration J q''_0 (the projector's relative damping makes it ~1e-6;
+// with the task's lambda^2 in the projector it was 0.2 on the paper arm)
+constexpr double kNullLeak = 1e-4;
+
+TEST(SimActionModes, TheOscPostureTermLeavesTheTaskAlone) {
+  // the tool at its goal and at rest, the posture 0.3 rad away on every joint: the effort is
+  // gravity and the projected posture torque only, and it must not accelerate the tool
+  const auto arm = PaperArm();
+  const ArmPhysics& physics = arm->physics();
+  const mjModel* m = arm->mj();
+  DataPtr d = MakeData(m);
+  const int nu = arm->nu();
+  std::vector<double> q0(nu);
+  for (int k = 0; k < nu; ++k) {
+    d->qpos[arm->joints()[k].qpos_adr] = kBentPose[k];
+    q0[k] = kBentPose[k] + (k % 2 ? -0.3 : 0.3);
+  }
+  mj_forward(m, d.get());
+  for (bool pose : {false, true}) {
+    if (pose && nu < 6) continue;
+    ModeState state;
+    state.Resize(m, nu);
+    std::copy(d->site_xpos + 3 * arm->site_id(), d->site_xpos + 3 * arm->site_id() + 3,
+              state.goal_pos);
+    std::vector<double> effort(nu);
+    OscEffort(physics, arm->cartesian(), d.get(), pose, q0.data(), &state, effort.data());
+    // the joint acceleration of the effort beyond the bias force, and the posture's own
+    std::vector<double> tau(m->nv, 0.0), qacc(m->nv), posture(m->nv, 0.0);
+    for (int k = 0; k < nu; ++k) {
+      const int dof = arm->joints()[k].dof_adr;
+      tau[dof] = effort[k] - d->qfrc_bias[dof];
+      posture[dof] = arm->cartesian().null_kp * (q0[k] - kBentPose[k]);
+    }
+    mj_solveM(m, d.get(), qacc.data(), tau.data(), 1);
+    std::vector<double> jacp(3 * m->nv);
+    mj_jacSite(m, d.get(), jacp.data(), nullptr, arm->site_id());
+    double leak = 0, scale = 0;
+    for (int r = 0; r < 3; ++r) {
+      double a = 0, p = 0;
+      for (int v = 0; v < m->nv; ++v) {
+        a += jacp[r * m->nv + v] * qacc[v];
+        p += jacp[r * m->nv + v] * posture[v];
+      }
+      leak += a * a;
+      scale += p * p;
+    }
+    ASSERT_GT(scale, 0);
+    EXPECT_LT(std::sqrt(leak / scale), kNullLeak);
+    // the posture torque itself is there (it moves the joints in the null space)
+    double moved = 0;
+    for (int v = 0; v < m->nv; ++v) moved += qacc[v] * qacc[v];
+    EXPECT_GT(moved, 0);
+  }
+}
+
+// osc_pos's 1 cm step response on the paper arm with the posture term projected out of the
+// task: within kOscSettle10 after 10 steps, kOscSettle20 from step 20 to 40 (0.36 mm and
+// 0.006 mm measured; with the posture torque leaking into the task 0.58 and 0.13)
+constexpr double kOscSettle10 = 0.5e-3;   // m
+constexpr double kOscSettle20 = 0.05e-3;  // m
+
+TEST(SimActionModes, OscPosSettlesWithoutThePostureTermsPull) {
+  EnvConfig cfg;
+  cfg.control_period = kRecommendedPeriod;
+  const auto arm = PaperArm(cfg);
+  for (int axis = 0; axis < 3; ++axis) {
+    SCOPED_TRACE("axis " + std::to_string(axis));
+    Env env(arm);
+    ResetOptions o;
+    o.qpos = kBentPose;
+    env.Reset(3, o);
+    for (int s = 0; s < 100; ++s) env.Step(ActionMode::kOscPos, std::vector<double>(3, 0.0));
+    double goal[3] = {Tool(env)[0], Tool(env)[1], Tool(env)[2]};
+    goal[axis] += 0.01;
+    const std::vector<double> d = StepResponse(&env, ActionMode::kOscPos, goal, 40);
+    EXPECT_LT(d[9], kOscSettle10);
+    for (size_t s = 19; s < d.size(); ++s) EXPECT_LT(d[s], kOscSettle20) << "step " << s + 1;
+  }
+}
+
 TEST(SimActionModes, AnAbsoluteGoalInTheBoxIsReached) {
   const auto arm = PaperArm();
   const CartesianConstants& c = arm->cartesian();

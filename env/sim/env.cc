@@ -465,10 +465,10 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
   in.d = d;
   const bool cartesian = !IsJointMode(mode);
   if (def.needs_jacobian()) {
-    // the tool's pose and Jacobian at this state (mj_step1 recomputes the same quantities)
-    mj_kinematics(m, d);
+    // the tool's pose and Jacobian at this state (mj_step1 recomputes the same quantities);
+    // the positions only when the last step's task has not refreshed them already
+    EnsureKinematics();
     mj_comPos(m, d);
-    kinematics_stale_ = false;
   }
   // a Cartesian goal starts at the tool after a reset or a joint-mode step
   // the IK targets restart from the measured joints after a joint-mode step

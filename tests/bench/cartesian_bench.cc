@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -53,13 +54,50 @@ std::shared_ptr<const ArmModel> Arm(const std::string& gains) {
   return ArmModel::Load(kArm, gains, BenchConfig());
 }
 
-const ActionMode kModes[] = {ActionMode::kNormalizedPosition, ActionMode::kEeDeltaPos,
-                             ActionMode::kEePos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos};
+// cartesian.ik_bandwidth of the cost cases with the reference on (the tests' and the docs'
+// figure)
+constexpr double kCostBandwidth = 25;
 
-// arg: index into kModes
+// (reference?) => the cost benchmarks' arm (the tuned gains): the IK reference off (the config's
+// default) or on at kCostBandwidth, whatever --ik-bandwidth says
+std::shared_ptr<const ArmModel> CostArm(bool reference) {
+  EnvConfig c = BenchConfig();
+  c.cartesian.ik_bandwidth = reference ? kCostBandwidth : 0;
+  c.cartesian.given = true;
+  return ArmModel::Load(kArm, kTuned, c);
+}
+
+// one cost case: a mode, with or without the IK reference, and the actions: 64 uniform draws
+// in [-0.3, 0.3] repeated (a delta mode's tool then wanders over the 200 steps between resets,
+// faster the better it tracks, into contacts with the base), or `paired`: every draw followed
+// by its negative, so a delta mode's tool swings about the reset pose in free space
+struct CostCase {
+  ActionMode mode;
+  bool reference;
+  bool paired;
+};
+const CostCase kCases[] = {
+    {ActionMode::kNormalizedPosition, false, false},
+    {ActionMode::kEeDeltaPos, false, false},
+    {ActionMode::kEeDeltaPos, true, false},
+    {ActionMode::kEePos, false, false},
+    {ActionMode::kEeDeltaCyl, false, false},
+    {ActionMode::kEeDeltaCyl, true, false},
+    {ActionMode::kOscPos, false, false},
+    {ActionMode::kNormalizedPosition, false, true},
+    {ActionMode::kEeDeltaPos, false, true},
+    {ActionMode::kEeDeltaPos, true, true},
+};
+
+// arg: index into kCases. The counters are physics, per step at its end: MuJoCo's contacts
+// (ncon), constraint rows (nefc) and solver iterations of the last substep, so that a mode whose
+// random actions swing the arm into more contacts shows it beside its time
 void BM_EnvStep(benchmark::State& state) {
-  static const auto arm = Arm(kTuned);
-  const ActionMode mode = kModes[state.range(0)];
+  static const auto off = CostArm(false);
+  static const auto on = CostArm(true);
+  const CostCase& cost = kCases[state.range(0)];
+  const auto& arm = cost.reference ? on : off;
+  const ActionMode mode = cost.mode;
   Env env(arm);
   ResetOptions o;
   o.qpos = kBentPose;
@@ -67,19 +105,32 @@ void BM_EnvStep(benchmark::State& state) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   std::vector<std::vector<double>> actions(64);
-  for (auto& a : actions) {
-    for (int k = 0; k < arm->action_spec(mode).size; ++k) a.push_back(u(rng));
+  for (size_t i = 0; i < actions.size(); ++i) {
+    for (int k = 0; k < arm->action_spec(mode).size; ++k) {
+      actions[i].push_back(cost.paired && i % 2 ? -actions[i - 1][k] : u(rng));
+    }
   }
   size_t t = 0;
+  double contacts = 0, rows = 0, iterations = 0;
   armenv::sim::StepResult r;
   for (auto _ : state) {
     const auto& a = actions[t++ % actions.size()];
     env.Step(mode, a.data(), static_cast<int>(a.size()), &r);
+    contacts += env.data()->ncon;
+    rows += env.data()->nefc;
+    iterations += env.data()->solver_iter;
     if (t % 200 == 0) env.Reset(1, o);
   }
-  state.SetLabel(armenv::sim::ActionModeName(mode));
+  const double n = std::max<double>(1, static_cast<double>(t));
+  state.counters["ncon"] = contacts / n;
+  state.counters["nefc"] = rows / n;
+  state.counters["solver_iter"] = iterations / n;
+  state.SetLabel(std::string(armenv::sim::ActionModeName(mode)) +
+                 (cost.reference ? " +ik_bandwidth 25" : "") + (cost.paired ? " paired" : ""));
 }
-BENCHMARK(BM_EnvStep)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EnvStep)
+    ->DenseRange(0, static_cast<int>(std::size(kCases)) - 1)
+    ->Unit(benchmark::kMicrosecond);
 
 // (arm, mode, env, goal) => one step asking for the remaining move toward `goal`
 void StepToward(const ArmModel& arm, ActionMode mode, Env* env, const double* goal) {
@@ -225,9 +276,12 @@ int main(int argc, char** argv) {
   // --arm MJCF[:GAINS] (repeatable): more arms for the tracking figures
   std::vector<std::pair<std::string, std::string>> arms;
   std::vector<char*> rest = {argv[0]};
+  bool responses = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--csv" && i + 1 < argc) {
+    if (a == "--no-responses") {
+      responses = false;  // the timings only (a profiler then sees only the env steps)
+    } else if (a == "--csv" && i + 1 < argc) {
       g_csv = std::fopen(argv[++i], "w");
       if (!g_csv) {
         std::fprintf(stderr, "cartesian_bench: cannot write %s\n", argv[i]);
@@ -244,10 +298,12 @@ int main(int argc, char** argv) {
       rest.push_back(argv[i]);
     }
   }
-  PrintStepResponses("tuned (scripts/agents/ppo_reach_controllers.yaml)", kArm, kTuned);
-  PrintCircles(Arm(kTuned));
-  PrintStepResponses("the MJCF's (the paper's Table 6)", kArm, "");
-  PrintCircles(Arm(""));
+  if (responses) {
+    PrintStepResponses("tuned (scripts/agents/ppo_reach_controllers.yaml)", kArm, kTuned);
+    PrintCircles(Arm(kTuned));
+    PrintStepResponses("the MJCF's (the paper's Table 6)", kArm, "");
+    PrintCircles(Arm(""));
+  }
   for (const auto& [model, gains] : arms) {
     try {
       PrintStepResponses(gains.empty() ? "the MJCF's" : gains.c_str(), model, gains);

@@ -30,7 +30,21 @@ target_link_libraries(armenv_sim
 if(NOT ARMENV_HAVE_ROLLOUT)
   return()
 endif()
-add_library(armenv_rollout STATIC rollout.cc dataset.cc policy_process.cc)
+# the datasets: dataset.cc the writer, dataset/ one file per layout, the merge, the readers, the
+# digests, the output files and the HDF5 helpers they share (dataset/hdf5.h, dataset/layout.h)
+add_library(armenv_rollout STATIC
+  rollout.cc
+  policy_process.cc
+  dataset.cc
+  dataset/armenv.cc
+  dataset/robomimic.cc
+  dataset/minari.cc
+  dataset/merge.cc
+  dataset/read.cc
+  dataset/digest.cc
+  dataset/output.cc
+  dataset/hdf5.cc
+)
 target_compile_definitions(armenv_rollout PRIVATE ARMENV_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 target_include_directories(armenv_rollout PUBLIC ${ARMENV_INCLUDES})
 target_include_directories(armenv_rollout SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})

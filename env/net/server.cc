@@ -60,6 +60,27 @@ std::string Number(double v) {
   return text;
 }
 
+// the header fields every request carries
+struct RequestHeader {
+  int64_t client_id = 0;
+  int64_t request_id = 0;
+  int64_t incarnation_id = 0;
+  int64_t utime = 0;
+};
+
+// (schema, raw bytes, message) => the bytes validated and decoded into the message, cleared
+// first (lcm-gen's decode() leaves an array untouched when its length is 0, so a reused message
+// would keep the previous request's entries); its header fields copied to *header whatever the
+// result
+template <typename Request>
+WireError DecodeRequest(const MessageSchema& schema, const uint8_t* data, int size, Request* m,
+                        RequestHeader* header) {
+  *m = {};
+  const WireError error = SafeDecode(schema, data, size, m);
+  *header = {m->client_id, m->request_id, m->incarnation_id, m->utime};
+  return error;
+}
+
 }  // namespace
 
 std::string FormatCounters(const ServerCounters& c, int64_t socket_drops) {
@@ -275,52 +296,29 @@ Server::ClientEntry* Server::FindOrAddClient(int64_t client_id, double now_s) {
 void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
   // validate the raw bytes, then decode into the reused message of this kind
   WireError error = WireError::kNone;
-  int64_t client_id = 0;
-  int64_t request_id = 0;
-  armenv_msgs::spec_request_t spec_request{};
-  // decode into cleared messages: lcm-gen's decode() leaves an array untouched when its
-  // length is 0, so a reused message would keep the previous request's entries
+  RequestHeader header;
+  armenv_msgs::spec_request_t spec_request;
   switch (kind) {
     case Kind::kSpec:
-      error = SafeDecode(SpecRequestSchema(), data, size, &spec_request);
-      client_id = spec_request.client_id;
+      error = DecodeRequest(SpecRequestSchema(), data, size, &spec_request, &header);
       spec_protocol_version_ = spec_request.protocol_version;
-      request_id = spec_request.request_id;
-      request_incarnation_ = spec_request.incarnation_id;
-      request_utime_ = spec_request.utime;
       break;
     case Kind::kReset:
-      reset_ = {};
-      error = SafeDecode(ResetRequestSchema(), data, size, &reset_);
-      client_id = reset_.client_id;
-      request_id = reset_.request_id;
-      request_incarnation_ = reset_.incarnation_id;
-      request_utime_ = reset_.utime;
+      error = DecodeRequest(ResetRequestSchema(), data, size, &reset_, &header);
       break;
     case Kind::kStep:
-      step_ = {};
-      error = SafeDecode(StepRequestSchema(), data, size, &step_);
-      client_id = step_.client_id;
-      request_id = step_.request_id;
-      request_incarnation_ = step_.incarnation_id;
-      request_utime_ = step_.utime;
+      error = DecodeRequest(StepRequestSchema(), data, size, &step_, &header);
       break;
     case Kind::kObserve:
-      observe_ = {};
-      error = SafeDecode(ObserveRequestSchema(), data, size, &observe_);
-      client_id = observe_.client_id;
-      request_id = observe_.request_id;
-      request_incarnation_ = observe_.incarnation_id;
-      request_utime_ = observe_.utime;
+      error = DecodeRequest(ObserveRequestSchema(), data, size, &observe_, &header);
       break;
     case Kind::kImage:
-      error = SafeDecode(ImageRequestSchema(), data, size, &image_request_);
-      client_id = image_request_.client_id;
-      request_id = image_request_.request_id;
-      request_incarnation_ = image_request_.incarnation_id;
-      request_utime_ = image_request_.utime;
+      error = DecodeRequest(ImageRequestSchema(), data, size, &image_request_, &header);
       break;
   }
+  const int64_t client_id = header.client_id, request_id = header.request_id;
+  request_incarnation_ = header.incarnation_id;
+  request_utime_ = header.utime;
   if (error != WireError::kNone) {
     ++counters_.dropped;
     return;
@@ -421,49 +419,47 @@ void Server::HandleCached(Kind kind, const uint8_t* data, int size) {
   Publish(reply_channel, entry->reply);
 }
 
+template <typename Reply>
+void Server::FillReplyHeader(Reply* r, int64_t client_id, int64_t request_id, int8_t status,
+                             const std::string& message) const {
+  r->utime = NowMicros();
+  r->client_id = client_id;
+  r->request_id = request_id;
+  r->status = status;
+  r->message = Clip(message);
+  r->incarnation_id = incarnation_id_;
+  r->spec_hash = spec_hash_;
+}
+
+int8_t Server::WireKind(Kind kind) {
+  return kind == Kind::kReset ? kKindReset : kind == Kind::kStep ? kKindStep : kKindObserve;
+}
+
 std::vector<uint8_t> Server::ErrorReply(Kind kind, int64_t client_id, int64_t request_id,
                                         int8_t status, const std::string& message) {
   if (kind == Kind::kSpec) {
     armenv_msgs::spec_reply_t r;
-    r.utime = NowMicros();
-    r.client_id = client_id;
-    r.request_id = request_id;
-    r.status = status;
-    r.message = Clip(message);
+    FillReplyHeader(&r, client_id, request_id, status, message);
     r.protocol_version = kProtocolVersion;
     r.server_name = options_.name;
-    r.spec_hash = spec_hash_;
     r.num_envs = r.max_envs_per_request = 0;
-    r.incarnation_id = incarnation_id_;
     r.spec = "";
     return Encode(r);
   }
   if (kind == Kind::kImage) {
     armenv_msgs::image_reply_t r;
-    r.utime = NowMicros();
-    r.client_id = client_id;
-    r.request_id = request_id;
-    r.status = status;
-    r.message = Clip(message);
+    FillReplyHeader(&r, client_id, request_id, status, message);
     r.env_id = image_request_.env_id;
     r.episode_step = 0;
     r.sim_time = 0;
     r.width = r.height = r.channels = r.num_bytes = 0;
-    r.incarnation_id = incarnation_id_;
-    r.spec_hash = spec_hash_;
     return Encode(r);
   }
   armenv_msgs::batch_reply_t r;
-  r.utime = NowMicros();
-  r.client_id = client_id;
-  r.request_id = request_id;
-  r.kind = kind == Kind::kReset ? kKindReset : kind == Kind::kStep ? kKindStep : kKindObserve;
-  r.status = status;
-  r.message = Clip(message);
+  FillReplyHeader(&r, client_id, request_id, status, message);
+  r.kind = WireKind(kind);
   r.num_envs = 0;
   r.obs_dim = backend_->spec().obs_dim;
-  r.incarnation_id = incarnation_id_;
-  r.spec_hash = spec_hash_;
   return Encode(r);
 }
 
@@ -490,14 +486,10 @@ std::vector<uint8_t> Server::Process(Kind kind, int64_t client_id, int64_t reque
       // a protocol-5 client reads the error in its own layout (spec_reply_v5_t.lcm)
       if (spec_protocol_version_ == armenv_msgs::spec_reply_v5_t::PROTOCOL_VERSION) {
         armenv_msgs::spec_reply_v5_t r{};
-        r.utime = NowMicros();
-        r.client_id = client_id;
-        r.request_id = request_id;
-        r.status = kStatusFailedPrecondition;
-        r.message = Clip(message);
+        FillReplyHeader(&r, client_id, request_id, kStatusFailedPrecondition, message);
+        r.spec_hash = 0;  // protocol 5's version error carried no spec hash
         r.protocol_version = kProtocolVersion;
         r.server_name = options_.name;
-        r.incarnation_id = incarnation_id_;
         r.goal_reward = "task";
         return Encode(r);
       }
@@ -548,12 +540,8 @@ std::vector<uint8_t> Server::ProcessBatch(Kind kind, bool* ok) {
 
   // size the reply; the backend fills one row per env
   const int n = static_cast<int>(ids.size());
-  batch_.utime = NowMicros();
-  batch_.kind = kind == Kind::kReset ? kKindReset : kind == Kind::kStep ? kKindStep : kKindObserve;
-  batch_.status = kStatusOk;
-  batch_.message.clear();
-  batch_.incarnation_id = incarnation_id_;
-  batch_.spec_hash = spec_hash_;
+  FillReplyHeader(&batch_, client_id, request_id, kStatusOk, "");
+  batch_.kind = WireKind(kind);
   batch_.num_envs = n;
   batch_.obs_dim = spec.obs_dim;
   batch_.env_ids = ids;
@@ -605,13 +593,7 @@ std::vector<uint8_t> Server::ProcessImage(int64_t client_id, int64_t request_id,
                                      " (this server hosts envs 0.." +
                                      std::to_string(spec.num_envs - 1) + ")");
   }
-  image_reply_.utime = NowMicros();
-  image_reply_.client_id = client_id;
-  image_reply_.request_id = request_id;
-  image_reply_.status = kStatusOk;
-  image_reply_.message.clear();
-  image_reply_.incarnation_id = incarnation_id_;
-  image_reply_.spec_hash = spec_hash_;
+  FillReplyHeader(&image_reply_, client_id, request_id, kStatusOk, "");
   try {
     backend_->Image(id, &image_reply_);
   } catch (const StatusError& e) {

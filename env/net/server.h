@@ -178,8 +178,18 @@ class Server {
   std::vector<uint8_t> Process(Kind kind, int64_t client_id, int64_t request_id, bool* ok);
   std::vector<uint8_t> ProcessBatch(Kind kind, bool* ok);
   std::vector<uint8_t> ProcessImage(int64_t client_id, int64_t request_id, bool* ok);
+  // (kind, request's ids, status, message) => the encoded error reply of that kind: its header
+  // (FillReplyHeader) and empty contents
   std::vector<uint8_t> ErrorReply(Kind kind, int64_t client_id, int64_t request_id, int8_t status,
                                   const std::string& message);
+  // (reply of any type, request's ids, status, message) => the header fields every reply type
+  // shares filled: utime now, the request's ids echoed, the status, the message clipped to
+  // printable ASCII, this run's incarnation id and spec hash
+  template <typename Reply>
+  void FillReplyHeader(Reply* r, int64_t client_id, int64_t request_id, int8_t status,
+                       const std::string& message) const;
+  // (reset, step or observe) => the batch reply's kind on the wire (KIND_*)
+  static int8_t WireKind(Kind kind);
   void HandleStatus(const uint8_t* data, int size);
   // (channel, reply) => published (signed with a key) and counted as a reply
   void Publish(const std::string& channel, const std::vector<uint8_t>& bytes);

@@ -4,7 +4,11 @@ armenv_add_test(net_flat_msgs_test SOURCES net_flat_msgs_test.cc LIBS armenv_net
 armenv_add_test(net_server_test SOURCES net_server_test.cc LIBS armenv_net)
 armenv_add_test(net_sim_test SOURCES net_sim_test.cc LIBS armenv_net_sim)
 armenv_add_test(net_image_test SOURCES net_image_test.cc LIBS armenv_net_sim)
-armenv_add_test(net_trust_test SOURCES net_trust_test.cc LIBS armenv_net)
+# the trust tests by topic, one binary (net_trust_util.h holds what they share)
+armenv_add_test(net_trust_test
+  SOURCES net_trust_requests_test.cc net_trust_auth_test.cc net_trust_forged_test.cc
+          net_trust_identity_test.cc
+  LIBS armenv_net)
 armenv_add_test(net_spec_document_test SOURCES net_spec_document_test.cc LIBS armenv_net)  # issue 28
 armenv_add_test(net_discovery_test SOURCES net_discovery_test.cc LIBS armenv_net)
 armenv_add_test(net_pool_test SOURCES net_pool_test.cc LIBS armenv_net_sim)

@@ -37,7 +37,8 @@ install(EXPORT armenvTargets
 
 # headers: the folders of the libraries built (tools/ is not a library), and the public ones
 # (env/sysid, the identification behind `armenv sysid`, is not an installed library yet)
-set(armenv_header_excludes PATTERN models EXCLUDE PATTERN sysid EXCLUDE)
+# (env/sim/dataset holds the dataset writer's internal headers, which include <hdf5.h>)
+set(armenv_header_excludes PATTERN models EXCLUDE PATTERN sysid EXCLUDE PATTERN dataset EXCLUDE)
 set(armenv_public_excludes)
 foreach(part render rollout net net_sim)
   if(NOT part IN_LIST ARMENV_LIBRARIES)

@@ -191,7 +191,8 @@ TEST(NetSpecDocument, ADeclaredFieldAndOptionReachBothClients) {
   const std::string script =
       "import sys\n"
       "sys.path.insert(0, sys.argv[1] + '/scripts')\n"
-      "from armenv_client import _msgs as m\n"
+      "sys.path.insert(0, sys.argv[1] + '/scripts/tests')\n"
+      "import lcm_msgs as m\n"
       "from armenv_client.client import Spec\n"
       "s = Spec(m.spec_reply_t.decode(open(sys.argv[2], 'rb').read()))\n"
       "print(s.obs_fields['probe_force'], s.obs_units['probe_force'], s.obs_dim,\n"

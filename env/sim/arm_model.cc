@@ -33,6 +33,33 @@ std::string ReadFile(const std::string& path, const char* what,
   return text;
 }
 
+// (physics, gains (nu; empty: none), control period) => kFittedIkBandwidth when the PID alone is
+// slow on the arm, else 0: when some arm joint's PD loop on its own inertia at qpos0 (the mass
+// matrix's diagonal: M s^2 + kd s + kp, the coupling left out) decays with a
+// time constant 1 / (its slowest pole's rate) over kSlowPidPeriods control periods. Then the
+// tool still swings from one IK target step when the next ones come, and the reference model's
+// critically damped motion with the feed-forward is what tracks them (docs/env.md "Solvability")
+double FitIkBandwidth(const ArmPhysics& p, const std::vector<PidGains>& gains, double period) {
+  if (gains.empty()) return 0;
+  const mjModel* m = p.mj();
+  DataPtr d = MakeData(m);
+  mj_kinematics(m, d.get());
+  mj_comPos(m, d.get());
+  mj_crb(m, d.get());  // qM, armature included
+  double slowest = 0;  // s
+  for (int k = 0; k < p.nu(); ++k) {
+    if (k == p.gripper) continue;
+    const int dof = p.joints[k].dof_adr;
+    const double inertia = d->qM[m->dof_Madr[dof]];
+    const double kp = gains[k].p, kd = gains[k].d;
+    if (!(inertia > 0) || !(kp > 0) || !(kd > 0)) continue;
+    const double disc = kd * kd - 4 * inertia * kp;
+    const double rate = disc < 0 ? kd / (2 * inertia) : (kd - std::sqrt(disc)) / (2 * inertia);
+    slowest = std::max(slowest, 1 / rate);
+  }
+  return slowest > kSlowPidPeriods * period ? kFittedIkBandwidth : 0;
+}
+
 std::string Hex16(uint64_t v) {
   static const char kDigits[] = "0123456789abcdef";
   std::string out(16, '0');
@@ -374,6 +401,10 @@ void ArmModel::Build(ModelPtr model, const std::string& controllers_yaml,
   // the scene's placements checked (in the Cartesian modes' workspace), then the task (an
   // object task checks its start pose against the scene), then the spec of physics,
   // controller and task
+  if (config_.cartesian.ik_bandwidth < 0) {
+    config_.cartesian.ik_bandwidth =
+        FitIkBandwidth(physics_, controller_.gains, config_.control_period);
+  }
   cartesian_ = ResolveCartesian(config_.cartesian, config_, physics_);
   CheckScenePlacement(config.scene);
   task_ = make_task(config.task, physics_);

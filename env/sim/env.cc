@@ -6,6 +6,7 @@
 
 #include "base/io/text_io.h"
 #include "env/sim/random.h"
+#include "env/sim/scene.h"
 
 namespace armenv::sim {
 
@@ -296,7 +297,7 @@ int Env::ObjectOverlap(int object, double* depth, int* which) {
   mj_collision(mj_, d);
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
-    if (!(con.dist < -kPlacementOverlap)) continue;
+    if (!(con.dist < -kPlacementOverlap) || IsPhantomBoxContact(mj_, d, con)) continue;
     for (size_t k = 0; k < objects.size(); ++k) {
       if (object >= 0 && static_cast<int>(k) != object) continue;
       const int g = objects[k].geom_id;
@@ -551,6 +552,8 @@ void Env::StepValidated(ActionMode mode, const double* action, StepResult* resul
   bool diverged = false;
   for (int s = 0; s < model_->substeps() && !diverged; ++s) {
     mj_step1(m, d);
+    // MuJoCo 2.2's phantom box-box contacts would throw a resting cube (scene.h)
+    (void)DropPhantomBoxContacts(m, d);
     if (kind == CommandKind::kToolGoal) {
       // stage 2 for the OSC modes: the operational-space efforts of this substep, then the
       // same clamp and actuator model as torque commands

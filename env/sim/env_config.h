@@ -119,6 +119,16 @@ struct TaskConfig {
   TaskParams params;
 };
 
+// cartesian.ik_bandwidth: fitted to the arm at load (see CartesianConfig::ik_bandwidth)
+constexpr double kFitIkBandwidth = -1;
+// rad/s, the fitted bandwidth on an arm whose PID alone is slow: the best of 8, 12, 15, 18, 25 on
+// the paper arm's push (docs/env.md "Solvability")
+constexpr double kFittedIkBandwidth = 15;
+// an arm's PID is slow when one arm joint's PD loop on its own inertia decays with a time
+// constant of more than this many control periods (the desk arm's slowest: 1.6, the paper
+// arm's: 46)
+constexpr double kSlowPidPeriods = 4;
+
 // the Cartesian action modes (action_modes.h); 0 = the default named
 struct CartesianConfig {
   // m per control step at |a| = 1; 0 = 1.25/s x the reach radius x control_period (Fetch's
@@ -133,7 +143,9 @@ struct CartesianConfig {
   // damped second-order filter of this bandwidth, fed the targets and their per-step velocity,
   // integrated at every substep; the PID tracks the filter's output, and the mass matrix times
   // the filter's acceleration is added to its effort (computed-torque feed-forward). 0 = off:
-  // the PID tracks the IK's target step by itself (the behaviour before the key)
+  // the PID tracks the IK's target step by itself (the behaviour before the key).
+  // kFitIkBandwidth (< 0; the object tasks' recommended config, never read from YAML): fitted to
+  // the arm when it is loaded (ArmModel: kFittedIkBandwidth when its PID alone is slow, else 0)
   double ik_bandwidth = 0;
   double max_lead = 0;      // m the goal may be ahead of the tool; 0 = 4 x ee_step
   double max_rot_lead = 0;  // rad; 0 = 4 x ee_rot_step

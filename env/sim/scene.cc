@@ -573,4 +573,42 @@ std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const Sc
   return printer.CStr();
 }
 
+bool IsPhantomBoxContact(const mjModel* m, const mjData* d, const mjContact& c) {
+  if (m->geom_type[c.geom1] != mjGEOM_BOX || m->geom_type[c.geom2] != mjGEOM_BOX) return false;
+  const double* n = c.frame;  // the contact normal
+  // (geom) => its box's projection onto the normal, [low, high] m
+  auto project = [&](int g, double* low, double* high) {
+    const double* x = d->geom_xpos + 3 * g;
+    const double* r = d->geom_xmat + 9 * g;  // row-major: the box's axis i is column i
+    const double* half = m->geom_size + 3 * g;
+    double extent = 0;
+    for (int i = 0; i < 3; ++i)
+      extent += half[i] * std::abs(n[0] * r[i] + n[1] * r[3 + i] + n[2] * r[6 + i]);
+    *low = mju_dot3(n, x) - extent;
+    *high = mju_dot3(n, x) + extent;
+  };
+  double low1, high1, low2, high2;
+  project(c.geom1, &low1, &high1);
+  project(c.geom2, &low2, &high2);
+  const double overlap = std::min(high1, high2) - std::max(low1, low2);
+  return -c.dist > overlap + kPhantomSlack;
+}
+
+int DropPhantomBoxContacts(const mjModel* m, mjData* d) {
+  int kept = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    if (IsPhantomBoxContact(m, d, d->contact[i])) continue;
+    if (kept != i) d->contact[kept] = d->contact[i];
+    ++kept;
+  }
+  const int dropped = d->ncon - kept;
+  if (dropped == 0) return 0;
+  // the constraints of the contacts left (mj_fwdPosition's and mj_fwdVelocity's constraint parts)
+  d->ncon = kept;
+  mj_makeConstraint(m, d);
+  mj_projectConstraint(m, d);
+  mj_referenceConstraint(m, d);
+  return dropped;
+}
+
 }  // namespace armenv::sim

@@ -116,4 +116,23 @@ std::string WriteSceneYaml(const SceneConfig& scene);
 std::string ComposeSceneXml(const std::string& xml, const mjModel* arm, const SceneConfig& scene,
                             const std::string& xml_name);
 
+// MuJoCo 2.2's box-box collider returns phantom contacts for boxes resting face to face: beside
+// the true manifold (depths of micrometres), points as deep as a box is wide, outside both
+// boxes (google-deepmind/mujoco#3476 reports the same in 3.x; here a cube at rest on the
+// table got three at 0.23 to 0.84 m). The solver answers them by throwing the cube at 10 m/s,
+// and the reset's placement check took them for overlaps.
+// (model, data with the kinematics current, contact) => whether it is such a phantom: between
+// two boxes and deeper, by more than kPhantomSlack, than the two boxes overlap along the
+// contact's own normal (their projections' common length: no true contact between them is
+// deeper along its normal, a box sunk into another included)
+bool IsPhantomBoxContact(const mjModel* m, const mjData* d, const mjContact& c);
+// m: a box-box contact deeper than the boxes' overlap by more than this is a phantom (the
+// issue's penetration bound, far above rounding and far below the phantoms' depths)
+constexpr double kPhantomSlack = 1e-3;
+// (model, data after mj_step1) => every phantom box contact removed, and the constraints
+// rebuilt from the rest (mj_makeConstraint, mj_projectConstraint, mj_referenceConstraint:
+// nothing else mj_step1 computes depends on the contacts); returns how many were removed (0:
+// the data is untouched). No allocation.
+int DropPhantomBoxContacts(const mjModel* m, mjData* d);
+
 }  // namespace armenv::sim

@@ -464,6 +464,9 @@ void RecommendObjectTask(EnvConfig* c) {
   c->max_episode_steps = 0;  // sized to the arm by FitObjectScene
   c->gravity_compensation = true;
   c->cartesian.hold_orientation = true;
+  // the IK reference model on an arm whose PID alone is slow (the paper arm's heavy tool swings
+  // into the cube without it), fitted when the arm is loaded
+  c->cartesian.ik_bandwidth = kFitIkBandwidth;
   c->cartesian.given = true;
 }
 

@@ -4,6 +4,7 @@
 // every bad input as one error naming file, line and field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -11,8 +12,10 @@
 #include <vector>
 
 #include "base/io/text_io.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "env/sim/env.h"
 #include "env/sim/env_config.h"
+#include "env/sim/scene.h"
 #include "tests/env/sim/sim_test_util.h"
 
 namespace armenv::sim {
@@ -515,6 +518,83 @@ TEST(SimScene, FreeJointsOfUnactuatedBodiesAreAcceptedAndActuatedOnesRefused) {
     EXPECT_EQ(std::string(e.what()),
               "model: actuator 'ball' drives the free joint 'ball'; free joints are for "
               "unactuated bodies");
+  }
+}
+
+// MuJoCo 2.2's box-box collider on a cube at rest on a table, at a pose the paper arm's push
+// reached (yaw 0.53 rad, 14 um into the table; scene.h): phantom contacts 0.23 to 0.84 m deep
+constexpr char kRestingCubeXml[] = R"(<mujoco>
+  <option timestep="0.001" integrator="Euler" cone="elliptic" impratio="10"/>
+  <worldbody>
+    <geom name="table" type="box" pos="0.950491375 0 0.06" size="0.449491375 0.40288275 0.06"
+          friction="0.5" solref="0.005 1"/>
+    <body name="cube">
+      <freejoint/>
+      <geom name="cube" type="box" size="0.075 0.075 0.075" mass="3.375" friction="0.5"
+            solref="0.005 1"/>
+    </body>
+  </worldbody>
+</mujoco>)";
+constexpr double kRestingCubePose[7] = {
+    1.2661797893537556,      0.10201980670886773,    0.19498633793199782, 0.9647745292469565,
+    -7.9750602907316734e-17, 7.6848332708518716e-16, 0.26307813994384543};
+// a contact this deep between the table and the 0.15 m cube is no contact (m)
+constexpr double kPhantomDepth = 0.06;
+// the cube at rest stays slower than this over a control period, m/s; one the phantoms throw
+// leaves faster than kThrownSpeed
+constexpr double kRestSpeed = 1e-2;
+constexpr double kThrownSpeed = 1.0;
+
+TEST(SimScene, PhantomBoxContactsAreDroppedAndTheRestingCubeStays) {
+  ModelPtr m = LoadModelString(kRestingCubeXml, "resting_cube.xml");
+  // (drop?) => the cube's speed after 40 substeps from the pose, m/s; the phantoms the first
+  // substep had, and how many were dropped
+  auto run = [&](bool drop, int* phantoms, int* dropped) {
+    DataPtr d = MakeData(m.get());
+    std::copy(kRestingCubePose, kRestingCubePose + 7, d->qpos);
+    *phantoms = *dropped = 0;
+    for (int s = 0; s < 40; ++s) {
+      mj_step1(m.get(), d.get());
+      if (s == 0) {
+        for (int i = 0; i < d->ncon; ++i) *phantoms += d->contact[i].dist < -kPhantomDepth;
+      }
+      if (drop) *dropped += DropPhantomBoxContacts(m.get(), d.get());
+      if (drop) {
+        for (int i = 0; i < d->ncon; ++i) EXPECT_GT(d->contact[i].dist, -kPhantomDepth) << s;
+      }
+      mj_step2(m.get(), d.get());
+    }
+    return std::sqrt(d->qvel[0] * d->qvel[0] + d->qvel[1] * d->qvel[1] + d->qvel[2] * d->qvel[2]);
+  };
+  int phantoms = 0, dropped = 0;
+  // MuJoCo alone: the collider's phantoms, and the solver throws the cube
+  const double thrown = run(false, &phantoms, &dropped);
+  EXPECT_GE(phantoms, 1);
+  EXPECT_GT(thrown, kThrownSpeed);
+  // dropped: the true manifold (4 corners) holds the cube where it is
+  const double resting = run(true, &phantoms, &dropped);
+  EXPECT_GE(dropped, phantoms);
+  EXPECT_LT(resting, kRestSpeed);
+  // no phantom: nothing changes (the same bits as mj_step1 alone), the cube square on the
+  // table 0.1 mm in, and a true overlap however deep is none (the cube sunk 0.1 m in)
+  for (double sunk : {1e-4, 0.1}) {
+    SCOPED_TRACE(sunk);
+    DataPtr a = MakeData(m.get()), b = MakeData(m.get());
+    for (mjData* d : {a.get(), b.get()}) {
+      d->qpos[0] = kRestingCubePose[0], d->qpos[1] = kRestingCubePose[1];
+      d->qpos[2] = 0.12 + 0.075 - sunk;
+    }
+    mj_step1(m.get(), a.get());
+    mj_step1(m.get(), b.get());
+    ASSERT_GE(a->ncon, 4);
+    for (int i = 0; i < a->ncon; ++i) {
+      EXPECT_FALSE(IsPhantomBoxContact(m.get(), a.get(), a->contact[i])) << i;
+      EXPECT_LT(a->contact[i].dist, sunk > 0.01 ? -0.01 : 0.0) << i;  // in, deep
+    }
+    EXPECT_EQ(DropPhantomBoxContacts(m.get(), b.get()), 0);
+    mj_step2(m.get(), a.get());
+    mj_step2(m.get(), b.get());
+    for (int i = 0; i < m->nv; ++i) EXPECT_EQ(a->qvel[i], b->qvel[i]) << i;
   }
 }
 

@@ -46,6 +46,7 @@ constexpr double kUpright = 0.1;
 // each move to the push ends within this many cube sizes of its goal, or after this many steps
 constexpr double kPushArrived = 0.05;
 constexpr int kPushSteps = 60;
+constexpr double kGravity = 9.81;  // m/s^2
 // the push itself has this fraction of the recommended episode's steps (desk arm 20, paper 40)
 constexpr double kPushBudget = 0.4;
 
@@ -136,7 +137,7 @@ TEST(SimTaskObject, TheSceneIsFittedToEachArmAndItsGripper) {
 
 TEST(SimTaskObject, TheClosedFingersPushTheFittedCubeAlongTheTable) {
   // the push as the scripted policy makes it (docs/env.md "Solvability"): the closed gripper
-  // at the cube's middle height behind it, then moved on at half a cube per step. The fingers
+  // at the cube's middle height behind it, then moved on at up to half a cube per step. The fingers
   // are longer than the cube and the wrist gives under the push (the tips trail), so they
   // touch the cube at its top edge; there the high-friction pads press it down, and on a
   // table of friction 1 it jams (the cube stays, the arm stalls); on the fitted scene's it
@@ -181,7 +182,12 @@ TEST(SimTaskObject, TheClosedFingersPushTheFittedCubeAlongTheTable) {
       go(behind, 1.0, kPushSteps);
       std::vector<double> goal = behind;
       goal[axis] += kPushTravel * c;
-      go(goal, 0.5 * c / step, static_cast<int>(kPushBudget * arm->config().max_episode_steps));
+      // at half a cube per step, or slower where the cube would slide more than a cube on
+      // when the tool stops (v^2 / (2 mu g); the paper arm's tool, with the IK reference,
+      // reaches the 1.9 m/s of half its 0.15 m cube a step and the cube slid off the table)
+      const double slide = std::sqrt(2 * o.solid.friction * kGravity * c);
+      const double speed = std::min(0.5 * c, slide * arm->config().control_period);
+      go(goal, speed / step, static_cast<int>(kPushBudget * arm->config().max_episode_steps));
       const std::vector<double> end = Field(env, "object_pos");
       // the cube went on with the tool (the tool's travel less the gap it closed first)
       EXPECT_GT(end[axis] - start[axis], kPushFollow * (kPushTravel - 1.0) * c);
@@ -327,6 +333,47 @@ TEST(SimTaskObject, TheOrientationIsHeldOnlyWhenAsked) {
       EXPECT_GT(AngleFromDown(env), kHoldTolerance);
     }
   }
+}
+
+TEST(SimTaskObject, TheIkReferenceIsOnWhereThePidAloneIsSlow) {
+  // the paper arm's PID takes seconds to settle (its base: a 1.8 s time constant, 46 control
+  // periods), the desk arm's a fraction of a period more than one (1.6)
+  for (const char* task : kTasks) {
+    SCOPED_TRACE(task);
+    const auto paper = Recommended(kPaperArm, task);
+    EXPECT_EQ(paper->config().cartesian.ik_bandwidth, kFittedIkBandwidth);
+    EXPECT_EQ(paper->cartesian().ik_bandwidth, kFittedIkBandwidth);
+    EXPECT_EQ(Recommended(kDeskArm, task)->config().cartesian.ik_bandwidth, 0);
+    // the served config carries the fitted value and reads back to it
+    const std::string written = WriteEnvConfigYaml(paper->config());
+    EXPECT_NE(written.find("  ik_bandwidth: 15\n"), std::string::npos) << written;
+    EXPECT_EQ(ParseEnvConfigYaml(written, "served.yaml").cartesian.ik_bandwidth,
+              kFittedIkBandwidth);
+    // a given value is kept on either arm
+    EnvConfig given = RecommendedConfig(task);
+    given.cartesian.ik_bandwidth = 7;
+    EXPECT_EQ(ArmModel::Load(kDeskArm, "", given)->cartesian().ik_bandwidth, 7);
+    given.cartesian.ik_bandwidth = 0;
+    EXPECT_EQ(ArmModel::Load(kPaperArm, "", given)->cartesian().ik_bandwidth, 0);
+  }
+  // reach's recommended config is not an object task's: unchanged
+  EXPECT_EQ(Recommended(kPaperArm, "reach")->cartesian().ik_bandwidth, 0);
+}
+
+TEST(SimTaskObject, ACubeAtRestWhereMuJoCosBoxColliderHasPhantomsStaysThere) {
+  // the pose where the paper arm's push threw a resting cube at 10 m/s (scene.h,
+  // DropPhantomBoxContacts; sim_scene_test.cc has the collider's contacts)
+  constexpr double kPose[7] = {1.2661797893537556, 0.10201980670886773,     0.19498633793199782,
+                               0.9647745292469565, -7.9750602907316734e-17, 7.6848332708518716e-16,
+                               0.26307813994384543};
+  constexpr double kRestSpeed = 1e-2;  // m/s
+  Env env(Recommended(kPaperArm, "push"));
+  ResetOptions options;
+  options.objects.assign(kPose, kPose + 7);
+  env.Reset(7, options);
+  (void)Steps(&env, {0, 0, 0, -1}, 1);
+  const std::vector<double> v = Field(env, "object_linvel");
+  EXPECT_LT(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), kRestSpeed);
 }
 
 TEST(SimTaskObject, KeysOfAnotherTaskAndBadValuesNameFileLineAndKey) {

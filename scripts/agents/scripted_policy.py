@@ -110,9 +110,10 @@ class Scripted:
         if self.phase[i] < 2 or dist > c:
             self.line[i] = d / dist if dist > 1e-9 else np.array([1.0, 0.0])
         u = self.line[i]
-        # the point to go down at: 1.1 cubes behind the object's middle (farther after a
-        # descent the object blocked)
-        behind = np.array([*(obj[:2] - u * (1.1 * c + self.clearance[i])), obj[2]])
+        # the point to go down at: 1.3 cubes behind the object's middle (farther after a
+        # descent the object blocked; from 1.1 the paper arm's heavy tool pressed some cubes into
+        # the table and threw them)
+        behind = np.array([*(obj[:2] - u * (1.3 * c + self.clearance[i])), obj[2]])
         out = np.zeros(4)
         out[3] = CLOSED
         if self.phase[i] == 0:  # up, then above the point behind the object

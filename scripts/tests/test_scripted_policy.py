@@ -1,6 +1,6 @@
 """pytest for scripts/agents/scripted_policy.py: the scripted policy solves push, pick_place and
-lift on the desk arm served with no YAML beyond --task (40 seeded episodes each), and refuses a
-task it does not know. Needs LCM_DEFAULT_URL=udpm://...?ttl=0 in a private network namespace
+lift on the desk arm and pick_place and lift on the paper arm, served with no YAML beyond --task
+(40 seeded episodes each), and refuses a task it does not know. Needs LCM_DEFAULT_URL=udpm://...?ttl=0 in a private network namespace
 (scripts/tests.d/40-net.sh sets it up); skips, saying so, without it."""
 import os
 import re
@@ -15,11 +15,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 AGENTS = os.path.join(ROOT, "scripts", "agents")
 BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
 DESK_ARM = os.path.join(ROOT, "mjcf", "models", "desk_arm6_gripper.xml")
+PAPER_ARM = os.path.join(ROOT, "mjcf", "models", "paper_arm5_gripper.xml")
 EPISODES = 40
-# measured 0.97 (push) and 1.00 over 100 episodes of seeds 7, 8, 9 (docs/env.md "The object
-# tasks"), here (seed 3) 1.00, 1.00, 0.975; a broken grasp, goal draw or orientation hold misses
-# most, and a push that jams on the table (friction 1, before the fitted scene's 0.5) 8 of 40:
-# at least 38 of 40, the issue's 0.95, is taken as working
+# measured over 100 episodes of seeds 7, 8, 9 (docs/env.md "Solvability"): the desk arm 0.99
+# (push) and 1.00, the paper arm 1.00 (pick_place, lift). A broken grasp, goal draw or
+# orientation hold misses most, a push that jams on the table (friction 1, before the fitted
+# scene's 0.5) 8 of 40 on the desk arm, the paper arm without the IK reference about 8 of 40
+# (its pick_place was 0.80 over 100): at least 38 of 40, the issue's 0.95, is taken as working.
+# The paper arm's push (0.95, 0.98, 0.99 over 100) is left out: 40 episodes of it sit on the
+# line (seed 3: 0.925)
 MIN_SUCCESS = 0.95
 
 
@@ -29,11 +33,11 @@ def needs_net():
                     "(scripts/tests.d/40-net.sh sets it up)")
 
 
-def run_policy(task, tmp_path):
-    """(task) => (the policy's output, its exit code) against a fresh server of that task."""
+def run_policy(task, tmp_path, model=DESK_ARM):
+    """(task, MJCF) => (the policy's output, its exit code) against a fresh server of that task."""
     name = "scripted_%s%d" % (task, os.getpid())
     log = open(tmp_path / ("serve_%s.log" % task), "w+")
-    proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", DESK_ARM,
+    proc = subprocess.Popen([os.path.join(BUILD, "bin", "armenv"), "serve", "--model", model,
                              "--task", task, "--envs", "5", "--name", name],
                             stdout=log, stderr=subprocess.STDOUT, text=True)
     try:
@@ -51,10 +55,13 @@ def run_policy(task, tmp_path):
     return p.stdout + p.stderr, p.returncode
 
 
-@pytest.mark.parametrize("task", ["push", "pick_place", "lift"])
-def test_the_scripted_policy_solves_the_object_tasks(task, tmp_path):
+@pytest.mark.parametrize("task,model", [
+    ("push", DESK_ARM), ("pick_place", DESK_ARM), ("lift", DESK_ARM),
+    ("pick_place", PAPER_ARM), ("lift", PAPER_ARM)],
+    ids=["push-desk", "pick_place-desk", "lift-desk", "pick_place-paper", "lift-paper"])
+def test_the_scripted_policy_solves_the_object_tasks(task, model, tmp_path):
     needs_net()
-    out, rc = run_policy(task, tmp_path)
+    out, rc = run_policy(task, tmp_path, model)
     assert rc == 0, out
     m = re.search(r"^success rate (\d\.\d+) over %d episodes$" % EPISODES, out, re.M)
     assert m and float(m.group(1)) >= MIN_SUCCESS, out

@@ -512,7 +512,7 @@ def default_config():
             "hidden": [256, 256], "lr": 1e-3, "gamma": 0.98, "tau": 0.05,
             "learning_starts": 500, "updates_per_step": 1.0, "her_k": 4, "seed": 0,
             "clip_target": True, "log_every": 2000, "async_step": True,
-            "alpha_init": 1.0}
+            "alpha_init": 1.0, "max_wall_s": None}
 
 
 def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
@@ -542,8 +542,13 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
         name, n, g.obs_dim, g.goal_dim, g.act_dim, cfg["buffer_size"], cfg["her_k"],
         {"env": "the env's step_async/step_wait", "thread": "env steps on a thread",
          "sync": "synchronous"}[g.stepping]))
+    stopped = "total_steps"
     while steps < cfg["total_steps"]:
         t0 = time.monotonic()
+        # a wall-time cap (a shared machine's deadline): stop between two vector steps
+        if cfg.get("max_wall_s") is not None and t0 - start >= cfg["max_wall_s"]:
+            stopped = "max_wall_s"
+            break
         if steps < cfg["learning_starts"]:
             a = rng.uniform(-1.0, 1.0, (n, g.act_dim))
         else:
@@ -588,7 +593,9 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
         reset_next = np.logical_or(term, trunc)
         obs = obs2
         timer.add("store", time.monotonic() - t0)
-        if steps >= next_log or steps >= cfg["total_steps"]:
+        if steps >= next_log or steps >= cfg["total_steps"] or (
+                cfg.get("max_wall_s") is not None
+                and time.monotonic() - start >= cfg["max_wall_s"]):
             next_log += cfg["log_every"]
             wall = time.monotonic() - start
             succ = float(np.mean(successes[-100:])) if successes else float("nan")
@@ -607,6 +614,7 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
                "wall_s": wall, "steps_per_s": steps / wall,
                "server_wait_share": timer.t.get("env_wait", 0.0) / wall,
                "times_s": dict(timer.t), "async": use_async, "stepping": g.stepping,
+               "stopped_by": stopped,
                "train_success_last100": float(np.mean(successes[-100:])) if successes else None}
     if out:
         save_checkpoint(os.path.join(out, name + ".npz"), algo, norm, g, cfg, name, summary)
@@ -769,6 +777,9 @@ def parser(name, description):
     p.add_argument("--alpha-init", type=float, default=d["alpha_init"],
                    help="the entropy temperature's first value (tuned from there)")
     p.add_argument("--log-every", type=int, default=d["log_every"])
+    p.add_argument("--max-wall-s", type=float, default=None,
+                   help="stop training after this many seconds (then checkpoint as at the end; "
+                        "the summary's env_steps say how far it got)")
     p.add_argument("--sync", action="store_true",
                    help="step the env, then update (default: update while the server steps)")
     p.add_argument("--torch-threads", type=int, default=1)
@@ -783,7 +794,7 @@ def config_from_args(args):
                gamma=args.gamma, tau=args.tau, learning_starts=args.learning_starts,
                updates_per_step=args.updates_per_step, her_k=args.her_k, seed=args.seed,
                log_every=args.log_every, async_step=not args.sync,
-               alpha_init=args.alpha_init)
+               alpha_init=args.alpha_init, max_wall_s=args.max_wall_s)
     return cfg
 
 
@@ -796,6 +807,8 @@ def check_args(args):
         raise Refused("--her-k must be >= 0, got %d" % args.her_k)
     if not 0.0 < args.gamma < 1.0 or not 0.0 < args.tau <= 1.0:
         raise Refused("--gamma must be in (0, 1) and --tau in (0, 1]")
+    if args.max_wall_s is not None and not args.max_wall_s > 0:
+        raise Refused("--max-wall-s must be > 0, got %g" % args.max_wall_s)
     if not args.alpha_init > 0:
         raise Refused("--alpha-init must be > 0, got %g" % args.alpha_init)
     if args.updates_per_step < 0 or any(h < 1 for h in args.hidden):
@@ -861,9 +874,12 @@ def main(name, algo_cls, description, argv=None, make_env=None):
             print("%s: %s" % (name, warning), flush=True)  # stdout: errors alone go to stderr
         _, _, summary = train(algo_cls, env, cfg, args.out, name,
                               log=lambda s: print(s, flush=True))
-        print("%s: trained %d env steps in %.0f s (%.0f steps/s, server wait %.0f%%); "
+        print("%s: trained %d env steps in %.0f s (%.0f steps/s, server wait %.0f%%)%s; "
               "checkpoint %s" % (name, summary["env_steps"], summary["wall_s"],
                                  summary["steps_per_s"], 100 * summary["server_wait_share"],
+                                 ", stopped by --max-wall-s %g of --total-steps %d" % (
+                                     args.max_wall_s, args.total_steps)
+                                 if summary["stopped_by"] == "max_wall_s" else "",
                                  os.path.join(args.out, name + ".npz")), flush=True)
         with open(os.path.join(args.out, name + "_summary.json"), "w") as f:
             json.dump(summary, f, indent=1)

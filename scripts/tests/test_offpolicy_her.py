@@ -5,6 +5,7 @@ buffer's `future` relabelling (goals achieved later in the same episode, the rat
 rewards the env's compute_reward, across the ring's wrap-around); a checkpoint of another task
 or arm refused; a replay buffer larger than memory allows refused before allocating; the
 command line's evaluation line and its one-line errors. CPU, python3-torch (skipped without)."""
+import json
 import os
 import sys
 
@@ -266,3 +267,28 @@ def test_reference_blas_is_named_in_a_warning(tmp_path):
     openblas.write_text(line % "/usr/lib/x86_64-linux-gnu/openblas-pthread/libblas.so.3")
     assert "reference BLAS" in op.blas_warning(str(netlib))
     assert op.blas_warning(str(openblas)) is None
+
+
+def test_max_wall_stops_training_early_and_checkpoints(tmp_path, capsys):
+    """--max-wall-s (a shared machine's deadline): training stops between two vector steps once
+    the wall time passes the cap, short of --total-steps, and still writes its checkpoint, curve
+    and summary (saying what stopped it); a cap <= 0 is refused."""
+    out = str(tmp_path / "run")
+    rc, text, err = run_main("sac_her", ["--total-steps", "10000000", "--max-wall-s", "1.5",
+                                         "--learning-starts", "100", "--hidden", "16", "16",
+                                         "--buffer-size", "100000", "--envs", "2", "--out",
+                                         out], pm.PointMassGoalVec, capsys)
+    assert rc == 0, err
+    assert "stopped by --max-wall-s 1.5 of --total-steps 10000000" in text, text
+    with open(os.path.join(out, "sac_her_summary.json")) as f:
+        summary = json.load(f)
+    assert summary["stopped_by"] == "max_wall_s"
+    assert 0 < summary["env_steps"] < 10000000
+    for f in ("sac_her.npz", "sac_her_curve.csv"):
+        assert os.path.isfile(os.path.join(out, f))
+    # the curve's last row is the last step trained
+    with open(os.path.join(out, "sac_her_curve.csv")) as f:
+        assert int(f.read().strip().splitlines()[-1].split(",")[0]) == summary["env_steps"]
+    rc, text, err = run_main("sac_her", ["--max-wall-s", "0", "--out", out],
+                             pm.PointMassGoalVec, capsys)
+    assert rc == 1 and "--max-wall-s must be > 0" in err and err.count("\n") == 1, err

@@ -26,6 +26,15 @@ add_test(NAME offpolicy_her_py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(offpolicy_her_py PROPERTIES LABELS unit)
 
+# the HER scorecard (scripts/agents/scorecard.py): per-task budgets, the local backend's command
+# lines, met / missed / not measured, its refusals, --report-only, and a tiny in-process run of
+# two seeds at once (skips without the module armenv)
+add_test(NAME scorecard_py
+  COMMAND ${CMAKE_COMMAND} -E env ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}
+    /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_scorecard.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(scorecard_py PROPERTIES LABELS unit)
+
 # the Python module armenv (tools/python) and the Gymnasium envs over it (backend="local"), in
 # process: spec, determinism over threads and splits, send/recv, the errors, close, Gymnasium's
 # checkers (skip without Gymnasium), a Gymnasium too old refused with one message

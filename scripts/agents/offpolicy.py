@@ -416,8 +416,8 @@ class GoalVec:
     action mapping from [-1, 1], and stepping in two halves (step_async, then step_wait) so
     that the learner's updates run while the env steps: through the env's own step_async /
     step_wait when it has them (Gymnasium's AsyncVectorEnv), else with env.step on a worker
-    thread (the client waits for the server's reply in LCM's C code through ctypes, which lets
-    go of Python's lock, and torch's kernels let go of it too). threaded=False steps in
+    thread (the client waits for the server's reply in the compiled module's C++ client, which
+    lets go of Python's lock, and torch's kernels let go of it too). threaded=False steps in
     step_wait, after the updates."""
 
     def __init__(self, env, threaded=True):

@@ -39,6 +39,34 @@ std::string Hex(int64_t v) {
   return text;
 }
 
+// (kind, the pool env ids of the rows, obs_dim, the served spec hash) => an OK batch of those
+// rows with every column sized: rewards and flags 0, discounts 1, no observations yet, no loss
+PoolBatch EmptyBatch(int8_t kind, const std::vector<int32_t>& ids, int32_t obs_dim,
+                     int64_t spec_hash) {
+  PoolBatch out;
+  armenv_msgs::batch_reply_t& r = out.reply;
+  r = armenv_msgs::batch_reply_t{};
+  const int n = static_cast<int>(ids.size());
+  r.kind = kind;
+  r.status = kStatusOk;
+  r.num_envs = n;
+  r.obs_dim = obs_dim;
+  r.env_ids = ids;
+  r.spec_hash = spec_hash;
+  r.observation.resize(n);
+  r.reward.assign(n, 0);
+  r.terminated.assign(n, 0);
+  r.truncated.assign(n, 0);
+  r.diverged.assign(n, 0);
+  r.step_type.assign(n, 0);
+  r.discount.assign(n, 1);
+  r.episode_step.assign(n, 0);
+  r.action_clipped.assign(n, 0);
+  r.success.assign(n, 0);
+  out.lost.resize(n);
+  return out;
+}
+
 }  // namespace
 
 uint64_t MovedEnvSeed(uint64_t seed, uint64_t k, int moves) {
@@ -563,27 +591,9 @@ void Pool::ResetMoved(const std::vector<int32_t>& pool_ids) {
 }
 
 PoolBatch Pool::Take(const std::vector<int32_t>& pool_ids) {
-  PoolBatch out;
+  PoolBatch out = EmptyBatch(kKindStep, pool_ids, spec_.obs_dim, served_hash_);
   armenv_msgs::batch_reply_t& r = out.reply;
   const int n = static_cast<int>(pool_ids.size());
-  r.kind = kKindStep;
-  r.status = kStatusOk;
-  r.num_envs = n;
-  r.obs_dim = spec_.obs_dim;
-  r.env_ids = pool_ids;
-  r.incarnation_id = 0;
-  r.spec_hash = served_hash_;
-  r.observation.resize(n);
-  r.reward.resize(n);
-  r.terminated.resize(n);
-  r.truncated.resize(n);
-  r.diverged.resize(n);
-  r.step_type.resize(n);
-  r.discount.resize(n);
-  r.episode_step.resize(n);
-  r.action_clipped.resize(n);
-  r.success.resize(n);
-  out.lost.resize(n);
   for (int i = 0; i < n; ++i) {
     const int32_t k = pool_ids[i];
     auto it = done_.find(k);
@@ -771,26 +781,8 @@ PoolBatch Pool::Observe(const std::vector<int32_t>& env_ids) {
   // the rows of each server, in the order asked
   std::map<int, std::vector<int>> rows_of;
   for (size_t i = 0; i < env_ids.size(); ++i) rows_of[placement_[env_ids[i]].server].push_back(i);
-  PoolBatch out;
+  PoolBatch out = EmptyBatch(kKindObserve, env_ids, spec_.obs_dim, served_hash_);
   armenv_msgs::batch_reply_t& r = out.reply;
-  const int n = static_cast<int>(env_ids.size());
-  r.kind = kKindObserve;
-  r.status = kStatusOk;
-  r.num_envs = n;
-  r.obs_dim = spec_.obs_dim;
-  r.env_ids = env_ids;
-  r.spec_hash = served_hash_;
-  r.observation.resize(n);
-  r.reward.assign(n, 0);
-  r.terminated.assign(n, 0);
-  r.truncated.assign(n, 0);
-  r.diverged.assign(n, 0);
-  r.step_type.assign(n, 0);
-  r.discount.assign(n, 1);
-  r.episode_step.assign(n, 0);
-  r.action_clipped.assign(n, 0);
-  r.success.assign(n, 0);
-  out.lost.resize(n);
   for (const auto& [server, rows] : rows_of) {
     std::vector<int32_t> local;
     for (int i : rows) local.push_back(placement_[env_ids[i]].env);

@@ -157,7 +157,7 @@ void StepToward(const ArmModel& arm, ActionMode mode, Env* env, const double* go
   env->Step(mode, a);
 }
 
-// (arm) => a bent start pose: the paper arm's, or alternating 0.6 rad bends inside the ranges
+// (arm) => a bent pose: the paper arm's, or alternating 0.6 rad bends inside the ranges
 std::vector<double> BentPose(const ArmModel& arm) {
   if (arm.nu() == static_cast<int>(kBentPose.size())) return kBentPose;
   std::vector<double> q(arm.nq(), 0.0);
@@ -170,18 +170,70 @@ std::vector<double> BentPose(const ArmModel& arm) {
   return q;
 }
 
+// (arm, mode) => the start pose of that mode's responses and circle: the bent pose, or else the
+// first of a fixed sequence of random poses (bends uniform in +-1.2 rad, inside the ranges) at
+// which the arm, resting kRestSteps in the mode (zero moves), touches nothing over the rest's
+// second half (a reset may start a link a millimetre inside another, pushed out within a few
+// steps). A link resting on the base box is a force the mode pushes against, not its response:
+// the second drawn arm's upper arm (link_02) touches its base box at the bent pose, and under
+// osc_pos, whose posture term pulls toward that reset pose, it stays pressed there; its 1 cm
+// steps then settled to 0.97-1.06 mm at 10 steps (0.4 mm on the other arms).
+std::vector<double> StartPose(const std::shared_ptr<const ArmModel>& arm, ActionMode mode) {
+  const ActionMode rest = mode == ActionMode::kEePos ? ActionMode::kEeDeltaPos : mode;
+  const std::vector<double> bent = BentPose(*arm);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> bend(-1.2, 1.2);
+  for (int c = 0; c <= 40; ++c) {
+    std::vector<double> q(bent);
+    for (const armenv::sim::ActuatedJoint& j : arm->joints()) {
+      if (c > 0) q[j.qpos_adr] = bend(rng);
+      if (j.limited) q[j.qpos_adr] = std::clamp(q[j.qpos_adr], j.range[0], j.range[1]);
+    }
+    Env env(arm);
+    ResetOptions o;
+    o.qpos = q;
+    env.Reset(3, o);
+    int touching = 0;
+    for (int s = 0; s < kRestSteps; ++s) {
+      env.Step(rest, {0.0, 0.0, 0.0});
+      touching += s >= kRestSteps / 2 && env.data()->ncon > 0;
+    }
+    if (touching == 0) {
+      if (c > 0) {
+        std::printf("  %s starts from random pose %d (contact-free at rest):",
+                    armenv::sim::ActionModeName(mode), c);
+        for (const armenv::sim::ActuatedJoint& j : arm->joints())
+          std::printf(" %.3f", q[j.qpos_adr]);
+        std::printf("\n");
+      }
+      return q;
+    }
+    if (c == 0)
+      std::printf("  %s at the bent pose: a contact at rest in %d of the last %d steps\n",
+                  armenv::sim::ActionModeName(mode), touching, kRestSteps / 2);
+  }
+  std::printf("  %s: no contact-free start pose found, the bent pose kept\n",
+              armenv::sim::ActionModeName(mode));
+  return bent;
+}
+
 // a 10 cm circle in the vertical plane through the tool, one turn per 4 s, tracked by asking
 // for the remaining move toward the moving point every step: the RMS error over the second turn
 void PrintCircles(const std::shared_ptr<const ArmModel>& arm) {
-  std::printf("10 cm circle, 4 s a turn:");
   const double period = 4.0, radius = 0.1, dt = arm->config().control_period;
   const int steps = static_cast<int>(std::lround(period / dt));
+  std::vector<std::vector<double>> starts;
+  for (ActionMode mode :
+       {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl, ActionMode::kOscPos})
+    if (arm->mode_unavailable(mode).empty()) starts.push_back(StartPose(arm, mode));
+  std::printf("10 cm circle, 4 s a turn:");
+  size_t next = 0;
   for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
                           ActionMode::kOscPos}) {
     if (!arm->mode_unavailable(mode).empty()) continue;
     Env env(arm);
     ResetOptions o;
-    o.qpos = BentPose(*arm);
+    o.qpos = starts[next++];
     env.Reset(3, o);
     for (int s = 0; s < kRestSteps; ++s)
       env.Step(mode == ActionMode::kEePos ? ActionMode::kEeDeltaPos : mode, {0.0, 0.0, 0.0});
@@ -220,10 +272,11 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
       1 / arm->config().control_period, step, arm->cartesian().ik_bandwidth);
   for (ActionMode mode : {ActionMode::kEeDeltaPos, ActionMode::kEePos, ActionMode::kEeDeltaCyl,
                           ActionMode::kOscPos}) {
+    const std::vector<double> start = StartPose(arm, mode);
     for (int axis = 0; axis < 3; ++axis) {
       Env env(arm);
       ResetOptions o;
-      o.qpos = BentPose(*arm);
+      o.qpos = start;
       env.Reset(3, o);
       const std::vector<double> zero(3, 0.0);
       // at rest first (ee_pos's zero is the workspace's middle: its delta mode holds instead)
@@ -247,6 +300,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
       std::printf("  %-13s %-4s:", armenv::sim::ActionModeName(mode),
                   mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis]);
       double settled = 0;
+      int touching = 0;
       for (int s = 1; s <= 20; ++s) {
         StepToward(*arm, mode, &env, goal);
         const double* p = env.data()->site_xpos + 3 * arm->site_id();
@@ -255,6 +309,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
                       (p[2] - goal[2]) * (p[2] - goal[2]));
         if (s == 1 || s == 5 || s == 10 || s == 20) std::printf("  %2d: %6.3f", s, 1e3 * d);
         if (s >= 10) settled = std::max(settled, 1e3 * d);
+        touching += env.data()->ncon > 0;
         if (g_csv) {
           std::fprintf(g_csv, "%s,%s,%s,%s,%d,%.6f\n",
                        model.substr(model.find_last_of('/') + 1).c_str(),
@@ -265,7 +320,7 @@ void PrintStepResponses(const char* gains_name, const std::string& model,
                        mode == ActionMode::kEeDeltaCyl ? kCyl[axis] : kXyz[axis], s, 1e3 * d);
         }
       }
-      std::printf("  max: %6.3f\n", settled);
+      std::printf("  max: %6.3f  contacts in %d of 20\n", settled, touching);
     }
   }
 }

@@ -506,13 +506,58 @@ class Timer:
         self.t[key] = self.t.get(key, 0.0) + dt
 
 
+class DemoPolicy:
+    """Demonstrations for the goal env (Nair et al. 2018, "Overcoming Exploration in
+    Reinforcement Learning with Demonstrations", arXiv:1709.10089): the scripted policy
+    (scripted_policy.Scripted, which reads the task's fields from the spec) acting on the goal
+    env's Dict observations, through the flat observation rebuilt from them (the Dict's
+    observation is every flat value but the desired goal's, which goes back in its place)."""
+
+    def __init__(self, env, n):
+        base = _unwrap(env)
+        spec, layout = getattr(base, "server_spec", None), getattr(base, "_goal", None)
+        if spec is None or layout is None:
+            raise Refused("--demos needs an armenv goal env (its spec and goal layout)")
+        from scripted_policy import TASKS, Scripted
+        if spec.task not in TASKS:
+            raise Refused("--demos: the scripted policy has no demonstrations of the %r task "
+                          "(it has %s)" % (spec.task, ", ".join(TASKS)))
+        mode = getattr(base, "mode_name", None)
+        if mode not in (None, "ee_delta_pos"):
+            raise Refused("--demos: the scripted policy acts in ee_delta_pos, not %r "
+                          "(--mode ee_delta_pos)" % mode)
+        self.scripted = Scripted(spec, spec.task, n)
+        self.layout, self.obs_dim, self.n = layout, spec.obs_dim, n
+
+    def act(self, obs):
+        """(Dict observations of the N envs) => actions (N, act_dim) in [-1, 1]."""
+        flat = np.zeros((self.n, self.obs_dim))
+        flat[:, self.layout.observation] = obs["observation"]
+        flat[:, self.layout.desired] = obs["desired_goal"]
+        return np.clip(self.scripted.act(flat), -1.0, 1.0)
+
+
+def q_filtered_bc(actor, value, demo, weight):
+    """(actor, value(x, a) => (B,), demonstration batch, weight) => the behaviour-cloning
+    term of the actor's loss (Nair et al. 2018, eq. 4 and its Q filter): the squared distance
+    of the policy's deterministic action from the demonstrated one, on the demonstrations
+    whose action the critic values above the policy's, averaged over the demonstration
+    batch."""
+    x, a = demo["x"], demo["a"]
+    pi, _ = actor(x, deterministic=True)
+    with torch.no_grad():
+        keep = (value(x, a) > value(x, pi)).float()
+    return weight * (keep * ((pi - a) ** 2).sum(-1)).mean()
+
+
 def default_config():
     """The learners' settings (HER's and the zoo's choices for Fetch tasks, on a CPU budget)."""
     return {"total_steps": 20000, "buffer_size": 1_000_000, "batch_size": 256,
             "hidden": [256, 256], "lr": 1e-3, "gamma": 0.98, "tau": 0.05,
             "learning_starts": 500, "updates_per_step": 1.0, "her_k": 4, "seed": 0,
             "clip_target": True, "log_every": 2000, "async_step": True,
-            "alpha_init": 1.0, "max_wall_s": None}
+            "alpha_init": 1.0, "max_wall_s": None, "demos": 0, "bc_weight": 0.0,
+            "demo_batch_size": 128}
 
 
 def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
@@ -543,13 +588,18 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
         {"env": "the env's step_async/step_wait", "thread": "env steps on a thread",
          "sync": "synchronous"}[g.stepping]))
     stopped = "total_steps"
+    demo = DemoPolicy(env, n) if cfg.get("demos") else None
+    demo_eps, demo_buf, demo_success = [], None, []
     while steps < cfg["total_steps"]:
         t0 = time.monotonic()
         # a wall-time cap (a shared machine's deadline): stop between two vector steps
         if cfg.get("max_wall_s") is not None and t0 - start >= cfg["max_wall_s"]:
             stopped = "max_wall_s"
             break
-        if steps < cfg["learning_starts"]:
+        demoing = demo is not None and len(demo_eps) < cfg["demos"]
+        if demoing:
+            a = demo.act(obs)
+        elif steps < cfg["learning_starts"]:
             a = rng.uniform(-1.0, 1.0, (n, g.act_dim))
         else:
             x = torch.as_tensor(norm(obs["observation"], obs["desired_goal"],
@@ -566,7 +616,11 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
             owed += n * cfg["updates_per_step"]
         t0 = time.monotonic()
         while owed >= 1.0:
-            last_losses = algo.update(batch_tensors(buf.sample(cfg["batch_size"]), norm))
+            b = batch_tensors(buf.sample(cfg["batch_size"]), norm)
+            if demo_buf is not None and cfg.get("bc_weight", 0.0) > 0:
+                b["demo"] = batch_tensors(demo_buf.sample(cfg["demo_batch_size"]), norm)
+                b["bc_weight"] = cfg["bc_weight"]
+            last_losses = algo.update(b)
             owed -= 1.0
             updates += 1
         timer.add("update", time.monotonic() - t0)
@@ -585,6 +639,9 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
                 ep = staging[i]
                 o, act, goal, o2, ag2, ag = (np.array(c) for c in zip(*ep))
                 buf.add_episode(o, act, goal, o2, ag2, ag)
+                if demoing:
+                    demo_eps.append((o, act, goal, o2, ag2, ag))
+                    demo_success.append(success_of(info, i, term[i]))
                 norm.obs.update(o)
                 norm.goal.update(np.concatenate([goal, ag2]))
                 returns.append(float(ep_return[i]))
@@ -592,6 +649,14 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
                 staging[i], ep_return[i] = [], 0.0
         reset_next = np.logical_or(term, trunc)
         obs = obs2
+        if demoing and len(demo_eps) >= cfg["demos"]:
+            # the demonstrations also go to a buffer of their own for the cloning term
+            demo_buf = HerBuffer(sum(len(e[0]) for e in demo_eps), g.obs_dim, g.goal_dim,
+                                 g.act_dim, g.compute_reward, cfg["her_k"], rng)
+            for e in demo_eps:
+                demo_buf.add_episode(*e)
+            log("%s: %d demonstrations (the scripted policy), %d env steps, success %.2f" % (
+                name, len(demo_eps), demo_buf.size, float(np.mean(demo_success))))
         timer.add("store", time.monotonic() - t0)
         if steps >= next_log or steps >= cfg["total_steps"] or (
                 cfg.get("max_wall_s") is not None
@@ -615,6 +680,8 @@ def train(algo_cls, env, cfg, out=None, name="offpolicy", log=print):
                "server_wait_share": timer.t.get("env_wait", 0.0) / wall,
                "times_s": dict(timer.t), "async": use_async, "stepping": g.stepping,
                "stopped_by": stopped,
+               "demos": len(demo_eps),
+               "demo_success": float(np.mean(demo_success)) if demo_success else None,
                "train_success_last100": float(np.mean(successes[-100:])) if successes else None}
     if out:
         save_checkpoint(os.path.join(out, name + ".npz"), algo, norm, g, cfg, name, summary)
@@ -782,6 +849,15 @@ def parser(name, description):
                         "the summary's env_steps say how far it got)")
     p.add_argument("--sync", action="store_true",
                    help="step the env, then update (default: update while the server steps)")
+    p.add_argument("--demos", type=int, default=0,
+                   help="first run the scripted policy (scripted_policy.py) for this many "
+                        "episodes, into the replay buffer (their env steps count in "
+                        "--total-steps; ee_delta_pos, the object tasks and reach)")
+    p.add_argument("--bc-weight", type=float, default=0.0,
+                   help="with --demos: the weight of the Q-filtered behaviour-cloning term on "
+                        "the demonstrations in the actor's loss (Nair et al. 2018; 0: none)")
+    p.add_argument("--demo-batch-size", type=int, default=d["demo_batch_size"],
+                   help="demonstration transitions per update for the cloning term")
     p.add_argument("--torch-threads", type=int, default=1)
     from armenv_client.cli import add_backend_arguments
     return add_backend_arguments(p)
@@ -794,7 +870,8 @@ def config_from_args(args):
                gamma=args.gamma, tau=args.tau, learning_starts=args.learning_starts,
                updates_per_step=args.updates_per_step, her_k=args.her_k, seed=args.seed,
                log_every=args.log_every, async_step=not args.sync,
-               alpha_init=args.alpha_init, max_wall_s=args.max_wall_s)
+               alpha_init=args.alpha_init, max_wall_s=args.max_wall_s, demos=args.demos,
+               bc_weight=args.bc_weight, demo_batch_size=args.demo_batch_size)
     return cfg
 
 
@@ -811,6 +888,10 @@ def check_args(args):
         raise Refused("--max-wall-s must be > 0, got %g" % args.max_wall_s)
     if not args.alpha_init > 0:
         raise Refused("--alpha-init must be > 0, got %g" % args.alpha_init)
+    if args.demos < 0 or not args.bc_weight >= 0 or args.demo_batch_size < 1:
+        raise Refused("--demos and --bc-weight must be >= 0 and --demo-batch-size >= 1")
+    if args.bc_weight > 0 and args.demos == 0:
+        raise Refused("--bc-weight %g clones demonstrations: give --demos N" % args.bc_weight)
     if args.updates_per_step < 0 or any(h < 1 for h in args.hidden):
         raise Refused("--updates-per-step must be >= 0 and every --hidden size >= 1")
 

@@ -55,6 +55,10 @@ class SAC:
         a_new, logp = self.actor(x)
         q_pi = self.q(torch.cat([x, a_new], -1)).min(0).values.squeeze(-1)
         pi_loss = (alpha * logp - q_pi).mean()
+        if "demo" in b:  # Nair et al. 2018's cloning term on the demonstrations
+            bc = op.q_filtered_bc(self.actor, lambda xx, aa: self.q(torch.cat([xx, aa], -1)).min(0).values.squeeze(-1), b["demo"],
+                                  b["bc_weight"])
+            pi_loss = pi_loss + bc
         self.actor_opt.zero_grad()
         pi_loss.backward()
         self.actor_opt.step()

@@ -75,6 +75,10 @@ class TQC:
         a_new, logp = self.actor(x)
         z_pi = self.z(torch.cat([x, a_new], -1)).mean(dim=(0, 2))
         pi_loss = (alpha * logp - z_pi).mean()
+        if "demo" in b:  # Nair et al. 2018's cloning term on the demonstrations
+            bc = op.q_filtered_bc(self.actor, lambda xx, aa: self.z(torch.cat([xx, aa], -1)).mean(dim=(0, 2)), b["demo"],
+                                  b["bc_weight"])
+            pi_loss = pi_loss + bc
         self.actor_opt.zero_grad()
         pi_loss.backward()
         self.actor_opt.step()

@@ -51,6 +51,13 @@ if(ARMENV_BUILD_PYTHON)
       /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_net_module.py
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(net_module_py PROPERTIES LABELS unit)
+  # the off-policy learners' demonstrations (--demos, --bc-weight) on the desk arm's lift in
+  # process: the scripted policy through the Dict observations, the budget, the Q filter
+  add_test(NAME offpolicy_demos_py
+    COMMAND ${CMAKE_COMMAND} -E env ARMENV_BUILD_DIR=${PROJECT_BINARY_DIR}
+      /usr/bin/python3 -m pytest -q -p no:cacheprovider scripts/tests/test_offpolicy_demos.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(offpolicy_demos_py PROPERTIES LABELS unit)
 endif()
 
 # a Gymnasium too old for the client (0.29) refused at import with one message

@@ -12,7 +12,8 @@ task:
   collision_free_targets: true  # no targets that only a self-colliding pose reaches
   control_cost_weight: 0.001
   # the shaping, served by the task (ppo_reach.py adds none of its own):
-  progress_weight: 20           # potential-based: 20 (0.99 phi(s') - phi(s)), phi = -distance
+  progress_weight: 40           # potential-based: 40 (0.99 phi(s') - phi(s)), phi = -distance
+                                # (at 20 the median over 5 seeds was 0.93; docs/agents.md)
   progress_gamma: 0.99          # the learner's discount
   success_reward: 10            # on the step that succeeds
 cartesian:

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "base/io/text_io.h"
+#include "base/mujoco/mujoco_handles.h"
 #include "mjcf/model/distribution.h"
 
 namespace armenv::sim {
@@ -157,6 +158,18 @@ void TaskParamReader::Fail(const char* key, const std::string& message) const {
 void TaskParamReader::FailAt(const YAML::Node& node, const char* key,
                              const std::string& message) const {
   FailNode(config_.source, node.Mark().line >= 0 ? &node : Find(key), KeyMessage(key, message));
+}
+
+int FittedGoalEpisodeSteps(const mjModel* m, int site) {
+  constexpr int kFetchEpisodeSteps = 50;
+  constexpr double kFetchScaleLength = 0.8;  // m, shoulder to tool
+  DataPtr d0 = MakeData(m);
+  mj_kinematics(m, d0.get());
+  const int shoulder_joint = m->actuator_trnid[2 * std::min(1, m->nu - 1)];
+  double rel[3];
+  mju_sub3(rel, d0->site_xpos + 3 * site, d0->xanchor + 3 * shoulder_joint);
+  const double scale = std::max(1.0, std::sqrt(mju_norm3(rel) / kFetchScaleLength));
+  return static_cast<int>(std::ceil(scale * kFetchEpisodeSteps / 25.0 - 1e-9)) * 25;
 }
 
 EnvConfig FitConfigToArm(const EnvConfig& config, const mjModel* arm, const std::string& xml_name) {

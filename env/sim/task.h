@@ -210,6 +210,13 @@ struct TaskDef {
   void (*fit)(EnvConfig* config, const mjModel* arm, const std::string& xml_name) = nullptr;
 };
 
+// (the arm compiled alone, its tool site's id) => the goal tasks' recommended episode length:
+// Fetch's 50 steps for an arm of Fetch's size (0.8 m stretched from the shoulder to the tool at
+// qpos0; the desk arm's 0.78), longer by the square root of the size (a larger arm moves its
+// tool as a pendulum of its length: the time scales as its root), rounded up to 25 (the paper
+// arm: 100)
+[[nodiscard]] int FittedGoalEpisodeSteps(const mjModel* arm, int site);
+
 // (config, the arm compiled alone, its MJCF's name) => the config completed by its task's
 // TaskDef::fit (unchanged for a task without one or outside the registry)
 [[nodiscard]] EnvConfig FitConfigToArm(const EnvConfig& config, const mjModel* arm,

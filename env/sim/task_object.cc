@@ -52,11 +52,6 @@ constexpr double kTableGap = 0.001;      // m between the base and the fitted ta
 // so at 1 it jams (docs/env.md "Grasp physics"); at 0.5 it slides once pushed with 1.14 times
 // its weight. A grasp (the pads' own friction) is unchanged
 constexpr double kFittedFriction = 0.5;
-// the recommended episode: Fetch's 50 steps on an arm of this length from the shoulder to the
-// tool, m (the desk arm's 0.78; Fetch's is about 0.8), rounded up to a multiple of 25
-constexpr int kFittedEpisodeSteps = 50;
-constexpr double kFetchScaleLength = 0.8;
-
 struct ObjectSettings {
   double success_threshold = 0;  // m; 0: the object's height
   GoalReward reward = GoalReward::kSparse;
@@ -473,21 +468,7 @@ void RecommendObjectTask(EnvConfig* c) {
 void FitObjectScene(EnvConfig* c, const mjModel* m, const std::string& xml_name) {
   const int site = mj_name2id(m, mjOBJ_SITE, c->site.c_str());
   if (site < 0 || m->nu < 2) return;  // the arm's own checks name what is missing
-  {
-    // the recommended episode length: Fetch's 50 steps for an arm of the desk arm's size
-    // (0.8 m stretched from the shoulder), longer by the square root of the size (a heavier,
-    // larger arm moves its tool as a pendulum of its length: the time scales as its root)
-    DataPtr d0 = MakeData(m);
-    mj_kinematics(m, d0.get());
-    const int shoulder_joint = m->actuator_trnid[2 * std::min(1, m->nu - 1)];
-    double rel[3];
-    mju_sub3(rel, d0->site_xpos + 3 * site, d0->xanchor + 3 * shoulder_joint);
-    if (c->max_episode_steps == 0) {
-      const double scale = std::max(1.0, std::sqrt(mju_norm3(rel) / kFetchScaleLength));
-      c->max_episode_steps =
-          static_cast<int>(std::ceil(scale * kFittedEpisodeSteps / 25.0 - 1e-9)) * 25;
-    }
-  }
+  if (c->max_episode_steps == 0) c->max_episode_steps = FittedGoalEpisodeSteps(m, site);
   if (!c->scene.empty()) return;
   const std::string where =
       xml_name + ": task " + c->task.name + ": cannot fit a table and an object to the arm: ";

@@ -261,9 +261,10 @@ std::string WriteReach(const TaskConfig& config) {
 // target's offset from the tool observed (target_rel_pos). With a goal reward (the config's
 // task.reward sparse or dense: `armenv serve --task reach --reward sparse`) Fetch's reach
 // instead: the same timing, targets and threshold, 50-step episodes that success does not end
-// (FetchReach's; HER relabels transitions of whole episodes), and none of the shaping (no
-// progress term, no success reward, no target_rel_pos: a goal reward is the goal distance's
-// alone)
+// (FetchReach's; HER relabels transitions of whole episodes; on an arm larger than Fetch's,
+// longer by the square root of its size as the object tasks', fitted when the arm is loaded:
+// FitReach), and none of the shaping (no progress term, no success reward, no target_rel_pos:
+// a goal reward is the goal distance's alone)
 void RecommendReach(EnvConfig* c) {
   c->control_period = 0.04;
   c->max_episode_steps = 250;
@@ -272,7 +273,7 @@ void RecommendReach(EnvConfig* c) {
   c->task.params.SetBool("terminate_on_success", true);
   c->task.params.Set("success_threshold", 0.05);
   if (ReadGoalReward(c->task) != GoalReward::kTask) {
-    c->max_episode_steps = 50;
+    c->max_episode_steps = 0;  // sized to the arm by FitReach
     c->task.params.SetBool("terminate_on_success", false);
     return;
   }
@@ -282,13 +283,24 @@ void RecommendReach(EnvConfig* c) {
   c->task.params.SetBool("observe_offset", true);
 }
 
+// (config, the arm alone, its MJCF's name) => the goal reach's episode length fitted to the
+// arm when the config left it to the fit (0: RecommendReach with a goal reward). On the paper
+// arm, 100 steps: the greedy tool move then reaches 0.89 of its targets, 0.37 in Fetch's 50
+// (its base yaw, carrying the stretched arm, still turns when 50 steps end; docs/agents_her.md)
+void FitReach(EnvConfig* c, const mjModel* m, const std::string&) {
+  if (c->max_episode_steps != 0) return;
+  const int site = mj_name2id(m, mjOBJ_SITE, c->site.c_str());
+  if (site < 0 || m->nu < 1) return;  // the arm's own checks name what is missing
+  c->max_episode_steps = FittedGoalEpisodeSteps(m, site);
+}
+
 }  // namespace
 
 extern const TaskDef kReachTaskDef;
 const TaskDef kReachTaskDef = {
-    "reach",       "bring the tool site to a target point drawn per episode (reachable)",
-    kReachKeys,    CheckReach,
-    MakeReach,     WriteReach,
-    RecommendReach};
+    "reach",        "bring the tool site to a target point drawn per episode (reachable)",
+    kReachKeys,     CheckReach,
+    MakeReach,      WriteReach,
+    RecommendReach, FitReach};
 
 }  // namespace armenv::sim

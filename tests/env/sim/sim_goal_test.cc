@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "env/sim/env.h"
@@ -139,14 +140,15 @@ TEST(SimGoal, AGoalRewardWithShapingIsOneErrorNamingFileLineAndKey) {
       << e;
 }
 
-// `armenv serve --task reach --reward sparse` with no YAML: Fetch's reach (50-step episodes
-// that success does not end, no shaping), the recommended timing and targets otherwise
+// `armenv serve --task reach --reward sparse` with no YAML: Fetch's reach (episodes that
+// success does not end, their length fitted to the arm when it is loaded, no shaping), the
+// recommended timing and targets otherwise
 TEST(SimGoal, RecommendedGoalConfigsAreFetchsWithoutShaping) {
   const EnvConfig task = RecommendedConfig("reach");
   for (const char* kind : {"sparse", "dense"}) {
     SCOPED_TRACE(kind);
     const EnvConfig c = RecommendedConfig("reach", kind);
-    EXPECT_EQ(c.max_episode_steps, 50);
+    EXPECT_EQ(c.max_episode_steps, 0);  // left to the fit (below)
     EXPECT_EQ(c.task.progress_weight, 0.0);
     EXPECT_FALSE(c.task.params.Has("success_reward"));
     EXPECT_FALSE(c.task.params.Has("observe_offset"));
@@ -163,6 +165,7 @@ TEST(SimGoal, RecommendedGoalConfigsAreFetchsWithoutShaping) {
   }
   // the task reward's recommendation is unchanged, and its text has no reward key
   EXPECT_EQ(task.task.progress_weight, 20.0);
+  EXPECT_EQ(task.max_episode_steps, 250);
   EXPECT_EQ(WriteEnvConfigYaml(task).find("\n  reward:"), std::string::npos);
   // sparse or dense for a task that is not a goal task, or an unknown kind
   try {
@@ -175,6 +178,25 @@ TEST(SimGoal, RecommendedGoalConfigsAreFetchsWithoutShaping) {
                   GoalTaskNames() + ")");
   }
   EXPECT_THROW((void)RecommendedConfig("reach", "shaped"), std::invalid_argument);
+}
+
+// the goal reach's episode length fitted to the arm as the object tasks' is: Fetch's 50 steps
+// on the desk arm (Fetch's size), 100 on the paper arm (2.3 times its length: the square root,
+// rounded up to 25); a length the config gives is kept, and the task reward's 250 is not fitted
+TEST(SimGoal, TheGoalReachsEpisodeIsFittedToTheArm) {
+  const std::string desk = testing::SourcePath("mjcf/models/desk_arm6_gripper.xml");
+  const std::string paper = testing::SourcePath("mjcf/models/paper_arm5.xml");
+  for (const auto& [model, steps] : {std::pair<std::string, int>{desk, 50}, {paper, 100}}) {
+    SCOPED_TRACE(model);
+    EXPECT_EQ(
+        ArmModel::Load(model, "", RecommendedConfig("reach", "sparse"))->config().max_episode_steps,
+        steps);
+    EnvConfig given = RecommendedConfig("reach", "sparse");
+    given.max_episode_steps = 70;
+    EXPECT_EQ(ArmModel::Load(model, "", given)->config().max_episode_steps, 70);
+    EXPECT_EQ(ArmModel::Load(model, "", RecommendedConfig("reach"))->config().max_episode_steps,
+              250);
+  }
 }
 
 }  // namespace

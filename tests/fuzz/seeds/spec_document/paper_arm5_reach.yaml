@@ -2,7 +2,7 @@ model_name: "paper_arm5"
 task: "reach"
 physics_timestep: 0.001
 control_timestep: 0.04
-max_episode_steps: 50
+max_episode_steps: 100
 joint_names: ["base_link_link_01", "link_01_link_02", "link_02_link_03", "link_03_link_04", "link_04_link_05"]
 position_limited: [1, 1, 1, 1, 0]
 position_lower: [-3.141592653589793, -0.25, -2.6, -2.6, -.inf]
@@ -29,8 +29,8 @@ observation:
   - {name: "pid_error", unit: "rad|m", low: [-6.783185307179586, -4.141592653589793, -5.7, -5.7, -3.141592653589793], high: [6.783185307179586, 4.141592653589793, 5.7, 5.7, 3.141592653589793]}
   - {name: "ee_pos", unit: "m", low: [-3.8500000000000005, -3.8500000000000005, -3.8500000000000005], high: [3.8500000000000005, 3.8500000000000005, 3.8500000000000005]}
   - {name: "target", unit: "m", low: [-3.8500000000000005, -3.8500000000000005, -3.8500000000000005], high: [3.8500000000000005, 3.8500000000000005, 3.8500000000000005]}
-  - {name: "time", unit: "s", low: [0.0], high: [2.001]}
-  - {name: "episode_step", unit: "steps", low: [0.0], high: [50.0]}
+  - {name: "time", unit: "s", low: [0.0], high: [4.001]}
+  - {name: "episode_step", unit: "steps", low: [0.0], high: [100.0]}
 reset_options:
   - {name: "target_x", unit: "m", low: -3.8500000000000005, high: 3.8500000000000005}
   - {name: "target_y", unit: "m", low: -3.8500000000000005, high: 3.8500000000000005}

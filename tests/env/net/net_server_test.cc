@@ -18,11 +18,14 @@
 #include "env/net/client.h"
 #include "env/net/server.h"
 #include "env/net/wire.h"
+#include "tests/env/net/net_test_util.h"
 #include "tests/env/net/net_toy_backend.h"
 
 namespace armenv::net {
 namespace {
 
+using armenv::net::testing::Capture;
+using armenv::net::testing::Pump;
 using armenv::net::testing::ToyBackend;
 using Msg = armenv_msgs::batch_reply_t;
 constexpr int8_t kPosition = kModePosition;
@@ -37,30 +40,6 @@ constexpr int kPatientMs = 5000;
 constexpr int kFloodMessages = 5000;
 // steps in the lossy-transport test
 constexpr int kLossySteps = 300;
-
-// drains every queued message (handlers may queue more: loop until idle)
-void Pump(Transport* t) {
-  for (int k = 0; k < 100000 && t->Handle(0) > 0; ++k) {
-  }
-}
-
-// captures the raw replies on one channel
-struct Capture {
-  Capture(Transport* t, const std::string& channel) {
-    t->Subscribe(channel, [this](const std::string&, const uint8_t* d, int n) {
-      messages.emplace_back(d, d + n);
-    });
-  }
-  std::vector<std::vector<uint8_t>> messages;
-  Msg LastBatch() const {
-    Msg m;
-    EXPECT_FALSE(messages.empty());
-    if (messages.empty()) return m;
-    EXPECT_EQ(SafeDecode(BatchReplySchema(), messages.back().data(), messages.back().size(), &m),
-              WireError::kNone);
-    return m;
-  }
-};
 
 struct Rig {
   explicit Rig(int envs = 3, int joints = 4, int max_steps = 0, int extra_obs = 0)

@@ -30,6 +30,7 @@
 #include "env/net/pool.h"
 #include "env/net/server.h"
 #include "env/net/wire.h"
+#include "tests/env/net/net_test_util.h"
 #include "tests/env/net/net_toy_backend.h"
 
 namespace armenv::net::testing {
@@ -42,28 +43,6 @@ inline constexpr int kPatientMs = 5000;
 inline constexpr int kFloodClients = 84;
 inline constexpr int kSmallCache = 8;
 inline constexpr double kHorizon = 60;
-
-inline void Pump(Transport* t) {
-  for (int k = 0; k < 100000 && t->Handle(0) > 0; ++k) {
-  }
-}
-
-struct Capture {
-  Capture(Transport* t, const std::string& channel) {
-    t->Subscribe(channel, [this](const std::string&, const uint8_t* d, int n) {
-      messages.emplace_back(d, d + n);
-    });
-  }
-  std::vector<std::vector<uint8_t>> messages;
-  Msg LastBatch(int trailer = 0) const {
-    Msg m;
-    EXPECT_FALSE(messages.empty());
-    if (messages.empty()) return m;
-    const auto& b = messages.back();
-    EXPECT_EQ(SafeDecode(BatchReplySchema(), b.data(), b.size() - trailer, &m), WireError::kNone);
-    return m;
-  }
-};
 
 inline std::vector<uint8_t> StepRequest(int64_t client_id, int64_t request_id,
                                         std::vector<int32_t> ids,

@@ -18,6 +18,7 @@ import sys
 import torch
 from torch.nn import functional as F
 
+import demos
 import offpolicy as op
 
 
@@ -56,7 +57,7 @@ class SAC:
         q_pi = self.q(torch.cat([x, a_new], -1)).min(0).values.squeeze(-1)
         pi_loss = (alpha * logp - q_pi).mean()
         if "demo" in b:  # Nair et al. 2018's cloning term on the demonstrations
-            bc = op.q_filtered_bc(self.actor, lambda xx, aa: self.q(torch.cat([xx, aa], -1)).min(0).values.squeeze(-1), b["demo"],
+            bc = demos.q_filtered_bc(self.actor, lambda xx, aa: self.q(torch.cat([xx, aa], -1)).min(0).values.squeeze(-1), b["demo"],
                                   b["bc_weight"])
             pi_loss = pi_loss + bc
         self.actor_opt.zero_grad()

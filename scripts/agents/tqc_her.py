@@ -22,6 +22,7 @@ import sys
 import torch
 from torch.nn import functional as F
 
+import demos
 import offpolicy as op
 
 CRITICS, QUANTILES, DROP_PER_NET = 2, 25, 2
@@ -76,7 +77,7 @@ class TQC:
         z_pi = self.z(torch.cat([x, a_new], -1)).mean(dim=(0, 2))
         pi_loss = (alpha * logp - z_pi).mean()
         if "demo" in b:  # Nair et al. 2018's cloning term on the demonstrations
-            bc = op.q_filtered_bc(self.actor, lambda xx, aa: self.z(torch.cat([xx, aa], -1)).mean(dim=(0, 2)), b["demo"],
+            bc = demos.q_filtered_bc(self.actor, lambda xx, aa: self.z(torch.cat([xx, aa], -1)).mean(dim=(0, 2)), b["demo"],
                                   b["bc_weight"])
             pi_loss = pi_loss + bc
         self.actor_opt.zero_grad()

@@ -26,6 +26,7 @@ except ImportError as e:
                 allow_module_level=True)
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 sys.path.insert(0, os.path.join(ROOT, "scripts", "agents"))
+import demos  # noqa: E402
 import offpolicy as op  # noqa: E402
 import sac_her  # noqa: E402
 from armenv_client import VectorArmEnv  # noqa: E402
@@ -46,7 +47,7 @@ def test_the_dict_observation_rebuilds_the_flat_one_exactly():
     env = lift_env()
     try:
         obs, _ = env.reset(seed=3)
-        demo = op.DemoPolicy(env, NUM_ENVS)
+        demo = demos.DemoPolicy(env, NUM_ENVS)
         flat = np.zeros((NUM_ENVS, env.server_spec.obs_dim))
         flat[:, demo.layout.observation] = obs["observation"]
         flat[:, demo.layout.desired] = obs["desired_goal"]
@@ -89,10 +90,10 @@ def test_the_q_filter_keeps_the_demonstrations_valued_above_the_policy():
     keep = (value(x, a) > value(x, pi)).float()
     assert 0 < keep.sum() < 64  # both kinds present, or the test could not fail
     want = (keep * ((pi - a) ** 2).sum(-1)).mean()
-    got = op.q_filtered_bc(actor, value, {"x": x, "a": a}, 1.0)
+    got = demos.q_filtered_bc(actor, value, {"x": x, "a": a}, 1.0)
     assert torch.allclose(got, want)
     # a critic preferring the policy everywhere clones nothing
-    assert op.q_filtered_bc(actor, lambda xx, aa: -((aa - pi) ** 2).sum(-1),
+    assert demos.q_filtered_bc(actor, lambda xx, aa: -((aa - pi) ** 2).sum(-1),
                             {"x": x, "a": a}, 1.0).item() == 0.0
 
 
@@ -107,14 +108,14 @@ def test_the_cloning_term_pulls_the_policy_onto_the_demonstration():
     def value(xx, aa):  # the demonstrated action is the best one
         return -((aa - 0.5) ** 2).sum(-1)
 
-    first = op.q_filtered_bc(actor, value, demo, 1.0).item()
+    first = demos.q_filtered_bc(actor, value, demo, 1.0).item()
     for _ in range(300):
-        loss = op.q_filtered_bc(actor, value, demo, 1.0)
+        loss = demos.q_filtered_bc(actor, value, demo, 1.0)
         opt.zero_grad()
         loss.backward()
         opt.step()
     assert first > 0.05
-    assert op.q_filtered_bc(actor, value, demo, 1.0).item() < 0.01 * first
+    assert demos.q_filtered_bc(actor, value, demo, 1.0).item() < 0.01 * first
 
 
 def run_main(argv, capsys):

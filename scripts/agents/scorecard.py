@@ -210,14 +210,18 @@ def read_row(a, task, learner, seed):
 
 
 def verdict(row):
-    """(row) => the target column: met / missed within the budget, or not measured when the run
-    stopped short of the budget."""
+    """(row) => the target column: met (the target's success within the budget's env steps, at
+    the budget or before it), missed (short of the target at the budget), or not measured (short
+    of the target, the run stopped before the budget: what more steps would give is unknown)."""
     target, budget = TARGETS[row["task"]]
     goal = ">= %.1f in %s" % (target, steps_text(budget))
+    if row["success"] >= target and row["env_steps"] <= budget:
+        at = "" if row["env_steps"] == budget else ", at %s" % steps_text(row["env_steps"])
+        return "met (%s%s)" % (goal, at)
     if row["env_steps"] < budget:
         return "not measured at the budget: %s of %s (%s)" % (
             steps_text(row["env_steps"]), steps_text(budget), goal)
-    return "%s (%s)" % ("met" if row["success"] >= target else "**missed**", goal)
+    return "**missed** (%s)" % goal
 
 
 def steps_text(n):

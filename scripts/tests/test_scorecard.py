@@ -61,8 +61,11 @@ def test_target_column_says_met_missed_or_not_measured():
     row = {"task": "push", "success": 0.85, "env_steps": 1_000_000}
     assert sc.verdict(row).startswith("met")
     assert sc.verdict(dict(row, success=0.5)).startswith("**missed**")
-    # a run short of its budget is never scored against the target, whatever its success
-    short = sc.verdict(dict(row, env_steps=412_000))
+    # a run short of its budget meets the target when it is there already ("within" the
+    # budget), and is not scored against it when it is not (more steps might get there)
+    early = sc.verdict(dict(row, env_steps=412_000))
+    assert early.startswith("met") and early.endswith(", at 412k)"), early
+    short = sc.verdict(dict(row, env_steps=412_000, success=0.5))
     assert short.startswith("not measured at the budget: 412k of 1M"), short
     assert sc.steps_text(20_000) == "20k" and sc.steps_text(2_000_000) == "2M"
 
@@ -116,7 +119,7 @@ def have_module():
     env = dict(os.environ)
     env.setdefault("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
     p = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, %r); "
-                        "from armenv_client.local import load_module; load_module()"
+                        "from armenv_client.client import load_module; load_module()"
                         % os.path.join(ROOT, "scripts")], env=env, capture_output=True)
     return p.returncode == 0
 

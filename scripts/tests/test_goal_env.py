@@ -45,8 +45,9 @@ OBJECT_IDS = {("push", "sparse"): "armenv/Push-v0", ("push", "dense"): "armenv/P
 NUM_ENVS = 8
 # transitions compared per reward kind, original and relabelled each (issue 26: >= 10,000)
 MIN_TRANSITIONS = 10000
-# the recommended goal config's episode length (RecommendedConfig's reach with a goal reward)
-EPISODE_STEPS = 50
+# the recommended goal reach's episode length on the paper arm (Fetch's 50 steps fitted to its size:
+# FittedGoalEpisodeSteps)
+EPISODE_STEPS = 100
 # the one warning the client cannot avoid: qpos of a continuous joint and qvel are unbounded
 
 

@@ -24,3 +24,18 @@ GYMNASIUM_PATH = gymnasium_path()
 if GYMNASIUM_PATH and GYMNASIUM_PATH not in sys.path:
     sys.path.insert(0, GYMNASIUM_PATH)
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
+
+
+def require_module():
+    """() => the build folder ($ARMENV_BUILD_DIR, else ROOT/build), its python/ folder put on
+    sys.path; the calling test module skipped, saying why, when the compiled module armenv is
+    not there."""
+    import pytest
+    build = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
+    sys.path.insert(0, os.path.join(build, "python"))
+    try:
+        import armenv  # noqa: F401
+    except ImportError as e:
+        pytest.skip("the module armenv is not built in %s/python (%s; it needs pybind11-dev and "
+                    "python3-dev)" % (build, e), allow_module_level=True)
+    return build

@@ -11,16 +11,10 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, require_module
 from gym_checks import assert_same
 
-BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
-sys.path.insert(0, os.path.join(BUILD, "python"))
-try:
-    import armenv  # noqa: F401
-except ImportError as e:
-    pytest.skip("the module armenv is not built in %s/python (%s)" % (BUILD, e),
-                allow_module_level=True)
+BUILD = require_module()
 
 from armenv_client import Client, Lcm, RequestError, VectorArmEnv  # noqa: E402
 

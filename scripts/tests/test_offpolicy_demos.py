@@ -13,17 +13,11 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, require_module
 
 torch = pytest.importorskip("torch", reason="python3-torch not installed (apt-get install "
                             "python3-torch): the learners need it")
-BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
-sys.path.insert(0, os.path.join(BUILD, "python"))
-try:
-    import armenv  # noqa: F401
-except ImportError as e:
-    pytest.skip("the module armenv is not built in %s/python (%s)" % (BUILD, e),
-                allow_module_level=True)
+require_module()
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 sys.path.insert(0, os.path.join(ROOT, "scripts", "agents"))
 import demos  # noqa: E402

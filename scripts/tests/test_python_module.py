@@ -17,15 +17,10 @@ import threading
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, require_module
 
-BUILD = os.environ.get("ARMENV_BUILD_DIR", os.path.join(ROOT, "build"))
-sys.path.insert(0, os.path.join(BUILD, "python"))
-try:
-    import armenv
-except ImportError as e:
-    pytest.skip("the module armenv is not built in %s/python (%s; it needs pybind11-dev and "
-                "python3-dev)" % (BUILD, e), allow_module_level=True)
+BUILD = require_module()
+import armenv  # noqa: E402
 
 MODEL = os.path.join(ROOT, "mjcf", "models", "paper_arm5.xml")
 NUM_ENVS = 4
